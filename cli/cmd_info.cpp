@@ -1,0 +1,64 @@
+// cli/cmd_info.cpp — `microsculpt info`: what a scene contains.
+#include <cstdio>
+
+#include "cli/commands.h"
+#include "core/gltf_io.h"
+
+namespace microsculpt::cli {
+
+namespace {
+
+const char *light_type(LightType t) {
+    switch (t) {
+    case LightType::Point: return "point";
+    case LightType::Spot: return "spot";
+    case LightType::Directional: return "directional";
+    }
+    return "?";
+}
+
+int run_info(const std::string &path) {
+    Scene scene = load_gltf(path);
+    Bounds3f b = scene.bounds();
+    std::printf("scene %s\n", path.c_str());
+    std::printf("bounds [%g %g %g] – [%g %g %g]\n", b.min.x, b.min.y, b.min.z, b.max.x,
+                b.max.y, b.max.z);
+    std::printf("meshes %zu, instances %zu, materials %zu, textures %zu, lights %zu, "
+                "cameras %zu\n",
+                scene.meshes.size(), scene.instances.size(), scene.materials.size(),
+                scene.textures.size(), scene.lights.size(), scene.cameras.size());
+    for (size_t i = 0; i < scene.meshes.size(); ++i) {
+        const Mesh &m = scene.meshes[i];
+        const Material &mat = scene.material_of(m);
+        std::printf("  mesh %zu '%s': %zu vertices, %zu triangles, uv %s, tangents %s, "
+                    "material '%s'%s, field from %s%s\n",
+                    i, m.name.c_str(), m.vertex_count(), m.triangle_count(),
+                    m.uv0.empty() ? "no" : "yes",
+                    m.tangents.empty() ? "none" : (m.had_tangents ? "file" : "generated"),
+                    mat.name.c_str(),
+                    mat.has_anisotropy
+                        ? (" (anisotropy " + std::to_string(mat.anisotropy_strength) + ")").c_str()
+                        : "",
+                    to_string(m.field_source), m.field_edited ? " (edited)" : "");
+    }
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+        const Light &l = scene.lights[i];
+        std::printf("  light %zu '%s': %s, intensity (%g %g %g)\n", i, l.name.c_str(),
+                    light_type(l.type), l.intensity.x, l.intensity.y, l.intensity.z);
+    }
+    for (const Camera &c : scene.cameras)
+        std::printf("  camera '%s': eye (%g %g %g), yfov %g deg\n", c.name.c_str(), c.eye.x,
+                    c.eye.y, c.eye.z, degrees(c.yfov));
+    return 0;
+}
+
+}  // namespace
+
+void register_info(CLI::App &app, std::function<int()> *run) {
+    auto path = std::make_shared<std::string>();
+    CLI::App *sub = app.add_subcommand("info", "print what a glTF scene contains");
+    sub->add_option("scene", *path, "glTF 2.0 scene (.gltf or .glb)")->required();
+    sub->callback([run, path] { *run = [path] { return run_info(*path); }; });
+}
+
+}  // namespace microsculpt::cli

@@ -1,0 +1,101 @@
+// cli/cmd_render.cpp — `microsculpt render`: path-trace a glTF scene to EXR/PNG.
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/image_io.h"
+
+namespace microsculpt::cli {
+
+namespace {
+
+struct RenderArgs {
+    SceneOptions scene;
+    CameraOptions camera;
+    std::string res = "640x480";
+    int spp = 64;
+    int max_depth = 8;
+    uint32_t seed = 0;
+    int threads = 0;
+    std::string aovs;
+    std::string crop;
+    std::string sampler = "sobol";
+    std::string env_strategy = "mis";
+    float exposure = 0;
+    bool stats = false;
+    std::string output;
+};
+
+/// Fails before any work when the output cannot be written.
+void check_output_path(const std::string &path) {
+    std::string ext = file_extension(path);
+    if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
+        throw Error(path + ": unsupported output format '" + ext + "' (use .exr, .png, .jpg)");
+    std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir))
+        throw Error(path + ": directory '" + dir.string() + "' does not exist");
+}
+
+int run_render(const RenderArgs &a) {
+    check_output_path(a.output);
+    RenderOptions opts;
+    parse_resolution(a.res, &opts.width, &opts.height);
+    opts.spp = a.spp;
+    opts.max_depth = a.max_depth;
+    opts.seed = a.seed;
+    opts.threads = a.threads;
+    opts.aovs = parse_aov_list(a.aovs);
+    if (!a.crop.empty()) opts.crop = parse_crop(a.crop);
+    if (a.sampler == "sobol")
+        opts.sampler = SamplerKind::Sobol;
+    else if (a.sampler == "independent")
+        opts.sampler = SamplerKind::Independent;
+    else
+        throw Error("--sampler: expected sobol or independent, got '" + a.sampler + "'");
+    if (a.env_strategy == "mis")
+        opts.env_strategy = EnvStrategy::Mis;
+    else if (a.env_strategy == "light")
+        opts.env_strategy = EnvStrategy::LightOnly;
+    else if (a.env_strategy == "bsdf")
+        opts.env_strategy = EnvStrategy::BsdfOnly;
+    else
+        throw Error("--env-strategy: expected mis, light or bsdf, got '" + a.env_strategy + "'");
+    if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    if (!opts.aovs.empty() && file_extension(a.output) != ".exr")
+        throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output");
+
+    Scene scene = load_scene(a.scene);
+    Camera camera = choose_camera(scene, a.camera);
+    opts.progress = make_progress_bar("render");
+    RenderResult r = render(scene, camera, opts);
+    write_render(a.output, r, a.exposure);
+    if (a.stats) std::printf("%s\n", format_stats(r.stats).c_str());
+    return 0;
+}
+
+}  // namespace
+
+void register_render(CLI::App &app, std::function<int()> *run) {
+    auto args = std::make_shared<RenderArgs>();
+    CLI::App *sub = app.add_subcommand("render", "path-trace a glTF scene to EXR or PNG");
+    add_scene_options(sub, &args->scene);
+    add_camera_options(sub, &args->camera);
+    sub->add_option("--res", args->res, "resolution WxH (default 640x480)");
+    sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
+    sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
+    sub->add_option("--seed", args->seed, "sampler seed (default 0)");
+    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    sub->add_option("--aov", args->aovs,
+                    "AOV layers: albedo,normal,direction,uv,depth,specular,id or all");
+    sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");
+    sub->add_option("--sampler", args->sampler, "sobol (default) or independent");
+    sub->add_option("--env-strategy", args->env_strategy,
+                    "environment estimator: mis (default), light or bsdf");
+    sub->add_option("--exposure", args->exposure, "exposure in stops for PNG/JPEG output");
+    sub->add_flag("--stats", args->stats, "print rays, Mrays/s, samples/s and time");
+    sub->add_option("-o,--output", args->output, "output image (.exr, .png, .jpg)")->required();
+    sub->callback([run, args] { *run = [args] { return run_render(*args); }; });
+}
+
+}  // namespace microsculpt::cli

@@ -1,0 +1,59 @@
+// cli/commands.h — the `microsculpt` subcommands and the options they share.
+//
+// Every command registers its options on a CLI11 subcommand and returns the process exit
+// code: 0 on success; microsculpt::Error (bad input) is caught in main and becomes exit 1
+// with one line "microsculpt: <message>"; CLI11 parse errors become exit 2.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/scene.h"
+#include "tracer/render.h"
+
+namespace microsculpt::cli {
+
+/// Scene-level options shared by render, sculpt and bake.
+struct SceneOptions {
+    std::string scene_path;
+    std::string env_path;
+    float env_rotate_deg = 0;
+    float env_intensity = 1;
+    bool env_mis_compensation = false;
+    std::vector<std::string> lights;
+};
+void add_scene_options(CLI::App *app, SceneOptions *o);
+/// Loads the glTF, attaches the environment and the --light lights. Throws Error.
+Scene load_scene(const SceneOptions &o);
+
+/// Camera options (--camera NAME | --lookat EYE:TARGET [--up] [--fov]).
+struct CameraOptions {
+    std::string camera_name;
+    std::string lookat;
+    std::string up = "0,1,0";
+    float fov_deg = 40;
+};
+void add_camera_options(CLI::App *app, CameraOptions *o);
+/// The chosen camera: --camera, else --lookat, else the scene's first camera, else a
+/// view framing the scene's bounds.
+Camera choose_camera(const Scene &scene, const CameraOptions &o);
+
+/// Parses "WxH" (each 1..32768).
+void parse_resolution(const std::string &s, int *w, int *h);
+/// Parses "x0,y0,x1,y1".
+CropWindow parse_crop(const std::string &s);
+/// Writes beauty (+ AOV layers for .exr) atomically by extension.
+void write_render(const std::string &path, const RenderResult &r, float exposure);
+/// A terminal progress bar on stderr (only when stderr is a terminal).
+std::function<void(int, int)> make_progress_bar(const std::string &label);
+/// "rays N (camera, bounce, shadow), X Mrays/s, Y Msamples/s, T s".
+std::string format_stats(const RenderStats &s);
+
+void register_render(CLI::App &app, std::function<int()> *run);
+void register_info(CLI::App &app, std::function<int()> *run);
+void register_demo(CLI::App &app, std::function<int()> *run);
+void register_bench(CLI::App &app, std::function<int()> *run);
+
+}  // namespace microsculpt::cli

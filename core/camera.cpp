@@ -1,0 +1,75 @@
+// core/camera.cpp — pinhole projection and unprojection (pixel (0,0) top-left).
+#include "core/camera.h"
+
+namespace microsculpt {
+
+Camera Camera::look_at(const Vec3f &eye, const Vec3f &target, const Vec3f &up, Float yfov) {
+    Camera c;
+    c.eye = eye;
+    c.target = target;
+    c.up = up;
+    c.yfov = yfov;
+    return c;
+}
+
+Camera Camera::from_matrix(const Mat4f &to_world, Float yfov, const std::string &name) {
+    Vec3f eye(to_world[3]);
+    Vec3f forward = -glm::normalize(Vec3f(to_world[2]));
+    Vec3f up = glm::normalize(Vec3f(to_world[1]));
+    Camera c = look_at(eye, eye + forward, up, yfov);
+    c.name = name;
+    return c;
+}
+
+void Camera::basis(Vec3f *right, Vec3f *true_up, Vec3f *forward) const {
+    Vec3f f = glm::normalize(target - eye);
+    Vec3f r = glm::cross(f, up);
+    if (!(glm::dot(r, r) > 1e-12f)) {
+        // up parallel to the view direction: pick any perpendicular.
+        Vec3f b2;
+        coordinate_system(f, &r, &b2);
+    }
+    r = glm::normalize(r);
+    *right = r;
+    *true_up = glm::cross(r, f);
+    *forward = f;
+}
+
+Ray Camera::generate_ray(Vec2f film, int width, int height) const {
+    Vec3f r, u, f;
+    basis(&r, &u, &f);
+    Float tan_half = std::tan(0.5f * yfov);
+    Float aspect = Float(width) / Float(height);
+    // Normalised device coordinates: x right, y up, in [−1, 1].
+    Float sx = (2.f * film.x / Float(width) - 1.f) * tan_half * aspect;
+    Float sy = (1.f - 2.f * film.y / Float(height)) * tan_half;
+    Ray ray;
+    ray.o = eye;
+    ray.d = glm::normalize(f + sx * r + sy * u);
+    return ray;
+}
+
+bool Camera::project(const Vec3f &p, int width, int height, Vec2f *film, Float *depth) const {
+    Vec3f r, u, f;
+    basis(&r, &u, &f);
+    Vec3f d = p - eye;
+    Float z = glm::dot(d, f);
+    if (!(z > 0)) return false;
+    Float tan_half = std::tan(0.5f * yfov);
+    Float aspect = Float(width) / Float(height);
+    Float sx = glm::dot(d, r) / (z * tan_half * aspect);
+    Float sy = glm::dot(d, u) / (z * tan_half);
+    *film = Vec2f((sx + 1.f) * 0.5f * Float(width), (1.f - sy) * 0.5f * Float(height));
+    if (depth) *depth = z;
+    return true;
+}
+
+Camera frame_bounds(const Vec3f &bmin, const Vec3f &bmax, Float yfov) {
+    Vec3f c = 0.5f * (bmin + bmax);
+    Float radius = std::max(0.5f * glm::length(bmax - bmin), 1e-3f);
+    Float dist = radius / std::sin(0.5f * yfov) * 1.05f;
+    Vec3f dir = glm::normalize(Vec3f(0.f, 0.35f, 1.f));
+    return Camera::look_at(c + dist * dir, c, Vec3f(0, 1, 0), yfov);
+}
+
+}  // namespace microsculpt

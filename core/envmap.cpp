@@ -1,0 +1,189 @@
+// core/envmap.cpp — the lat-long environment map: validation of the image, the
+// Mitsuba-compatible direction ↔ (u, v) mapping with a rotation about +Y, the bilinear
+// lookup between texel centres (u wraps, v clamps), and importance sampling through a
+// Distribution2D whose cells hold the exact cell average of that bilinear luminance times
+// sinθ, optionally MIS-compensated (Karlík et al. 2019). sample() reports the pdf and
+// radiance that pdf() and eval() return for the sampled direction, so the three always
+// agree; an all-black map samples nothing and has pdf 0.
+#include "core/envmap.h"
+
+#include <sstream>
+
+#include "core/error.h"
+#include "core/image_io.h"
+
+namespace microsculpt {
+
+namespace {
+
+/// Weights of texels i−1, i, i+1 in the average of the texel-centred bilinear interpolant
+/// over cell i (per axis).
+constexpr Float kSideWeight = 0.125f, kCentreWeight = 0.75f;
+
+std::string texel_message(const std::string &name, int x, int y, const char *what) {
+    std::ostringstream s;
+    s << name << ": texel (" << x << ", " << y << ") " << what;
+    return s.str();
+}
+
+void validate(const Image &image, Float rotation, Float intensity,
+              const std::string &name) {
+    if (image.empty() || image.width() <= 0 || image.height() <= 0)
+        throw Error(name + ": environment image is empty");
+    const int used = image.channels() >= 3 ? 3 : 1;
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x)
+            for (int c = 0; c < used; ++c) {
+                Float v = image.at(x, y, c);
+                if (!std::isfinite(v))
+                    throw Error(texel_message(name, x, y, "is not finite"));
+                if (v < 0) throw Error(texel_message(name, x, y, "is negative"));
+            }
+    if (!std::isfinite(rotation)) throw Error(name + ": rotation is not finite");
+    if (!std::isfinite(intensity) || intensity < 0)
+        throw Error(name + ": intensity must be finite and non-negative");
+}
+
+}  // namespace
+
+EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
+                               bool mis_compensation, const std::string &name)
+    : m_image(std::move(image)), m_rotation(rotation), m_intensity(intensity) {
+    validate(m_image, rotation, intensity, name);
+    m_cos_rot = std::cos(rotation);
+    m_sin_rot = std::sin(rotation);
+
+    const int w = m_image.width(), h = m_image.height();
+    std::vector<Float> lum(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) lum[size_t(y) * w + x] = luminance(m_image.rgb(x, y));
+
+    // Power: piecewise-constant texels over the exact solid angle of each texel row.
+    double power = 0;
+    for (int y = 0; y < h; ++y) {
+        double row = 0;
+        for (int x = 0; x < w; ++x) row += lum[size_t(y) * w + x];
+        double solid_angle = 2.0 * M_PI / w *
+                             (std::cos(M_PI * y / h) - std::cos(M_PI * (y + 1) / h));
+        power += row * solid_angle;
+    }
+    m_power = Float(power * intensity);
+
+    // Cell average of the bilinear luminance: [1/8, 3/4, 1/8] per axis, u wraps, v clamps.
+    std::vector<Float> horizontal(lum.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const Float *row = &lum[size_t(y) * w];
+            horizontal[size_t(y) * w + x] = kCentreWeight * row[x] +
+                                            kSideWeight * row[(x + w - 1) % w] +
+                                            kSideWeight * row[(x + 1) % w];
+        }
+    std::vector<Float> average(lum.size()), sin_theta(h);
+    for (int y = 0; y < h; ++y) {
+        sin_theta[y] = std::sin(kPi * (y + 0.5f) / h);
+        const Float *up = &horizontal[size_t(std::max(y - 1, 0)) * w];
+        const Float *mid = &horizontal[size_t(y) * w];
+        const Float *down = &horizontal[size_t(std::min(y + 1, h - 1)) * w];
+        for (int x = 0; x < w; ++x)
+            average[size_t(y) * w + x] =
+                kCentreWeight * mid[x] + kSideWeight * (up[x] + down[x]);
+    }
+
+    std::vector<Float> weights(lum.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            weights[size_t(y) * w + x] = average[size_t(y) * w + x] * sin_theta[y];
+
+    if (mis_compensation) {
+        // Subtract the solid-angle mean of the luminance (the Karlík et al. compensation
+        // in the direction domain), then weight by sinθ again.
+        double num = 0, den = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                num += double(average[size_t(y) * w + x]) * sin_theta[y];
+                den += sin_theta[y];
+            }
+        Float mean = Float(num / den);
+        std::vector<Float> compensated(lum.size());
+        bool any = false;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                Float excess = average[size_t(y) * w + x] - mean;
+                Float c = std::max(excess, Float(0)) * sin_theta[y];
+                compensated[size_t(y) * w + x] = c;
+                any = any || c > 0;
+            }
+        if (any) weights = std::move(compensated);
+    }
+    m_distribution = Distribution2D(weights, w, h);
+}
+
+EnvironmentMap EnvironmentMap::constant(const Color3f &radiance) {
+    Image image(1, 1, 3);
+    image.set_rgb(0, 0, radiance);
+    return EnvironmentMap(std::move(image), 0, 1, false, "constant environment");
+}
+
+EnvironmentMap EnvironmentMap::load(const std::string &path, Float rotation,
+                                    Float intensity, bool mis_compensation) {
+    return EnvironmentMap(read_image(path), rotation, intensity, mis_compensation, path);
+}
+
+Vec2f EnvironmentMap::direction_to_uv(const Vec3f &d) const {
+    // Undo the rotation: R(−rotation)·d.
+    Vec3f l(m_cos_rot * d.x - m_sin_rot * d.z, d.y, m_sin_rot * d.x + m_cos_rot * d.z);
+    Float u = std::atan2(l.x, -l.z) * kInv2Pi;
+    u -= std::floor(u);
+    if (!(u < 1)) u = 0;
+    Float v = safe_acos(l.y) * kInvPi;
+    return Vec2f(u, std::clamp(v, Float(0), Float(1)));
+}
+
+Vec3f EnvironmentMap::uv_to_direction(Vec2f uv) const {
+    Float phi = 2.f * kPi * uv.x, theta = kPi * uv.y;
+    Float sin_theta = std::sin(theta), cos_theta = std::cos(theta);
+    Vec3f l(sin_theta * std::sin(phi), cos_theta, -sin_theta * std::cos(phi));
+    // Apply the rotation: R(rotation)·l.
+    return Vec3f(m_cos_rot * l.x + m_sin_rot * l.z, l.y,
+                 -m_sin_rot * l.x + m_cos_rot * l.z);
+}
+
+Color3f EnvironmentMap::eval(const Vec3f &d) const {
+    const int w = m_image.width(), h = m_image.height();
+    Vec2f uv = direction_to_uv(d);
+    Float x = uv.x * w - 0.5f, y = uv.y * h - 0.5f;
+    Float xf = std::floor(x), yf = std::floor(y);
+    Float tx = x - xf, ty = y - yf;
+    int x0 = int(xf), y0 = int(yf);
+    int x1 = x0 + 1, y1 = y0 + 1;
+    x0 = ((x0 % w) + w) % w;
+    x1 = ((x1 % w) + w) % w;
+    y0 = std::clamp(y0, 0, h - 1);
+    y1 = std::clamp(y1, 0, h - 1);
+    Color3f top = (1 - tx) * m_image.rgb(x0, y0) + tx * m_image.rgb(x1, y0);
+    Color3f bottom = (1 - tx) * m_image.rgb(x0, y1) + tx * m_image.rgb(x1, y1);
+    return m_intensity * ((1 - ty) * top + ty * bottom);
+}
+
+Float EnvironmentMap::pdf(const Vec3f &d) const {
+    if (m_distribution.integral() == 0) return 0;
+    Float sin_theta = std::sqrt(d.x * d.x + d.z * d.z);
+    if (sin_theta == 0) return 0;
+    Float p = m_distribution.pdf(direction_to_uv(d));
+    return p / (2.f * kPi * kPi * sin_theta);
+}
+
+std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u) const {
+    if (m_distribution.integral() == 0) return std::nullopt;
+    Float map_pdf;
+    Vec2f uv = m_distribution.sample(u, &map_pdf);
+    if (map_pdf == 0) return std::nullopt;
+    EnvironmentSample s;
+    s.wi = uv_to_direction(uv);
+    s.pdf = pdf(s.wi);
+    if (!(s.pdf > 0) || !std::isfinite(s.pdf)) return std::nullopt;
+    s.L = eval(s.wi);
+    return s;
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,67 @@
+// core/envmap.h — the importance-sampled environment map (lat-long).
+//
+// Mapping (DESIGN §2, identical to Mitsuba 3's `envmap` with identity to_world):
+//   direction d (world, unit) → u = atan2(d.x, −d.z) / (2π) wrapped to [0,1),
+//                               v = acos(d.y) / π; v = 0 is the top row (+Y).
+//   The centre column (u = 0.5) looks along +Z, u = 0.25 along +X.
+// `rotation` (radians) turns the map about +Y: the lookup uses R(−rotation)·d, so a
+// feature at direction d0 in the unrotated map appears at R(rotation)·d0.
+// `intensity` scales the radiance.
+// eval(d) is the bilinear lookup between texel centres (u wraps, v clamps).
+// Importance sampling: a piecewise-constant Distribution2D over the W × H texel cells;
+// the weight of a cell is the average of the bilinear radiance luminance over the cell
+// ([1/8, 3/4, 1/8] per axis) times sinθ at the cell centre, so the pdf is positive
+// wherever eval() is. pdf(d) = p(u, v) / (2π² sinθ) per steradian. With MIS
+// compensation (Karlík et al. 2019) the mean weight is subtracted first (cells clamp at
+// 0; falls back to the plain table when everything would vanish); only use it together
+// with BSDF sampling.
+#pragma once
+
+#include <optional>
+
+#include "core/image.h"
+#include "core/sampling.h"
+
+namespace microsculpt {
+
+struct EnvironmentSample {
+    Vec3f wi;      ///< world direction toward the environment
+    Color3f L;     ///< radiance arriving along −wi (scaled by intensity)
+    Float pdf = 0; ///< solid-angle density
+};
+
+class EnvironmentMap {
+  public:
+    /// `image` must be non-empty with finite, non-negative values (throws Error
+    /// otherwise, naming `name`).
+    EnvironmentMap(Image image, Float rotation = 0, Float intensity = 1,
+                   bool mis_compensation = false, const std::string &name = "environment");
+    /// Constant radiance everywhere (a 1×1 map).
+    static EnvironmentMap constant(const Color3f &radiance);
+    /// Loads through read_image (.hdr, .exr, ...). Errors name the file.
+    static EnvironmentMap load(const std::string &path, Float rotation = 0,
+                               Float intensity = 1, bool mis_compensation = false);
+
+    Color3f eval(const Vec3f &d) const;
+    std::optional<EnvironmentSample> sample(Vec2f u) const;
+    Float pdf(const Vec3f &d) const;
+
+    /// Map coordinates ↔ world directions (rotation included).
+    Vec2f direction_to_uv(const Vec3f &d) const;
+    Vec3f uv_to_direction(Vec2f uv) const;
+
+    const Image &image() const { return m_image; }
+    Float rotation() const { return m_rotation; }
+    Float intensity() const { return m_intensity; }
+    /// ∫ luminance(L) dω over the sphere (for light-power heuristics).
+    Float power() const { return m_power; }
+
+  private:
+    Image m_image;
+    Float m_rotation, m_intensity;
+    Float m_cos_rot, m_sin_rot;
+    Distribution2D m_distribution;
+    Float m_power = 0;
+};
+
+}  // namespace microsculpt

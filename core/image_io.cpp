@@ -1,0 +1,368 @@
+// core/image_io.cpp — image files in and out, and the atomic-write helpers. Reading goes
+// through OpenImageIO (any format it knows), always as float, with size and finiteness
+// checks so that a bad file becomes one clear Error instead of a crash or a NaN render.
+// Multi-layer EXR output uses OpenEXR directly (ZIP compression, channel names below);
+// PNG and JPEG output goes through OpenImageIO with exposure, sRGB encoding, clamping and
+// round-to-nearest quantisation done here, so OIIO only ever sees integer pixels. Every
+// write goes to a hidden temporary file beside the target and is renamed over it at the
+// end. OpenImageIO and OpenEXR stay private to this file.
+#include "core/image_io.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenImageIO/imageio.h>
+
+#include "core/error.h"
+
+namespace microsculpt {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxImageSide = 65536;
+constexpr int64_t kMaxImagePixels = int64_t(1) << 31;
+
+/// Library messages can span several lines and name our temporary file: make them one
+/// line (lines joined by "; ") that names the target instead.
+std::string one_line(std::string msg, const std::string &tmp = {},
+                     const std::string &path = {}) {
+    if (!tmp.empty()) {
+        for (size_t pos = msg.find(tmp); pos != std::string::npos;
+             pos = msg.find(tmp, pos + path.size()))
+            msg.replace(pos, tmp.size(), path);
+    }
+    std::string out;
+    bool pending_break = false;
+    for (char c : msg) {
+        if (c == '\n' || c == '\r') {
+            pending_break = !out.empty();
+            continue;
+        }
+        if (pending_break) {
+            out += "; ";
+            pending_break = false;
+        }
+        out += c;
+    }
+    while (!out.empty() && (out.back() == ' ' || out.back() == '\t' || out.back() == ';'))
+        out.pop_back();
+    return out.empty() ? std::string("unknown error") : out;
+}
+
+[[noreturn]] void throw_unsupported_format(const std::string &path,
+                                           const std::string &ext) {
+    if (ext.empty())
+        throw Error(path + ": no image file extension (use .exr, .png, .jpg)");
+    throw Error(path + ": unsupported image format '" + ext + "' (use .exr, .png, .jpg)");
+}
+
+std::string size_string(int w, int h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+}
+
+/// EXR channel suffixes for a layer of n channels (see image_io.h).
+std::vector<std::string> exr_channel_suffixes(int n) {
+    switch (n) {
+        case 1: return {"Y"};
+        case 2: return {"U", "V"};
+        case 3: return {"R", "G", "B"};
+        default: return {"R", "G", "B", "A"};
+    }
+}
+
+void check_writable_image(const std::string &path, const Image &img,
+                          const std::string &what) {
+    if (img.empty() || img.width() <= 0 || img.height() <= 0)
+        throw Error(path + ": " + what + " has no pixels");
+    if (img.channels() < 1 || img.channels() > 4)
+        throw Error(path + ": " + what + " has " + std::to_string(img.channels()) +
+                    " channels (1 to 4 can be written)");
+}
+
+}  // namespace
+
+std::string file_extension(const std::string &path) {
+    std::string ext = fs::path(path).extension().string();
+    if (ext == ".") return "";
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading
+
+Image read_image(const std::string &path, bool srgb_to_linear) {
+    std::error_code ec;
+    fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) throw Error(path + ": no such file");
+    if (fs::is_directory(st)) throw Error(path + ": is a directory, not an image");
+
+    // Keep straight (unassociated) alpha as stored: glTF textures and PNGs use it, and
+    // OIIO would otherwise premultiply on read.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) throw Error(path + ": cannot read image: " + one_line(OIIO::geterror()));
+    const OIIO::ImageSpec spec = in->spec();
+
+    // Size checks before any allocation.
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error(path + ": image has zero size (" +
+                    size_string(spec.width, spec.height) + ", " +
+                    std::to_string(spec.nchannels) + " channels)");
+    if (spec.width > kMaxImageSide || spec.height > kMaxImageSide ||
+        int64_t(spec.width) * int64_t(spec.height) > kMaxImagePixels)
+        throw Error(path + ": image size " + size_string(spec.width, spec.height) +
+                    " is too large (at most 65536 per side and 2^31 pixels)");
+    if (spec.depth > 1) throw Error(path + ": volume images are not supported");
+    if (spec.deep) throw Error(path + ": deep images are not supported");
+
+    const int channels = std::min(spec.nchannels, 4);
+    if (spec.nchannels > 4)
+        warning(path + ": image has " + std::to_string(spec.nchannels) +
+                " channels; reading the first 4 (" + std::string(spec.channel_name(0)) +
+                ", " + std::string(spec.channel_name(1)) + ", " +
+                std::string(spec.channel_name(2)) + ", " +
+                std::string(spec.channel_name(3)) + ")");
+
+    Image img(spec.width, spec.height, channels);
+    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, img.data().data()))
+        throw Error(path + ": cannot read image: " + one_line(in->geterror()));
+    in->close();
+
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            for (int c = 0; c < channels; ++c)
+                if (!std::isfinite(img.at(x, y, c)))
+                    throw Error(path + ": pixel (" + std::to_string(x) + ", " +
+                                std::to_string(y) + ") is not finite");
+
+    // sRGB decoding applies to integer (8/16-bit) data only: float data in a file is
+    // linear already. Alpha (channel 1 of grey+alpha, channel 3 of RGBA) stays linear.
+    if (srgb_to_linear && !spec.format.is_floating_point()) {
+        const int colour = channels == 2 ? 1 : std::min(channels, 3);
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x)
+                for (int c = 0; c < colour; ++c)
+                    if (c != spec.alpha_channel)
+                        img.at(x, y, c) = microsculpt::srgb_to_linear(img.at(x, y, c));
+    }
+    return img;
+}
+
+// ---------------------------------------------------------------------------------------
+// Writing
+
+void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
+               ExrPixelType type) {
+    if (layers.empty()) throw Error(path + ": no layers to write");
+
+    // Validate everything before the file is created.
+    std::set<std::string> names;
+    const Image *first = nullptr;
+    std::string first_name;
+    for (const ExrLayer &layer : layers) {
+        const std::string what = layer.name.empty() ? std::string("beauty layer")
+                                                    : "layer '" + layer.name + "'";
+        if (!layer.image) throw Error(path + ": " + what + " has no image");
+        check_writable_image(path, *layer.image, what);
+        if (!names.insert(layer.name).second) throw Error(path + ": duplicate " + what);
+        if (!first) {
+            first = layer.image;
+            first_name = what;
+        } else if (layer.image->width() != first->width() ||
+                   layer.image->height() != first->height()) {
+            throw Error(path + ": " + what + " is " +
+                        size_string(layer.image->width(), layer.image->height()) +
+                        " but " + first_name + " is " +
+                        size_string(first->width(), first->height()) +
+                        " (all layers must have the same size)");
+        }
+    }
+    const int w = first->width(), h = first->height();
+    const Imf::PixelType pixel_type = type == ExrPixelType::Half ? Imf::HALF : Imf::FLOAT;
+
+    write_atomically(path, [&](const std::string &tmp) {
+        try {
+            Imf::Header header(w, h);
+            header.compression() = Imf::ZIP_COMPRESSION;
+            Imf::FrameBuffer frame_buffer;
+            // Half pixels are converted up front into buffers with the image's own
+            // layout.
+            std::vector<std::vector<Imath::half>> half_pixels(layers.size());
+            for (size_t i = 0; i < layers.size(); ++i) {
+                const Image &img = *layers[i].image;
+                const int n = img.channels();
+                char *base;
+                size_t elem;
+                if (pixel_type == Imf::HALF) {
+                    half_pixels[i].reserve(img.data().size());
+                    for (Float v : img.data()) half_pixels[i].push_back(Imath::half(v));
+                    base = reinterpret_cast<char *>(half_pixels[i].data());
+                    elem = sizeof(Imath::half);
+                } else {
+                    // OpenEXR only reads through the slice pointer when writing.
+                    base = const_cast<char *>(
+                        reinterpret_cast<const char *>(img.data().data()));
+                    elem = sizeof(float);
+                }
+                const std::string prefix =
+                    layers[i].name.empty() ? "" : layers[i].name + ".";
+                const std::vector<std::string> suffixes = exr_channel_suffixes(n);
+                for (int c = 0; c < n; ++c) {
+                    const std::string name = prefix + suffixes[size_t(c)];
+                    header.channels().insert(name, Imf::Channel(pixel_type));
+                    frame_buffer.insert(
+                        name, Imf::Slice(pixel_type, base + size_t(c) * elem,
+                                         elem * size_t(n), elem * size_t(n) * size_t(w)));
+                }
+            }
+            Imf::OutputFile file(tmp.c_str(), header);
+            file.setFrameBuffer(frame_buffer);
+            file.writePixels(h);
+        } catch (const std::exception &e) {
+            throw Error(path +
+                        ": cannot write OpenEXR file: " + one_line(e.what(), tmp, path));
+        }
+    });
+}
+
+void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts) {
+    const std::string ext = file_extension(path);
+    const bool jpeg = ext == ".jpg" || ext == ".jpeg";
+    if (ext != ".png" && !jpeg) throw_unsupported_format(path, ext);
+    check_writable_image(path, image, "image");
+    if (!jpeg && opts.bits != 8 && opts.bits != 16)
+        throw Error(path + ": PNG bit depth must be 8 or 16 (got " +
+                    std::to_string(opts.bits) + ")");
+    if (!std::isfinite(opts.exposure))
+        throw Error(path + ": exposure must be a finite number of stops");
+
+    // Channel layout: grey+alpha (2) and RGBA (4) have alpha last; JPEG drops alpha.
+    const int bits = jpeg ? 8 : opts.bits;
+    const int in_channels = image.channels();
+    const bool has_alpha = in_channels == 2 || in_channels == 4;
+    const int colour = has_alpha ? in_channels - 1 : in_channels;
+    const int out_channels = jpeg && has_alpha ? colour : in_channels;
+    const bool write_alpha = out_channels > colour;
+    const Float scale = std::exp2(opts.exposure);
+    const Float max_code = bits == 8 ? 255.f : 65535.f;
+
+    // Exposure and sRGB for colour only; clamp to [0,1] (NaN → 0); round to nearest.
+    const size_t npixels = size_t(image.width()) * size_t(image.height());
+    std::vector<uint16_t> codes(npixels * size_t(out_channels));
+    const std::vector<Float> &src = image.data();
+    for (size_t p = 0; p < npixels; ++p) {
+        for (int c = 0; c < out_channels; ++c) {
+            const bool is_alpha = write_alpha && c == out_channels - 1;
+            Float v =
+                src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
+            if (!is_alpha) {
+                v *= scale;
+                if (opts.srgb) v = linear_to_srgb(v);
+            }
+            uint16_t code = 0;
+            if (v >= 1.f)
+                code = uint16_t(max_code);
+            else if (v > 0.f)
+                code = uint16_t(v * max_code + 0.5f);
+            codes[p * size_t(out_channels) + size_t(c)] = code;
+        }
+    }
+    std::vector<uint8_t> codes8;
+    if (bits == 8) codes8.assign(codes.begin(), codes.end());
+    const OIIO::TypeDesc format =
+        bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+    const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
+                                   : static_cast<const void *>(codes.data());
+
+    write_atomically(path, [&](const std::string &tmp) {
+        auto fail = [&](const std::string &msg) {
+            throw Error(path + ": cannot write image: " + one_line(msg, tmp, path));
+        };
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) fail(OIIO::geterror());
+        OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
+        switch (out_channels) {
+            case 1: spec.channelnames = {"Y"}; break;
+            case 2: spec.channelnames = {"Y", "A"}; break;
+            case 3: spec.channelnames = {"R", "G", "B"}; break;
+            default: spec.channelnames = {"R", "G", "B", "A"}; break;
+        }
+        spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
+        // Our alpha is straight: stop OIIO from un-premultiplying it.
+        if (write_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
+        spec.attribute("oiio:ColorSpace", opts.srgb ? "sRGB" : "Linear");
+        if (jpeg) spec.attribute("Compression", "jpeg:95");
+        if (!out->open(tmp, spec)) fail(out->geterror());
+        if (!out->write_image(format, pixels)) fail(out->geterror());
+        if (!out->close()) fail(out->geterror());
+    });
+}
+
+void write_image(const std::string &path, const Image &image, const LdrOptions &opts) {
+    const std::string ext = file_extension(path);
+    if (ext == ".exr")
+        write_exr(path, {ExrLayer{"", &image}}, ExrPixelType::Float);
+    else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg")
+        write_ldr(path, image, opts);
+    else
+        throw_unsupported_format(path, ext);
+}
+
+// ---------------------------------------------------------------------------------------
+// Atomic writes
+
+std::string make_temp_path(const std::string &path) {
+    const fs::path target(path);
+    if (target.filename().empty()) throw Error(path + ": not a file name");
+    const fs::path dir = target.parent_path();
+    if (!dir.empty()) {
+        std::error_code ec;
+        fs::file_status st = fs::status(dir, ec);
+        if (!fs::exists(st))
+            throw Error(path + ": cannot write: directory '" + dir.string() +
+                        "' does not exist");
+        if (!fs::is_directory(st))
+            throw Error(path + ": cannot write: '" + dir.string() +
+                        "' is not a directory");
+    }
+    static std::atomic<unsigned long> counter{0};
+    const std::string name =
+        "." + target.stem().string() + ".tmp-" + std::to_string(long(::getpid())) + "-" +
+        std::to_string(counter.fetch_add(1)) + target.extension().string();
+    return (dir / name).string();
+}
+
+void commit_temp_file(const std::string &tmp_path, const std::string &path) {
+    if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        discard_temp_file(tmp_path);
+        throw Error(path + ": cannot write: " + std::strerror(err));
+    }
+}
+
+void discard_temp_file(const std::string &tmp_path) {
+    std::error_code ec;
+    fs::remove(tmp_path, ec);
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,142 @@
+// core/sampler.cpp — the per-pixel sample streams: padded Owen-scrambled Sobol' (Burley
+// 2020, "Practical Hash-based Owen Scrambling"; the semantics of pbrt-v4's
+// PaddedSobolSampler) and an independent PCG32 baseline. Both hand out values that are a
+// pure function of (pixel, sample index, dimension, seed). The Sobol' building blocks live
+// here too: the first two Sobol' dimensions (bit reversal, and the Pascal-triangle
+// generator matrix computed at start-up), the hash-based nested uniform scramble of a
+// 32-bit fraction, and the matching shuffle of the sample index.
+#include "core/sampler.h"
+
+#include <array>
+
+#include "core/rng.h"
+
+namespace microsculpt {
+
+namespace {
+
+/// Tag mixed into the per-dimension seed to derive the index-shuffle seed.
+constexpr uint64_t kIndexShuffleTag = 0x696e646578ULL;  // "index"
+
+uint32_t reverse_bits(uint32_t v) {
+    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
+    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
+    v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
+    return (v >> 16) | (v << 16);
+}
+
+/// Columns of the generator matrix of Sobol' dimension 1, as 32-bit fractions: column j
+/// (the matrix applied to bit j of the index) has digit i (weight 2^−(i+1)) set iff the
+/// binomial coefficient C(j, i) is odd, which by Lucas' theorem is (i & j) == i. This is
+/// the upper-triangular Pascal matrix mod 2 whose first columns are 0x80000000,
+/// 0xc0000000, 0xa0000000, 0xf0000000, 0x88000000, ...
+constexpr std::array<uint32_t, 32> make_sobol_dimension1() {
+    std::array<uint32_t, 32> columns{};
+    for (uint32_t j = 0; j < 32; ++j) {
+        uint32_t c = 0;
+        for (uint32_t i = 0; i <= j; ++i)
+            if ((i & j) == i) c |= 1u << (31 - i);
+        columns[j] = c;
+    }
+    return columns;
+}
+
+constexpr std::array<uint32_t, 32> kSobolDimension1 = make_sobol_dimension1();
+
+/// Burley's hash-based Laine–Karras permutation on bit-reversed values: each step
+/// (adding a seed, x ^= x·even) changes a bit only as a function of the bits below it,
+/// so reversing the bits around it gives a nested uniform (Owen) scramble.
+uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
+    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
+uint32_t hash32(uint64_t h) { return uint32_t(h ^ (h >> 32)); }
+
+/// v / 2^32 rounded toward zero, so a value never moves up into the next stratum (and
+/// never reaches 1).
+Float u32_to_unit_float(uint32_t v) {
+    Float f = Float(v);
+    if (double(f) > double(v)) f = std::nextafter(f, Float(0));
+    return std::min(kOneMinusEpsilon, f * 0x1p-32f);
+}
+
+}  // namespace
+
+uint32_t sobol_u32(uint32_t a, int dimension) {
+    if (dimension == 0) return reverse_bits(a);
+    uint32_t v = 0;
+    for (int j = 0; a != 0; ++j, a >>= 1)
+        if (a & 1u) v ^= kSobolDimension1[j];
+    return v;
+}
+
+uint32_t owen_scramble(uint32_t v, uint32_t seed) {
+    return nested_uniform_scramble(v, seed);
+}
+
+uint32_t nested_uniform_scramble_index(uint32_t index, uint32_t seed) {
+    return nested_uniform_scramble(index, seed);
+}
+
+void Sampler::start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim) {
+    m_pixel = pixel;
+    m_index = index;
+    m_dim = dim;
+}
+
+namespace {
+
+/// The value(s) of one 1D (n = 1) or 2D (n = 2) request at dimension `dim`.
+void stream_values(SamplerKind kind, Vec2i pixel, uint32_t index, uint32_t dim,
+                   uint32_t sampler_seed, int n, Float *out) {
+    if (kind == SamplerKind::Independent) {
+        PCG32 rng;
+        rng.seed(hash(uint32_t(pixel.x), uint32_t(pixel.y), index, sampler_seed), dim);
+        for (int k = 0; k < n; ++k) out[k] = rng.next_float();
+        return;
+    }
+    uint64_t seed = hash(uint32_t(pixel.x), uint32_t(pixel.y), dim, sampler_seed);
+    uint32_t shuffled =
+        nested_uniform_scramble_index(index, hash32(hash(seed, kIndexShuffleTag)));
+    for (int d = 0; d < n; ++d) {
+        uint32_t v = owen_scramble(sobol_u32(shuffled, d), hash32(hash(seed, d)));
+        out[d] = u32_to_unit_float(v);
+    }
+}
+
+}  // namespace
+
+Float Sampler::get_1d() {
+    Float v;
+    stream_values(m_kind, m_pixel, m_index, m_dim, m_seed, 1, &v);
+    m_dim += 1;
+    return v;
+}
+
+Vec2f Sampler::get_2d() {
+    Float v[2];
+    stream_values(m_kind, m_pixel, m_index, m_dim, m_seed, 2, v);
+    m_dim += 2;
+    return Vec2f(v[0], v[1]);
+}
+
+Vec2f Sampler::get_pixel_2d() {
+    // Dimensions 0–1 whatever the current position; the integrator calls this first, right
+    // after start_pixel_sample(p, i, 0), so the stream then continues at dimension 2.
+    Float v[2];
+    stream_values(m_kind, m_pixel, m_index, 0, m_seed, 2, v);
+    m_dim = std::max(m_dim, 2u);
+    return Vec2f(v[0], v[1]);
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,57 @@
+// core/sampler.h — the per-pixel sample streams of the renderer.
+//
+// A Sampler is positioned with start_pixel_sample(pixel, index, dim) and then hands out
+// 1D and 2D values in [0,1). Every value is a pure function of (pixel, sample index,
+// dimension, seed): no state is carried between pixels, so an image does not depend on
+// the thread count, the tile order, or whether a crop window is rendered (DESIGN §7).
+//
+// Kinds:
+//  - SamplerKind::Sobol: padded Owen-scrambled Sobol' (Burley 2020, "Practical hash-based
+//    Owen scrambling"; pbrt-v4 PaddedSobolSampler). Each 1D/2D request uses Sobol'
+//    dimensions 0 (and 1), the sample index shuffled by a per-(pixel, dimension) nested
+//    uniform scramble, and the coordinates Owen-scrambled with a per-(pixel, dimension)
+//    seed. Any spp works; powers of two stratify best.
+//  - SamplerKind::Independent: PCG32 seeded by (pixel, index, seed): the baseline.
+#pragma once
+
+#include <cstdint>
+
+#include "core/math.h"
+
+namespace microsculpt {
+
+enum class SamplerKind { Sobol, Independent };
+
+class Sampler {
+  public:
+    explicit Sampler(SamplerKind kind = SamplerKind::Sobol, uint32_t seed = 0)
+        : m_kind(kind), m_seed(seed) {}
+
+    SamplerKind kind() const { return m_kind; }
+    uint32_t seed() const { return m_seed; }
+
+    /// Positions the stream at sample `index` of `pixel`, dimension `dim`.
+    void start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim = 0);
+    Float get_1d();
+    Vec2f get_2d();
+    /// The sample position inside the pixel (offset in [0,1)²); always dimensions 0–1
+    /// of the stream, so it is the same for every integrator.
+    Vec2f get_pixel_2d();
+
+  private:
+    SamplerKind m_kind;
+    uint32_t m_seed;
+    Vec2i m_pixel{0, 0};
+    uint32_t m_index = 0;
+    uint32_t m_dim = 0;
+};
+
+// Building blocks, exposed for tests.
+/// Sobol' dimension 0 (van der Corput, bit reversal) or 1 of index a, as 32-bit fraction.
+uint32_t sobol_u32(uint32_t a, int dimension);
+/// Owen scrambling of a 32-bit fraction with a hash-based nested uniform scramble.
+uint32_t owen_scramble(uint32_t v, uint32_t seed);
+/// Nested uniform shuffle of an index (Burley's Laine–Karras-style permutation).
+uint32_t nested_uniform_scramble_index(uint32_t index, uint32_t seed);
+
+}  // namespace microsculpt

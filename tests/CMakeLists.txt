@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Statistical helpers shared by the suites (chi² harness).
+file(GLOB MICROSCULPT_STATS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stats/*.cpp)
+add_library(microsculpt_stats STATIC ${MICROSCULPT_STATS_SOURCES})
+target_link_libraries(microsculpt_stats PUBLIC microsculpt_core GTest::gtest)
+target_include_directories(microsculpt_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# core's tests link core alone: that is what keeps Embree out of core.
+file(GLOB MICROSCULPT_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_executable(microsculpt_core_tests ${MICROSCULPT_CORE_TESTS})
+target_link_libraries(microsculpt_core_tests PRIVATE microsculpt_core microsculpt_stats
+                      GTest::gtest_main)
+target_compile_definitions(microsculpt_core_tests PRIVATE
+  MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(microsculpt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+file(GLOB MICROSCULPT_TRACER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracer/*.cpp)
+if(MICROSCULPT_TRACER_TESTS AND TARGET microsculpt_tracer)
+  add_executable(microsculpt_tracer_tests ${MICROSCULPT_TRACER_TESTS})
+  target_link_libraries(microsculpt_tracer_tests PRIVATE microsculpt_tracer microsculpt_stats
+                        GTest::gtest_main)
+  target_compile_definitions(microsculpt_tracer_tests PRIVATE
+    MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(microsculpt_tracer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tracer)
+endif()
+
+# End-to-end tests of the executable (exit codes, messages, no half-written outputs).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+if(TARGET microsculpt)
+add_test(NAME cli COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli
+         --microsculpt=$<TARGET_FILE:microsculpt>)
+set_tests_properties(cli PROPERTIES LABELS cli)
+endif()

@@ -1,0 +1,321 @@
+// tests/core/test_sampler.cpp — the per-pixel sample streams of core/sampler.h: the first
+// two Sobol' dimensions form (0, k, 2)-nets, Owen scrambling and the index shuffle keep
+// that stratification for every pixel and padded dimension, values stay in [0, 1), values
+// are a pure function of (pixel, index, dimension, seed) for both kinds, pixels and
+// dimensions are decorrelated, and Sobol' integrates a smooth 2D function with several
+// times less error than independent samples.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <set>
+#include <vector>
+
+#include "core/rng.h"
+#include "core/sampler.h"
+#include "stats/chi2.h"
+
+namespace microsculpt {
+namespace {
+
+/// Index of the elementary interval of shape 2^a × 2^b that holds the point (x, y), both
+/// 32-bit fractions.
+uint32_t elementary_cell(uint32_t x, uint32_t y, int a, int b) {
+    uint32_t cx = a == 0 ? 0 : x >> (32 - a);
+    uint32_t cy = b == 0 ? 0 : y >> (32 - b);
+    return (cx << b) | cy;
+}
+
+/// True when the 2^k points form a (0, k, 2)-net in base 2: every elementary interval of
+/// every shape 2^a × 2^(k−a) holds exactly one point.
+::testing::AssertionResult is_02_net(const std::vector<std::pair<uint32_t, uint32_t>> &pts,
+                                     int k) {
+    const size_t n = size_t(1) << k;
+    if (pts.size() != n) return ::testing::AssertionFailure() << "wrong point count";
+    for (int a = 0; a <= k; ++a) {
+        std::vector<int> count(n, 0);
+        for (auto [x, y] : pts) ++count[elementary_cell(x, y, a, k - a)];
+        for (size_t c = 0; c < n; ++c)
+            if (count[c] != 1)
+                return ::testing::AssertionFailure()
+                       << "k = " << k << ", shape 2^" << a << " x 2^" << (k - a)
+                       << ": cell " << c << " holds " << count[c] << " points";
+    }
+    return ::testing::AssertionSuccess();
+}
+
+/// A float in [0,1) as a 32-bit fraction (exact: x · 2^32 is an integer below 2^32).
+uint32_t to_fraction(Float x) { return uint32_t(double(x) * 4294967296.0); }
+
+double correlation(const std::vector<double> &a, const std::vector<double> &b) {
+    double ma = 0, mb = 0;
+    for (size_t i = 0; i < a.size(); ++i) { ma += a[i]; mb += b[i]; }
+    ma /= a.size();
+    mb /= b.size();
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        sab += (a[i] - ma) * (b[i] - mb);
+        saa += sqr(a[i] - ma);
+        sbb += sqr(b[i] - mb);
+    }
+    return sab / std::sqrt(saa * sbb);
+}
+
+TEST(Sampler, SobolFirstDimensions) {
+    // Dimension 0 is the van der Corput sequence (bit reversal).
+    EXPECT_EQ(sobol_u32(0, 0), 0u);
+    EXPECT_EQ(sobol_u32(1, 0), 0x80000000u);
+    EXPECT_EQ(sobol_u32(2, 0), 0x40000000u);
+    EXPECT_EQ(sobol_u32(3, 0), 0xc0000000u);
+    EXPECT_EQ(sobol_u32(0x80000000u, 0), 1u);
+    // Dimension 1: the generator columns are the published direction numbers of the
+    // second Sobol' dimension (m = 1, 3, 5, 15, 17, 51, 85, 255).
+    const uint32_t m[8] = {1, 3, 5, 15, 17, 51, 85, 255};
+    for (int j = 0; j < 8; ++j) EXPECT_EQ(sobol_u32(1u << j, 1), m[j] << (31 - j)) << j;
+    // Linearity over GF(2).
+    EXPECT_EQ(sobol_u32(5, 1), sobol_u32(1, 1) ^ sobol_u32(4, 1));
+}
+
+TEST(Sampler, SobolIsA02Net) {
+    for (int k = 1; k <= 14; ++k) {
+        std::vector<std::pair<uint32_t, uint32_t>> pts;
+        for (uint32_t i = 0; i < (1u << k); ++i)
+            pts.emplace_back(sobol_u32(i, 0), sobol_u32(i, 1));
+        EXPECT_TRUE(is_02_net(pts, k));
+    }
+    // Every aligned block of 2^k consecutive indices is a net too (what the index shuffle
+    // relies on).
+    for (int k = 1; k <= 10; ++k)
+        for (uint32_t block : {1u, 3u, 17u, 1000u}) {
+            std::vector<std::pair<uint32_t, uint32_t>> pts;
+            for (uint32_t i = 0; i < (1u << k); ++i) {
+                uint32_t a = (block << k) + i;
+                pts.emplace_back(sobol_u32(a, 0), sobol_u32(a, 1));
+            }
+            EXPECT_TRUE(is_02_net(pts, k)) << "block " << block;
+        }
+}
+
+TEST(Sampler, OwenScramblingPreservesTheNet) {
+    PCG32 rng(99);
+    for (int trial = 0; trial < 8; ++trial) {
+        uint32_t s0 = rng.next_u32(), s1 = rng.next_u32();
+        for (int k = 1; k <= 12; ++k) {
+            std::vector<std::pair<uint32_t, uint32_t>> pts;
+            for (uint32_t i = 0; i < (1u << k); ++i)
+                pts.emplace_back(owen_scramble(sobol_u32(i, 0), s0),
+                                 owen_scramble(sobol_u32(i, 1), s1));
+            EXPECT_TRUE(is_02_net(pts, k));
+        }
+    }
+    // The scramble is a bijection that changes values (not the identity).
+    EXPECT_NE(owen_scramble(0x12345678u, 7u), 0x12345678u);
+}
+
+TEST(Sampler, IndexShuffleMapsPrefixesOntoAlignedBlocks) {
+    PCG32 rng(5);
+    for (int trial = 0; trial < 8; ++trial) {
+        uint32_t seed = rng.next_u32();
+        for (int k = 0; k <= 12; ++k) {
+            std::set<uint32_t> low, high;
+            for (uint32_t i = 0; i < (1u << k); ++i) {
+                uint32_t s = nested_uniform_scramble_index(i, seed);
+                low.insert(s & ((1u << k) - 1));
+                high.insert(k == 0 ? s : s >> k);
+            }
+            EXPECT_EQ(low.size(), size_t(1) << k) << "not a permutation of a block";
+            EXPECT_EQ(high.size(), 1u) << "prefix of length 2^" << k << " spans blocks";
+        }
+    }
+}
+
+TEST(Sampler, ScrambledPixelStreamsAreNets) {
+    for (Vec2i pixel : {Vec2i(0, 0), Vec2i(3, 7), Vec2i(-5, 1200)}) {
+        for (uint32_t dim : {0u, 2u, 5u}) {
+            for (int k = 1; k <= 12; ++k) {
+                Sampler sampler(SamplerKind::Sobol, 42);
+                std::vector<std::pair<uint32_t, uint32_t>> pts;
+                std::vector<int> strata(size_t(1) << k, 0);
+                for (uint32_t i = 0; i < (1u << k); ++i) {
+                    sampler.start_pixel_sample(pixel, i, dim);
+                    Vec2f v = dim == 0 ? sampler.get_pixel_2d() : sampler.get_2d();
+                    pts.emplace_back(to_fraction(v.x), to_fraction(v.y));
+                    Float w = sampler.get_1d();  // the next dimension, 1D
+                    ++strata[to_fraction(w) >> (32 - k)];
+                }
+                EXPECT_TRUE(is_02_net(pts, k)) << "pixel " << pixel.x << "," << pixel.y
+                                               << " dim " << dim;
+                for (int c : strata) ASSERT_EQ(c, 1) << "1D stratification, k = " << k;
+            }
+        }
+    }
+}
+
+TEST(Sampler, ValuesInUnitInterval) {
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+        Sampler s(kind, 3);
+        Float lo = 1, hi = 0;
+        for (int p = 0; p < 64; ++p)
+            for (uint32_t i = 0; i < 256; ++i) {
+                s.start_pixel_sample(Vec2i(p, 2 * p), i);
+                Vec2f a = s.get_pixel_2d();
+                Float b = s.get_1d();
+                Vec2f c = s.get_2d();
+                for (Float v : {a.x, a.y, b, c.x, c.y}) {
+                    ASSERT_GE(v, 0.f);
+                    ASSERT_LT(v, 1.f);
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+            }
+        EXPECT_LT(lo, 1e-3f);
+        EXPECT_GT(hi, 0.999f);
+    }
+}
+
+/// The values of dimensions 0..11 for one (pixel, index) read in the integrator's order:
+/// pixel 2D, then 1D, 2D, 1D, 2D, ...
+std::vector<Float> sequential_values(Sampler &s, Vec2i pixel, uint32_t index) {
+    s.start_pixel_sample(pixel, index, 0);
+    std::vector<Float> v;
+    Vec2f p = s.get_pixel_2d();
+    v.push_back(p.x);
+    v.push_back(p.y);
+    while (v.size() < 12) {
+        v.push_back(s.get_1d());
+        Vec2f q = s.get_2d();
+        v.push_back(q.x);
+        v.push_back(q.y);
+    }
+    return v;
+}
+
+TEST(Sampler, ValuesArePureFunctionsOfPosition) {
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+        Sampler a(kind, 11), b(kind, 11);
+        const Vec2i pixels[3] = {Vec2i(10, 20), Vec2i(11, 20), Vec2i(0, 0)};
+        std::vector<std::vector<Float>> reference;
+        for (Vec2i p : pixels)
+            for (uint32_t i = 0; i < 16; ++i)
+                reference.push_back(sequential_values(a, p, i));
+        // Random access in reverse order, interleaving pixels, on another sampler object.
+        // Entry d of a reference row is dimension d; 2D requests sat at dims 3, 6, 9, and
+        // a 1D request at the first dimension of a 2D one reads the same value.
+        for (int r = int(reference.size()) - 1; r >= 0; --r) {
+            Vec2i p = pixels[r / 16];
+            uint32_t i = uint32_t(r % 16);
+            b.start_pixel_sample(p, i, 2);
+            EXPECT_EQ(b.get_1d(), reference[r][2]);
+            b.start_pixel_sample(p, i, 6);
+            EXPECT_EQ(b.get_1d(), reference[r][6]);
+            b.start_pixel_sample(p, i, 3);
+            Vec2f q = b.get_2d();
+            EXPECT_EQ(q.x, reference[r][3]);
+            EXPECT_EQ(q.y, reference[r][4]);
+            b.start_pixel_sample(p, i, 9);
+            Vec2f t = b.get_2d();
+            EXPECT_EQ(t.x, reference[r][9]);
+            EXPECT_EQ(t.y, reference[r][10]);
+            EXPECT_EQ(b.get_1d(), reference[r][11]);
+            b.start_pixel_sample(p, i, 0);
+            Vec2f px = b.get_2d();
+            EXPECT_EQ(px.x, reference[r][0]);
+            EXPECT_EQ(px.y, reference[r][1]);
+            // get_pixel_2d always reads dimensions 0–1, wherever the stream stands.
+            b.start_pixel_sample(p, i, 7);
+            Vec2f px2 = b.get_pixel_2d();
+            EXPECT_EQ(px2.x, reference[r][0]);
+            EXPECT_EQ(px2.y, reference[r][1]);
+        }
+        // The same position twice in a row gives the same value (no hidden state).
+        a.start_pixel_sample(Vec2i(4, 4), 9, 3);
+        Float first = a.get_1d();
+        a.start_pixel_sample(Vec2i(4, 4), 9, 3);
+        EXPECT_EQ(a.get_1d(), first);
+        // The seed matters.
+        Sampler c(kind, 12);
+        c.start_pixel_sample(Vec2i(4, 4), 9, 3);
+        EXPECT_NE(c.get_1d(), first);
+    }
+}
+
+TEST(Sampler, PixelsAndDimensionsAreDecorrelated) {
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+        Sampler s(kind, 0);
+        const int n = 4096;
+        // Along the sample index: two neighbouring pixels, and two dimensions of one pixel.
+        std::vector<double> a(n), b(n), d0(n), d2(n);
+        for (int i = 0; i < n; ++i) {
+            s.start_pixel_sample(Vec2i(100, 50), uint32_t(i), 0);
+            a[i] = s.get_1d();
+            s.start_pixel_sample(Vec2i(101, 50), uint32_t(i), 0);
+            b[i] = s.get_1d();
+            s.start_pixel_sample(Vec2i(7, 9), uint32_t(i), 0);
+            d0[i] = s.get_2d().x;
+            d2[i] = s.get_2d().x;
+        }
+        // Across pixels at a fixed index: neighbours uncorrelated, values uniform.
+        std::vector<double> row(n), next(n), bins(64, 0), flat(64, n / 64.0);
+        for (int x = 0; x < n; ++x) {
+            s.start_pixel_sample(Vec2i(x, 3), 0, 0);
+            row[x] = s.get_1d();
+            s.start_pixel_sample(Vec2i(x + 1, 3), 0, 0);
+            next[x] = s.get_1d();
+            bins[int(row[x] * 64)] += 1;
+        }
+        double stat = 0;
+        for (int k = 0; k < 64; ++k) stat += sqr(bins[k] - flat[k]) / flat[k];
+        double p_uniform = stats::chi2_survival(stat, 63);
+        // 1/sqrt(4096) = 0.0156 is one standard deviation of a null correlation: 5σ bounds.
+        const double bound = 5.0 / std::sqrt(double(n));
+        double c_pix = correlation(a, b), c_dim = correlation(d0, d2);
+        double c_across = correlation(row, next);
+        std::printf("[sampler] %s: corr(pixel, pixel+1) = %.4f, corr(dim0, dim2) = %.4f, "
+                    "corr across pixels = %.4f, uniformity across pixels p = %.4g\n",
+                    kind == SamplerKind::Sobol ? "sobol" : "independent", c_pix, c_dim,
+                    c_across, p_uniform);
+        EXPECT_LT(std::abs(c_pix), bound);
+        EXPECT_LT(std::abs(c_dim), bound);
+        EXPECT_LT(std::abs(c_across), bound);
+        EXPECT_GT(p_uniform, 1e-3);
+    }
+}
+
+/// Root-mean-square error over 256 pixels of the 64-sample estimate of a Gaussian bump's
+/// integral over [0,1)².
+double gaussian_rms_error(SamplerKind kind) {
+    const double sigma = 0.25, cx = 0.5, cy = 0.45;
+    auto f = [&](Vec2f p) {
+        return std::exp(-(sqr(p.x - cx) + sqr(p.y - cy)) / (2 * sigma * sigma));
+    };
+    auto axis = [&](double c) {
+        double k = 1.0 / (std::sqrt(2.0) * sigma);
+        return std::sqrt(M_PI / 2) * sigma * (std::erf((1 - c) * k) - std::erf(-c * k));
+    };
+    const double exact = axis(cx) * axis(cy);
+    Sampler s(kind, 7);
+    double sum_sq = 0;
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            double est = 0;
+            for (uint32_t i = 0; i < 64; ++i) {
+                s.start_pixel_sample(Vec2i(x, y), i, 0);
+                s.get_pixel_2d();
+                est += f(s.get_2d());
+            }
+            sum_sq += sqr(est / 64 - exact);
+        }
+    return std::sqrt(sum_sq / 256);
+}
+
+TEST(Sampler, SobolBeatsIndependentOnASmoothIntegrand) {
+    double sobol = gaussian_rms_error(SamplerKind::Sobol);
+    double independent = gaussian_rms_error(SamplerKind::Independent);
+    std::printf("[sampler] Gaussian bump, 64 spp x 256 pixels: rms error sobol = %.3e, "
+                "independent = %.3e, ratio = %.1f\n",
+                sobol, independent, independent / sobol);
+    // Measured 9.5 (σ = 0.25); the design asks for "several times": keep a margin.
+    EXPECT_GT(independent / sobol, 6.0);
+}
+
+}  // namespace
+}  // namespace microsculpt

@@ -1,0 +1,280 @@
+// tests/tracer/test_render.cpp — the path tracer against known answers, and its
+// determinism contracts (thread count, crop windows).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/error.h"
+#include "core/procedural.h"
+#include "tracer/embree_scene.h"
+#include "tracer/render.h"
+
+namespace microsculpt {
+namespace {
+
+Scene sphere_scene(const Material &m, std::shared_ptr<const EnvironmentMap> env,
+                   int rings = 64) {
+    Scene s;
+    s.meshes.push_back(make_uv_sphere(1.f, rings, 2 * rings));
+    s.meshes[0].material = 0;
+    s.materials.push_back(m);
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    s.environment = std::move(env);
+    return s;
+}
+
+Camera front_camera() {
+    return Camera::look_at(Vec3f(0, 0, 4), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
+}
+
+double mean(const Image &img, int c = -1) {
+    double s = 0;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            for (int k = 0; k < 3; ++k)
+                if (c < 0 || c == k) s += img.at(x, y, k);
+    return s / (double(img.width()) * img.height() * (c < 0 ? 3 : 1));
+}
+
+/// A lat-long map with a bright soft spot (toward +X+Y) over a dim blue sky.
+std::shared_ptr<EnvironmentMap> hotspot_env() {
+    Image img(64, 32, 3);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 64; ++x) {
+            float dx = float(x) - 16.f, dy = float(y) - 10.f;
+            float spot = 40.f * std::exp(-(dx * dx + dy * dy) / 6.f);
+            img.set_rgb(x, y, Color3f(0.2f, 0.3f, 0.5f) + Color3f(spot, 0.9f * spot, 0.8f * spot));
+        }
+    return std::make_shared<EnvironmentMap>(img);
+}
+
+Material anisotropic_metal() {
+    Material m;
+    m.base_color_factor = Vec4f(0.9f, 0.8f, 0.6f, 1.f);
+    m.metallic_factor = 1.f;
+    m.roughness_factor = 0.4f;
+    m.has_anisotropy = true;
+    m.anisotropy_strength = 0.8f;
+    return m;
+}
+
+bool same_bits(const Image &a, const Image &b) {
+    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
+           std::memcmp(a.data().data(), b.data().data(), a.data().size() * sizeof(Float)) == 0;
+}
+
+TEST(Render, EmbreeHitsKnownTriangle) {
+    Scene s;
+    Mesh m;
+    m.positions = {Vec3f(-1, -1, 0), Vec3f(1, -1, 0), Vec3f(0, 1, 0)};
+    m.normals = {Vec3f(0, 0, 1), Vec3f(0, 0, 1), Vec3f(0, 0, 1)};
+    m.direction = {Vec3f(1, 0, 0), Vec3f(1, 0, 0), Vec3f(1, 0, 0)};
+    m.strength = {1, 1, 1};
+    m.indices = {0, 1, 2};
+    s.meshes.push_back(m);
+    s.instances.push_back(Instance{0, glm::translate(Mat4f(1.f), Vec3f(0, 0, -2)), -1});
+    auto geom = build_world_geometry(s);
+    EmbreeScene bvh(s, geom);
+    RayQuery q;
+    q.o = Vec3f(0.25f, -0.5f, 1.f);
+    q.d = Vec3f(0, 0, -1);
+    bvh.intersect1(q);
+    ASSERT_TRUE(q.hit());
+    EXPECT_NEAR(q.tmax, 3.f, 1e-5f);
+    EXPECT_EQ(q.instance, 0);
+    EXPECT_EQ(q.primitive, 0);
+    // p = (1 − b1 − b2) p0 + b1 p1 + b2 p2 must give the hit point back.
+    Vec3f p = (1 - q.b1 - q.b2) * geom[0].positions[0] + q.b1 * geom[0].positions[1] +
+              q.b2 * geom[0].positions[2];
+    EXPECT_NEAR(p.x, 0.25f, 1e-5f);
+    EXPECT_NEAR(p.y, -0.5f, 1e-5f);
+    RayQuery miss = q;
+    miss.o = Vec3f(5, 5, 1);
+    miss.tmax = kInfinity;
+    miss.instance = -1;
+    bvh.intersect1(miss);
+    EXPECT_FALSE(miss.hit());
+    RayQuery shadow;
+    shadow.o = Vec3f(0, 0, 1);
+    shadow.d = Vec3f(0, 0, -1);
+    shadow.tmax = 2.5f;
+    EXPECT_FALSE(bvh.occluded1(shadow));  // the triangle is at distance 3
+    shadow.tmax = 3.5f;
+    EXPECT_TRUE(bvh.occluded1(shadow));
+    uint8_t blocked[2];
+    RayQuery two[2] = {shadow, shadow};
+    two[0].tmax = 2.5f;
+    bvh.occluded(two, 2, blocked);
+    EXPECT_EQ(blocked[0], 0);
+    EXPECT_EQ(blocked[1], 1);
+}
+
+// A sphere of albedo ρ under a constant environment of radiance 1, direct lighting only:
+// every sphere pixel estimates ∫ f cos dω = ρ (pure Lambert: specular weight 0), and the
+// background is exactly 1.
+TEST(Render, LambertFurnaceGivesAlbedo) {
+    Material m;
+    m.base_color_factor = Vec4f(0.5f, 0.25f, 0.75f, 1.f);
+    m.metallic_factor = 0.f;
+    m.roughness_factor = 1.f;
+    m.specular_factor = 0.f;
+    Scene s = sphere_scene(m, std::make_shared<EnvironmentMap>(EnvironmentMap::constant(Color3f(1.f))));
+    RenderOptions o;
+    o.width = o.height = 48;
+    o.spp = 64;
+    o.max_depth = 1;
+    const Camera cam = front_camera();
+    RenderResult r = render(s, cam, o);
+    // A pixel is inside (outside) the sphere's silhouette when the rays through its four
+    // corners all hit (miss) the unit sphere; the rest mix both and are skipped.
+    auto hits_sphere = [&](Float fx, Float fy) {
+        Ray ray = cam.generate_ray(Vec2f(fx, fy), o.width, o.height);
+        Float b = glm::dot(ray.o, ray.d);
+        return glm::dot(ray.o, ray.o) - b * b < 0.995f;  // margin for the tessellation
+    };
+    auto misses_sphere = [&](Float fx, Float fy) {
+        Ray ray = cam.generate_ray(Vec2f(fx, fy), o.width, o.height);
+        Float b = glm::dot(ray.o, ray.o) - sqr(glm::dot(ray.o, ray.d));
+        return b > 1.001f;
+    };
+    double sum[3] = {0, 0, 0};
+    int n = 0, n_background = 0;
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            Color3f c = r.beauty.rgb(x, y);
+            bool inside = true, outside = true;
+            for (int k = 0; k < 4; ++k) {
+                Float fx = Float(x + (k & 1)), fy = Float(y + (k >> 1));
+                inside = inside && hits_sphere(fx, fy);
+                outside = outside && misses_sphere(fx, fy);
+            }
+            if (outside) {
+                EXPECT_EQ(c, Color3f(1.f)) << x << "," << y;
+                ++n_background;
+            }
+            if (!inside) continue;
+            for (int k = 0; k < 3; ++k) sum[k] += c[k];
+            ++n;
+        }
+    ASSERT_GT(n_background, 300);
+    ASSERT_GT(n, 300);
+    EXPECT_NEAR(sum[0] / n, 0.5, 0.005);
+    EXPECT_NEAR(sum[1] / n, 0.25, 0.0025);
+    EXPECT_NEAR(sum[2] / n, 0.75, 0.0075);
+}
+
+// Environment-only, BSDF-only and MIS estimators agree within their error bars.
+TEST(Render, EnvironmentStrategiesAgree) {
+    Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 32);
+    double means[3][6];
+    const EnvStrategy strategies[3] = {EnvStrategy::Mis, EnvStrategy::LightOnly,
+                                       EnvStrategy::BsdfOnly};
+    for (int k = 0; k < 3; ++k)
+        for (int seed = 0; seed < 6; ++seed) {
+            RenderOptions o;
+            o.width = o.height = 24;
+            o.spp = 32;
+            o.max_depth = 3;
+            o.seed = uint32_t(seed);
+            o.env_strategy = strategies[k];
+            means[k][seed] = mean(render(s, front_camera(), o).beauty);
+        }
+    double mu[3], se[3];
+    for (int k = 0; k < 3; ++k) {
+        double m = 0, v = 0;
+        for (double x : means[k]) m += x;
+        m /= 6;
+        for (double x : means[k]) v += (x - m) * (x - m);
+        mu[k] = m;
+        se[k] = std::sqrt(v / 5 / 6);
+    }
+    for (int k = 1; k < 3; ++k) {
+        double tol = 4.0 * std::sqrt(se[0] * se[0] + se[k] * se[k]) + 1e-4 * mu[0];
+        EXPECT_NEAR(mu[k], mu[0], tol) << "strategy " << k << " se " << se[k];
+    }
+    // MIS must not be noisier than either single strategy by much.
+    EXPECT_LT(se[0], 1.5 * std::min(se[1], se[2]) + 1e-6);
+}
+
+TEST(Render, IdenticalForAnyThreadCount) {
+    Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 24);
+    s.lights.push_back(Light::point(Vec3f(2, 3, 3), Color3f(20.f)));
+    RenderOptions o;
+    o.width = 40;
+    o.height = 30;
+    o.spp = 8;
+    o.aovs = parse_aov_list("all");
+    o.threads = 1;
+    RenderResult a = render(s, front_camera(), o);
+    o.threads = 2;
+    o.tile_size = 7;  // a different tiling too
+    RenderResult b = render(s, front_camera(), o);
+    EXPECT_TRUE(same_bits(a.beauty, b.beauty));
+    for (const auto &kv : a.aovs) EXPECT_TRUE(same_bits(kv.second, b.aovs.at(kv.first))) << kv.first;
+}
+
+TEST(Render, CropEqualsWindowOfFullFrame) {
+    Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 24);
+    RenderOptions o;
+    o.width = 48;
+    o.height = 36;
+    o.spp = 8;
+    RenderResult full = render(s, front_camera(), o);
+    o.crop = CropWindow{13, 5, 40, 31};
+    RenderResult crop = render(s, front_camera(), o);
+    ASSERT_EQ(crop.beauty.width(), 27);
+    ASSERT_EQ(crop.beauty.height(), 26);
+    for (int y = 0; y < 26; ++y)
+        for (int x = 0; x < 27; ++x)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_EQ(crop.beauty.at(x, y, c), full.beauty.at(x + 13, y + 5, c))
+                    << x << "," << y;
+}
+
+TEST(Render, BlackEnvironmentRendersBlack) {
+    Image black(16, 8, 3, 0.f);
+    Scene s = sphere_scene(anisotropic_metal(), std::make_shared<EnvironmentMap>(black), 16);
+    RenderOptions o;
+    o.width = o.height = 16;
+    o.spp = 4;
+    RenderResult r = render(s, front_camera(), o);
+    for (Float v : r.beauty.data()) EXPECT_EQ(v, 0.f);
+}
+
+TEST(Render, SpecularAovIsPartOfBeauty) {
+    Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 24);
+    Material &m = s.materials[0];
+    m.metallic_factor = 0.f;  // a dielectric: beauty = specular + diffuse-first
+    RenderOptions o;
+    o.width = o.height = 32;
+    o.spp = 16;
+    o.aovs = {Aov::Specular};
+    RenderResult r = render(s, front_camera(), o);
+    const Image &spec = r.aovs.at("specular");
+    double sb = mean(r.beauty), ss = mean(spec);
+    EXPECT_GT(ss, 0.0);
+    EXPECT_LT(ss, sb);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x)
+            for (int c = 0; c < 3; ++c) EXPECT_LE(spec.at(x, y, c), r.beauty.at(x, y, c) + 1e-4f);
+}
+
+TEST(Render, RejectsBadOptions) {
+    Scene s = sphere_scene(anisotropic_metal(), nullptr, 8);
+    RenderOptions o;
+    o.width = 0;
+    EXPECT_THROW(render(s, front_camera(), o), Error);
+    o.width = 16;
+    o.height = 16;
+    o.crop = CropWindow{10, 10, 5, 20};
+    EXPECT_THROW(render(s, front_camera(), o), Error);
+    o.crop = CropWindow{};
+    o.spp = 0;
+    EXPECT_THROW(render(s, front_camera(), o), Error);
+}
+
+}  // namespace
+}  // namespace microsculpt

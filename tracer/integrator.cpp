@@ -1,0 +1,238 @@
+// tracer/integrator.cpp — the wavefront-per-tile path tracer (see integrator.h).
+#include "tracer/integrator.h"
+
+#include "core/sampling.h"
+
+namespace microsculpt {
+
+namespace {
+
+constexpr uint32_t kDimsPerVertex = 7;
+constexpr int kRouletteDepth = 3;
+
+struct PathState {
+    int pixel = 0;             ///< index into the tile
+    Color3f throughput{1.f};
+    Color3f spec_weight{0.f};  ///< share of throughput that left vertex 0 specularly
+    Color3f L{0.f}, L_spec{0.f};
+    Float prev_pdf = 0;        ///< BSDF pdf of the ray that reached this vertex
+};
+
+struct ShadowRay {
+    int path = 0;
+    Color3f contrib{0.f}, contrib_spec{0.f};
+};
+
+Color3f safe_div(const Color3f &a, const Color3f &b) {
+    return Color3f(b.x > 0 ? a.x / b.x : 0.f, b.y > 0 ? a.y / b.y : 0.f,
+                   b.z > 0 ? a.z / b.z : 0.f);
+}
+
+bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
+
+}  // namespace
+
+void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
+                 TileAccumulator *acc, RenderStats *stats) {
+    const RenderOptions &opts = ctx.opts;
+    const EnvironmentMap *env = ctx.scene.environment.get();
+    const int tw = x1 - x0, th = y1 - y0, n = tw * th;
+    const bool want_aovs = !opts.aovs.empty();
+    acc->x0 = x0;
+    acc->y0 = y0;
+    acc->width = tw;
+    acc->height = th;
+    acc->beauty.assign(n, Color3f(0.f));
+    acc->specular.assign(n, Color3f(0.f));
+    if (want_aovs) {
+        acc->albedo.assign(n, Color3f(0.f));
+        acc->normal.assign(n, Color3f(0.f));
+        acc->direction.assign(n, Color3f(0.f));
+        acc->uv.assign(n, Vec2f(0.f));
+        acc->depth.assign(n, 0.f);
+        acc->id.assign(n, Vec2i(-1, -1));
+    }
+
+    std::vector<PathState> paths(n);
+    std::vector<RayQuery> rays(n);
+    std::vector<int> active, next_active;
+    std::vector<RayQuery> shadow_queries;
+    std::vector<ShadowRay> shadows;
+    std::vector<uint8_t> blocked;
+    active.reserve(n);
+    next_active.reserve(n);
+    Sampler sampler(opts.sampler, opts.seed);
+    RenderStats local;
+
+    for (int s = 0; s < opts.spp; ++s) {
+        // Camera rays.
+        active.clear();
+        for (int i = 0; i < n; ++i) {
+            Vec2i pixel(x0 + i % tw, y0 + i / tw);
+            sampler.start_pixel_sample(pixel, uint32_t(s), 0);
+            Vec2f film = Vec2f(pixel) + sampler.get_pixel_2d();
+            Ray r = ctx.camera.generate_ray(film, opts.width, opts.height);
+            paths[i] = PathState();
+            paths[i].pixel = i;
+            RayQuery &q = rays[i];
+            q = RayQuery();
+            q.o = r.o;
+            q.d = r.d;
+            active.push_back(i);
+        }
+        local.camera_rays += uint64_t(n);
+
+        for (int depth = 0; !active.empty(); ++depth) {
+            // Intersect all active rays as one batch (compacted copy, then scattered back).
+            {
+                std::vector<RayQuery> batch(active.size());
+                for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
+                ctx.bvh.intersect(batch.data(), batch.size(), depth == 0);
+                for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
+            }
+            shadow_queries.clear();
+            shadows.clear();
+            next_active.clear();
+
+            for (int i : active) {
+                PathState &path = paths[i];
+                const RayQuery &q = rays[i];
+                const Vec2i pixel(x0 + i % tw, y0 + i / tw);
+
+                if (!q.hit()) {
+                    // Escaped: the environment, MIS-weighted against its own sampling.
+                    if (env) {
+                        Color3f Le = env->eval(q.d);
+                        Float w = 1.f;
+                        if (depth > 0) {
+                            if (opts.env_strategy == EnvStrategy::LightOnly)
+                                w = 0.f;
+                            else if (opts.env_strategy == EnvStrategy::Mis)
+                                w = power_heuristic(1, path.prev_pdf, 1, env->pdf(q.d));
+                        }
+                        Color3f c = path.throughput * Le * w;
+                        if (is_finite(c)) {
+                            path.L += c;
+                            path.L_spec += path.spec_weight * Le * w;
+                        }
+                    }
+                    continue;
+                }
+
+                SurfaceInteraction si;
+                compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1,
+                                    q.b2, q.d, &si);
+                if (depth == 0 && want_aovs) {
+                    int k = path.pixel;
+                    acc->albedo[k] += si.bxdf().albedo();
+                    acc->normal[k] += si.ns;
+                    acc->direction[k] += si.groove;
+                    acc->uv[k] += si.uv;
+                    acc->depth[k] += q.tmax;
+                    if (s == 0) acc->id[k] = Vec2i(si.mesh, si.primitive);
+                }
+                if (!is_black(si.emission)) {
+                    path.L += path.throughput * si.emission;
+                    path.L_spec += path.spec_weight * si.emission;
+                }
+                if (depth >= opts.max_depth) continue;
+
+                const BSDF bsdf = si.bsdf();
+                const Vec3f wo = si.wo;
+                sampler.start_pixel_sample(pixel, uint32_t(s), 2 + kDimsPerVertex * depth);
+                const Vec2f u_env = sampler.get_2d();
+                const Float u_lobe = sampler.get_1d();
+                const Vec2f u_dir = sampler.get_2d();
+                const Float u_rr = sampler.get_1d();
+
+                // Adds a shadow ray for light arriving along wi with incident radiance-like
+                // Li and strategy weight w / pdf folded into `scale`.
+                auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float scale,
+                                     Float dist) {
+                    if (glm::dot(wi, si.ng) <= 0) return;
+                    Color3f f = bsdf.eval(wo, wi);
+                    if (is_black(f)) return;
+                    Float cos_i = std::abs(glm::dot(wi, si.ns));
+                    ShadowRay sr;
+                    sr.path = i;
+                    sr.contrib = path.throughput * f * Li * (cos_i * scale);
+                    if (!usable(sr.contrib)) return;
+                    sr.contrib_spec = depth == 0
+                                          ? bsdf.eval_specular(wo, wi) * Li * (cos_i * scale)
+                                          : path.spec_weight * f * Li * (cos_i * scale);
+                    RayQuery sq;
+                    sq.o = offset_ray_origin(si.p, si.ng, wi);
+                    sq.d = wi;
+                    sq.tmax = std::isinf(dist) ? kInfinity : dist * (1.f - 1e-4f);
+                    shadow_queries.push_back(sq);
+                    shadows.push_back(sr);
+                };
+
+                // Next-event estimation: the environment.
+                if (env && opts.env_strategy != EnvStrategy::BsdfOnly) {
+                    if (auto es = env->sample(u_env)) {
+                        Float w = 1.f;
+                        if (opts.env_strategy == EnvStrategy::Mis)
+                            w = power_heuristic(1, es->pdf, 1, bsdf.pdf(wo, es->wi));
+                        if (w > 0) add_light(es->wi, es->L, w / es->pdf, kInfinity);
+                    }
+                }
+                // Next-event estimation: every punctual light (deltas, weight 1).
+                for (const Light &light : ctx.scene.lights)
+                    if (auto ls = sample_light(light, si.p))
+                        add_light(ls->wi, ls->Li, 1.f, ls->dist);
+
+                // BSDF sampling for the continuation.
+                auto bs = bsdf.sample(wo, u_lobe, u_dir);
+                if (!bs || glm::dot(bs->wi, si.ng) <= 0) continue;
+                Float cos_i = std::abs(glm::dot(bs->wi, si.ns));
+                Color3f weight = bs->f * (cos_i / bs->pdf);
+                if (!usable(weight)) continue;
+                if (depth == 0)
+                    path.spec_weight = path.throughput * weight * safe_div(bs->f_specular, bs->f);
+                else
+                    path.spec_weight *= weight;
+                path.throughput *= weight;
+                path.prev_pdf = bs->pdf;
+                if (depth + 1 >= kRouletteDepth) {
+                    Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
+                    if (u_rr < q_rr) continue;
+                    path.throughput /= (1.f - q_rr);
+                    path.spec_weight /= (1.f - q_rr);
+                }
+                RayQuery &nq = rays[i];
+                nq = RayQuery();
+                nq.o = offset_ray_origin(si.p, si.ng, bs->wi);
+                nq.d = bs->wi;
+                next_active.push_back(i);
+            }
+
+            // Shadow rays as one batch.
+            if (!shadow_queries.empty()) {
+                blocked.resize(shadow_queries.size());
+                ctx.bvh.occluded(shadow_queries.data(), shadow_queries.size(), blocked.data());
+                for (size_t k = 0; k < shadows.size(); ++k) {
+                    if (blocked[k]) continue;
+                    PathState &path = paths[shadows[k].path];
+                    path.L += shadows[k].contrib;
+                    path.L_spec += shadows[k].contrib_spec;
+                }
+                local.shadow_rays += shadow_queries.size();
+            }
+            local.bounce_rays += next_active.size();
+            active.swap(next_active);
+        }
+
+        for (int i = 0; i < n; ++i) {
+            acc->beauty[i] += paths[i].L;
+            acc->specular[i] += paths[i].L_spec;
+        }
+    }
+    local.samples = uint64_t(n) * uint64_t(opts.spp);
+    stats->camera_rays += local.camera_rays;
+    stats->bounce_rays += local.bounce_rays;
+    stats->shadow_rays += local.shadow_rays;
+    stats->samples += local.samples;
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,49 @@
+// tracer/integrator.h — the path tracer, one tile at a time (wavefront within a tile).
+//
+// For each sample index the tile's paths advance together: generate all camera rays,
+// intersect them as one array, shade every hit (next-event estimation toward the
+// environment and every punctual light, BSDF sampling for the continuation), trace all
+// shadow rays as one array, repeat with the surviving paths. Ray generation, intersection
+// and shading are separate loops over arrays, so intersection can use packet/stream calls
+// without changing the shading code (DESIGN §7).
+// Estimator: NEE + BSDF sampling combined with the power heuristic for the environment;
+// punctual lights are deltas (NEE only); emissive surfaces are found by BSDF sampling
+// only (weight 1). Russian roulette from the fourth vertex on (q = max(0.05, 1 −
+// max throughput)). max_depth counts surface vertices: 1 = direct lighting only.
+// Sampler dimensions per sample: 0–1 pixel position, then 7 per vertex d starting at
+// 2 + 7d: environment 2D, lobe 1D, direction 2D, roulette 1D, spare 1D.
+#pragma once
+
+#include <vector>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "core/interaction.h"
+#include "tracer/embree_scene.h"
+#include "tracer/render.h"
+
+namespace microsculpt {
+
+struct TracerContext {
+    const Scene &scene;
+    const std::vector<InstanceGeometry> &geometry;
+    const EmbreeScene &bvh;
+    const Camera &camera;
+    const RenderOptions &opts;
+};
+
+/// Per-pixel sums of one tile (row-major over the tile).
+struct TileAccumulator {
+    int x0 = 0, y0 = 0, width = 0, height = 0;
+    std::vector<Color3f> beauty, specular, albedo, normal, direction;
+    std::vector<Vec2f> uv;
+    std::vector<Float> depth;
+    std::vector<Vec2i> id;  ///< (mesh, primitive) of sample 0
+};
+
+/// Renders the pixels [x0, x1) × [y0, y1) of the full frame into *acc; adds ray counts to
+/// *stats.
+void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
+                 TileAccumulator *acc, RenderStats *stats);
+
+}  // namespace microsculpt
