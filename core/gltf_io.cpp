@@ -62,8 +62,10 @@ const std::set<std::string> &supported_extensions() {
     return s;
 }
 
-/// One line: newlines of tinygltf's multi-line messages become "; ".
+/// One line: newlines of tinygltf's multi-line messages become "; ", and a message that
+/// quotes a whole data URI is cut to a readable length.
 std::string one_line(const std::string &s) {
+    constexpr size_t kMaxLength = 400;
     std::string out;
     for (char c : s) {
         if (c == '\r') continue;
@@ -74,6 +76,7 @@ std::string one_line(const std::string &s) {
         out += c;
     }
     while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+    if (out.size() > kMaxLength) out = out.substr(0, kMaxLength) + "...";
     return out;
 }
 
@@ -178,6 +181,14 @@ uint32_t component_to_index(const unsigned char *p, int component_type) {
     }
 }
 
+/// A number from the file as float, clamped to the float range (NaN becomes 0), so that
+/// no conversion overflows.
+float to_float(double v) {
+    if (std::isnan(v)) return 0.f;
+    constexpr double kMax = std::numeric_limits<float>::max();
+    return float(std::clamp(v, -kMax, kMax));
+}
+
 // Reading of extension objects (tinygltf::Value) with type checks.
 const tinygltf::Value *member(const tinygltf::Value &obj, const std::string &key) {
     if (!obj.IsObject() || !obj.Has(key)) return nullptr;
@@ -196,8 +207,8 @@ bool vec2_member(const tinygltf::Value &obj, const std::string &key, Vec2f *out)
     const tinygltf::Value *v = member(obj, key);
     if (!v || !v->IsArray() || v->ArrayLen() != 2) return false;
     if (!v->Get(0).IsNumber() || !v->Get(1).IsNumber()) return false;
-    *out =
-        Vec2f(float(v->Get(0).GetNumberAsDouble()), float(v->Get(1).GetNumberAsDouble()));
+    *out = Vec2f(to_float(v->Get(0).GetNumberAsDouble()),
+                 to_float(v->Get(1).GetNumberAsDouble()));
     return true;
 }
 
@@ -224,20 +235,21 @@ Mat4f local_transform(const tinygltf::Node &node) {
     if (node.matrix.size() == 16) {
         Mat4f m;
         for (int c = 0; c < 4; ++c)
-            for (int r = 0; r < 4; ++r) m[c][r] = float(node.matrix[size_t(c * 4 + r)]);
+            for (int r = 0; r < 4; ++r)
+                m[c][r] = to_float(node.matrix[size_t(c * 4 + r)]);
         return m;
     }
     Mat4f t(1.f), r(1.f), s(1.f);
     if (node.translation.size() == 3)
-        t[3] = Vec4f(float(node.translation[0]), float(node.translation[1]),
-                     float(node.translation[2]), 1.f);
+        t[3] = Vec4f(to_float(node.translation[0]), to_float(node.translation[1]),
+                     to_float(node.translation[2]), 1.f);
     if (node.rotation.size() == 4)
         r = quaternion_matrix(node.rotation[0], node.rotation[1], node.rotation[2],
                               node.rotation[3]);
     if (node.scale.size() == 3) {
-        s[0][0] = float(node.scale[0]);
-        s[1][1] = float(node.scale[1]);
-        s[2][2] = float(node.scale[2]);
+        s[0][0] = to_float(node.scale[0]);
+        s[1][1] = to_float(node.scale[1]);
+        s[2][2] = to_float(node.scale[2]);
     }
     return t * r * s;
 }
@@ -289,6 +301,19 @@ class Loader {
   private:
     [[noreturn]] void fail(const std::string &msg) const {
         throw Error(m_path + ": " + msg);
+    }
+
+    /// An integer member of an extension object (`fallback` when absent); anything but a
+    /// whole number ≥ −1 in int range is an error.
+    int index_member(const tinygltf::Value &obj, const std::string &key, int fallback,
+                     const std::string &what) const {
+        const tinygltf::Value *v = member(obj, key);
+        if (!v) return fallback;
+        double d = v->IsNumber() ? v->GetNumberAsDouble() : 0.5;
+        if (!(d >= -1 && d <= double(std::numeric_limits<int>::max()) &&
+              d == std::floor(d)))
+            fail(what + " is not a valid index");
+        return int(d);
     }
 
     // ---- extensions ----
@@ -424,8 +449,9 @@ class Loader {
         if (transform && transform->IsObject()) {
             vec2_member(*transform, "offset", &ref.offset);
             vec2_member(*transform, "scale", &ref.scale);
-            ref.rotation = Float(number_or(*transform, "rotation", 0.0));
-            ref.texcoord = int(number_or(*transform, "texCoord", texcoord));
+            ref.rotation = to_float(number_or(*transform, "rotation", 0.0));
+            ref.texcoord = index_member(*transform, "texCoord", texcoord,
+                                        "KHR_texture_transform texCoord");
         }
         return ref;
     }
@@ -442,33 +468,33 @@ class Loader {
         m.name = gm.name;
         if (pbr.baseColorFactor.size() == 4)
             m.base_color_factor =
-                Vec4f(float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
-                      float(pbr.baseColorFactor[2]), float(pbr.baseColorFactor[3]));
+                Vec4f(to_float(pbr.baseColorFactor[0]), to_float(pbr.baseColorFactor[1]),
+                      to_float(pbr.baseColorFactor[2]), to_float(pbr.baseColorFactor[3]));
         m.base_color_texture = texture_ref(pbr.baseColorTexture, true);
-        m.metallic_factor = Float(pbr.metallicFactor);
-        m.roughness_factor = Float(pbr.roughnessFactor);
+        m.metallic_factor = to_float(pbr.metallicFactor);
+        m.roughness_factor = to_float(pbr.roughnessFactor);
         m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false);
         const tinygltf::NormalTextureInfo &nt = gm.normalTexture;
         m.normal_texture =
             texture_ref(nt.index, nt.texCoord,
                         extension(nt.extensions, "KHR_texture_transform"), false);
-        m.normal_scale = Float(nt.scale);
+        m.normal_scale = to_float(nt.scale);
         if (gm.emissiveFactor.size() == 3)
             m.emissive_factor =
-                Color3f(float(gm.emissiveFactor[0]), float(gm.emissiveFactor[1]),
-                        float(gm.emissiveFactor[2]));
+                Color3f(to_float(gm.emissiveFactor[0]), to_float(gm.emissiveFactor[1]),
+                        to_float(gm.emissiveFactor[2]));
         m.emissive_texture = texture_ref(gm.emissiveTexture, true);
         if (const tinygltf::Value *es =
                 extension(gm.extensions, "KHR_materials_emissive_strength"))
-            m.emissive_strength = Float(number_or(*es, "emissiveStrength", 1.0));
+            m.emissive_strength = to_float(number_or(*es, "emissiveStrength", 1.0));
         if (const tinygltf::Value *an =
                 extension(gm.extensions, "KHR_materials_anisotropy")) {
             m.has_anisotropy = true;
-            m.anisotropy_strength = Float(number_or(*an, "anisotropyStrength", 0.0));
-            m.anisotropy_rotation = Float(number_or(*an, "anisotropyRotation", 0.0));
+            m.anisotropy_strength = to_float(number_or(*an, "anisotropyStrength", 0.0));
+            m.anisotropy_rotation = to_float(number_or(*an, "anisotropyRotation", 0.0));
             if (const tinygltf::Value *tex = member(*an, "anisotropyTexture")) {
-                int ti = int(number_or(*tex, "index", -1));
-                int tc = int(number_or(*tex, "texCoord", 0));
+                int ti = index_member(*tex, "index", -1, "anisotropyTexture index");
+                int tc = index_member(*tex, "texCoord", 0, "anisotropyTexture texCoord");
                 const tinygltf::Value *ext = member(*tex, "extensions");
                 const tinygltf::Value *tt =
                     ext ? member(*ext, "KHR_texture_transform") : nullptr;
@@ -912,6 +938,9 @@ class Loader {
             visited[size_t(index)] = true;
             const tinygltf::Node &node = m_model.nodes[size_t(index)];
             Mat4f world = parent * local_transform(node);
+            for (int c = 0; c < 4; ++c)
+                if (!is_finite(Vec3f(world[c])) || !std::isfinite(world[c].w))
+                    fail("node " + std::to_string(index) + ": non-finite transform");
             visit_node(index, node, world);
             for (auto c = node.children.rbegin(); c != node.children.rend(); ++c)
                 stack.push_back({*c, world});
@@ -944,7 +973,7 @@ class Loader {
                                    : "camera" + std::to_string(node.camera);
             if (cam.type == "perspective" && cam.perspective.yfov > 0) {
                 m_scene.cameras.push_back(
-                    Camera::from_matrix(world, Float(cam.perspective.yfov), name));
+                    Camera::from_matrix(world, to_float(cam.perspective.yfov), name));
             } else {
                 warning(m_path + ": camera '" + name + "' is " +
                         (cam.type.empty() ? std::string("of no type") : cam.type) +
@@ -953,7 +982,9 @@ class Loader {
         }
         const tinygltf::Value *lp = extension(node.extensions, "KHR_lights_punctual");
         if (lp && member(*lp, "light")) {
-            int li = int(number_or(*lp, "light", -1));
+            int li = index_member(
+                *lp, "light", -1,
+                "node " + std::to_string(index) + " KHR_lights_punctual light");
             if (li < 0 || size_t(li) >= m_model.lights.size())
                 fail("node " + std::to_string(index) + ": light " + std::to_string(li) +
                      " out of range (" + std::to_string(m_model.lights.size()) +
@@ -965,8 +996,9 @@ class Loader {
     void convert_light(const tinygltf::Light &gl, const Mat4f &world, int index) {
         Color3f colour(1.f);
         if (gl.color.size() == 3)
-            colour = Color3f(float(gl.color[0]), float(gl.color[1]), float(gl.color[2]));
-        Color3f intensity = colour * float(gl.intensity);
+            colour = Color3f(to_float(gl.color[0]), to_float(gl.color[1]),
+                             to_float(gl.color[2]));
+        Color3f intensity = colour * to_float(gl.intensity);
         Vec3f pos = Vec3f(world[3]);
         Mat3f lin(world);
         auto unit = [](const Vec3f &v, const Vec3f &fallback) {
@@ -978,8 +1010,8 @@ class Loader {
             light = Light::point(pos, intensity);
         } else if (gl.type == "spot") {
             Vec3f dir = unit(lin * Vec3f(0, 0, -1), Vec3f(0, 0, -1));
-            light = Light::spot(pos, dir, Float(gl.spot.innerConeAngle),
-                                Float(gl.spot.outerConeAngle), intensity);
+            light = Light::spot(pos, dir, to_float(gl.spot.innerConeAngle),
+                                to_float(gl.spot.outerConeAngle), intensity);
         } else if (gl.type == "directional") {
             Vec3f toward = unit(lin * Vec3f(0, 0, 1), Vec3f(0, 0, 1));
             light = Light::directional(toward, intensity);
@@ -1028,15 +1060,15 @@ void route_tinygltf_warnings(const std::string &path, const std::string &warn,
         if (at != std::string::npos) {
             std::string &w = (*image_warnings)[std::atoi(line.c_str() + at + 6)];
             for (const std::string &p : pending) w += (w.empty() ? "" : "; ") + p;
-            w += (w.empty() ? "" : "; ") + line;
+            w += (w.empty() ? "" : "; ") + one_line(line);
             pending.clear();
         } else if (line.compare(0, 5, "File ") == 0) {
             pending.push_back(line);
         } else {
-            warning(path + ": " + line);
+            warning(path + ": " + one_line(line));
         }
     }
-    for (const std::string &p : pending) warning(path + ": " + p);
+    for (const std::string &p : pending) warning(path + ": " + one_line(p));
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 // seam vertices are duplicated (u = 0 and u = 1 carry the same position, bit for bit),
 // collapses poles and the disc centre into one vertex per segment (so every fan triangle
 // gets its own UV and none has zero area), and writes analytic normals, tangents
-// (T = ∂p/∂u made orthogonal to N, w = sign(cross(N, T)·∂p/∂v) as tangent.h defines it)
+// (T = ∂p/∂u made orthogonal to N, w = sign(cross(N, T)·(−∂p/∂v)) as tangent.h defines it)
 // and the UvTangent field (direction = T, strength 1, loaded_* copies).
 #include "core/procedural.h"
 
@@ -34,7 +34,7 @@ Vec3f fallback_tangent(const Vec3f &n) {
 Vec4f analytic_tangent(const SurfacePoint &s) {
     Vec3f t;
     if (!project_to_tangent_plane(s.dpdu, s.n, &t)) t = fallback_tangent(s.n);
-    Float w = glm::dot(glm::cross(s.n, t), s.dpdv) < 0 ? -1.f : 1.f;
+    Float w = glm::dot(glm::cross(s.n, t), s.dpdv) > 0 ? -1.f : 1.f;
     return Vec4f(t, w);
 }
 

@@ -22,8 +22,7 @@ uint32_t reverse_bits(uint32_t v) {
     v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
     v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
     v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
-    v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
-    return (v >> 16) | (v << 16);
+    return __builtin_bswap32(v);
 }
 
 /// Columns of the generator matrix of Sobol' dimension 1, as 32-bit fractions: column j
@@ -44,6 +43,23 @@ constexpr std::array<uint32_t, 32> make_sobol_dimension1() {
 
 constexpr std::array<uint32_t, 32> kSobolDimension1 = make_sobol_dimension1();
 
+/// The same matrix applied a byte at a time: entry [k][b] is the XOR of the columns
+/// selected by the bits of byte value b at byte position k (4 lookups per point instead
+/// of one XOR per index bit).
+using SobolByteTables = std::array<std::array<uint32_t, 256>, 4>;
+constexpr SobolByteTables make_sobol_byte_tables() {
+    SobolByteTables t{};
+    for (int k = 0; k < 4; ++k)
+        for (uint32_t b = 0; b < 256; ++b) {
+            uint32_t v = 0;
+            for (int j = 0; j < 8; ++j)
+                if (b & (1u << j)) v ^= kSobolDimension1[8 * k + j];
+            t[k][b] = v;
+        }
+    return t;
+}
+constexpr SobolByteTables kSobolDimension1Bytes = make_sobol_byte_tables();
+
 /// Burley's hash-based Laine–Karras permutation on bit-reversed values: each step
 /// (adding a seed, x ^= x·even) changes a bit only as a function of the bits below it,
 /// so reversing the bits around it gives a nested uniform (Owen) scramble.
@@ -60,24 +76,16 @@ uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
     return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
 
-uint32_t hash32(uint64_t h) { return uint32_t(h ^ (h >> 32)); }
-
-/// v / 2^32 rounded toward zero, so a value never moves up into the next stratum (and
-/// never reaches 1).
-Float u32_to_unit_float(uint32_t v) {
-    Float f = Float(v);
-    if (double(f) > double(v)) f = std::nextafter(f, Float(0));
-    return std::min(kOneMinusEpsilon, f * 0x1p-32f);
-}
+/// The top 24 bits of v as a float in [0,1): exact (floats hold 24 bits), so a value never
+/// moves up into the next stratum and never reaches 1.
+Float u32_to_unit_float(uint32_t v) { return Float(v >> 8) * 0x1p-24f; }
 
 }  // namespace
 
 uint32_t sobol_u32(uint32_t a, int dimension) {
     if (dimension == 0) return reverse_bits(a);
-    uint32_t v = 0;
-    for (int j = 0; a != 0; ++j, a >>= 1)
-        if (a & 1u) v ^= kSobolDimension1[j];
-    return v;
+    return kSobolDimension1Bytes[0][a & 0xffu] ^ kSobolDimension1Bytes[1][(a >> 8) & 0xffu] ^
+           kSobolDimension1Bytes[2][(a >> 16) & 0xffu] ^ kSobolDimension1Bytes[3][a >> 24];
 }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) {
@@ -92,40 +100,42 @@ void Sampler::start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim) {
     m_pixel = pixel;
     m_index = index;
     m_dim = dim;
+    m_pixel_hash = hash(uint32_t(pixel.x), uint32_t(pixel.y), m_seed);
 }
 
 namespace {
 
-/// The value(s) of one 1D (n = 1) or 2D (n = 2) request at dimension `dim`.
-void stream_values(SamplerKind kind, Vec2i pixel, uint32_t index, uint32_t dim,
-                   uint32_t sampler_seed, int n, Float *out) {
+/// The value(s) of one 1D (n = 1) or 2D (n = 2) request at dimension `dim`;
+/// `pixel_hash` = hash(pixel.x, pixel.y, sampler seed).
+void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index, uint32_t dim, int n,
+                   Float *out) {
     if (kind == SamplerKind::Independent) {
         PCG32 rng;
-        rng.seed(hash(uint32_t(pixel.x), uint32_t(pixel.y), index, sampler_seed), dim);
+        rng.seed(hash_combine(pixel_hash, index), dim);
         for (int k = 0; k < n; ++k) out[k] = rng.next_float();
         return;
     }
-    uint64_t seed = hash(uint32_t(pixel.x), uint32_t(pixel.y), dim, sampler_seed);
-    uint32_t shuffled =
-        nested_uniform_scramble_index(index, hash32(hash(seed, kIndexShuffleTag)));
-    for (int d = 0; d < n; ++d) {
-        uint32_t v = owen_scramble(sobol_u32(shuffled, d), hash32(hash(seed, d)));
-        out[d] = u32_to_unit_float(v);
-    }
+    // One 64-bit hash per request; its halves and a remix seed the three scrambles.
+    uint64_t seed = hash_combine(pixel_hash, dim);
+    uint64_t seed2 = mix_bits(seed ^ kIndexShuffleTag);
+    uint32_t shuffled = nested_uniform_scramble_index(index, uint32_t(seed2));
+    const uint32_t dim_seed[2] = {uint32_t(seed), uint32_t(seed >> 32)};
+    for (int d = 0; d < n; ++d)
+        out[d] = u32_to_unit_float(owen_scramble(sobol_u32(shuffled, d), dim_seed[d]));
 }
 
 }  // namespace
 
 Float Sampler::get_1d() {
     Float v;
-    stream_values(m_kind, m_pixel, m_index, m_dim, m_seed, 1, &v);
+    stream_values(m_kind, m_pixel_hash, m_index, m_dim, 1, &v);
     m_dim += 1;
     return v;
 }
 
 Vec2f Sampler::get_2d() {
     Float v[2];
-    stream_values(m_kind, m_pixel, m_index, m_dim, m_seed, 2, v);
+    stream_values(m_kind, m_pixel_hash, m_index, m_dim, 2, v);
     m_dim += 2;
     return Vec2f(v[0], v[1]);
 }
@@ -134,7 +144,7 @@ Vec2f Sampler::get_pixel_2d() {
     // Dimensions 0–1 whatever the current position; the integrator calls this first, right
     // after start_pixel_sample(p, i, 0), so the stream then continues at dimension 2.
     Float v[2];
-    stream_values(m_kind, m_pixel, m_index, 0, m_seed, 2, v);
+    stream_values(m_kind, m_pixel_hash, m_index, 0, 2, v);
     m_dim = std::max(m_dim, 2u);
     return Vec2f(v[0], v[1]);
 }

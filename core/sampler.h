@@ -44,6 +44,7 @@ class Sampler {
     Vec2i m_pixel{0, 0};
     uint32_t m_index = 0;
     uint32_t m_dim = 0;
+    uint64_t m_pixel_hash = 0;  ///< hash(pixel, seed), set by start_pixel_sample
 };
 
 // Building blocks, exposed for tests.

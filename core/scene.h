@@ -36,7 +36,7 @@ struct Scene {
 
     /// World-space bounds of all instances.
     Bounds3f bounds() const;
-    /// The material of a mesh (a default grey dielectric when mesh.material < 0).
+    /// The material of a mesh (default_material() when mesh.material < 0).
     const Material &material_of(const Mesh &mesh) const;
     /// Index of the camera with that name, or −1.
     int find_camera(const std::string &name) const;

@@ -80,7 +80,7 @@ std::vector<Vec4f> generate_tangents(const std::vector<Vec3f> &positions,
         Float len2 = glm::dot(tu, tu);
         if (len2 > 1e-20f && std::isfinite(len2)) {
             t = tu * (1.f / std::sqrt(len2));
-            Float w = glm::dot(glm::cross(n, t), dpdv[v]) < 0 ? -1.f : 1.f;
+            Float w = glm::dot(glm::cross(n, t), dpdv[v]) > 0 ? -1.f : 1.f;
             out[v] = Vec4f(t, w);
         } else {
             out[v] = Vec4f(arbitrary_tangent(n), 1.f);

@@ -4,7 +4,11 @@
 // construction, so that "bake = inverse(render)" holds (MikkTSpace contract).
 // generate_tangents: per-vertex tangents from the UV gradient ∂p/∂u of the adjacent
 // triangles (area-weighted accumulation of ∂p/∂u and ∂p/∂v), Gram–Schmidt against the
-// vertex normal, handedness w = sign(dot(cross(N, T), ∂p/∂v)) so that B = cross(N, T)·w.
+// vertex normal, handedness w = sign(dot(cross(N, T), −∂p/∂v)) so that B = cross(N, T)·w
+// points toward DECREASING v. glTF's v runs down the image, so B is "up in the texture",
+// the +Y of glTF normal maps and of KHR_materials_anisotropy directions; this is what
+// MikkTSpace computes in the flipped (OpenGL) v that glTF exporters use, and what the
+// Khronos sample files carry (w = +1 for an unmirrored map).
 // Triangles with degenerate UVs contribute nothing; a vertex left without a tangent gets
 // a stable arbitrary one orthogonal to N (w = +1).
 #pragma once

@@ -323,9 +323,10 @@ TEST(GltfIo, UnitQuadLoads) {
                   Vec3f(q.pos[3 * i], q.pos[3 * i + 1], q.pos[3 * i + 2]));
         EXPECT_EQ(m.normals[i], Vec3f(0, 0, 1));
         EXPECT_EQ(m.uv0[i], Vec2f(q.uv[2 * i], q.uv[2 * i + 1]));
-        // Generated tangent: ∂p/∂u = +X, B = cross(N, T) = +Y = ∂p/∂v → w = +1.
+        // Generated tangent: ∂p/∂u = +X; this quad's v grows along +Y, so B (toward
+        // decreasing v, tangent.h) is −Y = −cross(N, T) → w = −1.
         EXPECT_NEAR(glm::length(Vec3f(m.tangents[i]) - Vec3f(1, 0, 0)), 0.f, 1e-6f);
-        EXPECT_EQ(m.tangents[i].w, 1.f);
+        EXPECT_EQ(m.tangents[i].w, -1.f);
         EXPECT_NEAR(glm::length(m.direction[i] - Vec3f(1, 0, 0)), 0.f, 1e-6f);
         EXPECT_EQ(m.strength[i], 1.f);
     }
@@ -783,11 +784,12 @@ TEST(GltfIo, MaterialFactorsAndTexturesPerColourSpace) {
     EXPECT_FALSE(nrm.nearest);
     EXPECT_EQ(nrm.wrap_s, WrapMode::Repeat);
     // The anisotropy texture drives the field: RG = (128, 64)/255·2 − 1 in (T, B) with
-    // T = +X, B = +Y (generated), strength multiplier = B channel = 1.
+    // T = +X, B = −Y (generated; the quad's v grows along +Y), strength multiplier =
+    // B channel = 1.
     const Mesh &mesh = s.meshes.at(0);
     EXPECT_EQ(mesh.field_source, FieldSource::KhrAnisotropy);
     Vec2f d = glm::normalize(Vec2f(128 / 255.f * 2 - 1, 64 / 255.f * 2 - 1));
-    Vec3f groove = glm::cross(Vec3f(d.x, d.y, 0), Vec3f(0, 0, 1));
+    Vec3f groove = glm::cross(Vec3f(d.x, -d.y, 0), Vec3f(0, 0, 1));
     for (size_t i = 0; i < mesh.vertex_count(); ++i) {
         EXPECT_NEAR(std::abs(glm::dot(mesh.direction[i], groove)), 1.f, 1e-5f);
         EXPECT_FLOAT_EQ(mesh.strength[i], 1.f);

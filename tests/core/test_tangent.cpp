@@ -52,7 +52,7 @@ TEST(Tangent, AffineUvsGiveExactDpduAndHandedness) {
     Vec3f dpdv = inv[1][0] * ex + inv[1][1] * ey;
     Vec3f t_expected = glm::normalize(dpdu);
     Vec3f n = g.normals[0];
-    Float w_expected = glm::dot(glm::cross(n, t_expected), dpdv) < 0 ? -1.f : 1.f;
+    Float w_expected = glm::dot(glm::cross(n, t_expected), dpdv) > 0 ? -1.f : 1.f;
 
     std::vector<Vec4f> t = generate_tangents(g.positions, g.normals, g.uvs, g.indices);
     ASSERT_EQ(t.size(), g.positions.size());
@@ -72,23 +72,26 @@ TEST(Tangent, AffineUvsGiveExactDpduAndHandedness) {
 }
 
 TEST(Tangent, AxisAlignedGridHandedness) {
-    // XY plane, N = +Z, uv = (x, y): T = +X and B = cross(N, T) = +Y = ∂p/∂v, so w = +1.
+    // XY plane, N = +Z, uv = (x, y) (v growing up the plane: a mirrored map in glTF's
+    // v-down convention): T = +X and B must point toward decreasing v, −Y = −cross(N, T),
+    // so w = −1.
     glm::mat2 id(1.f);
     Grid g = make_grid(3, Vec3f(0), Vec3f(1, 0, 0), Vec3f(0, 1, 0), id, Vec2f(0));
     for (const Vec4f &t : generate_tangents(g.positions, g.normals, g.uvs, g.indices)) {
         EXPECT_NEAR(t.x, 1.f, 1e-6f);
         EXPECT_NEAR(t.y, 0.f, 1e-6f);
-        EXPECT_EQ(t.w, 1.f);
+        EXPECT_EQ(t.w, -1.f);
     }
-    // v mirrored (v = −y): T stays +X but ∂p/∂v = −Y, so w = −1.
+    // v = −y (the ordinary glTF map: the image's top row at the top of the plane): T stays
+    // +X, B = cross(N, T) = +Y points toward decreasing v, so w = +1.
     glm::mat2 vflip(Vec2f(1, 0), Vec2f(0, -1));
     Grid gv = make_grid(3, Vec3f(0), Vec3f(1, 0, 0), Vec3f(0, 1, 0), vflip, Vec2f(0, 1));
     for (const Vec4f &t :
          generate_tangents(gv.positions, gv.normals, gv.uvs, gv.indices)) {
         EXPECT_NEAR(t.x, 1.f, 1e-6f);
-        EXPECT_EQ(t.w, -1.f);
+        EXPECT_EQ(t.w, 1.f);
         Vec3f b = glm::cross(Vec3f(0, 0, 1), Vec3f(t)) * t.w;
-        EXPECT_NEAR(b.y, -1.f, 1e-6f);
+        EXPECT_NEAR(b.y, 1.f, 1e-6f);
     }
 }
 
