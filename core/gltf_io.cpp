@@ -5,8 +5,6 @@
 // and the initialisation of each mesh's direction field in DESIGN §4's order.
 #include "core/gltf_io.h"
 
-#include <tiny_gltf.h>
-
 #include <array>
 #include <cctype>
 #include <cstring>
@@ -19,32 +17,10 @@
 
 #include "core/error.h"
 #include "core/field.h"
+#include "core/gltf_source.h"
 #include "core/tangent.h"
 
 namespace microsculpt {
-
-/// The parsed glTF document behind a Scene, kept whole so that export can write the input
-/// back with the edits.
-struct GltfSource {
-    tinygltf::Model model;
-    std::string base_dir;  ///< directory of the file (external buffers and images)
-    bool binary = false;   ///< loaded from a .glb
-    /// (glTF mesh, primitive) of each Scene::meshes entry.
-    struct PrimitiveRef {
-        int mesh = -1;
-        int primitive = -1;
-    };
-    std::vector<PrimitiveRef> primitives;
-    /// Scene mesh index of every [glTF mesh][primitive], −1 when the primitive was
-    /// skipped.
-    std::vector<std::vector<int>> scene_mesh;
-    /// (glTF texture, sRGB-decoded) of each Scene::textures entry.
-    struct TextureKey {
-        int texture = -1;
-        bool srgb = false;
-    };
-    std::vector<TextureKey> textures;
-};
 
 namespace {
 

@@ -1,0 +1,31 @@
+// core/gltf_export.h — writing a Scene back to glTF 2.0 with its direction field.
+//
+// save_gltf writes the input scene (Scene::source, the parsed document) with the edits
+// (DESIGN §6): for every mesh whose field was edited (or came from _MICROSCULPT_DIRECTION)
+// it adds TANGENT (the frame the field was baked against), _MICROSCULPT_DIRECTION (VEC3
+// float, groove, local space) and _MICROSCULPT_STRENGTH (SCALAR float), and gives its
+// material KHR_materials_anisotropy with a baked anisotropy texture (written beside the
+// .gltf, or embedded in a .glb); a material shared by primitives with different fields is
+// duplicated. Meshes whose field is unedited KHR data are written as they were, so the
+// export renders exactly like the scene it came from. extensionsUsed lists what is used.
+// A scene without a source (generated in memory) is written as a new document.
+// .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are written
+// atomically; errors throw microsculpt::Error naming the path.
+#pragma once
+
+#include <string>
+
+#include "core/scene.h"
+
+namespace microsculpt {
+
+struct GltfExportOptions {
+    int texture_size = 1024;  ///< side of the baked anisotropy textures
+    int supersample = 2;      ///< k×k samples per texel when baking
+    int padding = 16;         ///< chart dilation in texels
+};
+
+void save_gltf(const Scene &scene, const std::string &path,
+               const GltfExportOptions &opts = {});
+
+}  // namespace microsculpt
