@@ -16,6 +16,7 @@ struct DemoArgs {
     int spp = 64;
     std::string res = "640x360";
     int threads = 0;
+    float exposure = -1.5f;  ///< the studio map is bright: PNG output is 1.5 stops down
 };
 
 int run_demo(const DemoArgs &a) {
@@ -40,7 +41,7 @@ int run_demo(const DemoArgs &a) {
     std::string png = (std::filesystem::path(a.out_dir) / "render.png").string();
     write_render(exr, r, 0);
     RenderResult beauty_only{r.beauty, {}, r.stats};
-    write_render(png, beauty_only, 0);
+    write_render(png, beauty_only, a.exposure);
     std::printf("wrote %s (beauty + AOVs) and %s\n%s\n", exr.c_str(), png.c_str(),
                 format_stats(r.stats).c_str());
     return 0;
@@ -56,6 +57,7 @@ void register_demo(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--res", args->res, "resolution WxH (default 640x360)");
     sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    sub->add_option("--exposure", args->exposure, "PNG exposure in stops (default -1.5)");
     sub->callback([run, args] { *run = [args] { return run_demo(*args); }; });
 }
 

@@ -105,6 +105,12 @@ Color3f GltfBxDF::eval_specular(const Vec3f &wo, const Vec3f &wi) const {
     return eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, wi).specular;
 }
 
+Color3f GltfBxDF::eval(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular) const {
+    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, wi);
+    *f_specular = l.specular;
+    return finite_or_black(l.specular + l.diffuse);
+}
+
 Float GltfBxDF::spec_probability(const Vec3f &wo) const {
     // Approximate lobe weights at wo, using cosθo in place of the unknown wo·wm.
     Float c = std::clamp(wo.z, 0.f, 1.f);
@@ -173,6 +179,13 @@ Color3f BSDF::eval_specular(const Vec3f &wo, const Vec3f &wi) const {
     Vec3f lo = m_frame.to_local(wo), li = m_frame.to_local(wi);
     if (!upper(lo) || !upper(li)) return Color3f(0.f);
     return m_bxdf.eval_specular(lo, li);
+}
+
+Color3f BSDF::eval(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular) const {
+    Vec3f lo = m_frame.to_local(wo), li = m_frame.to_local(wi);
+    *f_specular = Color3f(0.f);
+    if (!upper(lo) || !upper(li)) return Color3f(0.f);
+    return m_bxdf.eval(lo, li, f_specular);
 }
 
 std::optional<BSDFSample> BSDF::sample(const Vec3f &wo, Float u_lobe, Vec2f u) const {

@@ -51,6 +51,8 @@ class GltfBxDF {
     Color3f eval(const Vec3f &wo, const Vec3f &wi) const;
     /// The specular lobe's part of eval().
     Color3f eval_specular(const Vec3f &wo, const Vec3f &wi) const;
+    /// eval() and, in *f_specular, its specular part, computed once.
+    Color3f eval(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular) const;
     /// u_lobe chooses the lobe, u the direction.
     std::optional<BSDFSample> sample(const Vec3f &wo, Float u_lobe, Vec2f u) const;
     Float pdf(const Vec3f &wo, const Vec3f &wi) const;
@@ -78,6 +80,7 @@ class BSDF {
 
     Color3f eval(const Vec3f &wo, const Vec3f &wi) const;
     Color3f eval_specular(const Vec3f &wo, const Vec3f &wi) const;
+    Color3f eval(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular) const;
     std::optional<BSDFSample> sample(const Vec3f &wo, Float u_lobe, Vec2f u) const;
     Float pdf(const Vec3f &wo, const Vec3f &wi) const;
 

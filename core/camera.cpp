@@ -35,18 +35,21 @@ void Camera::basis(Vec3f *right, Vec3f *true_up, Vec3f *forward) const {
     *forward = f;
 }
 
-Ray Camera::generate_ray(Vec2f film, int width, int height) const {
-    Vec3f r, u, f;
-    basis(&r, &u, &f);
+CameraFrame Camera::frame(int width, int height) const {
+    CameraFrame cf;
+    cf.eye = eye;
+    basis(&cf.right, &cf.up, &cf.forward);
     Float tan_half = std::tan(0.5f * yfov);
-    Float aspect = Float(width) / Float(height);
+    cf.scale_x = tan_half * Float(width) / Float(height);
+    cf.scale_y = tan_half;
+    cf.inv_width = 1.f / Float(width);
+    cf.inv_height = 1.f / Float(height);
+    return cf;
+}
+
+Ray Camera::generate_ray(Vec2f film, int width, int height) const {
     // Normalised device coordinates: x right, y up, in [−1, 1].
-    Float sx = (2.f * film.x / Float(width) - 1.f) * tan_half * aspect;
-    Float sy = (1.f - 2.f * film.y / Float(height)) * tan_half;
-    Ray ray;
-    ray.o = eye;
-    ray.d = glm::normalize(f + sx * r + sy * u);
-    return ray;
+    return frame(width, height).generate_ray(film);
 }
 
 bool Camera::project(const Vec3f &p, int width, int height, Vec2f *film, Float *depth) const {

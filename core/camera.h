@@ -14,6 +14,22 @@
 
 namespace microsculpt {
 
+/// A camera's basis precomputed for one image size: generate_ray without the per-ray
+/// normalisations (what the renderer uses per tile).
+struct CameraFrame {
+    Vec3f eye, right, up, forward;
+    Float scale_x = 1, scale_y = 1;  ///< tan(yfov/2)·aspect and tan(yfov/2)
+    Float inv_width = 1, inv_height = 1;
+    Ray generate_ray(Vec2f film) const {
+        Float sx = (2.f * film.x * inv_width - 1.f) * scale_x;
+        Float sy = (1.f - 2.f * film.y * inv_height) * scale_y;
+        Ray ray;
+        ray.o = eye;
+        ray.d = glm::normalize(forward + sx * right + sy * up);
+        return ray;
+    }
+};
+
 struct Camera {
     std::string name;
     Vec3f eye{0, 0, 3}, target{0, 0, 0}, up{0, 1, 0};
@@ -23,6 +39,8 @@ struct Camera {
     /// The camera placed at the origin of `to_world` looking down its −Z with +Y up.
     static Camera from_matrix(const Mat4f &to_world, Float yfov, const std::string &name = "");
 
+    /// The precomputed basis for a width × height image.
+    CameraFrame frame(int width, int height) const;
     /// Primary ray through film position `film` (pixels, (0,0) top-left corner of the
     /// image); the direction is unit.
     Ray generate_ray(Vec2f film, int width, int height) const;

@@ -54,7 +54,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     }
 
     std::vector<PathState> paths(n);
-    std::vector<RayQuery> rays(n);
+    std::vector<RayQuery> rays(n), batch;
     std::vector<int> active, next_active;
     std::vector<RayQuery> shadow_queries;
     std::vector<ShadowRay> shadows;
@@ -62,6 +62,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     active.reserve(n);
     next_active.reserve(n);
     Sampler sampler(opts.sampler, opts.seed);
+    const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
 
     for (int s = 0; s < opts.spp; ++s) {
@@ -71,7 +72,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             Vec2i pixel(x0 + i % tw, y0 + i / tw);
             sampler.start_pixel_sample(pixel, uint32_t(s), 0);
             Vec2f film = Vec2f(pixel) + sampler.get_pixel_2d();
-            Ray r = ctx.camera.generate_ray(film, opts.width, opts.height);
+            Ray r = camera.generate_ray(film);
             paths[i] = PathState();
             paths[i].pixel = i;
             RayQuery &q = rays[i];
@@ -84,12 +85,10 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
 
         for (int depth = 0; !active.empty(); ++depth) {
             // Intersect all active rays as one batch (compacted copy, then scattered back).
-            {
-                std::vector<RayQuery> batch(active.size());
-                for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
-                ctx.bvh.intersect(batch.data(), batch.size(), depth == 0);
-                for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
-            }
+            batch.resize(active.size());
+            for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
+            ctx.bvh.intersect(batch.data(), batch.size(), depth == 0);
+            for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
             shadow_queries.clear();
             shadows.clear();
             next_active.clear();
@@ -150,16 +149,16 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float scale,
                                      Float dist) {
                     if (glm::dot(wi, si.ng) <= 0) return;
-                    Color3f f = bsdf.eval(wo, wi);
+                    Color3f f_spec;
+                    Color3f f = bsdf.eval(wo, wi, &f_spec);
                     if (is_black(f)) return;
                     Float cos_i = std::abs(glm::dot(wi, si.ns));
                     ShadowRay sr;
                     sr.path = i;
                     sr.contrib = path.throughput * f * Li * (cos_i * scale);
                     if (!usable(sr.contrib)) return;
-                    sr.contrib_spec = depth == 0
-                                          ? bsdf.eval_specular(wo, wi) * Li * (cos_i * scale)
-                                          : path.spec_weight * f * Li * (cos_i * scale);
+                    sr.contrib_spec = depth == 0 ? f_spec * Li * (cos_i * scale)
+                                                 : path.spec_weight * f * Li * (cos_i * scale);
                     RayQuery sq;
                     sq.o = offset_ray_origin(si.p, si.ng, wi);
                     sq.d = wi;

@@ -167,3 +167,32 @@ def test_demo(exe, tmp_path):
     for name in ("scene/demo.gltf", "scene/demo.bin", "scene/studio.exr", "render.png",
                  "render.exr"):
         assert (tmp_path / "demo" / name).exists(), name
+
+
+def write_pfm(path, width, height, value_fn):
+    """A little-endian colour PFM (which OpenImageIO reads), rows stored bottom-up."""
+    rows = []
+    for y in reversed(range(height)):
+        for x in range(width):
+            rows.append(struct.pack("<fff", *value_fn(x, y)))
+    path.write_bytes(f"PF\n{width} {height}\n-1.0\n".encode() + b"".join(rows))
+    return path
+
+
+def test_nan_texel_in_environment_is_rejected(exe, tmp_path):
+    scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
+    env = write_pfm(tmp_path / "nan_env.pfm", 8, 4,
+                    lambda x, y: (math.nan, 0, 0) if (x, y) == (3, 1) else (1, 1, 1))
+    out = tmp_path / "o.exr"
+    r = run(exe, "render", scene, "--env", env, "-o", out)
+    assert_clean_failure(r, out, "nan_env.pfm")
+    assert "not finite" in r.stderr
+
+
+def test_black_environment_renders_black(exe, tmp_path):
+    scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
+    env = write_pfm(tmp_path / "black.pfm", 8, 4, lambda x, y: (0, 0, 0))
+    out = tmp_path / "black.png"
+    r = run(exe, "render", scene, "--env", env, "--res", "16x16", "--spp", "2", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert out.exists()
