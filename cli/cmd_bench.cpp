@@ -165,8 +165,13 @@ int run_bench(const BenchArgs &a) {
     big.instances.push_back(Instance{0, Mat4f(1.f), -1});
     std::string env = a.env_path;
     if (env.empty()) {
-        std::filesystem::path shared = "../shared/data/env/studio_small_03_1k.hdr";
-        env = std::filesystem::exists(shared) ? shared.string() : paths.environment;
+        // The studio map of ../shared/data, found beside the working directory or the
+        // source tree; the procedural studio map otherwise.
+        const std::filesystem::path rel = "shared/data/env/studio_small_03_1k.hdr";
+        for (const std::filesystem::path &base :
+             {std::filesystem::path(".."), std::filesystem::path(MICROSCULPT_SOURCE_DIR) / ".."})
+            if (env.empty() && std::filesystem::exists(base / rel)) env = (base / rel).string();
+        if (env.empty()) env = paths.environment;
     }
     big.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(env));
     Camera cam = Camera::look_at(Vec3f(0, 0.6f, 3.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));

@@ -156,8 +156,9 @@ Color3f EnvironmentMap::eval(const Vec3f &d) const {
     Float tx = x - xf, ty = y - yf;
     int x0 = int(xf), y0 = int(yf);
     int x1 = x0 + 1, y1 = y0 + 1;
-    x0 = ((x0 % w) + w) % w;
-    x1 = ((x1 % w) + w) % w;
+    // u is in [0,1), so x0 is in [−1, w − 1] and x1 in [0, w]: wrap without divisions.
+    x0 = x0 < 0 ? x0 + w : (x0 >= w ? x0 - w : x0);
+    x1 = x1 >= w ? x1 - w : (x1 < 0 ? x1 + w : x1);
     y0 = std::clamp(y0, 0, h - 1);
     y1 = std::clamp(y1, 0, h - 1);
     Color3f top = (1 - tx) * m_image.rgb(x0, y0) + tx * m_image.rgb(x1, y0);
