@@ -13,6 +13,7 @@ int main(int argc, char **argv) {
     cli::register_info(app, &run);
     cli::register_demo(app, &run);
     cli::register_bench(app, &run);
+    cli::register_bake(app, &run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp &e) {

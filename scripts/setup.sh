@@ -25,3 +25,14 @@ if ! "$python" -c "import numpy, pytest" 2>/dev/null; then
   "$python" -m pip install -q numpy pytest 2>/dev/null ||
     "$python" -m pip install -q --break-system-packages numpy pytest
 fi
+
+# The Khronos glTF Validator (npm package gltf-validator) for the export tests
+# (tests/cli/validate_gltf.js), installed beside the tests when npm exists.
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+validator_dir="$root/tests/cli/node_modules_root"
+if command -v npm >/dev/null 2>&1 &&
+   [ ! -f "$validator_dir/node_modules/gltf-validator/package.json" ]; then
+  echo "setup: installing gltf-validator (npm) into $validator_dir"
+  npm install --prefix "$validator_dir" --no-audit --no-fund --silent gltf-validator ||
+    echo "setup: warning: could not install gltf-validator; the validator test will skip (or fail in CI)"
+fi

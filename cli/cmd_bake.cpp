@@ -1,0 +1,224 @@
+// cli/cmd_bake.cpp — `microsculpt bake`: one mesh's direction field as a tangent-map
+// texture (core/tangent_map.h), optionally the whole scene as glTF with the baked
+// anisotropy textures (core/gltf_export.h); and `microsculpt bench-bake`, the baker's
+// throughput on a ~1M-triangle UV sphere and on the demo disc.
+// Bad input (no UVs, an unknown mesh, a size outside 1..32768, an unwritable output)
+// throws microsculpt::Error before anything is written: exit 1, one line, no file.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "cli/commands.h"
+#include "core/demo_scene.h"
+#include "core/error.h"
+#include "core/gltf_export.h"
+#include "core/gltf_io.h"
+#include "core/image_io.h"
+#include "core/procedural.h"
+#include "core/tangent_map.h"
+
+namespace microsculpt::cli {
+
+namespace {
+
+struct BakeArgs {
+    SceneOptions scene;
+    std::string mesh;
+    int size = 1024;
+    std::string encoding = "khr";
+    bool grooves = false;
+    int padding = 16;
+    int supersample = 2;
+    bool udim = false;
+    bool material_rotation = false;
+    std::string exr_type = "half";
+    int png_bits = 16;
+    int threads = 0;
+    std::string output;
+    std::string gltf;
+};
+
+/// Fails early when `path`'s directory does not exist (the write itself is atomic).
+void check_output_dir(const std::string &path) {
+    discard_temp_file(make_temp_path(path));
+}
+
+/// The mesh to bake: --mesh, else the first mesh with UVs whose material is anisotropic,
+/// else the first mesh with UVs.
+int choose_mesh(const Scene &scene, const std::string &name) {
+    if (!name.empty()) return find_mesh(scene, name);
+    int first_uv = -1;
+    for (size_t i = 0; i < scene.meshes.size(); ++i) {
+        const Mesh &m = scene.meshes[i];
+        if (m.uv0.empty()) continue;
+        if (first_uv < 0) first_uv = int(i);
+        if (scene.material_of(m).has_anisotropy) return int(i);
+    }
+    if (first_uv >= 0) return first_uv;
+    throw Error(scene.path + ": no mesh has TEXCOORD_0 (UVs); baking needs them");
+}
+
+int run_bake(const BakeArgs &a) {
+    if (a.size < 1 || a.size > 32768)
+        throw Error("--size " + std::to_string(a.size) + ": must be in 1..32768");
+    if (a.padding < 0 || a.padding > 250)
+        throw Error("--padding " + std::to_string(a.padding) + ": must be in 0..250");
+    if (a.supersample < 1 || a.supersample > 16)
+        throw Error("--supersample " + std::to_string(a.supersample) +
+                    ": must be in 1..16");
+    if (a.png_bits != 8 && a.png_bits != 16)
+        throw Error("--png-bits " + std::to_string(a.png_bits) + ": must be 8 or 16");
+    if (a.exr_type != "half" && a.exr_type != "float")
+        throw Error("--exr-type '" + a.exr_type + "': must be half or float");
+    std::string ext = file_extension(a.output);
+    if (ext != ".exr" && ext != ".png")
+        throw Error(a.output + ": the tangent map is written as .exr or .png");
+    if (!a.gltf.empty()) {
+        std::string gext = file_extension(a.gltf);
+        if (gext != ".gltf" && gext != ".glb")
+            throw Error(a.gltf + ": the scene is written as .gltf or .glb");
+        check_output_dir(a.gltf);
+    }
+    check_output_dir(a.output);
+    BakeOptions o;
+    o.size = a.size;
+    o.encoding = parse_tangent_encoding(a.encoding);
+    o.grooves = a.grooves;
+    o.padding = a.padding;
+    o.supersample = a.supersample;
+    o.udim = a.udim;
+    o.relative_to_material_rotation = a.material_rotation;
+    o.threads = a.threads;
+
+    Scene scene = load_scene(a.scene);
+    int mi = choose_mesh(scene, a.mesh);
+    const Mesh &mesh = scene.meshes[size_t(mi)];
+    BakeResult r = bake_tangent_map(scene, mi, o);
+    TangentMapWriteOptions wo;
+    wo.exr_type = a.exr_type == "float" ? ExrPixelType::Float : ExrPixelType::Half;
+    wo.png_bits = a.png_bits;
+    if (!a.gltf.empty()) {
+        GltfExportOptions go;
+        go.texture_size = a.size;
+        go.supersample = a.supersample;
+        go.padding = a.padding;
+        save_gltf(scene, a.gltf, go);
+    }
+    std::vector<std::string> written = write_tangent_map(a.output, r, a.udim, wo);
+    std::printf(
+        "baked mesh '%s' (%zu triangles, field from %s%s): %d x %d %s%s, "
+        "%zu tile%s, %llu texels covered, %llu padded, %.3f s\n",
+        mesh.name.c_str(), mesh.triangle_count(), to_string(mesh.field_source),
+        mesh.field_edited ? ", edited" : "", a.size, a.size, a.encoding.c_str(),
+        a.grooves ? " (grooves)" : "", r.tiles.size(), r.tiles.size() == 1 ? "" : "s",
+        (unsigned long long)r.covered_texels, (unsigned long long)r.padded_texels,
+        r.seconds);
+    for (const std::string &p : written) std::printf("  wrote %s\n", p.c_str());
+    if (!a.gltf.empty()) std::printf("  wrote %s\n", a.gltf.c_str());
+    return 0;
+}
+
+struct BenchBakeArgs {
+    int size = 4096;
+    int supersample = 2;
+    int threads = 0;
+    int rings = 500;
+    int repeats = 2;
+};
+
+void bench_one(const char *label, const Scene &scene, int mesh, const BenchBakeArgs &a) {
+    BakeOptions o;
+    o.size = a.size;
+    o.supersample = a.supersample;
+    o.encoding = TangentEncoding::Khr;
+    o.threads = a.threads;
+    double best = 1e30;
+    BakeResult r;
+    for (int i = 0; i < std::max(1, a.repeats); ++i) {
+        auto t0 = std::chrono::steady_clock::now();
+        r = bake_tangent_map(scene, mesh, o);
+        best = std::min(
+            best,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    const double texels = double(a.size) * double(a.size);
+    std::printf(
+        "%s: %zu triangles, %dx%d khr, supersample %d: %.3f s wall (best of %d), "
+        "%.1f Mtexels/s, %.1f Msamples/s, %llu texels covered, %llu padded\n",
+        label, scene.meshes[size_t(mesh)].triangle_count(), a.size, a.size, a.supersample,
+        best, std::max(1, a.repeats), texels / best * 1e-6,
+        double(r.samples) / best * 1e-6, (unsigned long long)r.covered_texels,
+        (unsigned long long)r.padded_texels);
+}
+
+int run_bench_bake(const BenchBakeArgs &a) {
+    if (a.size < 1 || a.size > 32768) throw Error("--size must be in 1..32768");
+    int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
+    std::printf("bench-bake: %d threads\n", threads);
+    Scene big;
+    big.meshes.push_back(make_uv_sphere(1.f, a.rings, 2 * a.rings));
+    big.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    char label[96];
+    std::snprintf(label, sizeof label, "UV sphere (%d rings)", a.rings);
+    bench_one(label, big, 0, a);
+    big = Scene();
+
+    std::filesystem::path tmp = std::filesystem::temp_directory_path() /
+                                ("microsculpt-bench-bake-" + std::to_string(getpid()));
+    DemoScenePaths paths = write_demo_scene(tmp.string());
+    Scene demo = load_gltf(paths.gltf);
+    std::filesystem::remove_all(tmp);
+    bench_one("demo disc", demo, find_mesh(demo, "disc"), a);
+    return 0;
+}
+
+}  // namespace
+
+void register_bake(CLI::App &app, std::function<int()> *run) {
+    auto a = std::make_shared<BakeArgs>();
+    CLI::App *sub =
+        app.add_subcommand("bake", "bake a mesh's direction field to a tangent map");
+    add_scene_options(sub, &a->scene);
+    sub->add_option("--mesh", a->mesh,
+                    "mesh to bake, NAME or NAME/PRIMITIVE (default: the "
+                    "first anisotropic mesh with UVs)");
+    sub->add_option("--size", a->size, "texture side in texels (default 1024)");
+    sub->add_option("--encoding", a->encoding,
+                    "khr (RG = stretch direction, B = strength; default), rotation "
+                    "(angle CCW from T, [0,1] = 0-360 deg) or object (object space)");
+    sub->add_flag("--grooves", a->grooves, "store groove directions instead of stretch");
+    sub->add_option("--padding", a->padding, "chart padding in texels (default 16)");
+    sub->add_option("--supersample", a->supersample,
+                    "k: k x k samples per texel (default 2)");
+    sub->add_flag("--udim", a->udim,
+                  "UDIM tiles OUT.<1001+>.ext for UVs outside [0,1]^2");
+    sub->add_flag("--material-rotation", a->material_rotation,
+                  "store directions relative to the material's anisotropyRotation");
+    sub->add_option("--exr-type", a->exr_type, "EXR pixels: half (default) or float");
+    sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16 (default 16)");
+    sub->add_option("--threads", a->threads, "worker threads, 0 = all cores");
+    sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")
+        ->required();
+    sub->add_option("--gltf", a->gltf,
+                    "also write the scene as glTF (.gltf or .glb) with "
+                    "the baked anisotropy textures");
+    sub->callback([run, a] { *run = [a] { return run_bake(*a); }; });
+
+    auto b = std::make_shared<BenchBakeArgs>();
+    CLI::App *bench = app.add_subcommand(
+        "bench-bake",
+        "print the baker's texels/s on a ~1M-triangle sphere and the demo disc");
+    bench->add_option("--size", b->size, "texture side (default 4096)");
+    bench->add_option("--supersample", b->supersample, "k (default 2)");
+    bench->add_option("--threads", b->threads, "worker threads, 0 = all cores");
+    bench->add_option("--rings", b->rings,
+                      "sphere rings (segments = 2 x rings; default 500)");
+    bench->add_option("--repeats", b->repeats,
+                      "runs per scene, the best is printed (default 2)");
+    bench->callback([run, b] { *run = [b] { return run_bench_bake(*b); }; });
+}
+
+}  // namespace microsculpt::cli

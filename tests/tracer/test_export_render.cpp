@@ -1,0 +1,135 @@
+// tests/tracer/test_export_render.cpp — "loading the export renders the same image as the
+// edited scene" (DESIGN §6): the demo scene with edited fields (every direction of the
+// disc and the sphere turned about its normal, field_edited set, as the brush engine
+// leaves them) is rendered, exported (.gltf and .glb), reloaded and rendered again with
+// the same camera, environment and options; the images must agree within 1e-5 relative
+// per pixel. The Khronos AnisotropyRotationTest (KHR texture, TANGENT, rotation) is
+// checked the same way with one edited mesh and the others unedited.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/demo_scene.h"
+#include "core/field.h"
+#include "core/gltf_export.h"
+#include "core/gltf_io.h"
+#include "core/tangent_map.h"
+#include "tracer/render.h"
+
+namespace microsculpt {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        static std::atomic<int> counter{0};
+        path = fs::temp_directory_path() /
+               ("microsculpt_exprender_" + std::to_string(getpid()) + "_" +
+                std::to_string(counter++));
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string file(const std::string &name) const { return (path / name).string(); }
+};
+
+static std::string shared_data_path(const std::string &rel) {
+    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
+}
+
+void rotate_field(Mesh *m, Float angle) {
+    for (size_t i = 0; i < m->vertex_count(); ++i) {
+        const Vec3f &n = m->normals[i];
+        Vec3f v = m->direction[i];
+        Float a = angle * (1.f + 0.5f * m->positions[i].y);
+        Vec3f r = std::cos(a) * v + std::sin(a) * glm::cross(n, v) +
+                  (1 - std::cos(a)) * glm::dot(n, v) * n;
+        project_to_tangent_plane(r, n, &m->direction[i]);
+    }
+    m->field_edited = true;
+}
+
+/// Largest per-pixel relative difference max|a − b| / max(|a|, 1e-3) over RGB.
+double max_relative_difference(const Image &a, const Image &b, int *differing) {
+    double worst = 0;
+    *differing = 0;
+    for (size_t i = 0; i < a.data().size(); ++i) {
+        double x = a.data()[i], y = b.data()[i];
+        double d = std::abs(x - y) / std::max(std::max(std::abs(x), std::abs(y)), 1e-3);
+        worst = std::max(worst, d);
+        *differing += x != y;
+    }
+    return worst;
+}
+
+RenderOptions small_options() {
+    RenderOptions o;
+    o.width = 96;
+    o.height = 64;
+    o.spp = 8;
+    o.max_depth = 4;
+    return o;
+}
+
+void expect_same_render(const Scene &edited, const std::string &path, const Camera &cam) {
+    GltfExportOptions eo;
+    eo.texture_size = 64;
+    save_gltf(edited, path, eo);
+    Scene back = load_gltf(path);
+    back.environment = edited.environment;
+    for (const Light &l : edited.lights)
+        if (back.lights.size() < edited.lights.size()) back.lights.push_back(l);
+    RenderResult a = render(edited, cam, small_options());
+    RenderResult b = render(back, cam, small_options());
+    ASSERT_EQ(a.beauty.data().size(), b.beauty.data().size());
+    int differing = 0;
+    double worst = max_relative_difference(a.beauty, b.beauty, &differing);
+    std::printf(
+        "[ export render ] %s: max relative difference %.3g, %d of %zu values "
+        "differ\n",
+        fs::path(path).filename().c_str(), worst, differing, a.beauty.data().size());
+    EXPECT_LE(worst, 1e-5) << path;
+}
+
+TEST(ExportRender, EditedDemoSceneRendersTheSame) {
+    TempDir dir;
+    DemoScenePaths paths = write_demo_scene(dir.file("demo"));
+    Scene scene = load_gltf(paths.gltf);
+    scene.environment =
+        std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    rotate_field(&scene.meshes[find_mesh(scene, "disc")], 0.6f);
+    rotate_field(&scene.meshes[find_mesh(scene, "sphere")], -0.8f);
+    ASSERT_FALSE(scene.cameras.empty());
+    const Camera cam = scene.cameras.front();
+    expect_same_render(scene, dir.file("edited.gltf"), cam);
+    expect_same_render(scene, dir.file("edited.glb"), cam);
+}
+
+TEST(ExportRender, KhronosRotationTestRendersTheSame) {
+    if (!fs::is_directory(std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data")) {
+        const char *req = std::getenv("MICROSCULPT_REQUIRE_SHARED");
+        if (req && std::string(req) == "1") FAIL() << "../shared/data missing";
+        GTEST_SKIP() << "../shared/data not found";
+    }
+    TempDir dir;
+    DemoScenePaths paths = write_demo_scene(dir.file("demo"));
+    Scene scene = load_gltf(
+        shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
+    scene.environment =
+        std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    rotate_field(&scene.meshes[find_mesh(scene, "Aniso Mesh Tan + Rotation")], 0.4f);
+    Camera cam =
+        Camera::look_at(Vec3f(0, 0, 9), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
+    expect_same_render(scene, dir.file("rotation.gltf"), cam);
+}
+
+}  // namespace
+}  // namespace microsculpt
