@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-./build/cli/microsculpt demo -o "${1:-demo_out}"
+./build/cli/microsculpt demo -o "${1:-demo_out}" --scene-dir scenes/demo

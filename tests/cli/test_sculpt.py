@@ -1,0 +1,195 @@
+"""End-to-end tests of `microsculpt sculpt` (issue 3): a replay writes a glTF that `info`,
+`render` and a second `sculpt` read back; bad input exits 1 with one line naming the file
+and leaves no output; the demo's embedded stroke file is scenes/demo/strokes.json."""
+import json
+import math
+import pathlib
+import struct
+import subprocess
+import zlib
+
+from gltf_fixtures import write_gltf
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def run(exe, *args, cwd=None):
+    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def assert_clean_failure(result, out_dir, needle):
+    """Exit 1, one error line containing `needle`, and nothing written into out_dir."""
+    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
+    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
+              and "warning" not in l]
+    assert len(errors) == 1, result.stderr
+    assert needle in errors[0], errors[0]
+    assert list(out_dir.iterdir()) == [], list(out_dir.iterdir())
+
+
+def write_png_grey(path, width, height, value):
+    """An 8-bit greyscale PNG filled with `value` (0..255)."""
+    raw = b"".join(b"\x00" + bytes([value]) * width for _ in range(height))
+
+    def chunk(kind, data):
+        return (struct.pack(">I", len(data)) + kind + data +
+                struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff))
+
+    png = (b"\x89PNG\r\n\x1a\n" +
+           chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)) +
+           chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    path.write_bytes(png)
+    return path
+
+
+def grid_arrays(n=24):
+    """An n × n grid of quads over [−1, 1]² in the z = 0 plane, facing +Z (the fixture
+    camera 'cam' at z = 4 looks at it): enough vertices for brush footprints."""
+    positions, normals, uvs, indices = [], [], [], []
+    for i in range(n + 1):
+        for j in range(n + 1):
+            positions.append((-1 + 2 * j / n, 1 - 2 * i / n, 0.0))
+            normals.append((0.0, 0.0, 1.0))
+            uvs.append((j / n, i / n))
+    for i in range(n):
+        for j in range(n):
+            a, b = i * (n + 1) + j, i * (n + 1) + j + 1
+            c, d = a + n + 1, b + n + 1
+            indices += [a, c, b, b, c, d]
+    return positions, normals, uvs, indices
+
+
+def quad_scene(tmp_path):
+    """The grid with the fixture's camera 'cam' at z = 4."""
+    return write_gltf(tmp_path / "grid.gltf", *grid_arrays())
+
+
+def strokes_doc(strokes, camera="cam", width=64, height=48):
+    return {"microsculpt_strokes": 1,
+            "views": [{"name": "front", "camera": camera, "width": width, "height": height,
+                       "strokes": strokes}]}
+
+
+GOOD = [{"tool": "highlight", "light": 0, "radius": 6, "points": [[20, 20], [44, 28]]},
+        {"tool": "comb", "radius": 5, "points": [[10, 40], [50, 40]]},
+        {"tool": "highlight", "light": "auto", "radius": 4, "points": [[32, 24]]}]
+
+
+def test_sculpt_writes_a_scene_that_reloads(exe, tmp_path):
+    scene = quad_scene(tmp_path)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(GOOD)))
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    out = out_dir / "sculpted.gltf"
+    png = out_dir / "sculpted.png"
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
+            "--render", png, "--spp", "2")
+    assert r.returncode == 0, r.stderr
+    lines = [l for l in r.stdout.splitlines() if l.startswith("view 0 'front' stroke")]
+    assert len(lines) == 3, r.stdout
+    for line in lines:
+        assert " stamp" in line and "vertices touched" in line, line
+        assert " 0 vertices touched" not in line, line
+    assert "light 0 'point:0,1,3' (point)" in lines[0], lines[0]
+    assert "light auto -> light 0" in lines[2] and "no runner-up" in lines[2], lines[2]
+    assert out.exists() and png.exists()
+    info = run(exe, "info", out)
+    assert info.returncode == 0, info.stderr
+    assert "microsculpt_attribute" in info.stdout, info.stdout
+    # A second sculpt starts from the saved field; render reads it too.
+    out2 = out_dir / "again.glb"
+    r = run(exe, "sculpt", out, "--strokes", strokes, "--light", "point:0,1,3", "-o", out2, "-v")
+    assert r.returncode == 0, r.stderr
+    assert "1 light candidate:" in r.stdout and "candidate 0: light 0" in r.stdout, r.stdout
+    assert out2.exists()
+    r = run(exe, "render", out2, "--res", "16x12", "--spp", "1", "--light", "point:0,1,3",
+            "-o", out_dir / "again.png")
+    assert r.returncode == 0, r.stderr
+
+
+def test_points_outside_the_image_are_clipped(exe, tmp_path):
+    scene = quad_scene(tmp_path)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(
+        [{"tool": "erase", "points": [[-100, -100], [-50, 400], [1e6, 3]]}])))
+    out = tmp_path / "o.gltf"
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert out.exists()
+
+
+def bad_cases(tmp_path):
+    """(name, stroke-file text, text the one error line must contain)."""
+    ok = {"tool": "highlight", "light": 0, "points": [[20, 20]]}
+    write_png_grey(tmp_path / "small_mask.png", 32, 24, 255)
+    mask_path = str(tmp_path / "small_mask.png")
+    return [
+        ("malformed", '{"microsculpt_strokes": 1, "views": [', "malformed JSON"),
+        ("unknown_tool", json.dumps(strokes_doc([ok, {"tool": "blur", "points": [[1, 1]]}])),
+         "views[0].strokes[1].tool: unknown tool 'blur'"),
+        ("unknown_key", json.dumps(strokes_doc([{**ok, "radios": 3}])),
+         "views[0].strokes[0].radios: unknown key"),
+        ("light_index", json.dumps(strokes_doc([{**ok, "light": 4}])),
+         "views[0].strokes[0].light: index 4 out of range (the scene has 1 light)"),
+        ("nan_point", json.dumps(strokes_doc([{**ok, "points": [[1, math.nan]]}])),
+         "malformed JSON at line 1"),
+        ("radius", json.dumps(strokes_doc([ok, ok, ok, {**ok, "radius": 0}])),
+         "views[0].strokes[3].radius: must be > 0"),
+        ("mask_size", json.dumps(strokes_doc([{"tool": "erase", "mask": mask_path}])),
+         "small_mask.png is 32x24 but the view is 64x48"),
+        ("camera", json.dumps(strokes_doc([ok], camera="side")),
+         "views[0].camera: no camera named 'side'"),
+    ]
+
+
+def test_bad_input_exits_1_and_writes_nothing(exe, tmp_path):
+    scene = quad_scene(tmp_path)
+    for name, text, needle in bad_cases(tmp_path):
+        strokes = tmp_path / f"{name}.json"
+        strokes.write_text(text)
+        out_dir = tmp_path / f"out_{name}"
+        out_dir.mkdir()
+        r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3",
+                "-o", out_dir / "o.gltf", "--render", out_dir / "o.png")
+        assert_clean_failure(r, out_dir, needle)
+        assert f"{name}.json" in r.stderr, r.stderr
+
+
+def test_bad_paths_and_usage(exe, tmp_path):
+    scene = quad_scene(tmp_path)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(GOOD)))
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    r = run(exe, "sculpt", scene, "--strokes", tmp_path / "nope.json", "-o", out_dir / "o.gltf")
+    assert_clean_failure(r, out_dir, "nope.json: cannot open stroke file")
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.obj")
+    assert_clean_failure(r, out_dir, "unsupported scene format '.obj'")
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.gltf",
+            "--render", out_dir / "missing" / "o.png")
+    assert_clean_failure(r, out_dir, "does not exist")
+    r = run(exe, "sculpt", tmp_path / "nope.gltf", "--strokes", strokes, "-o", out_dir / "o.gltf")
+    assert_clean_failure(r, out_dir, "nope.gltf")
+    # No light for "auto" and no environment.
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.gltf")
+    assert_clean_failure(r, out_dir, "views[0].strokes[0].light: index 0 out of range")
+    assert run(exe, "sculpt", scene, "-o", out_dir / "o.gltf").returncode == 2
+    assert run(exe, "sculpt", "--strokes", strokes, "-o", out_dir / "o.gltf").returncode == 2
+
+
+def test_demo_embeds_the_scene_stroke_file(exe, tmp_path):
+    out = tmp_path / "demo"
+    r = run(exe, "demo", "-o", out, "--spp", "1", "--res", "64x36")
+    assert r.returncode == 0, r.stderr
+    for name in ("before.png", "render.png", "render.exr", "before_after.png",
+                 "sculpted.gltf", "strokes.json"):
+        assert (out / name).exists(), name
+    embedded = json.loads((out / "strokes.json").read_text())
+    source = json.loads((ROOT / "scenes" / "demo" / "strokes.json").read_text())
+    assert embedded == source
+    assert r.stdout.count("vertices touched") == len(source["views"][0]["strokes"])
+    # The side-by-side image is twice as wide as one render (PNG IHDR width, height).
+    header = (out / "before_after.png").read_bytes()[16:24]
+    assert struct.unpack(">II", header) == (128, 36)

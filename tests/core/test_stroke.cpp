@@ -1,0 +1,343 @@
+// tests/core/test_stroke.cpp — the microsculpt_strokes v1 reader: the DESIGN §5 example,
+// defaults, every kind of bad input with the file + JSON path it must name, scene-level
+// resolution (camera names, light indices), stamp layout and the brush falloff.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "core/error.h"
+#include "core/image_io.h"
+#include "core/scene.h"
+#include "core/stroke.h"
+
+namespace microsculpt {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A fresh temporary folder, removed at the end of the test.
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        path = fs::temp_directory_path() /
+               ("microsculpt-stroke-test-" + std::to_string(getpid()) + "-" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::create_directories(path);
+    }
+    ~TempDir() { fs::remove_all(path); }
+};
+
+void write_grey_png(const fs::path &p, int w, int h, Float value) {
+    Image img(w, h, 1, value);
+    LdrOptions o;
+    o.srgb = false;
+    write_ldr(p.string(), img, o);
+}
+
+/// A one-view file around the given stroke objects.
+std::string one_view(const std::string &strokes, const std::string &camera =
+                         R"({"eye": [0, 0.4, 3], "target": [0, 0, 0], "yfov_deg": 35})") {
+    return R"({"microsculpt_strokes": 1, "views": [{"name": "front", "camera": )" + camera +
+           R"(, "width": 64, "height": 48, "strokes": [)" + strokes + "]}]}";
+}
+
+std::string error_of(const std::string &text, const std::string &base_dir = "") {
+    try {
+        parse_strokes(text, "strokes.json", base_dir);
+    } catch (const Error &e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+TEST(Stroke, ParsesTheDesignExample) {
+    TempDir dir;
+    write_grey_png(dir.path / "paint.png", 512, 512, 0.5f);
+    const std::string text = R"({
+      "microsculpt_strokes": 1,
+      "views": [{
+        "name": "front",
+        "camera": {"eye": [0, 0.4, 3], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 35},
+        "width": 512, "height": 512,
+        "strokes": [
+          {"tool": "highlight", "light": "auto", "radius": 18, "hardness": 0.5,
+           "strength": 1.0, "spacing": 0.25, "points": [[120, 200], [140, 210, 0.8]]},
+          {"tool": "align_all", "light": 0},
+          {"tool": "comb", "radius": 10, "points": [[300, 100], [320, 180]]},
+          {"tool": "highlight", "light": {"direction": [0.3, 1, 0.2]}, "mask": "paint.png"}
+        ]
+      }]
+    })";
+    StrokeFile f = parse_strokes(text, "strokes.json", dir.path.string());
+    ASSERT_EQ(f.views.size(), 1u);
+    const StrokeView &v = f.views[0];
+    EXPECT_EQ(v.name, "front");
+    EXPECT_EQ(v.width, 512);
+    EXPECT_EQ(v.camera.eye, Vec3f(0, 0.4f, 3));
+    EXPECT_NEAR(v.camera.yfov, radians(35.f), 1e-6);
+    ASSERT_EQ(v.strokes.size(), 4u);
+    const Stroke &s0 = v.strokes[0];
+    EXPECT_EQ(s0.tool, Tool::Highlight);
+    EXPECT_EQ(s0.light.kind, StrokeLight::Kind::Auto);
+    EXPECT_EQ(s0.radius, 18.f);
+    ASSERT_EQ(s0.points.size(), 2u);
+    EXPECT_EQ(s0.points[1].position, Vec2f(140, 210));
+    EXPECT_FLOAT_EQ(s0.points[1].pressure, 0.8f);
+    EXPECT_EQ(s0.points[0].pressure, 1.f);
+    EXPECT_EQ(v.strokes[1].tool, Tool::AlignAll);
+    EXPECT_EQ(v.strokes[1].light.kind, StrokeLight::Kind::Index);
+    EXPECT_EQ(v.strokes[1].light.index, 0);
+    EXPECT_EQ(v.strokes[2].tool, Tool::Comb);
+    EXPECT_EQ(v.strokes[2].hardness, 0.5f);  // default
+    const Stroke &s3 = v.strokes[3];
+    EXPECT_EQ(s3.light.kind, StrokeLight::Kind::Direction);
+    EXPECT_NEAR(glm::length(s3.light.direction), 1.0, 1e-6);
+    EXPECT_NEAR(s3.light.direction.y / s3.light.direction.x, 1.f / 0.3f, 1e-4);
+    ASSERT_EQ(s3.mask.width(), 512);
+    EXPECT_EQ(s3.mask.channels(), 1);
+    EXPECT_NEAR(s3.mask.at(10, 10, 0), 128.f / 255.f, 1e-6);
+    EXPECT_TRUE(s3.points.empty());
+    EXPECT_EQ(s3.where, "strokes.json: views[0].strokes[3]");
+}
+
+TEST(Stroke, DefaultsAndAutoEach) {
+    StrokeFile f = parse_strokes(
+        one_view(R"({"tool": "suppress", "light": "auto_each", "points": [[1, 2]]},
+                    {"tool": "strength", "value": 0.25, "points": [[1, 2]]},
+                    {"tool": "smooth", "points": [[-50, 2], [500, 9000]]})"),
+        "s.json");
+    const Stroke &s = f.views[0].strokes[0];
+    EXPECT_EQ(s.light.kind, StrokeLight::Kind::AutoEach);
+    EXPECT_EQ(s.radius, 20.f);
+    EXPECT_EQ(s.hardness, 0.5f);
+    EXPECT_EQ(s.strength, 1.f);
+    EXPECT_EQ(s.spacing, 0.25f);
+    EXPECT_EQ(f.views[0].strokes[1].value, 0.25f);
+    // Points outside the image are allowed (clipped at replay).
+    EXPECT_EQ(f.views[0].strokes[2].points[1].position, Vec2f(500, 9000));
+    // A glTF camera by name is kept for resolve_strokes.
+    StrokeFile g = parse_strokes(one_view(R"({"tool": "erase", "points": [[1, 2]]})", "\"cam\""),
+                                 "s.json");
+    EXPECT_EQ(g.views[0].camera_name, "cam");
+}
+
+TEST(Stroke, ErrorsNameTheFileAndJsonPath) {
+    struct Case {
+        std::string strokes, expected;
+    };
+    const std::string ok = R"({"tool": "highlight", "points": [[1, 1]]})";
+    const Case cases[] = {
+        {ok + "," + ok + "," + ok + R"(, {"tool": "highlight", "radius": 0, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[3].radius: must be > 0"},
+        {R"({"tool": "highlight", "radus": 3, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].radus: unknown key"},
+        {R"({"tool": "blur", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].tool: unknown tool 'blur'"},
+        {R"({"points": [[1, 1]]})", "strokes.json: views[0].strokes[0]: missing \"tool\""},
+        {R"({"tool": "highlight", "points": [[1, 1e999]]})",
+         "strokes.json: malformed JSON: number overflow parsing '1e999'"},
+        {R"({"tool": "highlight", "points": [[1, "a"]]})",
+         "strokes.json: views[0].strokes[0].points[0][1]: must be a number, got a string"},
+        {R"({"tool": "highlight", "points": [[1, 2, 3, 4]]})",
+         "strokes.json: views[0].strokes[0].points[0]: must be [x, y] or [x, y, pressure]"},
+        {R"({"tool": "highlight", "points": [[1, 2, 1.5]]})",
+         "strokes.json: views[0].strokes[0].points[0][2]: must be <= 1"},
+        {R"({"tool": "highlight", "points": []})",
+         "strokes.json: views[0].strokes[0].points: must not be empty"},
+        {R"({"tool": "highlight"})", "strokes.json: views[0].strokes[0]: missing \"points\""},
+        {R"({"tool": "highlight", "hardness": -0.1, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].hardness: must be >= 0"},
+        {R"({"tool": "highlight", "strength": 2, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].strength: must be <= 1"},
+        {R"({"tool": "highlight", "spacing": 0, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].spacing: must be >= 0.01"},
+        {R"({"tool": "highlight", "light": -1, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light: must be in 0.."},
+        {R"({"tool": "highlight", "light": 1.5, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light: must be an integer"},
+        {R"({"tool": "highlight", "light": "brightest", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light: must be a light index"},
+        {R"({"tool": "highlight", "light": {"direction": [0, 0, 0]}, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light.direction: must not be zero"},
+        {R"({"tool": "highlight", "light": {"dir": [0, 1, 0]}, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light.dir: unknown key"},
+        {R"({"tool": "comb", "light": 0, "points": [[1, 1], [2, 2]]})",
+         "strokes.json: views[0].strokes[0].light: does not apply to tool 'comb'"},
+        {R"({"tool": "comb", "points": [[1, 1], [1, 1]]})",
+         "strokes.json: views[0].strokes[0].points: comb needs at least two distinct points"},
+        {R"({"tool": "align_all", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].points: does not apply to tool 'align_all'"},
+        {R"({"tool": "strength", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0]: missing \"value\""},
+        {R"({"tool": "erase", "value": 1, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].value: does not apply to tool 'erase'"},
+        {R"({"tool": "erase", "mask": "m.png", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0]: give either \"points\" or \"mask\", not both"},
+        {R"({"tool": "erase", "mask": "does_not_exist.png"})",
+         "strokes.json: views[0].strokes[0].mask: "},
+        {R"({"tool": "highlight", "spacing": 0.01, "radius": 0.001, "points": [[0, 0], [1e6, 0]]})",
+         "strokes.json: views[0].strokes[0].points: the stroke would lay more than"},
+        {R"(42)", "strokes.json: views[0].strokes[0]: must be an object, got a number"},
+    };
+    for (const Case &c : cases) {
+        std::string msg = error_of(one_view(c.strokes));
+        EXPECT_EQ(msg.rfind(c.expected, 0), 0u) << "got: " << msg << "\nexpected: " << c.expected;
+    }
+}
+
+TEST(Stroke, FileLevelErrors) {
+    EXPECT_EQ(error_of("{\"microsculpt_strokes\": 1, \"views\": [\n  {\"x\": NaN}]}")
+                  .rfind("strokes.json: malformed JSON at line 2, column", 0),
+              0u);
+    EXPECT_EQ(error_of("{\"microsculpt_strokes\": 1, ").rfind("strokes.json: malformed JSON", 0),
+              0u);
+    EXPECT_EQ(error_of(R"({"views": []})"),
+              "strokes.json: missing \"microsculpt_strokes\": 1 (not a stroke file?)");
+    EXPECT_EQ(error_of(R"({"microsculpt_strokes": 2, "views": []})"),
+              "strokes.json: microsculpt_strokes: unsupported version 2 (this build reads "
+              "version 1)");
+    EXPECT_EQ(error_of(R"({"microsculpt_strokes": 1, "views": []})"),
+              "strokes.json: views: must not be empty");
+    EXPECT_EQ(error_of(R"({"microsculpt_strokes": 1, "views": [], "extra": 1})")
+                  .rfind("strokes.json: extra: unknown key", 0),
+              0u);
+    const std::string view_start = R"({"microsculpt_strokes": 1, "views": [{"camera": )";
+    EXPECT_EQ(error_of(view_start + R"({"eye": [0, 0, 1], "target": [0, 0, 1]}, "width": 4,
+                       "height": 4, "strokes": []}]})"),
+              "strokes.json: views[0].camera.target: equals the eye");
+    EXPECT_EQ(error_of(view_start + R"({"eye": [0, 0, 1], "target": [0, 0, 0], "yfov_deg": 180},
+                       "width": 4, "height": 4, "strokes": []}]})"),
+              "strokes.json: views[0].camera.yfov_deg: must be <= 179.9");
+    EXPECT_EQ(error_of(view_start + R"({"eye": [0, 1, 0], "target": [0, 0, 0]}, "width": 4,
+                       "height": 4, "strokes": []}]})"),
+              "strokes.json: views[0].camera.up: must not be zero or parallel to target − eye");
+    EXPECT_EQ(error_of(view_start + R"("cam", "width": 0, "height": 4, "strokes": []}]})"),
+              "strokes.json: views[0].width: must be in 1..32768, got 0");
+    EXPECT_EQ(error_of(view_start + R"("cam", "height": 4, "strokes": []}]})"),
+              "strokes.json: views[0]: missing \"width\"");
+    EXPECT_EQ(error_of(view_start + R"(7, "width": 4, "height": 4, "strokes": []}]})")
+                  .rfind("strokes.json: views[0].camera: must be a look-at object", 0),
+              0u);
+    try {
+        load_strokes("/nonexistent/strokes.json");
+        FAIL();
+    } catch (const Error &e) {
+        EXPECT_EQ(std::string(e.what()), "/nonexistent/strokes.json: cannot open stroke file");
+    }
+}
+
+TEST(Stroke, MaskMustMatchTheViewSize) {
+    TempDir dir;
+    write_grey_png(dir.path / "small.png", 32, 48, 1.f);
+    write_grey_png(dir.path / "good.png", 64, 48, 1.f);
+    std::string msg = error_of(one_view(R"({"tool": "erase", "mask": "small.png"})"),
+                               dir.path.string());
+    EXPECT_NE(msg.find("strokes.json: views[0].strokes[0].mask: "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("small.png is 32x48 but the view is 64x48"), std::string::npos) << msg;
+    StrokeFile f = parse_strokes(one_view(R"({"tool": "erase", "mask": "good.png"})"), "s.json",
+                                 dir.path.string());
+    EXPECT_EQ(f.views[0].strokes[0].mask.at(63, 47, 0), 1.f);
+    // Mask strokes have no radius.
+    msg = error_of(one_view(R"({"tool": "erase", "radius": 4, "mask": "good.png"})"),
+                   dir.path.string());
+    EXPECT_EQ(msg, "strokes.json: views[0].strokes[0].radius: does not apply to a mask stroke");
+    // load_strokes resolves masks next to the file.
+    std::ofstream(dir.path / "s.json") << one_view(R"({"tool": "erase", "mask": "good.png"})");
+    EXPECT_EQ(load_strokes((dir.path / "s.json").string()).views[0].strokes[0].mask.width(), 64);
+}
+
+TEST(Stroke, ResolveAgainstTheScene) {
+    Scene scene;
+    scene.path = "scene.gltf";
+    Camera cam = Camera::look_at(Vec3f(1, 2, 3), Vec3f(0.f), Vec3f(0, 1, 0), radians(30.f));
+    cam.name = "front";
+    scene.cameras.push_back(cam);
+    scene.lights.push_back(Light::point(Vec3f(0, 3, 0), Color3f(1.f)));
+
+    StrokeFile f = parse_strokes(
+        one_view(R"({"tool": "highlight", "light": 0, "points": [[1, 1]]})", "\"front\""),
+        "strokes.json");
+    resolve_strokes(&f, scene);
+    EXPECT_TRUE(f.resolved);
+    EXPECT_EQ(f.views[0].camera.eye, Vec3f(1, 2, 3));
+
+    auto resolve_error = [&](const std::string &text, Scene &s) -> std::string {
+        StrokeFile g = parse_strokes(text, "strokes.json");
+        try {
+            resolve_strokes(&g, s);
+        } catch (const Error &e) {
+            return e.what();
+        }
+        return "(no error)";
+    };
+    EXPECT_EQ(resolve_error(one_view(R"({"tool": "erase", "points": [[1, 1]]})", "\"side\""),
+                            scene),
+              "strokes.json: views[0].camera: no camera named 'side' in scene.gltf (cameras: "
+              "'front')");
+    EXPECT_EQ(resolve_error(one_view(R"({"tool": "erase", "points": [[1, 1]]},
+                                        {"tool": "highlight", "light": 1, "points": [[1, 1]]})"),
+                            scene),
+              "strokes.json: views[0].strokes[1].light: index 1 out of range (the scene has 1 "
+              "light)");
+    Scene dark;
+    EXPECT_EQ(resolve_error(one_view(R"({"tool": "align_all"})"), dark)
+                  .rfind("strokes.json: views[0].strokes[0].light: \"auto\" needs a punctual "
+                         "light or an environment map",
+                         0),
+              0u);
+    // Tools without a light do not need one.
+    EXPECT_EQ(resolve_error(one_view(R"({"tool": "smooth", "points": [[1, 1]]})"), dark),
+              "(no error)");
+}
+
+TEST(Stroke, StampsAlongThePolyline) {
+    Stroke s;
+    s.radius = 20;
+    s.spacing = 0.25f;  // Δ = 5 px
+    s.points = {{Vec2f(10, 10), 1.f}, {Vec2f(60, 10), 0.f}, {Vec2f(60, 10), 0.f},
+                {Vec2f(60, 40), 1.f}};
+    std::vector<Stamp> st = lay_stamps(s);
+    // Length 50 + 30 = 80 → stamps at 0, 5, …, 80.
+    ASSERT_EQ(st.size(), 17u);
+    for (size_t k = 0; k < st.size(); ++k) {
+        Float arc = 5.f * Float(k);
+        Vec2f expect = arc <= 50 ? Vec2f(10 + arc, 10) : Vec2f(60, 10 + (arc - 50));
+        EXPECT_NEAR(st[k].center.x, expect.x, 1e-4) << k;
+        EXPECT_NEAR(st[k].center.y, expect.y, 1e-4) << k;
+        Float pressure = arc <= 50 ? 1.f - arc / 50.f : (arc - 50.f) / 30.f;
+        EXPECT_NEAR(st[k].pressure, pressure, 1e-5) << k;
+        Vec2f dir = arc <= 50 ? Vec2f(1, 0) : Vec2f(0, 1);
+        EXPECT_NEAR(st[k].direction.x, dir.x, 1e-6) << k;
+        EXPECT_NEAR(st[k].direction.y, dir.y, 1e-6) << k;
+    }
+    // A single point (or only repeated points) is one stamp.
+    s.points = {{Vec2f(3, 4), 0.5f}, {Vec2f(3, 4), 0.5f}};
+    st = lay_stamps(s);
+    ASSERT_EQ(st.size(), 1u);
+    EXPECT_EQ(st[0].center, Vec2f(3, 4));
+    EXPECT_EQ(st[0].pressure, 0.5f);
+}
+
+TEST(Stroke, Falloff) {
+    EXPECT_EQ(brush_falloff(0.f, 0.5f), 1.f);
+    EXPECT_EQ(brush_falloff(0.5f, 0.5f), 1.f);
+    EXPECT_EQ(brush_falloff(1.f, 0.5f), 0.f);
+    EXPECT_EQ(brush_falloff(1.5f, 0.5f), 0.f);
+    EXPECT_NEAR(brush_falloff(0.75f, 0.5f), 0.5f, 1e-6);
+    EXPECT_EQ(brush_falloff(0.999f, 1.f), 1.f);  // hard disc
+    EXPECT_EQ(brush_falloff(1.f, 1.f), 0.f);
+    EXPECT_NEAR(brush_falloff(0.999f, 0.f), 0.f, 1e-5);
+    Float prev = 1.f;
+    for (int i = 0; i <= 100; ++i) {
+        Float v = brush_falloff(Float(i) / 100.f, 0.3f);
+        EXPECT_LE(v, prev);
+        EXPECT_LT(std::abs(v - prev), 0.03f);  // continuous
+        prev = v;
+    }
+}
+
+}  // namespace
+}  // namespace microsculpt
