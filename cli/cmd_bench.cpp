@@ -5,8 +5,9 @@
 // file is absent). For each it prints
 //   - samples/s and Mrays/s of the path tracer (all rays: camera, bounce, shadow),
 //   - raw Embree Mrays/s: plain single-ray intersect1 calls on the same BVH for the same
-//     kind of rays (the camera rays and one cosine-sampled bounce of each), measured in
-//     the same run, and the ratio tracer / raw,
+//     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
+//     number of threads, measured in the same run, and the ratio tracer / raw (the
+//     tracer's rate counts tracing time only, not the BVH build),
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
 //     sampling against a high-spp Sobol reference of the same scene, and their ratio.
 // Figures are ratios against baselines of the same run because machines are noisy.
@@ -16,6 +17,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <thread>
+
+#include <tbb/blocked_range.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "cli/commands.h"
 #include "core/demo_scene.h"
@@ -45,8 +51,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 /// Raw Embree rate on the scene: camera rays, then one cosine bounce per hit, traced with
-/// plain intersect1 calls on one thread per core (TBB-free loop split by hand).
-double raw_embree_mrays(const Scene &scene, const Camera &cam, int res) {
+/// plain intersect1 calls, `threads` at a time (TBB over blocks of rays, as the tracer).
+double raw_embree_mrays(const Scene &scene, const Camera &cam, int res, int threads) {
     std::vector<InstanceGeometry> geom = build_world_geometry(scene);
     EmbreeScene bvh(scene, geom);
     std::vector<RayQuery> rays;
@@ -76,16 +82,20 @@ double raw_embree_mrays(const Scene &scene, const Camera &cam, int res) {
     }
     // Several passes for a stable figure.
     const int passes = 4;
+    tbb::task_arena arena(threads);
     auto t0 = std::chrono::steady_clock::now();
-    size_t count = 0;
-    for (int p = 0; p < passes; ++p)
-        for (size_t i = 0; i < rays.size(); ++i) {
-            RayQuery q = rays[i];
-            bvh.intersect1(q);
-            count += 1;
-        }
+    arena.execute([&] {
+        for (int p = 0; p < passes; ++p)
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+                              [&](const tbb::blocked_range<size_t> &r) {
+                                  for (size_t i = r.begin(); i != r.end(); ++i) {
+                                      RayQuery q = rays[i];
+                                      bvh.intersect1(q);
+                                  }
+                              });
+    });
     double secs = seconds_since(t0);
-    return count / secs * 1e-6;  // single thread
+    return double(rays.size()) * passes / secs * 1e-6;
 }
 
 double rel_mse(const Image &img, const Image &ref) {
@@ -107,18 +117,17 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam, const
     o.spp = a.spp;
     o.threads = a.threads;
     RenderResult r = render(scene, cam, o);
-    int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
-    double tracer_mrays = r.stats.rays() / r.stats.seconds * 1e-6;
-    double raw = raw_embree_mrays(scene, cam, a.res);
+    int threads = a.threads > 0 ? a.threads : tbb::info::default_concurrency();
+    double trace_s = r.stats.trace_seconds();
+    double tracer_mrays = r.stats.rays() / trace_s * 1e-6;
+    double raw = raw_embree_mrays(scene, cam, a.res, threads);
     std::printf("%s: %dx%d, %d spp, %d threads\n", label, a.res, a.res, a.spp, threads);
     std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s)\n",
-                r.stats.samples / r.stats.seconds * 1e-6, tracer_mrays,
-                format_stats(r.stats).c_str());
-    std::printf("  raw Embree    %.2f Mrays/s per thread (rtcIntersect1, camera + bounce rays)"
-                " -> %.2f Mrays/s for %d threads\n",
-                raw, raw * threads, threads);
-    std::printf("  ratio tracer / raw Embree (all %d threads): %.3f\n", threads,
-                tracer_mrays / (raw * threads));
+                r.stats.samples / trace_s * 1e-6, tracer_mrays, format_stats(r.stats).c_str());
+    std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
+                "one cosine bounce, %d threads)\n",
+                raw, threads);
+    std::printf("  ratio tracer / raw Embree: %.3f\n", tracer_mrays / raw);
 
     // Monte Carlo efficiency against a high-spp reference.
     RenderOptions e = o;
@@ -134,9 +143,9 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam, const
         e.sampler = kinds[k];
         RenderResult t = render(scene, cam, e);
         double mse = rel_mse(t.beauty, ref.beauty);
-        eff[k] = 1.0 / (mse * t.stats.seconds);
+        eff[k] = 1.0 / (mse * t.stats.trace_seconds());
         std::printf("  efficiency %-11s relMSE %.3e, %.3f s, 1/(relMSE*s) = %.1f\n",
-                    k == 0 ? "sobol" : "independent", mse, t.stats.seconds, eff[k]);
+                    k == 0 ? "sobol" : "independent", mse, t.stats.trace_seconds(), eff[k]);
     }
     std::printf("  efficiency ratio sobol / independent: %.2f (reference %d spp at %dx%d)\n",
                 eff[0] / eff[1], a.ref_spp, a.eff_res, a.eff_res);

@@ -169,14 +169,15 @@ std::function<void(int, int)> make_progress_bar(const std::string &label) {
 }
 
 std::string format_stats(const RenderStats &s) {
-    char buf[256];
+    char buf[320];
+    double t = s.trace_seconds();
     std::snprintf(buf, sizeof buf,
                   "rays %llu (camera %llu, bounce %llu, shadow %llu), %.2f Mrays/s, "
-                  "%.3f Msamples/s, %.3f s",
+                  "%.3f Msamples/s, %.3f s (%.3f s scene build + %.3f s tracing)",
                   (unsigned long long)s.rays(), (unsigned long long)s.camera_rays,
                   (unsigned long long)s.bounce_rays, (unsigned long long)s.shadow_rays,
-                  s.seconds > 0 ? s.rays() / s.seconds * 1e-6 : 0.0,
-                  s.seconds > 0 ? s.samples / s.seconds * 1e-6 : 0.0, s.seconds);
+                  t > 0 ? s.rays() / t * 1e-6 : 0.0, t > 0 ? s.samples / t * 1e-6 : 0.0,
+                  s.seconds, s.build_seconds, t);
     return buf;
 }
 

@@ -86,6 +86,8 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
     std::unique_ptr<EmbreeScene> bvh;
     arena.execute([&] { bvh = std::make_unique<EmbreeScene>(scene, geometry); });
     TracerContext ctx{scene, geometry, *bvh, camera, opts};
+    const double build_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     const int cw = crop.x1 - crop.x0, ch = crop.y1 - crop.y0, ts = opts.tile_size;
     const int tiles_x = (cw + ts - 1) / ts, tiles_y = (ch + ts - 1) / ts;
@@ -156,6 +158,7 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
     if (has(Aov::Id)) result.aovs["id"] = std::move(id);
     result.stats.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.stats.build_seconds = build_seconds;
     return result;
 }
 

@@ -64,7 +64,9 @@ struct RenderOptions {
 struct RenderStats {
     uint64_t camera_rays = 0, bounce_rays = 0, shadow_rays = 0;
     uint64_t samples = 0;
-    double seconds = 0;
+    double seconds = 0;        ///< wall time of the whole call
+    double build_seconds = 0;  ///< of which: world geometry and the Embree BVH
+    double trace_seconds() const { return seconds - build_seconds; }
     uint64_t rays() const { return camera_rays + bounce_rays + shadow_rays; }
 };
 
