@@ -3,7 +3,7 @@
 # Python test packages (pip). Idempotent: installs only what is missing.
 set -euo pipefail
 
-packages=(build-essential cmake ninja-build pkg-config python3 python3-pip
+packages=(build-essential cmake ninja-build pkg-config python3 python3-pip python3-dev python3-venv
           libembree-dev libtbb-dev libopenexr-dev libopenimageio-dev libglm-dev
           libtinygltf-dev nlohmann-json3-dev pybind11-dev libcli11-dev libgtest-dev)
 sudo=""

@@ -33,3 +33,12 @@ add_test(NAME cli COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOU
          --microsculpt=$<TARGET_FILE:microsculpt>)
 set_tests_properties(cli PROPERTIES LABELS cli)
 endif()
+
+# The Python API against the module in the build tree (bindings/): PYTHONPATH points at the
+# package directory's parent; the CLI is passed for the CLI-parity tests.
+if(MICROSCULPT_BUILD_PYTHON AND TARGET _core AND TARGET microsculpt)
+add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+         --microsculpt=$<TARGET_FILE:microsculpt>)
+set_tests_properties(python PROPERTIES LABELS python
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/bindings")
+endif()

@@ -1,0 +1,30 @@
+// bindings/module.cpp — the `microsculpt._core` extension module: its version, the
+// exception and warning types, and the calls to every declare_<area>() (one py_*.cpp each,
+// in the OpenImageIO style). The Python package `microsculpt` re-exports what is defined
+// here (bindings/microsculpt/__init__.py).
+#include "bindings/py_common.h"
+#include "core/error.h"
+
+#ifndef MICROSCULPT_VERSION
+#error "MICROSCULPT_VERSION must be defined by the build (bindings/CMakeLists.txt)"
+#endif
+
+PYBIND11_MODULE(_core, m) {
+    using namespace microsculpt::python;
+    m.doc() = "microsculpt: sculpt anisotropic highlights by editing a direction field "
+              "(native core; import the `microsculpt` package instead).";
+    m.attr("__version__") = MICROSCULPT_VERSION;
+
+    // microsculpt::Error (bad input: files, JSON, options) keeps its message and derives
+    // from RuntimeError; bad Python arguments are ValueError / TypeError.
+    py::register_exception<microsculpt::Error>(m, "Error", PyExc_RuntimeError);
+    install_warning_queue(m);
+
+    declare_image(m);
+    declare_camera(m);
+    declare_envmap(m);
+    declare_scene(m);
+    declare_render(m);
+    declare_strokes(m);
+    declare_bake(m);
+}

@@ -1,0 +1,71 @@
+// bindings/py_image.cpp — image files from Python: read_image, write_image and write_exr
+// (core/image_io.h) on float32 (H, W, C) numpy arrays, so that pipelines and the tests read
+// and write exactly what the CLI does.
+#include <map>
+
+#include "bindings/py_common.h"
+#include "core/image_io.h"
+
+namespace microsculpt::python {
+
+void declare_image(py::module_ &m) {
+    m.def(
+        "read_image",
+        [](py::object path, bool srgb_to_linear) {
+            std::string p = path_string(path, "read_image: path");
+            Image image = without_gil([&] { return read_image(p, srgb_to_linear); });
+            return image_to_array(image);
+        },
+        py::arg("path"), py::arg("srgb_to_linear") = false,
+        "Reads an image (EXR, HDR, PNG, JPEG, ...) as a float32 (H, W, C) array; the beauty "
+        "layer of a multi-layer EXR. srgb_to_linear decodes 8/16-bit colour channels.");
+
+    m.def(
+        "write_image",
+        [](py::object path, py::handle image, Float exposure, bool srgb, int bits) {
+            std::string p = path_string(path, "write_image: path");
+            Image img = array_to_image(image, "write_image: image");
+            check_finite(exposure, "write_image: exposure");
+            if (bits != 8 && bits != 16)
+                throw py::value_error("write_image: bits must be 8 or 16, got " +
+                                      std::to_string(bits));
+            LdrOptions opts;
+            opts.exposure = exposure;
+            opts.srgb = srgb;
+            opts.bits = bits;
+            without_gil([&] { write_image(p, img, opts); });
+        },
+        py::arg("path"), py::arg("image"), py::arg("exposure") = 0.f, py::arg("srgb") = true,
+        py::arg("bits") = 8,
+        "Writes a float32 (H, W[, C]) array by extension, atomically: .exr as float, "
+        ".png/.jpg multiplied by 2^exposure and sRGB-encoded when srgb.");
+
+    m.def(
+        "write_exr",
+        [](py::object path, py::dict layers, const std::string &pixel_type) {
+            std::string p = path_string(path, "write_exr: path");
+            ExrPixelType type;
+            if (pixel_type == "float")
+                type = ExrPixelType::Float;
+            else if (pixel_type == "half")
+                type = ExrPixelType::Half;
+            else
+                throw py::value_error("write_exr: pixel_type must be 'float' or 'half', got '" +
+                                      pixel_type + "'");
+            std::map<std::string, Image> images;
+            for (auto item : layers) {
+                std::string name = py::cast<std::string>(item.first);
+                std::string what = "write_exr: layer '" + name + "'";
+                if (name == "beauty") name = "";
+                images[name] = array_to_image(item.second, what);
+            }
+            std::vector<ExrLayer> list;
+            for (const auto &kv : images) list.push_back({kv.first, &kv.second});
+            without_gil([&] { write_exr(p, list, type); });
+        },
+        py::arg("path"), py::arg("layers"), py::arg("pixel_type") = "float",
+        "Writes a multi-layer OpenEXR: {'beauty': rgb, 'albedo': rgb, ...} (what render() "
+        "returns with AOVs); 'beauty' (or '') becomes the R, G, B channels.");
+}
+
+}  // namespace microsculpt::python

@@ -1,0 +1,209 @@
+// bindings/py_render.cpp — microsculpt.render() (tracer/render.h): path-traces a scene to a
+// float32 (H, W, 3) array, or a dict of arrays when AOVs are asked for. The scene is copied
+// while the GIL is held and rendered without it, so other Python threads run meanwhile and
+// may even edit the scene. The optional progress callback is called with (tiles done,
+// tiles total) from the worker threads, each call holding the GIL; an exception it raises
+// (or a signal such as Ctrl-C, when render() runs in the main thread) stops the render and
+// is re-raised by render().
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "bindings/py_common.h"
+#include "core/error.h"
+#include "tracer/render.h"
+
+namespace microsculpt::python {
+
+namespace {
+
+/// Thrown inside a worker to stop the TBB loop; the real exception is kept in the relay.
+struct RenderInterrupted {};
+
+/// Carries progress calls from the workers into Python. Signals (Ctrl-C) are only
+/// delivered to the thread that called render(), which also works on tiles, so that thread
+/// polls PyErr_CheckSignals: after each callback, or at most every 0.2 s without one.
+struct ProgressRelay {
+    py::object callback;  ///< None: only poll for signals
+    std::thread::id caller = std::this_thread::get_id();
+    std::mutex mutex;
+    std::exception_ptr error;
+    std::atomic<bool> failed{false};
+    std::chrono::steady_clock::time_point next_poll = std::chrono::steady_clock::now();
+
+    void operator()(int done, int total) {
+        if (failed) throw RenderInterrupted();
+        const bool on_caller = std::this_thread::get_id() == caller;
+        if (callback.is_none()) {
+            // Only the caller reads next_poll: no lock needed.
+            if (!on_caller || std::chrono::steady_clock::now() < next_poll) return;
+            next_poll = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+        }
+        py::gil_scoped_acquire gil;
+        try {
+            if (!callback.is_none()) callback(done, total);
+            if (on_caller && PyErr_CheckSignals() != 0) throw py::error_already_set();
+        } catch (py::error_already_set &) {
+            std::lock_guard<std::mutex> lock(mutex);
+            if (!error) error = std::current_exception();
+            failed = true;
+            throw RenderInterrupted();
+        }
+    }
+};
+
+/// parse_aov_list with a bad name as ValueError (a bad argument, not bad input data).
+std::vector<Aov> parse_aovs(const std::string &list) {
+    try {
+        return parse_aov_list(list);
+    } catch (const Error &e) {
+        throw py::value_error(std::string("render: ") + e.what());
+    }
+}
+
+Aov parse_one_aov(const std::string &name) {
+    std::vector<Aov> v = parse_aovs(name);
+    if (v.size() != 1) throw py::value_error("render: '" + name + "' is not one AOV name");
+    return v[0];
+}
+
+std::vector<Aov> aovs_from(py::handle obj) {
+    std::vector<Aov> out;
+    if (obj.is_none()) return out;
+    if (py::isinstance<py::str>(obj)) {
+        std::string s = obj.cast<std::string>();
+        return s.empty() ? out : parse_aovs(s);
+    }
+    for (py::handle h : py::iter(obj)) {
+        if (!py::isinstance<py::str>(h))
+            throw py::type_error("render: aovs must be AOV names (str), got " +
+                                 py::repr(h).cast<std::string>());
+        std::string name = h.cast<std::string>();
+        if (name == "all") {
+            for (Aov a : parse_aov_list("all")) out.push_back(a);
+            continue;
+        }
+        Aov a = parse_one_aov(name);
+        if (std::find(out.begin(), out.end(), a) == out.end()) out.push_back(a);
+    }
+    return out;
+}
+
+SamplerKind sampler_from(const std::string &s) {
+    if (s == "sobol") return SamplerKind::Sobol;
+    if (s == "independent") return SamplerKind::Independent;
+    throw py::value_error("render: sampler must be 'sobol' or 'independent', got '" + s + "'");
+}
+
+EnvStrategy strategy_from(const std::string &s) {
+    if (s == "mis") return EnvStrategy::Mis;
+    if (s == "light") return EnvStrategy::LightOnly;
+    if (s == "bsdf") return EnvStrategy::BsdfOnly;
+    throw py::value_error("render: env_strategy must be 'mis', 'light' or 'bsdf', got '" + s +
+                          "'");
+}
+
+/// The CLI's default view: the scene's first camera, else one framing its bounds.
+Camera default_camera(const Scene &scene) {
+    if (!scene.cameras.empty()) return scene.cameras.front();
+    Bounds3f b = scene.bounds();
+    if (b.empty()) return Camera();
+    return frame_bounds(b.min, b.max);
+}
+
+void check_int(int v, int lo, int hi, const char *what) {
+    if (v < lo || v > hi)
+        throw py::value_error(std::string("render: ") + what + " must be in " +
+                              std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                              std::to_string(v));
+}
+
+}  // namespace
+
+void declare_render(py::module_ &m) {
+    m.def(
+        "render",
+        [](const std::shared_ptr<Scene> &scene, py::object camera, int width, int height,
+           int spp, int max_depth, uint32_t seed, py::object aovs, int threads,
+           py::object progress, const std::string &sampler, const std::string &env_strategy,
+           py::object crop, int tile_size) -> py::object {
+            RenderOptions opts;
+            check_int(width, 1, 32768, "width");
+            check_int(height, 1, 32768, "height");
+            check_int(spp, 1, 1 << 20, "spp");
+            check_int(max_depth, 1, 1024, "max_depth");
+            check_int(threads, 0, 4096, "threads");
+            check_int(tile_size, 1, 4096, "tile_size");
+            opts.width = width;
+            opts.height = height;
+            opts.spp = spp;
+            opts.max_depth = max_depth;
+            opts.seed = seed;
+            opts.threads = threads;
+            opts.tile_size = tile_size;
+            opts.aovs = aovs_from(aovs);
+            opts.sampler = sampler_from(sampler);
+            opts.env_strategy = strategy_from(env_strategy);
+            if (!crop.is_none()) {
+                auto c = crop.cast<std::vector<int>>();
+                if (c.size() != 4) throw py::value_error("render: crop must be (x0, y0, x1, y1)");
+                opts.crop = CropWindow{c[0], c[1], c[2], c[3]};
+            }
+            if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+                throw py::type_error("render: progress must be callable(done, total) or None");
+            Camera cam;
+            if (camera.is_none()) {
+                cam = default_camera(*scene);
+            } else if (py::isinstance<py::str>(camera)) {
+                std::string name = camera.cast<std::string>();
+                int i = scene->find_camera(name);
+                if (i < 0) throw py::value_error("render: the scene has no camera named '" +
+                                                 name + "'");
+                cam = scene->cameras[size_t(i)];
+            } else {
+                cam = camera.cast<const SceneItem<Camera> &>().get();
+            }
+            auto relay = std::make_shared<ProgressRelay>();
+            relay->callback = progress;
+            opts.progress = [relay](int done, int total) { (*relay)(done, total); };
+
+            // A private copy: other threads may edit the scene while this one renders.
+            Scene copy = *scene;
+            RenderResult r;
+            try {
+                r = without_gil([&] { return render(copy, cam, opts); });
+            } catch (const RenderInterrupted &) {
+                std::rethrow_exception(relay->error);
+            }
+            opts.progress = nullptr;
+            if (opts.aovs.empty()) return image_to_array(r.beauty);
+            py::dict out;
+            out["beauty"] = image_to_array(r.beauty);
+            for (Aov a : opts.aovs) out[aov_name(a)] = image_to_array(r.aovs.at(aov_name(a)));
+            return std::move(out);
+        },
+        py::arg("scene"), py::arg("camera") = py::none(), py::arg("width") = 512,
+        py::arg("height") = 512, py::arg("spp") = 16, py::arg("max_depth") = 8,
+        py::arg("seed") = 0, py::arg("aovs") = py::list(), py::arg("threads") = 0,
+        py::arg("progress") = py::none(), py::arg("sampler") = "sobol",
+        py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
+        py::arg("tile_size") = 16,
+        "Path-traces the scene. camera: a Camera, the name of one of the scene's cameras, or "
+        "None for the scene's first camera (else a view framing the scene). Returns the beauty as float32 (H, W, 3), or with aovs "
+        "(names from albedo, normal, direction, uv, depth, specular, id, or 'all') a dict "
+        "{'beauty': ..., name: (H, W, C)}. The result is bit-identical to `microsculpt "
+        "render` with the same settings, for any thread count.");
+
+    m.def(
+        "aov_names", [] {
+            std::vector<std::string> out;
+            for (Aov a : parse_aov_list("all")) out.push_back(aov_name(a));
+            return out;
+        },
+        "The AOV names render() accepts.");
+}
+
+}  // namespace microsculpt::python

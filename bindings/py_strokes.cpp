@@ -1,0 +1,155 @@
+// bindings/py_strokes.cpp — microsculpt.apply_strokes() (core/stroke.h, core/brush.h,
+// tracer/brush_view.h): replays a stroke file, or the same document given as a Python dict,
+// on a scene's direction field and returns what each stroke did. The replay runs on a copy
+// of the scene without the GIL; only when every stroke succeeded are the edited meshes
+// moved back, so a bad stroke leaves the scene unchanged.
+#include <chrono>
+
+#include "bindings/py_common.h"
+#include "core/brush.h"
+#include "core/error.h"
+#include "core/stroke.h"
+#include "tracer/brush_view.h"
+
+namespace microsculpt::python {
+
+namespace {
+
+const char *light_kind_name(StrokeLight::Kind k) {
+    switch (k) {
+    case StrokeLight::Kind::Index: return "index";
+    case StrokeLight::Kind::Direction: return "direction";
+    case StrokeLight::Kind::Auto: return "auto";
+    case StrokeLight::Kind::AutoEach: return "auto_each";
+    }
+    return "?";
+}
+
+/// json.dumps of a stroke document, numpy values included (as lists and numbers).
+std::string dict_to_json(py::handle doc) {
+    py::object json = py::module_::import("json");
+    py::cpp_function to_plain([](py::handle o) -> py::object {
+        if (py::hasattr(o, "tolist")) return o.attr("tolist")();
+        throw py::type_error("apply_strokes: " +
+                             py::repr(o).cast<std::string>() + " is not JSON data");
+    });
+    try {
+        return json.attr("dumps")(doc, py::arg("default") = to_plain,
+                                  py::arg("allow_nan") = false)
+            .cast<std::string>();
+    } catch (py::error_already_set &e) {
+        if (e.matches(PyExc_ValueError) || e.matches(PyExc_TypeError))
+            throw py::value_error("apply_strokes: the stroke dict is not valid JSON data (" +
+                                  std::string(py::str(e.value())) + ")");
+        throw;
+    }
+}
+
+struct Replay {
+    std::vector<StrokeReport> reports;
+    std::vector<std::string> summaries;
+    std::vector<std::string> light_descriptions;
+    std::vector<std::string> candidates;
+    double seconds = 0;
+};
+
+py::object or_none(int v) { return v < 0 ? py::object(py::none()) : py::object(py::int_(v)); }
+
+py::dict report_dict(const Replay &r, size_t i) {
+    const StrokeReport &s = r.reports[i];
+    py::dict d;
+    d["view"] = s.view;
+    d["stroke"] = s.stroke;
+    d["view_name"] = s.view_name;
+    d["tool"] = std::string(to_string(s.tool));
+    d["stamps"] = s.stamps;
+    d["vertices_touched"] = s.vertices_touched;
+    d["uses_light"] = s.uses_light;
+    d["light_kind"] = s.uses_light ? py::object(py::str(light_kind_name(s.light_kind)))
+                                   : py::object(py::none());
+    d["light"] = or_none(s.light);
+    d["light_description"] = s.uses_light ? py::object(py::str(r.light_descriptions[i]))
+                                          : py::object(py::none());
+    const bool chose = s.uses_light && (s.light_kind == StrokeLight::Kind::Auto ||
+                                        s.light_kind == StrokeLight::Kind::AutoEach);
+    d["score"] = chose ? py::object(py::float_(s.choice.score)) : py::object(py::none());
+    d["runner_up"] = chose ? or_none(s.choice.runner_up) : py::object(py::none());
+    d["runner_up_score"] = chose && s.choice.runner_up >= 0
+                               ? py::object(py::float_(s.choice.runner_up_score))
+                               : py::object(py::none());
+    d["scores"] = chose ? py::cast(s.choice.scores) : py::cast(std::vector<double>());
+    d["light_switches"] = s.light_switches;
+    d["seconds"] = s.seconds;
+    d["summary"] = r.summaries[i];
+    return d;
+}
+
+}  // namespace
+
+void declare_strokes(py::module_ &m) {
+    m.def(
+        "apply_strokes",
+        [](const std::shared_ptr<Scene> &scene, py::object strokes, int threads,
+           py::object base_dir) {
+            if (threads < 0) throw py::value_error("apply_strokes: threads must be >= 0");
+            StrokeFile file;
+            if (py::isinstance<py::dict>(strokes)) {
+                std::string text = dict_to_json(strokes);
+                std::string dir =
+                    base_dir.is_none() ? "" : path_string(base_dir, "apply_strokes: base_dir");
+                file = without_gil([&] { return parse_strokes(text, "strokes", dir); });
+            } else if (py::isinstance<py::str>(strokes) || py::hasattr(strokes, "__fspath__")) {
+                if (!base_dir.is_none())
+                    throw py::value_error("apply_strokes: base_dir is only for stroke dicts "
+                                          "(a file's masks are relative to its folder)");
+                std::string path = path_string(strokes, "apply_strokes: strokes");
+                file = without_gil([&] { return load_strokes(path); });
+            } else {
+                throw py::type_error("apply_strokes: strokes must be a stroke-file path or a "
+                                     "dict in the microsculpt_strokes format, got " +
+                                     std::string(Py_TYPE(strokes.ptr())->tp_name));
+            }
+
+            BrushOptions opts;
+            opts.threads = threads;
+            Scene copy = *scene;
+            Replay r = without_gil([&] {
+                auto start = std::chrono::steady_clock::now();
+                Replay out;
+                BrushView view(copy);
+                BrushEngine engine(copy, view, opts);
+                out.reports = engine.apply(file);
+                for (const StrokeReport &s : out.reports) {
+                    out.summaries.push_back(format_report(copy, engine.candidates(), s));
+                    out.light_descriptions.push_back(
+                        s.uses_light ? describe_candidate(copy, s.light_used) : "");
+                }
+                for (const LightCandidate &c : engine.candidates())
+                    out.candidates.push_back(describe_candidate(copy, c));
+                out.seconds = std::chrono::duration<double>(
+                                  std::chrono::steady_clock::now() - start).count();
+                return out;
+            });
+            // Success: move the edited meshes back in place (Mesh handles stay valid).
+            for (size_t i = 0; i < scene->meshes.size() && i < copy.meshes.size(); ++i)
+                scene->meshes[i] = std::move(copy.meshes[i]);
+
+            py::list list;
+            for (size_t i = 0; i < r.reports.size(); ++i) list.append(report_dict(r, i));
+            py::dict report;
+            report["strokes"] = list;
+            report["candidates"] = r.candidates;
+            report["seconds"] = r.seconds;
+            return report;
+        },
+        py::arg("scene"), py::arg("strokes"), py::arg("threads") = 0,
+        py::arg("base_dir") = py::none(),
+        "Replays strokes — a microsculpt_strokes file path, or the same document as a dict "
+        "(mask paths relative to base_dir) — on the scene's direction field, in place. "
+        "Returns {'strokes': [per-stroke dicts: tool, stamps, vertices_touched, light, "
+        "score, runner_up, summary, ...], 'candidates': [light descriptions], 'seconds'}. "
+        "A bad stroke raises microsculpt.Error (naming the JSON path) and leaves the scene "
+        "unchanged.");
+}
+
+}  // namespace microsculpt::python

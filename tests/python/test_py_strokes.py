@@ -1,0 +1,126 @@
+"""apply_strokes() from Python: a stroke dict edits the field exactly as the same strokes
+in a file (and as `microsculpt sculpt`), the report, and bad strokes that raise the right
+exception and leave the scene unchanged (DESIGN §5, §8)."""
+import json
+
+import numpy as np
+import pytest
+
+# Warnings are errors here: an expected one is asserted with pytest.warns.
+pytestmark = pytest.mark.filterwarnings("error")
+
+
+def fields(scene):
+    return [(m.direction, m.strength, m.field_edited) for m in scene.meshes]
+
+
+def assert_same_fields(a, b):
+    for (da, sa, ea), (db, sb, eb) in zip(fields(a), fields(b)):
+        assert np.array_equal(da, db) and np.array_equal(sa, sb) and ea == eb
+
+
+def without_times(report):
+    strokes = [{k: v for k, v in s.items() if k != "seconds" and k != "summary"}
+               for s in report["strokes"]]
+    return strokes, report["candidates"]
+
+
+def test_dict_gives_the_same_field_as_the_file(ms, demo_dir, tmp_path, stroke_doc):
+    a = ms.Scene.load(demo_dir["gltf"])
+    a.environment = ms.Environment(demo_dir["environment"])
+    b = a.copy()
+    doc = stroke_doc(a)
+    path = tmp_path / "strokes.json"
+    path.write_text(json.dumps(doc))
+    before = a.meshes["sphere/0"].direction
+    rep_file = ms.apply_strokes(a, path)
+    rep_dict = ms.apply_strokes(b, doc)
+    assert_same_fields(a, b)
+    assert without_times(rep_file) == without_times(rep_dict)
+    # The strokes edited the sphere, not the torus on the far side of the view.
+    sphere = a.meshes["sphere/0"]
+    changed = np.any(sphere.direction != before, axis=1)
+    assert sphere.field_edited and changed.sum() > 50
+    assert not a.meshes["torus/0"].field_edited
+    s0, s1 = rep_dict["strokes"]
+    assert s0["tool"] == "highlight" and s0["light"] == 0 and s0["stamps"] >= 2
+    assert s0["vertices_touched"] > 0 and "key_light" in s0["light_description"]
+    assert s1["light_kind"] == "auto" and len(s1["scores"]) == len(rep_dict["candidates"])
+    assert s1["score"] == max(s1["scores"])
+
+
+def test_numpy_values_in_a_dict(ms, demo, stroke_doc):
+    doc = stroke_doc(demo)
+    other = demo.copy()
+    pts = doc["views"][0]["strokes"][0]["points"]
+    doc_np = json.loads(json.dumps(doc))
+    doc_np["views"][0]["strokes"][0]["points"] = np.array([p[:2] for p in pts], np.float64)
+    doc_np["views"][0]["strokes"][0]["radius"] = np.float32(6)
+    doc["views"][0]["strokes"][0]["points"] = [p[:2] for p in pts]
+    ms.apply_strokes(demo, doc)
+    ms.apply_strokes(other, doc_np)
+    assert_same_fields(demo, other)
+
+
+@pytest.mark.parametrize("edit, exc, needle", [
+    (lambda s: s.update(radius=-1), "Error", "strokes: views[0].strokes[1].radius: must be > 0"),
+    (lambda s: s.update(tool="paint"), "Error", "views[0].strokes[1].tool: unknown tool 'paint'"),
+    (lambda s: s.update(colour=1), "Error", "views[0].strokes[1]"),
+    (lambda s: s.update(light=7), "Error", "light"),
+    (lambda s: s.update(points={1, 2}), ValueError, "not valid JSON data"),
+    (lambda s: s.update(radius=float("nan")), ValueError, "not valid JSON data"),
+])
+def test_bad_stroke_dict_leaves_the_scene_unchanged(ms, demo, stroke_doc, edit, exc, needle):
+    doc = stroke_doc(demo)
+    edit(doc["views"][0]["strokes"][1])  # the second stroke: the first must not stick
+    before = demo.copy()
+    with pytest.raises(ms.Error if exc == "Error" else exc) as info:
+        ms.apply_strokes(demo, doc)
+    assert needle in str(info.value)
+    assert_same_fields(demo, before)
+    assert not demo.meshes["sphere/0"].field_edited
+
+
+def test_missing_stroke_file_and_bad_arguments(ms, demo, tmp_path, stroke_doc):
+    with pytest.raises(ms.Error, match="nope.json"):
+        ms.apply_strokes(demo, tmp_path / "nope.json")
+    with pytest.raises(TypeError, match="stroke-file path or a dict"):
+        ms.apply_strokes(demo, 3)
+    with pytest.raises(ValueError, match="threads must be >= 0"):
+        ms.apply_strokes(demo, stroke_doc(demo), threads=-1)
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"microsculpt_strokes": 1, "views": [')
+    with pytest.raises(ms.Error, match="bad.json"):
+        ms.apply_strokes(demo, bad)
+
+
+def test_mesh_handles_see_the_edit(ms, demo, stroke_doc):
+    sphere = demo.meshes["sphere/0"]
+    before = sphere.direction
+    ms.apply_strokes(demo, stroke_doc(demo))
+    assert sphere.field_edited and not np.array_equal(sphere.direction, before)
+
+
+def test_thread_count_does_not_change_the_field(ms, demo, stroke_doc):
+    other = demo.copy()
+    ms.apply_strokes(demo, stroke_doc(demo), threads=1)
+    ms.apply_strokes(other, stroke_doc(other), threads=2)
+    assert_same_fields(demo, other)
+
+
+def test_dict_equals_cli_sculpt(ms, cli_commands, run_cli, demo_dir, tmp_path, stroke_doc):
+    if "sculpt" not in cli_commands:
+        pytest.skip("this microsculpt has no `sculpt` command yet")
+    scene = ms.Scene.load(demo_dir["gltf"])
+    scene.environment = ms.Environment(demo_dir["environment"])
+    doc = stroke_doc(scene)
+    (tmp_path / "strokes.json").write_text(json.dumps(doc))
+    cli_out = tmp_path / "cli" / "out.gltf"
+    cli_out.parent.mkdir()
+    run_cli("sculpt", demo_dir["gltf"], "--env", demo_dir["environment"], "--strokes",
+            tmp_path / "strokes.json", "-o", cli_out)
+    ms.apply_strokes(scene, doc)
+    py_out = tmp_path / "py" / "out.gltf"
+    py_out.parent.mkdir()
+    scene.save(py_out)
+    assert_same_fields(ms.Scene.load(cli_out), ms.Scene.load(py_out))
