@@ -262,6 +262,64 @@ TEST(Render, SpecularAovIsPartOfBeauty) {
             for (int c = 0; c < 3; ++c) EXPECT_LE(spec.at(x, y, c), r.beauty.at(x, y, c) + 1e-4f);
 }
 
+// An emissive sphere seen directly: each pixel inside the silhouette is the emitted
+// radiance emissive_factor × emissive_strength (KHR_materials_emissive_strength), with no
+// light in the scene; a black base colour keeps reflected light out.
+TEST(Render, EmissionIsSeenDirectly) {
+    Material m;
+    m.base_color_factor = Vec4f(0.f, 0.f, 0.f, 1.f);
+    m.metallic_factor = 0.f;
+    m.specular_factor = 0.f;
+    m.emissive_factor = Color3f(0.5f, 0.25f, 1.f);
+    m.emissive_strength = 4.f;
+    Scene s = sphere_scene(m, nullptr, 32);
+    RenderOptions o;
+    o.width = o.height = 32;
+    o.spp = 4;
+    RenderResult r = render(s, front_camera(), o);
+    Color3f centre = r.beauty.rgb(16, 16);
+    EXPECT_FLOAT_EQ(centre.x, 2.f);
+    EXPECT_FLOAT_EQ(centre.y, 1.f);
+    EXPECT_FLOAT_EQ(centre.z, 4.f);
+    EXPECT_EQ(r.beauty.rgb(0, 0), Color3f(0.f));  // no environment: black background
+}
+
+// Punctual lights against the analytic answer on a Lambert plane (pure diffuse, albedo ρ)
+// seen from above: radiance = ρ/π · E with E = I cosθ / d² (point, spot inside its inner
+// cone) or E = irradiance · cosθ (directional); a spot's outside is black.
+TEST(Render, PunctualLightsMatchAnalyticIrradiance) {
+    Material m;
+    m.base_color_factor = Vec4f(0.6f, 0.6f, 0.6f, 1.f);
+    m.metallic_factor = 0.f;
+    m.specular_factor = 0.f;
+    Scene s;
+    s.meshes.push_back(make_plane(20.f, 4));  // XZ plane facing +Y
+    s.meshes[0].material = 0;
+    s.materials.push_back(m);
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    Camera cam = Camera::look_at(Vec3f(0, 5, 0), Vec3f(0.f), Vec3f(0, 0, -1), radians(30.f));
+    RenderOptions o;
+    o.width = o.height = 33;  // the centre pixel looks straight down at the origin
+    o.spp = 1;
+    o.max_depth = 1;
+    const Float rho_pi = 0.6f * kInvPi;
+    auto centre = [&](const Light &l) {
+        s.lights = {l};
+        return render(s, cam, o).beauty.rgb(16, 16);
+    };
+    // Point light 2 above the origin, 8 W/sr: E = 8 / 4 = 2 at the centre.
+    EXPECT_NEAR(centre(Light::point(Vec3f(0, 2, 0), Color3f(8.f))).x, rho_pi * 2.f, 1e-3f);
+    // Directional light at 60° from the normal: E = 3 · cos 60° = 1.5.
+    Vec3f dir(std::sin(radians(60.f)), std::cos(radians(60.f)), 0.f);
+    EXPECT_NEAR(centre(Light::directional(dir, Color3f(3.f))).x, rho_pi * 1.5f, 1e-3f);
+    // A spot pointing down: the centre is inside the inner cone; pointing sideways, dark.
+    Light spot = Light::spot(Vec3f(0, 2, 0), Vec3f(0, -1, 0), radians(10.f), radians(20.f),
+                             Color3f(8.f));
+    EXPECT_NEAR(centre(spot).x, rho_pi * 2.f, 1e-3f);
+    spot.direction = glm::normalize(Vec3f(1, -0.2f, 0));
+    EXPECT_EQ(centre(spot).x, 0.f);
+}
+
 TEST(Render, RejectsBadOptions) {
     Scene s = sphere_scene(anisotropic_metal(), nullptr, 8);
     RenderOptions o;
