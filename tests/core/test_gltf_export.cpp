@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "stats/test_support.h"
 #include "core/demo_scene.h"
 #include "core/error.h"
 #include "core/field.h"
@@ -25,41 +26,13 @@
 #include "core/tangent_map.h"
 
 using namespace microsculpt;
+using microsculpt::test::shared_data_path;
+using microsculpt::test::TempDir;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
 
-static std::string shared_data_path(const std::string &rel) {
-    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
-}
-static bool shared_data_present() {
-    return fs::is_directory(std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data");
-}
-#define REQUIRE_SHARED_DATA()                                                       \
-    do {                                                                            \
-        if (!shared_data_present()) {                                               \
-            const char *req = std::getenv("MICROSCULPT_REQUIRE_SHARED");            \
-            if (req && std::string(req) == "1") FAIL() << "../shared/data missing"; \
-            GTEST_SKIP() << "../shared/data not found";                             \
-        }                                                                           \
-    } while (0)
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static std::atomic<int> counter{0};
-        path = fs::temp_directory_path() /
-               ("microsculpt_export_" + std::to_string(getpid()) + "_" +
-                std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string &name) const { return (path / name).string(); }
-};
 
 Vec3f rotate_about(const Vec3f &v, const Vec3f &n, Float angle) {
     return std::cos(angle) * v + std::sin(angle) * glm::cross(n, v) +
@@ -92,7 +65,7 @@ Float max_angle_deg(const std::vector<Vec3f> &a, const std::vector<Vec3f> &b) {
 }
 
 struct DemoFixture {
-    TempDir dir;
+    TempDir dir{"export"};
     Scene scene;
     DemoFixture() { scene = load_gltf(write_demo_scene(dir.file("in")).gltf); }
 };
@@ -222,7 +195,7 @@ TEST(GltfExport, SharedMaterialIsDuplicated) {
     // Two primitives sharing one KHR material: editing one gives it its own material
     // (with the baked texture), the other keeps the original untouched; editing both
     // gives two distinct textured materials.
-    TempDir dir;
+    TempDir dir{"export"};
     Scene loaded = load_gltf(write_shared_material_gltf(dir));
     ASSERT_EQ(loaded.meshes.size(), 2u);
     ASSERT_EQ(loaded.meshes[0].material, 0);
@@ -275,13 +248,13 @@ TEST(GltfExport, GlbIsOneFile) {
 }
 
 TEST(GltfExport, KhronosGlbReexports) {
-    REQUIRE_SHARED_DATA();
+    MICROSCULPT_REQUIRE_SHARED_DATA();
     Scene s = load_gltf(
         shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
     int edited = find_mesh(s, "Aniso Mesh Tan + Rotation");
     int kept = find_mesh(s, "Aniso Mesh Tan + Texture");
     edit_field(&s.meshes[edited], 0.3f);
-    TempDir dir;
+    TempDir dir{"export"};
     GltfExportOptions o;
     o.texture_size = 32;
     for (const char *name : {"rot.gltf", "rot.glb"}) {
@@ -324,7 +297,7 @@ TEST(GltfExport, SceneWithoutSource) {
         Camera::look_at(Vec3f(0, 1, 5), Vec3f(0.f), Vec3f(0, 1, 0), 0.6f));
     s.lights.push_back(Light::point(Vec3f(1, 2, 3), Color3f(5, 4, 3)));
     s.lights.push_back(Light::directional(glm::normalize(Vec3f(0, 1, 1)), Color3f(2.f)));
-    TempDir dir;
+    TempDir dir{"export"};
     GltfExportOptions o;
     o.texture_size = 16;
     std::string out = dir.file("gen.gltf");

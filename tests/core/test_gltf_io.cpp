@@ -18,6 +18,7 @@
 
 #include <unistd.h>
 
+#include "stats/test_support.h"
 #include "core/error.h"
 #include "core/field.h"
 #include "core/gltf_io.h"
@@ -26,6 +27,8 @@
 #include "core/tangent.h"
 
 using namespace microsculpt;
+using microsculpt::test::shared_data_path;
+using microsculpt::test::TempDir;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -33,39 +36,6 @@ namespace {
 
 constexpr int kFloat = 5126, kU8 = 5121, kU16 = 5123, kU32 = 5125;
 
-/// Absolute path of a file in ../shared/data; skips (or fails, when
-/// MICROSCULPT_REQUIRE_SHARED=1) the calling test when the folder is absent.
-static std::string shared_data_path(const std::string &rel) {
-    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
-}
-static bool shared_data_available() {
-    return fs::is_directory(std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data");
-}
-#define REQUIRE_SHARED_DATA()                                                       \
-    do {                                                                            \
-        if (!shared_data_available()) {                                             \
-            const char *req = std::getenv("MICROSCULPT_REQUIRE_SHARED");            \
-            if (req && std::string(req) == "1") FAIL() << "../shared/data missing"; \
-            GTEST_SKIP() << "../shared/data not found";                             \
-        }                                                                           \
-    } while (0)
-
-/// A fresh directory under the system temp dir, removed at the end of the test.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static std::atomic<int> counter{0};
-        path =
-            fs::temp_directory_path() / ("microsculpt_gltf_" + std::to_string(getpid()) +
-                                         "_" + std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string &name) const { return (path / name).string(); }
-};
 
 /// Captures warnings for the lifetime of the object.
 struct WarningCapture {
@@ -304,7 +274,7 @@ Vec3f xform(const Mat4f &m, const Vec3f &p) {
 // ----------------------------------------------------------------------
 
 TEST(GltfIo, UnitQuadLoads) {
-    TempDir dir;
+    TempDir dir("gltf");
     WarningCapture warnings;
     std::string path = quad_builder().write_gltf(dir, "quad");
     Scene s = load_gltf(path);
@@ -356,7 +326,7 @@ TEST(GltfIo, UnitQuadLoads) {
 }
 
 TEST(GltfIo, GlbLoadsSameAsGltf) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     std::string path = dir.file("quad.glb");
     write_bytes(path, b.glb_bytes());
@@ -367,7 +337,7 @@ TEST(GltfIo, GlbLoadsSameAsGltf) {
 }
 
 TEST(GltfIo, NodeHierarchyAccumulatesTransforms) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     // parent: translate (1, 2, 3); child: rotate +90° about Y; grandchild: matrix
     // scale 2.
@@ -409,7 +379,7 @@ TEST(GltfIo, NodeHierarchyAccumulatesTransforms) {
 }
 
 TEST(GltfIo, NodeCycleIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     b.doc["nodes"] = json::array();
     b.node({{"children", {1}}});
@@ -419,7 +389,7 @@ TEST(GltfIo, NodeCycleIsAnError) {
 }
 
 TEST(GltfIo, NonIndexedPrimitiveGetsGeneratedIndices) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b;
     std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
     int a = b.floats(pos, "VEC3");
@@ -440,7 +410,7 @@ TEST(GltfIo, NonIndexedPrimitiveGetsGeneratedIndices) {
 }
 
 TEST(GltfIo, StripsAndFansBecomeTrianglesAndPointsAreSkipped) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b;
     std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
     int a = b.floats(pos, "VEC3");
@@ -469,7 +439,7 @@ TEST(GltfIo, StripsAndFansBecomeTrianglesAndPointsAreSkipped) {
 }
 
 TEST(GltfIo, InterleavedStridesNormalisedUvsAndSparse) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b;
     // Interleaved position + normal with 4 bytes of padding: stride 28.
     struct Vtx {
@@ -519,7 +489,7 @@ TEST(GltfIo, InterleavedStridesNormalisedUvsAndSparse) {
 }
 
 TEST(GltfIo, MissingNormalsAreComputedWithAWarning) {
-    TempDir dir;
+    TempDir dir("gltf");
     WarningCapture w;
     std::string path = quad_builder(Quad(), false).write_gltf(dir, "nonormals");
     Scene s = load_gltf(path);
@@ -549,7 +519,7 @@ TEST(GltfIo, ComputedNormalsAreAreaWeighted) {
 // -----------------------------------------------------------------------------
 
 TEST(GltfIo, MalformedJsonIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     std::string path = dir.file("broken.gltf");
     std::ofstream(path) << "{ \"asset\": { \"version\": \"2.0\" }, \"nodes\": [ {";
     expect_load_error(path, "");
@@ -559,12 +529,12 @@ TEST(GltfIo, MalformedJsonIsAnError) {
 }
 
 TEST(GltfIo, MissingFileIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     expect_load_error(dir.file("nothere.gltf"), "cannot open");
 }
 
 TEST(GltfIo, TruncatedGlbIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     std::vector<uint8_t> glb = quad_builder().glb_bytes();
     std::string full = dir.file("full.glb");
     write_bytes(full, glb);
@@ -582,7 +552,7 @@ TEST(GltfIo, TruncatedGlbIsAnError) {
 }
 
 TEST(GltfIo, MissingBinIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     std::string path = quad_builder().write_gltf(dir, "external", true);
     EXPECT_NO_THROW(load_gltf(path));
     fs::remove(dir.file("external.bin"));
@@ -590,7 +560,7 @@ TEST(GltfIo, MissingBinIsAnError) {
 }
 
 TEST(GltfIo, MissingImageIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder(Quad(), true, true, 0);
     b.doc["materials"] =
         json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
@@ -601,7 +571,7 @@ TEST(GltfIo, MissingImageIsAnError) {
 }
 
 TEST(GltfIo, NanInPositionIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     Quad q;
     q.pos[4] = std::nanf("");
     expect_load_error(
@@ -611,7 +581,7 @@ TEST(GltfIo, NanInPositionIsAnError) {
 }
 
 TEST(GltfIo, InfInNormalIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     Quad q;
     q.nrm[8] = std::numeric_limits<float>::infinity();
     expect_load_error(quad_builder(q).write_gltf(dir, "infnormal"),
@@ -620,14 +590,14 @@ TEST(GltfIo, InfInNormalIsAnError) {
 }
 
 TEST(GltfIo, NanInTexcoordIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     Quad q;
     q.uv[7] = -std::numeric_limits<float>::infinity();
     expect_load_error(quad_builder(q).write_gltf(dir, "infuv"), "TEXCOORD_0");
 }
 
 TEST(GltfIo, IndexOutOfRangeIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     Quad q;
     q.idx[4] = 4;
     expect_load_error(quad_builder(q).write_gltf(dir, "badindex"),
@@ -635,7 +605,7 @@ TEST(GltfIo, IndexOutOfRangeIsAnError) {
 }
 
 TEST(GltfIo, ZeroAreaTriangleIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     Quad q;
     q.idx = {0, 1, 2, 0, 2, 2};  // repeated index
     expect_load_error(quad_builder(q).write_gltf(dir, "repeated"),
@@ -647,7 +617,7 @@ TEST(GltfIo, ZeroAreaTriangleIsAnError) {
 }
 
 TEST(GltfIo, AccessorPastEndOfBufferIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     b.doc["accessors"][1]["count"] = 5;  // NORMAL: one element more than its view holds
     expect_load_error(b.write_gltf(dir, "pastend"), "past the end");
@@ -663,7 +633,7 @@ TEST(GltfIo, AccessorPastEndOfBufferIsAnError) {
 }
 
 TEST(GltfIo, AttributeCountMismatchIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     b.doc["accessors"][2]["count"] = 3;  // TEXCOORD_0 has 3 elements, POSITION 4
     expect_load_error(b.write_gltf(dir, "mismatch"),
@@ -671,7 +641,7 @@ TEST(GltfIo, AttributeCountMismatchIsAnError) {
 }
 
 TEST(GltfIo, WrongAccessorTypeIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     b.doc["accessors"][1]["type"] = "VEC2";
     b.doc["accessors"][1]["count"] = 4;
@@ -679,7 +649,7 @@ TEST(GltfIo, WrongAccessorTypeIsAnError) {
 }
 
 TEST(GltfIo, RequiredUnsupportedExtensionIsAnError) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     b.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
     b.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
@@ -688,7 +658,7 @@ TEST(GltfIo, RequiredUnsupportedExtensionIsAnError) {
 }
 
 TEST(GltfIo, UnrenderedExtensionsWarnOnce) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder(Quad(), true, true, 0);
     b.doc["extensionsUsed"] = {"KHR_materials_clearcoat", "KHR_texture_transform",
                                "KHR_materials_transmission", "KHR_materials_anisotropy"};
@@ -710,7 +680,7 @@ TEST(GltfIo, UnrenderedExtensionsWarnOnce) {
 // ----------------------------------------------------------------
 
 TEST(GltfIo, MaterialFactorsAndTexturesPerColourSpace) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder(Quad(), true, true, 0);
     std::vector<uint8_t> rgb = {128, 64, 255, 128, 64, 255, 128, 64, 255, 128, 64, 255};
     std::string uri = "data:image/png;base64," + base64(make_png(2, 2, rgb));
@@ -816,7 +786,7 @@ GltfBuilder anisotropic_quad(float rotation, float w, bool ms_attributes = false
 }
 
 TEST(GltfIo, KhrAnisotropyBecomesGrooveField) {
-    TempDir dir;
+    TempDir dir("gltf");
     WarningCapture w;
     // Rotation 0: stretch = T = +X, groove = (+X) × (+Z) = −Y.
     Scene s0 = load_gltf(anisotropic_quad(0.f, 1.f).write_gltf(dir, "aniso0"));
@@ -851,7 +821,7 @@ TEST(GltfIo, KhrAnisotropyBecomesGrooveField) {
 }
 
 TEST(GltfIo, MicrosculptAttributeTakesPriority) {
-    TempDir dir;
+    TempDir dir("gltf");
     Scene s = load_gltf(anisotropic_quad(0.f, 1.f, true).write_gltf(dir, "ms"));
     const Mesh &m = s.meshes.at(0);
     EXPECT_EQ(m.field_source, FieldSource::MicrosculptAttribute);
@@ -870,7 +840,7 @@ TEST(GltfIo, MicrosculptAttributeTakesPriority) {
 // --------------------------------------------------------------------
 
 TEST(GltfIo, LightsAndCamerasFromNodes) {
-    TempDir dir;
+    TempDir dir("gltf");
     GltfBuilder b = quad_builder();
     float h = std::sqrt(0.5f);
     b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
@@ -941,7 +911,7 @@ TEST(GltfIo, LightsAndCamerasFromNodes) {
 // -----------------------------------------------------------------
 
 TEST(GltfIo, SharedSamplesLoadWithConsistentFields) {
-    REQUIRE_SHARED_DATA();
+    MICROSCULPT_REQUIRE_SHARED_DATA();
     struct Sample {
         const char *file;
         size_t min_vertices;
@@ -998,7 +968,7 @@ TEST(GltfIo, SharedSamplesLoadWithConsistentFields) {
 }
 
 TEST(GltfIo, SharedSampleDetails) {
-    REQUIRE_SHARED_DATA();
+    MICROSCULPT_REQUIRE_SHARED_DATA();
     Scene nt =
         load_gltf(shared_data_path("gltf/NormalTangentTest/NormalTangentTest.glb"));
     ASSERT_EQ(nt.meshes.size(), 1u);

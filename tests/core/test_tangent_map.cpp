@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "stats/test_support.h"
 #include "core/demo_scene.h"
 #include "core/error.h"
 #include "core/field.h"
@@ -26,42 +27,12 @@
 #include "core/tangent_map.h"
 
 using namespace microsculpt;
+using microsculpt::test::shared_data_path;
+using microsculpt::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
 
-/// Absolute path of a file in ../shared/data; empty (after GTEST_SKIP or FAIL, the
-/// latter when MICROSCULPT_REQUIRE_SHARED=1) when the folder is absent.
-static std::string shared_data_path(const std::string &rel) {
-    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
-}
-static bool shared_data_present() {
-    return fs::is_directory(std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data");
-}
-#define REQUIRE_SHARED_DATA()                                                       \
-    do {                                                                            \
-        if (!shared_data_present()) {                                               \
-            const char *req = std::getenv("MICROSCULPT_REQUIRE_SHARED");            \
-            if (req && std::string(req) == "1") FAIL() << "../shared/data missing"; \
-            GTEST_SKIP() << "../shared/data not found";                             \
-        }                                                                           \
-    } while (0)
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static std::atomic<int> counter{0};
-        path =
-            fs::temp_directory_path() / ("microsculpt_tmap_" + std::to_string(getpid()) +
-                                         "_" + std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string &name) const { return (path / name).string(); }
-};
 
 /// Line-field angle in degrees (atan2 form: accurate near 0, unlike acos).
 Float line_angle_deg(const Vec3f &a, const Vec3f &b) {
@@ -288,7 +259,7 @@ TEST(TangentMap, RoundTripThroughFiles) {
     set_field(&plane, [](const Vec3f &p) { return 2.f * p.x - 0.5f * p.z; });
     Scene scene = scene_of(plane);
     const Mesh &m = scene.meshes[0];
-    TempDir dir;
+    TempDir dir("tmap");
     for (const char *name : {"map.png", "map.exr"}) {
         BakeOptions o;
         o.size = 96;
@@ -389,7 +360,7 @@ TEST(TangentMap, MatchesRendererInteraction) {
         EXPECT_LT(worst, 0.01f);
     }
     // An unedited KHR mesh without texture (the demo disc: rotation π/2 from TANGENT).
-    TempDir dir;
+    TempDir dir("tmap");
     Scene demo = load_gltf(write_demo_scene(dir.file("demo")).gltf);
     int disc = find_mesh(demo, "disc");
     ASSERT_EQ(demo.meshes[size_t(disc)].field_source, FieldSource::KhrAnisotropy);
@@ -528,7 +499,7 @@ TEST(TangentMap, UdimTwoTiles) {
     EXPECT_EQ(r.tiles[1].udim, 1002);
     for (const BakedTile &t : r.tiles)
         EXPECT_EQ(std::count(t.mask.begin(), t.mask.end(), kTexelCovered), 32 * 32);
-    TempDir dir;
+    TempDir dir("tmap");
     std::vector<std::string> written = write_tangent_map(dir.file("aniso.png"), r, true);
     ASSERT_EQ(written.size(), 2u);
     EXPECT_TRUE(fs::exists(dir.file("aniso.1001.png")));
@@ -609,11 +580,11 @@ TEST(TangentMap, Errors) {
         EXPECT_NE(std::string(e.what()).find(m.name), std::string::npos) << e.what();
     }
     BakeResult r = bake_tangent_map(scene, 0, o);
-    TempDir dir;
+    TempDir dir("tmap");
     std::string missing = dir.file("no/such/dir/map.png");
     EXPECT_THROW(write_tangent_map(missing, r, false), Error);
     EXPECT_THROW(write_tangent_map(dir.file("map.tga"), r, false), Error);
-    EXPECT_TRUE(fs::is_empty(dir.path));
+    EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
 namespace {
@@ -659,7 +630,7 @@ Comparison compare_with_reference(const Image &baked, const Image &ref) {
 // RotationTest (715 vertices per mesh); the DiscTest quads have 9 vertices each, so their
 // per-vertex field cannot hold the disc pattern — that figure is printed, not asserted.
 TEST(TangentMap, KhronosAnisotropyDiscTest) {
-    REQUIRE_SHARED_DATA();
+    MICROSCULPT_REQUIRE_SHARED_DATA();
     Scene scene =
         load_gltf(shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb"));
     Image ref = read_image(shared_data_path(
@@ -701,7 +672,7 @@ TEST(TangentMap, KhronosAnisotropyDiscTest) {
 }
 
 TEST(TangentMap, KhronosAnisotropyRotationTest) {
-    REQUIRE_SHARED_DATA();
+    MICROSCULPT_REQUIRE_SHARED_DATA();
     Scene scene = load_gltf(
         shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
     const struct {

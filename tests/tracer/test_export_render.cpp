@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "stats/test_support.h"
 #include "core/demo_scene.h"
 #include "core/field.h"
 #include "core/gltf_export.h"
@@ -23,27 +24,11 @@
 namespace microsculpt {
 namespace {
 
+using test::shared_data_path;
+using test::TempDir;
+
 namespace fs = std::filesystem;
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static std::atomic<int> counter{0};
-        path = fs::temp_directory_path() /
-               ("microsculpt_exprender_" + std::to_string(getpid()) + "_" +
-                std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string &name) const { return (path / name).string(); }
-};
-
-static std::string shared_data_path(const std::string &rel) {
-    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
-}
 
 void rotate_field(Mesh *m, Float angle) {
     for (size_t i = 0; i < m->vertex_count(); ++i) {
@@ -100,7 +85,7 @@ void expect_same_render(const Scene &edited, const std::string &path, const Came
 }
 
 TEST(ExportRender, EditedDemoSceneRendersTheSame) {
-    TempDir dir;
+    TempDir dir("exprender");
     DemoScenePaths paths = write_demo_scene(dir.file("demo"));
     Scene scene = load_gltf(paths.gltf);
     scene.environment =
@@ -119,7 +104,7 @@ TEST(ExportRender, KhronosRotationTestRendersTheSame) {
         if (req && std::string(req) == "1") FAIL() << "../shared/data missing";
         GTEST_SKIP() << "../shared/data not found";
     }
-    TempDir dir;
+    TempDir dir("exprender");
     DemoScenePaths paths = write_demo_scene(dir.file("demo"));
     Scene scene = load_gltf(
         shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));

@@ -12,33 +12,22 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 
 #include "core/envmap.h"
 #include "core/field.h"
 #include "core/gltf_io.h"
 #include "core/image_io.h"
 #include "core/texture.h"
+#include "stats/test_support.h"
 #include "tracer/render.h"
 
 namespace microsculpt {
 namespace {
 
-/// Path of a file in ../shared/data, or "" after GTEST_SKIP / FAIL when it is absent.
-std::string shared_data(const std::string &rel) {
-    std::string p = std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + rel;
-    if (std::filesystem::exists(p)) return p;
-    return "";
-}
-
-#define REQUIRE_SHARED(var, rel)                                                        \
-    std::string var = shared_data(rel);                                                 \
-    if (var.empty()) {                                                                  \
-        const char *req = std::getenv("MICROSCULPT_REQUIRE_SHARED");                    \
-        if (req && std::string(req) == "1") FAIL() << "missing shared data: " << rel;   \
-        GTEST_SKIP() << "shared data not present: " << rel;                             \
-    }
+/// `var` = the absolute path of ../shared/data/<rel>; skips (or fails in CI) without it.
+#define REQUIRE_SHARED(var, rel)                  \
+    MICROSCULPT_REQUIRE_SHARED_DATA();            \
+    const std::string var = test::shared_data_path(rel)
 
 Scene load_with_studio(const std::string &gltf, const std::string &env) {
     Scene s = load_gltf(gltf);

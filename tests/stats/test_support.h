@@ -1,0 +1,68 @@
+// tests/stats/test_support.h — what many test files need: temporary folders and access to
+// the external assets in ../shared/data.
+//
+// Shared data lives in ../shared/data beside the project root (MICROSCULPT_SOURCE_DIR,
+// defined for every test binary). When that folder is absent a test that needs it skips
+// with a message, unless MICROSCULPT_REQUIRE_SHARED=1 (CI), where it fails.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace microsculpt::test {
+
+/// Absolute path of ../shared/data/<relative> (not checked).
+inline std::string shared_data_path(const std::string &relative) {
+    return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + relative;
+}
+inline bool shared_data_available() {
+    return std::filesystem::is_directory(std::string(MICROSCULPT_SOURCE_DIR) +
+                                         "/../shared/data");
+}
+inline bool shared_data_required() {
+    const char *v = std::getenv("MICROSCULPT_REQUIRE_SHARED");
+    return v && std::string(v) == "1";
+}
+
+/// A fresh folder under the system temp dir, removed with everything in it at the end of
+/// the scope. `tag` names it for debugging.
+class TempDir {
+  public:
+    explicit TempDir(const std::string &tag = "test") {
+        static std::atomic<int> counter{0};
+        m_path = std::filesystem::temp_directory_path() /
+                 ("microsculpt_" + tag + "_" + std::to_string(getpid()) + "_" +
+                  std::to_string(counter++));
+        std::filesystem::create_directories(m_path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(m_path, ec);
+    }
+    TempDir(const TempDir &) = delete;
+    TempDir &operator=(const TempDir &) = delete;
+
+    const std::filesystem::path &path() const { return m_path; }
+    std::string file(const std::string &name) const { return (m_path / name).string(); }
+
+  private:
+    std::filesystem::path m_path;
+};
+
+}  // namespace microsculpt::test
+
+/// Skips the calling test when ../shared/data is absent (fails under
+/// MICROSCULPT_REQUIRE_SHARED=1).
+#define MICROSCULPT_REQUIRE_SHARED_DATA()                                                 \
+    do {                                                                                  \
+        if (!::microsculpt::test::shared_data_available()) {                           \
+            if (::microsculpt::test::shared_data_required())                           \
+                FAIL() << "../shared/data is required (MICROSCULPT_REQUIRE_SHARED=1)";    \
+            GTEST_SKIP() << "../shared/data not found";                                   \
+        }                                                                                 \
+    } while (0)
