@@ -148,9 +148,10 @@ Vec3f EnvironmentMap::uv_to_direction(Vec2f uv) const {
                  -m_sin_rot * l.x + m_cos_rot * l.z);
 }
 
-Color3f EnvironmentMap::eval(const Vec3f &d) const {
+Color3f EnvironmentMap::eval(const Vec3f &d) const { return eval_uv(direction_to_uv(d)); }
+
+Color3f EnvironmentMap::eval_uv(Vec2f uv) const {
     const int w = m_image.width(), h = m_image.height();
-    Vec2f uv = direction_to_uv(d);
     Float x = uv.x * w - 0.5f, y = uv.y * h - 0.5f;
     Float xf = std::floor(x), yf = std::floor(y);
     Float tx = x - xf, ty = y - yf;
@@ -168,10 +169,19 @@ Color3f EnvironmentMap::eval(const Vec3f &d) const {
 
 Float EnvironmentMap::pdf(const Vec3f &d) const {
     if (m_distribution.integral() == 0) return 0;
+    return pdf_uv(direction_to_uv(d), d);
+}
+
+Float EnvironmentMap::pdf_uv(Vec2f uv, const Vec3f &d) const {
     Float sin_theta = std::sqrt(d.x * d.x + d.z * d.z);
     if (sin_theta == 0) return 0;
-    Float p = m_distribution.pdf(direction_to_uv(d));
-    return p / (2.f * kPi * kPi * sin_theta);
+    return m_distribution.pdf(uv) / (2.f * kPi * kPi * sin_theta);
+}
+
+Color3f EnvironmentMap::eval_pdf(const Vec3f &d, Float *pdf) const {
+    Vec2f uv = direction_to_uv(d);
+    *pdf = m_distribution.integral() == 0 ? 0.f : pdf_uv(uv, d);
+    return eval_uv(uv);
 }
 
 std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u) const {
@@ -181,9 +191,10 @@ std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u) const {
     if (map_pdf == 0) return std::nullopt;
     EnvironmentSample s;
     s.wi = uv_to_direction(uv);
-    s.pdf = pdf(s.wi);
+    // L and pdf from the direction's own uv (not the sampled one), so that they equal
+    // eval(wi) and pdf(wi) exactly, as MIS needs.
+    s.L = eval_pdf(s.wi, &s.pdf);
     if (!(s.pdf > 0) || !std::isfinite(s.pdf)) return std::nullopt;
-    s.L = eval(s.wi);
     return s;
 }
 

@@ -45,6 +45,8 @@ class EnvironmentMap {
     Color3f eval(const Vec3f &d) const;
     std::optional<EnvironmentSample> sample(Vec2f u) const;
     Float pdf(const Vec3f &d) const;
+    /// eval(d) and pdf(d) from one direction → uv conversion (bit-identical to both).
+    Color3f eval_pdf(const Vec3f &d, Float *pdf) const;
 
     /// Map coordinates ↔ world directions (rotation included).
     Vec2f direction_to_uv(const Vec3f &d) const;
@@ -57,6 +59,9 @@ class EnvironmentMap {
     Float power() const { return m_power; }
 
   private:
+    Color3f eval_uv(Vec2f uv) const;
+    Float pdf_uv(Vec2f uv, const Vec3f &d) const;
+
     Image m_image;
     Float m_rotation, m_intensity;
     Float m_cos_rot, m_sin_rot;

@@ -101,13 +101,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 if (!q.hit()) {
                     // Escaped: the environment, MIS-weighted against its own sampling.
                     if (env) {
-                        Color3f Le = env->eval(q.d);
+                        Float env_pdf;
+                        Color3f Le = env->eval_pdf(q.d, &env_pdf);
                         Float w = 1.f;
                         if (depth > 0) {
                             if (opts.env_strategy == EnvStrategy::LightOnly)
                                 w = 0.f;
                             else if (opts.env_strategy == EnvStrategy::Mis)
-                                w = power_heuristic(1, path.prev_pdf, 1, env->pdf(q.d));
+                                w = power_heuristic(1, path.prev_pdf, 1, env_pdf);
                         }
                         Color3f c = path.throughput * Le * w;
                         if (is_finite(c)) {
