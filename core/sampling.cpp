@@ -137,23 +137,31 @@ Distribution1D::Distribution1D(std::vector<Float> weights) : m_func(std::move(we
         for (size_t i = 1; i < n; ++i) m_cdf[i] /= total;
     }
     m_cdf[n] = 1.0;
+    // Guide table: m_guide[j] = the cell of u = j/n, so that a search for u only scans
+    // the cells between m_guide[j] and m_guide[j + 1] (usually one or two).
+    m_guide.resize(n + 1);
+    for (size_t j = 0; j <= n; ++j) {
+        double u = double(j) / double(n);
+        m_guide[j] = int(std::upper_bound(m_cdf.begin(), m_cdf.end(), u) - m_cdf.begin()) - 1;
+    }
 }
 
-namespace {
-
-/// Index i with cdf[i] <= u < cdf[i+1] (so the cell has non-zero width) for u in [0,1).
-int find_cell(const std::vector<double> &cdf, double u) {
-    auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
-    int i = int(it - cdf.begin()) - 1;
-    return std::clamp(i, 0, int(cdf.size()) - 2);
+int Distribution1D::find_cell(double u) const {
+    // Index i with cdf[i] <= u < cdf[i+1] (so the cell has non-zero width) for u in [0,1):
+    // the upper bound of u, searched only between the guide entries around u (the cell is
+    // monotone in u, so it lies between the cells of j/n and (j+1)/n).
+    const size_t n = m_func.size();
+    size_t j = std::min(size_t(u * double(n)), n - 1);
+    auto first = m_cdf.begin() + std::max(m_guide[j], 0);
+    auto last = m_cdf.begin() + std::min(size_t(m_guide[j + 1]) + 2, n + 1);
+    int i = int(std::upper_bound(first, last, u) - m_cdf.begin()) - 1;
+    return std::clamp(i, 0, int(n) - 1);
 }
-
-}  // namespace
 
 Float Distribution1D::sample(Float u, Float *pdf, int *offset) const {
     const size_t n = m_func.size();
     double uu = double(clamp_unit(u));
-    int i = find_cell(m_cdf, uu);
+    int i = find_cell(uu);
     double width = m_cdf[i + 1] - m_cdf[i];
     double du = width > 0 ? (uu - m_cdf[i]) / width : 0.0;
     du = std::clamp(du, 0.0, 1.0);
@@ -169,7 +177,7 @@ Float Distribution1D::sample(Float u, Float *pdf, int *offset) const {
 
 int Distribution1D::sample_discrete(Float u, Float *pmf, Float *u_remapped) const {
     double uu = double(clamp_unit(u));
-    int i = find_cell(m_cdf, uu);
+    int i = find_cell(uu);
     double width = m_cdf[i + 1] - m_cdf[i];
     if (pmf) *pmf = Float(width);
     if (u_remapped) {

@@ -80,8 +80,11 @@ class Distribution1D {
     Float invert(Float x) const;
 
   private:
+    int find_cell(double u) const;
+
     std::vector<Float> m_func;
     std::vector<double> m_cdf;  // n + 1 entries, m_cdf[0] = 0, m_cdf[n] = 1
+    std::vector<int> m_guide;   // n + 1 entries: the cell of u = j / n
     Float m_integral = 0;
 };
 

@@ -5,6 +5,7 @@
 // integrals, inversion, discrete sampling and the all-zero fallback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <numeric>
 
@@ -392,6 +393,39 @@ TEST(Sampling, Distribution2DAllZeroIsUniform) {
     Vec2f edge = d.sample(Vec2f(1.f, 1.f));
     EXPECT_LT(edge.x, 1.f);
     EXPECT_LT(edge.y, 1.f);
+}
+
+}  // namespace
+}  // namespace microsculpt
+
+namespace microsculpt {
+namespace {
+
+// The guide table only narrows the CDF search: every u must land in the cell a full
+// search of the normalised prefix sums finds, including tables with long zero runs.
+TEST(Sampling, Distribution1DGuideTableMatchesFullSearch) {
+    PCG32 rng(99);
+    for (int table = 0; table < 20; ++table) {
+        int n = 1 + int(rng.next_u32(300));
+        std::vector<Float> w(static_cast<size_t>(n), 0.f);
+        for (Float &x : w) x = rng.next_float() < 0.4f ? 0.f : rng.next_float() * 10.f;
+        if (table == 0) std::fill(w.begin(), w.end(), 0.f);  // all zero: uniform
+        Distribution1D d(w);
+        std::vector<double> cdf(size_t(n) + 1, 0.0);
+        for (int i = 0; i < n; ++i) cdf[i + 1] = cdf[i] + double(w[i]) / n;
+        double total = cdf[n];
+        for (int i = 0; i <= n; ++i) cdf[i] = total > 0 ? cdf[i] / total : double(i) / n;
+        cdf[n] = 1.0;
+        for (int k = 0; k < 2000; ++k) {
+            Float u = rng.next_float();
+            int offset = -1;
+            d.sample(u, nullptr, &offset);
+            int expected = int(std::upper_bound(cdf.begin(), cdf.end(), double(u)) -
+                               cdf.begin()) - 1;
+            expected = std::clamp(expected, 0, n - 1);
+            ASSERT_EQ(offset, expected) << "table " << table << " n " << n << " u " << u;
+        }
+    }
 }
 
 }  // namespace
