@@ -158,9 +158,7 @@ int run_bench_bake(const BenchBakeArgs &a) {
     if (a.size < 1 || a.size > 32768) throw Error("--size must be in 1..32768");
     int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
     std::printf("bench-bake: %d threads\n", threads);
-    Scene big;
-    big.meshes.push_back(make_uv_sphere(1.f, a.rings, 2 * a.rings));
-    big.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    Scene big = make_anisotropic_sphere_scene(a.rings);
     char label[96];
     std::snprintf(label, sizeof label, "UV sphere (%d rings)", a.rings);
     bench_one(label, big, 0, a);

@@ -160,18 +160,7 @@ int run_bench(const BenchArgs &a) {
     Camera demo_cam = choose_camera(demo, CameraOptions{});
     bench_scene("demo scene", demo, demo_cam, a);
 
-    Scene big;
-    big.meshes.push_back(make_uv_sphere(1.f, a.sphere_rings, 2 * a.sphere_rings));
-    Material m;
-    m.name = "anisotropic metal";
-    m.base_color_factor = Vec4f(0.95f, 0.93f, 0.88f, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.35f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.8f;
-    big.materials.push_back(m);
-    big.meshes[0].material = 0;
-    big.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    Scene big = make_anisotropic_sphere_scene(a.sphere_rings);
     std::string env = a.env_path;
     if (env.empty()) {
         // The studio map of ../shared/data, found beside the working directory or the

@@ -120,18 +120,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 Scene bench_sphere(int rings) {
-    Scene s;
-    s.meshes.push_back(make_uv_sphere(1.f, rings, 2 * rings));
-    Material m;
-    m.name = "brushed metal";
-    m.base_color_factor = Vec4f(0.95f, 0.93f, 0.88f, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.35f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.8f;
-    s.materials.push_back(m);
-    s.meshes[0].material = 0;
-    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    Scene s = make_anisotropic_sphere_scene(rings);
     s.lights.push_back(Light::point(Vec3f(2.f, 2.5f, 3.f), Color3f(20.f)));
     return s;
 }

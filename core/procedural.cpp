@@ -242,4 +242,20 @@ Mesh make_plane(Float size, int n) {
     return mesh;
 }
 
+Scene make_anisotropic_sphere_scene(int rings) {
+    Scene s;
+    s.meshes.push_back(make_uv_sphere(1.f, rings, 2 * rings));
+    s.meshes[0].material = 0;
+    Material m;
+    m.name = "brushed silver";
+    m.base_color_factor = Vec4f(0.95f, 0.93f, 0.88f, 1.f);
+    m.metallic_factor = 1.f;
+    m.roughness_factor = 0.35f;
+    m.has_anisotropy = true;
+    m.anisotropy_strength = 0.8f;
+    s.materials.push_back(m);
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    return s;
+}
+
 }  // namespace microsculpt

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "core/mesh.h"
+#include "core/scene.h"
 
 namespace microsculpt {
 
@@ -20,6 +21,10 @@ Mesh make_disc(Float radius, int rings, int segments);
 /// Torus around +Y: major radius R, minor radius r; u along the major circle, v around the
 /// tube.
 Mesh make_torus(Float major_radius, Float minor_radius, int major_segments, int minor_segments);
+/// The benchmarks' scene: one make_uv_sphere(1, rings, 2·rings) (2·rings·(2·rings − 1)
+/// triangles: rings = 128 ≈ 65k, 500 ≈ 1M) of brushed silver metal (roughness 0.35,
+/// KHR anisotropy strength 0.8) at the origin; no lights, no environment.
+Scene make_anisotropic_sphere_scene(int rings);
 /// Square plane of side `size` in the XZ plane facing +Y, n × n quads, UVs [0,1]².
 Mesh make_plane(Float size, int n);
 
