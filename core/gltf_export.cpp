@@ -34,15 +34,6 @@ using json = nlohmann::json;
 constexpr int kFloatType = TINYGLTF_COMPONENT_TYPE_FLOAT;
 constexpr int kUIntType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
 
-std::vector<unsigned char> read_bytes(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot open file");
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                     std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(path + ": read error");
-    return bytes;
-}
-
 /// %XX decoding of a relative URI.
 std::string url_decode(const std::string &s) {
     std::string out;
@@ -431,7 +422,7 @@ class Exporter {
             lo.srgb = srgb;
             lo.bits = bits;
             write_ldr(tmp, img, lo);
-            std::vector<unsigned char> b = read_bytes(tmp);
+            std::vector<unsigned char> b = read_file_bytes(tmp);
             discard_temp_file(tmp);
             return b;
         } catch (...) {
@@ -497,7 +488,7 @@ class Exporter {
                 if (mime.empty())
                     mime = file_extension(gi.uri) == ".png" ? "image/png" : "image/jpeg";
                 if (m_binary) {
-                    j = embedded_image(read_bytes(src.string()), mime, "");
+                    j = embedded_image(read_file_bytes(src.string()), mime, "");
                 } else {
                     std::error_code ec;
                     fs::path dst =
@@ -506,7 +497,7 @@ class Exporter {
                         j["uri"] = gi.uri;  // already beside the output
                     } else {
                         std::string name = unique_name(src.filename().string());
-                        std::vector<unsigned char> bytes = read_bytes(src.string());
+                        std::vector<unsigned char> bytes = read_file_bytes(src.string());
                         write_bytes(m_files.add(out_file(name)), bytes.data(),
                                     bytes.size());
                         j["uri"] = name;

@@ -1011,16 +1011,6 @@ class Loader {
     bool m_range_ignored = false;
 };
 
-/// Reads the whole file; throws Error when it cannot.
-std::vector<unsigned char> read_file(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot open file");
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                     std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(path + ": read error");
-    return bytes;
-}
-
 /// Splits tinygltf's warning text: image-loading failures (the "File not found" line and
 /// the "... image[N] ..." line after it) are kept per image, since they become errors;
 /// the rest is forwarded to the warning sink.
@@ -1050,7 +1040,7 @@ void route_tinygltf_warnings(const std::string &path, const std::string &warn,
 }  // namespace
 
 Scene load_gltf(const std::string &path) {
-    std::vector<unsigned char> bytes = read_file(path);
+    std::vector<unsigned char> bytes = read_file_bytes(path);
     auto src = std::make_shared<GltfSource>();
     src->base_dir = directory_of(path);
     src->binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;

@@ -5,8 +5,12 @@
 
 #include <tiny_gltf.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
+
+#include "core/error.h"
 
 namespace microsculpt {
 
@@ -32,5 +36,15 @@ struct GltfSource {
     };
     std::vector<TextureKey> textures;
 };
+
+/// The whole file as bytes; throws Error naming the path when it cannot be read.
+inline std::vector<unsigned char> read_file_bytes(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path + ": cannot open file");
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    if (in.bad()) throw Error(path + ": read error");
+    return bytes;
+}
 
 }  // namespace microsculpt
