@@ -11,14 +11,16 @@ namespace microsculpt::python {
 void declare_image(py::module_ &m) {
     m.def(
         "read_image",
-        [](py::object path, bool srgb_to_linear) {
+        [](py::object path, bool srgb_to_linear, const std::string &layer) {
             std::string p = path_string(path, "read_image: path");
-            Image image = without_gil([&] { return read_image(p, srgb_to_linear); });
+            Image image =
+                without_gil([&] { return read_image(p, srgb_to_linear, layer); });
             return image_to_array(image);
         },
-        py::arg("path"), py::arg("srgb_to_linear") = false,
-        "Reads an image (EXR, HDR, PNG, JPEG, ...) as a float32 (H, W, C) array; the beauty "
-        "layer of a multi-layer EXR. srgb_to_linear decodes 8/16-bit colour channels.");
+        py::arg("path"), py::arg("srgb_to_linear") = false, py::arg("layer") = "",
+        "Reads an image (EXR, HDR, PNG, JPEG, ...) as a float32 (H, W, C) array; of a "
+        "multi-layer EXR the beauty, or the AOV layer named by `layer` (e.g. \"albedo\"). "
+        "srgb_to_linear decodes 8/16-bit colour channels.");
 
     m.def(
         "write_image",

@@ -109,7 +109,7 @@ std::string file_extension(const std::string &path) {
 // ---------------------------------------------------------------------------------------
 // Reading
 
-Image read_image(const std::string &path, bool srgb_to_linear) {
+Image read_image(const std::string &path, bool srgb_to_linear, const std::string &layer) {
     std::error_code ec;
     fs::file_status st = fs::status(path, ec);
     if (!fs::exists(st)) throw Error(path + ": no such file");
@@ -135,18 +135,56 @@ Image read_image(const std::string &path, bool srgb_to_linear) {
     if (spec.depth > 1) throw Error(path + ": volume images are not supported");
     if (spec.deep) throw Error(path + ": deep images are not supported");
 
-    const int channels = std::min(spec.nchannels, 4);
-    if (spec.nchannels > 4)
-        warning(path + ": image has " + std::to_string(spec.nchannels) +
-                " channels; reading the first 4 (" + std::string(spec.channel_name(0)) +
-                ", " + std::string(spec.channel_name(1)) + ", " +
-                std::string(spec.channel_name(2)) + ", " +
-                std::string(spec.channel_name(3)) + ")");
+    // Which channels: a named layer (or the beauty of a layered file) by channel name,
+    // else the first ones (at most 4).
+    std::vector<int> picked;
+    bool layered = false;
+    for (int c = 0; c < spec.nchannels; ++c)
+        layered = layered || std::string(spec.channel_name(c)).find('.') != std::string::npos;
+    if (!layer.empty() || layered) {
+        auto find = [&](const std::string &name) {
+            for (int c = 0; c < spec.nchannels; ++c)
+                if (spec.channel_name(c) == name) return c;
+            return -1;
+        };
+        const std::string prefix = layer.empty() ? "" : layer + ".";
+        for (int n : {4, 3, 2, 1}) {
+            std::vector<int> idx;
+            for (const std::string &suffix : exr_channel_suffixes(n))
+                idx.push_back(find(prefix + suffix));
+            if (std::find(idx.begin(), idx.end(), -1) == idx.end()) {
+                picked = idx;
+                break;
+            }
+        }
+        if (picked.empty()) {
+            std::set<std::string> names;
+            for (int c = 0; c < spec.nchannels; ++c) {
+                std::string ch = spec.channel_name(c);
+                size_t dot = ch.rfind('.');
+                names.insert(dot == std::string::npos ? "\"\" (beauty)" : ch.substr(0, dot));
+            }
+            std::string list;
+            for (const std::string &n : names) list += (list.empty() ? "" : ", ") + n;
+            throw Error(path + ": no layer '" + layer + "' (layers: " + list + ")");
+        }
+    } else {
+        for (int c = 0; c < std::min(spec.nchannels, 4); ++c) picked.push_back(c);
+        if (spec.nchannels > 4)
+            warning(path + ": image has " + std::to_string(spec.nchannels) +
+                    " channels; reading the first 4");
+    }
+    const int channels = int(picked.size());
 
-    Image img(spec.width, spec.height, channels);
-    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, img.data().data()))
+    std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
         throw Error(path + ": cannot read image: " + one_line(in->geterror()));
     in->close();
+    Image img(spec.width, spec.height, channels);
+    for (size_t p = 0, np = size_t(spec.width) * size_t(spec.height); p < np; ++p)
+        for (int c = 0; c < channels; ++c)
+            img.data()[p * size_t(channels) + size_t(c)] =
+                all[p * size_t(spec.nchannels) + size_t(picked[size_t(c)])];
 
     for (int y = 0; y < img.height(); ++y)
         for (int x = 0; x < img.width(); ++x)

@@ -32,10 +32,15 @@ namespace microsculpt {
 /// Reads any OIIO-supported image. Throws Error("<path>: <reason>") on failure, and also
 /// when any value is NaN or infinite ("<path>: pixel (x, y) is not finite").
 /// srgb_to_linear decodes the colour channels (not alpha) of integer (8/16-bit) data and
-/// leaves float data alone. Alpha is read straight (not premultiplied). Files with more
-/// than 4 channels give their first 4, with a warning. Sizes above 65536 on a side or
-/// 2^31 pixels are refused.
-Image read_image(const std::string &path, bool srgb_to_linear = false);
+/// leaves float data alone. Alpha is read straight (not premultiplied). `layer` names an
+/// EXR layer written by write_exr (its L.R/L.G/L.B[/L.A], L.U/L.V or L.Y channels, picked
+/// by name; "" = the beauty R, G, B[, A]); a file whose channel names contain a '.' (a
+/// layered EXR) also gives its beauty by name when no layer is asked for; Error when the
+/// layer is absent (the message lists the layers). Other files with more than 4 channels
+/// give their first 4, with a warning. Sizes above 65536 on a side or 2^31 pixels are
+/// refused.
+Image read_image(const std::string &path, bool srgb_to_linear = false,
+                 const std::string &layer = "");
 
 struct ExrLayer {
     std::string name;  ///< "" for the beauty layer

@@ -275,17 +275,29 @@ TEST(ImageIo, ExrReadImageGivesTheBeauty) {
     // The sRGB flag does not touch float data.
     EXPECT_EQ(read_image(path, true).data(), rgb.data());
 
-    // More than 4 channels: the first 4 (OIIO lists R, G, B, A first) and a warning.
-    Image rgba = pattern_image(9, 3, 4, 2.f, 0.5f), extra(9, 3, 3, -1.f);
+    // A layered EXR: the beauty by channel name (no warning), each AOV layer by name, and
+    // a clear error for a layer that is not there.
+    Image rgba = pattern_image(9, 3, 4, 2.f, 0.5f), extra(9, 3, 3, -1.f), depth(9, 3, 1, 7.f),
+          uv(9, 3, 2, 0.25f);
     const std::string multi = dir.file("multi.exr");
-    write_exr(multi, {{"", &rgba}, {"extra", &extra}});
+    write_exr(multi, {{"", &rgba}, {"extra", &extra}, {"depth", &depth}, {"uv", &uv}});
     std::vector<std::string> warnings;
     set_warning_sink([&](const std::string &w) { warnings.push_back(w); });
-    Image first4 = read_image(multi);
+    Image beauty = read_image(multi);
+    Image extra_back = read_image(multi, false, "extra");
+    Image depth_back = read_image(multi, false, "depth");
+    Image uv_back = read_image(multi, false, "uv");
     set_warning_sink(nullptr);
-    EXPECT_EQ(first4.data(), rgba.data());
-    ASSERT_EQ(warnings.size(), 1u);
-    EXPECT_NE(warnings[0].find("7 channels"), std::string::npos) << warnings[0];
+    EXPECT_EQ(beauty.data(), rgba.data());
+    EXPECT_EQ(extra_back.data(), extra.data());
+    EXPECT_EQ(depth_back.data(), depth.data());
+    EXPECT_EQ(uv_back.channels(), 2);
+    EXPECT_EQ(uv_back.data(), uv.data());
+    EXPECT_TRUE(warnings.empty());
+    std::string msg = error_of([&] { read_image(multi, false, "albedo"); });
+    expect_one_line_naming(msg, multi);
+    EXPECT_NE(msg.find("no layer 'albedo'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("depth, extra, uv"), std::string::npos) << msg;
 }
 
 TEST(ImageIo, ExrValidation) {

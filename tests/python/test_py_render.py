@@ -39,11 +39,10 @@ def test_look_at_camera_and_aovs_equal_cli(ms, demo_dir, run_cli, tmp_path):
     r = ms.render(scene, cam, width=W, height=H, spp=2, aovs=["albedo", "depth"])
     assert sorted(r) == ["albedo", "beauty", "depth"]
     assert r["albedo"].shape == (H, W, 3) and r["depth"].shape == (H, W, 1)
-    # read_image gives a multi-layer EXR's first four channels: R, G, B, albedo.R.
-    with pytest.warns(ms.MicrosculptWarning, match="reading the first 4"):
-        ref = ms.read_image(out)
-    assert np.array_equal(r["beauty"], ref[..., :3])
-    assert np.array_equal(r["albedo"][..., 0], ref[..., 3])
+    # Every layer of the CLI's EXR, read by name, equals the Python render bit for bit.
+    assert np.array_equal(r["beauty"], ms.read_image(out))
+    assert np.array_equal(r["albedo"], ms.read_image(out, layer="albedo"))
+    assert np.array_equal(r["depth"], ms.read_image(out, layer="depth"))
     assert (r["depth"] > 0).mean() > 0.5
 
 

@@ -211,10 +211,11 @@ def test_image_round_trip(ms, tmp_path):
     ms.write_image(tmp_path / "a.exr", img)
     np.testing.assert_array_equal(ms.read_image(tmp_path / "a.exr"), img)
     ms.write_exr(tmp_path / "b.exr", {"beauty": img, "albedo": img[:, :, ::-1].copy()})
-    with pytest.warns(ms.MicrosculptWarning, match="reading the first 4"):
-        back = ms.read_image(tmp_path / "b.exr")
-    np.testing.assert_array_equal(back[..., :3], img)
-    np.testing.assert_array_equal(back[..., 3], img[..., 2])  # albedo.R
+    np.testing.assert_array_equal(ms.read_image(tmp_path / "b.exr"), img)  # the beauty
+    np.testing.assert_array_equal(ms.read_image(tmp_path / "b.exr", layer="albedo"),
+                                  img[:, :, ::-1])
+    with pytest.raises(ms.Error, match="no layer 'normal'"):
+        ms.read_image(tmp_path / "b.exr", layer="normal")
     with pytest.raises(ms.Error, match="nothing.png"):
         ms.read_image(tmp_path / "nothing.png")
     with pytest.raises(ValueError, match=r"shape \(H, W\) or \(H, W, C\)"):
