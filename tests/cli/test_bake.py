@@ -11,28 +11,11 @@ import subprocess
 
 import pytest
 
+from cli_support import assert_clean_failure, run
 from gltf_fixtures import quad_arrays, write_gltf
 
 HERE = pathlib.Path(__file__).resolve().parent
 VALIDATOR = HERE / "node_modules_root" / "node_modules" / "gltf-validator" / "package.json"
-
-
-def run(exe, *args, cwd=None):
-    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=600)
-
-
-def assert_clean_failure(result, out_path, needle):
-    """Exit 1, one error line that names `needle`, and no output (or temp) file."""
-    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
-    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
-              and "warning" not in l]
-    assert len(errors) == 1, result.stderr
-    assert needle in errors[0], errors[0]
-    assert not out_path.exists()
-    if out_path.parent.exists():
-        leftovers = [p for p in out_path.parent.iterdir() if ".tmp" in p.name]
-        assert not leftovers, leftovers
 
 
 def png_size(path):

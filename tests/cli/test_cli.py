@@ -3,28 +3,11 @@ output file left behind when a command fails (DESIGN §8)."""
 import math
 import os
 import struct
-import subprocess
 
 import pytest
 
+from cli_support import assert_clean_failure, run
 from gltf_fixtures import quad_arrays, write_gltf
-
-
-def run(exe, *args, cwd=None):
-    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=600)
-
-
-def assert_clean_failure(result, out_path, needle):
-    """Exit 1, one error line that names `needle`, and no output (or temp) file."""
-    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
-    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
-              and "warning" not in l]
-    assert len(errors) == 1, result.stderr
-    assert needle in errors[0], errors[0]
-    assert not out_path.exists()
-    leftovers = [p for p in out_path.parent.iterdir() if ".tmp" in p.name]
-    assert not leftovers, leftovers
 
 
 def test_render_quad_png_and_exr(exe, tmp_path):

@@ -5,17 +5,12 @@ import json
 import math
 import pathlib
 import struct
-import subprocess
 import zlib
 
+from cli_support import run
 from gltf_fixtures import write_gltf
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def run(exe, *args, cwd=None):
-    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=600)
 
 
 def assert_clean_failure(result, out_dir, needle):

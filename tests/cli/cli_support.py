@@ -1,0 +1,21 @@
+"""Helpers shared by the CLI tests: running the executable and checking clean failures."""
+import subprocess
+
+
+def run(exe, *args, cwd=None):
+    """Runs `exe args...` and returns the CompletedProcess (text output captured)."""
+    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def assert_clean_failure(result, out_path, needle):
+    """Exit 1, one error line that names `needle`, and no output (or temp) file."""
+    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
+    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
+              and "warning" not in l]
+    assert len(errors) == 1, result.stderr
+    assert needle in errors[0], errors[0]
+    assert not out_path.exists()
+    if out_path.parent.exists():
+        leftovers = [p for p in out_path.parent.iterdir() if ".tmp" in p.name]
+        assert not leftovers, leftovers
