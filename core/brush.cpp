@@ -1,9 +1,12 @@
-// core/brush.cpp — the brush engine: per-view projection of the welded vertices into a
-// screen-space grid, stamp selection (footprint, facing, cached batched visibility,
-// falloff), the tool kernels (highlight, align_all, suppress, comb, smooth, erase,
-// strength) applied in local space, light choice for "auto"/"auto_each", the per-stroke
-// reports and their one-line summaries. Parallel loops touch disjoint vertices and read
-// only pre-stamp state, so results are the same for any thread count.
+// core/brush.cpp — the brush engine over field samples: a mesh's samples are its welded
+// vertices (vertex field) or its texel centres mapped to the surface (texture field,
+// core/uv_raster.h). One stamping path serves both: per-view projection of the samples
+// into a screen-space grid, stamp selection (footprint, facing, cached batched
+// visibility, falloff), the tool targets computed in world space, light choice for
+// "auto"/"auto_each", the per-stroke reports. Only the last step — reading and writing a
+// sample's field — depends on where the field lives (FieldAccess below). Parallel loops
+// touch disjoint samples and read only pre-stamp state, so results are the same for any
+// thread count.
 #include "core/brush.h"
 
 #include <chrono>
@@ -15,6 +18,8 @@
 #include "core/error.h"
 #include "core/field.h"
 #include "core/line_field.h"
+#include "core/tangent_frame.h"
+#include "core/uv_raster.h"
 
 namespace microsculpt {
 
@@ -39,12 +44,103 @@ bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const 
 
 namespace {
 
-/// A welded vertex of one instance that faces the eye and lands inside the image.
+/// A field sample of one instance that faces the eye and lands inside the image.
 struct GridEntry {
     Vec2f film;
     uint32_t instance;
-    uint32_t vertex;  ///< the weld group's representative
+    uint32_t sample;  ///< vertex field: the weld group's representative; texture: texel sample
 };
+
+/// The texel centres of a texture field on the surface, in the mesh's local space: one
+/// sample per mapped texel (core/uv_raster.h), with its shading frame (normal map
+/// applied, core/tangent_frame.h), uvs and chart.
+struct TexelSamples {
+    std::vector<uint32_t> texel, chart;
+    std::vector<Vec3f> p;
+    std::vector<TangentFrame> frame;
+    std::vector<Vec2f> uv0, uv1;
+    std::vector<int32_t> of_texel;  ///< texel → sample, −1 when unmapped
+    size_t size() const { return texel.size(); }
+};
+
+/// A blend of doubled-angle unit vector c toward t by the fraction w of the angle between
+/// them, the shorter way round (blend_direction's rule in texture space): w ≥ 1 gives t,
+/// w ≤ 0 gives c. A zero c counts as the KHR default direction (1, 0).
+Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
+    if (!(w > 0)) return c;
+    if (w >= 1) return t;
+    if (!(glm::dot(c, c) > 0)) c = Vec2f(1.f, 0.f);
+    Float a = std::atan2(c.y, c.x);
+    Float delta = std::remainder(std::atan2(t.y, t.x) - a, 2.f * kPi);
+    Float phi = a + w * delta;
+    return Vec2f(std::cos(phi), std::sin(phi));
+}
+
+TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
+    const TextureField &tf = mesh.texture_field;
+    const std::vector<Vec2f> &raw = tf.mapping.texcoord == 1 ? mesh.uv1 : mesh.uv0;
+    if (raw.size() != mesh.vertex_count())
+        throw Error("brush: mesh '" + mesh.name + "' has a texture field but no TEXCOORD_" +
+                    std::to_string(tf.mapping.texcoord));
+    std::vector<Vec2f> uvs(raw.size());
+    for (size_t i = 0; i < raw.size(); ++i) uvs[i] = tf.mapping.transform(raw[i]);
+    std::vector<TexelPoint> points =
+        map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
+                          tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
+    std::vector<uint32_t> charts = triangle_charts(mesh.indices, mesh.vertex_count());
+    const Material &mat = scene.material_of(mesh);
+    const bool has_tangents = mesh.tangents.size() == mesh.vertex_count();
+    TexelSamples ts;
+    const size_t n = points.size();
+    ts.texel.resize(n);
+    ts.chart.resize(n);
+    ts.p.resize(n);
+    ts.frame.resize(n);
+    ts.uv0.resize(n);
+    ts.uv1.resize(n);
+    ts.of_texel.assign(tf.texel_count(), -1);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<size_t> &range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) {
+            const TexelPoint &tp = points[k];
+            const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+            const Vec3f &b = tp.bary;
+            auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
+            ts.texel[k] = tp.texel;
+            ts.chart[k] = charts[tp.triangle];
+            ts.p[k] = lerp3(mesh.positions);
+            Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
+                                  mesh.positions[i[2]] - mesh.positions[i[0]]);
+            Float ngl = glm::length(ng);
+            ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
+            Vec3f ns = lerp3(mesh.normals);
+            Float nsl = glm::length(ns);
+            ns = nsl > 0 ? ns / nsl : ng;
+            if (glm::dot(ng, ns) < 0) ng = -ng;
+            if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
+            if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
+            TangentFrame &f = ts.frame[k];
+            bool has_frame = false;
+            Float w = 1.f;
+            if (has_tangents) {
+                Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
+                          b.z * Vec3f(mesh.tangents[i[2]]);
+                w = mesh.tangents[i[0]].w;
+                has_frame = make_tangent_frame(ns, t, w, &f);
+            } else {
+                make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
+            }
+            if (has_frame && mat.normal_texture.valid()) {
+                const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
+                Vec4f rgb = nt.sample(mat.normal_texture.transform(
+                    mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
+                apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
+            }
+        }
+    });
+    for (size_t k = 0; k < n; ++k) ts.of_texel[ts.texel[k]] = int32_t(k);
+    return ts;
+}
 
 enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
 
@@ -66,7 +162,11 @@ struct BrushEngine::Impl {
     std::vector<InstanceGeometry> world;
     std::vector<Mat3f> lin, inv_lin;  // per instance
     std::vector<MeshTopology> topo;   // per mesh
-    std::vector<std::vector<uint32_t>> stamp_mark, stamp_slot, stroke_mark;  // per mesh
+    std::vector<TexelSamples> texels;  // per mesh (empty for vertex fields)
+    std::vector<KhrRotation> rotation;  // per mesh: its material's anisotropyRotation
+    /// World position and normal of every texel sample, per instance (texture fields).
+    std::vector<std::vector<Vec3f>> texel_p, texel_n;
+    std::vector<std::vector<uint32_t>> stamp_mark, stamp_slot, stroke_mark;  // per mesh sample
     std::vector<LightCandidate> candidates;
     Float scene_diag = 1.f, ray_eps = 1e-4f;
     uint32_t stamp_serial = 0, stroke_serial = 0;
@@ -101,14 +201,58 @@ struct BrushEngine::Impl {
             if (m.strength.size() != m.vertex_count()) m.strength.assign(m.vertex_count(), 1.f);
             if (m.loaded_direction.size() != m.vertex_count()) m.loaded_direction = m.direction;
             if (m.loaded_strength.size() != m.vertex_count()) m.loaded_strength = m.strength;
-            stamp_mark.emplace_back(m.vertex_count(), 0u);
-            stamp_slot.emplace_back(m.vertex_count(), 0u);
-            stroke_mark.emplace_back(m.vertex_count(), 0u);
+            texels.push_back(m.field_kind() == FieldKind::Texture ? map_texel_samples(scene, m)
+                                                                  : TexelSamples());
+            if (!m.texture_field.empty() && m.texture_field.loaded.size() != m.texture_field.texel_count())
+                m.texture_field.loaded = m.texture_field.texels;
+            rotation.push_back(KhrRotation(scene.material_of(m).anisotropy_rotation));
+            size_t samples = std::max(m.vertex_count(), texels.back().size());
+            stamp_mark.emplace_back(samples, 0u);
+            stamp_slot.emplace_back(samples, 0u);
+            stroke_mark.emplace_back(samples, 0u);
+        }
+        texel_p.resize(scene.instances.size());
+        texel_n.resize(scene.instances.size());
+        for (size_t i = 0; i < scene.instances.size(); ++i) {
+            const TexelSamples &ts = texels[size_t(scene.instances[i].mesh)];
+            if (ts.size() == 0) continue;
+            const Mat4f &to_world = scene.instances[i].to_world;
+            Mat3f nrm = glm::transpose(inv_lin[i]);
+            texel_p[i].resize(ts.size());
+            texel_n[i].resize(ts.size());
+            for (size_t k = 0; k < ts.size(); ++k) {
+                texel_p[i][k] = Vec3f(to_world * Vec4f(ts.p[k], 1.f));
+                Vec3f nw = nrm * ts.frame[k].n;
+                Float len = glm::length(nw);
+                texel_n[i][k] = len > 0 ? nw / len : Vec3f(0, 1, 0);
+            }
         }
         Bounds3f b = scene.bounds();
         scene_diag = b.empty() ? 1.f : std::max(glm::length(b.diagonal()), 1e-6f);
         ray_eps = 1e-4f * scene_diag;
         candidates = light_candidates(scene, opts.light_select);
+    }
+
+    // ---- samples -------------------------------------------------------------------
+
+    bool is_texel(size_t instance) const {
+        return texels[size_t(scene.instances[instance].mesh)].size() > 0;
+    }
+    /// World position and unit normal of a sample of an instance.
+    const Vec3f &sample_p(size_t instance, uint32_t s) const {
+        return is_texel(instance) ? texel_p[instance][s] : world[instance].positions[s];
+    }
+    const Vec3f &sample_n(size_t instance, uint32_t s) const {
+        return is_texel(instance) ? texel_n[instance][s] : world[instance].normals[s];
+    }
+    /// The samples an instance projects: welded vertices, or every texel sample.
+    size_t sample_count(size_t instance) const {
+        size_t mi = size_t(scene.instances[instance].mesh);
+        return is_texel(instance) ? texels[mi].size() : topo[mi].representatives().size();
+    }
+    uint32_t sample_id(size_t instance, size_t k) const {
+        size_t mi = size_t(scene.instances[instance].mesh);
+        return is_texel(instance) ? uint32_t(k) : topo[mi].representatives()[k];
     }
 
     // ---- views ---------------------------------------------------------------------
@@ -126,22 +270,21 @@ struct BrushEngine::Impl {
         std::vector<std::vector<Vec2f>> film_of(scene.instances.size());
         std::vector<uint32_t> count(cells + 1, 0);
         for (size_t i = 0; i < scene.instances.size(); ++i) {
-            const InstanceGeometry &g = world[i];
-            const std::vector<uint32_t> &reps = topo[size_t(g.mesh)].representatives();
-            cell_of[i].assign(reps.size(), -1);
-            film_of[i].resize(reps.size());
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, reps.size(), 4096),
+            const size_t n_samples = sample_count(i);
+            cell_of[i].assign(n_samples, -1);
+            film_of[i].resize(n_samples);
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, n_samples, 4096),
                               [&](const tbb::blocked_range<size_t> &range) {
                 for (size_t k = range.begin(); k != range.end(); ++k) {
-                    uint32_t v = reps[k];
-                    const Vec3f &p = g.positions[v];
+                    uint32_t v = sample_id(i, k);
+                    const Vec3f &p = sample_p(i, v);
                     Vec2f film;
                     Float depth;
                     if (!projection.project(p, &film, &depth)) continue;
                     if (!(film.x >= 0 && film.x < Float(width) && film.y >= 0 &&
                           film.y < Float(height)))
                         continue;
-                    if (!(glm::dot(g.normals[v], projection.eye_point(p) - p) > 0)) continue;
+                    if (!(glm::dot(sample_n(i, v), projection.eye_point(p) - p) > 0)) continue;
                     int cx = std::min(int(film.x) / cell, grid_w - 1);
                     int cy = std::min(int(film.y) / cell, grid_h - 1);
                     cell_of[i][k] = cy * grid_w + cx;
@@ -156,11 +299,11 @@ struct BrushEngine::Impl {
         entries.resize(cell_start[cells]);
         std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
         for (size_t i = 0; i < scene.instances.size(); ++i) {
-            const std::vector<uint32_t> &reps = topo[size_t(world[i].mesh)].representatives();
-            for (size_t k = 0; k < reps.size(); ++k) {
+            for (size_t k = 0; k < cell_of[i].size(); ++k) {
                 int32_t c = cell_of[i][k];
                 if (c < 0) continue;
-                entries[fill[size_t(c)]++] = GridEntry{film_of[i][k], uint32_t(i), reps[k]};
+                entries[fill[size_t(c)]++] =
+                    GridEntry{film_of[i][k], uint32_t(i), sample_id(i, k)};
             }
         }
         vis.assign(entries.size(), kVisUnknown);
@@ -178,7 +321,7 @@ struct BrushEngine::Impl {
                           [&](const tbb::blocked_range<size_t> &range) {
             for (size_t j = range.begin(); j != range.end(); ++j) {
                 const GridEntry &e = entries[unknown[j]];
-                const Vec3f &p = world[e.instance].positions[e.vertex];
+                const Vec3f &p = sample_p(e.instance, e.sample);
                 Vec3f eye = proj->eye_point(p);
                 Vec3f d = p - eye;
                 Float dist = glm::length(d);
@@ -200,8 +343,8 @@ struct BrushEngine::Impl {
     void add_selected(uint32_t entry, Float weight) {
         const GridEntry &e = entries[entry];
         size_t mesh = size_t(scene.instances[e.instance].mesh);
-        uint32_t &mark = stamp_mark[mesh][e.vertex];
-        uint32_t &slot = stamp_slot[mesh][e.vertex];
+        uint32_t &mark = stamp_mark[mesh][e.sample];
+        uint32_t &slot = stamp_slot[mesh][e.sample];
         if (mark == stamp_serial) {
             if (weight > selection[slot].weight) selection[slot] = Selected{entry, weight};
             return;
@@ -271,17 +414,33 @@ struct BrushEngine::Impl {
         stride = std::max<size_t>(stride, 1);
         for (size_t i = 0; i < selection.size(); i += stride) {
             const GridEntry &e = entries[selection[i].entry];
-            const InstanceGeometry &g = world[e.instance];
-            const Mesh &mesh = scene.meshes[size_t(g.mesh)];
+            const size_t mi = size_t(scene.instances[e.instance].mesh);
+            const Mesh &mesh = scene.meshes[mi];
             RegionVertex rv;
-            rv.p = g.positions[e.vertex];
-            rv.n = g.normals[e.vertex];
+            rv.p = sample_p(e.instance, e.sample);
+            rv.n = sample_n(e.instance, e.sample);
             rv.wo = glm::normalize(proj->eye_point(rv.p) - rv.p);
-            Vec3f u = lin[e.instance] * mesh.direction[e.vertex];
-            if (!project_to_tangent_plane(u, rv.n, &rv.u)) rv.u = Frame::from_z(rv.n).x;
+            Vec3f u;
+            if (is_texel(e.instance)) {
+                const TexelSamples &ts = texels[mi];
+                const Vec3f &t = mesh.texture_field.texels[ts.texel[e.sample]];
+                if (!khr_direction_to_groove(field_texel_direction(t), rotation[mi],
+                                             ts.frame[e.sample], &u))
+                    u = ts.frame[e.sample].t;
+                rv.uv0 = ts.uv0[e.sample];
+                rv.uv1 = ts.uv1[e.sample];
+                rv.strength = t.z;
+            } else {
+                u = mesh.direction[e.sample];
+                if (!mesh.uv0.empty()) rv.uv0 = mesh.uv0[e.sample];
+                if (!mesh.uv1.empty()) rv.uv1 = mesh.uv1[e.sample];
+                rv.strength = mesh.strength[e.sample];
+            }
+            if (!project_to_tangent_plane(lin[e.instance] * u, rv.n, &rv.u))
+                rv.u = Frame::from_z(rv.n).x;
             rv.weight = selection[i].weight * Float(stride);
-            rv.mesh = g.mesh;
-            rv.vertex = e.vertex;
+            rv.mesh = int(mi);
+            rv.vertex = e.sample;
             region.push_back(rv);
         }
         return choose_light(scene, candidates, region, queries, ray_eps);
@@ -323,26 +482,111 @@ struct BrushEngine::Impl {
                                                        1.f);
     }
 
-    /// Blends representative r toward the world-space target line and writes its group.
-    void blend_group(size_t mesh_index, size_t instance, uint32_t r, const Vec3f &target_world,
-                     Float w) {
-        Mesh &mesh = scene.meshes[mesh_index];
+    /// Blends sample s of an instance toward the world-space target line by w: a vertex
+    /// group in local space (blend_direction), or a texel in texture space (the target
+    /// carried to local space, then to the texel's frame; blend on the doubled angle).
+    void blend_toward(size_t instance, uint32_t s, const Vec3f &target_world, Float w) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
         Vec3f local = inv_lin[instance] * target_world;
-        Vec3f u = blend_direction(mesh.direction[r], local, mesh.normals[r], w);
-        write_group(mesh, topo[mesh_index], r, u);
+        if (!is_texel(instance)) {
+            Vec3f u = blend_direction(mesh.direction[s], local, mesh.normals[s], w);
+            write_group(mesh, topo[mi], s, u);
+            return;
+        }
+        const TexelSamples &ts = texels[mi];
+        const TangentFrame &f = ts.frame[s];
+        Vec3f groove;
+        if (!project_to_tangent_plane(local, f.n, &groove)) return;
+        Vec2f target = doubled_angle(groove_to_khr_direction(groove, rotation[mi], f));
+        Vec3f &t = mesh.texture_field.texels[ts.texel[s]];
+        Vec2f c = blend_doubled(Vec2f(t.x, t.y), target, w);
+        t.x = c.x;
+        t.y = c.y;
     }
 
-    void apply_vertex(const Stroke &s, const Stamp *stamp, const LightCandidate *light,
+    void erase_sample(size_t instance, uint32_t s, Float w) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (is_texel(instance)) {
+            TextureField &tf = mesh.texture_field;
+            const uint32_t i = texels[mi].texel[s];
+            if (w >= 1) {
+                tf.texels[i] = tf.loaded[i];
+                return;
+            }
+            Vec3f &t = tf.texels[i];
+            const Vec3f &l = tf.loaded[i];
+            Vec2f c = glm::dot(Vec2f(l.x, l.y), Vec2f(l.x, l.y)) > 0
+                          ? blend_doubled(Vec2f(t.x, t.y), Vec2f(l.x, l.y), w)
+                          : lerp(w, Vec2f(t.x, t.y), Vec2f(l.x, l.y));
+            t = Vec3f(c, lerp(w, t.z, l.z));
+            return;
+        }
+        const MeshTopology &t = topo[mi];
+        for (const uint32_t *c = t.copies_begin(s); c != t.copies_end(s); ++c) {
+            if (w >= 1) {
+                mesh.direction[*c] = mesh.loaded_direction[*c];
+                mesh.strength[*c] = mesh.loaded_strength[*c];
+            } else {
+                mesh.direction[*c] = blend_direction(mesh.direction[*c], mesh.loaded_direction[*c],
+                                                     mesh.normals[*c], w);
+                mesh.strength[*c] = lerp(w, mesh.strength[*c], mesh.loaded_strength[*c]);
+            }
+        }
+    }
+
+    void paint_strength(size_t instance, uint32_t s, Float w, Float value) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (is_texel(instance)) {
+            Float &z = mesh.texture_field.texels[texels[mi].texel[s]].z;
+            z = w >= 1 ? value : lerp(w, z, value);
+            return;
+        }
+        const MeshTopology &t = topo[mi];
+        for (const uint32_t *c = t.copies_begin(s); c != t.copies_end(s); ++c)
+            mesh.strength[*c] = w >= 1 ? value : lerp(w, mesh.strength[*c], value);
+    }
+
+    /// The line-field average around a sample: the welded 1-ring of a vertex, or the
+    /// texel's mapped 3×3 neighbours of its own chart (doubled-angle mean in texture space).
+    /// Returns false when undefined.
+    bool smooth_target(size_t instance, uint32_t s, Vec3f *vertex_avg, Vec2f *texel_avg) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (!is_texel(instance)) {
+            MeshTopology &t = topo[mi];
+            t.build_rings(mesh);
+            return ring_average(mesh, t, s, vertex_avg);
+        }
+        const TexelSamples &ts = texels[mi];
+        const TextureField &tf = mesh.texture_field;
+        const int x = int(ts.texel[s] % uint32_t(tf.width)), y = int(ts.texel[s] / uint32_t(tf.width));
+        Vec2f sum(0.f);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (!dx && !dy) continue;
+                int nx = x + dx, ny = y + dy;
+                if (nx < 0 || ny < 0 || nx >= tf.width || ny >= tf.height) continue;
+                int32_t j = ts.of_texel[tf.index(nx, ny)];
+                if (j < 0 || ts.chart[size_t(j)] != ts.chart[s]) continue;
+                const Vec3f &t = tf.texels[tf.index(nx, ny)];
+                sum += Vec2f(t.x, t.y);
+            }
+        Float len = glm::length(sum);
+        if (!(len > 1e-6f)) return false;
+        *texel_avg = sum / len;
+        return true;
+    }
+
+    void apply_sample(const Stroke &s, const Stamp *stamp, const LightCandidate *light,
                       const Selected &sel) {
         const GridEntry &e = entries[sel.entry];
-        const size_t mi = size_t(scene.instances[e.instance].mesh);
-        Mesh &mesh = scene.meshes[mi];
-        const MeshTopology &t = topo[mi];
-        const uint32_t r = e.vertex;
+        const uint32_t r = e.sample;
         const Float w = sel.weight;
-        const InstanceGeometry &g = world[e.instance];
-        const Vec3f &p = g.positions[r];
-        const Vec3f &n = g.normals[r];
+        const Vec3f &p = sample_p(e.instance, r);
+        const Vec3f &n = sample_n(e.instance, r);
         switch (s.tool) {
         case Tool::Highlight:
         case Tool::AlignAll:
@@ -354,78 +598,75 @@ struct BrushEngine::Impl {
             Vec3f target;
             if (!ideal_direction(n, glm::normalize(h), &target)) return;
             if (s.tool == Tool::Suppress) target = rotate_90(target, n);
-            blend_group(mi, e.instance, r, target, w);
+            blend_toward(e.instance, r, target, w);
             return;
         }
         case Tool::Comb: {
             Vec3f target;
             if (!stamp || !comb_target(p, n, stamp->direction, &target)) return;
-            blend_group(mi, e.instance, r, target, w);
+            blend_toward(e.instance, r, target, w);
             return;
         }
-        case Tool::Erase:
-            for (const uint32_t *c = t.copies_begin(r); c != t.copies_end(r); ++c) {
-                if (w >= 1) {
-                    mesh.direction[*c] = mesh.loaded_direction[*c];
-                    mesh.strength[*c] = mesh.loaded_strength[*c];
-                } else {
-                    mesh.direction[*c] = blend_direction(mesh.direction[*c],
-                                                         mesh.loaded_direction[*c],
-                                                         mesh.normals[*c], w);
-                    mesh.strength[*c] = lerp(w, mesh.strength[*c], mesh.loaded_strength[*c]);
-                }
-            }
-            return;
-        case Tool::Strength:
-            for (const uint32_t *c = t.copies_begin(r); c != t.copies_end(r); ++c)
-                mesh.strength[*c] = w >= 1 ? s.value : lerp(w, mesh.strength[*c], s.value);
-            return;
+        case Tool::Erase: erase_sample(e.instance, r, w); return;
+        case Tool::Strength: paint_strength(e.instance, r, w, s.value); return;
         case Tool::Smooth: return;  // serial, see smooth_selection()
         }
     }
 
-    /// Gauss–Seidel sweep toward the 1-ring average, in selection order.
+    /// Gauss–Seidel sweep toward the neighbourhood average, in selection order.
     void smooth_selection() {
         for (const Selected &sel : selection) {
             const GridEntry &e = entries[sel.entry];
             const size_t mi = size_t(scene.instances[e.instance].mesh);
             Mesh &mesh = scene.meshes[mi];
-            MeshTopology &t = topo[mi];
-            t.build_rings(mesh);
-            const uint32_t r = e.vertex;
+            const uint32_t r = e.sample;
             Vec3f avg;
-            if (!ring_average(mesh, t, r, &avg)) continue;
-            write_group(mesh, t, r,
-                        blend_direction(mesh.direction[r], avg, mesh.normals[r], sel.weight));
+            Vec2f tavg;
+            if (!smooth_target(e.instance, r, &avg, &tavg)) continue;
+            if (is_texel(e.instance)) {
+                Vec3f &t = mesh.texture_field.texels[texels[mi].texel[r]];
+                Vec2f c = blend_doubled(Vec2f(t.x, t.y), tavg, sel.weight);
+                t.x = c.x;
+                t.y = c.y;
+            } else {
+                write_group(mesh, topo[mi], r,
+                            blend_direction(mesh.direction[r], avg, mesh.normals[r], sel.weight));
+            }
         }
     }
 
-    /// Applies the current selection with one stamp's data; returns vertices newly
-    /// touched in this stroke.
-    size_t apply_selection(const Stroke &s, const Stamp *stamp, const LightCandidate *light) {
-        if (selection.empty()) return 0;
+    /// Applies the current selection with one stamp's data; adds the samples newly
+    /// touched in this stroke to *vertices / *texels.
+    void apply_selection(const Stroke &s, const Stamp *stamp, const LightCandidate *light,
+                         size_t *vertices, size_t *texels_touched) {
+        if (selection.empty()) return;
         if (s.tool == Tool::Smooth) {
             smooth_selection();
         } else {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, selection.size(), 64),
                               [&](const tbb::blocked_range<size_t> &range) {
                 for (size_t i = range.begin(); i != range.end(); ++i)
-                    apply_vertex(s, stamp, light, selection[i]);
+                    apply_sample(s, stamp, light, selection[i]);
             });
         }
-        size_t touched = 0;
         for (const Selected &sel : selection) {
             const GridEntry &e = entries[sel.entry];
             const size_t mi = size_t(scene.instances[e.instance].mesh);
             scene.meshes[mi].field_edited = true;
+            if (is_texel(e.instance)) {
+                if (stroke_mark[mi][e.sample] != stroke_serial) {
+                    stroke_mark[mi][e.sample] = stroke_serial;
+                    ++*texels_touched;
+                }
+                continue;
+            }
             const MeshTopology &t = topo[mi];
-            for (const uint32_t *c = t.copies_begin(e.vertex); c != t.copies_end(e.vertex); ++c)
+            for (const uint32_t *c = t.copies_begin(e.sample); c != t.copies_end(e.sample); ++c)
                 if (stroke_mark[mi][*c] != stroke_serial) {
                     stroke_mark[mi][*c] = stroke_serial;
-                    ++touched;
+                    ++*vertices;
                 }
         }
-        return touched;
     }
 
     StrokeReport run_stroke(const Stroke &s, const StrokeView &view, int view_index,
@@ -476,7 +717,7 @@ struct BrushEngine::Impl {
             select_all(s.strength, s.mask.empty() ? nullptr : &s.mask);
             rep.footprint_vertices += selection.size();
             pick();
-            rep.vertices_touched += apply_selection(s, nullptr, light);
+            apply_selection(s, nullptr, light, &rep.vertices_touched, &rep.texels_touched);
             rep.stamps = 1;
         } else {
             std::vector<Stamp> stamps = lay_stamps(s);
@@ -484,7 +725,7 @@ struct BrushEngine::Impl {
                 select_disc(st.center, s.radius, s.hardness, s.strength * st.pressure);
                 rep.footprint_vertices += selection.size();
                 pick();
-                rep.vertices_touched += apply_selection(s, &st, light);
+                apply_selection(s, &st, light, &rep.vertices_touched, &rep.texels_touched);
             }
             rep.stamps = stamps.size();
         }
@@ -522,8 +763,14 @@ BrushEngine::BrushEngine(Scene &scene, const SceneQueries &queries, const BrushO
 BrushEngine::~BrushEngine() = default;
 
 std::vector<StrokeReport> BrushEngine::apply(const StrokeFile &file) {
-    StrokeFile resolved = file;
-    resolve_strokes(&resolved, m_impl->scene);
+    // A file resolve_strokes() has seen is used as it is (the CLI and Python resolve once,
+    // before anything is edited); an unresolved one is resolved here, on a copy.
+    StrokeFile copy;
+    if (!file.resolved) {
+        copy = file;
+        resolve_strokes(&copy, m_impl->scene);
+    }
+    const StrokeFile &resolved = file.resolved ? file : copy;
     std::vector<StrokeReport> all;
     for (size_t v = 0; v < resolved.views.size(); ++v) {
         const StrokeView &view = resolved.views[v];
@@ -559,6 +806,7 @@ std::string format_report(const Scene &scene, const std::vector<LightCandidate> 
                   r.view, r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
                   r.stamps == 1 ? "" : "s", r.vertices_touched);
     std::string out = buf;
+    if (r.texels_touched > 0) out += ", " + std::to_string(r.texels_touched) + " texels touched";
     if (r.uses_light) {
         const bool is_auto = r.light_kind == StrokeLight::Kind::Auto ||
                              r.light_kind == StrokeLight::Kind::AutoEach;

@@ -43,28 +43,11 @@
 #include "core/camera.h"
 #include "core/interaction.h"
 #include "core/light_select.h"
+#include "core/scene_queries.h"
 #include "core/scene.h"
 #include "core/stroke.h"
 
 namespace microsculpt {
-
-/// A segment o + t·d, t in (tmin, tmax), d unit.
-struct ShadowRay {
-    Vec3f o{0.f};
-    Float tmin = 0;
-    Vec3f d{0, 0, 1};
-    Float tmax = kInfinity;
-};
-
-/// Ray queries the brush engine needs from the scene (implemented with Embree by
-/// tracer/brush_view.h; tests use fakes). Implementations must be thread-safe and answer
-/// each ray independently of the others and of the batch order.
-class SceneQueries {
-  public:
-    virtual ~SceneQueries() = default;
-    /// occluded[i] = 1 when a surface lies on rays[i] within (tmin, tmax), else 0.
-    virtual void occluded(const ShadowRay *rays, size_t n, uint8_t *occluded) const = 0;
-};
 
 /// How a view sees the world.
 class ViewProjection {
@@ -113,7 +96,9 @@ struct StrokeReport {
     Tool tool = Tool::Highlight;
     size_t stamps = 0;
     size_t vertices_touched = 0;  ///< distinct mesh vertices edited (seam copies counted)
-    size_t footprint_vertices = 0;  ///< Σ over stamps of the weld groups each stamp selected
+    size_t texels_touched = 0;    ///< distinct texture-field texels edited
+    size_t footprint_vertices = 0;  ///< Σ over stamps of the samples (weld groups or texels)
+                                    ///< each stamp selected
     bool uses_light = false;
     StrokeLight::Kind light_kind = StrokeLight::Kind::Auto;
     int light = -1;          ///< candidate index used (first stamp for auto_each); −1: none

@@ -19,6 +19,7 @@
 #include "core/field.h"
 #include "core/gltf_source.h"
 #include "core/tangent.h"
+#include "core/tangent_frame.h"
 
 namespace microsculpt {
 
@@ -841,25 +842,23 @@ class Loader {
                 ref.valid() && (ref.texcoord == 0 || ref.texcoord == 1) && !uvs.empty()
                     ? &m_scene.textures[size_t(ref.index)]
                     : nullptr;
-            Float cr = std::cos(mat->anisotropy_rotation);
-            Float sr = std::sin(mat->anisotropy_rotation);
+            const KhrRotation rot(mat->anisotropy_rotation);
             for (size_t i = 0; i < nv; ++i) {
                 Vec2f d(1.f, 0.f);
                 if (tex) {
                     Vec4f s = tex->sample(ref.transform(uvs[i]));
-                    Vec2f dt(s.x * 2.f - 1.f, s.y * 2.f - 1.f);
-                    if (glm::dot(dt, dt) > 1e-12f) d = glm::normalize(dt);
+                    d = decode_khr_direction(Vec2f(s.x, s.y));
                     m.strength[i] = s.z;
                 }
-                Vec2f r(cr * d.x - sr * d.y, sr * d.x + cr * d.y);
-                const Vec3f &n = m.normals[i];
-                Vec3f t = Vec3f(m.tangents[i]);
-                Vec3f b = glm::cross(n, t) * m.tangents[i].w;
-                Vec3f stretch = r.x * t + r.y * b;
-                if (!project_to_tangent_plane(stretch_to_groove(stretch, n), n,
-                                              &m.direction[i]))
-                    m.direction[i] = arbitrary_tangent(n);
+                TangentFrame f;
+                make_tangent_frame(m.normals[i], Vec3f(m.tangents[i]), m.tangents[i].w, &f);
+                if (!khr_direction_to_groove(d, rot, f, &m.direction[i]))
+                    m.direction[i] = arbitrary_tangent(m.normals[i]);
             }
+            // The texture is the field (DESIGN §3): it starts as a texture field of the
+            // texture's own size and values.
+            if (tex && tex->image && !tex->image->empty())
+                m.texture_field = texture_field_from_khr(*tex, ref);
         } else if (!m.uv0.empty()) {
             // (3) ∂p/∂u from TEXCOORD_0.
             m.field_source = FieldSource::UvTangent;

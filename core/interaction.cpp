@@ -3,6 +3,7 @@
 
 #include "core/field.h"
 #include "core/tangent.h"
+#include "core/tangent_frame.h"
 
 namespace microsculpt {
 
@@ -88,35 +89,21 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
         uv1 = b.x * mesh.uv1[i0] + b.y * mesh.uv1[i1] + b.z * mesh.uv1[i2];
     si->uv = uv0;
 
-    // Tangent frame (T, B = cross(N, T)·w) at the hit, orthogonal to ns.
+    // Tangent frame (T, B = cross(N, T)·w) at the hit, then the normal map
+    // (core/tangent_frame.h owns both).
+    TangentFrame frame;
     bool has_frame = false;
-    Vec3f T(1, 0, 0), B(0, 1, 0);
+    Float w = 1.f;
     if (!geom.tangents.empty()) {
         Vec3f t = b.x * Vec3f(geom.tangents[i0]) + b.y * Vec3f(geom.tangents[i1]) +
                   b.z * Vec3f(geom.tangents[i2]);
-        Float w = geom.tangents[i0].w;
-        if (project_to_tangent_plane(t, ns, &T)) {
-            B = glm::cross(ns, T) * w;
-            has_frame = true;
-        }
+        w = geom.tangents[i0].w;
+        has_frame = make_tangent_frame(ns, t, w, &frame);
     }
-
-    // Normal map (glTF: tangent-space RGB·2 − 1, xy scaled by normal_scale).
     if (mat.normal_texture.valid() && has_frame) {
         Vec4f t = sample_texture(scene, mat.normal_texture, uv0, uv1);
-        Vec3f nt(2.f * t.x - 1.f, 2.f * t.y - 1.f, 2.f * t.z - 1.f);
-        nt.x *= mat.normal_scale;
-        nt.y *= mat.normal_scale;
-        Vec3f n2 = nt.x * T + nt.y * B + nt.z * ns;
-        Float l = glm::length(n2);
-        if (l > 0 && glm::dot(n2, ng) > 0) {
-            ns = n2 / l;
-            Vec3f T2;
-            if (project_to_tangent_plane(T, ns, &T2)) {
-                T = T2;
-                B = glm::cross(ns, T) * (geom.tangents[i0].w);
-            }
-        }
+        apply_normal_map(Vec3f(t), mat.normal_scale, ng, w, &frame);
+        ns = frame.n;
     }
     si->ns = ns;
 
@@ -143,19 +130,25 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
     Vec3f groove;
     bool have_groove = false;
     Float strength = mat.anisotropy_strength;
-    if (mat.has_anisotropy && has_frame && mesh.field_source == FieldSource::KhrAnisotropy &&
-        !mesh.field_edited) {
+    if (!mesh.texture_field.empty() && has_frame) {
+        // Texture field: read like the KHR texture it stands for (core/texture_field.h).
+        Vec2f dir;
+        Float s;
+        mesh.texture_field.sample(uv0, uv1, &dir, &s);
+        strength *= s;
+        have_groove = khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation),
+                                              frame, &groove);
+    } else if (mat.has_anisotropy && has_frame &&
+               mesh.field_source == FieldSource::KhrAnisotropy && !mesh.field_edited) {
         // Unedited KHR field: evaluate the anisotropy texture at the hit (DESIGN §4).
         Vec2f dir(1.f, 0.f);
         if (mat.anisotropy_texture.valid()) {
             Vec4f a = sample_texture(scene, mat.anisotropy_texture, uv0, uv1);
-            dir = Vec2f(2.f * a.x - 1.f, 2.f * a.y - 1.f);
+            dir = decode_khr_direction(Vec2f(a.x, a.y));
             strength *= a.z;
         }
-        Float c = std::cos(mat.anisotropy_rotation), s = std::sin(mat.anisotropy_rotation);
-        Vec2f r(c * dir.x - s * dir.y, s * dir.x + c * dir.y);
-        Vec3f stretch = r.x * T + r.y * B;
-        have_groove = project_to_tangent_plane(stretch_to_groove(stretch, ns), ns, &groove);
+        have_groove = khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation),
+                                              frame, &groove);
     } else {
         have_groove = interpolate_line_field(geom.direction[i0], geom.direction[i1],
                                              geom.direction[i2], b, ns, &groove);
@@ -163,7 +156,7 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
             strength *= b.x * mesh.strength[i0] + b.y * mesh.strength[i1] +
                         b.z * mesh.strength[i2];
     }
-    if (!have_groove) groove = has_frame ? T : arbitrary_tangent(ns);
+    if (!have_groove) groove = has_frame ? frame.t : arbitrary_tangent(ns);
     si->groove = groove;
     si->anisotropy_strength = std::clamp(strength, 0.f, 1.f);
 }

@@ -8,7 +8,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include "core/brush.h"
 #include "core/line_field.h"
 #include "core/rng.h"
 
@@ -116,10 +115,9 @@ std::optional<LightSample> candidate_incident(const Scene &scene, const LightCan
     return LightSample{c.direction, c.irradiance, kInfinity};
 }
 
-GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
+GltfBxDF surface_bxdf(const Scene &scene, const Mesh &mesh, const Vec2f &uv0, const Vec2f &uv1,
+                      Float strength_multiplier) {
     const Material &mat = scene.material_of(mesh);
-    Vec2f uv0 = mesh.uv0.empty() ? Vec2f(0.f) : mesh.uv0[v];
-    Vec2f uv1 = mesh.uv1.empty() ? Vec2f(0.f) : mesh.uv1[v];
     auto lookup = [&](const TextureRef &ref) {
         const Texture &tex = scene.textures[size_t(ref.index)];
         return tex.sample(ref.transform(ref.texcoord == 1 ? uv1 : uv0));
@@ -132,9 +130,15 @@ GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
         roughness *= mr.y;
         metallic *= mr.z;
     }
-    Float strength = mat.anisotropy_strength * (mesh.strength.empty() ? 1.f : mesh.strength[v]);
+    Float strength = mat.anisotropy_strength * strength_multiplier;
     return GltfBxDF(Color3f(bc), std::clamp(metallic, 0.f, 1.f), std::clamp(roughness, 0.f, 1.f),
                     std::clamp(strength, 0.f, 1.f), mat.specular_factor);
+}
+
+GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
+    return surface_bxdf(scene, mesh, mesh.uv0.empty() ? Vec2f(0.f) : mesh.uv0[v],
+                        mesh.uv1.empty() ? Vec2f(0.f) : mesh.uv1[v],
+                        mesh.strength.empty() ? 1.f : mesh.strength[v]);
 }
 
 LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &candidates,
@@ -149,7 +153,8 @@ LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &
     std::vector<GltfBxDF> bxdfs;
     bxdfs.reserve(n);
     for (const RegionVertex &rv : region)
-        bxdfs.push_back(vertex_bxdf(scene, scene.meshes[size_t(rv.mesh)], rv.vertex));
+        bxdfs.push_back(
+            surface_bxdf(scene, scene.meshes[size_t(rv.mesh)], rv.uv0, rv.uv1, rv.strength));
 
     // Unshadowed contributions and their shadow rays, one slot per (candidate, vertex).
     const size_t total = k_count * n;

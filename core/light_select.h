@@ -29,10 +29,10 @@
 #include "core/bsdf.h"
 #include "core/lights.h"
 #include "core/scene.h"
+#include "core/scene_queries.h"
 
 namespace microsculpt {
 
-class SceneQueries;  // core/brush.h
 
 struct LightSelectOptions {
     int env_samples = 256;          ///< M
@@ -65,11 +65,15 @@ bool candidate_direction(const Scene &scene, const LightCandidate &c, const Vec3
 std::optional<LightSample> candidate_incident(const Scene &scene, const LightCandidate &c,
                                               const Vec3f &p);
 
-/// The material of a mesh evaluated at vertex v (factors × textures at the vertex's uv;
-/// anisotropy strength × the vertex's strength multiplier), as the renderer builds it.
+/// The material of a mesh at a surface point with uvs (uv0, uv1) and field strength
+/// multiplier `strength` (factors × textures at the uvs; anisotropy strength × the
+/// multiplier), as the renderer builds it.
+GltfBxDF surface_bxdf(const Scene &scene, const Mesh &mesh, const Vec2f &uv0, const Vec2f &uv1,
+                      Float strength);
+/// surface_bxdf at vertex v (its uvs and per-vertex strength multiplier).
 GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v);
 
-/// One vertex of the region being scored (world space).
+/// One field sample (vertex or texel) of the region being scored (world space).
 struct RegionVertex {
     Vec3f p{0.f};
     Vec3f n{0, 0, 1};   ///< unit shading normal, facing the eye
@@ -77,7 +81,9 @@ struct RegionVertex {
     Vec3f u{1, 0, 0};   ///< current groove (kept where u* is undefined)
     Float weight = 1;
     int mesh = -1;
-    uint32_t vertex = 0;
+    uint32_t vertex = 0;  ///< the vertex, or the texel sample, of `mesh`
+    Vec2f uv0{0.f}, uv1{0.f};  ///< the sample's uvs (its material is read there)
+    Float strength = 1;        ///< the field's strength multiplier at the sample
 };
 
 struct LightChoice {

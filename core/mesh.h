@@ -15,6 +15,7 @@
 
 #include "core/math.h"
 #include "core/ray.h"
+#include "core/texture_field.h"
 
 namespace microsculpt {
 
@@ -50,6 +51,12 @@ struct Mesh {
     /// True once a tool has changed the field: the renderer then uses the per-vertex
     /// field instead of the material's anisotropy texture (DESIGN §4).
     bool field_edited = false;
+    /// The field in UV space (DESIGN §3): when non-empty it is the mesh's field — the
+    /// renderer, the brush and the exporter use it, not `direction` / `strength`.
+    TextureField texture_field;
+    FieldKind field_kind() const {
+        return texture_field.empty() ? FieldKind::Vertex : FieldKind::Texture;
+    }
 
     bool had_normals = true;   ///< false: normals were computed at load
     bool had_tangents = true;  ///< false: tangents were generated at load (or none)

@@ -44,19 +44,6 @@ int encoding_channels(TangentEncoding e) {
     return e == TangentEncoding::Rotation ? 1 : 3;
 }
 
-bool make_tangent_frame(const Vec3f &normal, const Vec3f &tangent, Float w,
-                        TangentFrame *out) {
-    Float nl = glm::length(normal);
-    out->n = nl > 0 ? normal / nl : Vec3f(0, 0, 1);
-    bool ok = project_to_tangent_plane(tangent, out->n, &out->t);
-    if (!ok) {
-        out->t = arbitrary_tangent(out->n);
-        w = 1.f;
-    }
-    out->b = glm::cross(out->n, out->t) * (w < 0 ? -1.f : 1.f);
-    return ok;
-}
-
 Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves) {
     Vec3f s = grooves ? groove : groove_to_stretch(groove, f.n);
     Vec2f d(glm::dot(s, f.t), glm::dot(s, f.b));
@@ -75,12 +62,10 @@ Vec3f encode_khr(const Vec2f &d, Float strength) {
 }
 
 bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength) {
-    Vec2f v(rgb.x * 2.f - 1.f, rgb.y * 2.f - 1.f);
     *strength = rgb.z;
-    Float l2 = glm::dot(v, v);
-    if (!(l2 > 1e-12f)) return false;
-    *d = v * (1.f / std::sqrt(l2));
-    return true;
+    *d = decode_khr_direction(Vec2f(rgb.x, rgb.y));
+    Vec2f v(rgb.x * 2.f - 1.f, rgb.y * 2.f - 1.f);
+    return glm::dot(v, v) > 1e-12f;
 }
 
 Float encode_rotation(const Vec2f &d) {
@@ -106,13 +91,6 @@ bool decode_object(const Vec3f &rgb, Vec3f *s) {
     return true;
 }
 
-namespace {
-
-Vec2f rotate2(const Vec2f &d, Float c, Float s) {
-    return Vec2f(c * d.x - s * d.y, s * d.x + c * d.y);
-}
-
-}  // namespace
 
 Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
                    const TangentFrame &f, bool grooves, Float rotation) {
@@ -120,7 +98,7 @@ Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
         Vec3f s = grooves ? groove : groove_to_stretch(groove, f.n);
         return Vec4f(encode_object(s), 0.f);
     }
-    Vec2f d = rotate2(groove_to_tangent_space(groove, f, grooves), std::cos(rotation),
+    Vec2f d = rotate_2d(groove_to_tangent_space(groove, f, grooves), std::cos(rotation),
                       -std::sin(rotation));
     if (e == TangentEncoding::Rotation) return Vec4f(encode_rotation(d), 0.f, 0.f, 0.f);
     return Vec4f(encode_khr(d, strength), 0.f);
@@ -136,13 +114,13 @@ bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f,
                                         groove);
     }
     Vec2f d;
-    if (e == TangentEncoding::Rotation) {
+    bool has_direction = true;
+    if (e == TangentEncoding::Rotation)
         d = decode_rotation(texel.x);
-    } else if (!decode_khr(Vec3f(texel), &d, strength)) {
-        return false;
-    }
-    d = rotate2(d, std::cos(rotation), std::sin(rotation));
-    return tangent_space_to_groove(d, f, grooves, groove);
+    else
+        has_direction = decode_khr(Vec3f(texel), &d, strength);
+    d = rotate_2d(d, std::cos(rotation), std::sin(rotation));
+    return tangent_space_to_groove(d, f, grooves, groove) && has_direction;
 }
 
 namespace {
@@ -167,7 +145,7 @@ struct Evaluator {
     const Texture *texture = nullptr;
     TextureRef ref;
     const std::vector<Vec2f> *tex_uvs = nullptr;
-    Float mat_c = 1, mat_s = 0;  ///< the material's anisotropyRotation
+    KhrRotation mat_rot;  ///< the material's anisotropyRotation
 };
 
 /// One triangle's vertex data, gathered once per (triangle, tile).
@@ -226,10 +204,10 @@ inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3
         if (ev.texture) {
             Vec2f uv = b.x * d.tuv[0] + b.y * d.tuv[1] + b.z * d.tuv[2];
             Vec4f a = ev.texture->sample(ev.ref.transform(uv));
-            dir = Vec2f(2.f * a.x - 1.f, 2.f * a.y - 1.f);
+            dir = decode_khr_direction(Vec2f(a.x, a.y));
             s = a.z;
         }
-        Vec2f r = rotate2(dir, ev.mat_c, ev.mat_s);
+        Vec2f r = rotate_2d(dir, ev.mat_rot.c, ev.mat_rot.s);
         groove = stretch_to_groove(r.x * T + r.y * B, ns);
     } else {
         groove = b.x * d.u[0] + b.y * align_sign(d.u[1], d.u[0]) +
@@ -240,7 +218,7 @@ inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3
     Vec2f t2(glm::dot(v, T), glm::dot(v, B));
     Float l2 = glm::dot(t2, t2);
     if (!(l2 > 1e-12f * tl2 * glm::dot(groove, groove)) || !(l2 > 1e-30f)) return false;
-    t2 = rotate2(t2 * (1.f / std::sqrt(l2)), ev.out_c, ev.out_s);
+    t2 = rotate_2d(t2 * (1.f / std::sqrt(l2)), ev.out_c, ev.out_s);
     *out = Vec3f(t2, 0.f);
     *strength = std::clamp(s, 0.f, 1.f);
     return true;
@@ -255,15 +233,8 @@ void evaluate(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f 
     Float nsl = glm::length(ns);
     ns = nsl > 0 ? ns / nsl : d.face_n;
     TangentFrame f;
-    f.n = ns;
     Vec3f tt = b.x * d.t[0] + b.y * d.t[1] + b.z * d.t[2];
-    bool has_frame = project_to_tangent_plane(tt, ns, &f.t);
-    if (has_frame) {
-        f.b = glm::cross(ns, f.t) * d.w;
-    } else {
-        f.t = arbitrary_tangent(ns);
-        f.b = glm::cross(ns, f.t);
-    }
+    bool has_frame = make_tangent_frame(ns, tt, d.w, &f);
     Vec3f groove;
     bool have = false;
     Float s = 1.f;
@@ -272,12 +243,10 @@ void evaluate(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f 
         if (ev.texture) {
             Vec2f uv = b.x * d.tuv[0] + b.y * d.tuv[1] + b.z * d.tuv[2];
             Vec4f a = ev.texture->sample(ev.ref.transform(uv));
-            dir = Vec2f(2.f * a.x - 1.f, 2.f * a.y - 1.f);
+            dir = decode_khr_direction(Vec2f(a.x, a.y));
             s = a.z;
         }
-        Vec2f r = rotate2(dir, ev.mat_c, ev.mat_s);
-        Vec3f stretch = r.x * f.t + r.y * f.b;
-        have = project_to_tangent_plane(stretch_to_groove(stretch, ns), ns, &groove);
+        have = khr_direction_to_groove(dir, ev.mat_rot, f, &groove);
     } else {
         have = interpolate_line_field(d.u[0], d.u[1], d.u[2], b, ns, &groove);
         s = b.x * d.s[0] + b.y * d.s[1] + b.z * d.s[2];
@@ -288,7 +257,7 @@ void evaluate(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f 
         *out = ev.grooves ? groove : groove_to_stretch(groove, ns);
     } else {
         Vec2f t2 =
-            rotate2(groove_to_tangent_space(groove, f, ev.grooves), ev.out_c, ev.out_s);
+            rotate_2d(groove_to_tangent_space(groove, f, ev.grooves), ev.out_c, ev.out_s);
         *out = Vec3f(t2, 0.f);
     }
 }
@@ -483,7 +452,7 @@ class Baker {
         const Float inv_k = 1.f / Float(k);
         const Float rc = m_ev.out_c, rs = m_ev.out_s;
         const Float rot_c2 = rc * rc - rs * rs, rot_s2 = 2.f * rc * rs;
-        const Vec2f kd = rotate2(Vec2f(1.f, 0.f), m_ev.mat_c, m_ev.mat_s);
+        const Vec2f kd = rotate_2d(Vec2f(1.f, 0.f), m_ev.mat_rot.c, m_ev.mat_rot.s);
         const Float w = td.w;
         int count = 0;
         for (int base = 0; base < K; base += 4) {
@@ -984,8 +953,7 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (opts.field_source == BakeFieldSource::AsRendered && mat.has_anisotropy &&
         mesh.field_source == FieldSource::KhrAnisotropy && !mesh.field_edited) {
         ev.khr = true;
-        ev.mat_c = std::cos(mat.anisotropy_rotation);
-        ev.mat_s = std::sin(mat.anisotropy_rotation);
+        ev.mat_rot = KhrRotation(mat.anisotropy_rotation);
         const TextureRef &ref = mat.anisotropy_texture;
         if (ref.valid() && size_t(ref.index) < scene.textures.size()) {
             const std::vector<Vec2f> &uvs = ref.texcoord == 1 ? mesh.uv1 : mesh.uv0;

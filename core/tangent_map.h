@@ -1,10 +1,11 @@
 // core/tangent_map.h — baking a mesh's direction field into a tangent-map texture
 // (DESIGN §6), and the encode/decode pair of every texel encoding.
 //
-// Frame: at a surface point the tangent frame is (T, B = cross(N, T)·w, N) built exactly
-// as core/interaction.cpp builds it: N the normalised interpolated vertex normal, T the
-// interpolated vertex tangent projected onto N's plane, w the handedness of the
-// triangle's first vertex (tangent.h: B points toward DECREASING v, "up in the texture").
+// Frame: at a surface point the tangent frame is (T, B = cross(N, T)·w, N) built by
+// core/tangent_frame.h, the one owner the renderer uses too: N the normalised interpolated
+// vertex normal, T the interpolated vertex tangent projected onto N's plane, w the
+// handedness of the triangle's first vertex (B points toward DECREASING v, "up in the
+// texture"). KHR texels decode through tangent_frame.h as well.
 // A tangent-space direction is d = (dot(s, T), dot(s, B)) of a 3D direction s ⟂ N.
 //
 // Encodings (what a texel stores; s is the stretch direction t = N × u unless `grooves`
@@ -45,6 +46,7 @@
 #include "core/image.h"
 #include "core/image_io.h"
 #include "core/scene.h"
+#include "core/tangent_frame.h"
 
 namespace microsculpt {
 
@@ -55,16 +57,6 @@ TangentEncoding parse_tangent_encoding(const std::string &name);
 /// Channels of a baked image: 3 (khr, object) or 1 (rotation).
 int encoding_channels(TangentEncoding e);
 
-/// The tangent frame at a surface point: unit n, unit t ⟂ n, b = cross(n, t)·w.
-struct TangentFrame {
-    Vec3f n{0, 0, 1}, t{1, 0, 0}, b{0, 1, 0};
-};
-/// The frame from an (unnormalised) interpolated normal and tangent and handedness w,
-/// as interaction.cpp makes it. When the tangent is (nearly) parallel to n, t is
-/// arbitrary_tangent(n) and w = +1; returns false then (the frame is a fallback).
-bool make_tangent_frame(const Vec3f &normal, const Vec3f &tangent, Float w,
-                        TangentFrame *out);
-
 /// The tangent-space direction (unit) of groove u (unit, ⟂ f.n): of its stretch direction
 /// N × u, or of u itself when `grooves`. Returns (1, 0) for a degenerate input.
 Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves);
@@ -73,8 +65,9 @@ Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool g
 bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves,
                              Vec3f *groove);
 
-/// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode returns the
-/// normalised d (false when RG is the zero direction) and B as strength.
+/// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode gives
+/// decode_khr_direction(RG) (core/tangent_frame.h: the zero direction is (1, 0)) and B as
+/// strength, and returns false when RG held the zero direction.
 Vec3f encode_khr(const Vec2f &d, Float strength);
 bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength);
 /// rotation texel pair: value = angle(d)/(2π) in [0,1), CCW from T; decode gives unit d.
@@ -92,7 +85,9 @@ bool decode_object(const Vec3f &rgb, Vec3f *s);
 Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
                    const TangentFrame &f, bool grooves, Float rotation = 0);
 /// Decodes a texel of `e` back to the groove (unit, ⟂ f.n) and strength (khr only; 1
-/// otherwise). False when the texel holds no direction.
+/// otherwise). False when the texel holds no direction (khr: the zero direction, which
+/// still decodes to the default direction as everywhere else; object: the zero vector,
+/// *groove untouched).
 bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f,
                   bool grooves, Vec3f *groove, Float *strength, Float rotation = 0);
 

@@ -66,32 +66,41 @@ Vec4f texel(const Image &img, int x, int y) {
 
 }  // namespace
 
-Vec4f Texture::sample(Vec2f uv) const {
-    MICROSCULPT_CHECK(image && !image->empty());
-    const Image &img = *image;
-    const int w = img.width(), h = img.height();
+TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t,
+                         bool nearest) {
     Float u = reduce_coordinate(uv.x, wrap_s);
     Float v = reduce_coordinate(uv.y, wrap_t);
-
+    TexelLookup l;
     if (nearest) {
         // The texel that contains (u, v).
-        int x = wrap_index(int(std::floor(u * Float(w))), w, wrap_s);
-        int y = wrap_index(int(std::floor(v * Float(h))), h, wrap_t);
-        return texel(img, x, y);
+        l.x0 = l.x1 = wrap_index(int(std::floor(u * Float(w))), w, wrap_s);
+        l.y0 = l.y1 = wrap_index(int(std::floor(v * Float(h))), h, wrap_t);
+        l.fx = l.fy = 0.f;
+        return l;
     }
-
     // Bilinear between texel centres: texel (x, y) has its centre at continuous
     // coordinate (x + 0.5, y + 0.5), so shift by half a texel before splitting.
     Float s = u * Float(w) - 0.5f, t = v * Float(h) - 0.5f;
     Float s0 = std::floor(s), t0 = std::floor(t);
-    Float fs = s - s0, ft = t - t0;
+    l.fx = s - s0;
+    l.fy = t - t0;
     int x0 = int(s0), y0 = int(t0);
-    int xa = wrap_index(x0, w, wrap_s), xb = wrap_index(x0 + 1, w, wrap_s);
-    int ya = wrap_index(y0, h, wrap_t), yb = wrap_index(y0 + 1, h, wrap_t);
+    l.x0 = wrap_index(x0, w, wrap_s);
+    l.x1 = wrap_index(x0 + 1, w, wrap_s);
+    l.y0 = wrap_index(y0, h, wrap_t);
+    l.y1 = wrap_index(y0 + 1, h, wrap_t);
+    return l;
+}
+
+Vec4f Texture::sample(Vec2f uv) const {
+    MICROSCULPT_CHECK(image && !image->empty());
+    const Image &img = *image;
+    TexelLookup l = texel_lookup(uv, img.width(), img.height(), wrap_s, wrap_t, nearest);
+    if (nearest) return texel(img, l.x0, l.y0);
     // (1 − f)·a + f·b returns a or b exactly at f = 0 or 1.
-    Vec4f top = (1.f - fs) * texel(img, xa, ya) + fs * texel(img, xb, ya);
-    Vec4f bottom = (1.f - fs) * texel(img, xa, yb) + fs * texel(img, xb, yb);
-    return (1.f - ft) * top + ft * bottom;
+    Vec4f top = (1.f - l.fx) * texel(img, l.x0, l.y0) + l.fx * texel(img, l.x1, l.y0);
+    Vec4f bottom = (1.f - l.fx) * texel(img, l.x0, l.y1) + l.fx * texel(img, l.x1, l.y1);
+    return (1.f - l.fy) * top + l.fy * bottom;
 }
 
 /// KHR_texture_transform: uv' = T(offset) · R(rotation) · S(scale) · uv, i.e. scale

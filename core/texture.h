@@ -28,6 +28,16 @@ struct Texture {
     Vec4f sample(Vec2f uv) const;
 };
 
+/// The texels a glTF sampler reads at uv from a w × h image: the 2×2 block (x0, y0),
+/// (x1, y1) with bilinear weights (fx, fy) toward x1 / y1, or — `nearest` — the one texel
+/// containing uv (x0 = x1, y0 = y1, fx = fy = 0). Indices are wrapped per axis.
+struct TexelLookup {
+    int x0, y0, x1, y1;
+    Float fx, fy;
+};
+TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t,
+                         bool nearest);
+
 /// A material's reference to a texture: index into Scene::textures (−1: none), the
 /// TEXCOORD set it reads, and the KHR_texture_transform, if any (offset, rotation, scale).
 struct TextureRef {

@@ -1,0 +1,42 @@
+// core/uv_raster.h — texel centres mapped to surface points (DESIGN §5: a texture field's
+// samples are its texel centres on the surface).
+//
+// The mesh's triangles are rasterised in the field's uv space (uvs given per vertex,
+// already through the field's texcoord set and KHR_texture_transform) at texel centres
+// ((x + 0.5)/W, (y + 0.5)/H), with the baker's rules (core/tangent_map.h): a centre on a
+// shared edge belongs to the triangle for which it is a top-left edge; with `repeat` a
+// triangle is also placed shifted by whole periods so every texel it covers modulo 1 is
+// found (REPEAT sampler); a texel that a triangle's footprint touches without covering its
+// centre (chart borders, slivers) maps to that triangle's point nearest to the centre
+// (conservative coverage), unless some triangle covers the centre. Each texel maps to at
+// most one point: the first triangle (in index order) that covers its centre, else the
+// first that touches it. The result is sorted by texel and does not depend on threads.
+// Charts: triangles that share a vertex index are in one chart (glTF splits vertices at
+// UV seams, so charts end at seams); `chart` numbers them in order of their first
+// triangle.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+
+namespace microsculpt {
+
+struct TexelPoint {
+    uint32_t texel = 0;     ///< y · W + x
+    uint32_t triangle = 0;  ///< index into the mesh's triangles
+    Vec3f bary{1, 0, 0};    ///< barycentrics of the triangle's vertices 0, 1, 2
+    bool covered = true;    ///< the centre lies inside (false: nearest point of a touch)
+};
+
+/// The texel points of a W × H field over a mesh's triangles (see above).
+std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
+                                          const std::vector<uint32_t> &indices, int width,
+                                          int height, bool repeat);
+
+/// Chart id of every triangle (triangles sharing a vertex index share a chart).
+std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,
+                                      size_t vertex_count);
+
+}  // namespace microsculpt
