@@ -249,6 +249,21 @@ void declare_mesh(py::module_ &m) {
         [](const PyMesh &p) { return scalars_to_array(p.get().loaded_strength); });
     cls.def_property_readonly(
         "field_source", [](const PyMesh &p) { return std::string(to_string(p.get().field_source)); });
+    cls.def_property_readonly(
+        "field_kind", [](const PyMesh &p) { return std::string(to_string(p.get().field_kind())); },
+        "where the field lives: 'vertex' (direction / strength) or 'texture' "
+        "(texture_field)");
+    cls.def_property_readonly(
+        "texture_field",
+        [](const PyMesh &p) -> py::object {
+            const TextureField &f = p.get().texture_field;
+            if (f.empty()) return py::none();
+            py::array_t<float> a({py::ssize_t(f.height), py::ssize_t(f.width), py::ssize_t(3)});
+            std::memcpy(a.mutable_data(), f.texels.data(), f.texels.size() * sizeof(Vec3f));
+            return std::move(a);
+        },
+        "the texture field, (H, W, 3) float32 copy of (cos 2θ, sin 2θ, strength) of the KHR "
+        "texture-space stretch direction per texel (row 0 = top), or None for a vertex field");
     cls.def_property_readonly("field_edited", [](const PyMesh &p) { return p.get().field_edited; },
                               "True once the field was changed: the renderer then uses the "
                               "per-vertex field instead of the material's texture");
@@ -266,7 +281,12 @@ void declare_mesh(py::module_ &m) {
         const Mesh &mesh = p.get();
         std::ostringstream s;
         s << "Mesh('" << mesh.name << "', " << mesh.vertex_count() << " vertices, "
-          << mesh.triangle_count() << " triangles, field " << to_string(mesh.field_source)
+          << mesh.triangle_count() << " triangles, "
+          << (mesh.field_kind() == FieldKind::Texture
+                  ? "texture field " + std::to_string(mesh.texture_field.width) + "x" +
+                        std::to_string(mesh.texture_field.height) + ", "
+                  : std::string())
+          << "field " << to_string(mesh.field_source)
           << (mesh.field_edited ? " (edited)" : "") << ")";
         return s.str();
     });

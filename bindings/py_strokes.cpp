@@ -8,6 +8,7 @@
 #include "bindings/py_common.h"
 #include "core/brush.h"
 #include "core/error.h"
+#include "core/field_setup.h"
 #include "core/stroke.h"
 #include "tracer/brush_view.h"
 
@@ -64,6 +65,7 @@ py::dict report_dict(const Replay &r, size_t i) {
     d["tool"] = std::string(to_string(s.tool));
     d["stamps"] = s.stamps;
     d["vertices_touched"] = s.vertices_touched;
+    d["texels_touched"] = s.texels_touched;
     d["uses_light"] = s.uses_light;
     d["light_kind"] = s.uses_light ? py::object(py::str(light_kind_name(s.light_kind)))
                                    : py::object(py::none());
@@ -90,8 +92,29 @@ void declare_strokes(py::module_ &m) {
     m.def(
         "apply_strokes",
         [](const std::shared_ptr<Scene> &scene, py::object strokes, int threads,
-           py::object base_dir) {
+           py::object base_dir, py::object field, py::object field_size) {
             if (threads < 0) throw py::value_error("apply_strokes: threads must be >= 0");
+            FieldChoice choice;
+            if (!field.is_none()) {
+                if (!py::isinstance<py::str>(field))
+                    throw py::type_error("apply_strokes: field must be 'vertex', 'texture' "
+                                         "or None");
+                std::string kind = field.cast<std::string>();
+                if (kind != "vertex" && kind != "texture")
+                    throw py::value_error("apply_strokes: field must be 'vertex', 'texture' "
+                                          "or None, got '" + kind + "'");
+                choice.mode = kind == "vertex" ? FieldChoice::Mode::Vertex
+                                               : FieldChoice::Mode::Texture;
+            }
+            if (!field_size.is_none()) {
+                if (choice.mode != FieldChoice::Mode::Texture)
+                    throw py::value_error("apply_strokes: field_size needs field='texture'");
+                int size = field_size.cast<int>();
+                if (size < 1 || size > kMaxFieldSize)
+                    throw py::value_error("apply_strokes: field_size must be in 1.." +
+                                          std::to_string(kMaxFieldSize));
+                choice.size = size;
+            }
             StrokeFile file;
             if (py::isinstance<py::dict>(strokes)) {
                 std::string text = dict_to_json(strokes);
@@ -116,6 +139,8 @@ void declare_strokes(py::module_ &m) {
             Replay r = without_gil([&] {
                 auto start = std::chrono::steady_clock::now();
                 Replay out;
+                resolve_strokes(&file, copy);
+                apply_field_choice(copy, choice);
                 BrushView view(copy);
                 BrushEngine engine(copy, view, opts);
                 out.reports = engine.apply(file);
@@ -143,13 +168,16 @@ void declare_strokes(py::module_ &m) {
             return report;
         },
         py::arg("scene"), py::arg("strokes"), py::arg("threads") = 0,
-        py::arg("base_dir") = py::none(),
+        py::arg("base_dir") = py::none(), py::arg("field") = py::none(),
+        py::arg("field_size") = py::none(),
         "Replays strokes — a microsculpt_strokes file path, or the same document as a dict "
         "(mask paths relative to base_dir) — on the scene's direction field, in place. "
         "Returns {'strokes': [per-stroke dicts: tool, stamps, vertices_touched, light, "
         "score, runner_up, summary, ...], 'candidates': [light descriptions], 'seconds'}. "
         "A bad stroke raises microsculpt.Error (naming the JSON path) and leaves the scene "
-        "unchanged.");
+        "unchanged. field: where each mesh's field lives — None (a texture for meshes with "
+        "non-overlapping UVs, of their KHR texture's size or field_size or 1024; else the "
+        "vertices), 'vertex' or 'texture' (like sculpt --field).");
 }
 
 }  // namespace microsculpt::python

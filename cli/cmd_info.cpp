@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "core/field_setup.h"
 #include "core/gltf_io.h"
 
 namespace microsculpt::cli {
@@ -40,6 +41,14 @@ int run_info(const std::string &path) {
                         ? (" (anisotropy " + std::to_string(mat.anisotropy_strength) + ")").c_str()
                         : "",
                     to_string(m.field_source), m.field_edited ? " (edited)" : "");
+        // Where sculpt puts the field by default (DESIGN §3).
+        FieldPlan plan = plan_field(scene, int(i), FieldChoice());
+        if (plan.kind == FieldKind::Texture)
+            std::printf("    field: texture %dx%d (%s)\n", plan.size, plan.size,
+                        plan.reason.c_str());
+        else
+            std::printf("    field: vertex, %zu vertices (%s)\n", m.vertex_count(),
+                        plan.reason.c_str());
     }
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         const Light &l = scene.lights[i];

@@ -18,6 +18,7 @@
 #include "core/brush.h"
 #include "core/demo_scene.h"
 #include "core/error.h"
+#include "core/field_setup.h"
 #include "core/gltf_export.h"
 #include "core/image_io.h"
 #include "core/procedural.h"
@@ -32,6 +33,7 @@ struct SculptArgs {
     std::string strokes;
     std::string output;
     std::string render_path;
+    std::string field;  ///< --field: "" (DESIGN §3 default), vertex, texture[:SIZE]
     bool verbose = false;
     int threads = 0;
     int spp = 64;
@@ -66,9 +68,12 @@ int run_sculpt(const SculptArgs &a) {
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
 
     // The stroke file first: it is cheap and its errors should not wait for a big load.
+    FieldChoice field;
+    if (!a.field.empty()) field = parse_field_choice(a.field);
     StrokeFile strokes = load_strokes(a.strokes);
     Scene scene = load_scene(a.scene);
     resolve_strokes(&strokes, scene);
+    apply_field_choice(scene, field);
 
     BrushView queries(scene);
     BrushOptions opts;
@@ -277,6 +282,9 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_option("-o,--output", args->output, "output scene (.gltf or .glb)")->required();
     sub->add_option("--render", args->render_path,
                     "also render the edited scene from the first view (.png, .jpg, .exr)");
+    sub->add_option("--field", args->field,
+                    "where the field lives: vertex, texture or texture:SIZE (default: a "
+                    "texture for meshes with non-overlapping UVs, else the vertices)");
     sub->add_option("--spp", args->spp, "samples per pixel for --render (default 64)");
     sub->add_option("--max-depth", args->max_depth, "path depth for --render (default 8)");
     sub->add_option("--exposure", args->exposure, "exposure in stops for a PNG/JPEG --render");

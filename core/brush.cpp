@@ -802,10 +802,13 @@ std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
 std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
                           const StrokeReport &r, bool verbose) {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s, %zu vertices touched",
-                  r.view, r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
-                  r.stamps == 1 ? "" : "s", r.vertices_touched);
+    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s", r.view,
+                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
+                  r.stamps == 1 ? "" : "s");
     std::string out = buf;
+    // The samples it edited: vertices, texels (texture fields), or both.
+    if (r.vertices_touched > 0 || r.texels_touched == 0)
+        out += ", " + std::to_string(r.vertices_touched) + " vertices touched";
     if (r.texels_touched > 0) out += ", " + std::to_string(r.texels_touched) + " texels touched";
     if (r.uses_light) {
         const bool is_auto = r.light_kind == StrokeLight::Kind::Auto ||

@@ -1,8 +1,9 @@
 // core/gltf_export.cpp — writing a Scene as glTF 2.0 with its direction field
 // (gltf_export.h, DESIGN §6). It owns the output document: a copy of the loaded tinygltf
 // model (or a new one built from the Scene) in which every edited mesh gets TANGENT,
-// _MICROSCULPT_DIRECTION and _MICROSCULPT_STRENGTH accessors and a material carrying
-// KHR_materials_anisotropy with a texture baked by core/tangent_map.h (duplicated when
+// _MICROSCULPT_DIRECTION and _MICROSCULPT_STRENGTH accessors (vertex fields) and a material
+// carrying KHR_materials_anisotropy with a texture baked by core/tangent_map.h, or a
+// texture field's texels re-encoded as a 16-bit PNG (duplicated when
 // primitives with different fields share it); all input buffers merged into one, sparse
 // accessors made dense (tinygltf does not write them), images carried over (bufferView,
 // copied file or re-encoded PNG); and the files themselves: tinygltf serialises the
@@ -102,6 +103,14 @@ Vec3f load_stable(const Vec3f &target, Load &&load) {
     }
     return target;
 }
+
+/// An image the export writes itself (baked, re-encoded or converted), as a PNG.
+struct NewImage {
+    std::string name;
+    std::shared_ptr<Image> image;
+    bool srgb = false;
+    int bits = 8;
+};
 
 class Exporter {
   public:
@@ -289,6 +298,9 @@ class Exporter {
             prim.attributes["TANGENT"] =
                 add_float_accessor(&tangents[0].x, n, TINYGLTF_TYPE_VEC4, 4);
         }
+        // A texture field is exported as its KHR texture alone (DESIGN §6): the loader
+        // then makes the same texture field again.
+        if (m.field_kind() == FieldKind::Texture) return;
         std::vector<Vec3f> direction(n);
         for (size_t i = 0; i < n; ++i) {
             const Vec3f &nv = m.normals[i];
@@ -332,20 +344,38 @@ class Exporter {
                     target = int(m_model.materials.size()) - 1;
                     primitive_of(list[k]).material = target;
                 }
-                if (sampler < 0) {
+                const bool texture_field = m.field_kind() == FieldKind::Texture;
+                int tex_sampler;
+                if (texture_field) {
+                    // The field's own sampler: it is read with these wrap modes and filter.
+                    const TextureField &tf = m.texture_field;
                     tinygltf::Sampler s;
-                    s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-                    s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+                    s.wrapS = wrap_mode(tf.wrap_s);
+                    s.wrapT = wrap_mode(tf.wrap_t);
+                    s.magFilter = tf.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST
+                                             : TINYGLTF_TEXTURE_FILTER_LINEAR;
+                    s.minFilter = tf.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST
+                                             : TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
                     m_model.samplers.push_back(s);
-                    sampler = int(m_model.samplers.size()) - 1;
+                    tex_sampler = int(m_model.samplers.size()) - 1;
+                } else {
+                    if (sampler < 0) {
+                        tinygltf::Sampler s;
+                        s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+                        s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+                        m_model.samplers.push_back(s);
+                        sampler = int(m_model.samplers.size()) - 1;
+                    }
+                    tex_sampler = sampler;
                 }
                 int image = bake_image(list[k]);
                 tinygltf::Texture tex;
-                tex.sampler = sampler;
+                tex.sampler = tex_sampler;
                 tex.source = image;
                 m_model.textures.push_back(tex);
                 set_anisotropy(&m_model.materials[size_t(target)], m_scene.material_of(m),
-                               int(m_model.textures.size()) - 1);
+                               int(m_model.textures.size()) - 1,
+                               texture_field ? &m.texture_field.mapping : nullptr);
             }
         }
         if (!baked.empty() &&
@@ -354,9 +384,36 @@ class Exporter {
             m_model.extensionsUsed.push_back("KHR_materials_anisotropy");
     }
 
-    static void set_anisotropy(tinygltf::Material *gm, const Material &mat, int texture) {
+    static int wrap_mode(WrapMode w) {
+        return w == WrapMode::ClampToEdge      ? TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE
+               : w == WrapMode::MirroredRepeat ? TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT
+                                               : TINYGLTF_TEXTURE_WRAP_REPEAT;
+    }
+
+    /// KHR_materials_anisotropy with `texture`; `mapping` (a texture field's texcoord set
+    /// and KHR_texture_transform) is kept when given.
+    void set_anisotropy(tinygltf::Material *gm, const Material &mat, int texture,
+                        const TextureRef *mapping) {
         tinygltf::Value::Object tex;
         tex["index"] = tinygltf::Value(texture);
+        if (mapping) {
+            if (mapping->texcoord != 0) tex["texCoord"] = tinygltf::Value(mapping->texcoord);
+            if (mapping->offset != Vec2f(0.f) || mapping->rotation != 0 ||
+                mapping->scale != Vec2f(1.f)) {
+                tinygltf::Value::Object t;
+                t["offset"] = tinygltf::Value(
+                    tinygltf::Value::Array{tinygltf::Value(double(mapping->offset.x)),
+                                           tinygltf::Value(double(mapping->offset.y))});
+                t["scale"] = tinygltf::Value(
+                    tinygltf::Value::Array{tinygltf::Value(double(mapping->scale.x)),
+                                           tinygltf::Value(double(mapping->scale.y))});
+                t["rotation"] = tinygltf::Value(double(mapping->rotation));
+                tinygltf::Value::Object e;
+                e["KHR_texture_transform"] = tinygltf::Value(t);
+                tex["extensions"] = tinygltf::Value(e);
+                add_used("KHR_texture_transform");
+            }
+        }
         tinygltf::Value::Object ext;
         ext["anisotropyStrength"] = tinygltf::Value(double(mat.anisotropy_strength));
         ext["anisotropyRotation"] = tinygltf::Value(double(mat.anisotropy_rotation));
@@ -367,6 +424,15 @@ class Exporter {
     /// Bakes mesh `mi` (khr, relative to its material's rotation) and registers the PNG
     /// as a new image; returns the image index.
     int bake_image(int mi) {
+        const Mesh &mesh = m_scene.meshes[size_t(mi)];
+        if (mesh.field_kind() == FieldKind::Texture) {
+            // Its texels re-encoded, no re-rasterisation (DESIGN §6), 16-bit PNG.
+            NewImage ni;
+            ni.name = m_stem + "_anisotropy_" + std::to_string(mi) + ".png";
+            ni.image = std::make_shared<Image>(texture_field_to_khr_image(mesh.texture_field));
+            ni.bits = 16;
+            return add_new_image(std::move(ni), mesh.name + " anisotropy");
+        }
         BakeOptions o;
         o.size = m_opts.texture_size;
         o.supersample = m_opts.supersample;
@@ -378,9 +444,14 @@ class Exporter {
         NewImage ni;
         ni.name = name;
         ni.image = std::make_shared<Image>(std::move(img));
+        return add_new_image(std::move(ni), mesh.name + " anisotropy");
+    }
+
+    /// Registers an image written by carry_images(); returns its index.
+    int add_new_image(NewImage ni, const std::string &image_name) {
         m_new_images.push_back(std::move(ni));
         tinygltf::Image gi;
-        gi.name = m_scene.meshes[size_t(mi)].name + " anisotropy";
+        gi.name = image_name;
         gi.mimeType = "image/png";
         m_model.images.push_back(gi);
         m_new_image_index.push_back(int(m_model.images.size()) - 1);
@@ -467,11 +538,11 @@ class Exporter {
                 int(i) == m_new_image_index[next_new]) {
                 const NewImage &ni = m_new_images[next_new++];
                 if (m_binary) {
-                    images.push_back(embedded_image(png_bytes(*ni.image, ni.srgb, 8),
+                    images.push_back(embedded_image(png_bytes(*ni.image, ni.srgb, ni.bits),
                                                     "image/png", gi.name));
                 } else {
                     std::string name = unique_name(ni.name);
-                    write_png(out_file(name), *ni.image, ni.srgb, 8);
+                    write_png(out_file(name), *ni.image, ni.srgb, ni.bits);
                     images.push_back({{"uri", name}, {"name", gi.name}});
                 }
                 continue;
@@ -606,14 +677,9 @@ class Exporter {
         ni.srgb = srgb;
         m_new_images.push_back(ni);
         m_new_image_index.push_back(int(m_model.images.size()) - 1);
-        auto wrap = [](WrapMode w) {
-            return w == WrapMode::ClampToEdge      ? TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE
-                   : w == WrapMode::MirroredRepeat ? TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT
-                                                   : TINYGLTF_TEXTURE_WRAP_REPEAT;
-        };
         tinygltf::Sampler s;
-        s.wrapS = wrap(t.wrap_s);
-        s.wrapT = wrap(t.wrap_t);
+        s.wrapS = wrap_mode(t.wrap_s);
+        s.wrapT = wrap_mode(t.wrap_t);
         s.magFilter =
             t.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST : TINYGLTF_TEXTURE_FILTER_LINEAR;
         m_model.samplers.push_back(s);
@@ -783,11 +849,6 @@ class Exporter {
             m_model.extensionsUsed.push_back(e);
     }
 
-    struct NewImage {
-        std::string name;
-        std::shared_ptr<Image> image;
-        bool srgb = false;
-    };
 
     const Scene &m_scene;
     std::string m_path, m_dir, m_stem;

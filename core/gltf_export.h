@@ -6,7 +6,10 @@
 // float, groove, local space) and _MICROSCULPT_STRENGTH (SCALAR float), and gives its
 // material KHR_materials_anisotropy with a baked anisotropy texture (written beside the
 // .gltf, or embedded in a .glb); a material shared by primitives with different fields is
-// duplicated. Meshes whose field is unedited KHR data are written as they were, so the
+// duplicated. A mesh whose field is a texture field (DESIGN §3) gets TANGENT and its texels
+// re-encoded as the KHR texture (16-bit PNG, its own sampler, texcoord set and transform;
+// untouched texels keep the exact values they were loaded with), no _MICROSCULPT_*
+// attributes, so loading the export gives back the same texture field. Meshes whose field is unedited KHR data are written as they were, so the
 // export renders exactly like the scene it came from. extensionsUsed lists what is used.
 // A scene without a source (generated in memory) is written as a new document.
 // .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are written

@@ -17,6 +17,8 @@
 #include "core/error.h"
 #include "core/field.h"
 #include "core/tangent.h"
+#include "core/field_setup.h"
+#include "core/uv_raster.h"
 
 namespace microsculpt {
 
@@ -912,6 +914,80 @@ std::string mesh_label(const Mesh &m) {
     return "mesh '" + m.name + "'";
 }
 
+/// Bakes a mesh whose field lives in a texture (DESIGN §6): the output texels are mapped
+/// to the surface (core/uv_raster.h, TEXCOORD_0 at the output size), the texture field
+/// is read there exactly as the renderer reads it — after a doubled-angle box filter to
+/// the output size when that is smaller — and re-encoded through the frame at the point,
+/// then the usual sign pass, padding and encoding.
+void bake_texture_field(const Scene &scene, const Mesh &mesh, const BakeOptions &opts,
+                        BakeResult *result) {
+    const int S = opts.size;
+    const TextureField &src = mesh.texture_field;
+    const TextureField resampled = S < std::max(src.width, src.height)
+                                       ? resample_texture_field(src, std::min(S, src.width),
+                                                                std::min(S, src.height))
+                                       : TextureField();
+    const TextureField &field = resampled.empty() ? src : resampled;
+    std::vector<Vec4f> generated;
+    const std::vector<Vec4f> *tangents = &mesh.tangents;
+    if (mesh.tangents.size() != mesh.vertex_count()) {
+        generated = generate_tangents(mesh.positions, mesh.normals, mesh.uv0, mesh.indices);
+        tangents = &generated;
+    }
+    const Material &mat = scene.material_of(mesh);
+    const KhrRotation mat_rot(mat.anisotropy_rotation);
+    const Float out_rot =
+        opts.relative_to_material_rotation ? mat.anisotropy_rotation : opts.rotation;
+    const Float oc = std::cos(out_rot), os = -std::sin(out_rot);
+    const bool object = opts.encoding == TangentEncoding::Object;
+    std::vector<TexelPoint> points = map_texel_centres(mesh.uv0, mesh.indices, S, S, true);
+    Canvas cv;
+    cv.dir.assign(size_t(S) * size_t(S), Vec3f(0.f));
+    cv.strength.assign(size_t(S) * size_t(S), 0.f);
+    cv.mask.assign(size_t(S) * size_t(S), kTexelEmpty);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
+                      [&](const tbb::blocked_range<size_t> &range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) {
+            const TexelPoint &tp = points[k];
+            const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+            const Vec3f &b = tp.bary;
+            auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
+            Vec3f ns = lerp3(mesh.normals);
+            Float nl = glm::length(ns);
+            ns = nl > 0 ? ns / nl : Vec3f(0, 0, 1);
+            TangentFrame f;
+            Vec3f t = b.x * Vec3f((*tangents)[i[0]]) + b.y * Vec3f((*tangents)[i[1]]) +
+                      b.z * Vec3f((*tangents)[i[2]]);
+            make_tangent_frame(ns, t, (*tangents)[i[0]].w, &f);
+            Vec2f d;
+            Float strength;
+            field.sample(lerp3(mesh.uv0), mesh.uv1.empty() ? Vec2f(0.f) : lerp3(mesh.uv1), &d,
+                         &strength);
+            Vec3f groove;
+            if (!khr_direction_to_groove(d, mat_rot, f, &groove)) groove = f.t;
+            Vec3f out;
+            if (object) {
+                out = opts.grooves ? groove : groove_to_stretch(groove, f.n);
+            } else {
+                Vec2f t2 = rotate_2d(groove_to_tangent_space(groove, f, opts.grooves), oc, os);
+                out = Vec3f(t2, 0.f);
+            }
+            cv.dir[tp.texel] = out;
+            cv.strength[tp.texel] = std::clamp(strength, 0.f, 1.f);
+            cv.mask[tp.texel] = kTexelCovered;
+        }
+    });
+    result->samples += points.size();
+    for (uint8_t m : cv.mask) result->covered_texels += m == kTexelCovered;
+    if (opts.consistent_signs) choose_signs(cv, S);
+    result->padded_texels += pad(cv, S, opts.padding);
+    BakedTile tile;
+    tile.udim = 1001;
+    tile.image = encode_canvas(cv, S, opts.encoding);
+    tile.mask = std::move(cv.mask);
+    result->tiles.push_back(std::move(tile));
+}
+
 }  // namespace
 
 BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts) {
@@ -932,6 +1008,21 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
         throw Error(mesh_label(mesh) + " has no TEXCOORD_0 (UVs); baking needs them");
     MICROSCULPT_CHECK(mesh.normals.size() == mesh.vertex_count());
     MICROSCULPT_CHECK(mesh.direction.size() == mesh.vertex_count());
+
+    if (mesh.field_kind() == FieldKind::Texture &&
+        opts.field_source == BakeFieldSource::AsRendered) {
+        BakeResult result;
+        auto run = [&] { bake_texture_field(scene, mesh, opts, &result); };
+        if (opts.threads > 0) {
+            tbb::task_arena arena(opts.threads);
+            arena.execute(run);
+        } else {
+            run();
+        }
+        result.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return result;
+    }
 
     std::vector<Vec4f> generated;
     Evaluator ev;

@@ -35,16 +35,13 @@ Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     return out;
 }
 
-}  // namespace
-
-std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
-                                          const std::vector<uint32_t> &indices, int width,
-                                          int height, bool repeat) {
-    MICROSCULPT_CHECK(width > 0 && height > 0 && indices.size() % 3 == 0);
-    const size_t n = size_t(width) * size_t(height);
-    std::vector<uint32_t> tri(n, kNone);
-    std::vector<uint8_t> covered(n, 0);
-    std::vector<Vec3f> bary(n);
+/// Calls f(texel, triangle, inside, barycentrics, corners) for every texel whose centre a
+/// placement of a triangle covers (inside: barycentrics of the centre) or whose footprint
+/// it only touches (the placement's texel-space corners, to find its nearest point),
+/// triangles in index order (see uv_raster.h for the rules).
+template <typename F>
+void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
+                    int width, int height, bool repeat, F &&f) {
     const Float W = Float(width), H = Float(height);
     for (size_t t = 0; t < indices.size() / 3; ++t) {
         Vec2f uv[3];
@@ -88,8 +85,6 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
                                   int(std::floor(std::max({q[0].y, q[1].y, q[2].y}))));
                 for (int y = y0; y <= y1; ++y)
                     for (int x = x0; x <= x1; ++x) {
-                        const size_t i = size_t(y) * size_t(width) + size_t(x);
-                        if (covered[i]) continue;
                         const Float cx = Float(x) + 0.5f, cy = Float(y) + 0.5f;
                         Float ec[3];
                         bool inside = true, touches = true;
@@ -98,17 +93,37 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
                             if (!(ec[e] > 0 || (ec[e] == 0 && top_left[e]))) inside = false;
                             if (ec[e] + R[e] < 0) touches = false;
                         }
-                        if (inside) {
-                            tri[i] = uint32_t(t);
-                            covered[i] = 1;
-                            bary[i] = Vec3f(ec[0], ec[1], ec[2]) * inv_area;
-                        } else if (touches && tri[i] == kNone) {
-                            tri[i] = uint32_t(t);
-                            bary[i] = nearest_point_barycentrics(q, Vec2f(cx, cy));
-                        }
+                        if (!touches) continue;
+                        const size_t i = size_t(y) * size_t(width) + size_t(x);
+                        f(i, uint32_t(t), inside, Vec3f(ec[0], ec[1], ec[2]) * inv_area, q);
                     }
             }
     }
+}
+
+}  // namespace
+
+std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
+                                          const std::vector<uint32_t> &indices, int width,
+                                          int height, bool repeat) {
+    MICROSCULPT_CHECK(width > 0 && height > 0 && indices.size() % 3 == 0);
+    const size_t n = size_t(width) * size_t(height);
+    std::vector<uint32_t> tri(n, kNone);
+    std::vector<uint8_t> covered(n, 0);
+    std::vector<Vec3f> bary(n);
+    for_each_texel(uvs, indices, width, height, repeat,
+                   [&](size_t i, uint32_t t, bool inside, const Vec3f &b, const Vec2f *q) {
+        if (covered[i]) return;
+        if (inside) {
+            tri[i] = t;
+            covered[i] = 1;
+            bary[i] = b;
+        } else if (tri[i] == kNone) {
+            const size_t x = i % size_t(width), y = i / size_t(width);
+            tri[i] = t;
+            bary[i] = nearest_point_barycentrics(q, Vec2f(Float(x) + 0.5f, Float(y) + 0.5f));
+        }
+    });
     std::vector<TexelPoint> out;
     for (size_t i = 0; i < n; ++i) {
         if (tri[i] == kNone) continue;
@@ -120,6 +135,21 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
         out.push_back(p);
     }
     return out;
+}
+
+UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
+                             const std::vector<uint32_t> &indices, int resolution) {
+    MICROSCULPT_CHECK(resolution > 0 && indices.size() % 3 == 0);
+    std::vector<uint8_t> count(size_t(resolution) * size_t(resolution), 0);
+    UvOverlap r;
+    for_each_texel(uvs, indices, resolution, resolution, true,
+                   [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *) {
+        if (!inside) return;
+        if (count[i] == 0) ++r.covered;
+        if (count[i] == 1) ++r.overlapping;
+        if (count[i] < 2) ++count[i];
+    });
+    return r;
 }
 
 std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,

@@ -35,6 +35,16 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
                                           const std::vector<uint32_t> &indices, int width,
                                           int height, bool repeat);
 
+/// How much of a mesh's uv layout (modulo 1) is covered by more than one triangle, measured
+/// at the centres of a resolution² grid.
+struct UvOverlap {
+    size_t covered = 0;      ///< grid centres covered by some triangle
+    size_t overlapping = 0;  ///< grid centres covered by two or more
+    double fraction() const { return covered ? double(overlapping) / double(covered) : 0.0; }
+};
+UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
+                             const std::vector<uint32_t> &indices, int resolution = 256);
+
 /// Chart id of every triangle (triangles sharing a vertex index share a chart).
 std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,
                                       size_t vertex_count);

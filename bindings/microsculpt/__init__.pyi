@@ -268,10 +268,12 @@ def render(scene: Scene, camera: Union[Camera, str, None] = None, width: int = 5
 def aov_names() -> list[str]: ...
 
 def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],
-                  threads: int = 0, base_dir: Optional[PathLike] = None
+                  threads: int = 0, base_dir: Optional[PathLike] = None,
+                  field: Optional[str] = None, field_size: Optional[int] = None
                   ) -> dict[str, object]:
     """Replays strokes on the scene in place: {'strokes': [...], 'candidates': [...],
-    'seconds': float}."""
+    'seconds': float}. field: None (DESIGN §3 default), 'vertex' or 'texture'
+    (field_size texels per side)."""
 
 def bake(scene: Scene, mesh: Union[Mesh, str, int], size: int = 1024, encoding: str = "khr",
          grooves: bool = False, padding: int = 16, supersample: int = 2, udim: bool = False,

@@ -80,7 +80,7 @@ def test_sculpt_writes_a_scene_that_reloads(exe, tmp_path):
     out = out_dir / "sculpted.gltf"
     png = out_dir / "sculpted.png"
     r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
-            "--render", png, "--spp", "2")
+            "--render", png, "--spp", "2", "--field", "vertex")
     assert r.returncode == 0, r.stderr
     lines = [l for l in r.stdout.splitlines() if l.startswith("view 0 'front' stroke")]
     assert len(lines) == 3, r.stdout
@@ -95,7 +95,8 @@ def test_sculpt_writes_a_scene_that_reloads(exe, tmp_path):
     assert "microsculpt_attribute" in info.stdout, info.stdout
     # A second sculpt starts from the saved field; render reads it too.
     out2 = out_dir / "again.glb"
-    r = run(exe, "sculpt", out, "--strokes", strokes, "--light", "point:0,1,3", "-o", out2, "-v")
+    r = run(exe, "sculpt", out, "--strokes", strokes, "--light", "point:0,1,3", "-o", out2, "-v",
+            "--field", "vertex")
     assert r.returncode == 0, r.stderr
     assert "1 light candidate:" in r.stdout and "candidate 0: light 0" in r.stdout, r.stdout
     assert out2.exists()

@@ -47,6 +47,8 @@ def test_readme_pipeline(ms, demo_dir, demo, stroke_doc, tmp_path, monkeypatch):
     assert np.abs(sheet[:48, :48] - sheet[:48, 48:]).max() > 0
     for name in ("a", "b"):
         saved = ms.Scene.load(out / f"{name}.gltf").meshes["sphere/0"]
-        assert saved.field_source == "microsculpt_attribute"
+        # The demo sphere's UVs do not overlap: its field was edited in a texture and
+        # saved as the KHR texture it reloads from.
+        assert saved.field_source == "khr_anisotropy" and saved.field_kind == "texture"
         assert (out / f"{name}_sphere_0.png").exists()
     assert sorted(os.listdir(out))[0] == "a.bin"

@@ -11,12 +11,14 @@ pytestmark = pytest.mark.filterwarnings("error")
 
 
 def fields(scene):
-    return [(m.direction, m.strength, m.field_edited) for m in scene.meshes]
+    return [(m.direction, m.strength, m.field_edited, m.texture_field) for m in scene.meshes]
 
 
 def assert_same_fields(a, b):
-    for (da, sa, ea), (db, sb, eb) in zip(fields(a), fields(b)):
+    for (da, sa, ea, ta), (db, sb, eb, tb) in zip(fields(a), fields(b)):
         assert np.array_equal(da, db) and np.array_equal(sa, sb) and ea == eb
+        assert (ta is None) == (tb is None)
+        assert ta is None or np.array_equal(ta, tb)
 
 
 def without_times(report):
@@ -33,8 +35,8 @@ def test_dict_gives_the_same_field_as_the_file(ms, demo_dir, tmp_path, stroke_do
     path = tmp_path / "strokes.json"
     path.write_text(json.dumps(doc))
     before = a.meshes["sphere/0"].direction
-    rep_file = ms.apply_strokes(a, path)
-    rep_dict = ms.apply_strokes(b, doc)
+    rep_file = ms.apply_strokes(a, path, field="vertex")
+    rep_dict = ms.apply_strokes(b, doc, field="vertex")
     assert_same_fields(a, b)
     assert without_times(rep_file) == without_times(rep_dict)
     # The strokes edited the sphere, not the torus on the far side of the view.
@@ -97,8 +99,38 @@ def test_missing_stroke_file_and_bad_arguments(ms, demo, tmp_path, stroke_doc):
 def test_mesh_handles_see_the_edit(ms, demo, stroke_doc):
     sphere = demo.meshes["sphere/0"]
     before = sphere.direction
-    ms.apply_strokes(demo, stroke_doc(demo))
+    ms.apply_strokes(demo, stroke_doc(demo), field="vertex")
     assert sphere.field_edited and not np.array_equal(sphere.direction, before)
+
+
+def test_texture_field_by_default(ms, demo, stroke_doc):
+    """The demo meshes have non-overlapping UVs: their fields move to 1024² textures and
+    the strokes edit texels, not vertices (DESIGN §3)."""
+    sphere = demo.meshes["sphere/0"]
+    before = sphere.direction
+    rep = ms.apply_strokes(demo, stroke_doc(demo))
+    assert sphere.field_kind == "texture" and sphere.field_edited
+    assert np.array_equal(sphere.direction, before)
+    tf = sphere.texture_field
+    assert tf.shape == (1024, 1024, 3)
+    s0 = rep["strokes"][0]
+    assert s0["vertices_touched"] == 0 and s0["texels_touched"] > 1000
+    # Edited texels hold unit doubled angles.
+    norm = np.hypot(tf[..., 0], tf[..., 1])
+    assert np.all((np.abs(norm - 1) < 1e-5) | (norm == 0))
+
+
+@pytest.mark.parametrize("kwargs, exc, needle", [
+    (dict(field="pixels"), ValueError, "field must be"),
+    (dict(field=3), TypeError, "field must be"),
+    (dict(field="vertex", field_size=64), ValueError, "field_size needs"),
+    (dict(field="texture", field_size=0), ValueError, "field_size must be"),
+    (dict(field="texture", field_size=65536), ValueError, "field_size must be"),
+])
+def test_bad_field_options(ms, demo, stroke_doc, kwargs, exc, needle):
+    with pytest.raises(exc, match=needle):
+        ms.apply_strokes(demo, stroke_doc(demo), **kwargs)
+    assert not demo.meshes["sphere/0"].field_edited
 
 
 def test_thread_count_does_not_change_the_field(ms, demo, stroke_doc):
