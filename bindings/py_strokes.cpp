@@ -15,16 +15,6 @@ namespace microsculpt::python {
 
 namespace {
 
-const char *light_kind_name(StrokeLight::Kind k) {
-    switch (k) {
-    case StrokeLight::Kind::Index: return "index";
-    case StrokeLight::Kind::Direction: return "direction";
-    case StrokeLight::Kind::Auto: return "auto";
-    case StrokeLight::Kind::AutoEach: return "auto_each";
-    }
-    return "?";
-}
-
 /// json.dumps of a stroke document, numpy values included (as lists and numbers).
 std::string dict_to_json(py::handle doc) {
     py::object json = py::module_::import("json");
@@ -65,13 +55,12 @@ py::dict report_dict(const Replay &r, size_t i) {
     d["stamps"] = s.stamps;
     d["vertices_touched"] = s.vertices_touched;
     d["uses_light"] = s.uses_light;
-    d["light_kind"] = s.uses_light ? py::object(py::str(light_kind_name(s.light_kind)))
+    d["light_kind"] = s.uses_light ? py::object(py::str(to_string(s.light_kind)))
                                    : py::object(py::none());
     d["light"] = or_none(s.light);
     d["light_description"] = s.uses_light ? py::object(py::str(r.light_descriptions[i]))
                                           : py::object(py::none());
-    const bool chose = s.uses_light && (s.light_kind == StrokeLight::Kind::Auto ||
-                                        s.light_kind == StrokeLight::Kind::AutoEach);
+    const bool chose = s.uses_light && is_chosen(s.light_kind);
     d["score"] = chose ? py::object(py::float_(s.choice.score)) : py::object(py::none());
     d["runner_up"] = chose ? or_none(s.choice.runner_up) : py::object(py::none());
     d["runner_up_score"] = chose && s.choice.runner_up >= 0
@@ -146,8 +135,9 @@ void declare_strokes(py::module_ &m) {
         py::arg("base_dir") = py::none(),
         "Replays strokes — a microsculpt_strokes file path, or the same document as a dict "
         "(mask paths relative to base_dir) — on the scene's direction field, in place. "
-        "Returns {'strokes': [per-stroke dicts: tool, stamps, vertices_touched, light, "
-        "score, runner_up, summary, ...], 'candidates': [light descriptions], 'seconds'}. "
+        "Returns {'strokes': [per-stroke dicts: tool, stamps, vertices_touched, light_kind "
+        "('index', 'direction', 'auto', 'auto_each' or 'brightest'), light, score, "
+        "runner_up, scores, summary, ...], 'candidates': [light descriptions], 'seconds'}. "
         "A bad stroke raises microsculpt.Error (naming the JSON path) and leaves the scene "
         "unchanged.");
 }

@@ -264,7 +264,7 @@ struct BrushEngine::Impl {
 
     // ---- lights --------------------------------------------------------------------
 
-    LightChoice choose_for_selection() const {
+    LightChoice choose_for_selection(LightScore mode) const {
         std::vector<RegionVertex> region;
         size_t cap = size_t(std::max(1, opts.max_score_vertices));
         size_t stride = (selection.size() + cap - 1) / cap;
@@ -284,7 +284,7 @@ struct BrushEngine::Impl {
             rv.vertex = e.vertex;
             region.push_back(rv);
         }
-        return choose_light(scene, candidates, region, queries, ray_eps);
+        return choose_light(scene, candidates, region, queries, ray_eps, mode);
     }
 
     // ---- tools ---------------------------------------------------------------------
@@ -442,8 +442,10 @@ struct BrushEngine::Impl {
 
         LightCandidate fixed;
         const LightCandidate *light = nullptr;
-        const bool is_auto = rep.uses_light && (s.light.kind == StrokeLight::Kind::Auto ||
-                                                s.light.kind == StrokeLight::Kind::AutoEach);
+        const bool is_auto = rep.uses_light && is_chosen(s.light.kind);
+        const LightScore mode = s.light.kind == StrokeLight::Kind::Brightest
+                                    ? LightScore::Aligned
+                                    : LightScore::Current;
         const bool each = rep.uses_light && s.light.kind == StrokeLight::Kind::AutoEach;
         if (rep.uses_light && s.light.kind == StrokeLight::Kind::Index) {
             fixed = candidates[size_t(s.light.index)];
@@ -455,11 +457,12 @@ struct BrushEngine::Impl {
             light = &fixed;
             rep.light_used = fixed;
         }
-        // "auto": chosen at the first stamp with a region; "auto_each": at every stamp.
+        // "auto", "brightest": chosen at the first stamp with a region; "auto_each": at
+        // every stamp.
         auto pick = [&]() {
             if (!is_auto || selection.empty()) return;
             if (light && !each) return;
-            LightChoice c = choose_for_selection();
+            LightChoice c = choose_for_selection(mode);
             if (c.best < 0) return;
             if (rep.light < 0) {
                 rep.choice = c;
@@ -560,9 +563,8 @@ std::string format_report(const Scene &scene, const std::vector<LightCandidate> 
                   r.stamps == 1 ? "" : "s", r.vertices_touched);
     std::string out = buf;
     if (r.uses_light) {
-        const bool is_auto = r.light_kind == StrokeLight::Kind::Auto ||
-                             r.light_kind == StrokeLight::Kind::AutoEach;
-        const char *mode = r.light_kind == StrokeLight::Kind::AutoEach ? "auto_each" : "auto";
+        const bool is_auto = is_chosen(r.light_kind);
+        const char *mode = to_string(r.light_kind);
         if (!is_auto) {
             out += ", " + describe_candidate(scene, r.light_used);
         } else if (r.light < 0) {
@@ -590,6 +592,11 @@ std::string format_report(const Scene &scene, const std::vector<LightCandidate> 
     std::snprintf(buf, sizeof buf, " (%.3f s)", r.seconds);
     out += buf;
     if (verbose && r.uses_light && !r.choice.scores.empty()) {
+        out += r.light_kind == StrokeLight::Kind::Brightest
+                   ? "\n    scores: the highlight of each candidate with the region aligned "
+                     "to it"
+                   : "\n    scores: what each candidate contributes to the region with the "
+                     "field as it is now";
         for (size_t k = 0; k < r.choice.scores.size() && k < candidates.size(); ++k) {
             std::snprintf(buf, sizeof buf, "\n    candidate %zu: %s score %.6g", k,
                           describe_candidate(scene, candidates[k]).c_str(), r.choice.scores[k]);

@@ -25,9 +25,11 @@
 //   strength   the strength multiplier is painted toward `value` (linear blend)
 // Targets are computed in world space and carried to the mesh's local space by the inverse
 // of the instance's linear transform; blends happen in local space, where the field lives.
-// Lights: an index, a direction, "auto" (the dominant light of the first stamp with a
-// non-empty region, core/light_select.h, kept for the stroke) or "auto_each" (chosen again
-// at every stamp). Every edited mesh gets field_edited = true.
+// Lights: an index, a direction, "auto" (the light that contributes most to the first
+// non-empty stamp's region with the field as it is now, core/light_select.h, kept for the
+// stroke), "auto_each" (chosen so again at every stamp) or "brightest" (the light whose
+// aligned highlight would be brightest in the first stamp's region, kept for the stroke).
+// Every edited mesh gets field_edited = true.
 // Determinism: stamps are applied in order; within a stamp every vertex's update reads
 // only that vertex and the stamp (parallel over vertices with TBB), except smooth, which
 // sweeps the stamp's vertices serially in a fixed order. Visibility and light scores are
@@ -102,7 +104,8 @@ struct BrushOptions {
     Float weld_tolerance = 1e-5f;
     /// Side of the screen-space grid cells, pixels.
     int grid_cell = 8;
-    /// Larger regions are scored for "auto" on an evenly strided subset of this size.
+    /// Larger regions are scored for a light choice on an evenly strided subset of this
+    /// size.
     int max_score_vertices = 16384;
 };
 
@@ -118,7 +121,7 @@ struct StrokeReport {
     StrokeLight::Kind light_kind = StrokeLight::Kind::Auto;
     int light = -1;          ///< candidate index used (first stamp for auto_each); −1: none
     LightCandidate light_used;  ///< the light itself (also for index / direction lights)
-    LightChoice choice;      ///< auto / auto_each: the scores of the first choice
+    LightChoice choice;      ///< auto / auto_each / brightest: the scores of the first choice
     size_t light_switches = 0;  ///< auto_each: stamps whose choice differed from the first
     double seconds = 0;
 };
@@ -143,7 +146,8 @@ class BrushEngine {
     std::vector<StrokeReport> apply_view(const StrokeView &view, const ViewProjection &projection,
                                          int view_index = 0);
 
-    /// The light candidates "auto" chooses from (punctual lights, environment clusters).
+    /// The light candidates "auto", "auto_each" and "brightest" choose from (punctual
+    /// lights, environment clusters).
     const std::vector<LightCandidate> &candidates() const;
     /// The world-space vertex data the engine projects (one entry per instance).
     const std::vector<InstanceGeometry> &world() const;

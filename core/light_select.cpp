@@ -1,7 +1,8 @@
 // core/light_select.cpp — dominant-light selection: the candidate list (punctual lights
 // plus fixed-seed environment samples clustered by angle into distant lights), the
 // per-vertex material of a region, and the score Σ w·lum(L·f_spec)·cos·V of each candidate
-// with the field hypothetically aligned to it, shadow rays batched through SceneQueries.
+// with the field as it is now (Current) or hypothetically aligned to it (Aligned), shadow
+// rays batched through SceneQueries.
 #include "core/light_select.h"
 
 #include <cstdio>
@@ -137,9 +138,13 @@ GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
                     std::clamp(strength, 0.f, 1.f), mat.specular_factor);
 }
 
+const char *to_string(LightScore mode) {
+    return mode == LightScore::Current ? "current" : "aligned";
+}
+
 LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &candidates,
                          const std::vector<RegionVertex> &region, const SceneQueries &queries,
-                         Float ray_epsilon) {
+                         Float ray_epsilon, LightScore mode) {
     LightChoice choice;
     const size_t k_count = candidates.size(), n = region.size();
     choice.scores.assign(k_count, 0.0);
@@ -164,10 +169,12 @@ LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &
             if (!ls) continue;
             Float cos_i = glm::dot(rv.n, ls->wi), cos_o = glm::dot(rv.n, rv.wo);
             if (!(cos_i > 0) || !(cos_o > 0) || !(rv.weight > 0)) continue;
-            Vec3f h = ls->wi + rv.wo;
-            if (!(glm::dot(h, h) > 0)) continue;
-            h = glm::normalize(h);
-            Vec3f groove = ideal_direction(rv.n, h, rv.u);
+            Vec3f groove = rv.u;
+            if (mode == LightScore::Aligned) {
+                Vec3f h = ls->wi + rv.wo;
+                if (!(glm::dot(h, h) > 0)) continue;
+                groove = ideal_direction(rv.n, glm::normalize(h), rv.u);
+            }
             Frame frame = Frame::from_xz(groove, rv.n);
             Color3f f = bxdfs[i % n].eval_specular(frame.to_local(rv.wo), frame.to_local(ls->wi));
             double value = double(rv.weight) * double(luminance(ls->Li * f)) * double(cos_i);

@@ -10,16 +10,22 @@
 // cluster's directions). Clusters are ordered by decreasing power (ties keep their order
 // of creation).
 // A candidate's score over the region's vertices v is
-//   Σ_v w_v · lum(Li_v ⊙ f_spec(wo_v, wi_v; u*_v)) · max(0, n_v·wi_v) · V(x_v, wi_v)
+//   Σ_v w_v · lum(Li_v ⊙ f_spec(wo_v, wi_v; g_v)) · max(0, n_v·wi_v) · V(x_v, wi_v)
 // with Li_v and wi_v the candidate's incident irradiance and direction at x_v (point and
-// spot lights: intensity / d² with the spot falloff), f_spec the specular lobe of the
+// spot lights: intensity / d² with the spot falloff) and f_spec the specular lobe of the
 // vertex's real GltfBxDF (material factors and textures at the vertex uv, per-vertex
-// anisotropy strength) evaluated in the frame whose groove is u*_v = normalize(n_v × h_v):
-// how bright that light's highlight would be if the field were aligned to it. The specular
-// lobe alone is used because it is the highlight; the diffuse term does not depend on the
-// field (for metals the two are equal). V is a shadow ray from the vertex toward the light
-// (to the light's position for point and spot lights). The highest score wins; ties go to
-// the lower index. Sums run in a fixed order, so the choice does not depend on threads.
+// anisotropy strength) evaluated in the frame whose groove is g_v. LightScore says which
+// groove:
+//   Current  g_v = u_v, the field as it is now: how much that light contributes to what
+//            the region reflects now (DESIGN §5, the paper's dynamic selection; "auto",
+//            "auto_each"), so a stroke started on a visible highlight spreads that one;
+//   Aligned  g_v = u*_v = normalize(n_v × h_v): how bright that light's highlight would be
+//            if the field were aligned to it ("brightest").
+// The specular lobe alone is used because it is the highlight; the diffuse term does not
+// depend on the field (for metals the two are equal). V is a shadow ray from the vertex
+// toward the light (to the light's position for point and spot lights). The highest score
+// wins; ties go to the lower index. Sums run in a fixed order, so the choice does not
+// depend on threads.
 #pragma once
 
 #include <optional>
@@ -74,7 +80,8 @@ struct RegionVertex {
     Vec3f p{0.f};
     Vec3f n{0, 0, 1};   ///< unit shading normal, facing the eye
     Vec3f wo{0, 0, 1};  ///< unit, toward the eye
-    Vec3f u{1, 0, 0};   ///< current groove (kept where u* is undefined)
+    Vec3f u{1, 0, 0};   ///< current groove (Current scores with it; Aligned keeps it
+                        ///< where u* is undefined)
     Float weight = 1;
     int mesh = -1;
     uint32_t vertex = 0;
@@ -88,11 +95,18 @@ struct LightChoice {
     std::vector<double> scores;  ///< every candidate's score, in candidate order
 };
 
+/// Which groove the score evaluates the specular lobe with (see the top of this file).
+enum class LightScore {
+    Current,  ///< the region's groove now (RegionVertex::u): "auto", "auto_each"
+    Aligned,  ///< the ideal groove u* = n × h of each candidate: "brightest"
+};
+const char *to_string(LightScore mode);
+
 /// Scores every candidate over the region and picks the best (ties: lower index).
 /// `ray_epsilon` offsets the shadow-ray origins along the normal (scene scale).
 LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &candidates,
                          const std::vector<RegionVertex> &region, const SceneQueries &queries,
-                         Float ray_epsilon);
+                         Float ray_epsilon, LightScore mode);
 
 /// "light 0 'key' (point)", "environment 2 (toward 0.31, 0.72, 0.62; 37/256 samples)", ...
 std::string describe_candidate(const Scene &scene, const LightCandidate &c);

@@ -35,6 +35,22 @@ bool tool_uses_light(Tool t) {
     return t == Tool::Highlight || t == Tool::Suppress || t == Tool::AlignAll;
 }
 
+const char *to_string(StrokeLight::Kind k) {
+    switch (k) {
+    case StrokeLight::Kind::Index: return "index";
+    case StrokeLight::Kind::Direction: return "direction";
+    case StrokeLight::Kind::Auto: return "auto";
+    case StrokeLight::Kind::AutoEach: return "auto_each";
+    case StrokeLight::Kind::Brightest: return "brightest";
+    }
+    return "unknown";
+}
+
+bool is_chosen(StrokeLight::Kind k) {
+    return k == StrokeLight::Kind::Auto || k == StrokeLight::Kind::AutoEach ||
+           k == StrokeLight::Kind::Brightest;
+}
+
 Float brush_falloff(Float x, Float hardness) {
     if (!(x < 1.f)) return 0.f;
     if (x <= hardness) return 1.f;
@@ -159,14 +175,16 @@ Tool parse_tool(const Reader &r, const json &j, const std::string &path) {
 
 StrokeLight parse_light(const Reader &r, const json &j, const std::string &path) {
     StrokeLight l;
-    const char *expected =
-        "must be a light index, {\"direction\": [x, y, z]}, \"auto\" or \"auto_each\"";
+    const char *expected = "must be a light index, {\"direction\": [x, y, z]}, \"auto\", "
+                           "\"auto_each\" or \"brightest\"";
     if (j.is_string()) {
         std::string s = j.get<std::string>();
         if (s == "auto")
             l.kind = StrokeLight::Kind::Auto;
         else if (s == "auto_each")
             l.kind = StrokeLight::Kind::AutoEach;
+        else if (s == "brightest")
+            l.kind = StrokeLight::Kind::Brightest;
         else
             r.fail(path, std::string(expected) + ", got \"" + s + "\"");
     } else if (j.is_number()) {
@@ -434,11 +452,10 @@ void check_view_lights(const StrokeView &view, const Scene &scene) {
             throw Error(s.where + ".light: index " + std::to_string(s.light.index) +
                         " out of range (the scene has " + std::to_string(scene.lights.size()) +
                         " light" + (scene.lights.size() == 1 ? "" : "s") + ")");
-        if ((s.light.kind == StrokeLight::Kind::Auto ||
-             s.light.kind == StrokeLight::Kind::AutoEach) &&
-            scene.lights.empty() && !scene.environment)
-            throw Error(s.where + ".light: \"auto\" needs a punctual light or an environment "
-                                  "map, and the scene has neither (add --light or --env)");
+        if (is_chosen(s.light.kind) && scene.lights.empty() && !scene.environment)
+            throw Error(s.where + ".light: \"" + to_string(s.light.kind) +
+                        "\" needs a punctual light or an environment map, and the scene has "
+                        "neither (add --light or --env)");
     }
 }
 

@@ -7,8 +7,11 @@
 // Stroke keys, with defaults:
 //   tool      highlight | align_all | suppress | comb | smooth | erase | strength (required)
 //   light     index (glTF punctual lights first, then --light lights) | {"direction":
-//             [x, y, z]} (world, toward the light) | "auto" (default) | "auto_each";
-//             only for highlight, suppress and align_all
+//             [x, y, z]} (world, toward the light) | "auto" (default: the light that
+//             contributes most to the first stamp's region now, kept for the stroke) |
+//             "auto_each" (the same, chosen again at every stamp) | "brightest" (the light
+//             whose highlight would be brightest there once aligned, chosen at the first
+//             stamp; core/light_select.h); only for highlight, suppress and align_all
 //   radius    footprint radius in pixels (> 0, default 20)
 //   hardness  falloff(r/radius): 1 inside hardness·radius, smooth to 0 at radius ([0, 1],
 //             default 0.5)
@@ -27,7 +30,7 @@
 // Every error throws microsculpt::Error naming the file and the JSON path of the bad value:
 //   "strokes.json: views[0].strokes[3].radius: must be > 0".
 // resolve_strokes() checks what needs the scene (camera names, light indices, whether
-// "auto" has anything to choose from) so a replay never fails half-way.
+// "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails half-way.
 #pragma once
 
 #include <string>
@@ -47,11 +50,18 @@ const char *to_string(Tool t);
 bool tool_uses_light(Tool t);
 
 struct StrokeLight {
-    enum class Kind { Index, Direction, Auto, AutoEach };
+    enum class Kind { Index, Direction, Auto, AutoEach, Brightest };
     Kind kind = Kind::Auto;
     int index = -1;                ///< Kind::Index
     Vec3f direction{0.f, 1.f, 0.f};  ///< Kind::Direction: unit, world, toward the light
 };
+
+/// The stroke-file name of a light kind: "index", "direction", "auto", "auto_each",
+/// "brightest".
+const char *to_string(StrokeLight::Kind k);
+/// True for the kinds the engine chooses by scoring the candidates (auto, auto_each,
+/// brightest).
+bool is_chosen(StrokeLight::Kind k);
 
 struct StrokePoint {
     Vec2f position{0.f};  ///< pixels

@@ -271,7 +271,10 @@ def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],
                   threads: int = 0, base_dir: Optional[PathLike] = None
                   ) -> dict[str, object]:
     """Replays strokes on the scene in place: {'strokes': [...], 'candidates': [...],
-    'seconds': float}."""
+    'seconds': float}. A stroke's "light" is an index, {"direction": [x, y, z]}, "auto"
+    (the light contributing most to the first stamp's region now), "auto_each" or
+    "brightest" (the light whose aligned highlight would be brightest there); each
+    report's 'light_kind' names it and 'scores' holds the candidates' scores."""
 
 def bake(scene: Scene, mesh: Union[Mesh, str, int], size: int = 1024, encoding: str = "khr",
          grooves: bool = False, padding: int = 16, supersample: int = 2, udim: bool = False,

@@ -377,7 +377,7 @@ TEST(Brush, SeamCopiesMoveTogether) {
     EXPECT_GT(seam_groups, 10u);
 }
 
-TEST(Brush, AutoPicksTheBrightestHighlightAndTiesGoToTheLowerIndex) {
+TEST(Brush, BrightestPicksTheBrightestAlignedHighlightAndTiesGoToTheLowerIndex) {
     OrthoView view(128, 128, 50.f);
     SphereOccluders none;
     for (int bright : {0, 1}) {
@@ -388,6 +388,7 @@ TEST(Brush, AutoPicksTheBrightestHighlightAndTiesGoToTheLowerIndex) {
         s.lights.push_back(Light::directional(Vec3f(0.6f, -0.2f, 1.f),
                                               Color3f(bright == 1 ? 3.f : 1.f)));
         Stroke st = dab(Tool::Highlight, Vec2f(64, 64), 10.f);
+        st.light.kind = StrokeLight::Kind::Brightest;
         BrushEngine engine(s, none);
         std::vector<StrokeReport> rep = engine.apply_view(view_with({st}), view);
         EXPECT_EQ(rep[0].light, bright);
@@ -396,7 +397,8 @@ TEST(Brush, AutoPicksTheBrightestHighlightAndTiesGoToTheLowerIndex) {
         EXPECT_GT(rep[0].choice.score, rep[0].choice.runner_up_score);
         EXPECT_EQ(rep[0].choice.scores.size(), 2u);
         std::string line = format_report(s, engine.candidates(), rep[0]);
-        EXPECT_NE(line.find("light auto -> light " + std::to_string(bright)), std::string::npos)
+        EXPECT_NE(line.find("light brightest -> light " + std::to_string(bright)),
+                  std::string::npos)
             << line;
         EXPECT_NE(line.find("runner-up light " + std::to_string(1 - bright)), std::string::npos)
             << line;
@@ -406,10 +408,13 @@ TEST(Brush, AutoPicksTheBrightestHighlightAndTiesGoToTheLowerIndex) {
     s.lights.push_back(Light::directional(Vec3f(0.2f, 0.3f, 1.f), Color3f(1.f)));
     s.lights.push_back(Light::directional(Vec3f(0.2f, 0.3f, 1.f), Color3f(1.f)));
     BrushEngine engine(s, none);
-    std::vector<StrokeReport> rep =
-        engine.apply_view(view_with({dab(Tool::Highlight, Vec2f(64, 64), 10.f)}), view);
-    EXPECT_EQ(rep[0].choice.scores[0], rep[0].choice.scores[1]);
-    EXPECT_EQ(rep[0].light, 0);
+    for (StrokeLight::Kind kind : {StrokeLight::Kind::Brightest, StrokeLight::Kind::Auto}) {
+        Stroke st = dab(Tool::Highlight, Vec2f(64, 64), 10.f);
+        st.light.kind = kind;
+        std::vector<StrokeReport> rep = engine.apply_view(view_with({st}), view);
+        EXPECT_EQ(rep[0].choice.scores[0], rep[0].choice.scores[1]) << to_string(kind);
+        EXPECT_EQ(rep[0].light, 0) << to_string(kind);
+    }
 }
 
 TEST(Brush, SameBitsForAnyThreadCount) {

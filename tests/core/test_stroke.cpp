@@ -103,14 +103,22 @@ TEST(Stroke, ParsesTheDesignExample) {
     EXPECT_EQ(s3.where, "strokes.json: views[0].strokes[3]");
 }
 
-TEST(Stroke, DefaultsAndAutoEach) {
+TEST(Stroke, DefaultsAutoEachAndBrightest) {
     StrokeFile f = parse_strokes(
         one_view(R"({"tool": "suppress", "light": "auto_each", "points": [[1, 2]]},
                     {"tool": "strength", "value": 0.25, "points": [[1, 2]]},
-                    {"tool": "smooth", "points": [[-50, 2], [500, 9000]]})"),
+                    {"tool": "smooth", "points": [[-50, 2], [500, 9000]]},
+                    {"tool": "align_all", "light": "brightest"},
+                    {"tool": "highlight", "light": "brightest", "points": [[1, 2]]})"),
         "s.json");
     const Stroke &s = f.views[0].strokes[0];
     EXPECT_EQ(s.light.kind, StrokeLight::Kind::AutoEach);
+    EXPECT_EQ(f.views[0].strokes[3].light.kind, StrokeLight::Kind::Brightest);
+    EXPECT_EQ(f.views[0].strokes[4].light.kind, StrokeLight::Kind::Brightest);
+    EXPECT_STREQ(to_string(StrokeLight::Kind::Brightest), "brightest");
+    EXPECT_TRUE(is_chosen(StrokeLight::Kind::Brightest));
+    EXPECT_TRUE(is_chosen(StrokeLight::Kind::Auto));
+    EXPECT_FALSE(is_chosen(StrokeLight::Kind::Index));
     EXPECT_EQ(s.radius, 20.f);
     EXPECT_EQ(s.hardness, 0.5f);
     EXPECT_EQ(s.strength, 1.f);
@@ -158,8 +166,11 @@ TEST(Stroke, ErrorsNameTheFileAndJsonPath) {
          "strokes.json: views[0].strokes[0].light: must be in 0.."},
         {R"({"tool": "highlight", "light": 1.5, "points": [[1, 1]]})",
          "strokes.json: views[0].strokes[0].light: must be an integer"},
-        {R"({"tool": "highlight", "light": "brightest", "points": [[1, 1]]})",
-         "strokes.json: views[0].strokes[0].light: must be a light index"},
+        {R"({"tool": "highlight", "light": "brightests", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].light: must be a light index, {\"direction\": [x, "
+         "y, z]}, \"auto\", \"auto_each\" or \"brightest\", got \"brightests\""},
+        {R"({"tool": "comb", "light": "brightest", "points": [[1, 1], [2, 2]]})",
+         "strokes.json: views[0].strokes[0].light: does not apply to tool 'comb'"},
         {R"({"tool": "highlight", "light": {"direction": [0, 0, 0]}, "points": [[1, 1]]})",
          "strokes.json: views[0].strokes[0].light.direction: must not be zero"},
         {R"({"tool": "highlight", "light": {"dir": [0, 1, 0]}, "points": [[1, 1]]})",
@@ -286,6 +297,11 @@ TEST(Stroke, ResolveAgainstTheScene) {
     EXPECT_EQ(resolve_error(one_view(R"({"tool": "align_all"})"), dark)
                   .rfind("strokes.json: views[0].strokes[0].light: \"auto\" needs a punctual "
                          "light or an environment map",
+                         0),
+              0u);
+    EXPECT_EQ(resolve_error(one_view(R"({"tool": "align_all", "light": "brightest"})"), dark)
+                  .rfind("strokes.json: views[0].strokes[0].light: \"brightest\" needs a "
+                         "punctual light or an environment map",
                          0),
               0u);
     // Tools without a light do not need one.

@@ -1,9 +1,9 @@
 // tests/tracer/test_sculpt.cpp — the brush engine end to end with Embree visibility and the
 // path tracer's specular-only AOV, measured from each stroke's own view (issue 3's
-// "must show"): total alignment, the local brush, coloured lights, "auto" against
-// brute-force scorers (punctual lights and the studio environment), erase, comb, smooth,
-// suppress, multi-view editing, thread-count independence, the glTF round trip and bad
-// input.
+// "must show"): total alignment, the local brush, coloured lights, "brightest" against
+// brute-force scorers (punctual lights and the studio environment; "auto" is tested in
+// test_light_choice.cpp), erase, comb, smooth, suppress, multi-view editing, thread-count
+// independence, the glTF round trip and bad input.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -265,7 +265,8 @@ TEST(Sculpt, RedAndBlueLightsGiveRedAndBlueHighlights) {
     EXPECT_GT(region[1].z, 3.f * region[1].x);
 }
 
-/// The brute-force score of DESIGN §5 for one candidate, written out directly: the region
+/// The brute-force "brightest" score of DESIGN §5 (the field aligned to each candidate,
+/// u* = n × h) for one candidate, written out directly: the region
 /// is rebuilt from the camera (footprint, facing, Embree visibility from the eye, falloff),
 /// the material comes from the BSDF wrapper, visibility from single occlusion rays.
 std::vector<double> brute_force_scores(const Scene &scene, const std::vector<LightCandidate> &cands,
@@ -330,7 +331,7 @@ Scene two_sphere_scene() {
     return s;
 }
 
-TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
+TEST(Sculpt, BrightestAgreesWithBruteForceForPunctualLights) {
     Scene s = two_sphere_scene();
     // 0: bright but grazing for the region; 1: moderate, well placed; 2: blocked by the
     // small sphere; 3: a directional light from below-left.
@@ -342,15 +343,16 @@ TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
     const Vec2f centre(70, 58);
     const Float radius = 9.f;
     Stroke st = line_stroke(Tool::Highlight, {centre}, radius, 0.5f);
+    st.light.kind = StrokeLight::Kind::Brightest;
     Scene auto_scene = s;
     BrushView queries(auto_scene);
     BrushEngine engine(auto_scene, queries);
     std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
     const LightChoice &c = rep[0].choice;
     std::vector<double> brute = brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f);
-    std::printf("[ auto, punctual ] engine scores:");
+    std::printf("[ brightest, punctual ] engine scores:");
     for (double v : c.scores) std::printf(" %.5g", v);
-    std::printf("\n[ auto, punctual ] brute-force:  ");
+    std::printf("\n[ brightest, punctual ] brute-force:  ");
     for (double v : brute) std::printf(" %.5g", v);
     ASSERT_EQ(brute.size(), c.scores.size());
     EXPECT_EQ(size_t(c.best), argmax(brute));
@@ -358,21 +360,21 @@ TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
         EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * std::max(brute[argmax(brute)], 1e-12)) << k;
 
     // Rendering brute force: align the region to each light in turn; the brightest
-    // specular footprint comes from the light "auto" picked.
+    // specular footprint comes from the light "brightest" picked.
     std::vector<double> rendered;
     for (size_t k = 0; k < s.lights.size(); ++k) {
         Scene t = s;
         sculpt(t, make_file({make_view(cam, {with_light(st, int(k))})}));
         rendered.push_back(luminance(mean_near(specular(t, cam), {centre}, 0.5f * radius)));
     }
-    std::printf("\n[ auto, punctual ] rendered footprint means:");
+    std::printf("\n[ brightest, punctual ] rendered footprint means:");
     for (double v : rendered) std::printf(" %.5g", v);
-    std::printf("  -> auto chose %d, runner-up %d\n", c.best, c.runner_up);
+    std::printf("  -> brightest chose %d, runner-up %d\n", c.best, c.runner_up);
     EXPECT_EQ(size_t(c.best), argmax(rendered));
     EXPECT_GT(c.score, c.runner_up_score);
 }
 
-TEST(Sculpt, AutoAgreesWithBruteForceWithTheStudioEnvironment) {
+TEST(Sculpt, BrightestAgreesWithBruteForceWithTheStudioEnvironment) {
     std::string env = shared_data_path("env/studio_small_03_1k.hdr");
     if (env.empty()) GTEST_SKIP() << "../shared/data/env/studio_small_03_1k.hdr not present";
     Scene s = two_sphere_scene();
@@ -384,12 +386,13 @@ TEST(Sculpt, AutoAgreesWithBruteForceWithTheStudioEnvironment) {
         Scene t = s;
         BrushView queries(t);
         BrushEngine engine(t, queries);
-        std::vector<StrokeReport> rep = engine.apply(
-            make_file({make_view(cam, {line_stroke(Tool::Highlight, {centre}, radius)})}));
+        Stroke st = line_stroke(Tool::Highlight, {centre}, radius);
+        st.light.kind = StrokeLight::Kind::Brightest;
+        std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
         const LightChoice &c = rep[0].choice;
         std::vector<double> brute =
             brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f);
-        std::printf("[ auto, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
+        std::printf("[ brightest, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
                     "(%.4g), runner-up #%d (%.4g); brute force picks #%zu (%.4g)\n",
                     double(centre.x), double(centre.y), engine.candidates().size(), c.best,
                     describe_candidate(s, engine.candidates()[size_t(c.best)]).c_str(), c.score,
