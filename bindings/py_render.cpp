@@ -129,7 +129,7 @@ void declare_render(py::module_ &m) {
         [](const std::shared_ptr<Scene> &scene, py::object camera, int width, int height,
            int spp, int max_depth, uint32_t seed, py::object aovs, int threads,
            py::object progress, const std::string &sampler, const std::string &env_strategy,
-           py::object crop, int tile_size) -> py::object {
+           py::object crop, int tile_size, int field_spacing) -> py::object {
             RenderOptions opts;
             check_int(width, 1, 32768, "width");
             check_int(height, 1, 32768, "height");
@@ -137,6 +137,7 @@ void declare_render(py::module_ &m) {
             check_int(max_depth, 1, 1024, "max_depth");
             check_int(threads, 0, 4096, "threads");
             check_int(tile_size, 1, 4096, "tile_size");
+            check_int(field_spacing, 2, 4096, "field_spacing");
             opts.width = width;
             opts.height = height;
             opts.spp = spp;
@@ -144,6 +145,7 @@ void declare_render(py::module_ &m) {
             opts.seed = seed;
             opts.threads = threads;
             opts.tile_size = tile_size;
+            opts.field_line_spacing = field_spacing;
             opts.aovs = aovs_from(aovs);
             opts.sampler = sampler_from(sampler);
             opts.env_strategy = strategy_from(env_strategy);
@@ -190,11 +192,13 @@ void declare_render(py::module_ &m) {
         py::arg("seed") = 0, py::arg("aovs") = py::list(), py::arg("threads") = 0,
         py::arg("progress") = py::none(), py::arg("sampler") = "sobol",
         py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
-        py::arg("tile_size") = 16,
+        py::arg("tile_size") = 16, py::arg("field_spacing") = 16,
         "Path-traces the scene. camera: a Camera, the name of one of the scene's cameras, or "
         "None for the scene's first camera (else a view framing the scene). Returns the beauty as float32 (H, W, 3), or with aovs "
-        "(names from albedo, normal, direction, uv, depth, specular, id, or 'all') a dict "
-        "{'beauty': ..., name: (H, W, C)}. The result is bit-identical to `microsculpt "
+        "(names from albedo, normal, direction, uv, depth, specular, id, field_lines, or 'all') "
+        "a dict {'beauty': ..., name: (H, W, C)}. field_lines is the groove field drawn as "
+        "segments every field_spacing pixels, RGBA premultiplied: beauty with the overlay = "
+        "fl[..., :3] + (1 - fl[..., 3:]) * beauty. The result is bit-identical to `microsculpt "
         "render` with the same settings, for any thread count.");
 
     m.def(

@@ -5,7 +5,8 @@
 // plus the sculpted scene as glTF.
 // Outputs in the folder: scene/ (demo.gltf, demo.bin, studio.exr), strokes.json (the
 // embedded stroke file), before.png, render.exr (after, beauty + AOVs), render.png (after),
-// before_after.png (side by side), sculpted.gltf (+ .bin and anisotropy textures),
+// before_after.png (side by side), review.png (after, with the groove field drawn over it:
+// the field_lines AOV), sculpted.gltf (+ .bin and anisotropy textures),
 // disc_tangent_map.png (the sculpted disc's field, KHR encoding, 512²).
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "core/image_io.h"
 #include "core/tangent_map.h"
 #include "tracer/brush_view.h"
+#include "tracer/field_lines.h"
 
 namespace microsculpt::cli {
 
@@ -130,10 +132,13 @@ int run_demo(const DemoArgs &a) {
     write_render(out("render.exr"), r, 0);
     write_image(out("render.png"), r.beauty, png);
     write_image(out("before_after.png"), side_by_side(before.beauty, r.beauty), png);
-    std::printf("wrote %s (strokes), %s, %s (before | after), %s (beauty + AOVs), %s, %s "
-                "(disc tangent map)\n%s\n",
+    write_image(out("review.png"),
+                composite_field_lines(r.beauty, r.aovs.at("field_lines"), a.exposure));
+    std::printf("wrote %s (strokes), %s, %s (before | after), %s (beauty + AOVs), %s (the "
+                "field drawn over the render), %s, %s (disc tangent map)\n%s\n",
                 strokes_path.c_str(), out("sculpted.gltf").c_str(),
                 out("before_after.png").c_str(), out("render.exr").c_str(),
+                out("review.png").c_str(),
                 out("before.png").c_str(), out("disc_tangent_map.png").c_str(),
                 format_stats(r.stats).c_str());
     return 0;

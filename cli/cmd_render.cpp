@@ -1,10 +1,13 @@
 // cli/cmd_render.cpp — `microsculpt render`: path-trace a glTF scene to EXR/PNG.
+// `--aov field_lines` adds the field overlay (tracer/field_lines.h): an RGBA layer of an
+// EXR, or, as the only AOV of a PNG/JPEG, the beauty with the segments drawn over it.
 #include <cstdio>
 #include <filesystem>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "tracer/field_lines.h"
 
 namespace microsculpt::cli {
 
@@ -22,6 +25,7 @@ struct RenderArgs {
     std::string crop;
     std::string sampler = "sobol";
     std::string env_strategy = "mis";
+    int field_spacing = 16;
     float exposure = 0;
     bool stats = false;
     std::string output;
@@ -62,14 +66,21 @@ int run_render(const RenderArgs &a) {
     else
         throw Error("--env-strategy: expected mis, light or bsdf, got '" + a.env_strategy + "'");
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
-    if (!opts.aovs.empty() && file_extension(a.output) != ".exr")
-        throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output");
+    opts.field_line_spacing = a.field_spacing;
+    const bool overlay_only = opts.aovs == std::vector<Aov>{Aov::FieldLines};
+    if (!opts.aovs.empty() && !overlay_only && file_extension(a.output) != ".exr")
+        throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output (only "
+                               "field_lines alone can be drawn into a PNG/JPEG)");
 
     Scene scene = load_scene(a.scene);
     Camera camera = choose_camera(scene, a.camera);
     opts.progress = make_progress_bar("render");
     RenderResult r = render(scene, camera, opts);
-    write_render(a.output, r, a.exposure);
+    if (overlay_only && file_extension(a.output) != ".exr")
+        write_image(a.output,
+                    composite_field_lines(r.beauty, r.aovs.at("field_lines"), a.exposure));
+    else
+        write_render(a.output, r, a.exposure);
     if (a.stats) std::printf("%s\n", format_stats(r.stats).c_str());
     return 0;
 }
@@ -87,7 +98,11 @@ void register_render(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--seed", args->seed, "sampler seed (default 0)");
     sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
     sub->add_option("--aov", args->aovs,
-                    "AOV layers: albedo,normal,direction,uv,depth,specular,id or all");
+                    "AOV layers: albedo,normal,direction,uv,depth,specular,id,field_lines or "
+                    "all (field_lines alone with a PNG/JPEG: the beauty with the field drawn "
+                    "over it)");
+    sub->add_option("--field-spacing", args->field_spacing,
+                    "pixels between the field_lines segments (default 16)");
     sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");
     sub->add_option("--sampler", args->sampler, "sobol (default) or independent");
     sub->add_option("--env-strategy", args->env_strategy,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "tracer/field_lines.h"
 #include "tracer/integrator.h"
 
 namespace microsculpt {
@@ -23,13 +24,14 @@ const char *aov_name(Aov a) {
     case Aov::Depth: return "depth";
     case Aov::Specular: return "specular";
     case Aov::Id: return "id";
+    case Aov::FieldLines: return "field_lines";
     }
     return "?";
 }
 
 std::vector<Aov> parse_aov_list(const std::string &list) {
-    const Aov all[] = {Aov::Albedo, Aov::Normal, Aov::Direction, Aov::Uv,
-                       Aov::Depth,  Aov::Specular, Aov::Id};
+    const Aov all[] = {Aov::Albedo, Aov::Normal,   Aov::Direction, Aov::Uv,
+                       Aov::Depth,  Aov::Specular, Aov::Id,        Aov::FieldLines};
     std::vector<Aov> out;
     std::stringstream ss(list);
     std::string item;
@@ -44,7 +46,8 @@ std::vector<Aov> parse_aov_list(const std::string &list) {
             }
         if (!found)
             throw Error("--aov: unknown AOV '" + item +
-                        "' (albedo, normal, direction, uv, depth, specular, id, all)");
+                        "' (albedo, normal, direction, uv, depth, specular, id, field_lines, "
+                        "all)");
     }
     return out;
 }
@@ -61,6 +64,9 @@ void check_options(const RenderOptions &o, CropWindow *crop) {
         throw Error("max depth " + std::to_string(o.max_depth) + " is out of range (1..1024)");
     if (o.threads < 0) throw Error("threads must be >= 0");
     if (o.tile_size < 1) throw Error("tile size must be >= 1");
+    if (o.field_line_spacing < 2 || o.field_line_spacing > 4096)
+        throw Error("field spacing " + std::to_string(o.field_line_spacing) +
+                    " is out of range (2..4096 pixels)");
     *crop = o.crop;
     if (crop->x1 < 0) *crop = CropWindow{0, 0, o.width, o.height};
     if (crop->x0 < 0 || crop->y0 < 0 || crop->x1 > o.width || crop->y1 > o.height ||
@@ -156,6 +162,11 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
     if (has(Aov::Depth)) result.aovs["depth"] = std::move(depth);
     if (has(Aov::Specular)) result.aovs["specular"] = std::move(specular);
     if (has(Aov::Id)) result.aovs["id"] = std::move(id);
+    if (has(Aov::FieldLines))
+        result.aovs["field_lines"] = draw_field_lines(
+            field_line_segments(scene, geometry, *bvh, camera, opts.width, opts.height,
+                                opts.field_line_spacing, crop),
+            opts.field_line_spacing, crop);
     result.stats.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.stats.build_seconds = build_seconds;

@@ -16,6 +16,8 @@
 //   specular   radiance through paths whose first bounce is the specular lobe
 //              (beauty = specular + diffuse-first + emitted + background)
 //   id         mesh index and primitive index of sample 0 (2 channels, −1 on a miss)
+//   field_lines the groove field as short segments every field_line_spacing pixels, RGBA
+//              premultiplied, to composite over the beauty (tracer/field_lines.h)
 #pragma once
 
 #include <atomic>
@@ -32,7 +34,7 @@
 
 namespace microsculpt {
 
-enum class Aov { Albedo, Normal, Direction, Uv, Depth, Specular, Id };
+enum class Aov { Albedo, Normal, Direction, Uv, Depth, Specular, Id, FieldLines };
 const char *aov_name(Aov a);
 /// Parses "albedo,normal,..." (or "all"); throws Error on an unknown name.
 std::vector<Aov> parse_aov_list(const std::string &list);
@@ -57,6 +59,7 @@ struct RenderOptions {
     std::vector<Aov> aovs;
     CropWindow crop;
     int tile_size = 16;
+    int field_line_spacing = 16;  ///< pixels between the field_lines AOV's segments (>= 2)
     /// Called from worker threads with (tiles done, tiles total) — must be thread-safe.
     std::function<void(int, int)> progress;
 };

@@ -263,8 +263,11 @@ def render(scene: Scene, camera: Union[Camera, str, None] = None, width: int = 5
            aovs: Sequence[str] = ..., threads: int = 0,
            progress: Optional[Callable[[int, int], object]] = None, sampler: str = "sobol",
            env_strategy: str = "mis", crop: Optional[Sequence[int]] = None,
-           tile_size: int = 16) -> Union[FloatArray, dict[str, FloatArray]]:
-    """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given."""
+           tile_size: int = 16, field_spacing: int = 16
+           ) -> Union[FloatArray, dict[str, FloatArray]]:
+    """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given.
+    'field_lines' is the groove field as segments every field_spacing pixels, RGBA
+    premultiplied (H, W, 4): fl[..., :3] + (1 - fl[..., 3:]) * beauty draws it over."""
 def aov_names() -> list[str]: ...
 
 def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],

@@ -179,7 +179,7 @@ def test_demo_embeds_the_scene_stroke_file(exe, tmp_path):
     r = run(exe, "demo", "-o", out, "--spp", "1", "--res", "64x36")
     assert r.returncode == 0, r.stderr
     for name in ("before.png", "render.png", "render.exr", "before_after.png",
-                 "sculpted.gltf", "strokes.json"):
+                 "review.png", "sculpted.gltf", "strokes.json"):
         assert (out / name).exists(), name
     embedded = json.loads((out / "strokes.json").read_text())
     source = json.loads((ROOT / "scenes" / "demo" / "strokes.json").read_text())
