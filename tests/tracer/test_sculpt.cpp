@@ -265,13 +265,14 @@ TEST(Sculpt, RedAndBlueLightsGiveRedAndBlueHighlights) {
     EXPECT_GT(region[1].z, 3.f * region[1].x);
 }
 
-/// The brute-force "brightest" score of DESIGN §5 (the field aligned to each candidate,
-/// u* = n × h) for one candidate, written out directly: the region
-/// is rebuilt from the camera (footprint, facing, Embree visibility from the eye, falloff),
-/// the material comes from the BSDF wrapper, visibility from single occlusion rays.
+/// The brute-force score of DESIGN §5 for every candidate, written out directly: the
+/// region is rebuilt from the camera (footprint, facing, Embree visibility from the eye,
+/// falloff), the material comes from the BSDF wrapper, visibility from single occlusion
+/// rays. `aligned` ("brightest"): the groove is u* = n × h of each candidate; else
+/// ("auto") the field as it is.
 std::vector<double> brute_force_scores(const Scene &scene, const std::vector<LightCandidate> &cands,
                                        const Camera &cam, Vec2f centre, Float radius,
-                                       Float hardness) {
+                                       Float hardness, bool aligned = true) {
     std::vector<InstanceGeometry> geom = build_world_geometry(scene);
     EmbreeScene bvh(scene, geom);
     Bounds3f b = scene.bounds();
@@ -298,7 +299,9 @@ std::vector<double> brute_force_scores(const Scene &scene, const std::vector<Lig
                 std::optional<LightSample> ls = candidate_incident(scene, cands[k], p);
                 if (!ls || glm::dot(n, ls->wi) <= 0) continue;
                 Vec3f h = glm::normalize(ls->wi + wo);
-                Vec3f u = glm::normalize(glm::cross(n, h));
+                const Vec3f &cur = g.direction[v];
+                Vec3f u = aligned ? glm::normalize(glm::cross(n, h))
+                                  : glm::normalize(cur - glm::dot(cur, n) * n);
                 BSDF bsdf(Frame::from_xz(u, n), vertex_bxdf(scene, mesh, v));
                 Color3f f = bsdf.eval_specular(wo, ls->wi);
                 RayQuery sh;
@@ -374,7 +377,40 @@ TEST(Sculpt, BrightestAgreesWithBruteForceForPunctualLights) {
     EXPECT_GT(c.score, c.runner_up_score);
 }
 
-TEST(Sculpt, BrightestAgreesWithBruteForceWithTheStudioEnvironment) {
+TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
+    // The same lights as above, scored with the sphere's own field (grooves along the
+    // parallels) and with a random one: the contribution now, visibility included.
+    for (int field = 0; field < 2; ++field) {
+        Scene s = two_sphere_scene();
+        if (field == 1) randomize_field(s.meshes[0], 11);
+        s.lights.push_back(Light::point(Vec3f(-4.f, 0.3f, -0.5f), Color3f(60.f)));
+        s.lights.push_back(Light::point(Vec3f(1.f, 1.5f, 4.f), Color3f(12.f, 10.f, 8.f)));
+        s.lights.push_back(Light::point(Vec3f(2.4f, 2.4f, 2.9f), Color3f(40.f)));
+        s.lights.push_back(Light::directional(Vec3f(-0.5f, -0.3f, 1.f), Color3f(1.5f)));
+        Camera cam = front_camera();
+        const Vec2f centre(70, 58);
+        Scene t = s;
+        BrushView queries(t);
+        BrushEngine engine(t, queries);
+        std::vector<StrokeReport> rep = engine.apply(
+            make_file({make_view(cam, {line_stroke(Tool::Highlight, {centre}, 9.f, 0.5f)})}));
+        const LightChoice &c = rep[0].choice;
+        std::vector<double> brute =
+            brute_force_scores(s, engine.candidates(), cam, centre, 9.f, 0.5f, false);
+        std::printf("[ auto, punctual, %s field ] engine:", field ? "random" : "parallels");
+        for (double v : c.scores) std::printf(" %.5g", v);
+        std::printf("; brute force:");
+        for (double v : brute) std::printf(" %.5g", v);
+        std::printf(" -> chose %d\n", c.best);
+        ASSERT_EQ(brute.size(), c.scores.size());
+        EXPECT_EQ(size_t(c.best), argmax(brute));
+        for (size_t k = 0; k < brute.size(); ++k)
+            EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * std::max(brute[argmax(brute)], 1e-12))
+                << k;
+    }
+}
+
+TEST(Sculpt, AutoAndBrightestAgreeWithBruteForceWithTheStudioEnvironment) {
     std::string env = shared_data_path("env/studio_small_03_1k.hdr");
     if (env.empty()) GTEST_SKIP() << "../shared/data/env/studio_small_03_1k.hdr not present";
     Scene s = two_sphere_scene();
@@ -382,19 +418,22 @@ TEST(Sculpt, BrightestAgreesWithBruteForceWithTheStudioEnvironment) {
     s.lights.push_back(Light::point(Vec3f(-2.f, 2.f, 3.f), Color3f(3.f)));
     Camera cam = front_camera();
     const Float radius = 9.f;
+    for (StrokeLight::Kind kind : {StrokeLight::Kind::Brightest, StrokeLight::Kind::Auto})
     for (Vec2f centre : {Vec2f(70, 58), Vec2f(45, 80), Vec2f(64, 40)}) {
         Scene t = s;
         BrushView queries(t);
         BrushEngine engine(t, queries);
         Stroke st = line_stroke(Tool::Highlight, {centre}, radius);
-        st.light.kind = StrokeLight::Kind::Brightest;
+        st.light.kind = kind;
         std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
         const LightChoice &c = rep[0].choice;
-        std::vector<double> brute =
-            brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f);
-        std::printf("[ brightest, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
+        std::vector<double> brute = brute_force_scores(s, engine.candidates(), cam, centre,
+                                                       radius, 0.5f,
+                                                       kind == StrokeLight::Kind::Brightest);
+        std::printf("[ %s, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
                     "(%.4g), runner-up #%d (%.4g); brute force picks #%zu (%.4g)\n",
-                    double(centre.x), double(centre.y), engine.candidates().size(), c.best,
+                    to_string(kind), double(centre.x), double(centre.y),
+                    engine.candidates().size(), c.best,
                     describe_candidate(s, engine.candidates()[size_t(c.best)]).c_str(), c.score,
                     c.runner_up, c.runner_up_score, argmax(brute), brute[argmax(brute)]);
         EXPECT_GT(engine.candidates().size(), 3u);
