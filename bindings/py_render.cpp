@@ -195,8 +195,8 @@ void declare_render(py::module_ &m) {
         py::arg("tile_size") = 16, py::arg("field_spacing") = 16,
         "Path-traces the scene. camera: a Camera, the name of one of the scene's cameras, or "
         "None for the scene's first camera (else a view framing the scene). Returns the beauty as float32 (H, W, 3), or with aovs "
-        "(names from albedo, normal, direction, uv, depth, specular, id, field_lines, or 'all') "
-        "a dict {'beauty': ..., name: (H, W, C)}. field_lines is the groove field drawn as "
+        "(names from albedo, normal, direction, uv, depth, specular, id, field_lines, or "
+        "'all') a dict {'beauty': ..., name: (H, W, C)}. field_lines is the groove field drawn as "
         "segments every field_spacing pixels, RGBA premultiplied: beauty with the overlay = "
         "fl[..., :3] + (1 - fl[..., 3:]) * beauty. The result is bit-identical to `microsculpt "
         "render` with the same settings, for any thread count.");

@@ -30,7 +30,8 @@
 // Every error throws microsculpt::Error naming the file and the JSON path of the bad value:
 //   "strokes.json: views[0].strokes[3].radius: must be > 0".
 // resolve_strokes() checks what needs the scene (camera names, light indices, whether
-// "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails half-way.
+// "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails
+// half-way.
 #pragma once
 
 #include <string>

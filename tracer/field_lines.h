@@ -13,9 +13,10 @@
 // Drawing: each segment is a 1-px antialiased line (pixel coverage 1 − d for a pixel
 // centre at distance d < 1 from the segment, round caps) in kFieldLineColour over a black
 // halo about 3 px wide (coverage min(1, 2 − d) for d < 2, opacity kFieldLineHaloOpacity)
-// so that it reads on highlights as well as on shadows. The overlay is RGBA, premultiplied, display-referred:
-// composite it OVER the image (out = rgb + (1 − a)·image). The grid belongs to the full
-// frame, so a crop renders exactly the overlay pixels of the full frame.
+// so that it reads on highlights as well as on shadows. The overlay is RGBA, premultiplied,
+// display-referred: composite it OVER the image (out = rgb + (1 − a)·image). The grid
+// belongs to the full frame, so a crop renders exactly the overlay pixels of the full
+// frame.
 #pragma once
 
 #include <vector>
@@ -43,11 +44,9 @@ struct FieldLineSegment {
 
 /// The segments of the cells of a width × height frame that overlap `crop` (x1 < 0: the
 /// whole frame), in row-major cell order. Throws Error when spacing < 2.
-std::vector<FieldLineSegment> field_line_segments(const Scene &scene,
-                                                  const std::vector<InstanceGeometry> &geometry,
-                                                  const EmbreeScene &bvh, const Camera &camera,
-                                                  int width, int height, int spacing,
-                                                  const CropWindow &crop = {});
+std::vector<FieldLineSegment> field_line_segments(
+    const Scene &scene, const std::vector<InstanceGeometry> &geometry, const EmbreeScene &bvh,
+    const Camera &camera, int width, int height, int spacing, const CropWindow &crop = {});
 
 /// Rasterises segments of length kFieldLineLength·spacing into the crop (the image is
 /// the crop's size): RGBA, premultiplied.

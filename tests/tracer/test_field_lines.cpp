@@ -75,7 +75,8 @@ struct Pinhole {
     }
     /// The point of y = 0 seen through film position f (false: a miss of the square).
     bool plane_point(Vec2f f, Vec3f *p) const {
-        Vec3f d = forward + ((f.x - 0.5f * kW) / focal) * right - ((f.y - 0.5f * kH) / focal) * up;
+        Vec3f d = forward + ((f.x - 0.5f * kW) / focal) * right -
+                  ((f.y - 0.5f * kH) / focal) * up;
         if (!(d.y < 0)) return false;
         *p = eye + (-eye.y / d.y) * d;
         return std::abs(p->x) < 1.f && std::abs(p->z) < 1.f;

@@ -222,7 +222,8 @@ TEST(LightChoice, TheWeakLightsHighlightIsVisibleOnlyOnThePatch) {
     Scene s = two_light_scene();
     Image weak = specular(with_only_light(s, 0)), strong = specular(with_only_light(s, 1));
     double weights = footprint_sum(constant_image(1.f));
-    double weak_patch = footprint_sum(weak) / weights, strong_patch = footprint_sum(strong) / weights;
+    double weak_patch = footprint_sum(weak) / weights;
+    double strong_patch = footprint_sum(strong) / weights;
     double weak_along = along_stroke(weak), strong_along = along_stroke(strong);
     std::printf("[ light choice ] before: light 0 alone, footprint mean %.5f, along the stroke "
                 "%.5f; light 1 alone, footprint %.5f, along %.5f\n",
@@ -263,8 +264,10 @@ TEST(LightChoice, AutoSpreadsTheVisibleHighlightOfTheWeakerLight) {
     EXPECT_GT(rendered[0], 4.0 * rendered[1]);
 
     // The stroke spreads light 0's highlight along its path, not light 1's.
-    double w0 = along_stroke(weak_before), w1 = along_stroke(specular(with_only_light(t, 0)));
-    double s0 = along_stroke(strong_before), s1 = along_stroke(specular(with_only_light(t, 1)));
+    double w0 = along_stroke(weak_before);
+    double w1 = along_stroke(specular(with_only_light(t, 0)));
+    double s0 = along_stroke(strong_before);
+    double s1 = along_stroke(specular(with_only_light(t, 1)));
     std::printf("[ light choice ] auto stroke, specular along the stroke: light 0 alone %.5f -> "
                 "%.5f (x%.1f); light 1 alone %.5f -> %.5f (x%.2f)\n",
                 w0, w1, w1 / w0, s0, s1, s1 / s0);
