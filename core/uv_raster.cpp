@@ -35,9 +35,10 @@ Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     return out;
 }
 
-/// Calls f(texel, triangle, inside, barycentrics, corners) for every texel whose centre a
-/// placement of a triangle covers (inside: barycentrics of the centre) or whose footprint
-/// it only touches (the placement's texel-space corners, to find its nearest point),
+/// Calls f(texel, triangle, inside, barycentrics, corners, centre) for every texel whose
+/// centre a placement of a triangle covers (inside: barycentrics of the centre) or whose
+/// footprint it only touches (the placement's corners and the texel centre, both relative
+/// to the placement's origin, to find its nearest point),
 /// triangles in index order (see uv_raster.h for the rules).
 template <typename F>
 void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
@@ -59,9 +60,16 @@ void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &
         }
         for (double sy = sy0; sy <= sy1; ++sy)
             for (double sx = sx0; sx <= sx1; ++sx) {
+                // Texel coordinates relative to an integer origin near the triangle keep
+                // the edge functions precise (absolute coordinates of a 4k texture would
+                // cost them ~12 bits); texel centres are then exact too.
                 Vec2f q[3];
                 for (int k = 0; k < 3; ++k)
                     q[k] = Vec2f((uv[k].x + Float(sx)) * W, (uv[k].y + Float(sy)) * H);
+                const Vec2f origin(std::floor(std::min({q[0].x, q[1].x, q[2].x})),
+                                   std::floor(std::min({q[0].y, q[1].y, q[2].y})));
+                for (Vec2f &v : q) v -= origin;
+                const int ox = int(origin.x), oy = int(origin.y);
                 Float area = (q[1].x - q[0].x) * (q[2].y - q[0].y) -
                              (q[2].x - q[0].x) * (q[1].y - q[0].y);
                 if (!(std::abs(area) > 1e-12f)) continue;
@@ -77,15 +85,15 @@ void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &
                     R[e] = 0.5f * (std::abs(A[e]) + std::abs(B[e]));
                     top_left[e] = A[e] > 0 || (A[e] == 0 && B[e] > 0);
                 }
-                int x0 = std::max(0, int(std::floor(std::min({q[0].x, q[1].x, q[2].x})))),
+                int x0 = std::max(0, ox),
                     x1 = std::min(width - 1,
-                                  int(std::floor(std::max({q[0].x, q[1].x, q[2].x}))));
-                int y0 = std::max(0, int(std::floor(std::min({q[0].y, q[1].y, q[2].y})))),
+                                  ox + int(std::floor(std::max({q[0].x, q[1].x, q[2].x}))));
+                int y0 = std::max(0, oy),
                     y1 = std::min(height - 1,
-                                  int(std::floor(std::max({q[0].y, q[1].y, q[2].y}))));
+                                  oy + int(std::floor(std::max({q[0].y, q[1].y, q[2].y}))));
                 for (int y = y0; y <= y1; ++y)
                     for (int x = x0; x <= x1; ++x) {
-                        const Float cx = Float(x) + 0.5f, cy = Float(y) + 0.5f;
+                        const Float cx = Float(x - ox) + 0.5f, cy = Float(y - oy) + 0.5f;
                         Float ec[3];
                         bool inside = true, touches = true;
                         for (int e = 0; e < 3; ++e) {
@@ -95,7 +103,13 @@ void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &
                         }
                         if (!touches) continue;
                         const size_t i = size_t(y) * size_t(width) + size_t(x);
-                        f(i, uint32_t(t), inside, Vec3f(ec[0], ec[1], ec[2]) * inv_area, q);
+                        // Barycentrics normalised to sum 1, so the point lies on the
+                        // triangle even where the edge functions round.
+                        Vec3f b(ec[0], ec[1], ec[2]);
+                        Float sum = b.x + b.y + b.z;
+                        b = sum > 0 ? b / sum : b * inv_area;
+                        f(i, uint32_t(t), inside, b, q, Vec2f(Float(x - ox) + 0.5f,
+                                                              Float(y - oy) + 0.5f));
                     }
             }
     }
@@ -112,16 +126,16 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
     std::vector<uint8_t> covered(n, 0);
     std::vector<Vec3f> bary(n);
     for_each_texel(uvs, indices, width, height, repeat,
-                   [&](size_t i, uint32_t t, bool inside, const Vec3f &b, const Vec2f *q) {
+                   [&](size_t i, uint32_t t, bool inside, const Vec3f &b, const Vec2f *q,
+                       const Vec2f &centre) {
         if (covered[i]) return;
         if (inside) {
             tri[i] = t;
             covered[i] = 1;
             bary[i] = b;
         } else if (tri[i] == kNone) {
-            const size_t x = i % size_t(width), y = i / size_t(width);
             tri[i] = t;
-            bary[i] = nearest_point_barycentrics(q, Vec2f(Float(x) + 0.5f, Float(y) + 0.5f));
+            bary[i] = nearest_point_barycentrics(q, centre);
         }
     });
     std::vector<TexelPoint> out;
@@ -143,7 +157,8 @@ UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
     std::vector<uint8_t> count(size_t(resolution) * size_t(resolution), 0);
     UvOverlap r;
     for_each_texel(uvs, indices, resolution, resolution, true,
-                   [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *) {
+                   [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *,
+                       const Vec2f &) {
         if (!inside) return;
         if (count[i] == 0) ++r.covered;
         if (count[i] == 1) ++r.overlapping;

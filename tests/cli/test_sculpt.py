@@ -7,6 +7,8 @@ import pathlib
 import struct
 import zlib
 
+import pytest
+
 from cli_support import run
 from gltf_fixtures import write_gltf
 
@@ -189,3 +191,70 @@ def test_demo_embeds_the_scene_stroke_file(exe, tmp_path):
     # The side-by-side image is twice as wide as one render (PNG IHDR width, height).
     header = (out / "before_after.png").read_bytes()[16:24]
     assert struct.unpack(">II", header) == (128, 36)
+
+
+def test_texture_field_by_default_and_on_request(exe, tmp_path):
+    """The grid's UVs do not overlap: by default its field lives in a 1024² texture (info
+    says so), the strokes edit texels, and the output reloads as a texture field through
+    its KHR texture; --field texture:256 picks the size, --field vertex the vertices."""
+    scene = quad_scene(tmp_path)
+    info = run(exe, "info", scene)
+    assert info.returncode == 0, info.stderr
+    assert "field: texture 1024x1024 (non-overlapping uvs)" in info.stdout, info.stdout
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(GOOD)))
+    out = tmp_path / "tex.gltf"
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out)
+    assert r.returncode == 0, r.stderr
+    lines = [l for l in r.stdout.splitlines() if l.startswith("view 0 'front' stroke")]
+    assert len(lines) == 3 and all("texels touched" in l and "vertices" not in l
+                                   for l in lines), r.stdout
+    back = run(exe, "info", out)
+    assert "field from khr_anisotropy" in back.stdout, back.stdout
+    assert "field: texture 1024x1024 (KHR anisotropy texture)" in back.stdout, back.stdout
+    doc = json.loads(out.read_text())
+    assert "KHR_materials_anisotropy" in doc["extensionsUsed"]
+    assert "_MICROSCULPT_DIRECTION" not in doc["meshes"][0]["primitives"][0]["attributes"]
+    assert "TANGENT" in doc["meshes"][0]["primitives"][0]["attributes"]
+    small = tmp_path / "small.gltf"
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", small,
+            "--field", "texture:256")
+    assert r.returncode == 0, r.stderr
+    assert "field: texture 256x256" in run(exe, "info", small).stdout
+    vert = tmp_path / "vert.gltf"
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", vert,
+            "--field", "vertex")
+    assert r.returncode == 0 and "texels" not in r.stdout, r.stdout
+    assert "microsculpt_attribute" in run(exe, "info", vert).stdout
+
+
+@pytest.mark.parametrize("field, needle", [
+    ("texture:0", "--field: texture size '0' must be an integer in 1..16384"),
+    ("texture:65536", "--field: texture size '65536' must be"),
+    ("texture:abc", "--field: texture size 'abc'"),
+    ("pixels", "--field: unknown field kind 'pixels'"),
+])
+def test_bad_field_option(exe, tmp_path, field, needle):
+    scene = quad_scene(tmp_path)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(GOOD)))
+    out = tmp_path / "out" / "x.gltf"
+    out.parent.mkdir()
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
+            "--field", field)
+    assert_clean_failure(r, out.parent, needle)
+
+
+def test_texture_field_needs_uvs(exe, tmp_path):
+    positions, normals, _, indices = grid_arrays(4)
+    scene = write_gltf(tmp_path / "nouv.gltf", positions, normals, None, indices)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(strokes_doc(GOOD)))
+    out = tmp_path / "out" / "x.gltf"
+    out.parent.mkdir()
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
+            "--field", "texture")
+    assert_clean_failure(r, out.parent, "has no TEXCOORD_0 (UVs); a texture field needs them")
+    # Without --field the mesh simply keeps a vertex field.
+    info = run(exe, "info", scene)
+    assert "field: vertex, 25 vertices (no TEXCOORD_0)" in info.stdout, info.stdout

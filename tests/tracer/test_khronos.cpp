@@ -198,7 +198,9 @@ TEST(Khronos, DiscTestRendersTheTextureDirection) {
     std::sort(errors.begin(), errors.end());
     std::printf("disc test: %zu texels, median %.3f°, 90th percentile %.3f°\n", errors.size(),
                 errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
-    EXPECT_LT(errors[errors.size() / 2], 2.0) << "median line-field angle error";
+    // The texture field the loader makes from the texture is read per hit in
+    // doubled-angle space: its direction AOV matches the texel decode (issue 8: < 0.1°).
+    EXPECT_LT(errors[errors.size() / 2], 0.1) << "median line-field angle error";
     EXPECT_LT(errors[errors.size() * 9 / 10], 8.0) << "90th percentile";
 }
 

@@ -1,0 +1,368 @@
+// tests/tracer/test_texture_field.cpp — texture-space direction fields end to end (issue 8's
+// "must show"): a thin stroke on a coarse mesh, a local stroke on a Khronos asset that
+// keeps every other texel bit for bit through save and reload, erase back to the loaded
+// texels, texture and vertex fields agreeing where both can hold the field (render and
+// bake), and thread-count independence of texel edits. Renders are the specular-only AOV
+// from the stroke's own view, with Embree visibility (tracer/brush_view.h).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/brush.h"
+#include "core/field.h"
+#include "core/field_setup.h"
+#include "core/gltf_export.h"
+#include "core/gltf_io.h"
+#include "core/procedural.h"
+#include "core/tangent_frame.h"
+#include "core/tangent_map.h"
+#include "stats/test_support.h"
+#include "tracer/brush_view.h"
+#include "tracer/render.h"
+
+namespace microsculpt {
+namespace {
+
+Material brushed(Float roughness = 0.25f, Float strength = 0.9f) {
+    Material m;
+    m.base_color_factor = Vec4f(0.9f, 0.9f, 0.9f, 1.f);
+    m.metallic_factor = 1.f;
+    m.roughness_factor = roughness;
+    m.has_anisotropy = true;
+    m.anisotropy_strength = strength;
+    return m;
+}
+
+/// A 2-unit plane of n × n quads (UVs [0,1]²; grooves along ∂p/∂u = +X) under a point
+/// light, seen obliquely from +Z.
+Scene plane_scene(int n) {
+    Scene s;
+    s.meshes.push_back(make_plane(2.f, n));
+    s.meshes[0].material = 0;
+    s.materials.push_back(brushed());
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    s.lights.push_back(Light::point(Vec3f(1.2f, 1.5f, 1.0f), Color3f(6.f)));
+    return s;
+}
+
+Camera plane_camera() {
+    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
+}
+
+Stroke line(Tool tool, std::vector<Vec2f> pts, Float radius, Float hardness = 0.5f,
+            int light = 0) {
+    Stroke s;
+    s.tool = tool;
+    s.radius = radius;
+    s.hardness = hardness;
+    if (tool_uses_light(tool)) {
+        s.light.kind = StrokeLight::Kind::Index;
+        s.light.index = light;
+    }
+    for (Vec2f p : pts) s.points.push_back({p, 1.f});
+    return s;
+}
+
+StrokeFile one_view(const Camera &cam, int w, int h, std::vector<Stroke> strokes) {
+    StrokeView v;
+    v.name = "test";
+    v.camera = cam;
+    v.width = w;
+    v.height = h;
+    v.where = "test.json: views[0]";
+    v.strokes = std::move(strokes);
+    for (size_t i = 0; i < v.strokes.size(); ++i)
+        v.strokes[i].where = v.where + ".strokes[" + std::to_string(i) + "]";
+    StrokeFile f;
+    f.path = "test.json";
+    f.views.push_back(std::move(v));
+    return f;
+}
+
+std::vector<StrokeReport> sculpt(Scene &s, const StrokeFile &f, int threads = 0) {
+    BrushView q(s);
+    BrushOptions o;
+    o.threads = threads;
+    BrushEngine e(s, q, o);
+    return e.apply(f);
+}
+
+Image specular(const Scene &s, const Camera &cam, int w, int h) {
+    RenderOptions o;
+    o.width = w;
+    o.height = h;
+    o.spp = 4;
+    o.max_depth = 1;
+    o.aovs = {Aov::Specular};
+    return render(s, cam, o).aovs.at("specular");
+}
+
+Float distance_to(const std::vector<Vec2f> &pts, int x, int y) {
+    Vec2f c(x + 0.5f, y + 0.5f);
+    Float best = glm::length(c - pts[0]);
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        Vec2f a = pts[i], b = pts[i + 1];
+        Float t = std::clamp(glm::dot(c - a, b - a) / glm::dot(b - a, b - a), 0.f, 1.f);
+        best = std::min(best, glm::length(c - (a + t * (b - a))));
+    }
+    return best;
+}
+
+struct StrokeEffect {
+    double core_before = 0, core_after = 0;  ///< mean specular within radius/2 of the stroke
+    double increase_near = 0, increase_all = 0;  ///< Σ max(0, after − before)
+    double ratio() const { return core_after / std::max(core_before, 1e-12); }
+    double share_near() const { return increase_all > 0 ? increase_near / increase_all : 0; }
+};
+
+StrokeEffect measure(const Image &before, const Image &after, const std::vector<Vec2f> &pts,
+                     Float radius) {
+    StrokeEffect e;
+    int core = 0;
+    for (int y = 0; y < before.height(); ++y)
+        for (int x = 0; x < before.width(); ++x) {
+            double b = luminance(before.rgb(x, y)), a = luminance(after.rgb(x, y));
+            Float d = distance_to(pts, x, y);
+            if (d <= 0.5f * radius) {
+                e.core_before += b;
+                e.core_after += a;
+                ++core;
+            }
+            double inc = std::max(0.0, a - b);
+            e.increase_all += inc;
+            if (d <= radius + 2.f) e.increase_near += inc;
+        }
+    e.core_before /= std::max(core, 1);
+    e.core_after /= std::max(core, 1);
+    return e;
+}
+
+/// Angle between two lines (degrees), in double precision (acos of a float dot product
+/// cannot resolve angles below ~0.02°).
+double line_angle(const Vec3f &a, const Vec3f &b) {
+    glm::dvec3 x(a), y(b);
+    double c = std::abs(glm::dot(x, y)), s = glm::length(glm::cross(x, y));
+    return std::atan2(s, c) * 180.0 / 3.14159265358979323846;
+}
+
+TEST(TextureField, ThinStrokeOnACoarseMesh) {
+    constexpr int kW = 256, kH = 256;
+    const std::vector<Vec2f> pts = {Vec2f(150, 120), Vec2f(200, 132)};
+    const Float radius = 2.5f;  // a 5-pixel-wide highlight stroke
+    const Camera cam = plane_camera();
+    const StrokeFile file = one_view(cam, kW, kH, {line(Tool::Highlight, pts, radius)});
+    auto run = [&](int quads, const FieldChoice &choice) {
+        Scene s = plane_scene(quads);
+        apply_field_choice(s, choice);
+        Image before = specular(s, cam, kW, kH);
+        std::vector<StrokeReport> rep = sculpt(s, file);
+        Image after = specular(s, cam, kW, kH);
+        StrokeEffect e = measure(before, after, pts, radius);
+        std::printf("[ thin stroke ] %d quads, %s field: %zu vertices, %zu texels touched; core "
+                    "specular %.5f -> %.5f (x%.1f), %.1f %% of the increase within r + 2 px\n",
+                    quads * quads, choice.mode == FieldChoice::Mode::Texture ? "texture" : "vertex",
+                    rep[0].vertices_touched, rep[0].texels_touched, e.core_before, e.core_after,
+                    e.ratio(), 100 * e.share_near());
+        return e;
+    };
+    FieldChoice vertex, texture;
+    vertex.mode = FieldChoice::Mode::Vertex;
+    texture.mode = FieldChoice::Mode::Texture;
+    texture.size = 1024;
+    StrokeEffect coarse = run(2, vertex), dense = run(256, vertex), tex = run(2, texture);
+    EXPECT_LT(coarse.ratio(), 1.5) << "a 9-vertex plane cannot hold a 5-px stroke";
+    EXPECT_GE(dense.ratio(), 10.0) << "the dense reference";
+    EXPECT_GE(tex.ratio(), 10.0);
+    EXPECT_GE(tex.ratio(), 0.5 * dense.ratio());
+    EXPECT_GE(tex.share_near(), 0.9);
+}
+
+TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
+    constexpr int kW = 192, kH = 192;
+    const Camera cam = plane_camera();
+    std::vector<Stroke> strokes = {
+        line(Tool::Highlight, {Vec2f(60, 80), Vec2f(140, 100)}, 12.f),
+        line(Tool::Comb, {Vec2f(50, 120), Vec2f(150, 90)}, 10.f),
+        line(Tool::Smooth, {Vec2f(70, 90), Vec2f(130, 110)}, 14.f),
+        line(Tool::Suppress, {Vec2f(100, 60), Vec2f(110, 140)}, 6.f),
+        line(Tool::Erase, {Vec2f(90, 100)}, 8.f, 0.3f)};
+    Stroke st = line(Tool::Strength, {Vec2f(80, 70), Vec2f(120, 75)}, 9.f);
+    st.value = 0.3f;
+    strokes.push_back(st);
+    const StrokeFile file = one_view(cam, kW, kH, strokes);
+    FieldChoice texture;
+    texture.mode = FieldChoice::Mode::Texture;
+    texture.size = 512;
+    Scene a = plane_scene(4), b = plane_scene(4), c = plane_scene(4);
+    for (Scene *s : {&a, &b, &c}) apply_field_choice(*s, texture);
+    sculpt(a, file, 1);
+    sculpt(b, file, 2);
+    sculpt(c, file, 2);
+    const TextureField &fa = a.meshes[0].texture_field, &fb = b.meshes[0].texture_field,
+                       &fc = c.meshes[0].texture_field;
+    ASSERT_EQ(fa.texels.size(), fb.texels.size());
+    size_t changed = 0;
+    for (size_t i = 0; i < fa.texels.size(); ++i)
+        changed += std::memcmp(&fa.texels[i], &fa.loaded[i], sizeof(Vec3f)) != 0;
+    EXPECT_GT(changed, 1000u);
+    EXPECT_EQ(std::memcmp(fa.texels.data(), fb.texels.data(), fa.texels.size() * sizeof(Vec3f)), 0);
+    EXPECT_EQ(std::memcmp(fb.texels.data(), fc.texels.data(), fb.texels.size() * sizeof(Vec3f)), 0);
+}
+
+TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
+    MICROSCULPT_REQUIRE_SHARED_DATA();
+    const std::string glb = test::shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb");
+    Scene s = load_gltf(glb);
+    s.lights.push_back(Light::directional(glm::normalize(Vec3f(0.3f, 0.4f, 1.f)), Color3f(3.f)));
+    int mi = -1;
+    for (size_t i = 0; i < s.meshes.size(); ++i)
+        if (s.meshes[i].field_kind() == FieldKind::Texture) mi = int(i);
+    ASSERT_GE(mi, 0) << "the disc test loads with a texture field";
+    const TextureField original = s.meshes[size_t(mi)].texture_field;
+    // Its texels are the KHR texture's, value for value (khr_texel_to_field of each).
+    ASSERT_TRUE(original.source);
+    EXPECT_EQ(original.width, original.source->width());
+    for (int k = 0; k < 1000; ++k) {
+        int x = (k * 7919) % original.width, y = (k * 104729) % original.height;
+        Vec3f want = khr_texel_to_field(original.source->rgb(x, y));
+        ASSERT_EQ(std::memcmp(&want, &original.texels[original.index(x, y)], sizeof(Vec3f)), 0);
+    }
+    Bounds3f b = s.bounds();
+    const Camera cam = Camera::look_at(Vec3f(b.center().x, b.center().y, 8.f), b.center(),
+                                       Vec3f(0, 1, 0), radians(45));
+    const std::vector<Vec2f> pts = {Vec2f(100, 60), Vec2f(130, 70)};
+    std::vector<StrokeReport> rep =
+        sculpt(s, one_view(cam, 256, 128, {line(Tool::Highlight, pts, 6.f)}));
+    const TextureField &edited = s.meshes[size_t(mi)].texture_field;
+    std::vector<uint8_t> changed(edited.texels.size(), 0);
+    size_t n_changed = 0;
+    for (size_t i = 0; i < edited.texels.size(); ++i) {
+        changed[i] = std::memcmp(&edited.texels[i], &original.texels[i], sizeof(Vec3f)) != 0;
+        n_changed += changed[i];
+    }
+    size_t touched = 0;
+    for (const StrokeReport &r : rep) touched += r.texels_touched;
+    std::printf("[ khronos local ] %zu texels touched, %zu changed of %zu\n", touched, n_changed,
+                edited.texels.size());
+    ASSERT_GT(n_changed, 50u);
+    EXPECT_LE(n_changed, touched);
+
+    test::TempDir dir("texfield");
+    save_gltf(s, dir.file("edited.gltf"));
+    Scene back = load_gltf(dir.file("edited.gltf"));
+    const TextureField &rf = back.meshes[size_t(mi)].texture_field;
+    ASSERT_EQ(rf.texels.size(), edited.texels.size());
+    size_t differ_outside = 0;
+    double worst_inside = 0;
+    for (size_t i = 0; i < rf.texels.size(); ++i) {
+        if (!changed[i]) {
+            differ_outside += std::memcmp(&rf.texels[i], &original.texels[i], sizeof(Vec3f)) != 0;
+            continue;
+        }
+        Vec2f d0 = field_texel_direction(edited.texels[i]), d1 = field_texel_direction(rf.texels[i]);
+        worst_inside = std::max(worst_inside, line_angle(Vec3f(d0, 0), Vec3f(d1, 0)));
+        EXPECT_NEAR(rf.texels[i].z, edited.texels[i].z, 1e-4f);
+    }
+    std::printf("[ khronos local ] reloaded: %zu texels outside the stroke differ; edited "
+                "texels within %.4f deg\n", differ_outside, worst_inside);
+    EXPECT_EQ(differ_outside, 0u);
+    EXPECT_LT(worst_inside, 0.02);  // 16-bit PNG precision (8-bit texels would be ~0.2°)
+
+    // Erase at weight 1 over the same footprint restores the loaded texels bit for bit.
+    sculpt(s, one_view(cam, 256, 128, {line(Tool::Erase, pts, 6.f, 1.f)}));
+    EXPECT_EQ(std::memcmp(s.meshes[size_t(mi)].texture_field.texels.data(), original.texels.data(),
+                          original.texels.size() * sizeof(Vec3f)),
+              0);
+}
+
+TEST(TextureField, AgreesWithTheVertexFieldOnTheBevySphere) {
+    MICROSCULPT_REQUIRE_SHARED_DATA();
+    const std::string path = test::shared_data_path("gltf/Sphere/sphere.gltf");
+    auto load = [&](FieldChoice::Mode mode) {
+        Scene s = load_gltf(path);
+        for (Material &m : s.materials) m = brushed(0.3f, 0.9f);
+        if (s.materials.empty()) s.materials.push_back(brushed(0.3f, 0.9f));
+        for (Mesh &m : s.meshes) m.material = 0;
+        s.lights.push_back(Light::point(Vec3f(2.f, 2.f, 3.f), Color3f(20.f)));
+        FieldChoice c;
+        c.mode = mode;
+        c.size = 1024;
+        apply_field_choice(s, c);
+        return s;
+    };
+    Scene v = load(FieldChoice::Mode::Vertex), t = load(FieldChoice::Mode::Texture);
+    ASSERT_EQ(t.meshes[0].field_kind(), FieldKind::Texture);
+    ASSERT_EQ(v.meshes[0].field_kind(), FieldKind::Vertex);
+    Bounds3f b = v.bounds();
+    const Camera cam = Camera::look_at(b.center() + Vec3f(0, 0, 3.5f * glm::length(b.diagonal()) / 2),
+                                       b.center(), Vec3f(0, 1, 0), radians(35));
+    Stroke all;
+    all.tool = Tool::AlignAll;
+    all.light.kind = StrokeLight::Kind::Index;
+    all.light.index = 0;
+    const StrokeFile file = one_view(cam, 128, 128, {all});
+    sculpt(v, file);
+    sculpt(t, file);
+    auto mean = [](const Image &img) {
+        double s = 0;
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x) s += luminance(img.rgb(x, y));
+        return s / (img.width() * img.height());
+    };
+    double mv = mean(specular(v, cam, 128, 128)), mt = mean(specular(t, cam, 128, 128));
+    std::printf("[ bevy sphere ] align_all mean specular: vertex %.5f, texture %.5f (%.2f %%)\n",
+                mv, mt, 100 * std::abs(mt - mv) / mv);
+    EXPECT_NEAR(mt, mv, 0.02 * mv);
+}
+
+TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
+    // The same strokes on a dense sphere's vertex field and on its texture field; both
+    // baked at 512² (khr): median line angle between the two < 1°.
+    auto scene = [](FieldChoice::Mode mode) {
+        Scene s;
+        s.meshes.push_back(make_uv_sphere(1.f, 160, 320));
+        s.meshes[0].material = 0;
+        s.materials.push_back(brushed());
+        s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+        s.lights.push_back(Light::point(Vec3f(-2.f, 2.5f, 4.f), Color3f(25.f)));
+        FieldChoice c;
+        c.mode = mode;
+        c.size = 1024;
+        apply_field_choice(s, c);
+        return s;
+    };
+    Scene v = scene(FieldChoice::Mode::Vertex), t = scene(FieldChoice::Mode::Texture);
+    const Camera cam =
+        Camera::look_at(Vec3f(0, 0, 4), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
+    Stroke all;
+    all.tool = Tool::AlignAll;
+    all.light.kind = StrokeLight::Kind::Index;
+    all.light.index = 0;
+    const StrokeFile file = one_view(cam, 128, 128,
+                                     {all, line(Tool::Comb, {Vec2f(40, 64), Vec2f(90, 50)}, 14.f)});
+    sculpt(v, file);
+    sculpt(t, file);
+    BakeOptions o;
+    o.size = 512;
+    o.padding = 0;
+    BakeResult bv = bake_tangent_map(v, 0, o), bt = bake_tangent_map(t, 0, o);
+    const BakedTile &tv = bv.tiles.front(), &tt = bt.tiles.front();
+    std::vector<double> errors;
+    for (int y = 0; y < 512; ++y)
+        for (int x = 0; x < 512; ++x) {
+            size_t i = size_t(y) * 512 + size_t(x);
+            if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
+            Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
+            errors.push_back(line_angle(Vec3f(2 * a.x - 1, 2 * a.y - 1, 0),
+                                        Vec3f(2 * c.x - 1, 2 * c.y - 1, 0)));
+        }
+    ASSERT_GT(errors.size(), 100000u);
+    std::sort(errors.begin(), errors.end());
+    std::printf("[ bake ] texture vs vertex field: %zu texels, median %.3f deg, p90 %.3f deg\n",
+                errors.size(), errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
+    EXPECT_LT(errors[errors.size() / 2], 1.0);
+}
+
+}  // namespace
+}  // namespace microsculpt
