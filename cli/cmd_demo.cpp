@@ -16,6 +16,7 @@
 #include "core/brush.h"
 #include "core/demo_scene.h"
 #include "core/error.h"
+#include "core/field_setup.h"
 #include "core/gltf_export.h"
 #include "core/gltf_io.h"
 #include "core/image_io.h"
@@ -109,6 +110,10 @@ int run_demo(const DemoArgs &a) {
     const std::string strokes_path = out("strokes.json");
     write_text(strokes_path, kDemoStrokes);
     StrokeFile strokes = parse_strokes(kDemoStrokes, strokes_path, a.out_dir);
+    resolve_strokes(&strokes, scene);
+    // Where the fields live, as `sculpt` chooses by default (DESIGN §3): the demo meshes
+    // have non-overlapping UVs, so they are edited as 1024² texture fields.
+    apply_field_choice(scene, FieldChoice());
     BrushView queries(scene);
     BrushOptions bo;
     bo.threads = a.threads;

@@ -187,7 +187,9 @@ def test_demo_embeds_the_scene_stroke_file(exe, tmp_path):
     embedded = json.loads((out / "strokes.json").read_text())
     source = json.loads((ROOT / "scenes" / "demo" / "strokes.json").read_text())
     assert embedded == source
-    assert r.stdout.count("vertices touched") == len(source["views"][0]["strokes"])
+    # The demo meshes are edited as texture fields (DESIGN §3 default): every stroke edits
+    # texels.
+    assert r.stdout.count("texels touched") == len(source["views"][0]["strokes"])
     # The side-by-side image is twice as wide as one render (PNG IHDR width, height).
     header = (out / "before_after.png").read_bytes()[16:24]
     assert struct.unpack(">II", header) == (128, 36)
