@@ -1,38 +1,44 @@
 // core/brush.h — the brush engine: replays stroke files on a scene's direction field
 // (DESIGN §3, §5; Raymond et al. 2012, "MicroSculpt").
 //
-// The engine works per view. A ViewProjection maps world points to the view's pixels
-// (origin top-left, y down) and gives the eye each point is seen from; CameraProjection
-// is the pinhole camera of a stroke view, tests may pass an orthographic one. When a view
-// starts, every welded vertex of every instance (seam copies are edited as one point, see
-// core/line_field.h) is projected once; those that land inside the image and FACE the eye
-// (vertex normal · (eye − p) > 0) are bucketed into a screen-space grid. A stamp then
-// visits only the grid cells under its footprint, so its cost follows the vertices under
-// the footprint, not the mesh size. A vertex is touched when it lies inside the footprint,
-// faces the eye and is VISIBLE: nothing lies on the segment from the eye to it, answered
-// by SceneQueries::occluded (Embree in the tracer; computed once per vertex and view, on
-// first use, in batches). Its weight is strength × pressure × falloff(r/radius, hardness)
-// (a mask stroke: strength × mask value at the vertex's pixel; align_all: strength).
-// Tools (target line, then u ← blend_direction(u, target, n, weight), core/line_field.h):
+// The engine works per view over FIELD SAMPLES (DESIGN §5): a vertex-field mesh's samples
+// are its welded vertices (seam copies are edited as one point, see core/line_field.h), a
+// texture-field mesh's are its texel centres mapped once to surface points
+// (core/uv_raster.h, each with its own point, normal — normal map included — and frame).
+// A ViewProjection maps world points to the view's pixels (origin top-left, y down) and
+// gives the eye each point is seen from; CameraProjection is the pinhole camera of a
+// stroke view, tests may pass an orthographic one. When a view starts, every sample of
+// every instance is projected once; those that land inside the image and FACE the eye
+// (normal · (eye − p) > 0) are bucketed into a screen-space grid. A stamp then visits only
+// the grid cells under its footprint, so its cost follows the samples under the
+// footprint, not the mesh or texture size. A sample is touched when it lies inside the
+// footprint, faces the eye and is VISIBLE: nothing lies on the segment from the eye to it,
+// answered by SceneQueries::occluded (Embree in the tracer; computed once per sample and
+// view, on first use, in batches). Its weight is strength × pressure × falloff(r/radius,
+// hardness) (a mask stroke: strength × mask value at the sample's pixel; align_all:
+// strength). One stamping path serves both kinds; only reading and writing a sample's
+// field differs.
+// Tools (target line in world space, then the sample's direction is turned toward it by
+// the weight on the doubled angle — core/line_field.h blend_direction for vertices, the
+// same rule on the texel's texture-space doubled angle for texels):
 //   highlight  u* = normalize(n × h), h = normalize(wi + wo), wi toward the stroke's light
-//   align_all  the same for every visible vertex of the view (one stamp)
+//   align_all  the same for every visible sample of the view (one stamp)
 //   suppress   u* turned 90° about n (hides that light's highlight)
 //   comb       the stroke's own direction carried onto the surface: the tangent whose
 //              screen image runs along the stroke segment (via the projection's Jacobian)
-//   smooth     the 1-ring line-field average (Gauss–Seidel in the stamp's vertex order)
+//   smooth     the line-field average of the vertex 1-ring, or of the texel's mapped 3×3
+//              neighbours in its chart (Gauss–Seidel in the stamp's sample order)
 //   erase      the field as loaded (direction and strength; weight ≥ 1 restores them
 //              exactly)
 //   strength   the strength multiplier is painted toward `value` (linear blend)
 // Targets are computed in world space and carried to the mesh's local space by the inverse
 // of the instance's linear transform; blends happen in local space, where the field lives.
-// Lights: an index, a direction, "auto" (the light that contributes most to the first
-// non-empty stamp's region with the field as it is now, core/light_select.h, kept for the
-// stroke), "auto_each" (chosen so again at every stamp) or "brightest" (the light whose
-// aligned highlight would be brightest in the first stamp's region, kept for the stroke).
-// Every edited mesh gets field_edited = true.
-// Determinism: stamps are applied in order; within a stamp every vertex's update reads
-// only that vertex and the stamp (parallel over vertices with TBB), except smooth, which
-// sweeps the stamp's vertices serially in a fixed order. Visibility and light scores are
+// Lights: an index, a direction, "auto" / "brightest" (the dominant light of the first
+// stamp with a non-empty region, core/light_select.h, kept for the stroke) or "auto_each"
+// (chosen again at every stamp). Every edited mesh gets field_edited = true.
+// Determinism: stamps are applied in order; within a stamp every sample's update reads
+// only that sample and the stamp (parallel over samples with TBB), except smooth, which
+// sweeps the stamp's samples serially in a fixed order. Visibility and light scores are
 // pure functions of their inputs. So a replay gives the same field bits for any thread
 // count.
 #pragma once
