@@ -3,7 +3,9 @@
 // line per stroke, write the edited scene as glTF (core/gltf_export.h) and optionally render
 // it from the first view; and `microsculpt bench-brush`, the brush engine's throughput
 // (stamps/s of a 200-stamp stroke at radius 20 px in a 1024×1024 view on ~100k- and
-// ~1M-vertex spheres) and the time of one "auto" light choice under the studio map.
+// ~1M-vertex spheres, and on a 2048² texture field of a ~100k-triangle sphere, with its
+// one-time texel-to-surface mapping) and the time of one "auto" light choice under the
+// studio map.
 // Bad input (stroke file, scene, options, output paths) throws microsculpt::Error before
 // anything is written: exit 1, one line, no output file.
 #include <algorithm>
@@ -223,6 +225,43 @@ int run_bench_brush(const BenchBrushArgs &a) {
     std::printf("  stamp cost, 1M sphere / 100k sphere: %.2fx (footprints hold ~10x the "
                 "vertices); 1M scene / 100k sphere at equal footprints: %.2fx\n",
                 per_stamp[1] / per_stamp[0], per_stamp[2] / per_stamp[0]);
+
+    // (c) A texture field: 2048² texels on a ~100k-triangle sphere, mapped to the surface
+    //     once (the engine's construction), then the same stroke over texel samples.
+    {
+        Scene scene = bench_sphere(158);
+        FieldChoice tex;
+        tex.mode = FieldChoice::Mode::Texture;
+        tex.size = 2048;
+        auto t0 = std::chrono::steady_clock::now();
+        apply_field_choice(scene, tex);
+        double make_s = seconds_since(t0);
+        BrushView queries(scene);
+        BrushOptions o;
+        o.threads = a.threads;
+        t0 = std::chrono::steady_clock::now();
+        BrushEngine engine(scene, queries, o);
+        double map_s = seconds_since(t0);
+        CameraProjection proj(bench_view({}).camera, 1024, 1024);
+        std::vector<StrokeReport> r;
+        std::vector<double> times;
+        double view_s = 0;
+        for (int rep = 0; rep < 5; ++rep) {
+            t0 = std::chrono::steady_clock::now();
+            r = engine.apply_view(bench_view({bench_stroke(fixed)}), proj);
+            view_s = seconds_since(t0) - r[0].seconds;
+            times.push_back(r[0].seconds);
+        }
+        std::sort(times.begin(), times.end());
+        double per = times[2] / double(r[0].stamps);
+        std::printf("  %-29s %8zu triangles: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
+                    "%.0f texels/stamp; %.2fx the 100k-vertex stamp); setup: field from the "
+                    "vertices %.3f s, texel-to-surface mapping %.3f s, view grid %.3f s\n",
+                    "2048^2 texture field", scene.meshes[0].triangle_count(), r[0].stamps,
+                    times[2], 1.0 / per, 1e6 * per,
+                    double(r[0].footprint_vertices) / double(r[0].stamps), per / per_stamp[0],
+                    make_s, map_s, view_s);
+    }
 
     // One "auto" choice on the 1M-vertex sphere under the studio environment.
     Scene scene = bench_sphere(707);
