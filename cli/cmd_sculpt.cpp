@@ -164,6 +164,21 @@ Stroke bench_stroke(StrokeLight light) {
     return s;
 }
 
+/// The benchmark stroke replayed 5 times on fresh views (grid and visibility from
+/// scratch); the report of the median replay, *view_s the view set-up time of the last.
+StrokeReport time_stroke(BrushEngine &engine, const StrokeLight &light, double *view_s) {
+    CameraProjection proj(bench_view({}).camera, 1024, 1024);
+    std::vector<StrokeReport> reports;
+    for (int rep = 0; rep < 5; ++rep) {
+        auto t0 = std::chrono::steady_clock::now();
+        reports.push_back(engine.apply_view(bench_view({bench_stroke(light)}), proj)[0]);
+        *view_s = seconds_since(t0) - reports.back().seconds;
+    }
+    std::sort(reports.begin(), reports.end(),
+              [](const StrokeReport &x, const StrokeReport &y) { return x.seconds < y.seconds; });
+    return reports[2];
+}
+
 int run_bench_brush(const BenchBrushArgs &a) {
     int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
     std::printf("brush benchmark: 1024x1024 view, 200-stamp highlight stroke, radius 20 px, "
@@ -201,26 +216,14 @@ int run_bench_brush(const BenchBrushArgs &a) {
         o.threads = a.threads;
         BrushEngine engine(scene, queries, o);
         double setup_s = seconds_since(t0);
-        CameraProjection proj(bench_view({}).camera, 1024, 1024);
-        // The median of 5 replays (each a fresh view: grid and visibility from scratch).
-        std::vector<StrokeReport> r;
-        std::vector<double> times;
         double view_s = 0;
-        for (int rep = 0; rep < 5; ++rep) {
-            t0 = std::chrono::steady_clock::now();
-            r = engine.apply_view(bench_view({bench_stroke(fixed)}), proj);
-            view_s = seconds_since(t0) - r[0].seconds;
-            times.push_back(r[0].seconds);
-        }
-        std::sort(times.begin(), times.end());
-        r[0].seconds = times[2];
-        per_stamp[i] = r[0].seconds / double(r[0].stamps);
+        StrokeReport r = time_stroke(engine, fixed, &view_s);
+        per_stamp[i] = r.seconds / double(r.stamps);
         std::printf("  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
                     "%.0f vertices/stamp); setup: BVH %.3f s, welding %.3f s, view grid %.3f s\n",
-                    cases[i].label, vertices, r[0].stamps, r[0].seconds,
-                    double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp[i],
-                    double(r[0].footprint_vertices) / double(r[0].stamps), bvh_s, setup_s,
-                    view_s);
+                    cases[i].label, vertices, r.stamps, r.seconds, double(r.stamps) / r.seconds,
+                    1e6 * per_stamp[i], double(r.footprint_vertices) / double(r.stamps), bvh_s,
+                    setup_s, view_s);
     }
     std::printf("  stamp cost, 1M sphere / 100k sphere: %.2fx (footprints hold ~10x the "
                 "vertices); 1M scene / 100k sphere at equal footprints: %.2fx\n",
@@ -242,24 +245,15 @@ int run_bench_brush(const BenchBrushArgs &a) {
         t0 = std::chrono::steady_clock::now();
         BrushEngine engine(scene, queries, o);
         double map_s = seconds_since(t0);
-        CameraProjection proj(bench_view({}).camera, 1024, 1024);
-        std::vector<StrokeReport> r;
-        std::vector<double> times;
         double view_s = 0;
-        for (int rep = 0; rep < 5; ++rep) {
-            t0 = std::chrono::steady_clock::now();
-            r = engine.apply_view(bench_view({bench_stroke(fixed)}), proj);
-            view_s = seconds_since(t0) - r[0].seconds;
-            times.push_back(r[0].seconds);
-        }
-        std::sort(times.begin(), times.end());
-        double per = times[2] / double(r[0].stamps);
+        StrokeReport r = time_stroke(engine, fixed, &view_s);
+        double per = r.seconds / double(r.stamps);
         std::printf("  %-29s %8zu triangles: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
                     "%.0f texels/stamp; %.2fx the 100k-vertex stamp); setup: field from the "
                     "vertices %.3f s, texel-to-surface mapping %.3f s, view grid %.3f s\n",
-                    "2048^2 texture field", scene.meshes[0].triangle_count(), r[0].stamps,
-                    times[2], 1.0 / per, 1e6 * per,
-                    double(r[0].footprint_vertices) / double(r[0].stamps), per / per_stamp[0],
+                    "2048^2 texture field", scene.meshes[0].triangle_count(), r.stamps,
+                    r.seconds, 1.0 / per, 1e6 * per,
+                    double(r.footprint_vertices) / double(r.stamps), per / per_stamp[0],
                     make_s, map_s, view_s);
     }
 

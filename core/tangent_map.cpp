@@ -300,29 +300,6 @@ inline void resolve(const Accum &acc, bool object, Vec3f *v, Float *strength) {
     }
 }
 
-/// Barycentrics (of p0, p1, p2) of the point of the triangle nearest to q (2D).
-Vec3f nearest_barycentrics(const Vec2f &p0, const Vec2f &p1, const Vec2f &p2,
-                           const Vec2f &q) {
-    const Vec2f p[3] = {p0, p1, p2};
-    Float best = kInfinity;
-    Vec3f out(1, 0, 0);
-    for (int e = 0; e < 3; ++e) {
-        const Vec2f &a = p[e], &b = p[(e + 1) % 3];
-        Vec2f ab = b - a;
-        Float l2 = glm::dot(ab, ab);
-        Float t = l2 > 0 ? std::clamp(glm::dot(q - a, ab) / l2, 0.f, 1.f) : 0.f;
-        Vec2f c = a + t * ab;
-        Float d2 = glm::dot(q - c, q - c);
-        if (d2 < best) {
-            best = d2;
-            out = Vec3f(0.f);
-            out[e] = 1.f - t;
-            out[(e + 1) % 3] = t;
-        }
-    }
-    return out;
-}
-
 /// One placement of a triangle on a canvas: triangle index and integer UV shift.
 struct Placement {
     uint32_t tri;
@@ -644,7 +621,7 @@ class Baker {
                     }
                     if (any || acc.w > 0) continue;
                     // Conservative coverage: touched, no sample inside.
-                    Vec3f b = nearest_barycentrics(q[0], q[1], q[2], Vec2f(cx, cy));
+                    Vec3f b = nearest_point_barycentrics(q, Vec2f(cx, cy));
                     Vec3f v;
                     Float s;
                     evaluate(m_ev, td, b, &v, &s);
@@ -914,6 +891,17 @@ std::string mesh_label(const Mesh &m) {
     return "mesh '" + m.name + "'";
 }
 
+/// Runs f on `threads` TBB workers (0: all cores).
+template <typename F>
+void run_with_threads(int threads, F &&f) {
+    if (threads > 0) {
+        tbb::task_arena arena(threads);
+        arena.execute(f);
+    } else {
+        f();
+    }
+}
+
 /// Bakes a mesh whose field lives in a texture (DESIGN §6): the output texels are mapped
 /// to the surface (core/uv_raster.h, TEXCOORD_0 at the output size), the texture field
 /// is read there exactly as the renderer reads it — after a doubled-angle box filter to
@@ -1012,13 +1000,7 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (mesh.field_kind() == FieldKind::Texture &&
         opts.field_source == BakeFieldSource::AsRendered) {
         BakeResult result;
-        auto run = [&] { bake_texture_field(scene, mesh, opts, &result); };
-        if (opts.threads > 0) {
-            tbb::task_arena arena(opts.threads);
-            arena.execute(run);
-        } else {
-            run();
-        }
+        run_with_threads(opts.threads, [&] { bake_texture_field(scene, mesh, opts, &result); });
         result.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return result;
@@ -1114,12 +1096,7 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
             result.tiles.push_back(std::move(tile));
         }
     };
-    if (opts.threads > 0) {
-        tbb::task_arena arena(opts.threads);
-        arena.execute(run);
-    } else {
-        run();
-    }
+    run_with_threads(opts.threads, run);
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

@@ -10,11 +10,6 @@
 
 namespace microsculpt {
 
-namespace {
-
-constexpr uint32_t kNone = ~0u;
-
-/// Barycentrics (of p0, p1, p2) of the point of the triangle nearest to q.
 Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     Float best = kInfinity;
     Vec3f out(1, 0, 0);
@@ -34,6 +29,10 @@ Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     }
     return out;
 }
+
+namespace {
+
+constexpr uint32_t kNone = ~0u;
 
 /// Calls f(texel, triangle, inside, barycentrics, corners, centre) for every texel whose
 /// centre a placement of a triangle covers (inside: barycentrics of the centre) or whose

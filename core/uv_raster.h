@@ -45,6 +45,9 @@ struct UvOverlap {
 UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
                              const std::vector<uint32_t> &indices, int resolution = 256);
 
+/// Barycentrics (of p[0], p[1], p[2]) of the point of the triangle nearest to q (2D).
+Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q);
+
 /// Chart id of every triangle (triangles sharing a vertex index share a chart).
 std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,
                                       size_t vertex_count);
