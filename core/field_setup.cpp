@@ -22,6 +22,15 @@ bool has_uvs(const Mesh &m) {
     return m.uv0.size() == m.vertex_count() && m.vertex_count() > 0;
 }
 
+/// True when some triangle's uv centroid lies outside the 0–1 square (UDIM layouts).
+bool spans_udim_tiles(const Mesh &m) {
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
+        if (!(c.x >= 0 && c.x <= 1 && c.y >= 0 && c.y <= 1)) return true;
+    }
+    return false;
+}
+
 /// The size of a KHR anisotropy texture the mesh was loaded with (0: none).
 int khr_texture_size(const Mesh &m) {
     return m.texture_field.empty() ? 0 : std::max(m.texture_field.width, m.texture_field.height);
@@ -95,6 +104,13 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     }
     if (!has_uvs(m)) {
         p.reason = "no TEXCOORD_0";
+        return p;
+    }
+    if (khr == 0 && spans_udim_tiles(m)) {
+        // A texture field is one tile addressed like a KHR texture (REPEAT): charts in
+        // other UDIM tiles would share its texels.
+        p.reason = "uvs span several UDIM tiles";
+        p.overlap_forced_vertex = true;
         return p;
     }
     if (khr == 0 && p.overlap.fraction() > kOverlapTolerance) {

@@ -4,8 +4,8 @@
 // Choices: `vertex` (one direction and strength per vertex), `texture[:SIZE]` (a
 // SIZE × SIZE TextureField), or the default: a texture field for a mesh with TEXCOORD_0
 // whose uv charts do not overlap — of its KHR anisotropy texture's size when it has one,
-// else 1024 — and a vertex field otherwise, with one warning when overlapping uvs forced
-// it. UVs overlap when more than 0.1 % of the uv area the mesh covers (modulo 1, measured
+// else 1024 — and a vertex field otherwise, with one warning when overlapping uvs (or uvs
+// spread over several UDIM tiles: a texture field is a single tile) forced it. UVs overlap when more than 0.1 % of the uv area the mesh covers (modulo 1, measured
 // at the centres of a 256² grid) is covered twice (mirrored or stacked charts).
 // Moving a field keeps what it holds:
 //  - vertex → texture: the vertex field baked into the texture by the baker

@@ -260,3 +260,16 @@ def test_texture_field_needs_uvs(exe, tmp_path):
     # Without --field the mesh simply keeps a vertex field.
     info = run(exe, "info", scene)
     assert "field: vertex, 25 vertices (no TEXCOORD_0)" in info.stdout, info.stdout
+
+
+def test_udim_and_overlapping_uvs_keep_a_vertex_field(exe, tmp_path):
+    positions, normals, uvs, indices = grid_arrays(4)
+    # The right half of the grid in UDIM tile 1002.
+    udim = [(u + 1.0, v) if u > 0.5 else (u, v) for u, v in uvs]
+    info = run(exe, "info", write_gltf(tmp_path / "udim.gltf", positions, normals, udim, indices))
+    assert "field: vertex, 25 vertices (uvs span several UDIM tiles)" in info.stdout, info.stdout
+    # Every quad mapped onto the whole uv square: the charts overlap.
+    stacked = [((j % 2) * 1.0, (i % 2) * 1.0) for i in range(5) for j in range(5)]
+    info = run(exe, "info", write_gltf(tmp_path / "stack.gltf", positions, normals, stacked,
+                                       indices))
+    assert "field: vertex, 25 vertices (overlapping uvs" in info.stdout, info.stdout
