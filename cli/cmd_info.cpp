@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "core/area_light.h"
 #include "core/gltf_io.h"
 
 namespace microsculpt::cli {
@@ -46,6 +47,22 @@ int run_info(const std::string &path) {
         std::printf("  light %zu '%s': %s, intensity (%g %g %g)\n", i, l.name.c_str(),
                     light_type(l.type), l.intensity.x, l.intensity.y, l.intensity.z);
     }
+    // Area lights: the emissive triangles, grouped by instance, with their power
+    // (luminance flux, the figure light selection uses).
+    const std::vector<InstanceGeometry> geometry = build_world_geometry(scene);
+    const AreaLights area(scene, geometry);
+    std::vector<size_t> count(scene.instances.size(), 0);
+    std::vector<double> power(scene.instances.size(), 0.0);
+    for (const AreaLight &l : area.lights()) {
+        ++count[size_t(l.instance)];
+        power[size_t(l.instance)] += l.power;
+    }
+    for (size_t i = 0; i < count.size(); ++i)
+        if (count[i])
+            std::printf("  area light: instance %zu (mesh '%s'), %zu emissive triangles, "
+                        "power %g\n",
+                        i, scene.meshes[size_t(scene.instances[i].mesh)].name.c_str(), count[i],
+                        power[i]);
     for (const Camera &c : scene.cameras)
         std::printf("  camera '%s': eye (%g %g %g), yfov %g deg\n", c.name.c_str(), c.eye.x,
                     c.eye.y, c.eye.z, degrees(c.yfov));

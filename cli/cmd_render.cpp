@@ -91,7 +91,8 @@ void register_render(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");
     sub->add_option("--sampler", args->sampler, "sobol (default) or independent");
     sub->add_option("--env-strategy", args->env_strategy,
-                    "environment estimator: mis (default), light or bsdf");
+                    "estimator for the environment and emissive triangles: mis "
+                    "(default), light or bsdf");
     sub->add_option("--exposure", args->exposure, "exposure in stops for PNG/JPEG output");
     sub->add_flag("--stats", args->stats, "print rays, Mrays/s, samples/s and time");
     sub->add_option("-o,--output", args->output, "output image (.exr, .png, .jpg)")->required();

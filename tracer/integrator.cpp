@@ -16,6 +16,7 @@ struct PathState {
     Color3f spec_weight{0.f};  ///< share of throughput that left vertex 0 specularly
     Color3f L{0.f}, L_spec{0.f};
     Float prev_pdf = 0;        ///< BSDF pdf of the ray that reached this vertex
+    Vec3f prev_p{0.f};         ///< the vertex that ray left (for area-light pdfs)
 };
 
 struct ShadowRay {
@@ -36,6 +37,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                  TileAccumulator *acc, RenderStats *stats) {
     const RenderOptions &opts = ctx.opts;
     const EnvironmentMap *env = ctx.scene.environment.get();
+    const AreaLights &area = ctx.area_lights;
+    const LightSampler &lights = ctx.light_sampler;
     const int tw = x1 - x0, th = y1 - y0, n = tw * th;
     const bool want_aovs = !opts.aovs.empty();
     acc->x0 = x0;
@@ -108,7 +111,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                             if (opts.env_strategy == EnvStrategy::LightOnly)
                                 w = 0.f;
                             else if (opts.env_strategy == EnvStrategy::Mis)
-                                w = power_heuristic(1, path.prev_pdf, 1, env_pdf);
+                                w = power_heuristic(1, path.prev_pdf, 1,
+                                                    lights.pmf_environment() * env_pdf);
                         }
                         Color3f c = path.throughput * Le * w;
                         if (is_finite(c)) {
@@ -132,8 +136,25 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     if (s == 0) acc->id[k] = Vec2i(si.mesh, si.primitive);
                 }
                 if (!is_black(si.emission)) {
-                    path.L += path.throughput * si.emission;
-                    path.L_spec += path.spec_weight * si.emission;
+                    // An emissive triangle (one-sided unless doubleSided): weight 1 when
+                    // seen from the camera or when NEE could not have picked it, else
+                    // MIS against the light-sampling density from the previous vertex.
+                    const int li = area.light_index(q.instance, q.primitive);
+                    Float w = 1.f;
+                    if (li >= 0 && !area.emits_toward(size_t(li), si.wo)) {
+                        w = 0.f;
+                    } else if (li >= 0 && depth > 0) {
+                        const Float light_pdf =
+                            lights.pmf_area(li) * area.pdf(size_t(li), path.prev_p, si.p);
+                        if (opts.env_strategy == EnvStrategy::LightOnly)
+                            w = light_pdf > 0 ? 0.f : 1.f;
+                        else if (opts.env_strategy == EnvStrategy::Mis)
+                            w = power_heuristic(1, path.prev_pdf, 1, light_pdf);
+                    }
+                    if (w > 0) {
+                        path.L += path.throughput * si.emission * w;
+                        path.L_spec += path.spec_weight * si.emission * w;
+                    }
                 }
                 if (depth >= opts.max_depth) continue;
 
@@ -144,6 +165,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 const Float u_lobe = sampler.get_1d();
                 const Vec2f u_dir = sampler.get_2d();
                 const Float u_rr = sampler.get_1d();
+                const Float u_light = sampler.get_1d();
 
                 // Adds a shadow ray for light arriving along wi with incident radiance-like
                 // Li and strategy weight w / pdf folded into `scale`.
@@ -168,19 +190,29 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     shadows.push_back(sr);
                 };
 
-                // Next-event estimation: the environment.
-                if (env && opts.env_strategy != EnvStrategy::BsdfOnly) {
-                    if (auto es = env->sample(u_env)) {
-                        Float w = 1.f;
-                        if (opts.env_strategy == EnvStrategy::Mis)
-                            w = power_heuristic(1, es->pdf, 1, bsdf.pdf(wo, es->wi));
-                        if (w > 0) add_light(es->wi, es->L, w / es->pdf, kInfinity);
+                // Next-event estimation: one light chosen by power (punctual, environment
+                // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
+                if (auto sl = lights.sample(u_light)) {
+                    auto mis = [&](Float light_pdf, const Vec3f &wi) {
+                        return opts.env_strategy == EnvStrategy::Mis
+                                   ? power_heuristic(1, light_pdf, 1, bsdf.pdf(wo, wi))
+                                   : 1.f;
+                    };
+                    if (sl->kind == LightKind::Punctual) {
+                        if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
+                            add_light(ls->wi, ls->Li, 1.f / sl->pmf, ls->dist);
+                    } else if (sl->kind == LightKind::Environment) {
+                        if (auto es = env->sample(u_env)) {
+                            const Float pdf = sl->pmf * es->pdf;
+                            const Float w = mis(pdf, es->wi);
+                            if (w > 0) add_light(es->wi, es->L, w / pdf, kInfinity);
+                        }
+                    } else if (auto as = area.sample(size_t(sl->index), si.p, u_env)) {
+                        const Float pdf = sl->pmf * as->pdf;
+                        const Float w = mis(pdf, as->wi);
+                        if (w > 0) add_light(as->wi, as->Le, w / pdf, as->dist);
                     }
                 }
-                // Next-event estimation: every punctual light (deltas, weight 1).
-                for (const Light &light : ctx.scene.lights)
-                    if (auto ls = sample_light(light, si.p))
-                        add_light(ls->wi, ls->Li, 1.f, ls->dist);
 
                 // BSDF sampling for the continuation.
                 auto bs = bsdf.sample(wo, u_lobe, u_dir);
@@ -194,6 +226,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     path.spec_weight *= weight;
                 path.throughput *= weight;
                 path.prev_pdf = bs->pdf;
+                path.prev_p = si.p;
                 if (depth + 1 >= kRouletteDepth) {
                     Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
                     if (u_rr < q_rr) continue;

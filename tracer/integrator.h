@@ -6,19 +6,27 @@
 // shadow rays as one array, repeat with the surviving paths. Ray generation, intersection
 // and shading are separate loops over arrays, so intersection can use packet/stream calls
 // without changing the shading code (DESIGN §7).
-// Estimator: NEE + BSDF sampling combined with the power heuristic for the environment;
-// punctual lights are deltas (NEE only); emissive surfaces are found by BSDF sampling
-// only (weight 1). Russian roulette from the fourth vertex on (q = max(0.05, 1 −
+// Estimator: at each vertex, next-event estimation toward ONE light picked by power from
+// all of them (core/light_sampler.h: punctual, environment, emissive triangles) plus BSDF
+// sampling for the continuation; the environment and emissive triangles found by either
+// strategy are combined with the power heuristic (the light pdf includes the selection
+// pmf), punctual lights are deltas (NEE only, weight 1/pmf). Emissive triangles emit from
+// their front face only unless doubleSided (core/area_light.h); seen from the camera they
+// count with weight 1. Russian roulette from the fourth vertex on (q = max(0.05, 1 −
 // max throughput)). max_depth counts surface vertices: 1 = direct lighting only.
+// RenderOptions::env_strategy applies to the environment and the emissive triangles.
 // Sampler dimensions per sample: 0–1 pixel position, then 7 per vertex d starting at
-// 2 + 7d: environment 2D, lobe 1D, direction 2D, roulette 1D, spare 1D.
+// 2 + 7d: light point / environment 2D, lobe 1D, direction 2D, roulette 1D, light
+// choice 1D.
 #pragma once
 
 #include <vector>
 
+#include "core/area_light.h"
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/interaction.h"
+#include "core/light_sampler.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
 
@@ -30,6 +38,8 @@ struct TracerContext {
     const EmbreeScene &bvh;
     const Camera &camera;
     const RenderOptions &opts;
+    const AreaLights &area_lights;
+    const LightSampler &light_sampler;
 };
 
 /// Per-pixel sums of one tile (row-major over the tile).

@@ -71,6 +71,17 @@ void check_options(const RenderOptions &o, CropWindow *crop) {
                     std::to_string(o.height) + " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
 }
 
+/// Radius of the bounding sphere of the world geometry (1 for an empty scene), which
+/// scales the power of distant lights.
+Float scene_radius(const std::vector<InstanceGeometry> &geometry) {
+    Bounds3f b;
+    for (const InstanceGeometry &g : geometry)
+        for (const Vec3f &p : g.positions) b.expand(p);
+    if (b.empty()) return 1.f;
+    Float r = 0.5f * glm::length(b.diagonal());
+    return r > 0 && std::isfinite(r) ? r : 1.f;
+}
+
 }  // namespace
 
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts) {
@@ -85,7 +96,11 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
     const std::vector<InstanceGeometry> geometry = build_world_geometry(scene);
     std::unique_ptr<EmbreeScene> bvh;
     arena.execute([&] { bvh = std::make_unique<EmbreeScene>(scene, geometry); });
-    TracerContext ctx{scene, geometry, *bvh, camera, opts};
+    const AreaLights area_lights(scene, geometry);
+    const LightSampler light_sampler(scene, area_lights, scene_radius(geometry),
+                                     opts.env_strategy != EnvStrategy::BsdfOnly,
+                                     opts.env_strategy != EnvStrategy::BsdfOnly);
+    TracerContext ctx{scene, geometry, *bvh, camera, opts, area_lights, light_sampler};
     const double build_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

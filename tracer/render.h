@@ -37,9 +37,10 @@ const char *aov_name(Aov a);
 /// Parses "albedo,normal,..." (or "all"); throws Error on an unknown name.
 std::vector<Aov> parse_aov_list(const std::string &list);
 
-/// Which estimators light the environment: both with MIS (default), only environment
-/// sampling (next-event estimation), or only BSDF sampling. Punctual lights are always
-/// sampled directly (they are deltas). The three agree in expectation.
+/// Which estimators find the environment and the emissive triangles: both with MIS
+/// (default), only light sampling (next-event estimation), or only BSDF sampling.
+/// Punctual lights are always sampled directly (they are deltas), and an emissive
+/// triangle seen from the camera always counts. The three agree in expectation.
 enum class EnvStrategy { Mis, LightOnly, BsdfOnly };
 
 struct CropWindow {

@@ -135,6 +135,23 @@ def test_info(exe, tmp_path):
     assert "quad" in r.stdout and "4 vertices" in r.stdout and "cam" in r.stdout
 
 
+def test_info_lists_area_lights_with_power(exe, tmp_path):
+    # A 2×2 quad of radiance 0.5 × 4 (emissive strength): power π · 4 · 2 (one-sided).
+    material = {"emissiveFactor": [0.5, 0.5, 0.5],
+                "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}}}
+    scene = write_gltf(tmp_path / "softbox.gltf", *quad_arrays(), material=material,
+                       extensions_used=["KHR_materials_emissive_strength"])
+    r = run(exe, "info", scene)
+    assert r.returncode == 0, r.stderr
+    line = [l for l in r.stdout.splitlines() if "area light" in l]
+    assert len(line) == 1, r.stdout
+    assert "2 emissive triangles" in line[0]
+    power = float(line[0].split("power")[1])
+    assert abs(power - math.pi * 4 * 2) < 1e-3 * power
+    plain = run(exe, "info", write_gltf(tmp_path / "quad.gltf", *quad_arrays()))
+    assert "area light" not in plain.stdout
+
+
 def test_crop_matches_full_frame(exe, tmp_path):
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     full, crop = tmp_path / "full.exr", tmp_path / "crop.exr"

@@ -1,0 +1,55 @@
+// core/light_sampler.cpp — the power distribution over all lights (see light_sampler.h).
+#include "core/light_sampler.h"
+
+namespace microsculpt {
+
+Float punctual_light_power(const Light &light, Float scene_radius) {
+    const Float lum = std::max(luminance(light.intensity), 0.f);
+    switch (light.type) {
+    case LightType::Point: return 4.f * kPi * lum;
+    case LightType::Spot:
+        return 2.f * kPi * (1.f - 0.5f * (light.cos_inner + light.cos_outer)) * lum;
+    case LightType::Directional: return kPi * scene_radius * scene_radius * lum;
+    }
+    return 0;
+}
+
+LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float scene_radius,
+                           bool include_environment, bool include_area) {
+    for (const Light &l : scene.lights) m_power.push_back(punctual_light_power(l, scene_radius));
+    m_punctual = int(m_power.size());
+    if (scene.environment && include_environment) {
+        m_env_entry = int(m_power.size());
+        m_power.push_back(kPi * scene_radius * scene_radius * scene.environment->power());
+    }
+    if (include_area && !area.empty()) {
+        m_area_first = int(m_power.size());
+        for (const AreaLight &l : area.lights()) m_power.push_back(l.power);
+    }
+    for (Float &p : m_power)
+        if (!(p >= 0) || !std::isfinite(p)) p = 0;
+    m_count = m_power.size();
+    if (m_count) m_distribution = Distribution1D(m_power);
+}
+
+std::optional<SampledLight> LightSampler::sample(Float u) const {
+    if (m_count == 0) return std::nullopt;
+    Float pmf;
+    const int entry = m_distribution.sample_discrete(u, &pmf);
+    if (!(pmf > 0)) return std::nullopt;
+    SampledLight s;
+    s.pmf = pmf;
+    if (entry < m_punctual) {
+        s.kind = LightKind::Punctual;
+        s.index = entry;
+    } else if (entry == m_env_entry) {
+        s.kind = LightKind::Environment;
+        s.index = 0;
+    } else {
+        s.kind = LightKind::Area;
+        s.index = entry - m_area_first;
+    }
+    return s;
+}
+
+}  // namespace microsculpt

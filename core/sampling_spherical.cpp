@@ -1,0 +1,74 @@
+// core/sampling_spherical.cpp — Arvo's spherical-triangle sampling and the solid angle of a
+// triangle, in double precision (see sampling_spherical.h).
+#include "core/sampling_spherical.h"
+
+namespace microsculpt {
+
+namespace {
+
+using Vec3d = glm::dvec3;
+
+/// Unit vector from ref toward p; false when they coincide.
+bool unit_toward(const Vec3f &ref, const Vec3f &p, Vec3d *out) {
+    Vec3d d = Vec3d(p) - Vec3d(ref);
+    double len = glm::length(d);
+    if (!(len > 0)) return false;
+    *out = d / len;
+    return true;
+}
+
+/// The unit tangent at `from` (unit) of the great arc toward `to`; zero when degenerate.
+Vec3d arc_tangent(const Vec3d &from, const Vec3d &to) {
+    Vec3d t = to - glm::dot(to, from) * from;
+    double len = glm::length(t);
+    return len > 0 ? t / len : Vec3d(0.0);
+}
+
+double solid_angle(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
+    double num = std::abs(glm::dot(a, glm::cross(b, c)));
+    double den = 1.0 + glm::dot(a, b) + glm::dot(b, c) + glm::dot(c, a);
+    if (num == 0 && den >= 0) return 0;
+    return 2.0 * std::atan2(num, den);
+}
+
+}  // namespace
+
+Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
+                                     const Vec3f &p2) {
+    Vec3d a, b, c;
+    if (!unit_toward(ref, p0, &a) || !unit_toward(ref, p1, &b) || !unit_toward(ref, p2, &c))
+        return 0;
+    return Float(solid_angle(a, b, c));
+}
+
+std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0,
+                                               const Vec3f &p1, const Vec3f &p2, Vec2f u) {
+    Vec3d a, b, c;
+    if (!unit_toward(ref, p0, &a) || !unit_toward(ref, p1, &b) || !unit_toward(ref, p2, &c))
+        return std::nullopt;
+    const double area = solid_angle(a, b, c);
+    if (!(area > 0)) return std::nullopt;
+    // Interior angle at vertex a, between the arcs toward b and toward c.
+    const Vec3d tb = arc_tangent(a, b), tc = arc_tangent(a, c);
+    const double alpha = std::atan2(glm::length(glm::cross(tb, tc)), glm::dot(tb, tc));
+    const double sin_alpha = std::sin(alpha), cos_alpha = std::cos(alpha);
+
+    // First dimension: the sub-triangle a b c' of area u.x·Ω, c' on the arc from a to c.
+    const double sub = double(u.x) * area;
+    const double s = std::sin(sub - alpha), t = std::cos(sub - alpha);
+    const double uu = t - cos_alpha, vv = s + sin_alpha * glm::dot(a, b);
+    const double den = (vv * s + uu * t) * sin_alpha;
+    double q = den != 0 ? ((vv * t - uu * s) * cos_alpha - vv) / den : 1.0;
+    q = std::clamp(q, -1.0, 1.0);
+    const Vec3d c2 = q * a + std::sqrt(std::max(0.0, 1.0 - q * q)) * tc;
+
+    // Second dimension: uniform in cos of the arc from b toward c'.
+    double z = 1.0 - double(u.y) * (1.0 - glm::dot(c2, b));
+    z = std::clamp(z, -1.0, 1.0);
+    const Vec3d w = z * b + std::sqrt(std::max(0.0, 1.0 - z * z)) * arc_tangent(b, c2);
+    double len = glm::length(w);
+    if (!(len > 0)) return std::nullopt;
+    return Vec3f(w / len);
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,333 @@
+// tests/core/test_area_light.cpp — emissive triangles as lights (core/area_light.h), the
+// power distribution over all lights (core/light_sampler.h) and spherical-triangle
+// sampling (core/sampling_spherical.h): chi² of light selection + point sampling as
+// directions on the sphere against an independently written mixture pdf (ray–triangle
+// tests and Girard's angle-excess solid angle, not the code under test), the solid angle
+// against Girard's formula, the area-sampling pdf conversion through E[1/pdf] = Ω, the
+// power of every kind of light, sidedness, and textured radiance against
+// compute_interaction().
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "core/area_light.h"
+#include "core/light_sampler.h"
+#include "core/rng.h"
+#include "core/sampling_spherical.h"
+#include "stats/chi2.h"
+
+namespace microsculpt {
+namespace {
+
+using Vec3d = glm::dvec3;
+
+/// Solid angle by Girard's theorem: the spherical excess α + β + γ − π (double).
+double girard_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, const Vec3f &p2) {
+    Vec3d v[3] = {glm::normalize(Vec3d(p0) - Vec3d(ref)), glm::normalize(Vec3d(p1) - Vec3d(ref)),
+                  glm::normalize(Vec3d(p2) - Vec3d(ref))};
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) {
+        const Vec3d &a = v[k], &b = v[(k + 1) % 3], &c = v[(k + 2) % 3];
+        Vec3d tb = glm::normalize(b - glm::dot(a, b) * a), tc = glm::normalize(c - glm::dot(a, c) * a);
+        sum += std::acos(std::clamp(glm::dot(tb, tc), -1.0, 1.0));
+    }
+    return sum - M_PI;
+}
+
+/// Möller–Trumbore: distance along unit w from o to the triangle, or −1.
+double ray_triangle(const Vec3d &o, const Vec3d &w, const Vec3f &a, const Vec3f &b,
+                    const Vec3f &c) {
+    Vec3d e1 = Vec3d(b) - Vec3d(a), e2 = Vec3d(c) - Vec3d(a);
+    Vec3d pv = glm::cross(w, e2);
+    double det = glm::dot(e1, pv);
+    if (std::abs(det) < 1e-14) return -1;
+    Vec3d tv = o - Vec3d(a);
+    double u = glm::dot(tv, pv) / det;
+    if (u < 0 || u > 1) return -1;
+    Vec3d qv = glm::cross(tv, e1);
+    double v = glm::dot(w, qv) / det;
+    if (v < 0 || u + v > 1) return -1;
+    double t = glm::dot(e2, qv) / det;
+    return t > 0 ? t : -1;
+}
+
+Mesh triangle_mesh(const Vec3f &a, const Vec3f &b, const Vec3f &c) {
+    Mesh m;
+    m.positions = {a, b, c};
+    Vec3f n = glm::normalize(glm::cross(b - a, c - a));
+    m.normals = {n, n, n};
+    m.uv0 = {Vec2f(0, 0), Vec2f(1, 0), Vec2f(0, 1)};
+    m.direction.assign(3, glm::normalize(b - a));
+    m.strength.assign(3, 1.f);
+    m.indices = {0, 1, 2};
+    return m;
+}
+
+/// Adds an emissive triangle (its own mesh, material and instance) to s.
+void add_emitter(Scene &s, const Vec3f &a, const Vec3f &b, const Vec3f &c,
+                 const Color3f &radiance, bool two_sided) {
+    Material m;
+    m.emissive_factor = radiance;
+    m.double_sided = two_sided;
+    s.materials.push_back(m);
+    s.meshes.push_back(triangle_mesh(a, b, c));
+    s.meshes.back().material = int(s.materials.size()) - 1;
+    s.instances.push_back(Instance{int(s.meshes.size()) - 1, Mat4f(1.f), -1});
+}
+
+/// A small lat-long map brighter toward +Y.
+std::shared_ptr<EnvironmentMap> gradient_env() {
+    Image img(16, 8, 3);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 16; ++x)
+            img.set_rgb(x, y, Color3f(0.1f + 0.3f * (8 - y) / 8.f, 0.2f, 0.1f + 0.01f * x));
+    return std::make_shared<EnvironmentMap>(img);
+}
+
+/// Three triangles around the origin: one large above (facing it), one two-sided to the
+/// side, one below facing away (never lit toward the origin); plus a point light and a
+/// gradient environment.
+Scene mixture_scene() {
+    Scene s;
+    add_emitter(s, Vec3f(-1, 1, -1), Vec3f(1, 1, -1), Vec3f(0, 1, 1.2f), Color3f(2.f), false);
+    add_emitter(s, Vec3f(-1.5f, -1, -1), Vec3f(-1.5f, -0.5f, 1), Vec3f(-1.5f, 0.8f, 0.2f),
+                Color3f(0.5f, 1.f, 0.2f), true);
+    add_emitter(s, Vec3f(-1, -1, -1), Vec3f(1, -1, -1), Vec3f(0, -1, 1), Color3f(4.f), false);
+    s.lights.push_back(Light::point(Vec3f(0, 3, 0), Color3f(1.f, 2.f, 3.f)));
+    s.environment = gradient_env();
+    return s;
+}
+
+double area_of(const AreaLight &l) { return 0.5 * glm::length(glm::cross(l.p1 - l.p0, l.p2 - l.p0)); }
+
+TEST(AreaLight, SolidAngleMatchesGirard) {
+    const Vec3f ref(0.1f, -0.2f, 0.3f);
+    const Vec3f tris[][3] = {{Vec3f(-1, 1, -1), Vec3f(1, 1, -1), Vec3f(0, 1, 1.2f)},
+                             {Vec3f(3, 0, 0), Vec3f(3.1f, 0.05f, 0), Vec3f(3, 0, 0.2f)},
+                             {Vec3f(-0.5f, 0.31f, 0), Vec3f(0.5f, 0.3f, 2), Vec3f(0, 0.3f, -3)}};
+    for (const auto &t : tris) {
+        double g = girard_solid_angle(ref, t[0], t[1], t[2]);
+        EXPECT_NEAR(spherical_triangle_solid_angle(ref, t[0], t[1], t[2]), g, 1e-5 * g + 1e-7);
+    }
+    // A tiny distant triangle: float Girard would cancel; the double formula must not.
+    const Vec3f far[3] = {Vec3f(100, 0, 0), Vec3f(100, 0.01f, 0), Vec3f(100, 0, 0.01f)};
+    const double expected = 0.5e-4 / 1e4;  // area / d² (the triangle faces the origin)
+    EXPECT_NEAR(spherical_triangle_solid_angle(Vec3f(0.f), far[0], far[1], far[2]), expected,
+                1e-3 * expected);
+}
+
+TEST(AreaLight, CollectsEmissiveTrianglesWithPowerAndSides) {
+    Scene s = mixture_scene();
+    Material dark;  // a non-emissive mesh joins no list
+    s.materials.push_back(dark);
+    s.meshes.push_back(triangle_mesh(Vec3f(0, 0, 5), Vec3f(1, 0, 5), Vec3f(0, 1, 5)));
+    s.meshes.back().material = int(s.materials.size()) - 1;
+    s.instances.push_back(Instance{int(s.meshes.size()) - 1, Mat4f(1.f), -1});
+    auto geom = build_world_geometry(s);
+    AreaLights lights(s, geom);
+    ASSERT_EQ(lights.size(), 3u);
+    EXPECT_EQ(lights.light_index(3, 0), -1);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(lights.light_index(i, 0), i);
+    // Power = π · area · luminance, twice for the two-sided one.
+    EXPECT_NEAR(lights[0].power, M_PI * 2.2 * 2.0, 1e-4);
+    EXPECT_NEAR(lights[1].power, 2 * M_PI * area_of(lights[1]) * luminance(Color3f(0.5f, 1.f, 0.2f)),
+                1e-4);
+    // Front faces: counter-clockwise winding. Light 0 faces −Y, light 2 faces −Y too.
+    EXPECT_TRUE(lights.emits_toward(0, Vec3f(0, -1, 0)));
+    EXPECT_FALSE(lights.emits_toward(0, Vec3f(0, 1, 0)));
+    EXPECT_TRUE(lights.emits_toward(1, Vec3f(1, 0, 0)));
+    EXPECT_TRUE(lights.emits_toward(1, Vec3f(-1, 0, 0)));
+    EXPECT_FALSE(lights.sample(2, Vec3f(0.f), Vec2f(0.3f, 0.6f)).has_value());
+    EXPECT_EQ(lights.pdf(2, Vec3f(0.f), Vec3f(0, -1, 0)), 0.f);
+    // A mirroring instance flips the front face.
+    Scene m = s;
+    m.instances[0].to_world = Mat4f(Vec4f(-1, 0, 0, 0), Vec4f(0, 1, 0, 0), Vec4f(0, 0, 1, 0),
+                                    Vec4f(0, 0, 0, 1));
+    auto mgeom = build_world_geometry(m);
+    AreaLights mirrored(m, mgeom);
+    EXPECT_TRUE(mirrored.emits_toward(0, Vec3f(0, -1, 0)));
+    EXPECT_NEAR(mirrored[0].n.y, -1.f, 1e-6f);
+}
+
+TEST(LightSampler, PicksByPower) {
+    Scene s = mixture_scene();
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    const Float r = 3.f;
+    LightSampler ls(s, area, r);
+    ASSERT_EQ(ls.size(), 5u);
+    double p_point = 4 * M_PI * luminance(Color3f(1.f, 2.f, 3.f));
+    double p_env = M_PI * r * r * s.environment->power();
+    double p_area[3] = {M_PI * area_of(area[0]) * 2.0,
+                        2 * M_PI * area_of(area[1]) * luminance(Color3f(0.5f, 1.f, 0.2f)),
+                        M_PI * area_of(area[2]) * 4.0};
+    double total = p_point + p_env + p_area[0] + p_area[1] + p_area[2];
+    EXPECT_NEAR(ls.pmf_punctual(0), p_point / total, 1e-5);
+    EXPECT_NEAR(ls.pmf_environment(), p_env / total, 1e-5);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(ls.pmf_area(i), p_area[i] / total, 1e-5);
+    EXPECT_NEAR(punctual_light_power(Light::directional(Vec3f(0, 1, 0), Color3f(2.f)), 3.f),
+                M_PI * 9 * 2, 1e-4);
+    Light spot = Light::spot(Vec3f(0.f), Vec3f(0, -1, 0), 0.2f, 0.4f, Color3f(1.f));
+    EXPECT_NEAR(punctual_light_power(spot, 1.f),
+                2 * M_PI * (1 - 0.5 * (std::cos(0.2) + std::cos(0.4))), 1e-4);
+    // Excluding the environment and the triangles leaves the point light alone.
+    LightSampler only_punctual(s, area, r, false, false);
+    ASSERT_EQ(only_punctual.size(), 1u);
+    EXPECT_EQ(only_punctual.pmf_environment(), 0.f);
+    EXPECT_EQ(only_punctual.pmf_area(0), 0.f);
+    auto one = only_punctual.sample(0.7f);
+    ASSERT_TRUE(one.has_value());
+    EXPECT_EQ(one->kind, LightKind::Punctual);
+    EXPECT_EQ(one->pmf, 1.f);
+}
+
+// Light selection + point sampling, as directions from the origin, against the mixture
+// pdf Σ pmf_l pdf_l(w) written here from scratch. Point-light choices are failed samples
+// (a delta has no density), which the harness accounts for in the pdf's integral.
+TEST(LightSampler, Chi2OfSelectionAndTriangleSampling) {
+    Scene s = mixture_scene();
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    LightSampler ls(s, area, 3.f);
+    const Vec3f ref(0.f);
+    PCG32 rng(11);
+    stats::Chi2Options opts;
+    opts.res_theta = 20;
+    opts.integration_res = 32;
+    opts.sample_count = 300000;
+    auto sample = [&](int) -> std::optional<Vec3f> {
+        Float u = rng.next_float();
+        Vec2f u2 = rng.next_2d();
+        auto sl = ls.sample(u);
+        if (!sl) return std::nullopt;
+        if (sl->kind == LightKind::Environment) {
+            auto es = s.environment->sample(u2);
+            if (!es) return std::nullopt;
+            return es->wi;
+        }
+        if (sl->kind == LightKind::Area) {
+            auto as = area.sample(size_t(sl->index), ref, u2);
+            if (!as) return std::nullopt;
+            return as->wi;
+        }
+        return std::nullopt;
+    };
+    // Oracle: which triangles the ray meets (and from their emitting side), each with
+    // density 1/Ω (solid-angle sampling: every triangle here subtends > 3e-4 sr).
+    const int n_area = int(area.size());
+    std::vector<double> omega(n_area);
+    for (int i = 0; i < n_area; ++i) {
+        omega[i] = girard_solid_angle(ref, area[i].p0, area[i].p1, area[i].p2);
+        ASSERT_GT(omega[i], kMinSphericalSolidAngle);
+    }
+    auto pdf = [&](const Vec3f &w) {
+        double p = ls.pmf_environment() * s.environment->pdf(w);
+        for (int i = 0; i < n_area; ++i) {
+            const AreaLight &l = area[i];
+            if (ray_triangle(Vec3d(ref), Vec3d(w), l.p0, l.p1, l.p2) < 0) continue;
+            bool front = glm::dot(Vec3d(ref) - Vec3d(l.p0), Vec3d(l.n)) > 0;
+            if (!front && !l.two_sided) continue;
+            p += ls.pmf_area(i) / omega[i];
+        }
+        return p;
+    };
+    stats::Chi2Result r = stats::chi2_sphere(sample, pdf, opts);
+    EXPECT_TRUE(r.passed) << r.message;
+}
+
+// Spherical-triangle sampling alone, on awkward triangles (obtuse, close, skinny).
+TEST(SphericalTriangle, Chi2UniformOverSolidAngle) {
+    const Vec3f ref(0.f);
+    const Vec3f tris[][3] = {{Vec3f(-2, 0.3f, -1), Vec3f(2, 0.2f, -1), Vec3f(0, 0.25f, 0.5f)},
+                             {Vec3f(0.2f, -1, 1), Vec3f(0.1f, 1, 1), Vec3f(1.5f, 0, 0.4f)},
+                             {Vec3f(1, 0, 0.05f), Vec3f(-1, 0.8f, 2), Vec3f(-1, -0.8f, 2)}};
+    stats::Chi2Options opts;
+    opts.res_theta = 20;
+    opts.integration_res = 32;
+    opts.sample_count = 200000;
+    opts.test_count = 3;
+    int k = 0;
+    for (const auto &t : tris) {
+        PCG32 rng(100 + k++);
+        const double omega = girard_solid_angle(ref, t[0], t[1], t[2]);
+        auto r = stats::chi2_sphere(
+            [&](int) { return sample_spherical_triangle(ref, t[0], t[1], t[2], rng.next_2d()); },
+            [&](const Vec3f &w) {
+                return ray_triangle(Vec3d(ref), Vec3d(w), t[0], t[1], t[2]) > 0 ? 1.0 / omega
+                                                                                 : 0.0;
+            },
+            opts);
+        EXPECT_TRUE(r.passed) << "triangle " << k << ": " << r.message;
+    }
+}
+
+// Area sampling of a small distant triangle (below the solid-angle threshold): the pdf is
+// converted to solid angle, so E[1/pdf] over its samples is the solid angle Ω.
+TEST(AreaLight, AreaSamplingPdfIsPerSolidAngle) {
+    Scene s;
+    add_emitter(s, Vec3f(4, 0.3f, -0.02f), Vec3f(4.01f, 0.32f, 0.02f), Vec3f(3.99f, 0.28f, 0.02f),
+                Color3f(1.f), true);
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    ASSERT_EQ(area.size(), 1u);
+    const Vec3f ref(0.f, 0.1f, 0.f);
+    const double omega = girard_solid_angle(ref, area[0].p0, area[0].p1, area[0].p2);
+    ASSERT_LT(omega, kMinSphericalSolidAngle);
+    PCG32 rng(5);
+    double sum = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        auto as = area.sample(0, ref, rng.next_2d());
+        ASSERT_TRUE(as.has_value());
+        EXPECT_NEAR(as->pdf, area.pdf(0, ref, as->p), 1e-4f * as->pdf);
+        // The point lies on the triangle, along wi at distance dist.
+        EXPECT_GT(ray_triangle(Vec3d(ref), Vec3d(as->wi), area[0].p0, area[0].p1, area[0].p2), 0);
+        sum += 1.0 / as->pdf;
+    }
+    EXPECT_NEAR(sum / n, omega, 2e-3 * omega);
+}
+
+// The light's radiance at a point equals what a hit there reports (emissive texture ×
+// factor × strength at the point's uv), and samples carry it.
+TEST(AreaLight, TexturedRadianceMatchesInteraction) {
+    Scene s;
+    add_emitter(s, Vec3f(-1, 1, -1), Vec3f(1, 1, -1), Vec3f(0, 1, 1.2f), Color3f(0.5f, 1.f, 1.f),
+                false);
+    s.materials[0].emissive_strength = 3.f;
+    auto img = std::make_shared<Image>(4, 4, 3);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) img->set_rgb(x, y, Color3f(0.1f + 0.2f * x, 0.05f + 0.3f * y, 1.f));
+    Texture tex;
+    tex.image = img;
+    s.textures.push_back(tex);
+    s.materials[0].emissive_texture.index = 0;
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    ASSERT_EQ(area.size(), 1u);
+    EXPECT_TRUE(area[0].textured);
+    PCG32 rng(3);
+    for (int i = 0; i < 50; ++i) {
+        Vec2f u = rng.next_2d();
+        Float b1 = u.x * 0.5f, b2 = u.y * 0.5f;
+        SurfaceInteraction si;
+        compute_interaction(s, geom[0], 0, b1, b2, Vec3f(0, 1, 0), &si);
+        Color3f le = area.radiance(0, b1, b2);
+        EXPECT_NEAR(le.x, si.emission.x, 1e-5f);
+        EXPECT_NEAR(le.y, si.emission.y, 1e-5f);
+        EXPECT_NEAR(le.z, si.emission.z, 1e-5f);
+        auto as = area.sample(0, Vec3f(0.f), rng.next_2d());
+        ASSERT_TRUE(as.has_value());
+        // Back to barycentrics of the sampled point, then through the interaction.
+        SurfaceInteraction at;
+        Vec3f e1 = area[0].p1 - area[0].p0, e2 = area[0].p2 - area[0].p0;
+        // p0 = (−1,1,−1), e1 = (2,0,0), e2 = (1,0,2.2): solve in x, z.
+        Float c2 = (as->p.z - area[0].p0.z) / e2.z;
+        Float c1 = (as->p.x - area[0].p0.x - c2 * e2.x) / e1.x;
+        compute_interaction(s, geom[0], 0, c1, c2, as->wi, &at);
+        EXPECT_NEAR(as->Le.y, at.emission.y, 1e-3f);
+    }
+    EXPECT_GT(area[0].power, 0.f);
+}
+
+}  // namespace
+}  // namespace microsculpt
