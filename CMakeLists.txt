@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(tracer)
+add_subdirectory(bench)
 add_subdirectory(cli)
 if(MICROSCULPT_BUILD_PYTHON)
   add_subdirectory(bindings)

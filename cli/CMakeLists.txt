@@ -3,6 +3,7 @@ if(NOT MICROSCULPT_CLI_SOURCES)
   return()
 endif()
 add_executable(microsculpt ${MICROSCULPT_CLI_SOURCES})
-target_link_libraries(microsculpt PRIVATE microsculpt_tracer microsculpt_warnings CLI11::CLI11)
-# The benchmark looks for ../shared/data beside the source tree when run from elsewhere.
-target_compile_definitions(microsculpt PRIVATE MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(microsculpt PRIVATE microsculpt_bench microsculpt_tracer microsculpt_warnings
+                      CLI11::CLI11)
+# `microsculpt --version` prints the project version.
+target_compile_definitions(microsculpt PRIVATE MICROSCULPT_VERSION="${PROJECT_VERSION}")

@@ -1,7 +1,7 @@
 // cli/cmd_bake.cpp — `microsculpt bake`: one mesh's direction field as a tangent-map
 // texture (core/tangent_map.h), optionally the whole scene as glTF with the baked
-// anisotropy textures (core/gltf_export.h); and `microsculpt bench-bake`, the baker's
-// throughput on a ~1M-triangle UV sphere and on the demo disc.
+// anisotropy textures (core/gltf_export.h). Its benchmark is `microsculpt bench bake`
+// (bench/bench_bake.cpp).
 // Bad input (no UVs, an unknown mesh, a size outside 1..32768, an unwritable output)
 // throws microsculpt::Error before anything is written: exit 1, one line, no file.
 #include <unistd.h>
@@ -121,58 +121,6 @@ int run_bake(const BakeArgs &a) {
     return 0;
 }
 
-struct BenchBakeArgs {
-    int size = 4096;
-    int supersample = 2;
-    int threads = 0;
-    int rings = 500;
-    int repeats = 2;
-};
-
-void bench_one(const char *label, const Scene &scene, int mesh, const BenchBakeArgs &a) {
-    BakeOptions o;
-    o.size = a.size;
-    o.supersample = a.supersample;
-    o.encoding = TangentEncoding::Khr;
-    o.threads = a.threads;
-    double best = 1e30;
-    BakeResult r;
-    for (int i = 0; i < std::max(1, a.repeats); ++i) {
-        auto t0 = std::chrono::steady_clock::now();
-        r = bake_tangent_map(scene, mesh, o);
-        best = std::min(
-            best,
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    const double texels = double(a.size) * double(a.size);
-    std::printf(
-        "%s: %zu triangles, %dx%d khr, supersample %d: %.3f s wall (best of %d), "
-        "%.1f Mtexels/s, %.1f Msamples/s, %llu texels covered, %llu padded\n",
-        label, scene.meshes[size_t(mesh)].triangle_count(), a.size, a.size, a.supersample,
-        best, std::max(1, a.repeats), texels / best * 1e-6,
-        double(r.samples) / best * 1e-6, (unsigned long long)r.covered_texels,
-        (unsigned long long)r.padded_texels);
-}
-
-int run_bench_bake(const BenchBakeArgs &a) {
-    if (a.size < 1 || a.size > 32768) throw Error("--size must be in 1..32768");
-    int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
-    std::printf("bench-bake: %d threads\n", threads);
-    Scene big = make_anisotropic_sphere_scene(a.rings);
-    char label[96];
-    std::snprintf(label, sizeof label, "UV sphere (%d rings)", a.rings);
-    bench_one(label, big, 0, a);
-    big = Scene();
-
-    std::filesystem::path tmp = std::filesystem::temp_directory_path() /
-                                ("microsculpt-bench-bake-" + std::to_string(getpid()));
-    DemoScenePaths paths = write_demo_scene(tmp.string());
-    Scene demo = load_gltf(paths.gltf);
-    std::filesystem::remove_all(tmp);
-    bench_one("demo disc", demo, find_mesh(demo, "disc"), a);
-    return 0;
-}
-
 }  // namespace
 
 void register_bake(CLI::App &app, std::function<int()> *run) {
@@ -204,19 +152,6 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
                     "also write the scene as glTF (.gltf or .glb) with "
                     "the baked anisotropy textures");
     sub->callback([run, a] { *run = [a] { return run_bake(*a); }; });
-
-    auto b = std::make_shared<BenchBakeArgs>();
-    CLI::App *bench = app.add_subcommand(
-        "bench-bake",
-        "print the baker's texels/s on a ~1M-triangle sphere and the demo disc");
-    bench->add_option("--size", b->size, "texture side (default 4096)");
-    bench->add_option("--supersample", b->supersample, "k (default 2)");
-    bench->add_option("--threads", b->threads, "worker threads, 0 = all cores");
-    bench->add_option("--rings", b->rings,
-                      "sphere rings (segments = 2 x rings; default 500)");
-    bench->add_option("--repeats", b->repeats,
-                      "runs per scene, the best is printed (default 2)");
-    bench->callback([run, b] { *run = [b] { return run_bench_bake(*b); }; });
 }
 
 }  // namespace microsculpt::cli

@@ -1,9 +1,7 @@
 // cli/cmd_sculpt.cpp — `microsculpt sculpt`: replay a stroke file on a scene's direction
 // field (core/brush.h with Embree visibility from tracer/brush_view.h), print one summary
 // line per stroke, write the edited scene as glTF (core/gltf_export.h) and optionally render
-// it from the first view; and `microsculpt bench-brush`, the brush engine's throughput
-// (stamps/s of a 200-stamp stroke at radius 20 px in a 1024×1024 view on ~100k- and
-// ~1M-vertex spheres) and the time of one "auto" light choice under the studio map.
+// it from the first view (its benchmark is `microsculpt bench brush`, bench/bench_brush.cpp).
 // Bad input (stroke file, scene, options, output paths) throws microsculpt::Error before
 // anything is written: exit 1, one line, no output file.
 #include <algorithm>
@@ -108,163 +106,6 @@ int run_sculpt(const SculptArgs &a) {
     return 0;
 }
 
-// ---- bench-brush ----------------------------------------------------------------------
-
-struct BenchBrushArgs {
-    int threads = 0;
-    std::string env_path;
-};
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-Scene bench_sphere(int rings) {
-    Scene s = make_anisotropic_sphere_scene(rings);
-    s.lights.push_back(Light::point(Vec3f(2.f, 2.5f, 3.f), Color3f(20.f)));
-    return s;
-}
-
-/// A view of the sphere filling most of a 1024² image.
-StrokeView bench_view(std::vector<Stroke> strokes) {
-    StrokeView v;
-    v.name = "bench";
-    v.camera = Camera::look_at(Vec3f(0, 0, 3.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
-    v.width = v.height = 1024;
-    v.strokes = std::move(strokes);
-    v.where = "bench: views[0]";
-    return v;
-}
-
-/// 200 stamps at radius 20 px: a closed circle of radius 160 px around the image centre,
-/// with the spacing set so the polyline holds exactly 200 stamps.
-Stroke bench_stroke(StrokeLight light) {
-    Stroke s;
-    s.tool = Tool::Highlight;
-    s.light = light;
-    s.radius = 20.f;
-    s.hardness = 0.5f;
-    const int segments = 96;
-    double length = 0;
-    for (int i = 0; i <= segments; ++i) {
-        double a = 2.0 * 3.14159265358979323846 * i / segments;
-        Vec2f p(512.f + 160.f * Float(std::cos(a)), 512.f + 160.f * Float(std::sin(a)));
-        if (!s.points.empty()) length += glm::length(p - s.points.back().position);
-        s.points.push_back({p, 1.f});
-    }
-    s.spacing = Float(length / 199.0 / 20.0);
-    s.where = "bench: views[0].strokes[0]";
-    return s;
-}
-
-int run_bench_brush(const BenchBrushArgs &a) {
-    int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
-    std::printf("brush benchmark: 1024x1024 view, 200-stamp highlight stroke, radius 20 px, "
-                "%d thread%s\n", threads, threads == 1 ? "" : "s");
-    StrokeLight fixed;
-    fixed.kind = StrokeLight::Kind::Index;
-    fixed.index = 0;
-    // (a) The same sphere at ~100k and ~1M vertices: 10× the vertices under each stamp.
-    // (b) The ~100k sphere plus a ~900k-vertex sphere behind the camera: a 1M-vertex scene
-    //     whose footprints hold what the 100k one's do, isolating the mesh-size term.
-    struct Case {
-        const char *label;
-        int rings, extra_rings;
-    };
-    const Case cases[3] = {{"100k sphere", 224, 0},
-                           {"1M sphere", 707, 0},
-                           {"100k sphere + 900k elsewhere", 224, 671}};
-    double per_stamp[3] = {0, 0, 0};
-    for (int i = 0; i < 3; ++i) {
-        Scene scene = bench_sphere(cases[i].rings);
-        if (cases[i].extra_rings > 0) {
-            scene.meshes.push_back(make_uv_sphere(1.f, cases[i].extra_rings,
-                                                  2 * cases[i].extra_rings));
-            scene.meshes.back().material = 0;
-            scene.instances.push_back(
-                Instance{1, glm::translate(Mat4f(1.f), Vec3f(0.f, 0.f, 8.f)), -1});
-        }
-        size_t vertices = 0;
-        for (const Mesh &m : scene.meshes) vertices += m.vertex_count();
-        auto t0 = std::chrono::steady_clock::now();
-        BrushView queries(scene);
-        double bvh_s = seconds_since(t0);
-        t0 = std::chrono::steady_clock::now();
-        BrushOptions o;
-        o.threads = a.threads;
-        BrushEngine engine(scene, queries, o);
-        double setup_s = seconds_since(t0);
-        CameraProjection proj(bench_view({}).camera, 1024, 1024);
-        // The median of 5 replays (each a fresh view: grid and visibility from scratch).
-        std::vector<StrokeReport> r;
-        std::vector<double> times;
-        double view_s = 0;
-        for (int rep = 0; rep < 5; ++rep) {
-            t0 = std::chrono::steady_clock::now();
-            r = engine.apply_view(bench_view({bench_stroke(fixed)}), proj);
-            view_s = seconds_since(t0) - r[0].seconds;
-            times.push_back(r[0].seconds);
-        }
-        std::sort(times.begin(), times.end());
-        r[0].seconds = times[2];
-        per_stamp[i] = r[0].seconds / double(r[0].stamps);
-        std::printf("  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
-                    "%.0f vertices/stamp); setup: BVH %.3f s, welding %.3f s, view grid %.3f s\n",
-                    cases[i].label, vertices, r[0].stamps, r[0].seconds,
-                    double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp[i],
-                    double(r[0].footprint_vertices) / double(r[0].stamps), bvh_s, setup_s,
-                    view_s);
-    }
-    std::printf("  stamp cost, 1M sphere / 100k sphere: %.2fx (footprints hold ~10x the "
-                "vertices); 1M scene / 100k sphere at equal footprints: %.2fx\n",
-                per_stamp[1] / per_stamp[0], per_stamp[2] / per_stamp[0]);
-
-    // One "auto" choice on the 1M-vertex sphere under the studio environment.
-    Scene scene = bench_sphere(707);
-    std::string env = a.env_path;
-    std::filesystem::path tmp;
-    if (env.empty()) {
-        std::filesystem::path shared = "../shared/data/env/studio_small_03_1k.hdr";
-        if (std::filesystem::exists(shared)) {
-            env = shared.string();
-        } else {
-            tmp = std::filesystem::temp_directory_path() / "microsculpt-bench-brush-env.exr";
-            Image img = make_studio_environment(512);
-            write_exr(tmp.string(), {ExrLayer{"", &img}}, ExrPixelType::Half);
-            env = tmp.string();
-        }
-    }
-    scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(env));
-    BrushView queries(scene);
-    BrushOptions o;
-    o.threads = a.threads;
-    auto t0 = std::chrono::steady_clock::now();
-    std::vector<LightCandidate> cands = light_candidates(scene, o.light_select);
-    double cand_s = seconds_since(t0);
-    CameraProjection proj(bench_view({}).camera, 1024, 1024);
-    double stroke_s[2] = {0, 0};
-    StrokeReport auto_report;
-    for (int k = 0; k < 2; ++k) {
-        StrokeLight l = fixed;
-        if (k == 1) l.kind = StrokeLight::Kind::Auto;
-        Stroke one = bench_stroke(l);
-        one.points = {one.points.front()};
-        Scene copy = scene;
-        BrushEngine engine(copy, queries, o);
-        std::vector<StrokeReport> r = engine.apply_view(bench_view({one}), proj);
-        stroke_s[k] = r[0].seconds;
-        if (k == 1) auto_report = r[0];
-    }
-    std::printf("  auto light choice under %s: %zu candidates (sampling + clustering %.4f s), "
-                "%zu region vertices; one-stamp stroke %.4f s with auto vs %.4f s with a fixed "
-                "light -> choice %.4f s; chose candidate %d, runner-up %d\n",
-                env.c_str(), cands.size(), cand_s, auto_report.vertices_touched, stroke_s[1],
-                stroke_s[0], stroke_s[1] - stroke_s[0], auto_report.light,
-                auto_report.choice.runner_up);
-    if (!tmp.empty()) std::filesystem::remove(tmp);
-    return 0;
-}
-
 }  // namespace
 
 void register_sculpt(CLI::App &app, std::function<int()> *run) {
@@ -284,13 +125,6 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_flag("-v,--verbose", args->verbose,
                   "list the light candidates and every candidate's score per stroke");
     sub->callback([run, args] { *run = [args] { return run_sculpt(*args); }; });
-
-    auto bench = std::make_shared<BenchBrushArgs>();
-    CLI::App *bsub = app.add_subcommand(
-        "bench-brush", "print the brush engine's stamps/s and the time of an auto light choice");
-    bsub->add_option("--threads", bench->threads, "worker threads, 0 = all cores");
-    bsub->add_option("--env", bench->env_path, "environment map for the auto choice");
-    bsub->callback([run, bench] { *run = [bench] { return run_bench_brush(*bench); }; });
 }
 
 }  // namespace microsculpt::cli

@@ -56,6 +56,6 @@ void register_info(CLI::App &app, std::function<int()> *run);
 void register_demo(CLI::App &app, std::function<int()> *run);
 void register_bench(CLI::App &app, std::function<int()> *run);
 void register_bake(CLI::App &app, std::function<int()> *run);
-void register_sculpt(CLI::App &app, std::function<int()> *run);  ///< sculpt + bench-brush
+void register_sculpt(CLI::App &app, std::function<int()> *run);
 
 }  // namespace microsculpt::cli

@@ -7,6 +7,7 @@
 int main(int argc, char **argv) {
     using namespace microsculpt;
     CLI::App app{"microsculpt — draw the anisotropic highlights you want"};
+    app.set_version_flag("--version", std::string("microsculpt ") + MICROSCULPT_VERSION);
     app.require_subcommand(1);
     std::function<int()> run;
     cli::register_render(app, &run);
@@ -20,6 +21,8 @@ int main(int argc, char **argv) {
     } catch (const CLI::CallForHelp &e) {
         return app.exit(e);
     } catch (const CLI::CallForAllHelp &e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion &e) {
         return app.exit(e);
     } catch (const CLI::ParseError &e) {
         app.exit(e);

@@ -196,3 +196,16 @@ def test_black_environment_renders_black(exe, tmp_path):
     r = run(exe, "render", scene, "--env", env, "--res", "16x16", "--spp", "2", "-o", out)
     assert r.returncode == 0, r.stderr
     assert out.exists()
+
+
+def test_version_and_bench_argument(exe):
+    r = run(exe, "--version")
+    assert r.returncode == 0, r.stderr
+    name, version = r.stdout.split()
+    assert name == "microsculpt" and all(p.isdigit() for p in version.split(".")), r.stdout
+    bad = run(exe, "bench", "renders")
+    assert bad.returncode == 1
+    assert "render, brush, bake or all" in bad.stderr
+    # The three old commands are gone: one `bench` replaces them.
+    for old in ("bench-brush", "bench-bake"):
+        assert run(exe, old).returncode == 2

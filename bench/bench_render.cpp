@@ -1,0 +1,229 @@
+// bench/bench_render.cpp — `microsculpt bench render`: the path tracer's throughput and
+// Monte Carlo efficiency, and how its time scales.
+//
+// Scenes: the demo scene under its procedural studio map, and a ~1M-triangle anisotropic
+// UV sphere under the studio map of ../shared/data/env (or the procedural one when that
+// file is absent). For each it prints
+//   - samples/s and Mrays/s of the path tracer (all rays: camera, bounce, shadow),
+//   - raw Embree Mrays/s: plain single-ray intersect1 calls on the same BVH for the same
+//     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
+//     number of threads, measured in the same run, and the ratio tracer / raw (the
+//     tracer's rate counts tracing time only, not the BVH build),
+//   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
+//     sampling against a high-spp Sobol reference of the same scene, and their ratio.
+// Scaling (tracing time only, the sphere scene, 16 spp unless varied): pixels (128² →
+// 256²: ideally 4×), spp (16 → 64: ideally 4×), triangles (100k → 1M → 4M at equal
+// pixels: ideally near-logarithmic, a few tens of percent per decade) and threads (1 → 2:
+// ideally 2× faster).
+#include <cstdio>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "bench/bench.h"
+#include "bench/bench_common.h"
+#include "core/demo_scene.h"
+#include "core/gltf_io.h"
+#include "core/procedural.h"
+#include "core/rng.h"
+#include "core/sampling.h"
+#include "tracer/embree_scene.h"
+#include "tracer/render.h"
+
+namespace microsculpt::bench {
+
+namespace {
+
+/// Raw Embree rate on the scene: camera rays, then one cosine bounce per hit, traced with
+/// plain intersect1 calls, `threads` at a time (TBB over blocks of rays, as the tracer).
+double raw_embree_mrays(const Scene &scene, const Camera &cam, int res, int threads) {
+    std::vector<InstanceGeometry> geom = build_world_geometry(scene);
+    EmbreeScene bvh(scene, geom);
+    std::vector<RayQuery> rays;
+    rays.reserve(size_t(res) * res * 2);
+    PCG32 rng(7);
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+            Ray r = cam.generate_ray(Vec2f(x + 0.5f, y + 0.5f), res, res);
+            RayQuery q;
+            q.o = r.o;
+            q.d = r.d;
+            rays.push_back(q);
+        }
+    // Make the bounce rays with the scene itself so they are realistic.
+    size_t n_cam = rays.size();
+    for (size_t i = 0; i < n_cam; ++i) {
+        RayQuery q = rays[i];
+        bvh.intersect1(q);
+        if (!q.hit()) continue;
+        SurfaceInteraction si;
+        compute_interaction(scene, geom[q.instance], q.primitive, q.b1, q.b2, q.d, &si);
+        Frame f = Frame::from_z(si.ng);
+        RayQuery b;
+        b.d = f.to_world(sample_cosine_hemisphere(rng.next_2d()));
+        b.o = offset_ray_origin(si.p, si.ng, b.d);
+        rays.push_back(b);
+    }
+    // Several passes for a stable figure.
+    const int passes = 4;
+    tbb::task_arena arena(threads);
+    auto t0 = Clock::now();
+    arena.execute([&] {
+        for (int p = 0; p < passes; ++p)
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+                              [&](const tbb::blocked_range<size_t> &r) {
+                                  for (size_t i = r.begin(); i != r.end(); ++i) {
+                                      RayQuery q = rays[i];
+                                      bvh.intersect1(q);
+                                  }
+                              });
+    });
+    double secs = seconds_since(t0);
+    return double(rays.size()) * passes / secs * 1e-6;
+}
+
+double rel_mse(const Image &img, const Image &ref) {
+    double sum = 0;
+    size_t n = 0;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                double r = ref.at(x, y, c), v = img.at(x, y, c);
+                sum += (v - r) * (v - r) / (r * r + 1e-2);
+                ++n;
+            }
+    return sum / double(n);
+}
+
+std::string describe(const RenderStats &s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "rays %llu (camera %llu, bounce %llu, shadow %llu), %.3f s build + %.3f s "
+                  "tracing",
+                  (unsigned long long)s.rays(), (unsigned long long)s.camera_rays,
+                  (unsigned long long)s.bounce_rays, (unsigned long long)s.shadow_rays,
+                  s.build_seconds, s.trace_seconds());
+    return buf;
+}
+
+void bench_scene(const char *label, const Scene &scene, const Camera &cam,
+                 const RenderBenchOptions &a) {
+    RenderOptions o;
+    o.width = o.height = a.res;
+    o.spp = a.spp;
+    o.threads = a.threads;
+    RenderResult r = render(scene, cam, o);
+    const int threads = effective_threads(a.threads);
+    const double trace_s = r.stats.trace_seconds();
+    const double tracer_mrays = r.stats.rays() / trace_s * 1e-6;
+    const double raw = raw_embree_mrays(scene, cam, a.res, threads);
+    std::printf("%s: %dx%d, %d spp, %d threads\n", label, a.res, a.res, a.spp, threads);
+    std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s)\n",
+                r.stats.samples / trace_s * 1e-6, tracer_mrays, describe(r.stats).c_str());
+    std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
+                "one cosine bounce, %d threads)\n",
+                raw, threads);
+    std::printf("  ratio tracer / raw Embree: %.3f\n", tracer_mrays / raw);
+
+    // Monte Carlo efficiency against a high-spp reference.
+    RenderOptions e = o;
+    e.width = e.height = a.eff_res;
+    e.spp = a.ref_spp;
+    e.seed = 1234;
+    RenderResult ref = render(scene, cam, e);
+    double eff[2] = {0, 0};
+    const SamplerKind kinds[2] = {SamplerKind::Sobol, SamplerKind::Independent};
+    for (int k = 0; k < 2; ++k) {
+        e.spp = a.spp;
+        e.seed = 0;
+        e.sampler = kinds[k];
+        RenderResult t = render(scene, cam, e);
+        double mse = rel_mse(t.beauty, ref.beauty);
+        eff[k] = 1.0 / (mse * t.stats.trace_seconds());
+        std::printf("  efficiency %-11s relMSE %.3e, %.3f s, 1/(relMSE*s) = %.1f\n",
+                    k == 0 ? "sobol" : "independent", mse, t.stats.trace_seconds(), eff[k]);
+    }
+    std::printf("  efficiency ratio sobol / independent: %.2f (reference %d spp at %dx%d)\n",
+                eff[0] / eff[1], a.ref_spp, a.eff_res, a.eff_res);
+}
+
+/// Tracing seconds of one render (the best of two, to damp a noisy machine).
+double trace_time(const Scene &scene, const Camera &cam, int res, int spp, int threads,
+                  RenderStats *stats = nullptr) {
+    RenderOptions o;
+    o.width = o.height = res;
+    o.spp = spp;
+    o.threads = threads;
+    double best = 1e30;
+    for (int k = 0; k < 2; ++k) {
+        RenderResult r = render(scene, cam, o);
+        if (r.stats.trace_seconds() < best) {
+            best = r.stats.trace_seconds();
+            if (stats) *stats = r.stats;
+        }
+    }
+    return best;
+}
+
+void bench_scaling(const Scene &sphere, const std::shared_ptr<const EnvironmentMap> &env,
+                   const Camera &cam, const RenderBenchOptions &a) {
+    const int threads = effective_threads(a.threads);
+    std::printf("scaling (UV sphere under the same map, tracing time, best of 2, %d threads)\n",
+                threads);
+    const double t128 = trace_time(sphere, cam, 128, 16, a.threads);
+    const double t256 = trace_time(sphere, cam, 256, 16, a.threads);
+    std::printf("  pixels     128² %.3f s, 256² %.3f s: %.2fx time for 4x pixels\n", t128, t256,
+                t256 / t128);
+    const double t64 = trace_time(sphere, cam, 128, 64, a.threads);
+    std::printf("  spp        16 %.3f s, 64 %.3f s: %.2fx time for 4x spp\n", t128, t64,
+                t64 / t128);
+    const int rings[3] = {158, 500, 1000};
+    double base = 0;
+    for (int i = 0; i < 3; ++i) {
+        Scene s = make_anisotropic_sphere_scene(rings[i]);
+        s.environment = env;
+        RenderStats st;
+        const double t = trace_time(s, cam, 128, 16, a.threads, &st);
+        if (i == 0) base = t / double(st.rays());
+        const double per_ray = t / double(st.rays());
+        std::printf("  triangles  %8zu: %.3f s, %.2f Mrays/s, %.2fx the time per ray of 100k "
+                    "(BVH build %.2f s)\n",
+                    s.meshes[0].triangle_count(), t, st.rays() / t * 1e-6, per_ray / base,
+                    st.build_seconds);
+    }
+    if (threads >= 2) {
+        const double t1 = trace_time(sphere, cam, 128, 32, 1);
+        const double t2 = trace_time(sphere, cam, 128, 32, 2);
+        std::printf("  threads    1: %.3f s, 2: %.3f s: %.2fx faster on 2 threads\n", t1, t2,
+                    t1 / t2);
+    } else {
+        std::printf("  threads    (one core only: no thread scaling figure)\n");
+    }
+}
+
+}  // namespace
+
+int run_render_bench(const RenderBenchOptions &a) {
+    ScratchDir scratch("render");
+    DemoScenePaths paths = write_demo_scene(scratch.path().string());
+    Scene demo = load_gltf(paths.gltf);
+    demo.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    Bounds3f b = demo.bounds();
+    Camera demo_cam = demo.cameras.empty() ? frame_bounds(b.min, b.max) : demo.cameras.front();
+    bench_scene("demo scene", demo, demo_cam, a);
+
+    Scene big = make_anisotropic_sphere_scene(a.sphere_rings);
+    std::string env = a.env_path.empty() ? shared_studio_map() : a.env_path;
+    if (env.empty()) env = paths.environment;
+    big.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(env));
+    Camera cam = Camera::look_at(Vec3f(0, 0.6f, 3.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
+    char label[128];
+    std::snprintf(label, sizeof label, "UV sphere %zu triangles under %s",
+                  big.meshes[0].triangle_count(), env.c_str());
+    bench_scene(label, big, cam, a);
+    if (a.scaling) bench_scaling(big, big.environment, cam, a);
+    return 0;
+}
+
+}  // namespace microsculpt::bench
