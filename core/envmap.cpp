@@ -116,6 +116,12 @@ EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
         if (any) weights = std::move(compensated);
     }
     m_distribution = Distribution2D(weights, w, h);
+    m_texels.resize(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            m_texels[size_t(y) * w + x] = Vec4f(
+                m_image.rgb(x, y), m_distribution.pdf(Vec2f((Float(x) + 0.5f) / Float(w),
+                                                            (Float(y) + 0.5f) / Float(h))));
 }
 
 EnvironmentMap EnvironmentMap::constant(const Color3f &radiance) {
@@ -162,8 +168,12 @@ Color3f EnvironmentMap::eval_uv(Vec2f uv) const {
     x1 = x1 >= w ? x1 - w : (x1 < 0 ? x1 + w : x1);
     y0 = std::clamp(y0, 0, h - 1);
     y1 = std::clamp(y1, 0, h - 1);
-    Color3f top = (1 - tx) * m_image.rgb(x0, y0) + tx * m_image.rgb(x1, y0);
-    Color3f bottom = (1 - tx) * m_image.rgb(x0, y1) + tx * m_image.rgb(x1, y1);
+    auto rgb = [&](int x, int y) {
+        const Vec4f &t = m_texels[size_t(y) * w + x];
+        return Color3f(t.x, t.y, t.z);
+    };
+    Color3f top = (1 - tx) * rgb(x0, y0) + tx * rgb(x1, y0);
+    Color3f bottom = (1 - tx) * rgb(x0, y1) + tx * rgb(x1, y1);
     return m_intensity * ((1 - ty) * top + ty * bottom);
 }
 
@@ -175,7 +185,12 @@ Float EnvironmentMap::pdf(const Vec3f &d) const {
 Float EnvironmentMap::pdf_uv(Vec2f uv, const Vec3f &d) const {
     Float sin_theta = std::sqrt(d.x * d.x + d.z * d.z);
     if (sin_theta == 0) return 0;
-    return m_distribution.pdf(uv) / (2.f * kPi * kPi * sin_theta);
+    // The cell of uv exactly as Distribution2D::pdf finds it (0 outside [0,1)²).
+    if (!(uv.x >= 0 && uv.x < 1 && uv.y >= 0 && uv.y < 1)) return 0;
+    const int w = m_image.width(), h = m_image.height();
+    const int x = std::min(int(double(uv.x) * double(w)), w - 1);
+    const int y = std::min(int(double(uv.y) * double(h)), h - 1);
+    return m_texels[size_t(y) * w + x].w / (2.f * kPi * kPi * sin_theta);
 }
 
 Color3f EnvironmentMap::eval_pdf(const Vec3f &d, Float *pdf) const {

@@ -14,10 +14,13 @@
 // wherever eval() is. pdf(d) = p(u, v) / (2π² sinθ) per steradian. With MIS
 // compensation (Karlík et al. 2019) the mean weight is subtracted first (cells clamp at
 // 0; falls back to the plain table when everything would vanish); only use it together
-// with BSDF sampling.
+// with BSDF sampling. The density of every cell is also kept in one flat float table, so
+// pdf() (called for every escaped ray and every light sample) is a single load, stored
+// beside the texel's RGB so that eval_pdf touches two cache lines (the bilinear rows).
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include "core/image.h"
 #include "core/sampling.h"
@@ -66,6 +69,9 @@ class EnvironmentMap {
     Float m_rotation, m_intensity;
     Float m_cos_rot, m_sin_rot;
     Distribution2D m_distribution;
+    /// Per texel, row-major: its RGB and m_distribution.pdf() of its cell (the same
+    /// floats), so that eval and pdf of a direction read the same two cache lines.
+    std::vector<Vec4f> m_texels;
     Float m_power = 0;
 };
 

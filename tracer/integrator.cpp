@@ -24,6 +24,14 @@ struct ShadowRay {
     Color3f contrib{0.f}, contrib_spec{0.f};
 };
 
+struct TileBuffers {
+    std::vector<PathState> paths;
+    std::vector<RayQuery> rays, batch, shadow_queries;
+    std::vector<int> active, next_active;
+    std::vector<ShadowRay> shadows;
+    std::vector<uint8_t> blocked;
+};
+
 Color3f safe_div(const Color3f &a, const Color3f &b) {
     return Color3f(b.x > 0 ? a.x / b.x : 0.f, b.y > 0 ? a.y / b.y : 0.f,
                    b.z > 0 ? a.z / b.z : 0.f);
@@ -56,12 +64,17 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
         acc->id.assign(n, Vec2i(-1, -1));
     }
 
-    std::vector<PathState> paths(n);
-    std::vector<RayQuery> rays(n), batch;
-    std::vector<int> active, next_active;
-    std::vector<RayQuery> shadow_queries;
-    std::vector<ShadowRay> shadows;
-    std::vector<uint8_t> blocked;
+    // Work arrays live as long as the worker thread: tiles reuse their capacity instead
+    // of allocating (and page-faulting) afresh every tile.
+    thread_local TileBuffers buffers;
+    std::vector<PathState> &paths = buffers.paths;
+    std::vector<RayQuery> &rays = buffers.rays, &batch = buffers.batch;
+    std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
+    std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
+    std::vector<ShadowRay> &shadows = buffers.shadows;
+    std::vector<uint8_t> &blocked = buffers.blocked;
+    paths.resize(n);
+    rays.resize(n);
     active.reserve(n);
     next_active.reserve(n);
     Sampler sampler(opts.sampler, opts.seed);
@@ -87,11 +100,16 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
         local.camera_rays += uint64_t(n);
 
         for (int depth = 0; !active.empty(); ++depth) {
-            // Intersect all active rays as one batch (compacted copy, then scattered back).
-            batch.resize(active.size());
-            for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
-            ctx.bvh.intersect(batch.data(), batch.size(), depth == 0);
-            for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
+            // Intersect all active rays as one batch: camera rays in place (every path is
+            // active), later bounces as a compacted copy scattered back.
+            if (depth == 0) {
+                ctx.bvh.intersect(rays.data(), size_t(n), true);
+            } else {
+                batch.resize(active.size());
+                for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
+                ctx.bvh.intersect(batch.data(), batch.size(), false);
+                for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
+            }
             shadow_queries.clear();
             shadows.clear();
             next_active.clear();

@@ -132,7 +132,7 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
             int tx = t % tiles_x, ty = t / tiles_x;
             int x0 = crop.x0 + tx * ts, y0 = crop.y0 + ty * ts;
             int x1 = std::min(x0 + ts, crop.x1), y1 = std::min(y0 + ts, crop.y1);
-            TileAccumulator acc;
+            thread_local TileAccumulator acc;  // reused: render_tile resets every field
             RenderStats tile_stats;
             render_tile(ctx, x0, y0, x1, y1, &acc, &tile_stats);
             // Tiles own disjoint pixels: writing without a lock is safe.
