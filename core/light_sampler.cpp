@@ -33,10 +33,17 @@ LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float sce
 }
 
 std::optional<SampledLight> LightSampler::sample(Float u) const {
+    Vec2f unused;
+    return sample(Vec2f(u, 0.f), 0.f, &unused);
+}
+
+std::optional<SampledLight> LightSampler::sample(Vec2f u, Float u_spare, Vec2f *u_light) const {
     if (m_count == 0) return std::nullopt;
-    Float pmf;
-    const int entry = m_distribution.sample_discrete(u, &pmf);
+    Float pmf, remapped;
+    const int entry = m_distribution.sample_discrete(u.x, &pmf, &remapped);
     if (!(pmf > 0)) return std::nullopt;
+    constexpr Float kMinRemapWidth = 1.f / 256.f;
+    *u_light = Vec2f(pmf >= kMinRemapWidth ? remapped : u_spare, u.y);
     SampledLight s;
     s.pmf = pmf;
     if (entry < m_punctual) {

@@ -40,7 +40,15 @@ class LightSampler {
 
     bool empty() const { return m_count == 0; }
     size_t size() const { return m_count; }
+    /// Picks a light with the 1D sample u.
     std::optional<SampledLight> sample(Float u) const;
+    /// Picks a light with u.x and returns in *u_light the 2D sample for the light's own
+    /// sampling: u.x remapped into [0,1) within the chosen light's interval, so that the
+    /// stratification of u carries over to the light (two triangles of a quad share one
+    /// stratified pattern), and u.y. When the chosen interval is narrower than 2⁻⁸ the
+    /// remapped value would keep too few bits of a float, and the independent `u_spare`
+    /// replaces it (it does not depend on the choice, so the point is still uniform).
+    std::optional<SampledLight> sample(Vec2f u, Float u_spare, Vec2f *u_light) const;
 
     Float pmf_punctual(int i) const { return pmf_of(i); }
     Float pmf_environment() const { return m_env_entry < 0 ? 0.f : pmf_of(m_env_entry); }

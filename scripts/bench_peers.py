@@ -10,7 +10,8 @@ Scenes (written by this script into OUT/):
            compared with its own reference).
   softbox  the same sphere under a small one-sided emissive square (no environment).
 The mesh is the same vertex arrays in glTF (microsculpt) and PLY (Mitsuba). Each tool
-renders a high-spp reference (several passes with other seeds) and a 64-spp image;
+renders a high-spp reference (several passes with other seeds; Mitsuba's with its
+independent sampler whatever --mitsuba-sampler says) and a 64-spp image;
 relMSE = mean((v − r)² / (r² + 1e-2)) over pixels and channels; seconds are tracing time
 (microsculpt: the `--stats` tracing time, without the BVH build; Mitsuba: mi.render of a
 kernel already compiled by a warm-up call of the same size). Both run on --threads
@@ -226,10 +227,13 @@ def main():
                                        out / "ms.exr", mi)
         ms_mse = rel_mse(img, ref)
         # Mitsuba
+        # The reference always uses independent samples: passes of a stratified sampler
+        # with other seeds can correlate with the tested image and flatter its error.
+        ref_scene = mitsuba_scene(mi, ply, env, softbox, a.res, "independent")
         scene = mitsuba_scene(mi, ply, env, softbox, a.res, a.mitsuba_sampler)
         mref = np.zeros((a.res, a.res, 3))
         for p in range(a.ref_passes):
-            img_m, _ = mitsuba_render(mi, dr, scene, 128, 1000 + p)
+            img_m, _ = mitsuba_render(mi, dr, ref_scene, 128, 1000 + p)
             mref += img_m / a.ref_passes
         mitsuba_render(mi, dr, scene, a.spp, 0)  # warm-up: compiles the kernel
         img_m, mi_s = mitsuba_render(mi, dr, scene, a.spp, 0)

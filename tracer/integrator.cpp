@@ -179,11 +179,11 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 const BSDF bsdf = si.bsdf();
                 const Vec3f wo = si.wo;
                 sampler.start_pixel_sample(pixel, uint32_t(s), 2 + kDimsPerVertex * depth);
-                const Vec2f u_env = sampler.get_2d();
+                const Vec2f u_choice = sampler.get_2d();
                 const Float u_lobe = sampler.get_1d();
                 const Vec2f u_dir = sampler.get_2d();
                 const Float u_rr = sampler.get_1d();
-                const Float u_light = sampler.get_1d();
+                const Float u_spare = sampler.get_1d();
 
                 // Adds a shadow ray for light arriving along wi with incident radiance-like
                 // Li and strategy weight w / pdf folded into `scale`.
@@ -210,7 +210,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
 
                 // Next-event estimation: one light chosen by power (punctual, environment
                 // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
-                if (auto sl = lights.sample(u_light)) {
+                Vec2f u_point;
+                if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
                     auto mis = [&](Float light_pdf, const Vec3f &wi) {
                         return opts.env_strategy == EnvStrategy::Mis
                                    ? power_heuristic(1, light_pdf, 1, bsdf.pdf(wo, wi))
@@ -220,12 +221,12 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
                             add_light(ls->wi, ls->Li, 1.f / sl->pmf, ls->dist);
                     } else if (sl->kind == LightKind::Environment) {
-                        if (auto es = env->sample(u_env)) {
+                        if (auto es = env->sample(u_point)) {
                             const Float pdf = sl->pmf * es->pdf;
                             const Float w = mis(pdf, es->wi);
                             if (w > 0) add_light(es->wi, es->L, w / pdf, kInfinity);
                         }
-                    } else if (auto as = area.sample(size_t(sl->index), si.p, u_env)) {
+                    } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
                         const Float pdf = sl->pmf * as->pdf;
                         const Float w = mis(pdf, as->wi);
                         if (w > 0) add_light(as->wi, as->Le, w / pdf, as->dist);

@@ -16,8 +16,9 @@
 // max throughput)). max_depth counts surface vertices: 1 = direct lighting only.
 // RenderOptions::env_strategy applies to the environment and the emissive triangles.
 // Sampler dimensions per sample: 0–1 pixel position, then 7 per vertex d starting at
-// 2 + 7d: light point / environment 2D, lobe 1D, direction 2D, roulette 1D, light
-// choice 1D.
+// 2 + 7d: light 2D (x chooses the light and, remapped, is the light's own first
+// coordinate: LightSampler::sample), lobe 1D, direction 2D, roulette 1D, spare 1D (the
+// light's first coordinate when the chosen light's interval is too narrow to remap).
 #pragma once
 
 #include <vector>

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <numeric>
 
 #include "core/area_light.h"
 #include "core/light_sampler.h"
@@ -195,10 +196,20 @@ TEST(LightSampler, Chi2OfSelectionAndTriangleSampling) {
     opts.res_theta = 20;
     opts.integration_res = 32;
     opts.sample_count = 300000;
+    // Both ways of choosing: a separate 1D number, and the renderer's way (the light's 2D
+    // sample's x chooses and is remapped; a spare number stands in for narrow lights).
+    bool remap = false;
     auto sample = [&](int) -> std::optional<Vec3f> {
         Float u = rng.next_float();
         Vec2f u2 = rng.next_2d();
-        auto sl = ls.sample(u);
+        std::optional<SampledLight> sl;
+        if (remap) {
+            Vec2f u_point;
+            sl = ls.sample(u2, u, &u_point);
+            u2 = u_point;
+        } else {
+            sl = ls.sample(u);
+        }
         if (!sl) return std::nullopt;
         if (sl->kind == LightKind::Environment) {
             auto es = s.environment->sample(u2);
@@ -231,8 +242,51 @@ TEST(LightSampler, Chi2OfSelectionAndTriangleSampling) {
         }
         return p;
     };
+    opts.test_count = 2;
     stats::Chi2Result r = stats::chi2_sphere(sample, pdf, opts);
     EXPECT_TRUE(r.passed) << r.message;
+    remap = true;
+    r = stats::chi2_sphere(sample, pdf, opts);
+    EXPECT_TRUE(r.passed) << "remapped choice: " << r.message;
+}
+
+// The remapped choice keeps the light's share of the 2D sample: a 2D set stratified in x
+// gives each light a contiguous, rescaled strip, and narrow lights take the spare number.
+TEST(LightSampler, RemappedChoiceKeepsStratification) {
+    Scene s = mixture_scene();
+    // A dim triangle: its interval is far below 2⁻⁸ of the total.
+    add_emitter(s, Vec3f(0, 2, 0), Vec3f(1, 2, 0), Vec3f(0, 2, 1), Color3f(1e-2f), true);
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    LightSampler ls(s, area, 3.f);
+    const int n = 20000;
+    std::vector<std::vector<Float>> xs(ls.size());
+    for (int i = 0; i < n; ++i) {
+        Vec2f u_point;
+        auto sl = ls.sample(Vec2f((Float(i) + 0.5f) / n, 0.25f), 0.125f, &u_point);
+        ASSERT_TRUE(sl.has_value());
+        EXPECT_EQ(u_point.y, 0.25f);
+        int entry = sl->kind == LightKind::Punctual ? 0
+                    : sl->kind == LightKind::Environment ? 1 : 2 + sl->index;
+        xs[size_t(entry)].push_back(u_point.x);
+    }
+    int narrow = 0;
+    for (size_t e = 0; e < xs.size(); ++e) {
+        const std::vector<Float> &v = xs[e];
+        const double pmf = ls.powers()[e] /
+                           std::accumulate(ls.powers().begin(), ls.powers().end(), 0.0);
+        EXPECT_NEAR(double(v.size()) / n, pmf, 2.0 / n) << "entry " << e;
+        if (pmf < 1.0 / 256) {
+            ++narrow;
+            EXPECT_FALSE(v.empty());
+            for (Float x : v) EXPECT_EQ(x, 0.125f);
+            continue;
+        }
+        // Evenly spread: consecutive remapped values step by 1 / (n · pmf).
+        for (size_t k = 1; k < v.size(); ++k)
+            EXPECT_NEAR(v[k] - v[k - 1], 1.0 / (n * pmf), 1e-4) << "entry " << e;
+    }
+    EXPECT_EQ(narrow, 1);
 }
 
 // Spherical-triangle sampling alone, on awkward triangles (obtuse, close, skinny).
