@@ -30,6 +30,7 @@ LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float sce
         if (!(p >= 0) || !std::isfinite(p)) p = 0;
     m_count = m_power.size();
     if (m_count) m_distribution = Distribution1D(m_power);
+    if (m_env_entry >= 0) m_env_pmf = pmf_of(m_env_entry);
 }
 
 std::optional<SampledLight> LightSampler::sample(Float u) const {
@@ -39,8 +40,9 @@ std::optional<SampledLight> LightSampler::sample(Float u) const {
 
 std::optional<SampledLight> LightSampler::sample(Vec2f u, Float u_spare, Vec2f *u_light) const {
     if (m_count == 0) return std::nullopt;
-    Float pmf, remapped;
-    const int entry = m_distribution.sample_discrete(u.x, &pmf, &remapped);
+    Float pmf = 1.f, remapped = std::clamp(u.x, Float(0), kOneMinusEpsilon);
+    // One light (an environment alone, say): what the search would return, without it.
+    const int entry = m_count == 1 ? 0 : m_distribution.sample_discrete(u.x, &pmf, &remapped);
     if (!(pmf > 0)) return std::nullopt;
     constexpr Float kMinRemapWidth = 1.f / 256.f;
     *u_light = Vec2f(pmf >= kMinRemapWidth ? remapped : u_spare, u.y);

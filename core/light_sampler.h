@@ -51,7 +51,7 @@ class LightSampler {
     std::optional<SampledLight> sample(Vec2f u, Float u_spare, Vec2f *u_light) const;
 
     Float pmf_punctual(int i) const { return pmf_of(i); }
-    Float pmf_environment() const { return m_env_entry < 0 ? 0.f : pmf_of(m_env_entry); }
+    Float pmf_environment() const { return m_env_pmf; }
     Float pmf_area(int i) const { return m_area_first < 0 ? 0.f : pmf_of(m_area_first + i); }
     /// Power (luminance flux) of each entry, in entry order.
     const std::vector<Float> &powers() const { return m_power; }
@@ -63,6 +63,7 @@ class LightSampler {
     std::vector<Float> m_power;
     size_t m_count = 0;
     int m_punctual = 0, m_env_entry = -1, m_area_first = -1;
+    Float m_env_pmf = 0;  ///< cached: read for every escaped ray
 };
 
 /// Luminance flux of a punctual light (see above).
