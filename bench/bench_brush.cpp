@@ -1,9 +1,12 @@
 // bench/bench_brush.cpp — `microsculpt bench brush`: the brush engine's throughput
 // (stamps/s of a 200-stamp highlight stroke at radius 20 px in a 1024×1024 view) on a list
-// of scene cases, each also reported relative to the first, and the time of one "auto"
-// light choice on the ~1M-vertex sphere under the studio map.
-// To add a case, append to brush_cases(): a label and a function building the scene
-// (the view looks down −Z at the origin from z = 3.2; light 0 is the stroke's light).
+// of scene cases (~100k- and ~1M-vertex spheres, and a 2048² texture field on a
+// ~100k-triangle sphere with its one-time texel-to-surface mapping), each also reported
+// relative to the first, and the time of one "auto" light choice on the ~1M-vertex
+// sphere under the studio map.
+// To add a case, append to brush_cases(): a label, a function building the scene (the
+// view looks down −Z at the origin from z = 3.2; light 0 is the stroke's light) and,
+// optionally, a separately timed preparation (as the texture field's).
 #include <algorithm>
 #include <cstdio>
 #include <functional>
@@ -15,6 +18,7 @@
 #include "bench/bench_common.h"
 #include "core/brush.h"
 #include "core/demo_scene.h"
+#include "core/field_setup.h"
 #include "core/image_io.h"
 #include "core/procedural.h"
 #include "tracer/brush_view.h"
@@ -32,11 +36,17 @@ Scene bench_sphere(int rings) {
 struct BrushCase {
     std::string label;
     std::function<Scene()> make;
+    /// Optional, timed separately: what turns the scene into the case (e.g. a field kind).
+    std::function<void(Scene &)> prepare;
+    const char *prepare_label = "";
+    const char *samples = "vertices";  ///< what a stamp's footprint holds
 };
 
 /// (a) The same sphere at ~100k and ~1M vertices: 10× the vertices under each stamp.
 /// (b) The ~100k sphere plus a ~900k-vertex sphere behind the camera: a 1M-vertex scene
 ///     whose footprints hold what the 100k one's do, isolating the mesh-size term.
+/// (c) A texture field: 2048² texels on a ~100k-triangle sphere, mapped to the surface
+///     once (the engine's construction), then the same stroke over texel samples.
 std::vector<BrushCase> brush_cases() {
     std::vector<BrushCase> cases;
     cases.push_back({"100k sphere", [] { return bench_sphere(224); }});
@@ -49,6 +59,16 @@ std::vector<BrushCase> brush_cases() {
                              1, glm::translate(Mat4f(1.f), Vec3f(0.f, 0.f, 8.f)), -1});
                          return s;
                      }});
+    BrushCase texture{"2048^2 texture field", [] { return bench_sphere(158); }};
+    texture.prepare = [](Scene &s) {
+        FieldChoice tex;
+        tex.mode = FieldChoice::Mode::Texture;
+        tex.size = 2048;
+        apply_field_choice(s, tex);
+    };
+    texture.prepare_label = "field from the vertices";
+    texture.samples = "texels";
+    cases.push_back(texture);
     return cases;
 }
 
@@ -100,6 +120,9 @@ int run_brush_bench(const BrushBenchOptions &a) {
         size_t vertices = 0;
         for (const Mesh &m : scene.meshes) vertices += m.vertex_count();
         auto t0 = Clock::now();
+        if (c.prepare) c.prepare(scene);
+        const double prepare_s = seconds_since(t0);
+        t0 = Clock::now();
         BrushView queries(scene);
         const double bvh_s = seconds_since(t0);
         t0 = Clock::now();
@@ -121,13 +144,20 @@ int run_brush_bench(const BrushBenchOptions &a) {
         std::sort(times.begin(), times.end());
         r[0].seconds = times[2];
         per_stamp.push_back(r[0].seconds / double(r[0].stamps));
+        std::string prepared;
+        if (c.prepare) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, "%s %.3f s, ", c.prepare_label, prepare_s);
+            prepared = buf;
+        }
         std::printf("  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
-                    "%.0f vertices/stamp, %.2fx the first case); setup: BVH %.3f s, welding "
-                    "%.3f s, view grid %.3f s\n",
+                    "%.0f %s/stamp, %.2fx the first case); setup: %sBVH %.3f s, engine (welding, "
+                    "texel-to-surface mapping) %.3f s, view grid %.3f s\n",
                     c.label.c_str(), vertices, r[0].stamps, r[0].seconds,
                     double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp.back(),
-                    double(r[0].footprint_vertices) / double(r[0].stamps),
-                    per_stamp.back() / per_stamp.front(), bvh_s, setup_s, view_s);
+                    double(r[0].footprint_vertices) / double(r[0].stamps), c.samples,
+                    per_stamp.back() / per_stamp.front(), prepared.c_str(), bvh_s, setup_s,
+                    view_s);
     }
 
     // One "auto" choice on the 1M-vertex sphere under the studio environment.
