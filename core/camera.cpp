@@ -1,6 +1,10 @@
 // core/camera.cpp — pinhole projection and unprojection (pixel (0,0) top-left).
 #include "core/camera.h"
 
+#include <sstream>
+
+#include "core/error.h"
+
 namespace microsculpt {
 
 Camera Camera::look_at(const Vec3f &eye, const Vec3f &target, const Vec3f &up, Float yfov) {
@@ -33,6 +37,41 @@ void Camera::basis(Vec3f *right, Vec3f *true_up, Vec3f *forward) const {
     *right = r;
     *true_up = glm::cross(r, f);
     *forward = f;
+}
+
+std::string Camera::problem() const {
+    auto within = [](const Vec3f &v) {
+        for (int k = 0; k < 3; ++k)
+            if (!(std::fabs(v[k]) <= kMaxCameraCoordinate)) return false;
+        return true;
+    };
+    std::ostringstream why;
+    if (!is_finite(eye) || !is_finite(target) || !is_finite(up))
+        return "eye, target and up must be finite";
+    if (!within(eye) || !within(target)) {
+        why << "eye and target must lie within +-" << kMaxCameraCoordinate
+            << " of the origin";
+        return why.str();
+    }
+    Vec3f d = target - eye;
+    if (!(glm::dot(d, d) > 0) || !std::isfinite(glm::dot(d, d)))
+        return "eye and target coincide (no view direction)";
+    if (!(glm::dot(up, up) > 0)) return "the up vector is zero";
+    if (!(yfov > 0 && yfov < kPi)) {
+        why << "vertical field of view " << yfov << " rad is not in (0, pi)";
+        return why.str();
+    }
+    Vec3f r, u, f;
+    basis(&r, &u, &f);
+    for (const Vec3f &v : {r, u, f})
+        if (!is_finite(v) || std::fabs(glm::length(v) - 1.f) > 1e-3f)
+            return "the camera basis is degenerate";
+    return "";
+}
+
+void Camera::validate(const std::string &what) const {
+    std::string why = problem();
+    if (!why.empty()) throw Error(what + ": " + why);
 }
 
 CameraFrame Camera::frame(int width, int height) const {

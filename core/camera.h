@@ -50,7 +50,18 @@ struct Camera {
 
     /// The camera basis: right, up and forward (unit, right-handed: right × up = −forward).
     void basis(Vec3f *right, Vec3f *true_up, Vec3f *forward) const;
+
+    /// Why this camera cannot make finite rays, or "" when it can: eye and target
+    /// finite and within ±kMaxCameraCoordinate, distinct, a finite unit basis, and
+    /// 0 < yfov < π. Every camera made from input (glTF nodes, --lookat) is checked.
+    std::string problem() const;
+    /// Throws Error("<what>: <problem>") when problem() is not empty.
+    void validate(const std::string &what) const;
 };
+
+/// Largest |coordinate| of a camera's eye or target: Embree refuses ray origins beyond
+/// about 1.8e18, and float positions that large cannot resolve a scene anyway.
+constexpr Float kMaxCameraCoordinate = 1e15f;
 
 /// A camera framing a bounding box from the +Z side, slightly above (the default view).
 Camera frame_bounds(const Vec3f &bmin, const Vec3f &bmax, Float yfov = radians(40.f));

@@ -5,8 +5,10 @@
 // and the initialisation of each mesh's direction field in DESIGN §4's order.
 #include "core/gltf_io.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -15,6 +17,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/budget.h"
 #include "core/error.h"
 #include "core/field.h"
 #include "core/gltf_source.h"
@@ -28,6 +31,10 @@ constexpr int kModeTriangles = 4, kModeStrip = 5, kModeFan = 6;
 /// Largest element count accepted for an accessor without a bufferView (all zeros or
 /// sparse): keeps a hostile count from allocating without bound.
 constexpr size_t kMaxUnbackedCount = size_t(1) << 26;
+
+/// Deepest node hierarchy accepted: real scenes stay below a few dozen levels; a
+/// million-level chain would cost a matrix product per level per node for nothing.
+constexpr int kMaxNodeDepth = 1024;
 
 /// Extensions whose content the loader turns into scene data.
 const std::set<std::string> &supported_extensions() {
@@ -155,6 +162,13 @@ uint32_t component_to_index(const unsigned char *p, int component_type) {
     }
     default: return 0;
     }
+}
+
+/// A number for a message ("1e+308", "0.5").
+std::string format_number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
 }
 
 /// A number from the file as float, clamped to the float range (NaN becomes 0), so that
@@ -733,10 +747,12 @@ class Loader {
             idx.resize(nv);
             for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
         }
+        // What real exports carry is skipped and counted: one warning per primitive
+        // (DESIGN §4).
+        size_t trailing = 0, degenerate = 0;
         if (mode == kModeTriangles) {
-            if (idx.size() % 3 != 0)
-                fail(label + ": " + std::to_string(idx.size()) +
-                     " indices is not a multiple of 3");
+            trailing = idx.size() % 3;
+            idx.resize(idx.size() - trailing);
             m.indices = std::move(idx);
         } else {
             // glTF §3.7.2.1: strip triangle i = (i, i+1+i%2, i+2−i%2); fan = (i+1, i+2,
@@ -756,19 +772,34 @@ class Loader {
                 m.indices.insert(m.indices.end(), {a, b, c});
             }
         }
-        if (m.indices.empty()) {
-            warning(m_path + ": " + label + " has no triangles; skipped");
-            return false;
-        }
-        for (size_t t = 0; t < m.triangle_count(); ++t) {
+        // Zero-area triangles (repeated indices or an exactly zero cross product).
+        size_t kept = 0;
+        for (size_t t = 0; t < m.indices.size() / 3; ++t) {
             uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1],
                      c = m.indices[3 * t + 2];
             Vec3f n = glm::cross(m.positions[b] - m.positions[a],
                                  m.positions[c] - m.positions[a]);
-            if (a == b || b == c || a == c || (n.x == 0 && n.y == 0 && n.z == 0))
-                fail(label + ": triangle " + std::to_string(t) +
-                     " has zero area (indices " + std::to_string(a) + ", " +
-                     std::to_string(b) + ", " + std::to_string(c) + ")");
+            if (a == b || b == c || a == c || (n.x == 0 && n.y == 0 && n.z == 0)) {
+                ++degenerate;
+                continue;
+            }
+            std::copy_n(&m.indices[3 * t], 3, &m.indices[3 * kept++]);
+        }
+        m.indices.resize(3 * kept);
+        if (trailing || degenerate) {
+            std::string what;
+            if (degenerate)
+                what = std::to_string(degenerate) + " degenerate (zero-area) triangle" +
+                       (degenerate == 1 ? "" : "s");
+            if (trailing)
+                what += (what.empty() ? "" : " and ") + std::to_string(trailing) +
+                        " trailing index" + (trailing == 1 ? "" : "es") +
+                        " (the index count is not a multiple of 3)";
+            warning(m_path + ": " + label + ": skipped " + what);
+        }
+        if (m.indices.empty()) {
+            warning(m_path + ": " + label + " has no triangles; skipped");
+            return false;
         }
 
         // Normals: normalised; computed when absent; zero ones take the face normal.
@@ -899,12 +930,20 @@ class Loader {
         std::vector<bool> visited(m_model.nodes.size(), false);
         // Depth-first, pre-order, children in file order (an explicit stack: no recursion
         // depth limit on deep hierarchies).
-        std::vector<std::pair<int, Mat4f>> stack;
+        struct Pending {
+            int index;
+            Mat4f parent;
+            int depth;
+        };
+        std::vector<Pending> stack;
         for (auto it = roots.rbegin(); it != roots.rend(); ++it)
-            stack.push_back({*it, Mat4f(1.f)});
+            stack.push_back({*it, Mat4f(1.f), 1});
         while (!stack.empty()) {
-            auto [index, parent] = stack.back();
+            auto [index, parent, depth] = stack.back();
             stack.pop_back();
+            if (depth > kMaxNodeDepth)
+                fail("node " + std::to_string(index) + ": the node hierarchy is deeper than " +
+                     std::to_string(kMaxNodeDepth) + " levels");
             if (index < 0 || size_t(index) >= m_model.nodes.size())
                 fail("node " + std::to_string(index) + " out of range (" +
                      std::to_string(m_model.nodes.size()) + " nodes)");
@@ -913,14 +952,31 @@ class Loader {
                      " appears twice in the hierarchy (a cycle or a shared child)");
             visited[size_t(index)] = true;
             const tinygltf::Node &node = m_model.nodes[size_t(index)];
+            check_node_numbers(index, node);
             Mat4f world = parent * local_transform(node);
             for (int c = 0; c < 4; ++c)
                 if (!is_finite(Vec3f(world[c])) || !std::isfinite(world[c].w))
                     fail("node " + std::to_string(index) + ": non-finite transform");
             visit_node(index, node, world);
             for (auto c = node.children.rbegin(); c != node.children.rend(); ++c)
-                stack.push_back({*c, world});
+                stack.push_back({*c, world, depth + 1});
         }
+    }
+
+    /// Every number of a node's transform is finite and within the float range (1e308
+    /// would otherwise be clamped into a meaningless transform).
+    void check_node_numbers(int index, const tinygltf::Node &node) const {
+        constexpr double kMax = std::numeric_limits<float>::max();
+        auto check = [&](const std::vector<double> &values, const char *what) {
+            for (double v : values)
+                if (!(std::fabs(v) <= kMax))
+                    fail("node " + std::to_string(index) + ": " + what + " value " +
+                         format_number(v) + " is not a finite float");
+        };
+        check(node.matrix, "matrix");
+        check(node.translation, "translation");
+        check(node.rotation, "rotation");
+        check(node.scale, "scale");
     }
 
     void visit_node(int index, const tinygltf::Node &node, const Mat4f &world) {
@@ -947,9 +1003,11 @@ class Loader {
                                : !node.name.empty()
                                    ? node.name
                                    : "camera" + std::to_string(node.camera);
-            if (cam.type == "perspective" && cam.perspective.yfov > 0) {
-                m_scene.cameras.push_back(
-                    Camera::from_matrix(world, to_float(cam.perspective.yfov), name));
+            if (cam.type == "perspective") {
+                Camera c = Camera::from_matrix(world, to_float(cam.perspective.yfov), name);
+                c.validate(m_path + ": camera '" + name + "' (node " +
+                           std::to_string(index) + ")");
+                m_scene.cameras.push_back(c);
             } else {
                 warning(m_path + ": camera '" + name + "' is " +
                         (cam.type.empty() ? std::string("of no type") : cam.type) +
@@ -970,6 +1028,17 @@ class Loader {
     }
 
     void convert_light(const tinygltf::Light &gl, const Mat4f &world, int index) {
+        constexpr double kMax = std::numeric_limits<float>::max();
+        std::vector<double> numbers = gl.color;
+        numbers.insert(numbers.end(), {gl.intensity, gl.range, gl.spot.innerConeAngle,
+                                       gl.spot.outerConeAngle});
+        for (double v : numbers)
+            if (!(std::fabs(v) <= kMax))
+                fail("light " + std::to_string(index) + ": value " + format_number(v) +
+                     " is not a finite float");
+        if (gl.intensity < 0)
+            fail("light " + std::to_string(index) + ": intensity " +
+                 format_number(gl.intensity) + " is negative");
         Color3f colour(1.f);
         if (gl.color.size() == 3)
             colour = Color3f(to_float(gl.color[0]), to_float(gl.color[1]),
@@ -1037,6 +1106,165 @@ void route_tinygltf_warnings(const std::string &path, const std::string &warn,
     for (const std::string &p : pending) warning(path + ": " + one_line(p));
 }
 
+/// Deepest JSON nesting accepted ({ and [ levels): real files stay below 20; the cap keeps
+/// the recursive JSON parsers and value destructors off a stack overflow.
+constexpr int kMaxJsonDepth = 128;
+
+uint32_t le32(const unsigned char *p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+/// Fails when the JSON text nests deeper than kMaxJsonDepth (brackets inside strings do
+/// not count).
+void check_json_depth(const std::string &path, const unsigned char *p, size_t n) {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (size_t i = 0; i < n; ++i) {
+        unsigned char c = p[i];
+        if (in_string) {
+            if (escaped) escaped = false;
+            else if (c == '\\') escaped = true;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '{' || c == '[') {
+            if (++depth > kMaxJsonDepth)
+                throw Error(path + ": JSON nested deeper than " +
+                            std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                            std::to_string(i) + ")");
+        } else if (c == '}' || c == ']') {
+            --depth;
+        }
+    }
+}
+
+/// The GLB container (glTF §4.4): version 2, total length and chunk lengths inside the
+/// file, a JSON chunk first; then the JSON's depth. Fails naming `path`.
+void check_glb_container(const std::string &path, const std::vector<unsigned char> &b) {
+    if (b.size() < 20) throw Error(path + ": GLB file too short for its header");
+    uint32_t version = le32(&b[4]), length = le32(&b[8]);
+    if (version == 1)
+        throw Error(path + ": GLB version 1 (glTF 1.0) is not supported; only glTF 2.0");
+    if (version != 2)
+        throw Error(path + ": unsupported GLB version " + std::to_string(version));
+    if (length > b.size())
+        throw Error(path + ": GLB header declares " + std::to_string(length) +
+                    " bytes but the file has " + std::to_string(b.size()));
+    if (length < 20) throw Error(path + ": GLB header length " + std::to_string(length) +
+                                 " is too small");
+    uint64_t json_length = le32(&b[12]);
+    if (le32(&b[16]) != 0x4E4F534Au)
+        throw Error(path + ": GLB first chunk is not JSON");
+    if (20 + json_length > length)
+        throw Error(path + ": GLB JSON chunk length " + std::to_string(json_length) +
+                    " runs past the end of the file (" + std::to_string(length) + " bytes)");
+    uint64_t at = 20 + json_length;
+    while (at < length) {
+        if (at + 8 > length)
+            throw Error(path + ": GLB chunk header at byte " + std::to_string(at) +
+                        " runs past the end of the file");
+        uint64_t chunk_length = le32(&b[at]);
+        if (at + 8 + chunk_length > length)
+            throw Error(path + ": GLB chunk at byte " + std::to_string(at) + " (length " +
+                        std::to_string(chunk_length) + ") runs past the end of the file (" +
+                        std::to_string(length) + " bytes)");
+        at += 8 + chunk_length;
+    }
+    check_json_depth(path, &b[20], size_t(json_length));
+}
+
+/// glTF 1.x documents (asset.version "1.0") are refused: their schema differs.
+void check_asset_version(const std::string &path, const tinygltf::Asset &asset) {
+    const std::string &v = asset.version;
+    size_t dot = v.find('.');
+    std::string major = v.substr(0, dot);
+    if (major == "2") return;
+    throw Error(path + ": glTF asset.version '" + v + "' is not supported; only glTF 2.0" +
+                (major == "1" ? " (convert glTF 1.0 files with a glTF 1.0 → 2.0 converter)"
+                              : ""));
+}
+
+// File access for tinygltf (external buffers and images): regular files only, at most
+// kMaxGltfFileBytes, paths taken as written (no shell-style expansion).
+bool fs_file_exists(const std::string &path, void *) {
+    std::error_code ec;
+    return std::filesystem::exists(path, ec);  // the reader says why a path is unusable
+}
+std::string fs_expand_path(const std::string &path, void *) { return path; }
+bool fs_read_whole_file(std::vector<unsigned char> *out, std::string *err,
+                        const std::string &path, void *) {
+    try {
+        *out = read_file_bytes(path);
+        return true;
+    } catch (const std::exception &e) {
+        if (err) *err += std::string(e.what()) + "\n";
+        return false;
+    }
+}
+bool fs_write_whole_file(std::string *err, const std::string &path,
+                         const std::vector<unsigned char> &, void *) {
+    if (err) *err += path + ": the glTF loader does not write files\n";
+    return false;
+}
+
+/// Width and height declared by a PNG or JPEG header; false for other formats or a
+/// header too short to tell.
+bool declared_image_size(const unsigned char *p, size_t n, uint64_t *w, uint64_t *h) {
+    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    auto be32 = [](const unsigned char *q) {
+        return uint32_t(q[0]) << 24 | uint32_t(q[1]) << 16 | uint32_t(q[2]) << 8 | q[3];
+    };
+    if (n >= 24 && std::memcmp(p, png, 8) == 0 && std::memcmp(p + 12, "IHDR", 4) == 0) {
+        *w = be32(p + 16);
+        *h = be32(p + 20);
+        return true;
+    }
+    if (n >= 4 && p[0] == 0xFF && p[1] == 0xD8) {
+        // Walk the JPEG markers to the first start-of-frame (SOF0..SOF15 but DHT, JPG,
+        // DAC), which holds height then width.
+        size_t i = 2;
+        while (i + 9 <= n) {
+            if (p[i] != 0xFF) return false;
+            unsigned char m = p[i + 1];
+            if (m == 0xFF) {
+                ++i;
+                continue;
+            }
+            size_t len = size_t(p[i + 2]) << 8 | p[i + 3];
+            if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+                *h = size_t(p[i + 5]) << 8 | p[i + 6];
+                *w = size_t(p[i + 7]) << 8 | p[i + 8];
+                return true;
+            }
+            if (len < 2) return false;
+            i += 2 + len;
+        }
+    }
+    return false;
+}
+
+/// tinygltf's image decoder behind a check of the declared size against the memory
+/// budget: the 8/16-bit decode plus the float RGBA texture made from it (24 bytes a
+/// texel at most).
+bool load_image_checked(tinygltf::Image *image, const int index, std::string *err,
+                        std::string *warn, int req_width, int req_height,
+                        const unsigned char *bytes, int size, void *user) {
+    uint64_t w = 0, h = 0;
+    if (size > 0 && declared_image_size(bytes, size_t(size), &w, &h)) {
+        try {
+            check_memory_budget(w * h, 24,
+                                "image[" + std::to_string(index) + "] of " +
+                                    std::to_string(w) + "x" + std::to_string(h) +
+                                    " texels");
+        } catch (const Error &e) {
+            if (err) *err += std::string(e.what()) + "\n";
+            return false;
+        }
+    }
+    return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes,
+                                   size, user);
+}
+
 }  // namespace
 
 Scene load_gltf(const std::string &path) {
@@ -1049,11 +1277,23 @@ Scene load_gltf(const std::string &path) {
     if (bytes.size() > std::numeric_limits<unsigned int>::max())
         throw Error(path + ": file too large for glTF (4 GiB or more)");
 
+    if (src->binary)
+        check_glb_container(path, bytes);
+    else
+        check_json_depth(path, bytes.data(), bytes.size());
+
     std::string err, warn;
     bool ok = false;
     try {
         tinygltf::TinyGLTF ctx;
-        ctx.SetPreserveImageChannels(true);
+        tinygltf::FsCallbacks fs{&fs_file_exists, &fs_expand_path, &fs_read_whole_file,
+                                 &fs_write_whole_file, nullptr};
+        ctx.SetFsCallbacks(fs);
+        // The default decoder reads its user data as tinygltf's private
+        // LoadImageDataOption { bool preserve_channels; } (not in the public header).
+        static const struct { bool preserve_channels; } keep_channels{true};
+        ctx.SetImageLoader(&load_image_checked, const_cast<void *>(
+                                                    static_cast<const void *>(&keep_channels)));
         if (src->binary)
             ok = ctx.LoadBinaryFromMemory(&src->model, &err, &warn, bytes.data(),
                                           static_cast<unsigned int>(bytes.size()),
@@ -1071,6 +1311,7 @@ Scene load_gltf(const std::string &path) {
     }
     bytes.clear();
     bytes.shrink_to_fit();
+    check_asset_version(path, src->model.asset);
 
     Scene scene;
     scene.path = path;

@@ -28,6 +28,7 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenImageIO/imageio.h>
 
+#include "core/budget.h"
 #include "core/error.h"
 
 namespace microsculpt {
@@ -175,6 +176,10 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
                     " channels; reading the first 4");
     }
     const int channels = int(picked.size());
+    // The file's channels as float plus the picked ones, before anything is allocated.
+    check_memory_budget(uint64_t(spec.width) * uint64_t(spec.height),
+                        uint64_t(spec.nchannels + channels) * sizeof(Float),
+                        path + ": image of " + size_string(spec.width, spec.height) + " texels");
 
     std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))

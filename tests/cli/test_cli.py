@@ -91,12 +91,19 @@ def test_index_out_of_range(exe, tmp_path):
     assert_clean_failure(run(exe, "render", scene, "-o", out), out, "idx.gltf")
 
 
-def test_zero_area_triangle(exe, tmp_path):
+def test_zero_area_triangle_is_skipped_with_one_warning(exe, tmp_path):
+    """DESIGN §4: the degenerate triangle is dropped (one warning with the count) and the
+    other renders."""
     p, n, uv, i = quad_arrays()
     i[3:6] = [0, 0, 3]
     scene = write_gltf(tmp_path / "degenerate.gltf", p, n, uv, i)
     out = tmp_path / "o.png"
-    assert_clean_failure(run(exe, "render", scene, "-o", out), out, "degenerate.gltf")
+    r = run(exe, "render", scene, "--res", "16x16", "--spp", "1", "-o", out)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert "degenerate.gltf: mesh 'quad' primitive 0: skipped 1 degenerate" in lines[0]
+    assert out.exists()
 
 
 def test_mesh_without_normals_is_computed_with_warning(exe, tmp_path):

@@ -530,7 +530,7 @@ TEST(GltfIo, MalformedJsonIsAnError) {
 
 TEST(GltfIo, MissingFileIsAnError) {
     TempDir dir("gltf");
-    expect_load_error(dir.file("nothere.gltf"), "cannot open");
+    expect_load_error(dir.file("nothere.gltf"), "no such file");
 }
 
 TEST(GltfIo, TruncatedGlbIsAnError) {
@@ -604,16 +604,47 @@ TEST(GltfIo, IndexOutOfRangeIsAnError) {
                       "mesh 'Quad' primitive 0: index 4 out of range (4 vertices)");
 }
 
-TEST(GltfIo, ZeroAreaTriangleIsAnError) {
+// DESIGN §4: what real exports carry is skipped with one warning per mesh and a count.
+TEST(GltfIo, ZeroAreaTrianglesAreSkippedWithOneCountedWarning) {
     TempDir dir("gltf");
     Quad q;
-    q.idx = {0, 1, 2, 0, 2, 2};  // repeated index
-    expect_load_error(quad_builder(q).write_gltf(dir, "repeated"),
-                      "mesh 'Quad' primitive 0: triangle 1 has zero area");
+    q.idx = {0, 1, 2, 0, 2, 2, 1, 1, 3, 0, 2, 3};  // triangles 1 and 2 repeat an index
+    WarningCapture w;
+    Scene s = load_gltf(quad_builder(q).write_gltf(dir, "repeated"));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+    EXPECT_EQ(w.count("mesh 'Quad' primitive 0: skipped 2 degenerate (zero-area) triangles"),
+              1);
+    EXPECT_EQ(w.messages.size(), 1u);
     Quad c;
     c.pos[9] = 2, c.pos[10] = 2;  // vertex 3 at (2, 2, 0): collinear with 0 and 2
-    expect_load_error(quad_builder(c).write_gltf(dir, "collinear"),
-                      "triangle 1 has zero area");
+    WarningCapture w2;
+    Scene s2 = load_gltf(quad_builder(c).write_gltf(dir, "collinear"));
+    EXPECT_EQ(s2.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_EQ(w2.count("skipped 1 degenerate (zero-area) triangle"), 1);
+}
+
+TEST(GltfIo, IndexCountNotAMultipleOfThreeDropsTheTail) {
+    TempDir dir("gltf");
+    Quad q;
+    q.idx = {0, 1, 2, 0, 2, 3, 0, 1};
+    WarningCapture w;
+    Scene s = load_gltf(quad_builder(q).write_gltf(dir, "tail"));
+    EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+    EXPECT_EQ(w.count("skipped 2 trailing indexes (the index count is not a multiple of 3)"),
+              1);
+    EXPECT_EQ(w.messages.size(), 1u);
+}
+
+TEST(GltfIo, AllDegenerateMeshIsSkippedNotAnError) {
+    TempDir dir("gltf");
+    Quad q;
+    q.idx = {0, 0, 1, 2, 2, 3, 1};
+    WarningCapture w;
+    Scene s = load_gltf(quad_builder(q).write_gltf(dir, "alldegen"));
+    EXPECT_TRUE(s.meshes.empty());
+    EXPECT_EQ(w.count("skipped 2 degenerate (zero-area) triangles and 1 trailing index"), 1);
+    EXPECT_EQ(w.count("has no triangles; skipped"), 1);
 }
 
 TEST(GltfIo, AccessorPastEndOfBufferIsAnError) {
@@ -1004,4 +1035,185 @@ TEST(GltfIo, SharedSampleDetails) {
     }
     EXPECT_EQ(with_texture, 2);
     for (const Mesh &mesh : rot.meshes) EXPECT_TRUE(mesh.had_tangents);
+}
+
+// ---- container, JSON and file-system checks before tinygltf (issue 10) ----------------
+
+namespace {
+void set_le32(std::vector<uint8_t> *b, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) (*b)[at + size_t(i)] = uint8_t(v >> (8 * i));
+}
+uint32_t get_le32(const std::vector<uint8_t> &b, size_t at) {
+    return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 |
+           uint32_t(b[at + 3]) << 24;
+}
+}  // namespace
+
+TEST(GltfIo, GlbChunkLengthsAreCheckedAgainstTheFile) {
+    TempDir dir("gltf");
+    std::vector<uint8_t> glb = quad_builder().glb_bytes();
+    size_t bin_at = 20 + get_le32(glb, 12);
+    // The BIN chunk overstated by 8 bytes (was a heap-buffer-overflow in tinygltf).
+    std::vector<uint8_t> over = glb;
+    set_le32(&over, bin_at, get_le32(glb, bin_at) + 8);
+    write_bytes(dir.file("binover.glb"), over);
+    expect_load_error(dir.file("binover.glb"), "runs past the end of the file");
+    // The JSON chunk overstated.
+    std::vector<uint8_t> json_over = glb;
+    set_le32(&json_over, 12, uint32_t(glb.size()));
+    write_bytes(dir.file("jsonover.glb"), json_over);
+    expect_load_error(dir.file("jsonover.glb"), "GLB JSON chunk length");
+    // The header length larger than the file.
+    std::vector<uint8_t> len_over = glb;
+    set_le32(&len_over, 8, uint32_t(glb.size() + 100));
+    write_bytes(dir.file("lenover.glb"), len_over);
+    expect_load_error(dir.file("lenover.glb"), "GLB header declares");
+}
+
+TEST(GltfIo, GlbVersion1AndGltfAssetVersion1AreRefused) {
+    TempDir dir("gltf");
+    std::vector<uint8_t> glb = quad_builder().glb_bytes();
+    set_le32(&glb, 4, 1);
+    write_bytes(dir.file("v1.glb"), glb);
+    expect_load_error(dir.file("v1.glb"), "GLB version 1 (glTF 1.0) is not supported");
+    set_le32(&glb, 4, 7);
+    write_bytes(dir.file("v7.glb"), glb);
+    expect_load_error(dir.file("v7.glb"), "unsupported GLB version 7");
+    GltfBuilder b = quad_builder();
+    b.doc["asset"]["version"] = "1.0";
+    expect_load_error(b.write_gltf(dir, "asset1"), "asset.version '1.0' is not supported");
+    b.doc["asset"]["version"] = "2.1";
+    EXPECT_NO_THROW(load_gltf(b.write_gltf(dir, "asset21")));
+}
+
+TEST(GltfIo, DeeplyNestedJsonIsRefusedBeforeParsing) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder();
+    // 200 000 levels in extras: overflowed the stack of the recursive parsers.
+    std::string deep(200000, '[');
+    deep += std::string(200000, ']');
+    b.embed();
+    std::string js = b.doc.dump();
+    js.insert(js.size() - 1, ",\"extras\":" + deep);
+    std::ofstream(dir.file("deep.gltf")) << js;
+    expect_load_error(dir.file("deep.gltf"), "JSON nested deeper than 128 levels");
+    // Brackets inside strings do not count.
+    GltfBuilder ok = quad_builder();
+    ok.doc["extras"] = {{"note", std::string(1000, '[')}};
+    EXPECT_NO_THROW(load_gltf(ok.write_gltf(dir, "brackets")));
+}
+
+TEST(GltfIo, DirectoriesAreRefusedWithTheirName) {
+    TempDir dir("gltf");
+    fs::create_directory(dir.file("scene.gltf"));
+    expect_load_error(dir.file("scene.gltf"), "is a directory");
+    // A buffer URI naming a directory (was std::bad_alloc).
+    GltfBuilder b = quad_builder();
+    std::string path = b.write_gltf(dir, "bufdir", true);
+    fs::remove(dir.file("bufdir.bin"));
+    fs::create_directory(dir.file("bufdir.bin"));
+    expect_load_error(path, "bufdir.bin");
+    try {
+        load_gltf(path);
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+    }
+    // An image URI naming a directory.
+    GltfBuilder t = quad_builder(Quad(), true, true, 0);
+    t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
+                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    t.doc["textures"] = json::array({{{"source", 0}}});
+    t.doc["images"] = json::array({{{"uri", "imgdir.png"}}});
+    fs::create_directory(dir.file("imgdir.png"));
+    expect_load_error(t.write_gltf(dir, "imgdir"), "imgdir.png");
+}
+
+TEST(GltfIo, NodeTransformsBeyondTheFloatRangeAreErrors) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder();
+    b.doc["nodes"][0]["matrix"] = {1e308, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    expect_load_error(b.write_gltf(dir, "m308"), "node 0: matrix value 1e+308");
+    GltfBuilder t = quad_builder();
+    t.doc["nodes"][0]["translation"] = {0, -1e39, 0};
+    expect_load_error(t.write_gltf(dir, "t39"), "node 0: translation value -1e+39");
+}
+
+TEST(GltfIo, DegenerateCameraNodesAreErrors) {
+    TempDir dir("gltf");
+    auto with_camera = [&](const json &node, double yfov, const std::string &name) {
+        GltfBuilder b = quad_builder();
+        b.doc["cameras"] = json::array(
+            {{{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"znear", 0.1}}}}});
+        json n = node;
+        n["camera"] = 0;
+        int ni = b.node(n);
+        b.scene({0, ni});
+        return b.write_gltf(dir, name);
+    };
+    expect_load_error(with_camera({{"scale", {0, 0, 0}}}, 0.7, "scale0"),
+                      "camera 'camera0' (node 1)");
+    expect_load_error(with_camera({{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 4, 1}}},
+                                  0.7, "singular"),
+                      "camera 'camera0' (node 1)");
+    expect_load_error(with_camera({{"translation", {0, 0, 3e38}}}, 0.7, "far"),
+                      "within");
+    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 3.5, "wide"),
+                      "field of view");
+    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 0.0, "zero"),
+                      "field of view");
+    Scene ok = load_gltf(with_camera({{"translation", {0, 0, 4}}}, 0.7, "ok"));
+    ASSERT_EQ(ok.cameras.size(), 1u);
+    EXPECT_EQ(ok.cameras[0].problem(), "");
+}
+
+TEST(GltfIo, ImagesDeclaringHugeSizesAreRefusedBeforeDecoding) {
+    TempDir dir("gltf");
+    // A PNG whose IHDR claims 100000 x 100000 texels (the pixel data is 1 x 1).
+    std::vector<uint8_t> png = make_png(1, 1, {255, 0, 0});
+    for (int k = 0; k < 2; ++k) {
+        size_t at = 16 + 4 * size_t(k);
+        png[at] = 0, png[at + 1] = 0x01, png[at + 2] = 0x86, png[at + 3] = 0xA0;  // 100000
+    }
+    std::vector<uint8_t> td(png.begin() + 12, png.begin() + 29);
+    uint32_t crc = crc32(td.data(), td.size());
+    for (int i = 0; i < 4; ++i) png[29 + size_t(i)] = uint8_t(crc >> (24 - 8 * i));
+    write_bytes(dir.file("huge.png"), png);
+    GltfBuilder t = quad_builder(Quad(), true, true, 0);
+    t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
+                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    t.doc["textures"] = json::array({{{"source", 0}}});
+    t.doc["images"] = json::array({{{"uri", "huge.png"}}});
+    expect_load_error(t.write_gltf(dir, "hugeimg"), "memory budget");
+}
+
+TEST(GltfIo, NodeChainsDeeperThanTheCapAreErrors) {
+    TempDir dir("gltf");
+    auto chain = [&](int depth, const std::string &name) {
+        GltfBuilder b = quad_builder();
+        b.doc["nodes"] = json::array();
+        for (int i = 0; i < depth; ++i) {
+            json n = {{"translation", {0, 0, 0.001}}};
+            if (i + 1 < depth) n["children"] = {i + 1};
+            if (i + 1 == depth) n["mesh"] = 0;
+            b.doc["nodes"].push_back(n);
+        }
+        b.scene({0});
+        return b.write_gltf(dir, name);
+    };
+    Scene ok = load_gltf(chain(1024, "deep1024"));
+    ASSERT_EQ(ok.instances.size(), 1u);
+    EXPECT_NEAR(ok.instances[0].to_world[3].z, 1.024f, 1e-4f);
+    expect_load_error(chain(1025, "deep1025"), "node hierarchy is deeper than 1024 levels");
+}
+
+TEST(GltfIo, LightNumbersBeyondTheFloatRangeAreErrors) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder();
+    b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+    b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
+        json::array({{{"type", "point"}, {"intensity", 1e300}}});
+    b.doc["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
+    expect_load_error(b.write_gltf(dir, "light300"), "light 0: value 1e+300");
+    b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2;
+    expect_load_error(b.write_gltf(dir, "lightneg"), "light 0: intensity -2 is negative");
 }
