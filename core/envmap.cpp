@@ -20,6 +20,10 @@ namespace {
 /// over cell i (per axis).
 constexpr Float kSideWeight = 0.125f, kCentreWeight = 0.75f;
 
+/// Largest texel value: 2^31 texels of 1e20 still sum to a finite float (FLT_MAX would
+/// overflow the filter and the sampling distribution).
+constexpr Float kMaxRadiance = 1e20f;
+
 std::string texel_message(const std::string &name, int x, int y, const char *what) {
     std::ostringstream s;
     s << name << ": texel (" << x << ", " << y << ") " << what;
@@ -38,6 +42,9 @@ void validate(const Image &image, Float rotation, Float intensity,
                 if (!std::isfinite(v))
                     throw Error(texel_message(name, x, y, "is not finite"));
                 if (v < 0) throw Error(texel_message(name, x, y, "is negative"));
+                if (v > kMaxRadiance)
+                    throw Error(texel_message(name, x, y, "exceeds 1e20, the largest "
+                                                          "radiance accepted"));
             }
     if (!std::isfinite(rotation)) throw Error(name + ": rotation is not finite");
     if (!std::isfinite(intensity) || intensity < 0)

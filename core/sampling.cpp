@@ -7,6 +7,7 @@
 #include "core/sampling.h"
 
 #include <algorithm>
+#include <string>
 
 #include "core/error.h"
 
@@ -125,7 +126,9 @@ Distribution1D::Distribution1D(std::vector<Float> weights) : m_func(std::move(we
     const size_t n = m_func.size();
     m_cdf.assign(n + 1, 0.0);
     for (size_t i = 0; i < n; ++i) {
-        MICROSCULPT_CHECK(std::isfinite(m_func[i]) && m_func[i] >= 0);
+        if (!(std::isfinite(m_func[i]) && m_func[i] >= 0))
+            throw Error("sampling distribution: weight " + std::to_string(i) +
+                        " is not finite and non-negative");
         m_cdf[i + 1] = m_cdf[i] + double(m_func[i]) / double(n);
     }
     double total = m_cdf[n];
