@@ -7,7 +7,9 @@
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "core/error.h"
@@ -17,7 +19,25 @@ namespace microsculpt {
 namespace {
 
 
+/// Embree's ray.valid(): origin and direction components within ±1.844e18 (its
+/// FLT_LARGE), tnear ≥ 0. Anything else (NaN/Inf from a degenerate transform) is dropped:
+/// made inactive (tnear > tfar), so it misses and counts as occluded.
+bool traceable(const RayQuery &q) {
+    constexpr float kLarge = 1.8e18f;
+    for (int k = 0; k < 3; ++k)
+        if (!(std::fabs(q.o[k]) <= kLarge) || !(std::fabs(q.d[k]) <= kLarge)) return false;
+    return q.tmin >= 0 && q.tmin <= kLarge && !std::isnan(q.tmax);
+}
+
 void to_embree(const RayQuery &q, RTCRay &r) {
+    if (!traceable(q)) {
+        r = RTCRay{};
+        r.dir_z = 1;
+        r.tnear = 1;
+        r.tfar = -std::numeric_limits<float>::infinity();
+        r.mask = 0xffffffffu;
+        return;
+    }
     r.org_x = q.o.x;
     r.org_y = q.o.y;
     r.org_z = q.o.z;
@@ -49,6 +69,15 @@ void from_embree(const RTCRayHit &rh, RayQuery &q) {
 struct EmbreeScene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    std::string build_error;  ///< set by the device error callback (lives with the device)
+    // Released here, so that a throw from the constructor releases them too.
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) {
+            rtcSetDeviceErrorFunction(device, nullptr, nullptr);
+            rtcReleaseDevice(device);
+        }
+    }
 };
 
 EmbreeScene::EmbreeScene(const Scene &scene, const std::vector<InstanceGeometry> &geometry)
@@ -59,14 +88,14 @@ EmbreeScene::EmbreeScene(const Scene &scene, const std::vector<InstanceGeometry>
     rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
     // Device errors surface as exceptions only during the build (they cannot unwind
     // through Embree's traversal); traversal does not report errors for valid input.
-    std::string build_error;
+    std::string &build_error = m_impl->build_error;
     rtcSetDeviceErrorFunction(
         m_impl->device,
         [](void *user, RTCError code, const char *str) {
             *static_cast<std::string *>(user) =
                 "Embree error " + std::to_string(int(code)) + ": " + (str ? str : "");
         },
-        &build_error);
+        &m_impl->build_error);
     for (size_t i = 0; i < geometry.size(); ++i) {
         const InstanceGeometry &g = geometry[i];
         RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -90,10 +119,7 @@ EmbreeScene::EmbreeScene(const Scene &scene, const std::vector<InstanceGeometry>
     if (!build_error.empty()) throw Error(build_error);
 }
 
-EmbreeScene::~EmbreeScene() {
-    if (m_impl->scene) rtcReleaseScene(m_impl->scene);
-    if (m_impl->device) rtcReleaseDevice(m_impl->device);
-}
+EmbreeScene::~EmbreeScene() = default;
 
 void EmbreeScene::intersect(RayQuery *queries, size_t n, bool coherent) const {
     constexpr size_t kChunk = 256;
