@@ -64,6 +64,8 @@ int choose_mesh(const Scene &scene, const std::string &name) {
 int run_bake(const BakeArgs &a) {
     if (a.size < 1 || a.size > 32768)
         throw Error("--size " + std::to_string(a.size) + ": must be in 1..32768");
+    // The map (4 floats a texel) and its coverage/accumulation buffers, before the load.
+    check_image_budget(a.size, a.size, 8, "--size " + std::to_string(a.size));
     if (a.padding < 0 || a.padding > 250)
         throw Error("--padding " + std::to_string(a.padding) + ": must be in 0..250");
     if (a.supersample < 1 || a.supersample > 16)
@@ -93,6 +95,8 @@ int run_bake(const BakeArgs &a) {
     o.relative_to_material_rotation = a.material_rotation;
     o.threads = a.threads;
 
+    refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path, a.gltf});
+    refuse_overwriting_inputs(a.gltf, {a.scene.scene_path, a.scene.env_path});
     Scene scene = load_scene(a.scene);
     int mi = choose_mesh(scene, a.mesh);
     const Mesh &mesh = scene.meshes[size_t(mi)];
@@ -197,7 +201,7 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
                   "store directions relative to the material's anisotropyRotation");
     sub->add_option("--exr-type", a->exr_type, "EXR pixels: half (default) or float");
     sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16 (default 16)");
-    sub->add_option("--threads", a->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &a->threads);
     sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")
         ->required();
     sub->add_option("--gltf", a->gltf,
@@ -211,7 +215,7 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
         "print the baker's texels/s on a ~1M-triangle sphere and the demo disc");
     bench->add_option("--size", b->size, "texture side (default 4096)");
     bench->add_option("--supersample", b->supersample, "k (default 2)");
-    bench->add_option("--threads", b->threads, "worker threads, 0 = all cores");
+    add_threads_option(bench, &b->threads);
     bench->add_option("--rings", b->rings,
                       "sphere rings (segments = 2 x rings; default 500)");
     bench->add_option("--repeats", b->repeats,

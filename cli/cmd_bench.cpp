@@ -190,7 +190,7 @@ void register_bench(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--ref-spp", args->ref_spp, "reference spp for efficiency (default 1024)");
     sub->add_option("--eff-res", args->eff_res, "image side for efficiency (default 96)");
-    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &args->threads);
     sub->add_option("--sphere-rings", args->sphere_rings,
                     "rings of the big sphere (2·rings² triangles·2; default 500 ≈ 1M)");
     sub->add_option("--env", args->env_path, "environment map for the big sphere");

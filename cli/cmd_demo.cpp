@@ -149,7 +149,7 @@ void register_demo(CLI::App &app, std::function<int()> *run) {
     sub->add_option("-o,--output", args->out_dir, "output folder (default demo_out)");
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--res", args->res, "resolution WxH (default 640x360)");
-    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &args->threads);
     sub->add_option("--exposure", args->exposure, "PNG exposure in stops (default -1.5)");
     sub->add_option("--scene-dir", args->scene_dir,
                     "where to write the generated scene (default <output>/scene)");

@@ -64,6 +64,9 @@ int run_render(const RenderArgs &a) {
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
     if (!opts.aovs.empty() && file_extension(a.output) != ".exr")
         throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output");
+    // Beauty and its accumulator, 4 floats per AOV layer: checked before loading.
+    check_image_budget(opts.width, opts.height, 8 + 4 * int(opts.aovs.size()), "--res " + a.res);
+    refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path});
 
     Scene scene = load_scene(a.scene);
     Camera camera = choose_camera(scene, a.camera);
@@ -85,7 +88,7 @@ void register_render(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
     sub->add_option("--seed", args->seed, "sampler seed (default 0)");
-    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &args->threads);
     sub->add_option("--aov", args->aovs,
                     "AOV layers: albedo,normal,direction,uv,depth,specular,id or all");
     sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");

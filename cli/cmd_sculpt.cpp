@@ -67,8 +67,14 @@ int run_sculpt(const SculptArgs &a) {
 
     // The stroke file first: it is cheap and its errors should not wait for a big load.
     StrokeFile strokes = load_strokes(a.strokes);
+    std::vector<std::string> inputs{a.scene.scene_path, a.scene.env_path, a.strokes};
+    for (const StrokeView &v : strokes.views)
+        for (const Stroke &s : v.strokes) inputs.push_back(s.mask_path);
+    refuse_overwriting_inputs(a.output, inputs);
+    refuse_overwriting_inputs(a.render_path, inputs);
     Scene scene = load_scene(a.scene);
     resolve_strokes(&strokes, scene);
+    for (const StrokeView &v : strokes.views) v.camera.validate(v.where + ": camera");
 
     BrushView queries(scene);
     BrushOptions opts;
@@ -85,9 +91,9 @@ int run_sculpt(const SculptArgs &a) {
         std::printf("%s\n", format_report(scene, engine.candidates(), r, a.verbose).c_str());
     std::fflush(stdout);
 
-    save_gltf(scene, a.output);
-    std::printf("wrote %s\n", a.output.c_str());
-
+    // The render is made before anything is written, so that a late failure leaves no
+    // glTF behind.
+    RenderResult r;
     if (!a.render_path.empty()) {
         const StrokeView &view = strokes.views.front();
         RenderOptions ro;
@@ -97,7 +103,13 @@ int run_sculpt(const SculptArgs &a) {
         ro.max_depth = a.max_depth;
         ro.threads = a.threads;
         ro.progress = make_progress_bar("render");
-        RenderResult r = render(scene, view.camera, ro);
+        r = render(scene, view.camera, ro);
+    }
+    save_gltf(scene, a.output);
+    std::printf("wrote %s\n", a.output.c_str());
+
+    if (!a.render_path.empty()) {
+        const StrokeView &view = strokes.views.front();
         write_render(a.render_path, r, a.exposure);
         std::printf("wrote %s (view '%s', %dx%d, %d spp)\n", a.render_path.c_str(),
                     view.name.c_str(), view.width, view.height, a.spp);
@@ -280,7 +292,7 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel for --render (default 64)");
     sub->add_option("--max-depth", args->max_depth, "path depth for --render (default 8)");
     sub->add_option("--exposure", args->exposure, "exposure in stops for a PNG/JPEG --render");
-    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &args->threads);
     sub->add_flag("-v,--verbose", args->verbose,
                   "list the light candidates and every candidate's score per stroke");
     sub->callback([run, args] { *run = [args] { return run_sculpt(*args); }; });
@@ -288,7 +300,7 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     auto bench = std::make_shared<BenchBrushArgs>();
     CLI::App *bsub = app.add_subcommand(
         "bench-brush", "print the brush engine's stamps/s and the time of an auto light choice");
-    bsub->add_option("--threads", bench->threads, "worker threads, 0 = all cores");
+    add_threads_option(bsub, &bench->threads);
     bsub->add_option("--env", bench->env_path, "environment map for the auto choice");
     bsub->callback([run, bench] { *run = [bench] { return run_bench_brush(*bench); }; });
 }

@@ -40,6 +40,18 @@ void add_camera_options(CLI::App *app, CameraOptions *o);
 /// view framing the scene's bounds.
 Camera choose_camera(const Scene &scene, const CameraOptions &o);
 
+/// Largest --threads accepted by every command (0 = all cores).
+constexpr int kMaxThreads = 1024;
+/// Adds "--threads N" (0..kMaxThreads; anything else is a usage error, exit 2).
+CLI::Option *add_threads_option(CLI::App *app, int *threads);
+/// Throws Error when `output` is the same file as one of `inputs` (empty ones are
+/// ignored): a command never overwrites what it reads.
+void refuse_overwriting_inputs(const std::string &output,
+                               const std::vector<std::string> &inputs);
+/// Throws Error when a width × height image of `channels` floats (times `layers`)
+/// exceeds the memory budget (core/budget.h); `what` names the option.
+void check_image_budget(int width, int height, int channels, const std::string &what);
+
 /// Parses "WxH" (each 1..32768).
 void parse_resolution(const std::string &s, int *w, int *h);
 /// Parses "x0,y0,x1,y1".

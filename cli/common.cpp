@@ -2,11 +2,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
 
 #include "cli/commands.h"
+#include "core/budget.h"
 #include "core/error.h"
 #include "core/gltf_io.h"
 #include "core/image_io.h"
@@ -91,12 +93,41 @@ Camera choose_camera(const Scene &scene, const CameraOptions &o) {
         Vec3f up = parse_vec3(o.up, "--up");
         if (glm::length(target - eye) == 0) throw Error("--lookat: eye and target coincide");
         if (!(o.fov_deg > 0 && o.fov_deg < 180)) throw Error("--fov must be in (0, 180)");
-        return Camera::look_at(eye, target, up, radians(o.fov_deg));
+        Camera cam = Camera::look_at(eye, target, up, radians(o.fov_deg));
+        cam.validate("--lookat " + o.lookat);
+        return cam;
     }
     if (!scene.cameras.empty()) return scene.cameras.front();
     Bounds3f b = scene.bounds();
     if (b.empty()) return Camera();
     return frame_bounds(b.min, b.max);
+}
+
+CLI::Option *add_threads_option(CLI::App *app, int *threads) {
+    return app
+        ->add_option("--threads", *threads,
+                     "worker threads, 0 = all cores (at most " + std::to_string(kMaxThreads) +
+                         ")")
+        ->check(CLI::Range(0, kMaxThreads));
+}
+
+void refuse_overwriting_inputs(const std::string &output,
+                               const std::vector<std::string> &inputs) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (output.empty() || !fs::exists(output, ec)) return;
+    for (const std::string &in : inputs) {
+        if (in.empty()) continue;
+        if (fs::equivalent(output, in, ec) && !ec)
+            throw Error(output + ": the output is an input of this command (" + in +
+                        "); choose another output path");
+    }
+}
+
+void check_image_budget(int width, int height, int channels, const std::string &what) {
+    check_memory_budget(uint64_t(width) * uint64_t(height), uint64_t(channels) * sizeof(float),
+                        what + ": a " + std::to_string(width) + "x" + std::to_string(height) +
+                            " image");
 }
 
 void parse_resolution(const std::string &s, int *w, int *h) {

@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/budget.h"
 #include "core/error.h"
 #include "core/field.h"
 #include "core/gltf_source.h"
@@ -62,8 +63,34 @@ class PendingFiles {
         m_files.emplace_back(target, tmp);
         return tmp;
     }
+    /// All or nothing: targets that exist are first moved aside, then every temporary
+    /// is renamed; on any failure the new files are removed and the old ones restored.
     void commit_all() {
-        for (const auto &f : m_files) commit_temp_file(f.second, f.first);
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        for (const auto &f : m_files)
+            if (fs::is_directory(f.first, ec))
+                throw Error(f.first + ": cannot write: is a directory");
+        std::vector<std::pair<std::string, std::string>> moved;  // (target, backup)
+        std::vector<std::string> committed;
+        std::string current;
+        try {
+            for (const auto &f : m_files) {
+                current = f.first;
+                if (fs::exists(f.first, ec)) {
+                    std::string backup = make_temp_path(f.first) + ".old";
+                    fs::rename(f.first, backup);
+                    moved.emplace_back(f.first, backup);
+                }
+                fs::rename(f.second, f.first);
+                committed.push_back(f.first);
+            }
+        } catch (const std::exception &e) {
+            for (const std::string &c : committed) fs::remove(c, ec);
+            for (const auto &m : moved) fs::rename(m.second, m.first, ec);
+            throw Error(current + ": cannot write: " + e.what());
+        }
+        for (const auto &m : moved) fs::remove(m.second, ec);
         m_files.clear();
     }
 
@@ -205,7 +232,29 @@ class Exporter {
         m_model.buffers.clear();
     }
 
-    /// Sparse accessors written dense (the loader validated them).
+    /// The byte stride of `view` for elements of `elem` bytes.
+    size_t view_stride(int view, size_t elem) const {
+        if (view < 0 || size_t(view) >= m_model.bufferViews.size()) return elem;
+        size_t s = m_model.bufferViews[size_t(view)].byteStride;
+        return s ? s : elem;
+    }
+    /// Fails unless `count` elements of `elem` bytes, `stride` apart, from `offset` in
+    /// bufferView `view` lie inside the view and the merged buffer (without overflow).
+    void check_span(int view, size_t offset, size_t count, size_t elem, size_t stride,
+                    const std::string &what) const {
+        if (view < 0 || size_t(view) >= m_model.bufferViews.size())
+            throw Error(what + ": bufferView " + std::to_string(view) + " out of range");
+        const tinygltf::BufferView &v = m_model.bufferViews[size_t(view)];
+        bool ok = v.byteOffset <= m_bin.size() && v.byteLength <= m_bin.size() - v.byteOffset;
+        if (ok && count > 0)
+            ok = stride >= elem && offset <= v.byteLength && elem <= v.byteLength - offset &&
+                 count - 1 <= (v.byteLength - offset - elem) / stride;
+        if (!ok) throw Error(what + ": data lies past the end of bufferView " +
+                             std::to_string(view));
+    }
+
+    /// Sparse accessors written dense, every index and byte range checked first (the
+    /// loader checks only the accessors that primitives use).
     void densify_sparse() {
         for (tinygltf::Accessor &a : m_model.accessors) {
             if (!a.sparse.isSparse) continue;
@@ -214,21 +263,33 @@ class Exporter {
             if (cs <= 0 || nc <= 0)
                 throw Error(m_path + ": sparse accessor of unknown type");
             size_t elem = size_t(cs) * size_t(nc);
+            const std::string what = m_path + ": sparse accessor '" + a.name + "'";
+            check_memory_budget(a.count, elem, what);
+            const auto &sp = a.sparse;
+            int ics =
+                tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
+            if (ics != 1 && ics != 2 && ics != 4)
+                throw Error(what + ": sparse indices of unknown component type");
+            if (sp.count < 0 || size_t(sp.count) > a.count || sp.indices.byteOffset < 0 ||
+                sp.values.byteOffset < 0)
+                throw Error(what + ": sparse count or offsets out of range");
             std::vector<unsigned char> dense(a.count * elem, 0);
             if (a.bufferView >= 0) {
+                size_t stride = view_stride(a.bufferView, elem);
+                check_span(a.bufferView, a.byteOffset, a.count, elem, stride, what);
                 const tinygltf::BufferView &v = m_model.bufferViews[size_t(a.bufferView)];
-                size_t stride = v.byteStride ? v.byteStride : elem;
                 for (size_t i = 0; i < a.count; ++i)
                     std::memcpy(&dense[i * elem],
                                 &m_bin[v.byteOffset + a.byteOffset + i * stride], elem);
             }
-            const auto &sp = a.sparse;
+            check_span(sp.indices.bufferView, size_t(sp.indices.byteOffset),
+                       size_t(sp.count), size_t(ics), size_t(ics), what + " indices");
+            check_span(sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count),
+                       elem, elem, what + " values");
             const tinygltf::BufferView &iv =
                 m_model.bufferViews[size_t(sp.indices.bufferView)];
             const tinygltf::BufferView &vv =
                 m_model.bufferViews[size_t(sp.values.bufferView)];
-            int ics =
-                tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
             for (int k = 0; k < sp.count; ++k) {
                 const unsigned char *ip =
                     &m_bin[iv.byteOffset + size_t(sp.indices.byteOffset) +
@@ -242,6 +303,9 @@ class Exporter {
                     idx = s;
                 } else
                     std::memcpy(&idx, ip, 4);
+                if (idx >= a.count)
+                    throw Error(what + ": sparse index " + std::to_string(idx) +
+                                " out of range (" + std::to_string(a.count) + " elements)");
                 std::memcpy(&dense[size_t(idx) * elem],
                             &m_bin[vv.byteOffset + size_t(sp.values.byteOffset) +
                                    size_t(k) * elem],
@@ -530,6 +594,13 @@ class Exporter {
         if (!ctx.WriteGltfSceneToStream(&m_model, ss, false, false))
             throw Error(m_path + ": could not serialise the glTF document");
         json doc = json::parse(ss.str());
+        // tinygltf writes "zfar": 0 for a camera without zfar (an infinite perspective);
+        // glTF requires zfar > znear when present, so an absent zfar stays absent.
+        if (doc.contains("cameras"))
+            for (json &c : doc["cameras"])
+                if (c.contains("perspective") && c["perspective"].contains("zfar") &&
+                    !(c["perspective"]["zfar"].get<double>() > 0))
+                    c["perspective"].erase("zfar");
         align(4);
         if (!images.empty()) doc["images"] = std::move(images);
         if (!m_bin.empty()) {
