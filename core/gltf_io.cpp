@@ -17,6 +17,8 @@
 #include <sstream>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 #include "core/budget.h"
 #include "core/error.h"
 #include "core/field.h"
@@ -52,6 +54,13 @@ std::string one_line(const std::string &s) {
     std::string out;
     for (char c : s) {
         if (c == '\r') continue;
+        // Bytes of a malformed file quoted by tinygltf: printable ASCII only, so the
+        // message stays one valid UTF-8 line.
+        if (c != '\n' && (static_cast<unsigned char>(c) < 0x20 ||
+                          static_cast<unsigned char>(c) >= 0x7f)) {
+            out += '?';
+            continue;
+        }
         if (c == '\n') {
             if (!out.empty() && out.back() != ' ') out += "; ";
             continue;
@@ -1265,6 +1274,30 @@ bool load_image_checked(tinygltf::Image *image, const int index, std::string *er
                                    size, user);
 }
 
+/// " (image URI 'x.png')" when tinygltf's error is about image[N] and the document
+/// gives that image a file URI (tinygltf's messages name only the index), else "".
+std::string image_uri_note(const std::string &err, const std::vector<unsigned char> &bytes,
+                           bool binary) {
+    size_t at = err.find("image[");
+    if (at == std::string::npos) return "";
+    int index = std::atoi(err.c_str() + at + 6);
+    try {
+        const char *text = reinterpret_cast<const char *>(bytes.data());
+        size_t n = bytes.size();
+        if (binary) {
+            text += 20;
+            n = le32(&bytes[12]);
+        }
+        nlohmann::json doc = nlohmann::json::parse(text, text + n);
+        const nlohmann::json &uri = doc.at("images").at(size_t(index)).at("uri");
+        std::string u = uri.get<std::string>();
+        if (u.compare(0, 5, "data:") == 0) return "";
+        return " (image URI '" + one_line(u) + "')";
+    } catch (const std::exception &) {
+        return "";
+    }
+}
+
 }  // namespace
 
 Scene load_gltf(const std::string &path) {
@@ -1307,7 +1340,8 @@ Scene load_gltf(const std::string &path) {
     }
     if (!ok) {
         std::string why = one_line(err);
-        throw Error(path + ": " + (why.empty() ? std::string("invalid glTF") : why));
+        throw Error(path + ": " + (why.empty() ? std::string("invalid glTF") : why) +
+                    image_uri_note(err, bytes, src->binary));
     }
     bytes.clear();
     bytes.shrink_to_fit();

@@ -1,0 +1,69 @@
+"""The bad-input corpus (tests/bad_input/make_corpus.py) through the executable: every case
+exits with its code (1 = bad input, 2 = usage), prints exactly one error line that names
+the file or option and the problem, leaves its output folder empty (no output, no
+temporary), and stays within a memory budget (RLIMIT_AS in the child) and a time budget."""
+import pathlib
+import resource
+import subprocess
+import sys
+
+import pytest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "bad_input"))
+import make_corpus  # noqa: E402
+
+# Address space for one case: TBB and Embree reserve a few hundred MiB of virtual memory
+# for threads and allocators; a case that tried to allocate what its input declares
+# (gigabytes) fails with bad_alloc, whose message names no file, so the case fails.
+MEMORY_LIMIT = 3 << 30
+TIME_LIMIT = 60  # seconds, generous for a 2-core machine shared by several jobs
+
+CASES = make_corpus.make_cases()
+
+
+def limit_memory():
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
+
+@pytest.fixture(scope="module")
+def corpus(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bad_input")
+    make_corpus.write_corpus(root)
+    return root
+
+
+def test_corpus_is_large_enough():
+    assert len(CASES) >= 60, len(CASES)
+    assert sum(1 for c in CASES if not c["known_gap"]) >= 60
+    assert len({c["name"] for c in CASES}) == len(CASES)
+
+
+PARAMS = [pytest.param(c, id=c["name"], marks=[pytest.mark.xfail(strict=True,
+                                                                  reason=c["known_gap"])]
+                        if c["known_gap"] else []) for c in CASES]
+
+
+@pytest.mark.parametrize("case", PARAMS)
+def test_bad_input_case(exe, corpus, case):
+    d = corpus / case["name"]
+    args = [a.replace("{in}", str(d / "in")).replace("{out}", str(d / "out"))
+            for a in case["args"]]
+    inputs_before = sorted(p.name for p in (d / "in").iterdir())
+    r = subprocess.run([str(pathlib.Path(exe).resolve()), *args], capture_output=True, text=True, timeout=TIME_LIMIT,
+                       preexec_fn=limit_memory, cwd=d)
+    assert r.returncode == case["exit"], (r.returncode, r.stdout, r.stderr[-2000:])
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    if case["exit"] == 1:
+        errors = [l for l in lines if l.startswith("microsculpt:") and
+                  not l.startswith("microsculpt: warning:")]
+        # Exactly one error line, nothing else but microsculpt's own warnings.
+        assert len(errors) == 1, r.stderr
+        assert all(l.startswith("microsculpt:") for l in lines), r.stderr
+    else:
+        errors = [l for l in lines if case["needle"] in l]
+        assert errors, r.stderr
+    assert case["needle"] in errors[0], (case["needle"], errors[0])
+    assert len(errors[0]) < 1000, errors[0]
+    assert list((d / "out").iterdir()) == [], list((d / "out").iterdir())
+    assert sorted(p.name for p in (d / "in").iterdir()) == inputs_before
