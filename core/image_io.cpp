@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -19,6 +20,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <Imath/half.h>
@@ -110,11 +113,66 @@ std::string file_extension(const std::string &path) {
 // ---------------------------------------------------------------------------------------
 // Reading
 
+namespace {
+
+uint32_t png_crc(const unsigned char *p, size_t n) {
+    static const std::array<uint32_t, 256> table = [] {
+        std::array<uint32_t, 256> t{};
+        for (uint32_t i = 0; i < 256; ++i) {
+            uint32_t c = i;
+            for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+            t[i] = c;
+        }
+        return t;
+    }();
+    uint32_t c = ~0u;
+    for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
+    return ~c;
+}
+
+/// A PNG's chunk structure (lengths inside the file, CRCs, IHDR first, IEND last), checked
+/// before libpng sees the file: a truncated or corrupted PNG then fails with one message
+/// instead of libpng's own stderr line and OIIO's leaking error path.
+void check_png_structure(const std::string &path) {
+    static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[8] = {};
+    if (!in.read(reinterpret_cast<char *>(head), 8) || std::memcmp(head, sig, 8) != 0)
+        return;  // not a PNG: OIIO decides what it is
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    auto be32 = [&](size_t at) {
+        return uint32_t(bytes[at]) << 24 | uint32_t(bytes[at + 1]) << 16 |
+               uint32_t(bytes[at + 2]) << 8 | bytes[at + 3];
+    };
+    size_t at = 0;
+    bool first = true;
+    while (true) {
+        if (at + 12 > bytes.size())
+            throw Error(path + ": truncated PNG (it ends before its IEND chunk)");
+        uint64_t length = be32(at);
+        if (at + 12 + length > bytes.size())
+            throw Error(path + ": truncated PNG (a chunk of " + std::to_string(length) +
+                        " bytes runs past the end of the file)");
+        std::string type(reinterpret_cast<const char *>(&bytes[at + 4]), 4);
+        if (first && type != "IHDR") throw Error(path + ": corrupt PNG (no IHDR chunk first)");
+        if (png_crc(&bytes[at + 4], size_t(length) + 4) != be32(at + 8 + size_t(length)))
+            throw Error(path + ": corrupt PNG (CRC mismatch in chunk '" + type + "')");
+        at += 12 + size_t(length);
+        first = false;
+        if (type == "IEND") return;
+    }
+}
+
+}  // namespace
+
 Image read_image(const std::string &path, bool srgb_to_linear, const std::string &layer) {
     std::error_code ec;
     fs::file_status st = fs::status(path, ec);
     if (!fs::exists(st)) throw Error(path + ": no such file");
     if (fs::is_directory(st)) throw Error(path + ": is a directory, not an image");
+    if (!fs::is_regular_file(st)) throw Error(path + ": is not a regular file");
+    check_png_structure(path);
 
     // Keep straight (unassociated) alpha as stored: glTF textures and PNGs use it, and
     // OIIO would otherwise premultiply on read.

@@ -745,5 +745,44 @@ TEST(ImageIo, StudioHdri) {
     EXPECT_NEAR(max_lum, 3352.f, 5.f);
 }
 
+// Truncated and corrupted PNGs fail with one message of ours: libpng printed its own
+// "libpng error: ..." line on stderr and OIIO's error path leaked (issue 10).
+TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
+    TempDir dir;
+    Image img(32, 32, 3);
+    for (size_t k = 0; k < img.data().size(); ++k) img.data()[k] = float(k % 7) / 7.f;
+    const std::string full = dir.file("full.png");
+    write_ldr(full, img, {0.f, false, 8});
+    std::ifstream in(full, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                            std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 80u);
+    auto write = [&](const std::string &name, const std::vector<char> &b) {
+        std::ofstream(dir.file(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));
+        return dir.file(name);
+    };
+    std::vector<char> corrupt = bytes;
+    corrupt[bytes.size() - 20] ^= 0x5a;  // inside IDAT: its CRC no longer matches
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {write("cut70.png", std::vector<char>(bytes.begin(), bytes.begin() + 70)), "truncated PNG"},
+        {write("cut12.png", std::vector<char>(bytes.begin(), bytes.end() - 12)), "truncated PNG"},
+        {write("cut3.png", std::vector<char>(bytes.begin(), bytes.end() - 3)), "truncated PNG"},
+        {write("crc.png", corrupt), "CRC mismatch"}};
+    for (const auto &c : cases) {
+        testing::internal::CaptureStderr();
+        std::string msg;
+        try {
+            read_image(c.first);
+        } catch (const Error &e) {
+            msg = e.what();
+        }
+        std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_EQ(err, "") << c.first;
+        EXPECT_EQ(msg.rfind(c.first + ": ", 0), 0u) << msg;
+        EXPECT_NE(msg.find(c.second), std::string::npos) << msg;
+    }
+    EXPECT_EQ(read_image(full).width(), 32);
+}
+
 }  // namespace
 }  // namespace microsculpt
