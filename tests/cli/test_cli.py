@@ -7,6 +7,7 @@ import struct
 import pytest
 
 from cli_support import assert_clean_failure, run
+from exr_reader import read_exr
 from gltf_fixtures import quad_arrays, write_gltf
 
 
@@ -143,12 +144,26 @@ def test_info(exe, tmp_path):
 
 
 def test_crop_matches_full_frame(exe, tmp_path):
+    """Every pixel (and channel) of a crop equals the same pixel of the full frame, bit for
+    bit, and the crop file has the window's size."""
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     full, crop = tmp_path / "full.exr", tmp_path / "crop.exr"
-    common = ["--res", "40x30", "--spp", "4", "--light", "point:0.5,0.5,2:3,3,3"]
+    common = ["--res", "40x30", "--spp", "4", "--light", "point:0.5,0.5,2:3,3,3",
+              "--aov", "normal,uv,depth"]
     assert run(exe, "render", scene, *common, "-o", full).returncode == 0
-    assert run(exe, "render", scene, *common, "--crop", "8,4,30,20", "-o", crop).returncode == 0
-    assert full.exists() and crop.exists()
+    r = run(exe, "render", scene, *common, "--crop", "8,4,30,20", "-o", crop)
+    assert r.returncode == 0, r.stderr
+    fw, fh, fv = read_exr(full)
+    cw, ch, cv = read_exr(crop)
+    assert (fw, fh, cw, ch) == (40, 30, 22, 16)
+    assert sorted(fv) == sorted(cv)
+    lit = 0
+    for name in fv:
+        for y in range(ch):
+            for x in range(cw):
+                assert cv[name][y * cw + x] == fv[name][(y + 4) * fw + x + 8], (name, x, y)
+        lit += sum(1 for v in cv[name] if v > 0)
+    assert lit > 0  # the window is not empty
 
 
 def test_demo(exe, tmp_path):
@@ -180,9 +195,76 @@ def test_nan_texel_in_environment_is_rejected(exe, tmp_path):
 
 
 def test_black_environment_renders_black(exe, tmp_path):
+    """A black environment and no lights: every beauty value is exactly 0; the same scene
+    under a white environment is not black (so the check can fail)."""
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
-    env = write_pfm(tmp_path / "black.pfm", 8, 4, lambda x, y: (0, 0, 0))
-    out = tmp_path / "black.png"
-    r = run(exe, "render", scene, "--env", env, "--res", "16x16", "--spp", "2", "-o", out)
+    sums = {}
+    for name, value in [("black", 0.0), ("white", 1.0)]:
+        env = write_pfm(tmp_path / f"{name}.pfm", 8, 4, lambda x, y, v=value: (v, v, v))
+        out = tmp_path / f"{name}.exr"
+        r = run(exe, "render", scene, "--env", env, "--res", "16x16", "--spp", "4", "-o", out)
+        assert r.returncode == 0, r.stderr
+        w, h, v = read_exr(out)
+        assert (w, h) == (16, 16)
+        beauty = v["R"] + v["G"] + v["B"]
+        assert len(beauty) == 3 * 256
+        sums[name] = (max(beauty), min(beauty))
+    assert sums["black"] == (0.0, 0.0), sums
+    assert sums["white"][1] > 0.1, sums
+
+
+def test_every_aov_layer_holds_the_expected_values(exe, tmp_path):
+    """The unit quad z = 0 (normal +Z, uv = ((x + 1)/2, (1 − y)/2)) seen by the fixture's
+    camera at z = 4 (yfov 0.7): every AOV layer read back and compared with the analytic
+    value at interior pixels, and with the miss value at the corners."""
+    scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
+    out = tmp_path / "aov.exr"
+    W = H = 32
+    r = run(exe, "render", scene, "--res", f"{W}x{H}", "--spp", "16", "--aov", "all",
+            "--light", "dir:0,0,1", "-o", out)
     assert r.returncode == 0, r.stderr
-    assert out.exists()
+    w, h, v = read_exr(out)
+    assert (w, h) == (W, H)
+    expected = {"R", "G", "B", "specular.R", "specular.G", "specular.B", "depth.Y",
+                "id.U", "id.V", "uv.U", "uv.V"} | {f"{a}.{c}" for a in
+                                                   ("albedo", "normal", "direction")
+                                                   for c in "RGB"}
+    assert set(v) == expected, sorted(v)
+    tan_half = math.tan(0.35)
+    checked = 0
+    for py in range(H):
+        for px in range(W):
+            i = py * W + px
+            sx = (2 * (px + 0.5) / W - 1) * tan_half
+            sy = (1 - 2 * (py + 0.5) / H) * tan_half
+            x, y = 4 * sx, 4 * sy
+            margin = 4 * 2 * tan_half / W  # one pixel at z = 0
+            if max(abs(x), abs(y)) > 1 + margin:  # a miss for every sample
+                assert v["id.U"][i] == -1 and v["id.V"][i] == -1, (px, py)
+                assert v["depth.Y"][i] == 0 and v["normal.B"][i] == 0, (px, py)
+                assert v["albedo.R"][i] == 0 and v["uv.U"][i] == 0, (px, py)
+                continue
+            if max(abs(x), abs(y)) > 1 - margin:
+                continue  # partly covered
+            checked += 1
+            assert v["id.U"][i] == 0, (px, py)
+            if abs(x - y) > margin:  # triangle 0 = (0,1,2) lies below the diagonal y = x
+                assert v["id.V"][i] == (0 if y < x else 1), (px, py, x, y)
+            assert v["depth.Y"][i] == pytest.approx(4 * math.sqrt(sx * sx + sy * sy + 1),
+                                                    abs=2e-3), (px, py)
+            assert v["uv.U"][i] == pytest.approx((x + 1) / 2, abs=0.01), (px, py)
+            assert v["uv.V"][i] == pytest.approx((1 - y) / 2, abs=0.01), (px, py)
+            n = (v["normal.R"][i], v["normal.G"][i], v["normal.B"][i])
+            assert n == pytest.approx((0, 0, 1), abs=1e-5), (px, py)
+            d = (v["direction.R"][i], v["direction.G"][i], v["direction.B"][i])
+            assert math.hypot(*d) == pytest.approx(1, abs=1e-4) and abs(d[2]) < 1e-4, d
+            # The field with no other source is ∂p/∂u: +X on this quad.
+            assert abs(d[0]) == pytest.approx(1, abs=1e-4), d
+            albedo = (v["albedo.R"][i], v["albedo.G"][i], v["albedo.B"][i])
+            assert albedo == pytest.approx((1, 1, 1), abs=1e-5), albedo  # default material
+            for c in "RGB":
+                assert 0 <= v[f"specular.{c}"][i] <= v[c][i] + 1e-6, (px, py, c)
+            assert v["R"][i] > 0, (px, py)  # lit by the directional light
+    assert checked > 150, checked
+
+

@@ -3,6 +3,7 @@ numpy → render → numpy, AOVs, progress callbacks, argument errors, and the G
 while rendering (DESIGN §7, §8)."""
 import os
 import signal
+import sys
 import threading
 import time
 
@@ -110,37 +111,41 @@ def test_bad_crop_is_a_microsculpt_error(ms, quad):
 
 
 def test_render_releases_the_gil(ms, demo):
-    """A Python thread keeps counting while another thread renders."""
-    count = 0
+    """Another Python thread runs while a render is in progress. With the switch interval
+    raised to minutes the interpreter never preempts a thread that holds the GIL, so the
+    watcher can only see `rendering` set if ms.render released the GIL (no timing)."""
+    state = {"rendering": False, "seen": False}
+    wake = threading.Event()
     stop = threading.Event()
 
-    def counter():
-        nonlocal count
-        while not stop.is_set():
-            count += 1
-
-    window = {}
+    def watcher():
+        wake.wait()  # blocks without the GIL until the worker is about to render
+        while not stop.is_set() and not state["seen"]:
+            if state["rendering"]:
+                state["seen"] = True
+            time.sleep(0.0005)  # gives the GIL back so the render can return
 
     def work():
-        window["start"] = count
-        t0 = time.perf_counter()
-        ms.render(demo, width=96, height=64, spp=8, threads=1)
-        window["seconds"] = time.perf_counter() - t0
-        window["end"] = count
+        state["rendering"] = True
+        wake.set()  # the watcher becomes runnable but cannot take the GIL from us...
+        # ...unless render releases it: a few seconds of work on one thread.
+        ms.render(demo, width=256, height=256, spp=16, threads=1)
+        state["rendering"] = False
 
-    t = threading.Thread(target=counter)
-    t.start()
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(300)
     try:
+        t = threading.Thread(target=watcher)
+        t.start()
         w = threading.Thread(target=work)
         w.start()
         w.join()
-    finally:
         stop.set()
+        wake.set()
         t.join()
-    advanced = window["end"] - window["start"]
-    # Counting runs at millions per second; with the GIL held it could not move at all.
-    assert window["seconds"] > 0.05
-    assert advanced > 10000 * window["seconds"], (advanced, window["seconds"])
+    finally:
+        sys.setswitchinterval(old)
+    assert state["seen"], "no other Python thread ran while ms.render was running"
 
 
 def test_a_signal_stops_a_render_in_the_main_thread(ms, demo):
@@ -154,13 +159,11 @@ def test_a_signal_stops_a_render_in_the_main_thread(ms, demo):
     old = signal.signal(signal.SIGINT, handler)
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     try:
-        t0 = time.perf_counter()
         timer.start()
         with pytest.raises(Stop):
-            # Minutes of work on one thread if the signal were not seen.
+            # Hours of work on one thread if the signal were not seen (the suite's
+            # timeout would fail the test); no wall-clock assertion.
             ms.render(demo, width=512, height=512, spp=1024, threads=1)
-        elapsed = time.perf_counter() - t0
     finally:
         timer.join()
         signal.signal(signal.SIGINT, old)
-    assert elapsed < 5, elapsed
