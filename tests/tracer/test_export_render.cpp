@@ -12,6 +12,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "stats/test_support.h"
 #include "core/demo_scene.h"
@@ -114,6 +117,69 @@ TEST(ExportRender, KhronosRotationTestRendersTheSame) {
     Camera cam =
         Camera::look_at(Vec3f(0, 0, 9), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
     expect_same_render(scene, dir.file("rotation.gltf"), cam);
+}
+
+/// A copy of an exported .gltf without the private _MICROSCULPT_* attributes: the scene
+/// as other viewers see it (TANGENT + the KHR_materials_anisotropy texture).
+std::string strip_private_attributes(const std::string &gltf, const std::string &out) {
+    std::ifstream in(gltf);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    int removed = 0;
+    for (auto &mesh : doc["meshes"])
+        for (auto &prim : mesh["primitives"])
+            for (const char *name : {"_MICROSCULPT_DIRECTION", "_MICROSCULPT_STRENGTH"})
+                removed += int(prim["attributes"].erase(name));
+    EXPECT_GT(removed, 0);
+    std::ofstream(out) << doc.dump(1);
+    return out;
+}
+
+/// Mean |a − b| over all values divided by the mean of |a|.
+double mean_relative_difference(const Image &a, const Image &b) {
+    double diff = 0, ref = 0;
+    for (size_t i = 0; i < a.data().size(); ++i) {
+        diff += std::abs(double(a.data()[i]) - b.data()[i]);
+        ref += std::abs(double(a.data()[i]));
+    }
+    return diff / std::max(ref, 1e-12);
+}
+
+// The export rendered through the KHR texture path (the private attributes removed): it
+// must look like the edited scene, much closer to it than to the unedited one.
+TEST(ExportRender, EditedDemoSceneRendersTheSameThroughTheKhrTexture) {
+    TempDir dir("exprender");
+    DemoScenePaths paths = write_demo_scene(dir.file("demo"));
+    Scene original = load_gltf(paths.gltf);
+    auto env = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    original.environment = env;
+    Scene edited = load_gltf(paths.gltf);
+    edited.environment = env;
+    rotate_field(&edited.meshes[find_mesh(edited, "disc")], 0.6f);
+    rotate_field(&edited.meshes[find_mesh(edited, "sphere")], -0.8f);
+    const Camera cam = edited.cameras.front();
+    GltfExportOptions eo;
+    eo.texture_size = 512;
+    save_gltf(edited, dir.file("edited.gltf"), eo);
+    Scene khr = load_gltf(strip_private_attributes(dir.file("edited.gltf"),
+                                                   dir.file("edited_khr.gltf")));
+    khr.environment = env;
+    int khr_meshes = 0;
+    for (const Mesh &m : khr.meshes) {
+        EXPECT_NE(m.field_source, FieldSource::MicrosculptAttribute) << m.name;
+        khr_meshes += m.field_source == FieldSource::KhrAnisotropy;
+    }
+    EXPECT_GE(khr_meshes, 2);
+    RenderOptions o = small_options();
+    o.spp = 16;
+    RenderResult want = render(edited, cam, o);
+    RenderResult got = render(khr, cam, o);
+    RenderResult before = render(original, cam, o);
+    double err = mean_relative_difference(want.beauty, got.beauty);
+    double edit = mean_relative_difference(want.beauty, before.beauty);
+    std::printf("[ export render ] KHR texture path: mean relative difference %.4f "
+                "(the edit itself changes the image by %.4f)\n", err, edit);
+    EXPECT_LT(err, 0.02);
+    EXPECT_LT(err, 0.25 * edit);
 }
 
 }  // namespace
