@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "stats/test_support.h"
 #include "core/brush.h"
 #include "core/error.h"
 #include "core/field.h"
@@ -413,6 +414,8 @@ TEST(Brush, AutoPicksTheBrightestHighlightAndTiesGoToTheLowerIndex) {
 }
 
 TEST(Brush, SameBitsForAnyThreadCount) {
+    microsculpt::test::TwoThreads second;  // 1 vs 2 threads, not 1 vs 1 on a 1-core runner
+    ASSERT_TRUE(second.second_thread_ran());
     OrthoView view(128, 128, 50.f);
     SphereOccluders occ;
     occ.spheres.push_back({Vec3f(-0.3f, 0.2f, 0.8f), 0.25f});

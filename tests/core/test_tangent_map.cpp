@@ -536,6 +536,8 @@ TEST(TangentMap, WrapsWithoutUdim) {
 }
 
 TEST(TangentMap, DeterministicAcrossThreadCounts) {
+    microsculpt::test::TwoThreads second;  // 1 vs 2 threads, not 1 vs 1 on a 1-core runner
+    ASSERT_TRUE(second.second_thread_ran());
     Mesh m = make_uv_sphere(1.f, 24, 48);
     set_field(&m, [](const Vec3f &p) { return 2.f * p.y + p.x; });
     Scene scene = scene_of(m);

@@ -9,7 +9,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
+
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -52,6 +57,35 @@ class TempDir {
 
   private:
     std::filesystem::path m_path;
+};
+
+/// A real second thread for "1 thread vs 2 threads" tests. A bare task_arena(2) gets no
+/// worker on a 1-core runner (TBB's default limit is the core count), so such a test
+/// would compare 1 thread with 1. This raises the process-wide limit to 2 for its lifetime
+/// (tbb::global_control) and second_thread_ran() proves it: two tasks of an arena of 2
+/// each wait for the other, which only two threads running at once can satisfy (false
+/// after 20 s).
+class TwoThreads {
+  public:
+    bool second_thread_ran() {
+        std::atomic<int> arrived{0};
+        std::atomic<bool> both{true};
+        auto meet = [&] {
+            arrived.fetch_add(1);
+            auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+            while (arrived.load() < 2)
+                if (std::chrono::steady_clock::now() > until) {
+                    both = false;
+                    return;
+                }
+        };
+        tbb::task_arena arena(2);
+        arena.execute([&] { tbb::parallel_invoke(meet, meet); });
+        return both.load() && arrived.load() == 2;
+    }
+
+  private:
+    tbb::global_control m_control{tbb::global_control::max_allowed_parallelism, 2};
 };
 
 }  // namespace microsculpt::test

@@ -7,6 +7,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "stats/test_support.h"
 #include "core/error.h"
 #include "core/procedural.h"
 #include "tracer/embree_scene.h"
@@ -200,6 +201,8 @@ TEST(Render, EnvironmentStrategiesAgree) {
 }
 
 TEST(Render, IdenticalForAnyThreadCount) {
+    microsculpt::test::TwoThreads second;  // 1 vs 2 threads, not 1 vs 1 on a 1-core runner
+    ASSERT_TRUE(second.second_thread_ran());
     Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 24);
     s.lights.push_back(Light::point(Vec3f(2, 3, 3), Color3f(20.f)));
     RenderOptions o;
