@@ -165,3 +165,28 @@ def test_bake_gltf_output_is_all_or_nothing(exe, tmp_path):
     assert r.returncode == 1, (r.stdout, r.stderr)
     assert "b.bin" in r.stderr, r.stderr
     assert sorted(p.name for p in out_dir.iterdir()) == ["b.bin"], list(out_dir.iterdir())
+
+
+def test_exports_of_every_shared_sample_and_a_camera_without_zfar_validate(exe, tmp_path,
+                                                                         shared_data):
+    """The Khronos glTF Validator reports 0 errors on the re-export (bake --gltf, .gltf and
+    .glb) of every shared sample, and on a sculpted scene whose camera has no zfar (was
+    VALUE_NOT_IN_RANGE /cameras/0/perspective/zfar)."""
+    from test_bake import require_validator, validate
+    require_validator()
+    samples = sorted(p for p in (shared_data / "gltf").rglob("*") if p.suffix in (".gltf", ".glb"))
+    assert len(samples) >= 5, samples
+    for src in samples:
+        for ext in (".gltf", ".glb"):
+            out = tmp_path / f"{src.stem}{ext}"
+            r = run(exe, "bake", src, "--size", 16, "-o", tmp_path / f"{src.stem}.png",
+                    "--gltf", out)
+            assert r.returncode == 0, (src, r.stderr)
+            validate(out)
+    scene = grid_scene(tmp_path)
+    out = tmp_path / "sculpted.gltf"
+    r = run(exe, "sculpt", scene, "--strokes", stroke_file(tmp_path), "--light",
+            "point:0,1,3", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert "zfar" not in json.loads(out.read_text())["cameras"][0]["perspective"]
+    validate(out)

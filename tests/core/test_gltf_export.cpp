@@ -331,3 +331,57 @@ TEST(GltfExport, Errors) {
     EXPECT_FALSE(fs::exists(f.dir.file("y.gltf")));
     EXPECT_FALSE(fs::exists(f.dir.file("missing")));
 }
+
+namespace {
+/// The demo scene's .gltf with one extra accessor that no primitive uses: a sparse VEC3
+/// whose index (a u32 in a new bufferView at the end of the .bin) is `index`. The loader
+/// never reads unused accessors; the export rewrites every sparse accessor densely.
+std::string with_unused_sparse_accessor(DemoFixture &f, uint32_t index, uint32_t count) {
+    std::string gltf = write_demo_scene(f.dir.file("sparse")).gltf;
+    json doc = read_json(gltf);
+    std::string bin = (fs::path(gltf).parent_path() / doc["buffers"][0]["uri"]).string();
+    size_t offset = fs::file_size(bin);
+    while (offset % 4) ++offset;
+    fs::resize_file(bin, offset);
+    {
+        std::ofstream out(bin, std::ios::binary | std::ios::app);
+        out.write(reinterpret_cast<const char *>(&index), 4);
+        float v[3] = {1, 2, 3};
+        out.write(reinterpret_cast<const char *>(v), 12);
+    }
+    doc["buffers"][0]["byteLength"] = offset + 16;
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", 4}});
+    doc["bufferViews"].push_back(
+        {{"buffer", 0}, {"byteOffset", offset + 4}, {"byteLength", 12}});
+    int iv = int(doc["bufferViews"].size()) - 2;
+    doc["accessors"].push_back(
+        {{"componentType", 5126}, {"type", "VEC3"}, {"count", count},
+         {"sparse", {{"count", 1},
+                     {"indices", {{"bufferView", iv}, {"componentType", 5125}}},
+                     {"values", {{"bufferView", iv + 1}}}}}});
+    std::ofstream(gltf) << doc.dump(1);
+    return gltf;
+}
+}  // namespace
+
+// The export checked sparse indices only where the loader had (accessors primitives
+// use): an unused sparse accessor with index 0xFFFFFFF0 was a write 48 GB past the dense
+// copy (issue 10).
+TEST(GltfExport, SparseIndicesAreCheckedBeforeWriting) {
+    DemoFixture f;
+    Scene ok = load_gltf(with_unused_sparse_accessor(f, 2, 4));
+    EXPECT_NO_THROW(save_gltf(ok, f.dir.file("ok.gltf")));
+    json out = read_json(f.dir.file("ok.gltf"));
+    EXPECT_FALSE(out["accessors"].back().contains("sparse"));  // written dense
+    Scene bad = load_gltf(with_unused_sparse_accessor(f, 0xFFFFFFF0u, 4));
+    try {
+        save_gltf(bad, f.dir.file("bad.gltf"));
+        ADD_FAILURE() << "no error";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find("sparse index 4294967280 out of range (4 elements)"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_FALSE(fs::exists(f.dir.file("bad.gltf")));
+    EXPECT_FALSE(fs::exists(f.dir.file("bad.bin")));
+}
