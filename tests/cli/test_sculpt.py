@@ -16,8 +16,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def assert_clean_failure(result, out_dir, needle):
     """Exit 1, one error line containing `needle`, and nothing written into out_dir."""
     assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
-    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
-              and "warning" not in l]
+    lines = [l for l in result.stderr.splitlines() if l.strip()]
+    # Nothing but microsculpt's own lines (no libpng/Embree/sanitizer text), one of which
+    # is the error.
+    assert all(l.startswith("microsculpt:") for l in lines), result.stderr
+    errors = [l for l in lines if not l.startswith("microsculpt: warning:")]
     assert len(errors) == 1, result.stderr
     assert needle in errors[0], errors[0]
     assert list(out_dir.iterdir()) == [], list(out_dir.iterdir())
