@@ -2,6 +2,7 @@
 exits with its code (1 = bad input, 2 = usage), prints exactly one error line that names
 the file or option and the problem, leaves its output folder empty (no output, no
 temporary), and stays within a memory budget (RLIMIT_AS in the child) and a time budget."""
+import os
 import pathlib
 import resource
 import subprocess
@@ -16,13 +17,19 @@ import make_corpus  # noqa: E402
 # for threads and allocators; a case that tried to allocate what its input declares
 # (gigabytes) fails with bad_alloc, whose message names no file, so the case fails.
 MEMORY_LIMIT = 3 << 30
-TIME_LIMIT = 60  # seconds, generous for a 2-core machine shared by several jobs
+TIME_LIMIT = 60 if not os.environ.get("MICROSCULPT_SANITIZED") else 300  # seconds
 
 CASES = make_corpus.make_cases()
 
 
+# Under AddressSanitizer (scripts/sanitize.sh) the shadow memory needs terabytes of
+# address space: the limit is dropped there (ASan reports bad allocations itself).
+SANITIZED = os.environ.get("MICROSCULPT_SANITIZED") == "1"
+
+
 def limit_memory():
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+    if not SANITIZED:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
 
