@@ -137,8 +137,11 @@ void check_png_structure(const std::string &path) {
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     std::ifstream in(path, std::ios::binary);
     unsigned char head[8] = {};
-    if (!in.read(reinterpret_cast<char *>(head), 8) || std::memcmp(head, sig, 8) != 0)
-        return;  // not a PNG: OIIO decides what it is
+    in.read(reinterpret_cast<char *>(head), 8);
+    if (std::memcmp(head, sig, 4) != 0) return;  // not a PNG: OIIO decides what it is
+    // (libpng prints its own line for a damaged signature: found by fuzz_image.)
+    if (in.gcount() < 8 || std::memcmp(head, sig, 8) != 0)
+        throw Error(path + ": corrupt PNG signature (a text-mode transfer?)");
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                      std::istreambuf_iterator<char>());
     auto be32 = [&](size_t at) {

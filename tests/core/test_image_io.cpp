@@ -763,11 +763,17 @@ TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
     };
     std::vector<char> corrupt = bytes;
     corrupt[bytes.size() - 20] ^= 0x5a;  // inside IDAT: its CRC no longer matches
+    std::vector<char> ascii = bytes;
+    ascii[7] = 'A';  // the signature's last byte: libpng printed "corrupted by ASCII
+                     // conversion" (found by fuzz_image)
     const std::vector<std::pair<std::string, std::string>> cases = {
         {write("cut70.png", std::vector<char>(bytes.begin(), bytes.begin() + 70)), "truncated PNG"},
         {write("cut12.png", std::vector<char>(bytes.begin(), bytes.end() - 12)), "truncated PNG"},
         {write("cut3.png", std::vector<char>(bytes.begin(), bytes.end() - 3)), "truncated PNG"},
-        {write("crc.png", corrupt), "CRC mismatch"}};
+        {write("crc.png", corrupt), "CRC mismatch"},
+        {write("ascii.png", ascii), "corrupt PNG signature"},
+        {write("sig5.png", std::vector<char>(bytes.begin(), bytes.begin() + 5)),
+         "corrupt PNG signature"}};
     for (const auto &c : cases) {
         testing::internal::CaptureStderr();
         std::string msg;
