@@ -594,6 +594,13 @@ class Exporter {
         if (!ctx.WriteGltfSceneToStream(&m_model, ss, false, false))
             throw Error(m_path + ": could not serialise the glTF document");
         json doc = json::parse(ss.str());
+        // tinygltf writes an object with no members (a scene without nodes, an empty
+        // node) as null, which glTF and its own loader refuse: write {} (found by
+        // fuzz_export).
+        for (auto &kv : doc.items())
+            if (kv.value().is_array())
+                for (json &e : kv.value())
+                    if (e.is_null()) e = json::object();
         // tinygltf writes "zfar": 0 for a camera without zfar (an infinite perspective);
         // glTF requires zfar > znear when present, so an absent zfar stays absent.
         if (doc.contains("cameras"))

@@ -385,3 +385,25 @@ TEST(GltfExport, SparseIndicesAreCheckedBeforeWriting) {
     EXPECT_FALSE(fs::exists(f.dir.file("bad.gltf")));
     EXPECT_FALSE(fs::exists(f.dir.file("bad.bin")));
 }
+
+// Found by fuzz_export: a scene without nodes and an empty node were written as null
+// ("scenes": [null]), which the loader (and glTF) refuse.
+TEST(GltfExport, EmptyScenesAndNodesAreWrittenAsObjects) {
+    DemoFixture f;
+    std::string gltf = write_demo_scene(f.dir.file("empty")).gltf;
+    json doc = read_json(gltf);
+    doc["scenes"].push_back(json::object());
+    doc["nodes"].push_back(json::object());
+    doc["scenes"][0]["nodes"].push_back(int(doc["nodes"].size()) - 1);
+    std::ofstream(gltf) << doc.dump(1);
+    Scene scene = load_gltf(gltf);
+    for (const char *name : {"out.gltf", "out.glb"}) {
+        save_gltf(scene, f.dir.file(name));
+        Scene back = load_gltf(f.dir.file(name));
+        EXPECT_EQ(back.meshes.size(), scene.meshes.size()) << name;
+    }
+    json out = read_json(f.dir.file("out.gltf"));
+    ASSERT_EQ(out["scenes"].size(), 2u);
+    EXPECT_TRUE(out["scenes"][1].is_object());
+    EXPECT_TRUE(out["nodes"].back().is_object());
+}
