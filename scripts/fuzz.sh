@@ -60,14 +60,19 @@ if [ ! -d "$seeds/.done" ]; then
       find build-fuzz/bad_input -name 'strokes.json' -type f -size -64k | while read -r f; do
         cp "$f" "$seeds/$(basename "$(dirname "$(dirname "$f")")").json"; done ;;
   esac
-  mkdir -p "$seeds/.done"
+  mkdir -p "$seeds/.done"  # seeds are made once (a folder libFuzzer ignores)
 fi
-rm -rf "$seeds/.done"; mkdir -p "$seeds/.done"  # (a directory libFuzzer ignores)
 
 max_len=262144
 [ "$target" = strokes ] && max_len=65536
 cd "$crashes"
+# Full log in build-fuzz/crashes/TARGET/fuzz.log; the summary (start and final coverage,
+# executions, any crash) is printed. A crash stops the run and leaves crash-<sha1> here.
+status=0
 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 \
   "../../fuzz/fuzz_$target" -max_total_time="$seconds" -max_len=$max_len -timeout=30 \
-  -rss_limit_mb=4096 -print_final_stats=1 -print_pcs=0 -jobs=1 \
-  "../../corpus/$target" "../../seeds/$target" 2>&1 | tail -n 40
+  -rss_limit_mb=4096 -print_final_stats=1 "../../corpus/$target" "../../seeds/$target" \
+  > fuzz.log 2>&1 || status=$?
+grep -E "INITED|DONE|ERROR|SUMMARY|Test unit written|stat::|libpng" fuzz.log | sort | uniq -c |
+  sort -rn | head -n 20
+exit $status
