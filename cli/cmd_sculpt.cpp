@@ -3,7 +3,9 @@
 // line per stroke, write the edited scene as glTF (core/gltf_export.h) and optionally render
 // it from the first view; and `microsculpt bench-brush`, the brush engine's throughput
 // (stamps/s of a 200-stamp stroke at radius 20 px in a 1024×1024 view on ~100k- and
-// ~1M-vertex spheres) and the time of one "auto" light choice under the studio map.
+// ~1M-vertex spheres, and on a 2048² texture field of a ~100k-triangle sphere, with its
+// one-time texel-to-surface mapping) and the time of one "auto" light choice under the
+// studio map.
 // Bad input (stroke file, scene, options, output paths) throws microsculpt::Error before
 // anything is written: exit 1, one line, no output file.
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include "core/brush.h"
 #include "core/demo_scene.h"
 #include "core/error.h"
+#include "core/field_setup.h"
 #include "core/gltf_export.h"
 #include "core/image_io.h"
 #include "core/procedural.h"
@@ -32,6 +35,7 @@ struct SculptArgs {
     std::string strokes;
     std::string output;
     std::string render_path;
+    std::string field;  ///< --field: "" (DESIGN §3 default), vertex, texture[:SIZE]
     bool verbose = false;
     int threads = 0;
     int spp = 64;
@@ -66,6 +70,8 @@ int run_sculpt(const SculptArgs &a) {
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
 
     // The stroke file first: it is cheap and its errors should not wait for a big load.
+    FieldChoice field;
+    if (!a.field.empty()) field = parse_field_choice(a.field);
     StrokeFile strokes = load_strokes(a.strokes);
     std::vector<std::string> inputs{a.scene.scene_path, a.scene.env_path, a.strokes};
     for (const StrokeView &v : strokes.views)
@@ -75,6 +81,7 @@ int run_sculpt(const SculptArgs &a) {
     Scene scene = load_scene(a.scene);
     resolve_strokes(&strokes, scene);
     for (const StrokeView &v : strokes.views) v.camera.validate(v.where + ": camera");
+    apply_field_choice(scene, field);
 
     BrushView queries(scene);
     BrushOptions opts;
@@ -169,6 +176,21 @@ Stroke bench_stroke(StrokeLight light) {
     return s;
 }
 
+/// The benchmark stroke replayed 5 times on fresh views (grid and visibility from
+/// scratch); the report of the median replay, *view_s the view set-up time of the last.
+StrokeReport time_stroke(BrushEngine &engine, const StrokeLight &light, double *view_s) {
+    CameraProjection proj(bench_view({}).camera, 1024, 1024);
+    std::vector<StrokeReport> reports;
+    for (int rep = 0; rep < 5; ++rep) {
+        auto t0 = std::chrono::steady_clock::now();
+        reports.push_back(engine.apply_view(bench_view({bench_stroke(light)}), proj)[0]);
+        *view_s = seconds_since(t0) - reports.back().seconds;
+    }
+    std::sort(reports.begin(), reports.end(),
+              [](const StrokeReport &x, const StrokeReport &y) { return x.seconds < y.seconds; });
+    return reports[2];
+}
+
 int run_bench_brush(const BenchBrushArgs &a) {
     int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
     std::printf("brush benchmark: 1024x1024 view, 200-stamp highlight stroke, radius 20 px, "
@@ -206,30 +228,46 @@ int run_bench_brush(const BenchBrushArgs &a) {
         o.threads = a.threads;
         BrushEngine engine(scene, queries, o);
         double setup_s = seconds_since(t0);
-        CameraProjection proj(bench_view({}).camera, 1024, 1024);
-        // The median of 5 replays (each a fresh view: grid and visibility from scratch).
-        std::vector<StrokeReport> r;
-        std::vector<double> times;
         double view_s = 0;
-        for (int rep = 0; rep < 5; ++rep) {
-            t0 = std::chrono::steady_clock::now();
-            r = engine.apply_view(bench_view({bench_stroke(fixed)}), proj);
-            view_s = seconds_since(t0) - r[0].seconds;
-            times.push_back(r[0].seconds);
-        }
-        std::sort(times.begin(), times.end());
-        r[0].seconds = times[2];
-        per_stamp[i] = r[0].seconds / double(r[0].stamps);
+        StrokeReport r = time_stroke(engine, fixed, &view_s);
+        per_stamp[i] = r.seconds / double(r.stamps);
         std::printf("  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
                     "%.0f vertices/stamp); setup: BVH %.3f s, welding %.3f s, view grid %.3f s\n",
-                    cases[i].label, vertices, r[0].stamps, r[0].seconds,
-                    double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp[i],
-                    double(r[0].footprint_vertices) / double(r[0].stamps), bvh_s, setup_s,
-                    view_s);
+                    cases[i].label, vertices, r.stamps, r.seconds, double(r.stamps) / r.seconds,
+                    1e6 * per_stamp[i], double(r.footprint_vertices) / double(r.stamps), bvh_s,
+                    setup_s, view_s);
     }
     std::printf("  stamp cost, 1M sphere / 100k sphere: %.2fx (footprints hold ~10x the "
                 "vertices); 1M scene / 100k sphere at equal footprints: %.2fx\n",
                 per_stamp[1] / per_stamp[0], per_stamp[2] / per_stamp[0]);
+
+    // (c) A texture field: 2048² texels on a ~100k-triangle sphere, mapped to the surface
+    //     once (the engine's construction), then the same stroke over texel samples.
+    {
+        Scene scene = bench_sphere(158);
+        FieldChoice tex;
+        tex.mode = FieldChoice::Mode::Texture;
+        tex.size = 2048;
+        auto t0 = std::chrono::steady_clock::now();
+        apply_field_choice(scene, tex);
+        double make_s = seconds_since(t0);
+        BrushView queries(scene);
+        BrushOptions o;
+        o.threads = a.threads;
+        t0 = std::chrono::steady_clock::now();
+        BrushEngine engine(scene, queries, o);
+        double map_s = seconds_since(t0);
+        double view_s = 0;
+        StrokeReport r = time_stroke(engine, fixed, &view_s);
+        double per = r.seconds / double(r.stamps);
+        std::printf("  %-29s %8zu triangles: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
+                    "%.0f texels/stamp; %.2fx the 100k-vertex stamp); setup: field from the "
+                    "vertices %.3f s, texel-to-surface mapping %.3f s, view grid %.3f s\n",
+                    "2048^2 texture field", scene.meshes[0].triangle_count(), r.stamps,
+                    r.seconds, 1.0 / per, 1e6 * per,
+                    double(r.footprint_vertices) / double(r.stamps), per / per_stamp[0],
+                    make_s, map_s, view_s);
+    }
 
     // One "auto" choice on the 1M-vertex sphere under the studio environment.
     Scene scene = bench_sphere(707);
@@ -289,6 +327,9 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_option("-o,--output", args->output, "output scene (.gltf or .glb)")->required();
     sub->add_option("--render", args->render_path,
                     "also render the edited scene from the first view (.png, .jpg, .exr)");
+    sub->add_option("--field", args->field,
+                    "where the field lives: vertex, texture or texture:SIZE (default: a "
+                    "texture for meshes with non-overlapping UVs, else the vertices)");
     sub->add_option("--spp", args->spp, "samples per pixel for --render (default 64)");
     sub->add_option("--max-depth", args->max_depth, "path depth for --render (default 8)");
     sub->add_option("--exposure", args->exposure, "exposure in stops for a PNG/JPEG --render");

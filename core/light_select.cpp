@@ -1,14 +1,14 @@
 // core/light_select.cpp — dominant-light selection: the candidate list (punctual lights
 // plus fixed-seed environment samples clustered by angle into distant lights), the
 // per-vertex material of a region, and the score Σ w·lum(L·f_spec)·cos·V of each candidate
-// with the field hypothetically aligned to it, shadow rays batched through SceneQueries.
+// with the field as it is now (Current) or hypothetically aligned to it (Aligned), shadow
+// rays batched through SceneQueries.
 #include "core/light_select.h"
 
 #include <cstdio>
 
 #include <tbb/parallel_for.h>
 
-#include "core/brush.h"
 #include "core/line_field.h"
 #include "core/rng.h"
 
@@ -116,10 +116,9 @@ std::optional<LightSample> candidate_incident(const Scene &scene, const LightCan
     return LightSample{c.direction, c.irradiance, kInfinity};
 }
 
-GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
+GltfBxDF surface_bxdf(const Scene &scene, const Mesh &mesh, const Vec2f &uv0, const Vec2f &uv1,
+                      Float strength_multiplier) {
     const Material &mat = scene.material_of(mesh);
-    Vec2f uv0 = mesh.uv0.empty() ? Vec2f(0.f) : mesh.uv0[v];
-    Vec2f uv1 = mesh.uv1.empty() ? Vec2f(0.f) : mesh.uv1[v];
     auto lookup = [&](const TextureRef &ref) {
         const Texture &tex = scene.textures[size_t(ref.index)];
         return tex.sample(ref.transform(ref.texcoord == 1 ? uv1 : uv0));
@@ -132,14 +131,24 @@ GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
         roughness *= mr.y;
         metallic *= mr.z;
     }
-    Float strength = mat.anisotropy_strength * (mesh.strength.empty() ? 1.f : mesh.strength[v]);
+    Float strength = mat.anisotropy_strength * strength_multiplier;
     return GltfBxDF(Color3f(bc), std::clamp(metallic, 0.f, 1.f), std::clamp(roughness, 0.f, 1.f),
                     std::clamp(strength, 0.f, 1.f), mat.specular_factor);
 }
 
+GltfBxDF vertex_bxdf(const Scene &scene, const Mesh &mesh, uint32_t v) {
+    return surface_bxdf(scene, mesh, mesh.uv0.empty() ? Vec2f(0.f) : mesh.uv0[v],
+                        mesh.uv1.empty() ? Vec2f(0.f) : mesh.uv1[v],
+                        mesh.strength.empty() ? 1.f : mesh.strength[v]);
+}
+
+const char *to_string(LightScore mode) {
+    return mode == LightScore::Current ? "current" : "aligned";
+}
+
 LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &candidates,
                          const std::vector<RegionVertex> &region, const SceneQueries &queries,
-                         Float ray_epsilon) {
+                         Float ray_epsilon, LightScore mode) {
     LightChoice choice;
     const size_t k_count = candidates.size(), n = region.size();
     choice.scores.assign(k_count, 0.0);
@@ -149,7 +158,8 @@ LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &
     std::vector<GltfBxDF> bxdfs;
     bxdfs.reserve(n);
     for (const RegionVertex &rv : region)
-        bxdfs.push_back(vertex_bxdf(scene, scene.meshes[size_t(rv.mesh)], rv.vertex));
+        bxdfs.push_back(
+            surface_bxdf(scene, scene.meshes[size_t(rv.mesh)], rv.uv0, rv.uv1, rv.strength));
 
     // Unshadowed contributions and their shadow rays, one slot per (candidate, vertex).
     const size_t total = k_count * n;
@@ -164,10 +174,12 @@ LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &
             if (!ls) continue;
             Float cos_i = glm::dot(rv.n, ls->wi), cos_o = glm::dot(rv.n, rv.wo);
             if (!(cos_i > 0) || !(cos_o > 0) || !(rv.weight > 0)) continue;
-            Vec3f h = ls->wi + rv.wo;
-            if (!(glm::dot(h, h) > 0)) continue;
-            h = glm::normalize(h);
-            Vec3f groove = ideal_direction(rv.n, h, rv.u);
+            Vec3f groove = rv.u;
+            if (mode == LightScore::Aligned) {
+                Vec3f h = ls->wi + rv.wo;
+                if (!(glm::dot(h, h) > 0)) continue;
+                groove = ideal_direction(rv.n, glm::normalize(h), rv.u);
+            }
             Frame frame = Frame::from_xz(groove, rv.n);
             Color3f f = bxdfs[i % n].eval_specular(frame.to_local(rv.wo), frame.to_local(ls->wi));
             double value = double(rv.weight) * double(luminance(ls->Li * f)) * double(cos_i);

@@ -263,15 +263,23 @@ def render(scene: Scene, camera: Union[Camera, str, None] = None, width: int = 5
            aovs: Sequence[str] = ..., threads: int = 0,
            progress: Optional[Callable[[int, int], object]] = None, sampler: str = "sobol",
            env_strategy: str = "mis", crop: Optional[Sequence[int]] = None,
-           tile_size: int = 16) -> Union[FloatArray, dict[str, FloatArray]]:
-    """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given."""
+           tile_size: int = 16, field_spacing: int = 16
+           ) -> Union[FloatArray, dict[str, FloatArray]]:
+    """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given.
+    'field_lines' is the groove field as segments every field_spacing pixels, RGBA
+    premultiplied (H, W, 4): fl[..., :3] + (1 - fl[..., 3:]) * beauty draws it over."""
 def aov_names() -> list[str]: ...
 
 def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],
-                  threads: int = 0, base_dir: Optional[PathLike] = None
+                  threads: int = 0, base_dir: Optional[PathLike] = None,
+                  field: Optional[str] = None, field_size: Optional[int] = None
                   ) -> dict[str, object]:
     """Replays strokes on the scene in place: {'strokes': [...], 'candidates': [...],
-    'seconds': float}."""
+    'seconds': float}. field: None (DESIGN §3 default), 'vertex' or 'texture'
+    (field_size texels per side). A stroke's "light" is an index, {"direction": [x, y, z]},
+    "auto" (the light contributing most to the first stamp's region now), "auto_each" or
+    "brightest" (the light whose aligned highlight would be brightest there); each
+    report's 'light_kind' names it and 'scores' holds the candidates' scores."""
 
 def bake(scene: Scene, mesh: Union[Mesh, str, int], size: int = 1024, encoding: str = "khr",
          grooves: bool = False, padding: int = 16, supersample: int = 2, udim: bool = False,
