@@ -1148,6 +1148,8 @@ void check_json_depth(const std::string &path, const unsigned char *p, size_t n)
 
 /// The GLB container (glTF §4.4): version 2, total length and chunk lengths inside the
 /// file, a JSON chunk first; then the JSON's depth. Fails naming `path`.
+void check_image_buffer_views(const std::string &path, const unsigned char *text, size_t n);
+
 void check_glb_container(const std::string &path, const std::vector<unsigned char> &b) {
     if (b.size() < 20) throw Error(path + ": GLB file too short for its header");
     uint32_t version = le32(&b[4]), length = le32(&b[8]);
@@ -1179,6 +1181,45 @@ void check_glb_container(const std::string &path, const std::vector<unsigned cha
         at += 8 + chunk_length;
     }
     check_json_depth(path, &b[20], size_t(json_length));
+    check_image_buffer_views(path, &b[20], size_t(json_length));
+}
+
+/// Images stored in bufferViews: the view must lie inside its buffer's declared length.
+/// tinygltf hands such an image's bytes to the decoder without that check (a heap
+/// overflow found by fuzz_export), so it is made on the JSON before tinygltf parses it.
+void check_image_buffer_views(const std::string &path, const unsigned char *text, size_t n) {
+    static const char kImages[] = "\"images\"";
+    if (std::search(text, text + n, kImages, kImages + 8) == text + n) return;
+    nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("images") ||
+        !doc["images"].is_array())
+        return;  // tinygltf reports malformed documents
+    auto count = [&](const char *key) {
+        return doc.contains(key) && doc[key].is_array() ? doc[key].size() : size_t(0);
+    };
+    auto number = [](const nlohmann::json &o, const char *key, double fallback) {
+        return o.is_object() && o.contains(key) && o[key].is_number() ? o[key].get<double>()
+                                                                        : fallback;
+    };
+    const nlohmann::json &images = doc["images"];
+    for (size_t i = 0; i < images.size(); ++i) {
+        double v = number(images[i], "bufferView", -1);
+        if (v < 0) continue;
+        std::string what = path + ": image " + std::to_string(i) + ": bufferView " +
+                           format_number(v);
+        if (!(v < double(count("bufferViews")) && v == std::floor(v)))
+            throw Error(what + " out of range");
+        const nlohmann::json &view = doc["bufferViews"][size_t(v)];
+        double b = number(view, "buffer", -1);
+        if (!(b >= 0 && b < double(count("buffers")) && b == std::floor(b)))
+            throw Error(what + ": buffer " + format_number(b) + " out of range");
+        double offset = number(view, "byteOffset", 0), length = number(view, "byteLength", -1);
+        double size = number(doc["buffers"][size_t(b)], "byteLength", -1);
+        if (!(offset >= 0 && length >= 0 && offset + length <= size))
+            throw Error(what + " (offset " + format_number(offset) + ", length " +
+                        format_number(length) + ") lies past the end of buffer " +
+                        format_number(b) + " (" + format_number(size) + " bytes)");
+    }
 }
 
 /// glTF 1.x documents (asset.version "1.0") are refused: their schema differs.
@@ -1311,8 +1352,10 @@ Scene load_gltf(const std::string &path) {
 
     if (src->binary)
         check_glb_container(path, bytes);
-    else
+    else {
         check_json_depth(path, bytes.data(), bytes.size());
+        check_image_buffer_views(path, bytes.data(), bytes.size());
+    }
 
     std::string err, warn;
     bool ok = false;

@@ -229,6 +229,7 @@ def test_every_aov_layer_holds_the_expected_values(exe, tmp_path):
                 "id.U", "id.V", "uv.U", "uv.V"} | {f"{a}.{c}" for a in
                                                    ("albedo", "normal", "direction")
                                                    for c in "RGB"}
+    expected |= {f"field_lines.{c}" for c in "RGBA"}  # the review overlay (issue 8)
     assert set(v) == expected, sorted(v)
     tan_half = math.tan(0.35)
     checked = 0

@@ -1217,3 +1217,26 @@ TEST(GltfIo, LightNumbersBeyondTheFloatRangeAreErrors) {
     b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2;
     expect_load_error(b.write_gltf(dir, "lightneg"), "light 0: intensity -2 is negative");
 }
+
+// Found by fuzz_export: an image in a bufferView longer than its buffer reached the
+// decoder past the end of the buffer (tinygltf does not check; heap-buffer-overflow).
+TEST(GltfIo, ImageBufferViewPastItsBufferIsAnError) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder(Quad(), true, true, 0);
+    std::vector<uint8_t> png = make_png(2, 2, std::vector<uint8_t>(12, 200));
+    int view = b.view(png.data(), png.size());
+    b.doc["materials"] = json::array({{{"pbrMetallicRoughness",
+                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    b.doc["textures"] = json::array({{{"source", 0}}});
+    b.doc["images"] = json::array({{{"bufferView", view}, {"mimeType", "image/png"}}});
+    std::string ok = dir.file("imgview.glb");
+    write_bytes(ok, b.glb_bytes());
+    EXPECT_EQ(load_gltf(ok).textures.size(), 1u);
+    b.doc["bufferViews"][size_t(view)]["byteLength"] = 1 << 20;
+    write_bytes(dir.file("imgview_long.glb"), b.glb_bytes());
+    expect_load_error(dir.file("imgview_long.glb"), "image 0: bufferView 4");
+    expect_load_error(dir.file("imgview_long.glb"), "lies past the end of buffer 0");
+    b.doc["bufferViews"][size_t(view)]["byteLength"] = png.size();
+    b.doc["bufferViews"][size_t(view)]["byteOffset"] = 1e9;
+    expect_load_error(b.write_gltf(dir, "imgview_far"), "lies past the end of buffer 0");
+}
