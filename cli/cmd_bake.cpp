@@ -64,6 +64,8 @@ int choose_mesh(const Scene &scene, const std::string &name) {
 int run_bake(const BakeArgs &a) {
     if (a.size < 1 || a.size > 32768)
         throw Error("--size " + std::to_string(a.size) + ": must be in 1..32768");
+    // The map (4 floats a texel) and its coverage/accumulation buffers, before the load.
+    check_image_budget(a.size, a.size, 8, "--size " + std::to_string(a.size));
     if (a.padding < 0 || a.padding > 250)
         throw Error("--padding " + std::to_string(a.padding) + ": must be in 0..250");
     if (a.supersample < 1 || a.supersample > 16)
@@ -93,6 +95,8 @@ int run_bake(const BakeArgs &a) {
     o.relative_to_material_rotation = a.material_rotation;
     o.threads = a.threads;
 
+    refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path, a.gltf});
+    refuse_overwriting_inputs(a.gltf, {a.scene.scene_path, a.scene.env_path});
     Scene scene = load_scene(a.scene);
     int mi = choose_mesh(scene, a.mesh);
     const Mesh &mesh = scene.meshes[size_t(mi)];
@@ -145,7 +149,7 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
                   "store directions relative to the material's anisotropyRotation");
     sub->add_option("--exr-type", a->exr_type, "EXR pixels: half (default) or float");
     sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16 (default 16)");
-    sub->add_option("--threads", a->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &a->threads);
     sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")
         ->required();
     sub->add_option("--gltf", a->gltf,

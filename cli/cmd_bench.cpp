@@ -41,7 +41,7 @@ void register_bench(CLI::App &app, std::function<int()> *run) {
     CLI::App *sub = app.add_subcommand(
         "bench", "print throughput, efficiency and scaling figures (render, brush, bake)");
     sub->add_option("what", a->what, "render, brush, bake or all (default all)");
-    sub->add_option("--threads", a->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &a->threads);
     sub->add_option("--env", a->render.env_path,
                     "environment map for the big sphere and the auto light choice");
     // render

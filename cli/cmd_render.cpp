@@ -71,6 +71,9 @@ int run_render(const RenderArgs &a) {
     if (!opts.aovs.empty() && !overlay_only && file_extension(a.output) != ".exr")
         throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output (only "
                                "field_lines alone can be drawn into a PNG/JPEG)");
+    // Beauty and its accumulator, 4 floats per AOV layer: checked before loading.
+    check_image_budget(opts.width, opts.height, 8 + 4 * int(opts.aovs.size()), "--res " + a.res);
+    refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path});
 
     Scene scene = load_scene(a.scene);
     Camera camera = choose_camera(scene, a.camera);
@@ -96,7 +99,7 @@ void register_render(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
     sub->add_option("--seed", args->seed, "sampler seed (default 0)");
-    sub->add_option("--threads", args->threads, "worker threads, 0 = all cores");
+    add_threads_option(sub, &args->threads);
     sub->add_option("--aov", args->aovs,
                     "AOV layers: albedo,normal,direction,uv,depth,specular,id,field_lines or "
                     "all (field_lines alone with a PNG/JPEG: the beauty with the field drawn "
