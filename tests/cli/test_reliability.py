@@ -37,9 +37,9 @@ def test_threads_is_bounded_in_every_command(exe, tmp_path, value):
         ["render", scene, "--res", "8x8", "-o", out / "r.png"],
         ["bake", scene, "--size", "8", "-o", out / "t.png"],
         ["sculpt", scene, "--strokes", strokes, "-o", out / "s.gltf"],
-        ["bench", "--res", "8", "--spp", "1"],
-        ["bench-bake", "--size", "8"],
-        ["bench-brush"],
+        ["bench", "render", "--res", "8", "--spp", "1"],
+        ["bench", "bake", "--bake-size", "8"],
+        ["bench", "brush"],
         ["demo", out / "demo"],
     ]
     for cmd in commands:
