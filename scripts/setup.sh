@@ -5,7 +5,8 @@ set -euo pipefail
 
 packages=(build-essential cmake ninja-build pkg-config python3 python3-pip python3-dev python3-venv
           libembree-dev libtbb-dev libopenexr-dev libopenimageio-dev libglm-dev
-          libtinygltf-dev nlohmann-json3-dev pybind11-dev libcli11-dev libgtest-dev)
+          libtinygltf-dev nlohmann-json3-dev pybind11-dev libcli11-dev libgtest-dev
+          libcpp-httplib-dev chromium)
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 
@@ -20,10 +21,12 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 python=${PYTHON:-python3}
-if ! "$python" -c "import numpy, pytest" 2>/dev/null; then
-  echo "setup: installing numpy and pytest for $python"
-  "$python" -m pip install -q numpy pytest 2>/dev/null ||
-    "$python" -m pip install -q --break-system-packages numpy pytest
+# Test packages: playwright drives Debian's chromium in the editor's browser tests (no browser
+# download), dask[distributed] runs the scale-out tests on a LocalCluster.
+if ! "$python" -c "import numpy, pytest, playwright, dask.distributed" 2>/dev/null; then
+  echo "setup: installing numpy, pytest, playwright and dask[distributed] for $python"
+  "$python" -m pip install -q numpy pytest playwright "dask[distributed]" 2>/dev/null ||
+    "$python" -m pip install -q --break-system-packages numpy pytest playwright "dask[distributed]"
 fi
 
 # The Khronos glTF Validator (npm package gltf-validator) for the export tests
