@@ -1,5 +1,6 @@
 // cli/cmd_info.cpp — `microsculpt info`: what a scene contains.
 #include <cstdio>
+#include <string>
 
 #include "cli/commands.h"
 #include "core/area_light.h"
@@ -44,9 +45,15 @@ int run_info(const std::string &path) {
                     to_string(m.field_source), m.field_edited ? " (edited)" : "");
         // Where sculpt puts the field by default (DESIGN §3).
         FieldPlan plan = plan_field(scene, int(i), FieldChoice());
-        if (plan.kind == FieldKind::Texture)
+        if (plan.kind == FieldKind::Texture && !plan.udim_tiles.empty()) {
+            std::string tiles;
+            for (int t : plan.udim_tiles) tiles += (tiles.empty() ? "" : ",") + std::to_string(t);
+            std::printf("    field: texture %dx%d ×%zu tiles (%s) (%s)\n", plan.size,
+                        plan.size, plan.udim_tiles.size(), tiles.c_str(), plan.reason.c_str());
+        } else if (plan.kind == FieldKind::Texture) {
             std::printf("    field: texture %dx%d (%s)\n", plan.size, plan.size,
                         plan.reason.c_str());
+        }
         else
             std::printf("    field: vertex, %zu vertices (%s)\n", m.vertex_count(),
                         plan.reason.c_str());

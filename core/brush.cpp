@@ -53,13 +53,15 @@ struct GridEntry {
 
 /// The texel centres of a texture field on the surface, in the mesh's local space: one
 /// sample per mapped texel (core/uv_raster.h), with its shading frame (normal map
-/// applied, core/tangent_frame.h), uvs and chart.
+/// applied, core/tangent_frame.h), uvs, chart and UDIM tile (index into the field's tiles;
+/// 0 for a single-tile field). Samples are ordered by tile, then texel.
 struct TexelSamples {
-    std::vector<uint32_t> texel, chart;
+    std::vector<uint32_t> texel, chart;  ///< texel: y · W + x within its tile
+    std::vector<uint16_t> tile;
     std::vector<Vec3f> p;
     std::vector<TangentFrame> frame;
     std::vector<Vec2f> uv0, uv1;
-    std::vector<int32_t> of_texel;  ///< texel → sample, −1 when unmapped
+    std::vector<int32_t> of_texel;  ///< tile · W · H + texel → sample, −1 when unmapped
     size_t size() const { return texel.size(); }
 };
 
@@ -84,21 +86,37 @@ TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
                     std::to_string(tf.mapping.texcoord));
     std::vector<Vec2f> uvs(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) uvs[i] = tf.mapping.transform(raw[i]);
-    std::vector<TexelPoint> points =
-        map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
-                          tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
+    std::vector<TexelPoint> points;
+    std::vector<uint16_t> point_tile;
+    if (!tf.udim) {
+        points = map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
+                                   tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
+        point_tile.assign(points.size(), 0);
+    } else {
+        // Each UDIM tile on its own: the uvs moved to the tile's corner, no wrapping.
+        std::vector<Vec2f> shifted(uvs.size());
+        for (int k = 0; k < tf.tile_count(); ++k) {
+            const Vec2f origin = udim_origin(tf.tile_udim(k));
+            for (size_t i = 0; i < uvs.size(); ++i) shifted[i] = uvs[i] - origin;
+            std::vector<TexelPoint> tp =
+                map_texel_centres(shifted, mesh.indices, tf.width, tf.height, false);
+            points.insert(points.end(), tp.begin(), tp.end());
+            point_tile.resize(points.size(), uint16_t(k));
+        }
+    }
     std::vector<uint32_t> charts = triangle_charts(mesh.indices, mesh.vertex_count());
     const Material &mat = scene.material_of(mesh);
     const bool has_tangents = mesh.tangents.size() == mesh.vertex_count();
     TexelSamples ts;
     const size_t n = points.size();
     ts.texel.resize(n);
+    ts.tile = std::move(point_tile);
     ts.chart.resize(n);
     ts.p.resize(n);
     ts.frame.resize(n);
     ts.uv0.resize(n);
     ts.uv1.resize(n);
-    ts.of_texel.assign(tf.texel_count(), -1);
+    ts.of_texel.assign(tf.texel_count() * size_t(tf.tile_count()), -1);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024),
                       [&](const tbb::blocked_range<size_t> &range) {
         for (size_t k = range.begin(); k != range.end(); ++k) {
@@ -138,7 +156,8 @@ TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
             }
         }
     });
-    for (size_t k = 0; k < n; ++k) ts.of_texel[ts.texel[k]] = int32_t(k);
+    for (size_t k = 0; k < n; ++k)
+        ts.of_texel[size_t(ts.tile[k]) * tf.texel_count() + ts.texel[k]] = int32_t(k);
     return ts;
 }
 
@@ -203,8 +222,9 @@ struct BrushEngine::Impl {
             if (m.loaded_strength.size() != m.vertex_count()) m.loaded_strength = m.strength;
             texels.push_back(m.field_kind() == FieldKind::Texture ? map_texel_samples(scene, m)
                                                                   : TexelSamples());
-            if (!m.texture_field.empty() && m.texture_field.loaded.size() != m.texture_field.texel_count())
-                m.texture_field.loaded = m.texture_field.texels;
+            for (int k = 0; k < m.texture_field.tile_count(); ++k)
+                if (m.texture_field.tile_loaded(k).size() != m.texture_field.texel_count())
+                    m.texture_field.tile_loaded(k) = m.texture_field.tile_texels(k);
             rotation.push_back(KhrRotation(scene.material_of(m).anisotropy_rotation));
             size_t samples = std::max(m.vertex_count(), texels.back().size());
             stamp_mark.emplace_back(samples, 0u);
@@ -234,6 +254,16 @@ struct BrushEngine::Impl {
     }
 
     // ---- samples -------------------------------------------------------------------
+
+    /// The field texel of texel sample s of mesh mi (in its UDIM tile).
+    Vec3f &field_texel(size_t mi, uint32_t s) {
+        const TexelSamples &ts = texels[mi];
+        return scene.meshes[mi].texture_field.tile_texels(ts.tile[s])[ts.texel[s]];
+    }
+    const Vec3f &field_texel(size_t mi, uint32_t s) const {
+        const TexelSamples &ts = texels[mi];
+        return scene.meshes[mi].texture_field.tile_texels(ts.tile[s])[ts.texel[s]];
+    }
 
     bool is_texel(size_t instance) const {
         return texels[size_t(scene.instances[instance].mesh)].size() > 0;
@@ -423,7 +453,7 @@ struct BrushEngine::Impl {
             Vec3f u;
             if (is_texel(e.instance)) {
                 const TexelSamples &ts = texels[mi];
-                const Vec3f &t = mesh.texture_field.texels[ts.texel[e.sample]];
+                const Vec3f &t = field_texel(mi, e.sample);
                 if (!khr_direction_to_groove(field_texel_direction(t), rotation[mi],
                                              ts.frame[e.sample], &u))
                     u = ts.frame[e.sample].t;
@@ -499,7 +529,7 @@ struct BrushEngine::Impl {
         Vec3f groove;
         if (!project_to_tangent_plane(local, f.n, &groove)) return;
         Vec2f target = doubled_angle(groove_to_khr_direction(groove, rotation[mi], f));
-        Vec3f &t = mesh.texture_field.texels[ts.texel[s]];
+        Vec3f &t = field_texel(mi, s);
         Vec2f c = blend_doubled(Vec2f(t.x, t.y), target, w);
         t.x = c.x;
         t.y = c.y;
@@ -510,13 +540,14 @@ struct BrushEngine::Impl {
         Mesh &mesh = scene.meshes[mi];
         if (is_texel(instance)) {
             TextureField &tf = mesh.texture_field;
+            const int tile = texels[mi].tile[s];
             const uint32_t i = texels[mi].texel[s];
+            Vec3f &t = tf.tile_texels(tile)[i];
+            const Vec3f &l = tf.tile_loaded(tile)[i];
             if (w >= 1) {
-                tf.texels[i] = tf.loaded[i];
+                t = l;
                 return;
             }
-            Vec3f &t = tf.texels[i];
-            const Vec3f &l = tf.loaded[i];
             Vec2f c = glm::dot(Vec2f(l.x, l.y), Vec2f(l.x, l.y)) > 0
                           ? blend_doubled(Vec2f(t.x, t.y), Vec2f(l.x, l.y), w)
                           : lerp(w, Vec2f(t.x, t.y), Vec2f(l.x, l.y));
@@ -540,7 +571,7 @@ struct BrushEngine::Impl {
         const size_t mi = size_t(scene.instances[instance].mesh);
         Mesh &mesh = scene.meshes[mi];
         if (is_texel(instance)) {
-            Float &z = mesh.texture_field.texels[texels[mi].texel[s]].z;
+            Float &z = field_texel(mi, s).z;
             z = w >= 1 ? value : lerp(w, z, value);
             return;
         }
@@ -563,15 +594,18 @@ struct BrushEngine::Impl {
         const TexelSamples &ts = texels[mi];
         const TextureField &tf = mesh.texture_field;
         const int x = int(ts.texel[s] % uint32_t(tf.width)), y = int(ts.texel[s] / uint32_t(tf.width));
+        // Neighbours within the sample's own UDIM tile (and chart).
+        const std::vector<Vec3f> &tile = tf.tile_texels(ts.tile[s]);
+        const size_t tile_base = size_t(ts.tile[s]) * tf.texel_count();
         Vec2f sum(0.f);
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 if (!dx && !dy) continue;
                 int nx = x + dx, ny = y + dy;
                 if (nx < 0 || ny < 0 || nx >= tf.width || ny >= tf.height) continue;
-                int32_t j = ts.of_texel[tf.index(nx, ny)];
+                int32_t j = ts.of_texel[tile_base + tf.index(nx, ny)];
                 if (j < 0 || ts.chart[size_t(j)] != ts.chart[s]) continue;
-                const Vec3f &t = tf.texels[tf.index(nx, ny)];
+                const Vec3f &t = tile[tf.index(nx, ny)];
                 sum += Vec2f(t.x, t.y);
             }
         Float len = glm::length(sum);
@@ -624,7 +658,7 @@ struct BrushEngine::Impl {
             Vec2f tavg;
             if (!smooth_target(e.instance, r, &avg, &tavg)) continue;
             if (is_texel(e.instance)) {
-                Vec3f &t = mesh.texture_field.texels[texels[mi].texel[r]];
+                Vec3f &t = field_texel(mi, r);
                 Vec2f c = blend_doubled(Vec2f(t.x, t.y), tavg, sel.weight);
                 t.x = c.x;
                 t.y = c.y;

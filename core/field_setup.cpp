@@ -22,13 +22,39 @@ bool has_uvs(const Mesh &m) {
     return m.uv0.size() == m.vertex_count() && m.vertex_count() > 0;
 }
 
-/// True when some triangle's uv centroid lies outside the 0–1 square (UDIM layouts).
-bool spans_udim_tiles(const Mesh &m) {
+/// The UDIM tiles of a mesh's triangles (tile of each uv centroid, core/texture_field.h),
+/// ascending; *outside is set when some centroid lies in no UDIM tile.
+std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
+    std::vector<bool> seen(size_t(kUdimLast + 1), false);
+    *outside = false;
     for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
         Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
-        if (!(c.x >= 0 && c.x <= 1 && c.y >= 0 && c.y <= 1)) return true;
+        int u = udim_of_uv(c);
+        if (u == 0)
+            *outside = true;
+        else
+            seen[size_t(u)] = true;
     }
-    return false;
+    std::vector<int> tiles;
+    for (int u = kUdimFirst; u <= kUdimLast; ++u)
+        if (seen[size_t(u)]) tiles.push_back(u);
+    return tiles;
+}
+
+/// UV overlap measured tile by tile (each tile's triangles by centroid, modulo 1).
+UvOverlap measure_tiled_overlap(const Mesh &m, const std::vector<int> &tiles) {
+    UvOverlap sum;
+    for (int udim : tiles) {
+        std::vector<uint32_t> idx;
+        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
+            if (udim_of_uv(c) == udim) idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
+        }
+        UvOverlap o = measure_uv_overlap(m.uv0, idx);
+        sum.covered += o.covered;
+        sum.overlapping += o.overlapping;
+    }
+    return sum;
 }
 
 /// The size of a KHR anisotropy texture the mesh was loaded with (0: none).
@@ -90,14 +116,35 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     FieldPlan p;
     const int khr = khr_texture_size(m);
     const int size = choice.size > 0 ? choice.size : khr > 0 ? khr : kDefaultFieldSize;
-    if (has_uvs(m)) p.overlap = measure_uv_overlap(m.uv0, m.indices);
+    bool outside = false;
+    std::vector<int> tiles;
+    if (!m.texture_field.empty()) {
+        // An existing texture field keeps its layout (KHR texture or UDIM tiles).
+        if (m.texture_field.udim)
+            for (int k = 0; k < m.texture_field.tile_count(); ++k)
+                tiles.push_back(m.texture_field.tile_udim(k));
+    } else if (has_uvs(m)) {
+        tiles = centroid_tiles(m, &outside);
+        if (tiles.size() + (outside ? 1 : 0) <= 1) tiles.clear();  // one tile: wraps as today
+    }
+    const bool spread_outside = outside && !tiles.empty();
+    if (spread_outside) tiles.clear();
+    if (has_uvs(m))
+        p.overlap = tiles.empty() ? measure_uv_overlap(m.uv0, m.indices)
+                                  : measure_tiled_overlap(m, tiles);
     switch (choice.mode) {
     case FieldChoice::Mode::Vertex:
         p.reason = "asked for";
         return p;
     case FieldChoice::Mode::Texture:
+        if (spread_outside)
+            throw Error(mesh_label(m) +
+                        ": uvs span several tiles, some outside the UDIM range 1001-1999 "
+                        "(u in [0,10), 1-v in [0,100)); a texture field cannot hold them "
+                        "(use --field vertex)");
         p.kind = FieldKind::Texture;
         p.size = size;
+        p.udim_tiles = tiles;
         p.reason = has_uvs(m) ? "asked for" : "no TEXCOORD_0";
         return p;
     case FieldChoice::Mode::Default: break;
@@ -106,10 +153,10 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
         p.reason = "no TEXCOORD_0";
         return p;
     }
-    if (khr == 0 && spans_udim_tiles(m)) {
-        // A texture field is one tile addressed like a KHR texture (REPEAT): charts in
-        // other UDIM tiles would share its texels.
-        p.reason = "uvs span several UDIM tiles";
+    if (spread_outside) {
+        // UDIM tiles cannot hold charts left of u = 0 or below 1 − v = 0, and a single
+        // REPEAT tile would stack the charts of several tiles.
+        p.reason = "uvs span several tiles, some outside the UDIM range";
         p.overlap_forced_vertex = true;
         return p;
     }
@@ -123,7 +170,10 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     }
     p.kind = FieldKind::Texture;
     p.size = size;
-    p.reason = khr > 0 ? "KHR anisotropy texture" : "non-overlapping uvs";
+    p.udim_tiles = tiles;
+    p.reason = khr > 0 ? "KHR anisotropy texture"
+               : tiles.empty() ? "non-overlapping uvs"
+                               : "non-overlapping uvs in each UDIM tile";
     return p;
 }
 
@@ -156,44 +206,53 @@ void apply_field_choice(Scene &scene, const FieldChoice &choice) {
             m.had_tangents = false;
         }
         if (m.texture_field.empty())
-            m.texture_field = make_texture_field(scene, int(i), p.size);
+            m.texture_field = make_texture_field(scene, int(i), p.size, !p.udim_tiles.empty());
         else if (m.texture_field.width != p.size || m.texture_field.height != p.size)
             m.texture_field = resample_texture_field(m.texture_field, p.size, p.size);
     }
 }
 
-TextureField make_texture_field(const Scene &scene, int mi, int size) {
+TextureField make_texture_field(const Scene &scene, int mi, int size, bool udim) {
     BakeOptions o;
     o.size = size;
     o.encoding = TangentEncoding::Khr;
     o.relative_to_material_rotation = true;
     o.supersample = 2;
     o.padding = 4;
+    o.udim = udim;
     BakeResult r = bake_tangent_map(scene, mi, o);
-    const BakedTile &tile = r.tiles.front();
     TextureField f;
     f.width = f.height = size;
-    f.texels.resize(size_t(size) * size_t(size));
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) {
-            size_t i = f.index(x, y);
-            f.texels[i] = tile.mask[i] == kTexelEmpty ? Vec3f(0.f)
-                                                      : khr_texel_to_field(tile.image.rgb(x, y));
+    f.udim = udim;
+    if (udim) f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
+    for (size_t k = 0; k < r.tiles.size(); ++k) {
+        const BakedTile &tile = r.tiles[k];
+        std::vector<Vec3f> texels(size_t(size) * size_t(size));
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                size_t i = f.index(x, y);
+                texels[i] = tile.mask[i] == kTexelEmpty ? Vec3f(0.f)
+                                                        : khr_texel_to_field(tile.image.rgb(x, y));
+            }
+        if (k == 0) {
+            f.first_udim = tile.udim;
+            f.texels = std::move(texels);
+            f.loaded = f.texels;
+        } else {
+            f.add_tile(tile.udim, std::move(texels));
         }
-    f.loaded = f.texels;
+    }
     return f;
 }
 
-TextureField resample_texture_field(const TextureField &f, int w, int h) {
-    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
-    TextureField out;
-    out.width = w;
-    out.height = h;
-    out.mapping = f.mapping;
-    out.wrap_s = f.wrap_s;
-    out.wrap_t = f.wrap_t;
-    out.nearest = f.nearest;
-    out.texels.resize(size_t(w) * size_t(h));
+namespace {
+
+/// One tile's texels resampled from f's size to w × h.
+std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f> &src, int w,
+                                 int h) {
+    std::vector<Vec3f> out(size_t(w) * size_t(h));
+    const WrapMode ws = f.udim ? WrapMode::ClampToEdge : f.wrap_s;
+    const WrapMode wt = f.udim ? WrapMode::ClampToEdge : f.wrap_t;
     const double sx = double(f.width) / w, sy = double(f.height) / h;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -205,23 +264,42 @@ TextureField resample_texture_field(const TextureField &f, int w, int h) {
                 x1 = std::min(x1, f.width);
                 y1 = std::min(y1, f.height);
                 for (int j = y0; j < y1; ++j)
-                    for (int i = x0; i < x1; ++i) v += f.texels[f.index(i, j)];
+                    for (int i = x0; i < x1; ++i) v += src[f.index(i, j)];
                 v /= Float((x1 - x0) * (y1 - y0));
             } else {
                 Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
-                TexelLookup l = texel_lookup(uv, f.width, f.height, f.wrap_s, f.wrap_t, f.nearest);
-                Vec3f top = (1.f - l.fx) * f.texels[f.index(l.x0, l.y0)] +
-                            l.fx * f.texels[f.index(l.x1, l.y0)];
-                Vec3f bottom = (1.f - l.fx) * f.texels[f.index(l.x0, l.y1)] +
-                               l.fx * f.texels[f.index(l.x1, l.y1)];
+                TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
+                Vec3f top = (1.f - l.fx) * src[f.index(l.x0, l.y0)] +
+                            l.fx * src[f.index(l.x1, l.y0)];
+                Vec3f bottom = (1.f - l.fx) * src[f.index(l.x0, l.y1)] +
+                               l.fx * src[f.index(l.x1, l.y1)];
                 v = (1.f - l.fy) * top + l.fy * bottom;
             }
             Vec2f d;
             Vec2f dv(v.x, v.y);
-            out.texels[out.index(x, y)] =
+            out[size_t(y) * size_t(w) + size_t(x)] =
                 half_angle(dv, &d) ? Vec3f(doubled_angle(d), v.z) : Vec3f(0.f, 0.f, v.z);
         }
+    return out;
+}
+
+}  // namespace
+
+TextureField resample_texture_field(const TextureField &f, int w, int h) {
+    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
+    TextureField out;
+    out.width = w;
+    out.height = h;
+    out.mapping = f.mapping;
+    out.wrap_s = f.wrap_s;
+    out.wrap_t = f.wrap_t;
+    out.nearest = f.nearest;
+    out.udim = f.udim;
+    out.first_udim = f.first_udim;
+    out.texels = resample_tile(f, f.texels, w, h);
     out.loaded = out.texels;
+    for (int k = 1; k < f.tile_count(); ++k)
+        out.add_tile(f.tile_udim(k), resample_tile(f, f.tile_texels(k), w, h));
     return out;
 }
 

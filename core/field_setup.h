@@ -4,9 +4,15 @@
 // Choices: `vertex` (one direction and strength per vertex), `texture[:SIZE]` (a
 // SIZE × SIZE TextureField), or the default: a texture field for a mesh with TEXCOORD_0
 // whose uv charts do not overlap — of its KHR anisotropy texture's size when it has one,
-// else 1024 — and a vertex field otherwise, with one warning when overlapping uvs (or uvs
-// spread over several UDIM tiles: a texture field is a single tile) forced it. UVs overlap when more than 0.1 % of the uv area the mesh covers (modulo 1, measured
+// else 1024 — and a vertex field otherwise, with one warning when overlapping uvs forced
+// it. UVs overlap when more than 0.1 % of the uv area the mesh covers (modulo 1, measured
 // at the centres of a 256² grid) is covered twice (mirrored or stacked charts).
+// UDIM: when the triangles' uv centroids lie in two or more UDIM tiles (1001–2000), the
+// texture field has one SIZE × SIZE image per such tile (core/texture_field.h) and the
+// overlap is measured per tile (each tile's triangles, modulo 1); centroids spread over
+// several tiles with some outside the UDIM range keep a vertex field (with a warning; an
+// explicit `texture` is an error). Centroids all in one tile (whichever) give the
+// single-tile field addressed like a KHR texture, as before UDIM.
 // Moving a field keeps what it holds:
 //  - vertex → texture: the vertex field baked into the texture by the baker
 //    (core/tangent_map.h, KHR encoding relative to the material's rotation, full float
@@ -44,7 +50,8 @@ FieldChoice parse_field_choice(const std::string &text, const std::string &optio
 struct FieldPlan {
     FieldKind kind = FieldKind::Vertex;
     int size = 0;           ///< texture side (Texture only)
-    UvOverlap overlap;      ///< measured on TEXCOORD_0 (empty without uvs)
+    std::vector<int> udim_tiles;  ///< Texture: its UDIM tiles; empty for a single tile
+    UvOverlap overlap;      ///< measured on TEXCOORD_0 (per UDIM tile; empty without uvs)
     bool overlap_forced_vertex = false;
     std::string reason;     ///< "no TEXCOORD_0", "overlapping uvs (3.2 %)", "KHR texture", ...
 };
@@ -55,9 +62,11 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice);
 /// field is asked of a mesh that cannot have one.
 void apply_field_choice(Scene &scene, const FieldChoice &choice);
 
-/// A size × size texture field holding mesh mi's current field (see above).
-TextureField make_texture_field(const Scene &scene, int mi, int size);
-/// `f` resampled to w × h (doubled-angle box filter; bilinear when enlarging).
+/// A size × size texture field holding mesh mi's current field (see above); with `udim`
+/// one tile per UDIM tile the baker finds (triangles by uv centroid).
+TextureField make_texture_field(const Scene &scene, int mi, int size, bool udim = false);
+/// `f` resampled to w × h, tile by tile (doubled-angle box filter; bilinear when
+/// enlarging; UDIM tiles clamp at their borders).
 TextureField resample_texture_field(const TextureField &f, int w, int h);
 
 }  // namespace microsculpt

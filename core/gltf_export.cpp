@@ -414,8 +414,9 @@ class Exporter {
                     // The field's own sampler: it is read with these wrap modes and filter.
                     const TextureField &tf = m.texture_field;
                     tinygltf::Sampler s;
-                    s.wrapS = wrap_mode(tf.wrap_s);
-                    s.wrapT = wrap_mode(tf.wrap_t);
+                    // UDIM tiles are read clamped at their borders (texture_field.h).
+                    s.wrapS = wrap_mode(tf.udim ? WrapMode::ClampToEdge : tf.wrap_s);
+                    s.wrapT = wrap_mode(tf.udim ? WrapMode::ClampToEdge : tf.wrap_t);
                     s.magFilter = tf.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST
                                              : TINYGLTF_TEXTURE_FILTER_LINEAR;
                     s.minFilter = tf.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST
@@ -432,14 +433,29 @@ class Exporter {
                     }
                     tex_sampler = sampler;
                 }
-                int image = bake_image(list[k]);
-                tinygltf::Texture tex;
-                tex.sampler = tex_sampler;
-                tex.source = image;
-                m_model.textures.push_back(tex);
+                // A UDIM texture field: one image and texture per tile, the KHR texture
+                // is tile 1001 (else the first), the tiles listed in its extras.
+                std::vector<std::pair<int, int>> udim_textures;  // (tile, texture)
+                const bool udim_field = texture_field && m.texture_field.udim;
+                const int ntiles = udim_field ? m.texture_field.tile_count() : 1;
+                int primary = -1;
+                for (int tile = 0; tile < ntiles; ++tile) {
+                    tinygltf::Texture tex;
+                    tex.sampler = tex_sampler;
+                    tex.source = udim_field ? tile_image(list[k], tile) : bake_image(list[k]);
+                    m_model.textures.push_back(tex);
+                    const int ti = int(m_model.textures.size()) - 1;
+                    if (udim_field) {
+                        const int udim = m.texture_field.tile_udim(tile);
+                        udim_textures.push_back({udim, ti});
+                        if (primary < 0 || udim == kUdimFirst) primary = ti;
+                    } else {
+                        primary = ti;
+                    }
+                }
                 set_anisotropy(&m_model.materials[size_t(target)], m_scene.material_of(m),
-                               int(m_model.textures.size()) - 1,
-                               texture_field ? &m.texture_field.mapping : nullptr);
+                               primary, texture_field ? &m.texture_field.mapping : nullptr,
+                               udim_textures);
             }
         }
         if (!baked.empty() &&
@@ -457,9 +473,24 @@ class Exporter {
     /// KHR_materials_anisotropy with `texture`; `mapping` (a texture field's texcoord set
     /// and KHR_texture_transform) is kept when given.
     void set_anisotropy(tinygltf::Material *gm, const Material &mat, int texture,
-                        const TextureRef *mapping) {
+                        const TextureRef *mapping,
+                        const std::vector<std::pair<int, int>> &udim_textures = {}) {
         tinygltf::Value::Object tex;
         tex["index"] = tinygltf::Value(texture);
+        if (!udim_textures.empty()) {
+            // glTF has no UDIM: the tiles ride in the textureInfo's extras
+            // (docs/conventions.md); viewers that ignore them show tile 1001.
+            tinygltf::Value::Array tiles;
+            for (const auto &[udim, ti] : udim_textures) {
+                tinygltf::Value::Object t;
+                t["udim"] = tinygltf::Value(udim);
+                t["index"] = tinygltf::Value(ti);
+                tiles.push_back(tinygltf::Value(t));
+            }
+            tinygltf::Value::Object extras;
+            extras[kUdimExtrasKey] = tinygltf::Value(tiles);
+            tex["extras"] = tinygltf::Value(extras);
+        }
         if (mapping) {
             if (mapping->texcoord != 0) tex["texCoord"] = tinygltf::Value(mapping->texcoord);
             if (mapping->offset != Vec2f(0.f) || mapping->rotation != 0 ||
@@ -483,6 +514,18 @@ class Exporter {
         ext["anisotropyRotation"] = tinygltf::Value(double(mat.anisotropy_rotation));
         ext["anisotropyTexture"] = tinygltf::Value(tex);
         gm->extensions["KHR_materials_anisotropy"] = tinygltf::Value(ext);
+    }
+
+    /// Tile `tile` of mesh mi's UDIM texture field as a 16-bit PNG `<name>.<UDIM>.png`;
+    /// returns the image index.
+    int tile_image(int mi, int tile) {
+        const Mesh &mesh = m_scene.meshes[size_t(mi)];
+        const int udim = mesh.texture_field.tile_udim(tile);
+        NewImage ni;
+        ni.name = udim_path(m_stem + "_anisotropy_" + std::to_string(mi) + ".png", udim);
+        ni.image = std::make_shared<Image>(texture_field_to_khr_image(mesh.texture_field, tile));
+        ni.bits = 16;
+        return add_new_image(std::move(ni), mesh.name + " anisotropy " + std::to_string(udim));
     }
 
     /// Bakes mesh `mi` (khr, relative to its material's rotation) and registers the PNG

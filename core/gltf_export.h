@@ -9,7 +9,10 @@
 // duplicated. A mesh whose field is a texture field (DESIGN §3) gets TANGENT and its texels
 // re-encoded as the KHR texture (16-bit PNG, its own sampler, texcoord set and transform;
 // untouched texels keep the exact values they were loaded with), no _MICROSCULPT_*
-// attributes, so loading the export gives back the same texture field. Meshes whose field is unedited KHR data are written as they were, so the
+// attributes, so loading the export gives back the same texture field. A UDIM texture
+// field writes one such PNG per tile (`<stem>_anisotropy_<mesh>.<UDIM>.png`), the KHR
+// texture referencing tile 1001 and its textureInfo's extras listing every tile
+// (core/texture_field.h kUdimExtrasKey; docs/conventions.md). Meshes whose field is unedited KHR data are written as they were, so the
 // export renders exactly like the scene it came from. extensionsUsed lists what is used.
 // A scene without a source (generated in memory) is written as a new document.
 // .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are written

@@ -460,6 +460,59 @@ class Loader {
                            extension(info.extensions, "KHR_texture_transform"), srgb);
     }
 
+    /// The tiles of a UDIM texture field (microsculpt's extras of a KHR anisotropyTexture,
+    /// core/texture_field.h): (UDIM number, Scene::textures index), ascending; anything
+    /// malformed is an error naming the material's texture.
+    std::vector<std::pair<int, int>> udim_tiles(const tinygltf::Value &list) {
+        const std::string what = std::string("anisotropyTexture extras.") + kUdimExtrasKey;
+        if (!list.IsArray() || list.ArrayLen() == 0 || list.ArrayLen() > 999)
+            fail(what + " must be an array of 1 to 999 tiles");
+        std::vector<std::pair<int, int>> out;
+        for (size_t k = 0; k < list.ArrayLen(); ++k) {
+            const tinygltf::Value &t = list.Get(int(k));
+            if (!t.IsObject()) fail(what + "[" + std::to_string(k) + "] is not an object");
+            int udim = index_member(t, "udim", -1, what + " udim");
+            int ti = index_member(t, "index", -1, what + " index");
+            if (udim < kUdimFirst || udim > kUdimLast || (!out.empty() && udim <= out.back().first))
+                fail(what + ": tile " + std::to_string(udim) +
+                     " is not a UDIM number in 1001-2000 after the previous tile");
+            if (ti < 0) fail(what + ": tile " + std::to_string(udim) + " has no texture index");
+            out.push_back({udim, texture(ti, false)});
+        }
+        return out;
+    }
+
+    /// The UDIM texture field of a material's tiles: each tile's texture value for value
+    /// (all of one size), clamped at tile borders. False (with a warning) when a tile has
+    /// no image or the sizes differ.
+    bool udim_texture_field(const Mesh &m, const std::vector<std::pair<int, int>> &tiles,
+                            const TextureRef &ref, TextureField *out) {
+        TextureField f;
+        for (const auto &[udim, ti] : tiles) {
+            const Texture *tex = ti >= 0 ? &m_scene.textures[size_t(ti)] : nullptr;
+            if (!tex || !tex->image || tex->image->empty() ||
+                (!f.empty() && (tex->image->width() != f.width ||
+                                tex->image->height() != f.height))) {
+                warning(m_path + ": mesh '" + m.name + "': UDIM tile " +
+                        std::to_string(udim) +
+                        " has no image or another size than the first; the anisotropy "
+                        "texture is read as a single tile");
+                return false;
+            }
+            TextureField t = texture_field_from_khr(*tex, ref);
+            if (f.empty()) {
+                f = std::move(t);
+                f.udim = true;
+                f.first_udim = udim;
+                f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
+            } else {
+                f.add_tile(udim, std::move(t.texels), std::move(t.source));
+            }
+        }
+        *out = std::move(f);
+        return true;
+    }
+
     // ---- materials ----
     Material convert_material(int index) {
         const tinygltf::Material &gm = m_model.materials[size_t(index)];
@@ -499,6 +552,9 @@ class Loader {
                 const tinygltf::Value *tt =
                     ext ? member(*ext, "KHR_texture_transform") : nullptr;
                 m.anisotropy_texture = texture_ref(ti, tc, tt, false);
+                if (const tinygltf::Value *ex = member(*tex, "extras"))
+                    if (const tinygltf::Value *tiles = member(*ex, kUdimExtrasKey))
+                        m_udim_tiles[index] = udim_tiles(*tiles);
             }
         }
         m.double_sided = gm.doubleSided;
@@ -897,8 +953,22 @@ class Loader {
             }
             // The texture is the field (DESIGN §3): it starts as a texture field of the
             // texture's own size and values.
-            if (tex && tex->image && !tex->image->empty())
+            auto udim = m_udim_tiles.find(m.material);
+            if (tex && udim != m_udim_tiles.end() && ref.texcoord == 0 &&
+                ref.offset == Vec2f(0.f) && ref.scale == Vec2f(1.f) && ref.rotation == 0 &&
+                udim_texture_field(m, udim->second, ref, &m.texture_field)) {
+                // The vertex field read from the tile of each vertex's uv.
+                for (size_t i = 0; i < nv; ++i) {
+                    Vec2f d;
+                    m.texture_field.sample(m.uv0[i], Vec2f(0.f), &d, &m.strength[i]);
+                    TangentFrame f;
+                    make_tangent_frame(m.normals[i], Vec3f(m.tangents[i]), m.tangents[i].w, &f);
+                    if (!khr_direction_to_groove(d, rot, f, &m.direction[i]))
+                        m.direction[i] = arbitrary_tangent(m.normals[i]);
+                }
+            } else if (tex && tex->image && !tex->image->empty()) {
                 m.texture_field = texture_field_from_khr(*tex, ref);
+            }
         } else if (!m.uv0.empty()) {
             // (3) ∂p/∂u from TEXCOORD_0.
             m.field_source = FieldSource::UvTangent;
@@ -1083,6 +1153,8 @@ class Loader {
     const tinygltf::Model &m_model;
     Scene &m_scene;
     std::map<std::pair<int, bool>, int> m_textures;
+    /// Per material index: the UDIM tiles of its anisotropy texture (extras), if any.
+    std::map<int, std::vector<std::pair<int, int>>> m_udim_tiles;
     std::map<std::pair<int, bool>, std::shared_ptr<const Image>> m_images;
     std::map<int, std::string> m_image_warnings;
     bool m_range_ignored = false;

@@ -5,7 +5,10 @@
 // materials and textures, KHR_materials_anisotropy, KHR_materials_emissive_strength,
 // KHR_texture_transform, KHR_lights_punctual, cameras (perspective). Missing normals are
 // computed (area-weighted) with a warning; missing tangents are generated from UVs.
-// The per-vertex field is initialised as DESIGN §4 says (see Mesh::field_source).
+// The per-vertex field is initialised as DESIGN §4 says (see Mesh::field_source). A KHR
+// anisotropy texture becomes the mesh's texture field; when its textureInfo's extras list
+// UDIM tiles (core/texture_field.h kUdimExtrasKey, written by core/gltf_export.h), all
+// tiles are restored as one UDIM texture field.
 // Extensions that are not rendered produce ONE warning naming them all.
 // Errors throw microsculpt::Error with the file name and the problem, e.g.
 //   "scene.gltf: mesh 'Body' primitive 0: index 812 out of range (412 vertices)".

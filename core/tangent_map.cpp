@@ -928,52 +928,65 @@ void bake_texture_field(const Scene &scene, const Mesh &mesh, const BakeOptions 
         opts.relative_to_material_rotation ? mat.anisotropy_rotation : opts.rotation;
     const Float oc = std::cos(out_rot), os = -std::sin(out_rot);
     const bool object = opts.encoding == TangentEncoding::Object;
-    std::vector<TexelPoint> points = map_texel_centres(mesh.uv0, mesh.indices, S, S, true);
-    Canvas cv;
-    cv.dir.assign(size_t(S) * size_t(S), Vec3f(0.f));
-    cv.strength.assign(size_t(S) * size_t(S), 0.f);
-    cv.mask.assign(size_t(S) * size_t(S), kTexelEmpty);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
-                      [&](const tbb::blocked_range<size_t> &range) {
-        for (size_t k = range.begin(); k != range.end(); ++k) {
-            const TexelPoint &tp = points[k];
-            const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
-            const Vec3f &b = tp.bary;
-            auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
-            Vec3f ns = lerp3(mesh.normals);
-            Float nl = glm::length(ns);
-            ns = nl > 0 ? ns / nl : Vec3f(0, 0, 1);
-            TangentFrame f;
-            Vec3f t = b.x * Vec3f((*tangents)[i[0]]) + b.y * Vec3f((*tangents)[i[1]]) +
-                      b.z * Vec3f((*tangents)[i[2]]);
-            make_tangent_frame(ns, t, (*tangents)[i[0]].w, &f);
-            Vec2f d;
-            Float strength;
-            field.sample(lerp3(mesh.uv0), mesh.uv1.empty() ? Vec2f(0.f) : lerp3(mesh.uv1), &d,
-                         &strength);
-            Vec3f groove;
-            if (!khr_direction_to_groove(d, mat_rot, f, &groove)) groove = f.t;
-            Vec3f out;
-            if (object) {
-                out = opts.grooves ? groove : groove_to_stretch(groove, f.n);
-            } else {
-                Vec2f t2 = rotate_2d(groove_to_tangent_space(groove, f, opts.grooves), oc, os);
-                out = Vec3f(t2, 0.f);
-            }
-            cv.dir[tp.texel] = out;
-            cv.strength[tp.texel] = std::clamp(strength, 0.f, 1.f);
-            cv.mask[tp.texel] = kTexelCovered;
+    for (int k = 0; k < field.tile_count(); ++k) {
+        // A UDIM tile's texel centres: the uvs moved to the tile's corner, no wrapping.
+        std::vector<Vec2f> shifted;
+        if (field.udim) {
+            const Vec2f origin = udim_origin(field.tile_udim(k));
+            shifted.resize(mesh.uv0.size());
+            for (size_t v = 0; v < shifted.size(); ++v) shifted[v] = mesh.uv0[v] - origin;
         }
-    });
-    result->samples += points.size();
-    for (uint8_t m : cv.mask) result->covered_texels += m == kTexelCovered;
-    if (opts.consistent_signs) choose_signs(cv, S);
-    result->padded_texels += pad(cv, S, opts.padding);
-    BakedTile tile;
-    tile.udim = 1001;
-    tile.image = encode_canvas(cv, S, opts.encoding);
-    tile.mask = std::move(cv.mask);
-    result->tiles.push_back(std::move(tile));
+        const std::vector<Vec2f> &uvs = field.udim ? shifted : mesh.uv0;
+        std::vector<TexelPoint> points = map_texel_centres(uvs, mesh.indices, S, S, !field.udim);
+        Canvas cv;
+        cv.dir.assign(size_t(S) * size_t(S), Vec3f(0.f));
+        cv.strength.assign(size_t(S) * size_t(S), 0.f);
+        cv.mask.assign(size_t(S) * size_t(S), kTexelEmpty);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
+                          [&](const tbb::blocked_range<size_t> &range) {
+            for (size_t q = range.begin(); q != range.end(); ++q) {
+                const TexelPoint &tp = points[q];
+                const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+                const Vec3f &b = tp.bary;
+                auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
+                Vec3f ns = lerp3(mesh.normals);
+                Float nl = glm::length(ns);
+                ns = nl > 0 ? ns / nl : Vec3f(0, 0, 1);
+                TangentFrame f;
+                Vec3f t = b.x * Vec3f((*tangents)[i[0]]) + b.y * Vec3f((*tangents)[i[1]]) +
+                          b.z * Vec3f((*tangents)[i[2]]);
+                make_tangent_frame(ns, t, (*tangents)[i[0]].w, &f);
+                Vec2f d;
+                Float strength;
+                if (field.udim)
+                    field.sample_tile(k, lerp3(uvs), &d, &strength);
+                else
+                    field.sample(lerp3(mesh.uv0), mesh.uv1.empty() ? Vec2f(0.f) : lerp3(mesh.uv1),
+                                 &d, &strength);
+                Vec3f groove;
+                if (!khr_direction_to_groove(d, mat_rot, f, &groove)) groove = f.t;
+                Vec3f out;
+                if (object) {
+                    out = opts.grooves ? groove : groove_to_stretch(groove, f.n);
+                } else {
+                    Vec2f t2 = rotate_2d(groove_to_tangent_space(groove, f, opts.grooves), oc, os);
+                    out = Vec3f(t2, 0.f);
+                }
+                cv.dir[tp.texel] = out;
+                cv.strength[tp.texel] = std::clamp(strength, 0.f, 1.f);
+                cv.mask[tp.texel] = kTexelCovered;
+            }
+        });
+        result->samples += points.size();
+        for (uint8_t m : cv.mask) result->covered_texels += m == kTexelCovered;
+        if (opts.consistent_signs) choose_signs(cv, S);
+        result->padded_texels += pad(cv, S, opts.padding);
+        BakedTile tile;
+        tile.udim = field.tile_udim(k);
+        tile.image = encode_canvas(cv, S, opts.encoding);
+        tile.mask = std::move(cv.mask);
+        result->tiles.push_back(std::move(tile));
+    }
 }
 
 }  // namespace
@@ -999,6 +1012,11 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
 
     if (mesh.field_kind() == FieldKind::Texture &&
         opts.field_source == BakeFieldSource::AsRendered) {
+        if (mesh.texture_field.udim && !opts.udim)
+            throw Error(mesh_label(mesh) + ": its texture field has " +
+                        std::to_string(mesh.texture_field.tile_count()) + " UDIM tiles (" +
+                        mesh.texture_field.tile_list() +
+                        "); one wrapped texture cannot hold them (bake with --udim)");
         BakeResult result;
         run_with_threads(opts.threads, [&] { bake_texture_field(scene, mesh, opts, &result); });
         result.seconds =

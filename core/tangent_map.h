@@ -31,7 +31,9 @@
 // dilated by `padding` texels (each ring the average of its filled 8-neighbours). With
 // `udim`, a triangle goes to the tile of its UV centroid: tile 1001 + U + 10·V with U =
 // ⌊u⌋ and V = ⌊1 − v⌋ (glTF's v runs down; UDIM rows count up), 0 ≤ U ≤ 9, 0 ≤ V ≤ 99.
-// Without it, UVs outside [0,1]² wrap (REPEAT). Results are deterministic: tiles run in
+// Without it, UVs outside [0,1]² wrap (REPEAT). A mesh whose field is a texture field
+// is baked from its texels (the texture field's tiles, one output tile each; a UDIM
+// texture field needs `udim`), see bake_tangent_map. Results are deterministic: tiles run in
 // parallel (TBB) but every texel's sum is taken in triangle order, so the image does not
 // depend on the thread count. The common case (tangent-space encodings of a per-vertex
 // field, or KHR data without a texture) evaluates four samples at a time with the same
@@ -131,7 +133,8 @@ struct BakeResult {
 };
 
 /// Bakes mesh `mesh_index` of `scene`. Throws Error (naming the mesh) when the mesh has
-/// no TEXCOORD_0, an option is out of range, or (UDIM) a triangle lies in no valid tile.
+/// no TEXCOORD_0, an option is out of range, (UDIM) a triangle lies in no valid tile, or
+/// the mesh has a UDIM texture field and `udim` is off.
 BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts);
 
 /// The demo's entry point: bakes one mesh (no UDIM) and returns the image.

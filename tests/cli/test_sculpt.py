@@ -265,12 +265,15 @@ def test_texture_field_needs_uvs(exe, tmp_path):
     assert "field: vertex, 25 vertices (no TEXCOORD_0)" in info.stdout, info.stdout
 
 
-def test_udim_and_overlapping_uvs_keep_a_vertex_field(exe, tmp_path):
+def test_non_udim_spread_and_overlapping_uvs_keep_a_vertex_field(exe, tmp_path):
     positions, normals, uvs, indices = grid_arrays(4)
-    # The right half of the grid in UDIM tile 1002.
-    udim = [(u + 1.0, v) if u > 0.5 else (u, v) for u, v in uvs]
-    info = run(exe, "info", write_gltf(tmp_path / "udim.gltf", positions, normals, udim, indices))
-    assert "field: vertex, 25 vertices (uvs span several UDIM tiles)" in info.stdout, info.stdout
+    # The left half of the grid left of u = 0: several tiles, not all of them UDIM tiles
+    # (UDIM layouts themselves get a texture field per tile: tests/cli/test_udim.py).
+    spread = [(u * 2.0 - 1.0, v) for u, v in uvs]
+    info = run(exe, "info", write_gltf(tmp_path / "spread.gltf", positions, normals, spread,
+                                       indices))
+    assert ("field: vertex, 25 vertices (uvs span several tiles, some outside the UDIM "
+            "range)") in info.stdout, info.stdout
     # Every quad mapped onto the whole uv square: the charts overlap.
     stacked = [((j % 2) * 1.0, (i % 2) * 1.0) for i in range(5) for j in range(5)]
     info = run(exe, "info", write_gltf(tmp_path / "stack.gltf", positions, normals, stacked,

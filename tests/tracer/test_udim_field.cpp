@@ -1,0 +1,373 @@
+// tests/tracer/test_udim_field.cpp — texture fields with one image per UDIM tile
+// (core/texture_field.h): per-tile lookups, the default field choice on a mesh whose uvs
+// span tiles, strokes that edit only the tile they touch, save → reload of every tile,
+// bake --udim against a dense vertex field, and thread-count independence. The mesh is
+// built here: a 2-unit plane whose u runs 0–2, so x < 0 lies in tile 1001, x > 0 in 1002.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+
+#include "core/brush.h"
+#include "core/error.h"
+#include "core/field_setup.h"
+#include "core/gltf_export.h"
+#include "core/gltf_io.h"
+#include "core/procedural.h"
+#include "core/tangent_frame.h"
+#include "core/tangent_map.h"
+#include "stats/test_support.h"
+#include "tracer/brush_view.h"
+
+namespace microsculpt {
+namespace {
+
+Material brushed() {
+    Material m;
+    m.base_color_factor = Vec4f(0.9f, 0.9f, 0.9f, 1.f);
+    m.metallic_factor = 1.f;
+    m.roughness_factor = 0.25f;
+    m.has_anisotropy = true;
+    m.anisotropy_strength = 0.9f;
+    return m;
+}
+
+/// A 2-unit plane of n × n quads in y = 0 whose uvs span [0,2] × [0,1] (tiles 1001 and
+/// 1002; n even, so no triangle straddles u = 1), under a point light.
+Scene udim_plane(int n) {
+    Scene s;
+    Mesh m = make_plane(2.f, n);
+    for (Vec2f &uv : m.uv0) uv.x *= 2.f;
+    m.tangents.clear();  // generated from the new uvs
+    m.material = 0;
+    s.meshes.push_back(std::move(m));
+    s.materials.push_back(brushed());
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    s.lights.push_back(Light::point(Vec3f(1.2f, 1.5f, 1.0f), Color3f(6.f)));
+    return s;
+}
+
+constexpr int kW = 192, kH = 192;
+
+Camera plane_camera() {
+    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
+}
+
+/// Film position of a point on the plane.
+Vec2f on_screen(const Vec3f &p) {
+    Vec2f film;
+    Float depth;
+    EXPECT_TRUE(plane_camera().project(p, kW, kH, &film, &depth));
+    return film;
+}
+
+Stroke line(Tool tool, std::vector<Vec2f> pts, Float radius, Float hardness = 0.5f) {
+    Stroke s;
+    s.tool = tool;
+    s.radius = radius;
+    s.hardness = hardness;
+    if (tool_uses_light(tool)) {
+        s.light.kind = StrokeLight::Kind::Index;
+        s.light.index = 0;
+    }
+    for (Vec2f p : pts) s.points.push_back({p, 1.f});
+    return s;
+}
+
+StrokeFile one_view(std::vector<Stroke> strokes) {
+    StrokeView v;
+    v.name = "test";
+    v.camera = plane_camera();
+    v.width = kW;
+    v.height = kH;
+    v.where = "test.json: views[0]";
+    v.strokes = std::move(strokes);
+    for (size_t i = 0; i < v.strokes.size(); ++i)
+        v.strokes[i].where = v.where + ".strokes[" + std::to_string(i) + "]";
+    StrokeFile f;
+    f.path = "test.json";
+    f.views.push_back(std::move(v));
+    return f;
+}
+
+std::vector<StrokeReport> sculpt(Scene &s, const StrokeFile &f, int threads = 0) {
+    BrushView q(s);
+    BrushOptions o;
+    o.threads = threads;
+    BrushEngine e(s, q, o);
+    return e.apply(f);
+}
+
+FieldChoice texture_of(int size) {
+    FieldChoice c;
+    c.mode = FieldChoice::Mode::Texture;
+    c.size = size;
+    return c;
+}
+
+size_t count_changed(const std::vector<Vec3f> &a, const std::vector<Vec3f> &b) {
+    EXPECT_EQ(a.size(), b.size());
+    size_t n = 0;
+    for (size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+        n += std::memcmp(&a[i], &b[i], sizeof(Vec3f)) != 0;
+    return n;
+}
+
+double line_angle(const Vec2f &a, const Vec2f &b) {
+    glm::dvec2 x(a), y(b);
+    double c = std::abs(glm::dot(x, y)), s = std::abs(x.x * y.y - x.y * y.x);
+    return std::atan2(s, c) * 180.0 / 3.14159265358979323846;
+}
+
+TEST(UdimField, TileNumbersAndPerTileLookups) {
+    EXPECT_EQ(udim_of_uv(Vec2f(0.5f, 0.5f)), 1001);
+    EXPECT_EQ(udim_of_uv(Vec2f(1.5f, 0.5f)), 1002);
+    EXPECT_EQ(udim_of_uv(Vec2f(0.5f, -0.5f)), 1011);  // 1 − v = 1.5: row 1
+    EXPECT_EQ(udim_of_uv(Vec2f(9.5f, -98.5f)), 2000);
+    EXPECT_EQ(udim_of_uv(Vec2f(-0.5f, 0.5f)), 0);
+    EXPECT_EQ(udim_of_uv(Vec2f(10.5f, 0.5f)), 0);
+    EXPECT_EQ(udim_origin(1012), Vec2f(1.f, -1.f));
+
+    // Two 2×2 tiles of constant directions 0° and 90° (doubled: (1,0) and (−1,0)).
+    TextureField f;
+    f.width = f.height = 2;
+    f.udim = true;
+    f.first_udim = 1001;
+    f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
+    f.texels.assign(4, Vec3f(1.f, 0.f, 0.25f));
+    f.loaded = f.texels;
+    f.add_tile(1002, std::vector<Vec3f>(4, Vec3f(-1.f, 0.f, 0.75f)));
+    EXPECT_EQ(f.tile_count(), 2);
+    EXPECT_EQ(f.find_tile(1002), 1);
+    EXPECT_EQ(f.find_tile(1011), -1);
+    EXPECT_EQ(f.tile_list(), "1001,1002");
+    Vec2f d;
+    Float s;
+    // Near the shared border each tile clamps to its own texels: no blend across tiles.
+    for (Float u : {0.01f, 0.5f, 0.999f}) {
+        f.sample(Vec2f(u, 0.5f), Vec2f(0.f), &d, &s);
+        EXPECT_EQ(s, 0.25f) << u;
+        EXPECT_NEAR(std::abs(d.x), 1.f, 1e-6f) << u;
+    }
+    for (Float u : {1.0f, 1.001f, 1.5f, 1.999f}) {
+        f.sample(Vec2f(u, 0.5f), Vec2f(0.f), &d, &s);
+        EXPECT_EQ(s, 0.75f) << u;
+        EXPECT_NEAR(std::abs(d.y), 1.f, 1e-6f) << u;
+    }
+    // The right edge of tile 1002 (u = 2, tile 1003 has no image) reads tile 1002; the top
+    // edge of tile 1001 (v = 0, i.e. 1 − v = 1: tile 1011) reads tile 1001.
+    f.sample(Vec2f(2.f, 0.5f), Vec2f(0.f), &d, &s);
+    EXPECT_EQ(s, 0.75f);
+    f.sample(Vec2f(0.5f, 0.f), Vec2f(0.f), &d, &s);
+    EXPECT_EQ(s, 0.25f);
+    f.sample(Vec2f(2.f, 0.f), Vec2f(0.f), &d, &s);
+    EXPECT_EQ(s, 0.75f);
+    // A tile the field has no image for reads the empty texel.
+    f.sample(Vec2f(0.5f, -0.5f), Vec2f(0.f), &d, &s);
+    EXPECT_EQ(s, 0.f);
+}
+
+TEST(UdimField, DefaultChoiceIsATextureFieldPerTile) {
+    Scene s = udim_plane(4);
+    FieldPlan p = plan_field(s, 0, FieldChoice());
+    EXPECT_EQ(p.kind, FieldKind::Texture) << p.reason;
+    EXPECT_EQ(p.udim_tiles, (std::vector<int>{1001, 1002}));
+    EXPECT_EQ(p.size, kDefaultFieldSize);
+    EXPECT_EQ(p.overlap.overlapping, 0u);
+    apply_field_choice(s, texture_of(64));
+    const TextureField &f = s.meshes[0].texture_field;
+    ASSERT_TRUE(f.udim);
+    ASSERT_EQ(f.tile_count(), 2);
+    EXPECT_EQ(f.tile_list(), "1001,1002");
+    EXPECT_EQ(f.width, 64);
+    EXPECT_EQ(f.height, 64);
+    // Each tile holds its half of the plane: grooves along +X everywhere, so every
+    // covered texel holds the same direction in both tiles (stretch ⟂ groove).
+    for (int k = 0; k < 2; ++k) {
+        const Vec3f &t = f.tile_texels(k)[f.index(32, 32)];
+        EXPECT_GT(t.z, 0.5f) << "tile " << k << " covered";
+        Vec2f d = field_texel_direction(t);
+        EXPECT_LT(line_angle(d, Vec2f(0.f, 1.f)), 1.0) << "tile " << k;
+    }
+    // A stacked layout (both halves in tile 1001) still overlaps; tiles are measured
+    // separately, so two tiles side by side do not.
+    Scene stacked = udim_plane(4);
+    for (Vec2f &uv : stacked.meshes[0].uv0) uv.x = uv.x > 1.f ? uv.x - 1.f : uv.x;
+    FieldPlan ps = plan_field(stacked, 0, FieldChoice());
+    EXPECT_EQ(ps.kind, FieldKind::Vertex);
+    EXPECT_TRUE(ps.overlap_forced_vertex);
+}
+
+/// A highlight on the x > 0 half of the plane (tile 1002), away from the tile border.
+StrokeFile tile_1002_stroke() {
+    return one_view({line(Tool::Highlight,
+                          {on_screen(Vec3f(0.35f, 0.f, -0.1f)), on_screen(Vec3f(0.7f, 0.f, 0.2f))},
+                          6.f)});
+}
+
+TEST(UdimField, StrokeInTile1002ChangesOnlyTile1002AndEraseRestoresIt) {
+    Scene s = udim_plane(4);
+    apply_field_choice(s, texture_of(256));
+    const TextureField before = s.meshes[0].texture_field;
+    ASSERT_EQ(before.tile_count(), 2);
+    std::vector<StrokeReport> rep = sculpt(s, tile_1002_stroke());
+    const TextureField &after = s.meshes[0].texture_field;
+    size_t c1001 = count_changed(after.tile_texels(0), before.tile_texels(0));
+    size_t c1002 = count_changed(after.tile_texels(1), before.tile_texels(1));
+    std::printf("[ udim stroke ] %zu texels touched; changed: tile 1001 %zu, tile 1002 %zu\n",
+                rep[0].texels_touched, c1001, c1002);
+    EXPECT_EQ(c1001, 0u);
+    EXPECT_GT(c1002, 100u);
+    EXPECT_LE(c1002, rep[0].texels_touched);
+
+    // The same stroke mirrored to x < 0 edits tile 1001 only.
+    Scene m = udim_plane(4);
+    apply_field_choice(m, texture_of(256));
+    sculpt(m, one_view({line(Tool::Highlight,
+                             {on_screen(Vec3f(-0.7f, 0.f, -0.1f)), on_screen(Vec3f(-0.35f, 0.f, 0.2f))},
+                             6.f)}));
+    EXPECT_GT(count_changed(m.meshes[0].texture_field.tile_texels(0), before.tile_texels(0)), 100u);
+    EXPECT_EQ(count_changed(m.meshes[0].texture_field.tile_texels(1), before.tile_texels(1)), 0u);
+
+    // Erase at weight 1 over the stroke gives back the loaded texels bit for bit.
+    StrokeFile erase = tile_1002_stroke();
+    erase.views[0].strokes[0].tool = Tool::Erase;
+    erase.views[0].strokes[0].light = StrokeLight();
+    erase.views[0].strokes[0].radius = 14.f;
+    erase.views[0].strokes[0].hardness = 1.f;
+    sculpt(s, erase);
+    EXPECT_EQ(count_changed(s.meshes[0].texture_field.tile_texels(1), before.tile_texels(1)), 0u);
+    EXPECT_EQ(count_changed(s.meshes[0].texture_field.tile_texels(0), before.tile_texels(0)), 0u);
+}
+
+TEST(UdimField, SaveAndReloadGiveBackEveryTile) {
+    Scene s = udim_plane(4);
+    apply_field_choice(s, texture_of(128));
+    sculpt(s, tile_1002_stroke());
+    const TextureField &f = s.meshes[0].texture_field;
+    test::TempDir dir("udimfield");
+    save_gltf(s, dir.file("edited.gltf"));
+    for (int udim : {1001, 1002})
+        EXPECT_TRUE(std::filesystem::exists(
+            dir.file("edited_anisotropy_0." + std::to_string(udim) + ".png")));
+    Scene back = load_gltf(dir.file("edited.gltf"));
+    ASSERT_EQ(back.meshes.size(), 1u);
+    const TextureField &r = back.meshes[0].texture_field;
+    ASSERT_TRUE(r.udim);
+    ASSERT_EQ(r.tile_list(), "1001,1002");
+    ASSERT_EQ(r.width, f.width);
+    // Every texel of every tile at 16-bit PNG precision: the direction within 0.01°, the
+    // strength within one code.
+    double worst = 0, worst_strength = 0;
+    size_t distinct = 0;
+    for (int k = 0; k < 2; ++k)
+        for (size_t i = 0; i < f.texel_count(); ++i) {
+            const Vec3f &a = f.tile_texels(k)[i], &b = r.tile_texels(k)[i];
+            worst = std::max(worst, line_angle(field_texel_direction(a), field_texel_direction(b)));
+            worst_strength = std::max(worst_strength, double(std::abs(std::clamp(a.z, 0.f, 1.f) - b.z)));
+            if (k == 1) distinct += std::memcmp(&a, &f.tile_texels(0)[i], sizeof(Vec3f)) != 0;
+        }
+    std::printf("[ udim reload ] worst direction %.5f deg, strength %.2e; %zu texels of 1002 "
+                "differ from 1001\n", worst, worst_strength, distinct);
+    EXPECT_LT(worst, 0.01);
+    EXPECT_LE(worst_strength, 1.0 / 65535 + 1e-7);
+    EXPECT_GT(distinct, 100u) << "the tiles were written apart, not one twice";
+    // The reloaded tiles written again and reloaded: the same texels bit for bit.
+    save_gltf(back, dir.file("again.gltf"));
+    Scene again = load_gltf(dir.file("again.gltf"));
+    const TextureField &g = again.meshes[0].texture_field;
+    ASSERT_EQ(g.tile_count(), 2);
+    for (int k = 0; k < 2; ++k)
+        EXPECT_EQ(count_changed(g.tile_texels(k), r.tile_texels(k)), 0u) << "tile " << k;
+    // The vertex field the loader reads from the tiles: the vertices of the x > 0 half
+    // read tile 1002 (grooves along +X there), not tile 1001 wrapped.
+    const Mesh &mb = back.meshes[0];
+    for (size_t v = 0; v < mb.vertex_count(); ++v)
+        EXPECT_GT(std::abs(mb.direction[v].x), 0.9f) << v;
+}
+
+TEST(UdimField, BakeUdimMatchesADenseVertexField) {
+    auto scene = [](FieldChoice::Mode mode) {
+        Scene s = udim_plane(128);
+        FieldChoice c;
+        c.mode = mode;
+        c.size = 512;
+        apply_field_choice(s, c);
+        return s;
+    };
+    Scene v = scene(FieldChoice::Mode::Vertex), t = scene(FieldChoice::Mode::Texture);
+    ASSERT_EQ(t.meshes[0].texture_field.tile_count(), 2);
+    const StrokeFile file = one_view(
+        {line(Tool::Comb, {on_screen(Vec3f(-0.8f, 0.f, 0.3f)), on_screen(Vec3f(0.8f, 0.f, -0.2f))}, 30.f),
+         line(Tool::Highlight, {on_screen(Vec3f(0.2f, 0.f, 0.5f)), on_screen(Vec3f(0.6f, 0.f, -0.5f))}, 20.f)});
+    sculpt(v, file);
+    sculpt(t, file);
+    BakeOptions o;
+    o.size = 256;
+    o.padding = 0;
+    o.udim = true;
+    BakeResult bv = bake_tangent_map(v, 0, o), bt = bake_tangent_map(t, 0, o);
+    ASSERT_EQ(bv.tiles.size(), 2u);
+    ASSERT_EQ(bt.tiles.size(), 2u);
+    for (size_t k = 0; k < 2; ++k) {
+        ASSERT_EQ(bv.tiles[k].udim, bt.tiles[k].udim);
+        std::vector<double> errors;
+        const BakedTile &tv = bv.tiles[k], &tt = bt.tiles[k];
+        for (int y = 0; y < 256; ++y)
+            for (int x = 0; x < 256; ++x) {
+                size_t i = size_t(y) * 256 + size_t(x);
+                if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
+                Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
+                errors.push_back(line_angle(Vec2f(2 * a.x - 1, 2 * a.y - 1),
+                                            Vec2f(2 * c.x - 1, 2 * c.y - 1)));
+            }
+        ASSERT_GT(errors.size(), 50000u);
+        std::sort(errors.begin(), errors.end());
+        std::printf("[ udim bake ] tile %d: texture vs vertex field, %zu texels, median %.3f "
+                    "deg, p90 %.3f deg\n", tt.udim, errors.size(), errors[errors.size() / 2],
+                    errors[errors.size() * 9 / 10]);
+        EXPECT_LT(errors[errors.size() / 2], 1.0);
+    }
+    // Without --udim a UDIM texture field is an error, not a wrapped mix of tiles.
+    o.udim = false;
+    EXPECT_THROW(bake_tangent_map(t, 0, o), Error);
+}
+
+TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
+    // Strokes across the tile border with every tool.
+    const Vec2f a = on_screen(Vec3f(-0.5f, 0.f, 0.f)), b = on_screen(Vec3f(0.5f, 0.f, 0.1f));
+    std::vector<Stroke> strokes = {line(Tool::Highlight, {a, b}, 12.f),
+                                   line(Tool::Comb, {b, a}, 10.f),
+                                   line(Tool::Smooth, {a, b}, 14.f),
+                                   line(Tool::Suppress, {a + Vec2f(0, 10), b}, 6.f),
+                                   line(Tool::Erase, {on_screen(Vec3f(0.f))}, 8.f, 0.3f)};
+    Stroke st = line(Tool::Strength, {a, b}, 9.f);
+    st.value = 0.3f;
+    strokes.push_back(st);
+    const StrokeFile file = one_view(strokes);
+    Scene s1 = udim_plane(4), s2 = udim_plane(4);
+    apply_field_choice(s1, texture_of(256));
+    apply_field_choice(s2, texture_of(256));
+    const TextureField before = s1.meshes[0].texture_field;
+    sculpt(s1, file, 1);
+    sculpt(s2, file, 2);
+    const TextureField &f1 = s1.meshes[0].texture_field, &f2 = s2.meshes[0].texture_field;
+    for (int k = 0; k < 2; ++k) {
+        EXPECT_GT(count_changed(f1.tile_texels(k), before.tile_texels(k)), 500u) << "tile " << k;
+        EXPECT_EQ(count_changed(f1.tile_texels(k), f2.tile_texels(k)), 0u) << "tile " << k;
+    }
+    BakeOptions o;
+    o.size = 128;
+    o.udim = true;
+    o.threads = 1;
+    BakeResult r1 = bake_tangent_map(s1, 0, o);
+    o.threads = 2;
+    BakeResult r2 = bake_tangent_map(s1, 0, o);
+    ASSERT_EQ(r1.tiles.size(), r2.tiles.size());
+    for (size_t k = 0; k < r1.tiles.size(); ++k)
+        EXPECT_EQ(r1.tiles[k].image.data(), r2.tiles[k].image.data()) << "tile " << k;
+}
+
+}  // namespace
+}  // namespace microsculpt
