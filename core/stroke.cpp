@@ -63,6 +63,11 @@ namespace {
 using nlohmann::json;
 
 constexpr int kMaxStampsPerStroke = 1000000;
+// Input budgets: a stroke recorded at 240 Hz for seven minutes has 100 000 points; a file
+// of 64 MiB holds several million. Anything larger is refused before it is parsed.
+constexpr size_t kMaxPointsPerStroke = 100000;
+constexpr size_t kMaxPointsPerFile = 2000000;
+constexpr std::uintmax_t kMaxStrokeFileBytes = 64u << 20;
 
 /// Error reporting with the file name and a JSON path.
 class Reader {
@@ -303,6 +308,10 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
     const json &pts = j["points"];
     if (!pts.is_array()) r.fail(ppath, "must be an array of points, got " + Reader::type_name(pts));
     if (pts.empty()) r.fail(ppath, "must not be empty");
+    if (pts.size() > kMaxPointsPerStroke)
+        r.fail(ppath, std::to_string(pts.size()) + " points is more than the " +
+                          std::to_string(kMaxPointsPerStroke) +
+                          " a stroke may have (split it into several strokes)");
     for (size_t i = 0; i < pts.size(); ++i) {
         std::string ip = Reader::element(ppath, i);
         const json &p = pts[i];
@@ -408,12 +417,27 @@ StrokeFile parse_strokes(const std::string &text, const std::string &name,
     if (views.empty()) r.fail("views", "must not be empty");
     StrokeFile file;
     file.path = name;
-    for (size_t i = 0; i < views.size(); ++i)
+    size_t total_points = 0;
+    for (size_t i = 0; i < views.size(); ++i) {
         file.views.push_back(parse_view(r, views[i], Reader::element("views", i), i));
+        for (const Stroke &s : file.views.back().strokes) total_points += s.points.size();
+        if (total_points > kMaxPointsPerFile)
+            r.fail(Reader::element("views", i),
+                   "the file has more than " + std::to_string(kMaxPointsPerFile) +
+                       " stroke points in all");
+    }
     return file;
 }
 
 StrokeFile load_strokes(const std::string &path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw Error(path + ": is a directory, not a stroke file");
+    std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (!ec && bytes > kMaxStrokeFileBytes)
+        throw Error(path + ": stroke file of " + std::to_string(bytes) +
+                    " bytes is larger than the " + std::to_string(kMaxStrokeFileBytes >> 20) +
+                    " MiB limit");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path + ": cannot open stroke file");
     std::stringstream ss;

@@ -401,8 +401,8 @@ def make_cases():
     strokes("strokes_point_inf", json.dumps(view_doc([{**ok, "points": [[1, 2]]}])).replace(
         "[[1, 2]]", "[[1e999, 2]]"), "strokes.json")
     strokes("strokes_1e6_points", view_doc([{**ok, "points": [[i % 32, 5] for i in
-                                                             range(10 ** 6)]}]), "strokes.json",
-            known_gap="core/stroke.cpp has no cap on points per stroke (lead's file)")
+                                                             range(10 ** 6)]}]),
+            "strokes.json: views[0].strokes[0].points: 1000000 points is more than the 100000")
     strokes("strokes_mask_missing", view_doc([{"tool": "erase", "mask": "nomask.png"}]),
             "nomask.png")
     strokes("strokes_mask_directory", view_doc([{"tool": "erase", "mask": "maskdir.png"}]),

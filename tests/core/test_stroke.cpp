@@ -199,6 +199,45 @@ TEST(Stroke, ErrorsNameTheFileAndJsonPath) {
     }
 }
 
+/// `n` points on a short back-and-forth path (few stamps, so only the point caps apply).
+std::string many_points(size_t n) {
+    std::string pts;
+    pts.reserve(n * 8);
+    for (size_t i = 0; i < n; ++i) pts += (i ? ",[" : "[") + std::to_string(i % 4) + ",5]";
+    return R"({"tool": "highlight", "points": [)" + pts + "]}";
+}
+
+TEST(Stroke, PointBudgets) {
+    // 100 000 points per stroke are read; one more is refused with the count in the message.
+    EXPECT_EQ(error_of(one_view(many_points(100000))), "(no error)");
+    EXPECT_EQ(error_of(one_view(many_points(100001))),
+              "strokes.json: views[0].strokes[0].points: 100001 points is more than the 100000 "
+              "a stroke may have (split it into several strokes)");
+    // 2 000 000 in the whole file: 21 strokes of 100 000 cross it in the 21st.
+    std::string strokes;
+    for (int i = 0; i < 21; ++i) strokes += (i ? "," : "") + many_points(100000);
+    EXPECT_EQ(error_of(one_view(strokes)),
+              "strokes.json: views[0]: the file has more than 2000000 stroke points in all");
+}
+
+TEST(Stroke, FileSizeBudget) {
+    TempDir dir;
+    const std::string path = (dir.path / "huge.json").string();
+    {
+        std::ofstream out(path, std::ios::binary);
+        out << one_view(R"({"tool": "highlight", "points": [[1, 1]]})");
+        out << std::string((64u << 20) + 1, ' ');  // trailing white space is valid JSON
+    }
+    try {
+        load_strokes(path);
+        ADD_FAILURE() << "a 64 MiB + 1 byte stroke file was read";
+    } catch (const Error &e) {
+        EXPECT_EQ(std::string(e.what()),
+                  path + ": stroke file of " + std::to_string(std::filesystem::file_size(path)) +
+                      " bytes is larger than the 64 MiB limit");
+    }
+}
+
 TEST(Stroke, FileLevelErrors) {
     EXPECT_EQ(error_of("{\"microsculpt_strokes\": 1, \"views\": [\n  {\"x\": NaN}]}")
                   .rfind("strokes.json: malformed JSON at line 2, column", 0),
