@@ -23,6 +23,7 @@
 #include "core/error.h"
 #include "core/field.h"
 #include "core/gltf_source.h"
+#include "core/image_io.h"
 #include "core/tangent.h"
 #include "core/tangent_frame.h"
 
@@ -1309,6 +1310,13 @@ bool load_image_checked(tinygltf::Image *image, const int index, std::string *er
             if (err) *err += std::string(e.what()) + "\n";
             return false;
         }
+    }
+    try {
+        // stb_image decodes a cut JPEG as grey without a word: check the structure first.
+        check_image_bytes(bytes, size_t(std::max(size, 0)), "image[" + std::to_string(index) + "]");
+    } catch (const Error &e) {
+        if (err) *err += std::string(e.what()) + "\n";
+        return false;
     }
     return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes,
                                    size, user);

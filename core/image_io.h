@@ -57,6 +57,13 @@ struct LdrOptions {
 };
 void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts = {});
 
+/// Checks the container structure of PNG and JPEG bytes before a decoder sees them (other
+/// formats pass): a PNG's chunks (lengths inside the data, CRCs, IHDR first, IEND last), a
+/// JPEG's markers (segments inside the data, image data ending in an end-of-image marker).
+/// Decoders accept some of these damaged files silently (stb_image and libjpeg fill a cut
+/// JPEG with grey) or print their own lines; this gives one Error("<name>: ...") instead.
+void check_image_bytes(const unsigned char *bytes, size_t size, const std::string &name);
+
 /// Writes by extension: .exr → write_exr (beauty only), .png/.jpg/.jpeg → write_ldr.
 void write_image(const std::string &path, const Image &image, const LdrOptions &opts = {});
 

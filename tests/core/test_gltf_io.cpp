@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/field.h"
 #include "core/gltf_io.h"
+#include "core/image_io.h"
 #include "core/image.h"
 #include "core/scene.h"
 #include "core/tangent.h"
@@ -1184,6 +1185,43 @@ TEST(GltfIo, ImagesDeclaringHugeSizesAreRefusedBeforeDecoding) {
     t.doc["textures"] = json::array({{{"source", 0}}});
     t.doc["images"] = json::array({{{"uri", "huge.png"}}});
     expect_load_error(t.write_gltf(dir, "hugeimg"), "memory budget");
+}
+
+// stb_image decodes a JPEG cut short as grey without a word; the loader refuses it, and the
+// whole file still loads (its texel values are the written ones within JPEG's error).
+TEST(GltfIo, TruncatedJpegTexturesAreErrors) {
+    TempDir dir("gltf");
+    Image img(32, 32, 3);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            img.at(x, y, 0) = x < 16 ? 0.8f : 0.2f;
+            img.at(x, y, 1) = 0.5f;
+            img.at(x, y, 2) = 0.1f;
+        }
+    const std::string full = dir.file("full.jpg");
+    write_ldr(full, img, {0.f, false, 8});
+    std::ifstream in(full, std::ios::binary);
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 400u);
+    auto scene_with = [&](const std::string &uri, const std::string &name) {
+        GltfBuilder t = quad_builder(Quad(), true, true, 0);
+        t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
+                                            {{"baseColorTexture", {{"index", 0}}}}}}});
+        t.doc["textures"] = json::array({{{"source", 0}}});
+        t.doc["images"] = json::array({{{"uri", uri}}});
+        return t.write_gltf(dir, name);
+    };
+    write_bytes(dir.file("cut.jpg"), std::vector<uint8_t>(bytes.begin(),
+                                                           bytes.begin() + bytes.size() * 3 / 5));
+    expect_load_error(scene_with("cut.jpg", "cutjpg"), "truncated JPEG");
+    write_bytes(dir.file("cut_head.jpg"), std::vector<uint8_t>(bytes.begin(), bytes.begin() + 30));
+    expect_load_error(scene_with("cut_head.jpg", "cutheadjpg"), "truncated JPEG");
+    Scene ok = load_gltf(scene_with("full.jpg", "fulljpg"));
+    ASSERT_EQ(ok.textures.size(), 1u);
+    const Vec4f left = ok.textures[0].sample(Vec2f(0.25f, 0.5f));
+    const Vec4f right = ok.textures[0].sample(Vec2f(0.75f, 0.5f));
+    EXPECT_GT(left.x, right.x + 0.3f);  // 0.8 vs 0.2 as written (linear or sRGB-decoded)
 }
 
 TEST(GltfIo, NodeChainsDeeperThanTheCapAreErrors) {

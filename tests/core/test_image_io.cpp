@@ -790,5 +790,50 @@ TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
     EXPECT_EQ(read_image(full).width(), 32);
 }
 
+// libjpeg fills a JPEG cut short with grey after a warning; it is an error here, as a cut
+// PNG is. Bytes after the end-of-image marker (cameras append them) are allowed.
+TEST(ImageIo, TruncatedJpegsAreErrors) {
+    TempDir dir;
+    Image img(48, 40, 3);
+    for (size_t k = 0; k < img.data().size(); ++k) img.data()[k] = float(k % 11) / 11.f;
+    const std::string full = dir.file("full.jpg");
+    write_ldr(full, img, {0.f, false, 8});
+    std::ifstream in(full, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                            std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 400u);
+    auto write = [&](const std::string &name, const std::vector<char> &b) {
+        std::ofstream(dir.file(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));
+        return dir.file(name);
+    };
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {write("cut_data.jpg", std::vector<char>(bytes.begin(), bytes.end() - 40)),
+         "truncated JPEG (it ends inside its image data"},
+        {write("cut_eoi.jpg", std::vector<char>(bytes.begin(), bytes.end() - 2)),
+         "truncated JPEG (it ends inside its image data"},
+        {write("cut_header.jpg", std::vector<char>(bytes.begin(), bytes.begin() + 25)),
+         "truncated JPEG"},
+        {write("soi_eoi.jpg", std::vector<char>{char(0xFF), char(0xD8), char(0xFF), char(0xD9)}),
+         "corrupt JPEG (it ends before its image data)"}};
+    for (const auto &c : cases) {
+        testing::internal::CaptureStderr();
+        std::string msg;
+        try {
+            read_image(c.first);
+        } catch (const Error &e) {
+            msg = e.what();
+        }
+        std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_EQ(err, "") << c.first;
+        EXPECT_EQ(msg.rfind(c.first + ": ", 0), 0u) << msg;
+        EXPECT_NE(msg.find(c.second), std::string::npos) << msg;
+    }
+    std::vector<char> trailing = bytes;
+    trailing.insert(trailing.end(), {'e', 'x', 't', 'r', 'a'});
+    const Image back = read_image(write("trailing.jpg", trailing));
+    EXPECT_EQ(back.width(), 48);
+    EXPECT_EQ(read_image(full).height(), 40);
+}
+
 }  // namespace
 }  // namespace microsculpt
