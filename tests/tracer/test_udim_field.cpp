@@ -304,9 +304,11 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     sculpt(v, file);
     sculpt(t, file);
     BakeOptions o;
-    o.size = 256;
     o.padding = 0;
     o.udim = true;
+    // Smaller than the 512² field (box-filtered tiles) and larger (bilinear in each tile).
+    for (int size : {256, 1024}) {
+    o.size = size;
     BakeResult bv = bake_tangent_map(v, 0, o), bt = bake_tangent_map(t, 0, o);
     ASSERT_EQ(bv.tiles.size(), 2u);
     ASSERT_EQ(bt.tiles.size(), 2u);
@@ -314,20 +316,21 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
         ASSERT_EQ(bv.tiles[k].udim, bt.tiles[k].udim);
         std::vector<double> errors;
         const BakedTile &tv = bv.tiles[k], &tt = bt.tiles[k];
-        for (int y = 0; y < 256; ++y)
-            for (int x = 0; x < 256; ++x) {
-                size_t i = size_t(y) * 256 + size_t(x);
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                size_t i = size_t(y) * size_t(size) + size_t(x);
                 if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
                 Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
                 errors.push_back(line_angle(Vec2f(2 * a.x - 1, 2 * a.y - 1),
                                             Vec2f(2 * c.x - 1, 2 * c.y - 1)));
             }
-        ASSERT_GT(errors.size(), 50000u);
+        ASSERT_GT(errors.size(), size_t(size) * size_t(size) * 3 / 4);
         std::sort(errors.begin(), errors.end());
-        std::printf("[ udim bake ] tile %d: texture vs vertex field, %zu texels, median %.3f "
-                    "deg, p90 %.3f deg\n", tt.udim, errors.size(), errors[errors.size() / 2],
-                    errors[errors.size() * 9 / 10]);
+        std::printf("[ udim bake ] %d^2 tile %d: texture vs vertex field, %zu texels, median "
+                    "%.3f deg, p90 %.3f deg\n", size, tt.udim, errors.size(),
+                    errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
         EXPECT_LT(errors[errors.size() / 2], 1.0);
+    }
     }
     // Without --udim a UDIM texture field is an error, not a wrapped mix of tiles.
     o.udim = false;
