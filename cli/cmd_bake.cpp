@@ -104,14 +104,24 @@ int run_bake(const BakeArgs &a) {
     TangentMapWriteOptions wo;
     wo.exr_type = a.exr_type == "float" ? ExrPixelType::Float : ExrPixelType::Half;
     wo.png_bits = a.png_bits;
+    std::vector<std::string> written;
     if (!a.gltf.empty()) {
+        // The tangent map and the glTF set are one transaction: all files or none.
         GltfExportOptions go;
         go.texture_size = a.size;
         go.supersample = a.supersample;
         go.padding = a.padding;
-        save_gltf(scene, a.gltf, go);
+        go.with_files = write_tangent_map_uncommitted(a.output, r, a.udim, wo);
+        try {
+            save_gltf(scene, a.gltf, go);
+        } catch (...) {
+            for (const auto &f : go.with_files) discard_temp_file(f.second);
+            throw;
+        }
+        for (const auto &f : go.with_files) written.push_back(f.first);
+    } else {
+        written = write_tangent_map(a.output, r, a.udim, wo);
     }
-    std::vector<std::string> written = write_tangent_map(a.output, r, a.udim, wo);
     std::printf(
         "baked mesh '%s' (%zu triangles, field from %s%s): %d x %d %s%s, "
         "%zu tile%s, %llu texels covered, %llu padded, %.3f s\n",

@@ -64,6 +64,10 @@ class PendingFiles {
         m_files.emplace_back(target, tmp);
         return tmp;
     }
+    /// Takes over a temporary written by someone else for `target`.
+    void adopt(const std::string &target, const std::string &tmp) {
+        m_files.emplace_back(target, tmp);
+    }
     /// All or nothing: targets that exist are first moved aside, then every temporary
     /// is renamed; on any failure the new files are removed and the old ones restored.
     void commit_all() {
@@ -143,6 +147,7 @@ class Exporter {
   public:
     Exporter(const Scene &scene, const std::string &path, const GltfExportOptions &opts)
         : m_scene(scene), m_path(path), m_opts(opts) {
+        for (const auto &[target, tmp] : opts.with_files) m_files.adopt(target, tmp);
         m_binary = file_extension(path) == ".glb";
         fs::path p(path);
         m_dir = p.parent_path().string();

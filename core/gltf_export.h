@@ -20,6 +20,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/scene.h"
 
@@ -29,6 +31,10 @@ struct GltfExportOptions {
     int texture_size = 1024;  ///< side of the baked anisotropy textures
     int supersample = 2;      ///< k×k samples per texel when baking
     int padding = 16;         ///< chart dilation in texels
+    /// Other files already written to temporaries, (target, temporary): committed in the
+    /// same all-or-nothing step as the export's own files and removed when it fails
+    /// (`bake --gltf` writes the tangent map and the glTF as one transaction).
+    std::vector<std::pair<std::string, std::string>> with_files;
 };
 
 void save_gltf(const Scene &scene, const std::string &path,

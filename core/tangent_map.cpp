@@ -1155,9 +1155,9 @@ std::string udim_path(const std::string &path, int udim) {
     return stem + "." + std::to_string(udim) + path.substr(path.size() - ext.size());
 }
 
-std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
-                                           bool udim,
-                                           const TangentMapWriteOptions &opts) {
+std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
+    const std::string &path, const BakeResult &r, bool udim,
+    const TangentMapWriteOptions &opts) {
     std::string ext = file_extension(path);
     if (ext != ".exr" && ext != ".png")
         throw Error(path + ": tangent maps are written as .exr or .png");
@@ -1193,7 +1193,21 @@ std::vector<std::string> write_tangent_map(const std::string &path, const BakeRe
         }
         throw Error(msg);
     }
-    for (size_t i = 0; i < temps.size(); ++i) commit_temp_file(temps[i], paths[i]);
+    std::vector<std::pair<std::string, std::string>> out;
+    for (size_t i = 0; i < temps.size(); ++i) out.emplace_back(paths[i], temps[i]);
+    return out;
+}
+
+std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
+                                           bool udim,
+                                           const TangentMapWriteOptions &opts) {
+    std::vector<std::pair<std::string, std::string>> files =
+        write_tangent_map_uncommitted(path, r, udim, opts);
+    std::vector<std::string> paths;
+    for (const auto &[target, tmp] : files) {
+        commit_temp_file(tmp, target);
+        paths.push_back(target);
+    }
     return paths;
 }
 

@@ -43,6 +43,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/image.h"
@@ -157,5 +158,11 @@ std::string udim_path(const std::string &path, int udim);
 std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
                                            bool udim,
                                            const TangentMapWriteOptions &opts = {});
+/// write_tangent_map's files written to temporaries and not committed: (target,
+/// temporary) per tile, for a caller that commits them together with other files
+/// (`bake --gltf`: GltfExportOptions::with_files). On an error nothing is left behind.
+std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
+    const std::string &path, const BakeResult &r, bool udim,
+    const TangentMapWriteOptions &opts = {});
 
 }  // namespace microsculpt
