@@ -69,5 +69,6 @@ void register_demo(CLI::App &app, std::function<int()> *run);
 void register_bench(CLI::App &app, std::function<int()> *run);
 void register_bake(CLI::App &app, std::function<int()> *run);
 void register_sculpt(CLI::App &app, std::function<int()> *run);
+void register_serve(CLI::App &app, std::function<int()> *run);
 
 }  // namespace microsculpt::cli

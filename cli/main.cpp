@@ -16,6 +16,7 @@ int main(int argc, char **argv) {
     cli::register_bench(app, &run);
     cli::register_bake(app, &run);
     cli::register_sculpt(app, &run);
+    cli::register_serve(app, &run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp &e) {

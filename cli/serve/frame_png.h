@@ -1,0 +1,20 @@
+// cli/serve/frame_png.h — the editor's frames as PNG bytes in memory (no file written).
+//
+// to_display_png: the linear RGB render scaled by 2^exposure, sRGB-encoded, clamped to
+// [0, 1] and rounded to the nearest 8-bit code — the rule of core/image_io.h write_ldr, so
+// a frame's pixels are the pixels `microsculpt render -o x.png --exposure E` writes.
+// overlay_png: the premultiplied RGBA field-lines overlay (tracer/field_lines.h) as a
+// straight-alpha 8-bit RGBA PNG for the page to draw over the canvas.
+// The PNG is written with zlib (one IDAT, filter type 0 on every row).
+#pragma once
+
+#include <string>
+
+#include "core/image.h"
+
+namespace microsculpt::serve {
+
+std::string to_display_png(const Image &rgb, Float exposure);
+std::string overlay_png(const Image &rgba_premultiplied);
+
+}  // namespace microsculpt::serve

@@ -1,0 +1,105 @@
+// cli/serve/progressive.h — the editor's progressive render on a background thread.
+//
+// The renderer owns the world geometry, the Embree BVH and the light samplers of the
+// session's scene, built once (a stroke changes only the field: after one the per-vertex
+// world directions are refreshed, the BVH is kept). A JOB is (camera, field generation);
+// it is rendered in PASSES of growing sample counts, 1, 4, 16, … ×4, ending exactly at
+// max_spp, each pass a complete frame from sample 0 with the tracer's render_tile, so the
+// frame of a pass of N samples is bit for bit the image `render --spp N` makes of the
+// same scene, camera and seed (DESIGN §7: samples are a pure function of the pixel and the
+// sample index). The overhead over rendering max_spp once is at most a third.
+// Cancellation: edit() bumps the job serial; a running pass checks it before every tile
+// and stops, so an edit waits for at most one tile.
+// Locking: the scene is read by the render thread only while it holds scene_mutex();
+// every change to the scene goes through edit(), which takes that mutex, so the session
+// (HTTP threads) and the renderer never race on the field.
+// Frames are published as PNG bytes (frame_png.h) with their pass's sample count, the job
+// generation, and how long after the edit that started the job they appeared.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/scene.h"
+
+namespace microsculpt::serve {
+
+struct ProgressiveOptions {
+    int width = 512, height = 512;
+    int max_spp = 64;
+    int max_depth = 8;
+    int threads = 0;  ///< 0: all cores
+    float exposure = 0;
+    int field_line_spacing = 16;
+    /// Called (render thread) after each published frame; for --stats.
+    std::function<void(const std::string &)> log;
+};
+
+struct Frame {
+    std::string png;          ///< the beauty, display-encoded
+    std::string overlay_png;  ///< field lines (RGBA); empty when the overlay is off
+    int spp = 0;
+    uint64_t generation = 0;  ///< the job's generation (bumped by every edit)
+    uint64_t serial = 0;      ///< counts published frames
+    double ms_after_edit = 0;  ///< from the edit that started the job to this frame
+    double pass_ms = 0;        ///< the pass alone
+};
+
+class ProgressiveRenderer {
+  public:
+    /// Builds the geometry and BVH of `scene` (which must outlive the renderer) and
+    /// starts rendering `camera`.
+    ProgressiveRenderer(const Scene &scene, const Camera &camera, const ProgressiveOptions &o);
+    ~ProgressiveRenderer();
+    ProgressiveRenderer(const ProgressiveRenderer &) = delete;
+    ProgressiveRenderer &operator=(const ProgressiveRenderer &) = delete;
+
+    /// Stops the running pass, runs `change` with the scene locked (it may edit the
+    /// field), then restarts from one sample with `camera` (null: the current one) and,
+    /// if `field_changed`, the refreshed field. Returns the new generation.
+    uint64_t edit(const std::function<void()> &change, const Camera *camera, bool field_changed);
+    /// Turns the field-lines overlay on or off (restarts the job when it changes).
+    uint64_t set_overlay(bool on);
+
+    std::shared_ptr<const Frame> frame() const;
+    uint64_t generation() const;
+    /// The sample counts of the passes of a job, in order.
+    const std::vector<int> &schedule() const { return m_schedule; }
+    const ProgressiveOptions &options() const { return m_opts; }
+
+  private:
+    struct World;
+    void run();
+
+    const Scene &m_scene;
+    ProgressiveOptions m_opts;
+    std::vector<int> m_schedule;
+    std::unique_ptr<World> m_world;
+
+    std::mutex m_scene_mutex;  ///< held while the scene is read (render) or changed (edit)
+    mutable std::mutex m_state_mutex;
+    std::condition_variable m_wake;
+    std::atomic<uint64_t> m_serial{0};  ///< bumped by every edit: cancels a running pass
+    struct Job {
+        Camera camera;
+        uint64_t generation = 0;
+        size_t level = 0;  ///< next pass in m_schedule
+        bool field_dirty = false;
+        bool overlay = false;
+        std::chrono::steady_clock::time_point started;
+    } m_job;
+    std::shared_ptr<const Frame> m_frame;
+    uint64_t m_frames = 0;
+    bool m_stop = false;
+    std::thread m_thread;
+};
+
+}  // namespace microsculpt::serve

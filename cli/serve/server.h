@@ -1,0 +1,34 @@
+// cli/serve/server.h — the HTTP front of `microsculpt serve`: routes, checks, the page.
+//
+// Routes (every one behind the checks of security.h; errors are JSON {"error": "..."}
+// with a 4xx status, and the server goes on):
+//   GET  /                  the page (cli/serve/page/index.html, embedded at build time)
+//   GET  /api/state         views, applied strokes with their reports, redo depth, lights,
+//                           render progress (frame serial, spp, generation), field hash
+//   GET  /api/frame.png     the latest frame (headers X-Frame-Serial, X-Frame-Spp,
+//                           X-Frame-Generation)
+//   GET  /api/overlay.png   the field-lines overlay of the latest frame (404 when off)
+//   GET  /api/strokes.json  the §5 stroke file of the applied strokes
+//   POST /api/strokes       body: one §5 stroke object → its report (the light used)
+//   POST /api/undo, /api/redo
+//   POST /api/view          body: {"camera": §5 camera} and/or {"overlay": bool}
+//   POST /api/save          body: {} or {"dir": "relative/sub/folder"} → written paths
+// serve_forever() listens until SIGINT/SIGTERM, then returns 0.
+#pragma once
+
+#include <string>
+
+#include "cli/serve/session.h"
+
+namespace microsculpt::serve {
+
+struct ServerOptions {
+    std::string host = "127.0.0.1";
+    int port = 0;  ///< 0: a free port
+    bool log_requests = false;
+};
+
+/// Binds (Error when it cannot), prints the URL with the token on stdout, serves.
+int serve_forever(Session &session, const ServerOptions &opts);
+
+}  // namespace microsculpt::serve

@@ -1,0 +1,364 @@
+// cli/serve/session.cpp — strokes, views, undo/redo and saving (see session.h).
+#include "cli/serve/session.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/gltf_export.h"
+#include "core/image_io.h"
+#include "core/light_select.h"
+#include "core/stroke.h"
+#include "tracer/brush_view.h"
+
+namespace microsculpt::serve {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+void fnv(uint64_t *h, const void *data, size_t n) {
+    const auto *p = static_cast<const unsigned char *>(data);
+    for (size_t i = 0; i < n; ++i) *h = (*h ^ p[i]) * 1099511628211ull;
+}
+
+json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
+
+/// A stroke file as people read it: one line per stroke.
+std::string format_stroke_file(const json &file) {
+    std::string out = "{\n  \"microsculpt_strokes\": 1,\n  \"views\": [";
+    const json &views = file["views"];
+    for (size_t v = 0; v < views.size(); ++v) {
+        const json &view = views[v];
+        out += v ? ",\n    {" : "\n    {";
+        out += "\"name\": " + view["name"].dump() + ", \"camera\": " + view["camera"].dump() +
+               ", \"width\": " + view["width"].dump() + ", \"height\": " +
+               view["height"].dump() + ",\n     \"strokes\": [";
+        const json &strokes = view["strokes"];
+        for (size_t i = 0; i < strokes.size(); ++i)
+            out += (i ? ",\n       " : "\n       ") + strokes[i].dump();
+        out += "\n     ]}";
+    }
+    out += "\n  ]\n}\n";
+    return out;
+}
+
+}  // namespace
+
+std::string field_hash(const Scene &scene) {
+    uint64_t h = 1469598103934665603ull;
+    for (const Mesh &m : scene.meshes) {
+        fnv(&h, m.direction.data(), m.direction.size() * sizeof(Vec3f));
+        fnv(&h, m.strength.data(), m.strength.size() * sizeof(Float));
+        fnv(&h, m.texture_field.texels.data(), m.texture_field.texels.size() * sizeof(Vec3f));
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+    return buf;
+}
+
+/// The field of every mesh, as the brush reads and writes it.
+struct Session::Snapshot {
+    struct MeshField {
+        std::vector<Vec3f> direction;
+        std::vector<Float> strength;
+        std::vector<Vec3f> texels;
+        bool edited = false;
+    };
+    std::vector<MeshField> meshes;
+
+    explicit Snapshot(const Scene &s) {
+        for (const Mesh &m : s.meshes)
+            meshes.push_back({m.direction, m.strength, m.texture_field.texels, m.field_edited});
+    }
+    void restore(Scene &s) const {
+        for (size_t i = 0; i < meshes.size(); ++i) {
+            s.meshes[i].direction = meshes[i].direction;
+            s.meshes[i].strength = meshes[i].strength;
+            s.meshes[i].texture_field.texels = meshes[i].texels;
+            s.meshes[i].field_edited = meshes[i].edited;
+        }
+    }
+    size_t bytes() const {
+        size_t n = 0;
+        for (const MeshField &m : meshes)
+            n += (m.direction.size() + m.texels.size()) * sizeof(Vec3f) +
+                 m.strength.size() * sizeof(Float);
+        return n;
+    }
+};
+
+Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
+    : m_scene(std::move(scene)), m_opts(opts) {
+    m_views.push_back({"view0", camera, resolve_camera(camera)});
+    const Bounds3f bounds = m_scene.bounds();
+    if (!bounds.empty()) {
+        m_center = 0.5f * (bounds.min + bounds.max);
+        m_radius = std::max(0.5f * glm::length(bounds.diagonal()), 1e-6f);
+    }
+    m_queries = std::make_unique<BrushView>(m_scene);
+    BrushOptions bo;
+    bo.threads = opts.threads;
+    m_engine = std::make_unique<BrushEngine>(m_scene, *m_queries, bo);
+    m_snapshots.push_back(std::make_unique<Snapshot>(m_scene));
+    m_hash = field_hash(m_scene);
+    m_renderer = std::make_unique<ProgressiveRenderer>(m_scene, m_views[0].resolved, opts.render);
+}
+
+Session::~Session() = default;
+
+json Session::view_json(const View &v, const json &strokes) const {
+    return json{{"name", v.name},
+                {"camera", v.camera},
+                {"width", m_opts.render.width},
+                {"height", m_opts.render.height},
+                {"strokes", strokes}};
+}
+
+Camera Session::resolve_camera(const json &camera) const {
+    View probe{"view", camera, Camera()};
+    json file{{"microsculpt_strokes", 1}, {"views", json::array({view_json(probe, json::array())})}};
+    StrokeFile f = parse_strokes(file.dump(), "camera");
+    resolve_strokes(&f, m_scene);
+    f.views[0].camera.validate("camera");
+    return f.views[0].camera;
+}
+
+json Session::apply_locked(const Applied &a) {
+    json file{{"microsculpt_strokes", 1},
+              {"views", json::array({view_json(m_views[size_t(a.view)], json::array({a.stroke}))})}};
+    StrokeFile f = parse_strokes(file.dump(), "stroke", m_opts.out_dir);
+    resolve_strokes(&f, m_scene);
+    std::vector<StrokeReport> reports = m_engine->apply(f);
+    const StrokeReport &r = reports.at(0);
+    json rep{{"summary", format_report(m_scene, m_engine->candidates(), r)},
+             {"stamps", r.stamps},
+             {"vertices_touched", r.vertices_touched},
+             {"texels_touched", r.texels_touched},
+             {"seconds", r.seconds}};
+    if (r.uses_light) {
+        rep["light_index"] = r.light;
+        rep["light"] = r.light >= 0 || r.light_kind == StrokeLight::Kind::Direction
+                           ? describe_candidate(m_scene, r.light_used)
+                           : "none";
+    }
+    return rep;
+}
+
+void Session::take_snapshot(size_t k) {
+    if (m_snapshots.size() <= k) m_snapshots.resize(k + 1);
+    m_snapshots[k] = std::make_unique<Snapshot>(m_scene);
+    // Keep within the budget: drop the oldest (never the initial field, never k).
+    size_t total = 0;
+    for (const auto &s : m_snapshots) total += s ? s->bytes() : 0;
+    for (size_t i = 1; i < m_snapshots.size() && total > m_opts.snapshot_budget_bytes; ++i)
+        if (m_snapshots[i] && i != k) {
+            total -= m_snapshots[i]->bytes();
+            m_snapshots[i].reset();
+        }
+}
+
+void Session::restore_to(size_t k) {
+    size_t j = std::min(k, m_snapshots.size() - 1);
+    while (!m_snapshots[j]) --j;  // [0] always exists
+    m_snapshots[j]->restore(m_scene);
+    for (size_t i = j; i < k; ++i) {
+        m_strokes[i].report = apply_locked(m_strokes[i]);
+        take_snapshot(i + 1);
+    }
+}
+
+json Session::add_stroke(const json &stroke) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (!stroke.is_object()) throw Error("stroke: must be a JSON object (a §5 stroke)");
+    if (stroke.contains("mask"))
+        throw Error("stroke: \"mask\" is not accepted by serve (it would read a file); "
+                    "paint with points");
+    Applied a{m_view, stroke, json()};
+    // Validate before anything changes: a bad stroke leaves the session as it was.
+    {
+        json file{{"microsculpt_strokes", 1},
+                  {"views", json::array({view_json(m_views[size_t(m_view)], json::array({stroke}))})}};
+        StrokeFile f = parse_strokes(file.dump(), "stroke", m_opts.out_dir);
+        resolve_strokes(&f, m_scene);
+    }
+    m_renderer->edit(
+        [&] {
+            a.report = apply_locked(a);
+            m_strokes.resize(m_applied);
+            m_strokes.push_back(a);
+            m_snapshots.resize(std::min(m_snapshots.size(), m_applied + 1));
+            ++m_applied;
+            take_snapshot(m_applied);
+            m_hash = field_hash(m_scene);
+        },
+        nullptr, true);
+    json out = a.report;
+    out["generation"] = m_renderer->generation();
+    out["field_hash"] = m_hash;
+    return out;
+}
+
+bool Session::undo() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_applied == 0) return false;
+    m_renderer->edit(
+        [&] {
+            --m_applied;
+            restore_to(m_applied);
+            m_hash = field_hash(m_scene);
+        },
+        nullptr, true);
+    return true;
+}
+
+bool Session::redo() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_applied >= m_strokes.size()) return false;
+    m_renderer->edit(
+        [&] {
+            if (m_applied + 1 < m_snapshots.size() && m_snapshots[m_applied + 1])
+                m_snapshots[m_applied + 1]->restore(m_scene);
+            else
+                restore_to(m_applied + 1);
+            ++m_applied;
+            m_hash = field_hash(m_scene);
+        },
+        nullptr, true);
+    return true;
+}
+
+void Session::set_view(const json &camera) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    Camera resolved = resolve_camera(camera);
+    int index = -1;
+    for (size_t i = 0; i < m_views.size(); ++i)
+        if (m_views[i].camera == camera) index = int(i);
+    if (index < 0) {
+        // A view that has no strokes (applied or to redo) is moved, not kept: orbiting
+        // does not pile up views.
+        bool used = false;
+        for (const Applied &a : m_strokes) used = used || a.view == m_view;
+        if (!used) {
+            m_views[size_t(m_view)].camera = camera;
+            m_views[size_t(m_view)].resolved = resolved;
+            index = m_view;
+        } else {
+            m_views.push_back({"view" + std::to_string(m_views.size()), camera, resolved});
+            index = int(m_views.size()) - 1;
+        }
+    }
+    m_view = index;
+    m_renderer->edit(nullptr, &m_views[size_t(index)].resolved, false);
+}
+
+void Session::set_overlay(bool on) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_overlay = on;
+    m_renderer->set_overlay(on);
+}
+
+json Session::stroke_file() const {
+    // Consecutive strokes of one view form one view entry; views are applied in order.
+    json views = json::array();
+    int last = -1;
+    for (size_t i = 0; i < m_applied; ++i) {
+        const Applied &a = m_strokes[i];
+        if (a.view != last) {
+            views.push_back(view_json(m_views[size_t(a.view)], json::array()));
+            last = a.view;
+        }
+        views.back()["strokes"].push_back(a.stroke);
+    }
+    return json{{"microsculpt_strokes", 1}, {"views", views}};
+}
+
+json Session::save(const std::string &subdir) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    fs::path rel(subdir);
+    if (rel.is_absolute()) throw Error("save: \"dir\" must be relative to the output folder");
+    for (const fs::path &part : rel)
+        if (part == "..") throw Error("save: \"dir\" must not contain '..'");
+    const fs::path root = fs::weakly_canonical(m_opts.out_dir);
+    fs::path dir = fs::weakly_canonical(root / rel);
+    auto [end, _] = std::mismatch(root.begin(), root.end(), dir.begin(), dir.end());
+    if (end != root.end()) throw Error("save: \"dir\" lies outside the output folder");
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!fs::is_directory(dir)) throw Error("save: cannot create " + dir.string());
+    if (m_applied == 0) throw Error("save: there are no strokes to save");
+
+    const std::string gltf = (dir / "edited.gltf").string();
+    const std::string strokes = (dir / "strokes.json").string();
+    json file = stroke_file();
+    // The scene is only read here; the renderer reads it too, which is safe.
+    save_gltf(m_scene, gltf);
+    write_atomically(strokes, [&](const std::string &tmp) {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw Error(strokes + ": cannot open for writing");
+        out << format_stroke_file(file);
+        out.close();
+        if (!out) throw Error(strokes + ": write failed");
+    });
+    return json{{"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()},
+                {"field_hash", m_hash}};
+}
+
+uint64_t Session::generation() const { return m_renderer->generation(); }
+
+std::shared_ptr<const Frame> Session::frame() const { return m_renderer->frame(); }
+
+json Session::state() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    json views = json::array();
+    const Vec3f center = m_center;
+    const Float radius = m_radius;
+    for (const View &v : m_views) {
+        // The look-at the page orbits about: the target is put at the depth of the
+        // scene's centre (a glTF camera has no target of its own).
+        Vec3f right, up, forward;
+        v.resolved.basis(&right, &up, &forward);
+        Float depth = glm::dot(center - v.resolved.eye, forward);
+        if (!(depth > 1e-3f * radius)) depth = std::max(radius, 1e-3f);
+        views.push_back({{"name", v.name},
+                         {"camera", v.camera},
+                         {"lookat",
+                          {{"eye", vec_json(v.resolved.eye)},
+                           {"target", vec_json(v.resolved.eye + forward * depth)},
+                           {"up", vec_json(up)},
+                           {"yfov_deg", degrees(v.resolved.yfov)}}}});
+    }
+    json strokes = json::array();
+    for (size_t i = 0; i < m_applied; ++i)
+        strokes.push_back({{"view", m_strokes[i].view},
+                           {"stroke", m_strokes[i].stroke},
+                           {"report", m_strokes[i].report}});
+    json lights = json::array();
+    for (size_t i = 0; i < m_scene.lights.size(); ++i)
+        lights.push_back({{"index", i},
+                          {"name", m_scene.lights[i].name.empty() ? "light " + std::to_string(i)
+                                                                  : m_scene.lights[i].name}});
+    json st{{"width", m_opts.render.width},
+            {"height", m_opts.render.height},
+            {"views", views},
+            {"view", m_view},
+            {"strokes", strokes},
+            {"redo", m_strokes.size() - m_applied},
+            {"lights", lights},
+            {"environment", bool(m_scene.environment)},
+            {"field_hash", m_hash},
+            {"overlay", m_overlay},
+            {"generation", m_renderer->generation()},
+            {"schedule", m_renderer->schedule()},
+            {"out_dir", m_opts.out_dir}};
+    if (auto f = m_renderer->frame())
+        st["frame"] = {{"serial", f->serial},
+                       {"spp", f->spp},
+                       {"generation", f->generation},
+                       {"ms_after_edit", f->ms_after_edit},
+                       {"pass_ms", f->pass_ms}};
+    return st;
+}
+
+}  // namespace microsculpt::serve
