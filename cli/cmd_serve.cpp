@@ -48,6 +48,7 @@ nlohmann::json initial_camera(const Scene &scene, const CameraOptions &o) {
 
 int run_serve(const ServeArgs &a) {
     namespace fs = std::filesystem;
+    serve::block_stop_signals();  // before the first thread: SIGTERM stops the server cleanly
     serve::SessionOptions so;
     parse_resolution(a.res, &so.render.width, &so.render.height);
     check_image_budget(so.render.width, so.render.height, 8, "--res " + a.res);

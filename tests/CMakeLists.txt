@@ -42,3 +42,12 @@ add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_
 set_tests_properties(python PROPERTIES LABELS python
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/bindings")
 endif()
+
+# `microsculpt serve` end to end: the page in headless chromium (Playwright, the system
+# browser), the JSON API and its security checks. Screenshots go to serve_artefacts/.
+if(TARGET microsculpt)
+add_test(NAME serve COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/serve
+         --microsculpt=$<TARGET_FILE:microsculpt>
+         --artefacts=${CMAKE_CURRENT_BINARY_DIR}/serve_artefacts)
+set_tests_properties(serve PROPERTIES LABELS serve TIMEOUT 600)
+endif()

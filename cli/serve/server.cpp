@@ -53,14 +53,17 @@ httplib::Server::Handler guarded(F f) {
 
 }  // namespace
 
-int serve_forever(Session &session, const ServerOptions &opts) {
-    // Signals go to one waiting thread, which stops the server (nothing async-unsafe runs
-    // in a handler); the mask is inherited by every thread started below.
+sigset_t block_stop_signals() {
     sigset_t signals;
     sigemptyset(&signals);
     sigaddset(&signals, SIGINT);
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    return signals;
+}
+
+int serve_forever(Session &session, const ServerOptions &opts) {
+    sigset_t signals = block_stop_signals();
 
     httplib::Server svr;
     const std::string token = make_token();

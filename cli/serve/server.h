@@ -16,6 +16,8 @@
 // serve_forever() listens until SIGINT/SIGTERM, then returns 0.
 #pragma once
 
+#include <signal.h>
+
 #include <string>
 
 #include "cli/serve/session.h"
@@ -27,6 +29,11 @@ struct ServerOptions {
     int port = 0;  ///< 0: a free port
     bool log_requests = false;
 };
+
+/// Blocks SIGINT and SIGTERM in the calling thread and every thread it starts later:
+/// serve_forever waits for them in one thread and stops the server (nothing async-unsafe
+/// runs in a signal handler). Call it before any thread exists (TBB, the renderer).
+sigset_t block_stop_signals();
 
 /// Binds (Error when it cannot), prints the URL with the token on stdout, serves.
 int serve_forever(Session &session, const ServerOptions &opts);

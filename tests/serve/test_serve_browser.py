@@ -1,0 +1,160 @@
+"""`microsculpt serve` driven by a browser (Playwright on Debian's chromium, headless):
+paint a highlight stroke on the canvas, see the highlight appear in the re-rendered frame,
+save, and check that `microsculpt sculpt` replaying the saved strokes.json gives the same
+field bits as the saved edited.gltf. A screenshot is kept in the artefacts folder."""
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from gltf_field import field_payload
+
+CHROMIUM = "/usr/bin/chromium"
+W, H = 160, 90
+# The demo's drawn highlight on the sphere (scenes/demo/strokes.json, 640x360) at 160x90.
+STROKE = [(49.5, 39.5), (52.0, 42.75), (55.5, 44.75), (59.5, 44.0), (62.0, 41.25)]
+RADIUS = 4.0
+
+
+def canvas_pixels(page):
+    data = page.evaluate("""() => {
+        const c = document.getElementById('view');
+        return Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data);
+    }""")
+    return np.array(data, np.float64).reshape(H, W, 4)[:, :, :3]
+
+
+def distance_to_stroke(points):
+    """(H, W) distance of every pixel centre to the polyline."""
+    ys, xs = np.mgrid[0:H, 0:W] + 0.5
+    d = np.full((H, W), np.inf)
+    for (x0, y0), (x1, y1) in zip(points, points[1:]):
+        vx, vy = x1 - x0, y1 - y0
+        t = np.clip(((xs - x0) * vx + (ys - y0) * vy) / (vx * vx + vy * vy), 0, 1)
+        d = np.minimum(d, np.hypot(xs - x0 - t * vx, ys - y0 - t * vy))
+    return d
+
+
+def wait_canvas(page, server, spp):
+    """Waits until the canvas shows the frame of the server's current generation."""
+    st = server.wait_frame(spp)
+    page.wait_for_function(
+        "([g, s]) => { const v = document.getElementById('view');"
+        " return v.dataset.generation === String(g) && v.dataset.spp === String(s); }",
+        arg=[st["generation"], spp], timeout=60000)
+    return st
+
+
+@pytest.fixture
+def browser():
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is not installed (scripts/setup.sh installs it)")
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True,
+                              args=["--no-sandbox", "--disable-gpu"])
+        yield b
+        b.close()
+
+
+def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp_path,
+                                     artefacts):
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4",
+                          "--exposure", "-1.5")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    page.goto(server.url)
+    st0 = wait_canvas(page, server, 4)
+    assert st0["strokes"] == [] and st0["width"] == W and st0["height"] == H
+    hash0 = st0["field_hash"]
+    before = canvas_pixels(page)
+
+    # One canvas pixel per render pixel.
+    box = page.locator("#view").bounding_box()
+    assert (box["width"], box["height"]) == (W, H)
+    page.fill("#radius", str(RADIUS))
+    page.mouse.move(box["x"] + STROKE[0][0], box["y"] + STROKE[0][1])
+    page.mouse.down()
+    for (xa, ya), (xb, yb) in zip(STROKE, STROKE[1:]):
+        for k in range(1, 5):
+            t = k / 4
+            page.mouse.move(box["x"] + xa + t * (xb - xa), box["y"] + ya + t * (yb - ya))
+    page.mouse.up()
+    page.wait_for_function("() => document.getElementById('light-used').textContent !== ''",
+                           timeout=60000)
+
+    # The stroke arrived as drawn: default tool and light, the radius typed in.
+    st1 = server.state()
+    assert len(st1["strokes"]) == 1
+    stroke = st1["strokes"][0]["stroke"]
+    assert stroke["tool"] == "highlight" and stroke["light"] == "auto"
+    assert stroke["radius"] == RADIUS
+    pts = stroke["points"]
+    assert len(pts) >= 5
+    assert math.hypot(pts[0][0] - STROKE[0][0], pts[0][1] - STROKE[0][1]) < 1.0
+    assert math.hypot(pts[-1][0] - STROKE[-1][0], pts[-1][1] - STROKE[-1][1]) < 1.0
+    report = st1["strokes"][0]["report"]
+    assert report["texels_touched"] + report["vertices_touched"] > 0
+    assert "light" in report and report["light"] != "none"
+    assert page.text_content("#light-used") == "light: " + report["light"]
+    hash1 = st1["field_hash"]
+    assert hash1 != hash0
+
+    wait_canvas(page, server, 4)
+    after = canvas_pixels(page)
+    page.screenshot(path=str(artefacts / "serve_after_stroke.png"))
+
+    # The highlight appeared in the stroke: brighter there; far away the frame is the same.
+    d = distance_to_stroke(pts)
+    lum_before, lum_after = before.mean(axis=2), after.mean(axis=2)
+    inside = d < 0.5 * RADIUS
+    rise = lum_after[inside].mean() - lum_before[inside].mean()
+    assert rise > 15.0, f"mean brightness in the stroke rose by {rise:.2f} codes only"
+    far = d > 4 * RADIUS
+    unchanged = np.mean(np.abs(lum_after[far] - lum_before[far]) < 1e-9)
+    assert unchanged > 0.9, f"only {unchanged:.1%} of the far pixels are unchanged"
+
+    # Save from the page.
+    page.click("#save")
+    page.wait_for_function("() => document.getElementById('status').textContent"
+                           ".startsWith('saved')", timeout=60000)
+    out = server.out_dir
+    status_text = page.text_content("#status")
+    assert str(out / "strokes.json") in status_text and str(out / "edited.gltf") in status_text
+
+    # `sculpt` replaying DIR/strokes.json gives the field bits of DIR/edited.gltf.
+    replay = tmp_path / "replay"
+    replay.mkdir()
+    subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
+                    "--strokes", str(out / "strokes.json"), "-o", str(replay / "edited.gltf")],
+                   check=True, capture_output=True, timeout=300)
+    saved, replayed = field_payload(out / "edited.gltf"), field_payload(replay / "edited.gltf")
+    assert saved, "the saved glTF carries no field data"
+    assert sorted(saved) == sorted(replayed)
+    for key in saved:
+        assert saved[key] == replayed[key], f"{key} differs between serve and sculpt"
+    # And the field is not the unedited one: sculpt with an empty stroke list differs.
+    (tmp_path / "none.json").write_text('{"microsculpt_strokes": 1, "views": [{"camera": '
+                                        '"front", "width": 160, "height": 90, "strokes": []}]}')
+    subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
+                    "--strokes", str(tmp_path / "none.json"), "-o",
+                    str(tmp_path / "none.gltf")], check=True, capture_output=True, timeout=300)
+    unedited = field_payload(tmp_path / "none.gltf")
+    assert any(unedited.get(k) != saved[k] for k in saved)
+
+    # Ctrl+Z returns the field as it was, bit for bit; Ctrl+Shift+Z brings the stroke back.
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.keyboard.press("Control+z")
+    page.wait_for_function("() => document.getElementById('redo').disabled === false",
+                           timeout=60000)
+    st2 = wait_canvas(page, server, 4)
+    assert st2["strokes"] == [] and st2["redo"] == 1
+    assert st2["field_hash"] == hash0
+    assert np.array_equal(canvas_pixels(page), before)
+    page.keyboard.press("Control+Shift+Z")
+    page.wait_for_function("() => document.getElementById('redo').disabled === true",
+                           timeout=60000)
+    st3 = wait_canvas(page, server, 4)
+    assert st3["field_hash"] == hash1
+    assert np.array_equal(canvas_pixels(page), after)
