@@ -28,6 +28,7 @@ struct ServeArgs {
     int port = 0;
     int spp = 64;
     int max_depth = 8;
+    int field_spacing = 16;
     int threads = 0;
     float exposure = 0;
     bool stats = false;
@@ -55,6 +56,8 @@ int run_serve(const ServeArgs &a) {
     if (a.spp < 1 || a.spp > 65536) throw Error("--spp must be in 1..65536");
     if (a.max_depth < 1 || a.max_depth > 1024) throw Error("--max-depth must be in 1..1024");
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    if (a.field_spacing < 2 || a.field_spacing > 4096)
+        throw Error("--field-spacing must be in 2..4096 pixels");
     if (a.port < 0 || a.port > 65535) throw Error("--port must be in 0..65535");
     if (a.host.empty()) throw Error("--host must not be empty");
     FieldChoice field;
@@ -74,6 +77,7 @@ int run_serve(const ServeArgs &a) {
     so.render.max_depth = a.max_depth;
     so.render.threads = a.threads;
     so.render.exposure = a.exposure;
+    so.render.field_line_spacing = a.field_spacing;
     if (a.stats)
         so.render.log = [](const std::string &line) {
             std::fprintf(stderr, "serve: %s\n", line.c_str());
@@ -101,6 +105,8 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel of the refined frame (default 64)");
     sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
     sub->add_option("--exposure", args->exposure, "display exposure in stops");
+    sub->add_option("--field-spacing", args->field_spacing,
+                    "pixels between the field-lines overlay's segments (default 16)");
     sub->add_option("--field", args->field,
                     "where the field lives: vertex, texture or texture:SIZE (as sculpt)");
     sub->add_option("--port", args->port, "TCP port (default 0: a free port)");

@@ -93,7 +93,7 @@ class Server:
             st = self.state()
             want = spp or st["schedule"][-1]
             f = st.get("frame")
-            if f and f["generation"] == st["generation"] and f["spp"] == want:
+            if f and f["generation"] == st["generation"] and f["spp"] >= want:
                 return st
             time.sleep(0.05)
         raise AssertionError(f"no {spp}-spp frame of generation {st['generation']} in time")

@@ -1,0 +1,277 @@
+"""`microsculpt serve` over plain HTTP: the security checks (foreign Host, token, Origin,
+body size, paths outside DIR), malformed requests (4xx with a message, the session goes
+on), the API's values (undo bit for bit, frames equal to `microsculpt render`) and bad
+scenes (exit 1, one line)."""
+import http.client
+import json
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+from png_reader import read_png
+
+W, H = 96, 54
+# A small texture field keeps start-up short (the default 1024² one is exercised by the
+# browser test); sculpt is given the same choice when it replays.
+FIELD = ["--field", "texture:256"]
+STROKE = {"tool": "highlight", "radius": 3,
+          "points": [[29.7, 23.7], [31.2, 25.65], [33.3, 26.85], [35.7, 26.4], [37.2, 24.75]]}
+
+
+@pytest.fixture
+def server(start_server, demo_scene):
+    return start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4", *FIELD)
+
+
+def raw(server, method, path, body=b"", headers=None):
+    """One request with exactly the given headers (http.client adds none but Host when
+    `headers` has one)."""
+    conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=60)
+    h = dict(headers or {})
+    skip_host = "Host" in h
+    conn.putrequest(method, path, skip_host=skip_host, skip_accept_encoding=True)
+    for k, v in h.items():
+        conn.putheader(k, v)
+    if method == "POST":
+        conn.putheader("Content-Length", str(len(body)))
+    conn.endheaders()
+    if body:
+        conn.send(body)
+    r = conn.getresponse()
+    data = r.read()
+    conn.close()
+    return r.status, data, r
+
+
+def error_of(data):
+    msg = json.loads(data)["error"]
+    assert msg
+    return msg
+
+
+def still_serving(server, strokes=0):
+    st = server.state()
+    assert len(st["strokes"]) == strokes
+    return st
+
+
+def test_foreign_host_is_refused(server):
+    tok = server.token
+    for host in ("evil.example:%d" % server.port, "127.0.0.1:1", "localhost",
+                 "127.0.0.1.evil.example:%d" % server.port):
+        status, data, _ = raw(server, "GET", f"/api/state?token={tok}", headers={"Host": host})
+        assert status == 403, host
+        assert "is not this server" in error_of(data)
+    for host in (f"127.0.0.1:{server.port}", f"localhost:{server.port}"):
+        status, _, _ = raw(server, "GET", f"/api/state?token={tok}", headers={"Host": host})
+        assert status == 200, host
+    still_serving(server)
+
+
+def test_token_is_required(server):
+    for path in ("/", "/api/state", "/api/frame.png", "/api/state?token=0123",
+                 "/api/state?token=" + "0" * 32, "/?token=" + server.token[::-1]):
+        status, data, _ = raw(server, "GET", path)
+        assert status == 403, path
+        assert "token" in error_of(data)
+    status, data, _ = server.request("GET", "/api/state", headers={"X-Microsculpt-Token": "x"})
+    assert status == 403
+    # The first visit with the token sets a cookie; the cookie alone then suffices.
+    status, page, r = raw(server, "GET", f"/?token={server.token}")
+    assert status == 200 and b'<canvas id="view"' in page
+    cookie = r.getheader("Set-Cookie")
+    assert cookie.startswith(f"microsculpt_token_{server.port}={server.token};")
+    assert "HttpOnly" in cookie and "SameSite=Strict" in cookie
+    status, data, _ = raw(server, "GET", "/api/state",
+                          headers={"Cookie": cookie.split(";")[0]})
+    assert status == 200 and json.loads(data)["width"] == W
+    status, _, _ = raw(server, "GET", "/api/state",
+                       headers={"Cookie": f"microsculpt_token_{server.port}=nope"})
+    assert status == 403
+    still_serving(server)
+
+
+def test_cross_origin_writes_are_refused(server):
+    body = json.dumps(STROKE).encode()
+    for origin in ("http://evil.example", f"http://localhost:{server.port + 1}", "null",
+                   f"https://127.0.0.1:{server.port}", None):
+        headers = {"X-Microsculpt-Token": server.token}
+        if origin:
+            headers["Origin"] = origin
+        for path in ("/api/strokes", "/api/save", "/api/undo", "/api/view"):
+            status, data, _ = raw(server, "POST", path, body, headers)
+            assert status == 403, (origin, path)
+            assert "Origin" in error_of(data)
+    still_serving(server, 0)
+    assert not (server.out_dir / "strokes.json").exists()
+    # The same stroke with this server's own Origin is applied.
+    status, rep, _ = server.request("POST", "/api/strokes", STROKE)
+    assert status == 200, rep
+    still_serving(server, 1)
+
+
+def test_oversized_body_is_refused(server):
+    big = json.dumps(dict(STROKE, points=[[10.0, 10.0]] * 200000)).encode()
+    assert len(big) > (1 << 20)
+    status, _, _ = raw(server, "POST", "/api/strokes", big,
+                       {"X-Microsculpt-Token": server.token, "Origin": server.origin})
+    assert status == 413
+    still_serving(server, 0)
+
+
+def test_paths_outside_dir_are_refused(server, tmp_path):
+    status, rep, _ = server.request("POST", "/api/strokes", STROKE)
+    assert status == 200, rep
+    outside = tmp_path / "outside"
+    for d in ("../outside", "sub/../../outside", str(outside), "/tmp/x", ".."):
+        status, data, _ = server.request("POST", "/api/save", {"dir": d})
+        assert status == 400, d
+        assert "dir" in data["error"]
+    assert not outside.exists() and not (tmp_path / "strokes.json").exists()
+    # A stroke's mask would read a file: refused.
+    status, data, _ = server.request("POST", "/api/strokes",
+                                     {"tool": "highlight", "mask": "../../etc/passwd"})
+    assert status == 400 and "mask" in data["error"]
+    # Inside DIR is fine.
+    status, data, _ = server.request("POST", "/api/save", {"dir": "sub/take1"})
+    assert status == 200, data
+    assert pathlib.Path(data["gltf"]) == server.out_dir / "sub" / "take1" / "edited.gltf"
+    assert json.loads((server.out_dir / "sub/take1/strokes.json").read_text())["views"][0][
+        "strokes"] == [STROKE]
+    still_serving(server, 1)
+
+
+def test_malformed_requests_get_4xx_and_the_session_goes_on(server):
+    cases = [
+        ("/api/strokes", b"{not json", "not valid JSON"),
+        ("/api/strokes", b"[1, 2]", "JSON object"),
+        ("/api/strokes", json.dumps({"tool": "paint", "points": [[1, 2]]}).encode(), "tool"),
+        ("/api/strokes", json.dumps(dict(STROKE, radius=-1)).encode(), "radius: must be > 0"),
+        ("/api/strokes", json.dumps(dict(STROKE, radius=float("nan"))).encode(), ""),
+        ("/api/strokes", json.dumps(dict(STROKE, light=7)).encode(), "light"),
+        ("/api/strokes", json.dumps({"tool": "comb", "light": 0, "points": [[1, 2]]}).encode(),
+         "does not apply"),
+        ("/api/view", json.dumps({"camera": "no such camera"}).encode(), "no such camera"),
+        ("/api/view", json.dumps({"camera": {"eye": [0, 0, 1], "target": [0, 0, 1],
+                                             "up": [0, 1, 0], "yfov_deg": 40}}).encode(), ""),
+        ("/api/view", json.dumps({"zoom": 2}).encode(), "unknown key"),
+        ("/api/save", json.dumps({"dir": 3}).encode(), "string"),
+        ("/api/save", b"{}", "no strokes"),
+    ]
+    for path, body, needle in cases:
+        status, data, _ = server.request("POST", path, body)
+        assert 400 <= status < 500, (path, body, status)
+        assert needle in data["error"], (path, body, data)
+    status, data, _ = server.request("POST", "/api/undo", {})
+    assert status == 409 and data["done"] is False
+    status, data, _ = server.request("GET", "/api/nope")
+    assert status == 404
+    still_serving(server, 0)
+    status, rep, _ = server.request("POST", "/api/strokes", STROKE)
+    assert status == 200
+    still_serving(server, 1)
+
+
+def test_undo_redo_are_bit_exact_and_saves_agree(server):
+    st = server.wait_frame()
+    hash0 = st["field_hash"]
+    _, first_frame, _ = server.request("GET", "/api/frame.png")
+    status, rep1, _ = server.request("POST", "/api/strokes", STROKE)
+    assert status == 200 and rep1["field_hash"] != hash0
+    status, data, _ = server.request("POST", "/api/save", {"dir": "one"})
+    assert status == 200
+    second = {"tool": "comb", "radius": 4, "points": [[50, 30], [60, 34], [70, 30]]}
+    status, rep2, _ = server.request("POST", "/api/strokes", second)
+    assert status == 200 and rep2["field_hash"] not in (hash0, rep1["field_hash"])
+    status, _, _ = server.request("POST", "/api/undo", {})
+    assert status == 200
+    assert server.state()["field_hash"] == rep1["field_hash"]
+    status, data, _ = server.request("POST", "/api/save", {"dir": "undone"})
+    assert status == 200
+    # The saved outputs after undo are the outputs saved before the second stroke.
+    one, undone = server.out_dir / "one", server.out_dir / "undone"
+    names = sorted(p.name for p in one.iterdir())
+    assert "edited.gltf" in names and sorted(p.name for p in undone.iterdir()) == names
+    for name in names:
+        assert (one / name).read_bytes() == (undone / name).read_bytes(), name
+    status, _, _ = server.request("POST", "/api/redo", {})
+    assert server.state()["field_hash"] == rep2["field_hash"]
+    for _ in range(2):
+        assert server.request("POST", "/api/undo", {})[0] == 200
+    st = server.wait_frame()
+    assert st["field_hash"] == hash0 and st["redo"] == 2
+    _, frame, _ = server.request("GET", "/api/frame.png")
+    assert frame == first_frame
+
+
+def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
+    """The refined frame is, pixel for pixel, what `sculpt --render --spp N` makes of the
+    same strokes from the same view (DESIGN §7: samples depend on the pixel and the sample
+    index only), before any stroke and after one."""
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"microsculpt_strokes": 1, "views": [
+        {"camera": "front", "width": W, "height": H, "strokes": []}]}))
+    for strokes in (empty, None):
+        if strokes is None:
+            assert server.request("POST", "/api/strokes", STROKE)[0] == 200
+            assert server.request("POST", "/api/save", {})[0] == 200
+            strokes = server.out_dir / "strokes.json"
+        server.wait_frame(4)
+        status, png, h = server.request("GET", "/api/frame.png")
+        assert status == 200 and h["X-Frame-Spp"] == "4"
+        out = tmp_path / "sculpted.png"
+        subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
+                        "--strokes", str(strokes), "-o", str(tmp_path / "sculpted.gltf"),
+                        "--render", str(out), "--spp", "4", *FIELD],
+                       check=True, capture_output=True, timeout=300)
+        mine, theirs = read_png(png), read_png(out.read_bytes())
+        assert mine.shape == (H, W, 3)
+        assert np.array_equal(mine, theirs)
+
+
+def test_overlay_and_views(start_server, demo_scene):
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4", "--field-spacing", "3",
+                          *FIELD)
+    status, _, _ = server.request("GET", "/api/overlay.png")
+    assert status == 404
+    assert server.request("POST", "/api/view", {"overlay": True})[0] == 200
+    st = server.wait_frame(1)
+    status, png, _ = server.request("GET", "/api/overlay.png")
+    assert status == 200
+    rgba = read_png(png)
+    assert rgba.shape == (H, W, 4)
+    drawn = rgba[:, :, 3] > 0
+    assert drawn.sum() > 50
+    # The segments lie on the anisotropic objects, not on the background above them.
+    assert not drawn[:10].any()
+    # A stroke in the glTF camera, then one from an orbited look-at: two views, in order.
+    assert server.request("POST", "/api/strokes", STROKE)[0] == 200
+    look = st["views"][0]["lookat"]
+    cam = {"eye": [look["eye"][0] + 1.0, look["eye"][1], look["eye"][2]],
+           "target": look["target"], "up": [0, 1, 0], "yfov_deg": 35}
+    assert server.request("POST", "/api/view", {"camera": cam})[0] == 200
+    assert server.request("POST", "/api/strokes", STROKE)[0] == 200
+    _, f, _ = server.request("GET", "/api/strokes.json")
+    assert [v["camera"] for v in f["views"]] == ["front", cam]
+    assert [len(v["strokes"]) for v in f["views"]] == [1, 1]
+
+
+@pytest.mark.parametrize("case", ["missing_scene", "bad_env", "bad_res", "bad_light"])
+def test_bad_input_exits_1_with_one_line(exe, demo_scene, tmp_path, case):
+    scene, env = str(demo_scene["gltf"]), str(demo_scene["env"])
+    args = {
+        "missing_scene": [str(tmp_path / "nope.gltf"), "--env", env],
+        "bad_env": [scene, "--env", str(tmp_path / "nope.exr")],
+        "bad_res": [scene, "--env", env, "--res", "0x10"],
+        "bad_light": [scene, "--env", env, "--light", "point:1,2"],
+    }[case]
+    r = subprocess.run([exe, "serve", *args, "--port", "0", "-o", str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1, r
+    assert r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("microsculpt: "), r.stderr
+    if case in ("missing_scene", "bad_env"):
+        assert "nope." in lines[0]
