@@ -125,11 +125,16 @@ Camera Session::resolve_camera(const json &camera) const {
     return f.views[0].camera;
 }
 
-json Session::apply_locked(const Applied &a) {
+StrokeFile Session::one_stroke_file(int view, const json &stroke) const {
     json file{{"microsculpt_strokes", 1},
-              {"views", json::array({view_json(m_views[size_t(a.view)], json::array({a.stroke}))})}};
+              {"views", json::array({view_json(m_views[size_t(view)], json::array({stroke}))})}};
     StrokeFile f = parse_strokes(file.dump(), "stroke", m_opts.out_dir);
     resolve_strokes(&f, m_scene);
+    return f;
+}
+
+json Session::apply_locked(const Applied &a) {
+    StrokeFile f = one_stroke_file(a.view, a.stroke);
     std::vector<StrokeReport> reports = m_engine->apply(f);
     const StrokeReport &r = reports.at(0);
     json rep{{"summary", format_report(m_scene, m_engine->candidates(), r)},
@@ -177,12 +182,7 @@ json Session::add_stroke(const json &stroke) {
                     "paint with points");
     Applied a{m_view, stroke, json()};
     // Validate before anything changes: a bad stroke leaves the session as it was.
-    {
-        json file{{"microsculpt_strokes", 1},
-                  {"views", json::array({view_json(m_views[size_t(m_view)], json::array({stroke}))})}};
-        StrokeFile f = parse_strokes(file.dump(), "stroke", m_opts.out_dir);
-        resolve_strokes(&f, m_scene);
-    }
+    one_stroke_file(m_view, stroke);
     m_renderer->edit(
         [&] {
             a.report = apply_locked(a);

@@ -32,6 +32,7 @@
 #include "core/brush.h"
 #include "core/field_setup.h"
 #include "core/scene.h"
+#include "core/stroke.h"
 
 namespace microsculpt {
 class BrushView;
@@ -88,6 +89,9 @@ class Session {
 
     Camera resolve_camera(const nlohmann::json &camera) const;
     nlohmann::json view_json(const View &v, const nlohmann::json &strokes) const;
+    /// The stroke file that holds `stroke` alone in view `view`, parsed and resolved
+    /// (throws Error naming the JSON path of a bad value).
+    StrokeFile one_stroke_file(int view, const nlohmann::json &stroke) const;
     nlohmann::json apply_locked(const Applied &a);  ///< needs the scene locked (edit())
     void take_snapshot(size_t k);
     void restore_to(size_t k);

@@ -5,6 +5,7 @@ field bits as the saved edited.gltf. A screenshot is kept in the artefacts folde
 import math
 import os
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -158,3 +159,69 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
     st3 = wait_canvas(page, server, 4)
     assert st3["field_hash"] == hash1
     assert np.array_equal(canvas_pixels(page), after)
+
+
+def test_orbit_dolly_overlay(browser, start_server, demo_scene):
+    """Right drag orbits about the pivot (distance kept), the wheel dollies, a stroke then
+    belongs to the orbited view, and the field-lines toggle shows the overlay."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1",
+                          "--field", "texture:256")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    page.goto(server.url)
+    st0 = wait_canvas(page, server, 1)
+    look0 = st0["views"][0]["lookat"]
+    box = page.locator("#view").bounding_box()
+    cx, cy = box["x"] + W / 2, box["y"] + H / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down(button="right")
+    for k in range(1, 7):
+        page.mouse.move(cx + 5 * k, cy)
+    page.mouse.up(button="right")
+
+    def current_lookat():
+        st = server.state()
+        cam = st["views"][st["view"]]["camera"]
+        return st, (cam if isinstance(cam, dict) else None)
+
+    deadline = time.time() + 30
+    while True:
+        st, cam = current_lookat()
+        if cam is not None and st["frame"]["generation"] == st["generation"]:
+            break
+        assert time.time() < deadline, "the orbit never reached the server"
+        time.sleep(0.05)
+    wait_canvas(page, server, 1)
+    e0, t0 = np.array(look0["eye"]), np.array(look0["target"])
+    e1, t1 = np.array(cam["eye"]), np.array(cam["target"])
+    assert np.allclose(t1, t0, atol=1e-4)
+    assert np.linalg.norm(e1 - e0) > 0.05
+    assert abs(np.linalg.norm(e1 - t1) - np.linalg.norm(e0 - t0)) < 1e-3
+    assert len(st["views"]) == 1  # a view without strokes is moved, not kept
+
+    page.mouse.wheel(0, 200)
+    deadline = time.time() + 30
+    while True:
+        st, cam2 = current_lookat()
+        if cam2 != cam:
+            break
+        assert time.time() < deadline, "the dolly never reached the server"
+        time.sleep(0.05)
+    ratio = np.linalg.norm(np.array(cam2["eye"]) - t1) / np.linalg.norm(e1 - t1)
+    assert abs(ratio - math.exp(0.2)) < 0.05
+    wait_canvas(page, server, 1)
+
+    # A stroke now belongs to the dollied view.
+    page.mouse.move(box["x"] + 60, box["y"] + 40)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 75, box["y"] + 45)
+    page.mouse.up()
+    page.wait_for_function("() => document.getElementById('light-used').textContent !== ''",
+                           timeout=60000)
+    _, f, _ = server.request("GET", "/api/strokes.json")
+    assert [v["camera"] for v in f["views"]] == [cam2]
+
+    page.check("#overlay-toggle")
+    page.wait_for_function("() => { const o = document.getElementById('overlay');"
+                           " return o.style.display === 'block' && o.naturalWidth > 0; }",
+                           timeout=60000)
+    assert server.state()["overlay"] is True
