@@ -114,7 +114,8 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
                     "listen address (default 127.0.0.1; anything else exposes the editor)");
     add_threads_option(sub, &args->threads);
     sub->add_flag("--stats", args->stats,
-                  "print each frame's sample count and latency and each request on stderr");
+                  "print each frame's sample count and latency, and each request but the "
+                  "page's state polls, on stderr");
     sub->callback([run, args] { *run = [args] { return run_serve(*args); }; });
 }
 

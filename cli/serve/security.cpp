@@ -16,10 +16,11 @@ std::string make_token() {
     return t;
 }
 
-bool token_equals(const std::string &a, const std::string &b) {
-    unsigned diff = unsigned(a.size() ^ b.size());
-    for (size_t i = 0; i < a.size(); ++i) diff |= unsigned(a[i]) ^ unsigned(i < b.size() ? b[i] : 0);
-    return diff == 0 && !a.empty();
+bool token_equals(const std::string &secret, const std::string &given) {
+    unsigned diff = unsigned(secret.size() ^ given.size());
+    for (size_t i = 0; i < secret.size(); ++i)
+        diff |= unsigned(secret[i]) ^ unsigned(i < given.size() ? given[i] : 0);
+    return diff == 0 && !secret.empty();
 }
 
 bool host_allowed(const std::string &host, int port, const std::string &extra_host) {

@@ -22,8 +22,9 @@ constexpr size_t kMaxBodyBytes = size_t(1) << 20;
 
 /// 32 hex digits from std::random_device.
 std::string make_token();
-/// Constant-time equality (both sides are compared in full).
-bool token_equals(const std::string &a, const std::string &b);
+/// Whether `given` equals the non-empty `secret`, in a time that depends only on the
+/// secret's length (no early exit on the first differing character).
+bool token_equals(const std::string &secret, const std::string &given);
 /// Whether `host_header` names this server (see above); `extra_host` is --host or "".
 bool host_allowed(const std::string &host_header, int port, const std::string &extra_host);
 /// Whether a write's Origin is this server's own, given a Host that passed host_allowed.

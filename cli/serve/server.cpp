@@ -108,6 +108,7 @@ int serve_forever(Session &session, const ServerOptions &opts) {
     });
     if (opts.log_requests)
         svr.set_logger([](const httplib::Request &req, const httplib::Response &res) {
+            if (req.path == "/api/state" && res.status == 200) return;  // the page's polling
             std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(),
                          res.status);
         });
