@@ -4,6 +4,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "cli/serve/frame_png.h"
@@ -74,9 +76,12 @@ ProgressiveRenderer::~ProgressiveRenderer() {
 uint64_t ProgressiveRenderer::edit(const std::function<void()> &change, const Camera *camera,
                                    bool field_changed) {
     auto t0 = std::chrono::steady_clock::now();
-    ++m_serial;  // the running pass stops before its next tile
+    // While an edit is pending the renderer starts no pass, and a running one stops
+    // before its next tile.
+    ++m_pending;
+    ++m_serial;
     uint64_t generation;
-    {
+    try {
         std::lock_guard<std::mutex> scene_lock(m_scene_mutex);
         if (change) change();
         std::lock_guard<std::mutex> lock(m_state_mutex);
@@ -85,6 +90,16 @@ uint64_t ProgressiveRenderer::edit(const std::function<void()> &change, const Ca
         m_job.level = 0;
         m_job.started = t0;
         generation = ++m_job.generation;
+        --m_pending;  // under the state mutex: the renderer's wait cannot miss it
+    } catch (...) {
+        {
+            std::lock_guard<std::mutex> lock(m_state_mutex);
+            m_job.field_dirty = m_job.field_dirty || field_changed;
+            m_job.level = 0;
+            --m_pending;
+        }
+        m_wake.notify_all();
+        throw;
     }
     m_wake.notify_all();
     return generation;
@@ -94,19 +109,9 @@ uint64_t ProgressiveRenderer::set_overlay(bool on) {
     {
         std::lock_guard<std::mutex> lock(m_state_mutex);
         if (m_job.overlay == on) return m_job.generation;
-    }
-    ++m_serial;
-    std::lock_guard<std::mutex> scene_lock(m_scene_mutex);
-    uint64_t generation;
-    {
-        std::lock_guard<std::mutex> lock(m_state_mutex);
         m_job.overlay = on;
-        m_job.level = 0;
-        m_job.started = std::chrono::steady_clock::now();
-        generation = ++m_job.generation;
     }
-    m_wake.notify_all();
-    return generation;
+    return edit(nullptr, nullptr, false);
 }
 
 std::shared_ptr<const Frame> ProgressiveRenderer::frame() const {
@@ -121,13 +126,14 @@ uint64_t ProgressiveRenderer::generation() const {
 
 void ProgressiveRenderer::run() {
     World &w = *m_world;
-    const int width = m_opts.width, height = m_opts.height, ts = 16;
-    const int tiles_x = (width + ts - 1) / ts, tiles_y = (height + ts - 1) / ts;
+    const int width = m_opts.width, height = m_opts.height;
     std::string overlay;  // of the current job
     for (;;) {
         {
             std::unique_lock<std::mutex> lock(m_state_mutex);
-            m_wake.wait(lock, [&] { return m_stop || m_job.level < m_schedule.size(); });
+            m_wake.wait(lock, [&] {
+                return m_stop || (m_job.level < m_schedule.size() && m_pending.load() == 0);
+            });
             if (m_stop) return;
         }
         // The job is read with the scene locked, so an edit cannot slip in between.
@@ -137,7 +143,7 @@ void ProgressiveRenderer::run() {
         {
             std::lock_guard<std::mutex> lock(m_state_mutex);
             if (m_stop) return;
-            if (m_job.level >= m_schedule.size()) continue;
+            if (m_job.level >= m_schedule.size() || m_pending.load() > 0) continue;
             job = m_job;
             serial = m_serial.load();
             m_job.field_dirty = false;
@@ -162,13 +168,19 @@ void ProgressiveRenderer::run() {
         ro.height = height;
         ro.spp = m_schedule[job.level];
         ro.max_depth = m_opts.max_depth;
+        // Tiles of at most ~4096 path samples (16² at 16 spp, 8² at 64, 4² from 256 on):
+        // a pass is cancelled between tiles, so a tile's duration bounds how long an edit
+        // waits for the renderer; the pixels do not depend on the tile size.
+        const int ts = std::clamp(int(std::lround(std::sqrt(4096.0 / ro.spp))), 4, 16);
+        const int tiles_x = (width + ts - 1) / ts, tiles_y = (height + ts - 1) / ts;
         TracerContext ctx{m_scene, w.geometry, *w.bvh, job.camera, ro, *w.area, *w.lights};
         Image beauty(width, height, 3);
         std::atomic<bool> cancelled{false};
         const Float inv_spp = 1.f / Float(ro.spp);
         w.arena->execute([&] {
             tbb::parallel_for(0, tiles_x * tiles_y, [&](int t) {
-                if (cancelled.load(std::memory_order_relaxed) || m_serial.load() != serial) {
+                if (cancelled.load(std::memory_order_relaxed) || m_pending.load() > 0 ||
+                    m_serial.load() != serial) {
                     cancelled = true;
                     return;
                 }

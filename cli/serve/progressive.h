@@ -8,8 +8,10 @@
 // frame of a pass of N samples is bit for bit the image `render --spp N` makes of the
 // same scene, camera and seed (DESIGN §7: samples are a pure function of the pixel and the
 // sample index). The overhead over rendering max_spp once is at most a third.
-// Cancellation: edit() bumps the job serial; a running pass checks it before every tile
-// and stops, so an edit waits for at most one tile.
+// Cancellation: edit() marks itself pending (no new pass starts, so the edit cannot be
+// overtaken) and bumps the job serial; a running pass checks both before every tile
+// and stops, so an edit waits for at most one tile per thread; tiles shrink as the sample
+// count grows (at most ~4096 path samples each) to keep that wait short.
 // Locking: the scene is read by the render thread only while it holds scene_mutex();
 // every change to the scene goes through edit(), which takes that mutex, so the session
 // (HTTP threads) and the renderer never race on the field.
@@ -88,6 +90,7 @@ class ProgressiveRenderer {
     mutable std::mutex m_state_mutex;
     std::condition_variable m_wake;
     std::atomic<uint64_t> m_serial{0};  ///< bumped by every edit: cancels a running pass
+    std::atomic<int> m_pending{0};      ///< edits waiting for the scene: no pass starts
     struct Job {
         Camera camera;
         uint64_t generation = 0;
