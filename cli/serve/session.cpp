@@ -315,8 +315,8 @@ json Session::state() const {
     const Vec3f center = m_center;
     const Float radius = m_radius;
     for (const View &v : m_views) {
-        // The look-at the page orbits about: the target is put at the depth of the
-        // scene's centre (a glTF camera has no target of its own).
+        // The look-at the page orbits about: a look-at camera's own, else (a glTF camera
+        // has no target) the camera with its target at the depth of the scene's centre.
         Vec3f right, up, forward;
         v.resolved.basis(&right, &up, &forward);
         Float depth = glm::dot(center - v.resolved.eye, forward);
@@ -328,6 +328,9 @@ json Session::state() const {
                            {"target", vec_json(v.resolved.eye + forward * depth)},
                            {"up", vec_json(up)},
                            {"yfov_deg", degrees(v.resolved.yfov)}}}});
+        if (v.camera.is_object())
+            for (auto it = v.camera.begin(); it != v.camera.end(); ++it)
+                views.back()["lookat"][it.key()] = it.value();
     }
     json strokes = json::array();
     for (size_t i = 0; i < m_applied; ++i)

@@ -178,18 +178,22 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
         page.mouse.move(cx + 5 * k, cy)
     page.mouse.up(button="right")
 
-    def current_lookat():
-        st = server.state()
-        cam = st["views"][st["view"]]["camera"]
-        return st, (cam if isinstance(cam, dict) else None)
+    def settled_camera(previous):
+        """The server's current camera once it differs from `previous` and has stayed the
+        same for 0.6 s (the page throttles view updates to one per 120 ms)."""
+        deadline, last, since = time.time() + 30, None, time.time()
+        while time.time() < deadline:
+            st = server.state()
+            cam = st["views"][st["view"]]["camera"]
+            if cam != last:
+                last, since = cam, time.time()
+            elif cam != previous and time.time() - since > 0.6:
+                return st, cam
+            time.sleep(0.05)
+        raise AssertionError("the view never settled on the server")
 
-    deadline = time.time() + 30
-    while True:
-        st, cam = current_lookat()
-        if cam is not None and st["frame"]["generation"] == st["generation"]:
-            break
-        assert time.time() < deadline, "the orbit never reached the server"
-        time.sleep(0.05)
+    st, cam = settled_camera(st0["views"][0]["camera"])
+    assert isinstance(cam, dict)
     wait_canvas(page, server, 1)
     e0, t0 = np.array(look0["eye"]), np.array(look0["target"])
     e1, t1 = np.array(cam["eye"]), np.array(cam["target"])
@@ -199,13 +203,7 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     assert len(st["views"]) == 1  # a view without strokes is moved, not kept
 
     page.mouse.wheel(0, 200)
-    deadline = time.time() + 30
-    while True:
-        st, cam2 = current_lookat()
-        if cam2 != cam:
-            break
-        assert time.time() < deadline, "the dolly never reached the server"
-        time.sleep(0.05)
+    st, cam2 = settled_camera(cam)
     ratio = np.linalg.norm(np.array(cam2["eye"]) - t1) / np.linalg.norm(e1 - t1)
     assert abs(ratio - math.exp(0.2)) < 0.05
     wait_canvas(page, server, 1)
