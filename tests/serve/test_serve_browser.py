@@ -51,7 +51,7 @@ def wait_canvas(page, server, spp):
 @pytest.fixture
 def browser():
     if not os.path.exists(CHROMIUM):
-        pytest.skip(f"{CHROMIUM} is not installed (scripts/setup.sh installs it)")
+        pytest.fail(f"{CHROMIUM} is not installed (scripts/setup.sh installs it)")
     from playwright.sync_api import sync_playwright
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, headless=True,
