@@ -51,7 +51,10 @@ std::string field_hash(const Scene &scene) {
     for (const Mesh &m : scene.meshes) {
         fnv(&h, m.direction.data(), m.direction.size() * sizeof(Vec3f));
         fnv(&h, m.strength.data(), m.strength.size() * sizeof(Float));
-        fnv(&h, m.texture_field.texels.data(), m.texture_field.texels.size() * sizeof(Vec3f));
+        for (int k = 0; k < m.texture_field.tile_count(); ++k) {
+            const std::vector<Vec3f> &t = m.texture_field.tile_texels(k);
+            fnv(&h, t.data(), t.size() * sizeof(Vec3f));
+        }
     }
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
@@ -63,28 +66,35 @@ struct Session::Snapshot {
     struct MeshField {
         std::vector<Vec3f> direction;
         std::vector<Float> strength;
-        std::vector<Vec3f> texels;
+        std::vector<std::vector<Vec3f>> tiles;  ///< texture-field texels per UDIM tile
         bool edited = false;
     };
     std::vector<MeshField> meshes;
 
     explicit Snapshot(const Scene &s) {
-        for (const Mesh &m : s.meshes)
-            meshes.push_back({m.direction, m.strength, m.texture_field.texels, m.field_edited});
+        for (const Mesh &m : s.meshes) {
+            MeshField f{m.direction, m.strength, {}, m.field_edited};
+            for (int k = 0; k < m.texture_field.tile_count(); ++k)
+                f.tiles.push_back(m.texture_field.tile_texels(k));
+            meshes.push_back(std::move(f));
+        }
     }
     void restore(Scene &s) const {
         for (size_t i = 0; i < meshes.size(); ++i) {
-            s.meshes[i].direction = meshes[i].direction;
-            s.meshes[i].strength = meshes[i].strength;
-            s.meshes[i].texture_field.texels = meshes[i].texels;
-            s.meshes[i].field_edited = meshes[i].edited;
+            Mesh &m = s.meshes[i];
+            m.direction = meshes[i].direction;
+            m.strength = meshes[i].strength;
+            for (int k = 0; k < m.texture_field.tile_count(); ++k)
+                m.texture_field.tile_texels(k) = meshes[i].tiles[size_t(k)];
+            m.field_edited = meshes[i].edited;
         }
     }
     size_t bytes() const {
         size_t n = 0;
-        for (const MeshField &m : meshes)
-            n += (m.direction.size() + m.texels.size()) * sizeof(Vec3f) +
-                 m.strength.size() * sizeof(Float);
+        for (const MeshField &m : meshes) {
+            n += m.direction.size() * sizeof(Vec3f) + m.strength.size() * sizeof(Float);
+            for (const std::vector<Vec3f> &t : m.tiles) n += t.size() * sizeof(Vec3f);
+        }
         return n;
     }
 };

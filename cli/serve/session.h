@@ -48,7 +48,7 @@ struct SessionOptions {
 };
 
 /// FNV-1a 64 of every mesh's field (vertex directions and strengths, texture-field
-/// texels), as 16 hex digits: equal hashes ⇔ (practically) equal field bits.
+/// texels of every UDIM tile), as 16 hex digits: equal hashes ⇔ (practically) equal field bits.
 std::string field_hash(const Scene &scene);
 
 class Session {
