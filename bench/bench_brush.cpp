@@ -47,19 +47,26 @@ struct BrushCase {
 ///     whose footprints hold what the 100k one's do, isolating the mesh-size term.
 /// (c) A texture field: 2048² texels on a ~100k-triangle sphere, mapped to the surface
 ///     once (the engine's construction), then the same stroke over texel samples.
+BrushCase make_case(std::string label, std::function<Scene()> make) {
+    BrushCase c;
+    c.label = std::move(label);
+    c.make = std::move(make);
+    return c;
+}
+
 std::vector<BrushCase> brush_cases() {
     std::vector<BrushCase> cases;
-    cases.push_back({"100k sphere", [] { return bench_sphere(224); }});
-    cases.push_back({"1M sphere", [] { return bench_sphere(707); }});
-    cases.push_back({"100k sphere + 900k elsewhere", [] {
+    cases.push_back(make_case("100k sphere", [] { return bench_sphere(224); }));
+    cases.push_back(make_case("1M sphere", [] { return bench_sphere(707); }));
+    cases.push_back(make_case("100k sphere + 900k elsewhere", [] {
                          Scene s = bench_sphere(224);
                          s.meshes.push_back(make_uv_sphere(1.f, 671, 2 * 671));
                          s.meshes.back().material = 0;
                          s.instances.push_back(Instance{
                              1, glm::translate(Mat4f(1.f), Vec3f(0.f, 0.f, 8.f)), -1});
                          return s;
-                     }});
-    BrushCase texture{"2048^2 texture field", [] { return bench_sphere(158); }};
+                     }));
+    BrushCase texture = make_case("2048^2 texture field", [] { return bench_sphere(158); });
     texture.prepare = [](Scene &s) {
         FieldChoice tex;
         tex.mode = FieldChoice::Mode::Texture;
