@@ -27,4 +27,5 @@ PYBIND11_MODULE(_core, m) {
     declare_render(m);
     declare_strokes(m);
     declare_bake(m);
+    declare_pickle(m);
 }

@@ -75,6 +75,8 @@ void flush_warnings_noexcept() {
     }
 }
 
+void discard_warnings() { take_warnings(); }
+
 Float check_finite(Float v, const std::string &what) {
     if (!std::isfinite(v)) throw py::value_error(what + ": must be finite, got " +
                                                  std::to_string(v));

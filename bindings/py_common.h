@@ -81,6 +81,8 @@ void declare_scene(py::module_ &m);
 void declare_render(py::module_ &m);
 void declare_strokes(py::module_ &m);
 void declare_bake(py::module_ &m);
+/// Pickling of Scene, Environment, Camera, Light: after the classes are declared.
+void declare_pickle(py::module_ &m);
 
 // ---- GIL release and warnings -----------------------------------------------------------
 
@@ -91,6 +93,8 @@ void install_warning_queue(py::module_ &m);
 void flush_warnings();
 /// Drops the queued warnings' exceptions: used while another exception is in flight.
 void flush_warnings_noexcept();
+/// Drops the queued warnings without raising them.
+void discard_warnings();
 
 /// Runs f() without the GIL, then raises the warnings it produced. f must not touch
 /// Python objects.

@@ -55,7 +55,8 @@ void validate(const Image &image, Float rotation, Float intensity,
 
 EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
                                bool mis_compensation, const std::string &name)
-    : m_image(std::move(image)), m_rotation(rotation), m_intensity(intensity) {
+    : m_image(std::move(image)), m_rotation(rotation), m_intensity(intensity),
+      m_mis_compensation(mis_compensation) {
     validate(m_image, rotation, intensity, name);
     m_cos_rot = std::cos(rotation);
     m_sin_rot = std::sin(rotation);

@@ -60,6 +60,8 @@ class EnvironmentMap {
     Float intensity() const { return m_intensity; }
     /// ∫ luminance(L) dω over the sphere (for light-power heuristics).
     Float power() const { return m_power; }
+    /// Whether the sampling table was built with MIS compensation (for copies and pickles).
+    bool mis_compensation() const { return m_mis_compensation; }
 
   private:
     Color3f eval_uv(Vec2f uv) const;
@@ -73,6 +75,7 @@ class EnvironmentMap {
     /// floats), so that eval and pdf of a direction read the same two cache lines.
     std::vector<Vec4f> m_texels;
     Float m_power = 0;
+    bool m_mis_compensation = false;
 };
 
 }  // namespace microsculpt
