@@ -15,10 +15,11 @@ rm -rf "$venv"
 "$python" -m venv "$venv"
 vpy="$root/$venv/bin/python"
 
-echo "test_python_install: installing numpy, pytest and the project into $venv"
-"$vpy" -m pip install -q numpy pytest
+echo "test_python_install: installing the project with its dask and test extras into $venv"
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
-if ! "$vpy" -m pip install -v . > build/pip-install.log 2>&1; then
+# .[dask,test]: numpy (the core's only dependency), dask[distributed] for the scale-out
+# tests (test_dask_render.py, test_batch.py), pytest.
+if ! "$vpy" -m pip install -v ".[dask,test]" > build/pip-install.log 2>&1; then
   tail -n 60 build/pip-install.log
   echo "test_python_install: pip install . failed (full log: build/pip-install.log)"
   exit 1

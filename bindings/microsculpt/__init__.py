@@ -18,6 +18,11 @@ Images and vertex data are float32 numpy arrays: (H, W, C) for images, (N, 3) fo
 positions, normals and the groove direction field. Errors of the library raise
 `microsculpt.Error` (a RuntimeError) with the library's message; bad arguments raise
 ValueError or TypeError. Long calls release the GIL.
+
+Scale-out (DESIGN §9, needs `pip install microsculpt[dask]`): `microsculpt.dask.render`
+renders crop tiles on a Dask cluster; `python -m microsculpt.batch` sculpts and bakes many
+assets, one task each. Both are imported on first use (`ms.dask`), so the core package needs
+nothing but numpy.
 """
 from ._core import (
     Camera,
@@ -51,6 +56,15 @@ for _obj in (Camera, CameraList, Environment, Error, Light, LightList, Material,
              Mesh, MeshList, MicrosculptWarning, Scene):
     _obj.__module__ = __name__
 del _obj
+
+
+def __getattr__(name):
+    """The optional submodules (dask, batch) are imported on first access."""
+    if name in ("dask", "batch"):
+        import importlib
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "Camera",

@@ -1,0 +1,120 @@
+"""Distributed renders on Dask (DESIGN §9): crop tiles as tasks, merged into the full image.
+
+    import microsculpt as ms
+    import microsculpt.dask
+    from dask.distributed import Client
+
+    client = Client("tcp://scheduler:8786")          # or Client(LocalCluster(...))
+    image = ms.dask.render(scene, client, tile=64, width=1920, height=1080, spp=256)
+
+`render(scene, client, tile, **render_options)` returns exactly what
+`ms.render(scene, **render_options)` returns — the beauty as float32 (H, W, 3), or with
+`aovs` the dict {'beauty': ..., name: ...} — bit for bit: every sample is a pure function of
+(pixel, sample index, seed), so a crop renders exactly the pixels of the full frame
+(DESIGN §7). The scene travels once to every worker as its pickle (glTF bytes plus state,
+bindings/py_pickle.cpp; client.scatter(broadcast=True)), never through a shared file
+system; each task renders one crop window (`tile` × `tile` pixels, the last row and
+column smaller when `tile` does not divide the image) with `ms.render(..., crop=...)`.
+Each task builds the scene's BVH again, so very small tiles of a big scene waste time in
+builds; `threads` (per task, 0 = all the worker's cores) is passed on.
+
+Needs `pip install microsculpt[dask]` (dask[distributed]); the core package does not.
+"""
+import sys
+
+import numpy as np
+
+from . import _core
+
+# ms.render's defaults for the image size (bindings/py_render.cpp); the test suite checks
+# that they still agree with its signature.
+DEFAULT_WIDTH = 512
+DEFAULT_HEIGHT = 512
+
+
+def tiles(x0, y0, x1, y1, tile):
+    """The crop windows (x0, y0, x1, y1) covering [x0, x1) × [y0, y1) in row-major order:
+    tile × tile, cut at the right and bottom edges."""
+    if tile < 1:
+        raise ValueError(f"dask.render: tile must be >= 1, got {tile}")
+    return [(x, y, min(x + tile, x1), min(y + tile, y1))
+            for y in range(y0, y1, tile) for x in range(x0, x1, tile)]
+
+
+def _render_tile(scene, crop, options):
+    """One task: the crop window of the frame (runs on a worker)."""
+    return _core.render(scene, crop=crop, **options)
+
+
+def show_progress(futures, label, stream=None):
+    """Waits for the futures, drawing a one-line bar on `stream` (stderr) as they finish."""
+    from distributed import as_completed
+    stream = stream or sys.stderr
+    total = len(futures)
+    done = 0
+    for _ in as_completed(futures):
+        done += 1
+        filled = 30 * done // max(total, 1)
+        stream.write(f"\r{label} [{'=' * filled}{' ' * (30 - filled)}] {done}/{total}")
+        stream.flush()
+    stream.write("\n")
+    stream.flush()
+
+
+def _interactive():
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def render(scene, client, tile=64, *, progress=None, **render_options):
+    """Renders `scene` on the Dask cluster of `client` as crop tiles and assembles them.
+
+    tile: side of the square crop tiles in pixels. progress: draw a bar on stderr while the
+    tiles finish (None: when stderr is a terminal). render_options: those of ms.render
+    (camera, width, height, spp, max_depth, seed, aovs, threads, sampler, env_strategy,
+    crop, tile_size, field_spacing) — its own `progress` callback cannot run on workers
+    and is refused. The result equals ms.render(scene, **render_options) bit for bit:
+    float32 arrays of the same shapes, read-only like ms.render's.
+    """
+    width = render_options.get("width", DEFAULT_WIDTH)
+    height = render_options.get("height", DEFAULT_HEIGHT)
+    for name, v in (("width", width), ("height", height)):
+        if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 32768:
+            raise ValueError(f"dask.render: {name} must be an int in 1..32768, got {v!r}")
+    if not isinstance(tile, int) or isinstance(tile, bool) or tile < 1:
+        raise ValueError(f"dask.render: tile must be an int >= 1, got {tile!r}")
+    crop = render_options.pop("crop", None)
+    if crop is None:
+        x0, y0, x1, y1 = 0, 0, width, height
+    else:
+        x0, y0, x1, y1 = (int(c) for c in crop)
+        if not (0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height):
+            raise ValueError(f"dask.render: crop {tuple(crop)} is not inside the "
+                             f"{width}x{height} frame")
+    windows = tiles(x0, y0, x1, y1, tile)
+
+    [scene_future] = client.scatter([scene], broadcast=True, hash=False)
+    futures = [client.submit(_render_tile, scene_future, w, render_options, pure=False)
+               for w in windows]
+    try:
+        if progress if progress is not None else _interactive():
+            show_progress(futures, "render")
+        parts = client.gather(futures)
+    finally:
+        for f in futures:
+            f.release()
+        scene_future.release()
+
+    def assemble(get):
+        first = get(parts[0])
+        out = np.empty((y1 - y0, x1 - x0, first.shape[2]), dtype=first.dtype)
+        for (wx0, wy0, wx1, wy1), part in zip(windows, parts):
+            out[wy0 - y0:wy1 - y0, wx0 - x0:wx1 - x0] = get(part)
+        out.flags.writeable = False
+        return out
+
+    if isinstance(parts[0], dict):
+        return {name: assemble(lambda p, n=name: p[n]) for name in parts[0]}
+    return assemble(lambda p: p)

@@ -1,0 +1,96 @@
+"""microsculpt.dask.render (DESIGN §9, issue 12): crop tiles rendered on a LocalCluster of 2
+worker processes and assembled equal ms.render bit for bit — beauty and every AOV, tile sizes
+that do not divide the image, a crop window, an edited texture field, a named camera."""
+import inspect
+import re
+
+import numpy as np
+import pytest
+
+from dask_cluster import local_cluster, require_distributed
+
+require_distributed()
+
+W, H, SPP = 70, 45, 3
+
+
+@pytest.fixture(scope="module")
+def client():
+    with local_cluster() as (_, c):
+        yield c
+
+
+@pytest.fixture(scope="module")
+def scene(ms, demo_dir):
+    """The demo scene, sculpted (a 64² texture field on the sphere), rotated environment,
+    an added light: everything the workers must get exactly."""
+    import json
+    s = ms.Scene.load(demo_dir["gltf"])
+    s.environment = ms.Environment(demo_dir["environment"], rotation_deg=25, intensity=0.9)
+    s.lights.append(ms.parse_light_spec("dir:1,1,0.5:0.5,0.5,0.5"))
+    x, y, _ = s.cameras["front"].project((-1.25, 0.5, 0.0), 64, 48)
+    doc = {"microsculpt_strokes": 1, "views": [{
+        "name": "front", "camera": "front", "width": 64, "height": 48,
+        "strokes": [{"tool": "highlight", "light": 0, "radius": 6,
+                     "points": [[x - 4, y], [x + 4, y + 2, 0.5]]}]}]}
+    ms.apply_strokes(s, json.loads(json.dumps(doc)), field="texture", field_size=64)
+    assert s.meshes["sphere/0"].field_edited
+    return s
+
+
+def assert_equal_results(ref, got):
+    if isinstance(ref, dict):
+        assert list(got) == list(ref)
+        for name in ref:
+            assert_equal_results(ref[name], got[name])
+        return
+    assert got.dtype == ref.dtype == np.float32
+    assert got.shape == ref.shape
+    assert not got.flags.writeable
+    assert np.array_equal(got, ref)
+
+
+@pytest.mark.parametrize("tile", [16, 23, 64])
+def test_tiles_equal_the_full_render(ms, client, scene, tile):
+    opts = dict(width=W, height=H, spp=SPP, aovs="all", seed=7)
+    ref = ms.render(scene, **opts)
+    assert set(ref) == {"beauty", *ms.aov_names()}
+    got = ms.dask.render(scene, client, tile=tile, progress=False, **opts)
+    assert_equal_results(ref, got)
+    assert got["beauty"].max() > 0  # the scene is lit: equality is not of two black frames
+
+
+def test_beauty_only_crop_and_named_camera(ms, client, scene):
+    opts = dict(width=W, height=H, spp=SPP, camera="front", crop=(5, 3, 61, 40))
+    ref = ms.render(scene, **opts)
+    assert ref.shape == (37, 56, 3)
+    assert_equal_results(ref, ms.dask.render(scene, client, tile=17, progress=True, **opts))
+    cam = ms.Camera(eye=(1.5, 2.0, 4.0), target=(0, 0.4, 0), yfov_deg=35)
+    ref = ms.render(scene, camera=cam, width=33, height=21, spp=2)
+    assert_equal_results(ref, ms.dask.render(scene, client, tile=10, camera=cam, width=33,
+                                             height=21, spp=2, progress=False))
+
+
+def test_bad_arguments(ms, client, scene):
+    with pytest.raises(ValueError, match="tile"):
+        ms.dask.render(scene, client, tile=0, width=8, height=8)
+    with pytest.raises(ValueError, match="crop"):
+        ms.dask.render(scene, client, width=8, height=8, crop=(0, 0, 9, 8))
+    with pytest.raises(ValueError, match="no camera named 'nope'"):  # raised on a worker
+        ms.dask.render(scene, client, width=8, height=8, aovs=["albedo"], camera="nope")
+
+
+def test_default_size_is_ms_render_s(ms):
+    sig = ms.render.__doc__.splitlines()[0]
+    assert re.search(rf"width: int = {ms.dask.DEFAULT_WIDTH}\b", sig), sig
+    assert re.search(rf"height: int = {ms.dask.DEFAULT_HEIGHT}\b", sig), sig
+    assert "progress" in inspect.signature(ms.dask.render).parameters
+
+
+def test_tiles_cover_the_window_once(ms):
+    for (x0, y0, x1, y1, t) in [(0, 0, 70, 45, 16), (5, 3, 61, 40, 17), (0, 0, 1, 1, 64)]:
+        cover = np.zeros((y1, x1), int)
+        for (a, b, c, d) in ms.dask.tiles(x0, y0, x1, y1, t):
+            assert c - a <= t and d - b <= t
+            cover[b:d, a:c] += 1
+        assert (cover[y0:, x0:] == 1).all() and cover.sum() == (x1 - x0) * (y1 - y0)
