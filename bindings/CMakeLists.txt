@@ -27,7 +27,7 @@ set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MICROSCULPT_PY
 
 # The pure-Python files, copied at build time so edits reach the build tree.
 set(package_outputs)
-foreach(name __init__.py __init__.pyi py.typed dask.py)
+foreach(name __init__.py __init__.pyi py.typed dask.py batch.py)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/microsculpt/${name})
   set(dst ${MICROSCULPT_PYTHON_PACKAGE_DIR}/${name})
   add_custom_command(OUTPUT ${dst} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${src} ${dst}

@@ -1,0 +1,326 @@
+"""python -m microsculpt.batch: sculpt and bake many assets on Dask, one task each (DESIGN §9).
+
+    python -m microsculpt.batch --scheduler local:4 --strokes strokes.json --env studio.exr \\
+        --bake 1024 -o out/ assets/*.gltf
+
+For every ASSET (named by its file stem, <name>) one task: load it (with --env and the
+--light lights, as `microsculpt sculpt` does), replay the stroke file, write OUT/<name>.gltf
+(+ .bin and textures) exactly as `microsculpt sculpt ASSET --strokes FILE -o OUT/<name>.gltf`
+does, then, with --bake SIZE, bake every mesh the strokes edited from that written glTF as
+`microsculpt bake OUT/<name>.gltf --mesh MESH --size SIZE --encoding ENC -o
+OUT/<name>.<mesh>.tangent.png` does (<mesh> is the mesh name with every character outside
+[A-Za-z0-9._-] replaced by '_', e.g. sphere/0 -> sphere_0; '.exr' with --bake-format exr).
+The files are byte-for-byte those of the CLI.
+A failing asset is reported with its one-line error and does not stop the others. Tasks are
+submitted with retries=1 (an error escaping the task is retried once); a task whose worker
+died is rescheduled by the scheduler: on a local:N cluster once (allowed-failures = 1), on
+an existing scheduler as often as its distributed.scheduler.allowed-failures says. A line
+per finished asset goes to stderr ([k/N] name: ok | FAILED: error); OUT/report.json lists
+every asset: status, error, worker, attempts, timings, outputs, the light each stroke used
+(and, for chosen lights, score and runner-up) and what was baked. Exit status 0 when every
+asset succeeded, 1 when one failed (or the stroke file or environment is unusable), 2 for
+usage errors.
+Files: ASSETs, the stroke file (and its masks) and OUT are read and written by the workers
+at the paths given (made absolute), so a remote cluster needs them on storage every worker
+sees; the environment is loaded once here and sent to every worker as its texels.
+--scheduler local:N starts a LocalCluster of N worker processes with one thread each.
+"""
+import argparse
+import json
+import os
+import re
+import sys
+import time
+
+from . import _core as ms
+
+REPORT_FORMAT = 1
+
+
+# ---- one asset (runs on a worker) -------------------------------------------------------
+
+def _one_line(e):
+    if type(e).__name__ == "KilledWorker":
+        return "the workers running it died (distributed.KilledWorker)"
+    text = str(e).strip().splitlines()
+    msg = text[0] if text else ""
+    return msg if isinstance(e, ms.Error) else f"{type(e).__name__}: {msg}"
+
+
+def mesh_label(name):
+    """The mesh name as it appears in bake output file names."""
+    return re.sub(r"[^A-Za-z0-9._-]", "_", name)
+
+
+def _written_files(gltf_path):
+    """The files a saved .gltf refers to (buffers and images beside it), and itself."""
+    with open(gltf_path, encoding="utf-8") as f:
+        doc = json.load(f)
+    out = [os.path.basename(gltf_path)]
+    for entry in doc.get("buffers", []) + doc.get("images", []):
+        uri = entry.get("uri")
+        if uri and not uri.startswith("data:"):
+            out.append(uri)
+    return out
+
+
+def _stroke_entry(s):
+    keep = ("view", "stroke", "view_name", "tool", "stamps", "vertices_touched",
+            "texels_touched", "uses_light", "light_kind", "light", "light_description",
+            "score", "runner_up", "runner_up_score", "light_switches", "seconds", "summary")
+    return {k: s[k] for k in keep}
+
+
+def sculpt_asset(asset, name, out_dir, job, environment=None):
+    """Loads, sculpts, saves and bakes one asset; never raises — returns its report entry."""
+    import socket
+    entry = {"asset": asset, "name": name, "status": "failed", "error": None,
+             "host": socket.gethostname(), "pid": os.getpid(), "seconds": {},
+             "outputs": [], "strokes": [], "baked": [], "not_baked": []}
+    t0 = time.perf_counter()
+    stage = "load"
+    try:
+        out_gltf = os.path.join(out_dir, name + ".gltf")
+        if os.path.exists(out_gltf) and os.path.samefile(out_gltf, asset):
+            raise ms.Error(f"{out_gltf}: the output is an input of this command ({asset}); "
+                           "choose another output folder")
+        scene = ms.Scene.load(asset)
+        if environment is not None:
+            scene.environment = environment
+        for spec in job["lights"]:
+            scene.lights.append(ms.parse_light_spec(spec))
+        t1 = time.perf_counter()
+        entry["seconds"]["load"] = t1 - t0
+        stage = "strokes"
+        report = ms.apply_strokes(scene, job["strokes"], threads=job["threads"],
+                                  field=job["field"], field_size=job["field_size"])
+        entry["strokes"] = [_stroke_entry(s) for s in report["strokes"]]
+        entry["candidates"] = report["candidates"]
+        t2 = time.perf_counter()
+        entry["seconds"]["strokes"] = t2 - t1
+        stage = "save"
+        scene.save(out_gltf)
+        entry["outputs"] = _written_files(out_gltf)
+        t3 = time.perf_counter()
+        entry["seconds"]["save"] = t3 - t2
+        if job["bake"]:
+            stage = "bake"
+            edited = [i for i, m in enumerate(scene.meshes) if m.field_edited]
+            baked_scene = ms.Scene.load(out_gltf) if edited else None
+            labels = [mesh_label(m.name) for m in scene.meshes]
+            for i in edited:
+                mesh = scene.meshes[i].name
+                label = labels[i] if labels.count(labels[i]) == 1 else f"{labels[i]}.{i}"
+                path = os.path.join(out_dir, f"{name}.{label}.tangent.{job['bake_format']}")
+                if baked_scene.meshes[i].uvs is None:
+                    entry["not_baked"].append({"mesh": mesh, "reason": "no TEXCOORD_0 (UVs)"})
+                    continue
+                image = ms.bake(baked_scene, i, size=job["bake"], encoding=job["encoding"],
+                                threads=job["threads"])
+                for p in ms.write_tangent_map(path, image):
+                    entry["outputs"].append(os.path.relpath(p, out_dir))
+                entry["baked"].append({"mesh": mesh, "path": os.path.basename(path)})
+            entry["seconds"]["bake"] = time.perf_counter() - t3
+        entry["status"] = "ok"
+    except Exception as e:  # the asset fails; the batch goes on
+        entry["error"] = _one_line(e)
+        entry["failed_in"] = stage
+    entry["seconds"]["total"] = time.perf_counter() - t0
+    return entry
+
+
+# ---- the batch (runs on the client) --------------------------------------------------------
+
+def _parser():
+    p = argparse.ArgumentParser(
+        prog="python -m microsculpt.batch",
+        description="Sculpt (and bake) many assets with one stroke file on a Dask cluster, "
+                    "one task per asset; outputs equal microsculpt sculpt + bake.")
+    p.add_argument("assets", nargs="+", metavar="ASSET", help="glTF scenes (.gltf, .glb)")
+    p.add_argument("--scheduler", required=True,
+                   help="a Dask scheduler ADDRESS (tcp://host:8786) or local:N (a "
+                        "LocalCluster of N worker processes, one thread each)")
+    p.add_argument("--strokes", required=True, help="stroke file (microsculpt_strokes v1)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
+    p.add_argument("--env", help="environment map, lat-long (.hdr, .exr)")
+    p.add_argument("--env-rotate", type=float, default=0.0, help="degrees about +Y")
+    p.add_argument("--env-intensity", type=float, default=1.0)
+    p.add_argument("--env-mis-compensation", action="store_true")
+    p.add_argument("--light", action="append", default=[], metavar="SPEC",
+                   help="extra light as in the CLI: point:X,Y,Z[:R,G,B] | dir:... | spot:... "
+                        "(repeatable)")
+    p.add_argument("--field", help="where the field lives: vertex, texture or texture:SIZE "
+                                   "(default as sculpt's)")
+    p.add_argument("--bake", type=int, metavar="SIZE",
+                   help="also bake every edited mesh to a SIZE x SIZE tangent map")
+    p.add_argument("--encoding", default="khr", choices=["khr", "rotation", "object"],
+                   help="tangent-map encoding (default khr)")
+    p.add_argument("--bake-format", default="png", choices=["png", "exr"],
+                   help="tangent-map file type (default png: 16-bit; exr: half)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="threads per task (default 1: the workers give the parallelism; "
+                        "0 = all the worker's cores)")
+    return p
+
+
+def _parse_field(text, parser):
+    if text is None:
+        return None, None
+    m = re.fullmatch(r"(vertex|texture)(?::(\d+))?", text)
+    if not m or (m.group(1) == "vertex" and m.group(2)):
+        parser.error(f"--field '{text}': expected vertex, texture or texture:SIZE")
+    return m.group(1), int(m.group(2)) if m.group(2) else None
+
+
+def _connect(scheduler, parser):
+    import dask
+    from distributed import Client, LocalCluster
+    m = re.fullmatch(r"local:(\d+)", scheduler)
+    if m:
+        n = int(m.group(1))
+        if n < 1:
+            parser.error("--scheduler local:N needs N >= 1")
+        # A task whose worker died is rescheduled once, then reported (KilledWorker).
+        with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+        return Client(cluster), cluster
+    if scheduler.startswith("local"):
+        parser.error(f"--scheduler '{scheduler}': expected local:N or an address")
+    return Client(scheduler), None
+
+
+def _write_json_atomically(path, data):
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=2)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def _scheduler_attempts(client, keys):
+    """How often each task's worker died under it (TaskState.suspicious) + 1, or None."""
+    def query(dask_scheduler, keys=keys):
+        return {k: (dask_scheduler.tasks[k].suspicious if k in dask_scheduler.tasks else None)
+                for k in keys}
+    try:
+        return client.run_on_scheduler(query)
+    except Exception:
+        return {}
+
+
+def run(argv=None, client=None):
+    """The command; returns its exit status. `client`: an existing dask Client (tests)."""
+    parser = _parser()
+    a = parser.parse_args(argv)
+    field, field_size = _parse_field(a.field, parser)
+    if a.bake is not None and not 1 <= a.bake <= 32768:
+        parser.error(f"--bake {a.bake}: must be in 1..32768")
+    if not 0 <= a.threads <= 1024:
+        parser.error(f"--threads {a.threads}: must be in 0..1024")
+    assets = [os.path.abspath(p) for p in a.assets]
+    names = {}
+    for p in assets:
+        stem = os.path.splitext(os.path.basename(p))[0]
+        if stem in names:
+            parser.error(f"assets {names[stem]} and {p} would both write {stem}.gltf")
+        names[stem] = p
+    out_dir = os.path.abspath(a.output)
+    strokes = os.path.abspath(a.strokes)
+
+    # What every asset shares is checked once, before any task.
+    try:
+        with open(strokes, encoding="utf-8") as f:
+            json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"microsculpt.batch: {strokes}: {_one_line(e)}", file=sys.stderr)
+        return 1
+    try:
+        for spec in a.light:
+            ms.parse_light_spec(spec)
+        env = (ms.Environment(os.path.abspath(a.env), rotation_deg=a.env_rotate,
+                              intensity=a.env_intensity,
+                              mis_compensation=a.env_mis_compensation) if a.env else None)
+        os.makedirs(out_dir, exist_ok=True)
+    except (ms.Error, ValueError, OSError) as e:
+        print(f"microsculpt.batch: {_one_line(e)}", file=sys.stderr)
+        return 1
+
+    job = {"strokes": strokes, "lights": list(a.light), "field": field,
+           "field_size": field_size, "bake": a.bake, "encoding": a.encoding,
+           "bake_format": a.bake_format, "threads": a.threads}
+    own_cluster = None
+    if client is None:
+        client, own_cluster = _connect(a.scheduler, parser)
+    started = time.time()
+    t0 = time.perf_counter()
+    try:
+        from distributed import as_completed
+        env_future = None
+        if env is not None:
+            [env_future] = client.scatter([env], broadcast=True, hash=False)
+        token = f"{os.getpid()}-{int(started * 1000)}"
+        futures = {}
+        for name, path in names.items():
+            f = client.submit(sculpt_asset, path, name, out_dir, job, env_future,
+                              key=f"microsculpt-batch-{name}-{token}", retries=1, pure=False)
+            futures[f] = name
+        results = {}
+        for k, f in enumerate(as_completed(list(futures)), 1):
+            name = futures[f]
+            if f.status == "error":
+                entry = {"asset": names[name], "name": name, "status": "failed",
+                         "error": _one_line(f.exception())}
+            else:
+                entry = f.result()
+            results[name] = entry
+            status = "ok" if entry["status"] == "ok" else "FAILED: " + entry["error"]
+            secs = entry.get("seconds", {}).get("total")
+            print(f"batch: [{k}/{len(futures)}] {name}: {status}"
+                  + (f" ({secs:.2f} s)" if secs is not None else ""), file=sys.stderr,
+                  flush=True)
+        suspicious = _scheduler_attempts(client, [f.key for f in futures])
+        for f, name in futures.items():
+            s = suspicious.get(f.key)
+            results[name]["attempts"] = None if s is None else s + 1
+        workers = len(client.scheduler_info().get("workers", {}))
+    finally:
+        if own_cluster is not None:
+            client.close()
+            own_cluster.close()
+    ordered = [results[n] for n in names]
+    failed = sum(r["status"] != "ok" for r in ordered)
+    report = {
+        "microsculpt_batch": REPORT_FORMAT,
+        "version": ms.__version__,
+        "scheduler": a.scheduler,
+        "workers": workers,
+        "strokes": strokes,
+        "env": os.path.abspath(a.env) if a.env else None,
+        "env_rotate_deg": a.env_rotate,
+        "env_intensity": a.env_intensity,
+        "lights": list(a.light),
+        "options": {k: job[k] for k in ("field", "field_size", "bake", "encoding",
+                                        "bake_format", "threads")},
+        "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
+        "seconds": time.perf_counter() - t0,
+        "ok": len(ordered) - failed,
+        "failed": failed,
+        "assets": ordered,
+    }
+    _write_json_atomically(os.path.join(out_dir, "report.json"), report)
+    print(f"batch: {len(ordered) - failed} of {len(ordered)} assets ok in "
+          f"{report['seconds']:.2f} s; report {os.path.join(out_dir, 'report.json')}",
+          file=sys.stderr)
+    return 1 if failed else 0
+
+
+def main():
+    sys.exit(run())
+
+
+if __name__ == "__main__":
+    # Run as the package's module, so that the tasks refer to microsculpt.batch (importable
+    # on the workers) rather than to this __main__.
+    from microsculpt.batch import main as _main
+    _main()
