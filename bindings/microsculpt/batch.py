@@ -78,6 +78,7 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
              "host": socket.gethostname(), "pid": os.getpid(), "seconds": {},
              "outputs": [], "strokes": [], "baked": [], "not_baked": []}
     t0 = time.perf_counter()
+    cpu0 = time.process_time()
     stage = "load"
     try:
         out_gltf = os.path.join(out_dir, name + ".gltf")
@@ -126,6 +127,7 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
         entry["error"] = _one_line(e)
         entry["failed_in"] = stage
     entry["seconds"]["total"] = time.perf_counter() - t0
+    entry["cpu_seconds"] = time.process_time() - cpu0  # the worker process's, all threads
     return entry
 
 
@@ -183,7 +185,7 @@ def _connect(scheduler, parser):
         # A task whose worker died is rescheduled once, then reported (KilledWorker).
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=40)
+                                   dashboard_address=":0", silence_logs=40)
         return Client(cluster), cluster
     if scheduler.startswith("local"):
         parser.error(f"--scheduler '{scheduler}': expected local:N or an address")
@@ -251,7 +253,12 @@ def run(argv=None, client=None):
            "bake_format": a.bake_format, "threads": a.threads}
     own_cluster = None
     if client is None:
-        client, own_cluster = _connect(a.scheduler, parser)
+        try:
+            client, own_cluster = _connect(a.scheduler, parser)
+        except (OSError, TimeoutError, ValueError) as e:
+            print(f"microsculpt.batch: --scheduler {a.scheduler}: {_one_line(e)}",
+                  file=sys.stderr)
+            return 1
     started = time.time()
     t0 = time.perf_counter()
     try:

@@ -23,6 +23,6 @@ def require_distributed():
 def local_cluster(n_workers=2):
     distributed = require_distributed()
     with distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=40) as cluster, \
+                                  dashboard_address=":0", silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
         yield cluster, client

@@ -94,3 +94,22 @@ def test_tiles_cover_the_window_once(ms):
             assert c - a <= t and d - b <= t
             cover[b:d, a:c] += 1
         assert (cover[y0:, x0:] == 1).all() and cover.sum() == (x1 - x0) * (y1 - y0)
+
+
+def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
+    """The README's Scale-out example runs as written (on the demo, at a small size, with
+    this module's cluster) and gives ms.render's result."""
+    import pathlib
+    text = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text.split("\n### Scale-out on Dask\n", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.DOTALL).group(1)
+    for big, small in [("Client(LocalCluster(n_workers=2, threads_per_worker=1))", "CLIENT"),
+                       ('"model.gltf"', repr(demo_dir["gltf"])),
+                       ('"studio.exr"', repr(demo_dir["environment"])),
+                       ("width=1920, height=1080, spp=64", "width=50, height=30, spp=2")]:
+        assert big in code
+        code = code.replace(big, small)
+    env = {"__name__": "readme", "CLIENT": client}
+    exec(compile(code, "README.md:Scale-out", "exec"), env)
+    ref = ms.render(env["scene"], width=50, height=30, spp=2, aovs=["albedo"])
+    assert_equal_results(ref, env["image"])
