@@ -82,8 +82,8 @@ def test_bad_arguments(ms, client, scene):
 
 def test_default_size_is_ms_render_s(ms):
     sig = ms.render.__doc__.splitlines()[0]
-    assert re.search(rf"width: int = {ms.dask.DEFAULT_WIDTH}\b", sig), sig
-    assert re.search(rf"height: int = {ms.dask.DEFAULT_HEIGHT}\b", sig), sig
+    assert re.search(rf"width: [^=,]* = {ms.dask.DEFAULT_WIDTH}\b", sig), sig
+    assert re.search(rf"height: [^=,]* = {ms.dask.DEFAULT_HEIGHT}\b", sig), sig
     assert "progress" in inspect.signature(ms.dask.render).parameters
 
 
