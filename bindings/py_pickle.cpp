@@ -471,11 +471,25 @@ std::string read_bytes(const fs::path &p) {
 
 constexpr const char *kSceneFile = "scene.glb";
 
+/// Runs f() without the GIL and drops the library's warnings it queued: the internal
+/// save/load of a pickle repeats what the user was told when the scene was loaded.
+template <typename F>
+void quietly_without_gil(F &&f) {
+    try {
+        py::gil_scoped_release release;
+        f();
+    } catch (...) {
+        discard_warnings();
+        throw;
+    }
+    discard_warnings();
+}
+
 py::tuple scene_getstate(const Scene &scene) {
     Scene copy = scene;
     std::vector<std::pair<std::string, std::string>> files;
     std::string state;
-    without_gil([&] {
+    quietly_without_gil([&] {
             TempDir dir;
             GltfExportOptions o;
             o.texture_size = 16;
@@ -506,7 +520,8 @@ std::shared_ptr<Scene> scene_setstate(py::tuple t) {
         files.emplace_back(name, item.second.cast<std::string>());
     }
     std::string state = t[2].cast<std::string>();
-    auto scene = without_gil([&] {
+    std::shared_ptr<Scene> scene;
+    quietly_without_gil([&] {
         TempDir dir;
         for (const auto &[name, bytes] : files) {
             fs::path p = dir.path() / name;
@@ -515,26 +530,11 @@ std::shared_ptr<Scene> scene_setstate(py::tuple t) {
             out.write(bytes.data(), std::streamsize(bytes.size()));
             if (!out) throw Error(p.string() + ": cannot write while unpickling");
         }
-        auto s = std::make_shared<Scene>(load_gltf((dir.path() / kSceneFile).string()));
-        restore_state(s.get(), state);
-        return s;
+        scene = std::make_shared<Scene>(load_gltf((dir.path() / kSceneFile).string()));
+        restore_state(scene.get(), state);
     });
     scene->environment = env_from_state(t[3]);
     return scene;
-}
-
-/// Runs f with the library's warnings dropped afterwards (the internal save/load of a
-/// pickle repeats what the user was told when the scene was loaded).
-template <typename F>
-auto quietly(F &&f) -> decltype(f()) {
-    try {
-        auto r = f();
-        discard_warnings();
-        return r;
-    } catch (...) {
-        discard_warnings();
-        throw;
-    }
 }
 
 }  // namespace
@@ -543,8 +543,8 @@ void declare_pickle(py::module_ &m) {
     auto scene_cls = py::reinterpret_borrow<py::class_<Scene, std::shared_ptr<Scene>>>(
         m.attr("Scene"));
     scene_cls.def(py::pickle(
-        [](const Scene &s) { return quietly([&] { return scene_getstate(s); }); },
-        [](py::tuple t) { return quietly([&] { return scene_setstate(std::move(t)); }); }));
+        [](const Scene &s) { return scene_getstate(s); },
+        [](py::tuple t) { return scene_setstate(std::move(t)); }));
 
     auto env_cls = py::reinterpret_borrow<py::class_<EnvironmentMap, std::shared_ptr<EnvironmentMap>>>(
         m.attr("Environment"));

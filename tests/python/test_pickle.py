@@ -139,3 +139,22 @@ def test_damaged_pickle_is_refused(ms, demo):
         ms.Scene.__new__(ms.Scene).__setstate__((version, {"../x.gltf": b""}, state, env))
     with pytest.raises(ValueError, match="not a microsculpt"):
         ms.Scene.__new__(ms.Scene).__setstate__((99, files, state, env))
+
+
+def test_pickling_repeats_no_load_warning(ms, tmp_path):
+    """The warning of the load (an extension that is not rendered, missing normals) was
+    given once; the pickle's internal save and load do not give it again (on workers)."""
+    import warnings
+
+    import gltf_fixtures
+    p, _, uv, idx = gltf_fixtures.quad_arrays()
+    material = {"name": "m", "extensions": {"KHR_materials_sheen": {}}}
+    path = gltf_fixtures.write_gltf(tmp_path / "warns.gltf", p, None, uv, idx,
+                                    material=material, extensions_used=["KHR_materials_sheen"])
+    with pytest.warns(ms.MicrosculptWarning):
+        scene = ms.Scene.load(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        back = roundtrip(scene)
+    assert np.array_equal(back.meshes[0].normals, scene.meshes[0].normals)
+    assert not back.meshes[0].had_normals
