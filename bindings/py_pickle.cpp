@@ -11,10 +11,10 @@
 //    restored over the loaded scene so that it renders, bakes and sculpts bit-identically:
 //    every mesh's vertex data and field (texture fields are float in memory but 16-bit
 //    PNGs in the file; vertex fields are projected on load; a tool's `loaded` data and
-//    `field_edited`), the instances, ALL lights and cameras (those added in memory, e.g.
-//    --light style, are not in the source document the exporter copies), the materials'
-//    factors (edited in memory) and the scene's path. Texture images are not carried: they
-//    come back from the files unchanged.
+//    `field_edited`; every UDIM tile of a texture field), the instances, ALL lights and
+//    cameras (those added in memory, e.g. --light style, are not in the source document
+//    the exporter copies), the materials' factors (edited in memory) and the scene's path.
+//    Texture images are not carried: they come back from the files unchanged.
 //  - environment: None, or the map's float texels as raw bytes with its rotation (radians,
 //    as stored), intensity and MIS-compensation flag — the map itself, never a path, so no
 //    shared file system is needed.
@@ -42,7 +42,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kPickleVersion = 1;
+constexpr int kPickleVersion = 2;  // 2: UDIM texture-field tiles
 constexpr uint32_t kStateMagic = 0x4b50534d;  // "MSPK"
 
 // ---- a flat binary writer / reader of PODs, strings and vectors ------------------------
@@ -112,6 +112,12 @@ class Reader {
         auto img = std::make_shared<Image>(w, h, c);
         img->data() = std::move(data);
         return img;
+    }
+    /// An element count: at most the bytes left (every element takes at least one).
+    size_t count() {
+        uint64_t n = pod<uint64_t>();
+        check(n);
+        return size_t(n);
     }
     bool done() const { return m_pos == m_in.size(); }
     [[noreturn]] static void fail() {
@@ -206,6 +212,15 @@ void write_mesh(Writer &w, const Mesh &m) {
     w.vec(f.texels);
     write_loaded(w, f.texels, f.loaded);
     w.image(f.source.get());
+    w.pod(uint8_t(f.udim));
+    w.pod(int32_t(f.first_udim));
+    w.pod(uint64_t(f.more_tiles.size()));
+    for (const TextureFieldTile &t : f.more_tiles) {
+        w.pod(int32_t(t.udim));
+        w.vec(t.texels);
+        write_loaded(w, t.texels, t.loaded);
+        w.image(t.source.get());
+    }
     write_ref(w, f.mapping);
     w.pod(int32_t(f.wrap_s));
     w.pod(int32_t(f.wrap_t));
@@ -239,6 +254,15 @@ void read_mesh(Reader &r, Mesh *mp) {
     f.texels = r.vec<Vec3f>();
     f.loaded = read_loaded(r, f.texels);
     f.source = r.image();
+    f.udim = r.pod<uint8_t>() != 0;
+    f.first_udim = r.pod<int32_t>();
+    f.more_tiles.resize(r.count());
+    for (TextureFieldTile &t : f.more_tiles) {
+        t.udim = r.pod<int32_t>();
+        t.texels = r.vec<Vec3f>();
+        t.loaded = read_loaded(r, t.texels);
+        t.source = r.image();
+    }
     f.mapping = read_ref(r);
     f.wrap_s = WrapMode(r.pod<int32_t>());
     f.wrap_t = WrapMode(r.pod<int32_t>());
@@ -398,16 +422,16 @@ void restore_state(Scene *sp, const std::string &bytes) {
     }
     for (const auto &[index, v] : per_mesh)
         if (index >= 0 && size_t(index) < s.materials.size()) v.apply(&s.materials[size_t(index)]);
-    s.instances.resize(size_t(r.pod<uint64_t>()));
+    s.instances.resize(r.count());
     for (Instance &i : s.instances) {
         i.mesh = r.pod<int32_t>();
         i.to_world = r.pod<Mat4f>();
         i.node = r.pod<int32_t>();
         if (i.mesh < 0 || size_t(i.mesh) >= s.meshes.size()) Reader::fail();
     }
-    s.lights.resize(size_t(r.pod<uint64_t>()));
+    s.lights.resize(r.count());
     for (Light &l : s.lights) l = read_light(r);
-    s.cameras.resize(size_t(r.pod<uint64_t>()));
+    s.cameras.resize(r.count());
     for (Camera &c : s.cameras) c = read_camera(r);
     if (!r.done()) Reader::fail();
 }

@@ -158,3 +158,29 @@ def test_pickling_repeats_no_load_warning(ms, tmp_path):
         back = roundtrip(scene)
     assert np.array_equal(back.meshes[0].normals, scene.meshes[0].normals)
     assert not back.meshes[0].had_normals
+
+
+def test_udim_texture_field_travels_with_every_tile(ms, tmp_path):
+    """A grid whose uvs span UDIM tiles 1001 and 1002, sculpted on the 1002 half: both tiles
+    come back (render from its camera and bake --udim equal, tile by tile)."""
+    from gltf_fixtures import write_gltf
+    from test_sculpt import grid_arrays
+    positions, normals, uvs, indices = grid_arrays(8)
+    path = write_gltf(tmp_path / "udim.gltf", positions, normals,
+                      [(2.0 * u, v) for u, v in uvs], indices)
+    scene = ms.Scene.load(path)
+    scene.lights.append(ms.parse_light_spec("point:0,1,3"))
+    doc = {"microsculpt_strokes": 1, "views": [{
+        "name": "front", "camera": "cam", "width": 64, "height": 48,
+        "strokes": [{"tool": "highlight", "light": 0, "radius": 4,
+                     "points": [[40, 18], [50, 30]]}]}]}
+    ms.apply_strokes(scene, doc, field="texture", field_size=32)
+    assert scene.meshes[0].field_edited and scene.meshes[0].field_kind == "texture"
+    back = roundtrip(scene)
+    assert_same_render(ms, scene, back, camera="cam")
+    tiles = ms.bake(scene, 0, size=16, udim=True)
+    assert sorted(tiles) == [1001, 1002]
+    back_tiles = ms.bake(back, 0, size=16, udim=True)
+    assert sorted(back_tiles) == [1001, 1002]
+    for udim, image in tiles.items():
+        assert np.array_equal(back_tiles[udim], image), udim
