@@ -9,7 +9,8 @@ For every ASSET (named by its file stem, <name>) one task: load it (with --env a
 does, then, with --bake SIZE, bake every mesh the strokes edited from that written glTF as
 `microsculpt bake OUT/<name>.gltf --mesh MESH --size SIZE --encoding ENC -o
 OUT/<name>.<mesh>.tangent.png` does (<mesh> is the mesh name with every character outside
-[A-Za-z0-9._-] replaced by '_', e.g. sphere/0 -> sphere_0; '.exr' with --bake-format exr).
+[A-Za-z0-9._-] replaced by '_', e.g. sphere/0 -> sphere_0; '.exr' with --bake-format exr;
+with --udim, `bake --udim`'s OUT/<name>.<mesh>.tangent.<UDIM>.png tiles).
 The files are byte-for-byte those of the CLI.
 A failing asset is reported with its one-line error and does not stop the others. Tasks are
 submitted with retries=1 (an error escaping the task is retried once); a task whose worker
@@ -117,7 +118,7 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
                     entry["not_baked"].append({"mesh": mesh, "reason": "no TEXCOORD_0 (UVs)"})
                     continue
                 image = ms.bake(baked_scene, i, size=job["bake"], encoding=job["encoding"],
-                                threads=job["threads"])
+                                udim=job["udim"], threads=job["threads"])
                 for p in ms.write_tangent_map(path, image):
                     entry["outputs"].append(os.path.relpath(p, out_dir))
                 entry["baked"].append({"mesh": mesh, "path": os.path.basename(path)})
@@ -157,6 +158,8 @@ def _parser():
                    help="also bake every edited mesh to a SIZE x SIZE tangent map")
     p.add_argument("--encoding", default="khr", choices=["khr", "rotation", "object"],
                    help="tangent-map encoding (default khr)")
+    p.add_argument("--udim", action="store_true",
+                   help="bake UDIM tiles OUT/<name>.<mesh>.tangent.<1001+>.png (bake --udim)")
     p.add_argument("--bake-format", default="png", choices=["png", "exr"],
                    help="tangent-map file type (default png: 16-bit; exr: half)")
     p.add_argument("--threads", type=int, default=1,
@@ -250,7 +253,7 @@ def run(argv=None, client=None):
 
     job = {"strokes": strokes, "lights": list(a.light), "field": field,
            "field_size": field_size, "bake": a.bake, "encoding": a.encoding,
-           "bake_format": a.bake_format, "threads": a.threads}
+           "udim": a.udim, "bake_format": a.bake_format, "threads": a.threads}
     own_cluster = None
     if client is None:
         try:
@@ -307,7 +310,7 @@ def run(argv=None, client=None):
         "env_rotate_deg": a.env_rotate,
         "env_intensity": a.env_intensity,
         "lights": list(a.light),
-        "options": {k: job[k] for k in ("field", "field_size", "bake", "encoding",
+        "options": {k: job[k] for k in ("field", "field_size", "bake", "encoding", "udim",
                                         "bake_format", "threads")},
         "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
         "seconds": time.perf_counter() - t0,

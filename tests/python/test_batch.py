@@ -183,3 +183,35 @@ def test_bad_shared_inputs_fail_before_any_task(assets, tmp_path):
                       str(out), str(assets["paths"][0]), str(assets["dir"] / "x" / "a.gltf")])
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "would both write a.gltf" in stderr
+
+
+def test_udim_bake_equals_the_cli(ms, client, exe, tmp_path):
+    """A grid over UDIM tiles 1001-1002 sculpted on tile 1002 with --udim, run in-process
+    (microsculpt.batch.run on this module's cluster): the tiles equal bake --udim's."""
+    from gltf_fixtures import write_gltf
+    from test_sculpt import grid_arrays
+    positions, normals, uvs, indices = grid_arrays(8)
+    asset = write_gltf(tmp_path / "grid.gltf", positions, normals,
+                       [(2.0 * u, v) for u, v in uvs], indices)
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps({"microsculpt_strokes": 1, "views": [{
+        "name": "front", "camera": "cam", "width": 64, "height": 48,
+        "strokes": [{"tool": "highlight", "light": 0, "radius": 4,
+                     "points": [[40, 18], [50, 30]]}]}]}))
+    common = ["--light", "point:0,1,3", "--field", "texture:32"]
+    out, cli = tmp_path / "out", tmp_path / "cli"
+    cli.mkdir()
+    status = ms.batch.run(["--scheduler", "given", "--strokes", str(strokes), *common,
+                           "--bake", "16", "--udim", "-o", str(out), str(asset)], client=client)
+    assert status == 0
+    for args in (["sculpt", asset, "--strokes", strokes, *common, "-o", cli / "grid.gltf"],
+                 ["bake", cli / "grid.gltf", "--mesh", "quad/0", "--size", "16", "--udim",
+                  "-o", cli / "grid.quad_0.tangent.png"]):
+        proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+    files = sorted(p.name for p in cli.iterdir())
+    assert "grid.quad_0.tangent.1002.png" in files and "grid_anisotropy_0.1002.png" in files
+    report = json.loads((out / "report.json").read_text())
+    assert sorted(report["assets"][0]["outputs"]) == files
+    for f in files:
+        assert (out / f).read_bytes() == (cli / f).read_bytes(), f
