@@ -263,7 +263,25 @@ void declare_mesh(py::module_ &m) {
             return std::move(a);
         },
         "the texture field, (H, W, 3) float32 copy of (cos 2θ, sin 2θ, strength) of the KHR "
-        "texture-space stretch direction per texel (row 0 = top), or None for a vertex field");
+        "texture-space stretch direction per texel (row 0 = top), or None for a vertex field "
+        "(a UDIM field's tile 1001 or its lowest tile: see texture_field_tiles)");
+    cls.def_property_readonly(
+        "texture_field_tiles",
+        [](const PyMesh &p) -> py::object {
+            const TextureField &f = p.get().texture_field;
+            if (f.empty()) return py::none();
+            py::dict tiles;
+            for (int k = 0; k < f.tile_count(); ++k) {
+                const std::vector<Vec3f> &t = f.tile_texels(k);
+                py::array_t<float> a(
+                    {py::ssize_t(f.height), py::ssize_t(f.width), py::ssize_t(3)});
+                std::memcpy(a.mutable_data(), t.data(), t.size() * sizeof(Vec3f));
+                tiles[py::int_(f.tile_udim(k))] = std::move(a);
+            }
+            return std::move(tiles);
+        },
+        "every tile of the texture field: {UDIM number: (H, W, 3) float32 copy}, ascending; "
+        "{1001: texture_field} for a single-tile field, None for a vertex field");
     cls.def_property_readonly("field_edited", [](const PyMesh &p) { return p.get().field_edited; },
                               "True once the field was changed: the renderer then uses the "
                               "per-vertex field instead of the material's texture");

@@ -156,3 +156,35 @@ def test_dict_equals_cli_sculpt(ms, cli_commands, run_cli, demo_dir, tmp_path, s
     py_out.parent.mkdir()
     scene.save(py_out)
     assert_same_fields(ms.Scene.load(cli_out), ms.Scene.load(py_out))
+
+
+def test_udim_texture_field_tiles(ms, tmp_path):
+    """A grid whose uvs span tiles 1001 and 1002: a stroke on the right (1002) half changes
+    tile 1002's texels only; every tile is readable from Python."""
+    from gltf_fixtures import write_gltf
+    from test_sculpt import grid_arrays
+    positions, normals, uvs, indices = grid_arrays(8)
+    path = write_gltf(tmp_path / "udim.gltf", positions, normals,
+                      [(2.0 * u, v) for u, v in uvs], indices)
+    scene = ms.Scene.load(path)
+    assert scene.meshes[0].texture_field_tiles is None  # a vertex field until a texture one
+    scene.lights.append(ms.parse_light_spec("point:0,1,3"))
+
+    def doc(*strokes):
+        return {"microsculpt_strokes": 1, "views": [{
+            "name": "front", "camera": "cam", "width": 64, "height": 48,
+            "strokes": list(strokes)}]}
+    # The same field placed in texels, once without an edit (a stamp outside the image).
+    outside = {"tool": "strength", "value": 1, "points": [[-50, -50]]}
+    before = scene.copy()
+    ms.apply_strokes(before, doc(outside), field="texture", field_size=32)
+    ms.apply_strokes(scene, doc(outside, {"tool": "highlight", "light": 0, "radius": 4,
+                                          "points": [[40, 18], [50, 30]]}),
+                     field="texture", field_size=32)
+    tiles, base = scene.meshes[0].texture_field_tiles, before.meshes[0].texture_field_tiles
+    assert list(tiles) == [1001, 1002] and list(base) == [1001, 1002]
+    assert all(t.shape == (32, 32, 3) and t.dtype == np.float32 for t in tiles.values())
+    assert np.array_equal(tiles[1001], base[1001])
+    changed = np.any(tiles[1002] != base[1002], axis=2).sum()
+    assert changed > 10, changed
+    assert np.array_equal(scene.meshes[0].texture_field, tiles[1001])
