@@ -1,6 +1,8 @@
 // core/light_sampler.cpp — the power distribution over all lights (see light_sampler.h).
 #include "core/light_sampler.h"
 
+#include "core/interaction.h"
+
 namespace microsculpt {
 
 Float punctual_light_power(const Light &light, Float scene_radius) {
@@ -12,6 +14,15 @@ Float punctual_light_power(const Light &light, Float scene_radius) {
     case LightType::Directional: return kPi * scene_radius * scene_radius * lum;
     }
     return 0;
+}
+
+Float scene_radius(const std::vector<InstanceGeometry> &geometry) {
+    Bounds3f b;
+    for (const InstanceGeometry &g : geometry)
+        for (const Vec3f &p : g.positions) b.expand(p);
+    if (b.empty()) return 1.f;
+    Float r = 0.5f * glm::length(b.diagonal());
+    return r > 0 && std::isfinite(r) ? r : 1.f;
 }
 
 LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float scene_radius,

@@ -69,4 +69,8 @@ class LightSampler {
 /// Luminance flux of a punctual light (see above).
 Float punctual_light_power(const Light &light, Float scene_radius);
 
+struct InstanceGeometry;
+/// r above: radius of the bounding sphere of the world geometry (1 for an empty scene).
+Float scene_radius(const std::vector<InstanceGeometry> &geometry);
+
 }  // namespace microsculpt

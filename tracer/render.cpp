@@ -77,17 +77,6 @@ void check_options(const RenderOptions &o, CropWindow *crop) {
                     std::to_string(o.height) + " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
 }
 
-/// Radius of the bounding sphere of the world geometry (1 for an empty scene), which
-/// scales the power of distant lights.
-Float scene_radius(const std::vector<InstanceGeometry> &geometry) {
-    Bounds3f b;
-    for (const InstanceGeometry &g : geometry)
-        for (const Vec3f &p : g.positions) b.expand(p);
-    if (b.empty()) return 1.f;
-    Float r = 0.5f * glm::length(b.diagonal());
-    return r > 0 && std::isfinite(r) ? r : 1.f;
-}
-
 }  // namespace
 
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts) {

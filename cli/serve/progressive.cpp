@@ -20,17 +20,6 @@ namespace microsculpt::serve {
 
 namespace {
 
-/// Bounding-sphere radius of the world geometry (1 when empty): the distant lights'
-/// power scale, as tracer/render.cpp computes it.
-Float scene_radius(const std::vector<InstanceGeometry> &geometry) {
-    Bounds3f b;
-    for (const InstanceGeometry &g : geometry)
-        for (const Vec3f &p : g.positions) b.expand(p);
-    if (b.empty()) return 1.f;
-    Float r = 0.5f * glm::length(b.diagonal());
-    return r > 0 && std::isfinite(r) ? r : 1.f;
-}
-
 double ms_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t)
         .count();

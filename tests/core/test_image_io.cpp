@@ -745,6 +745,24 @@ TEST(ImageIo, StudioHdri) {
     EXPECT_NEAR(max_lum, 3352.f, 5.f);
 }
 
+/// Each (path, needle): read_image fails with "<path>: ..." containing needle and prints
+/// nothing on stderr.
+void expect_read_errors(const std::vector<std::pair<std::string, std::string>> &cases) {
+    for (const auto &c : cases) {
+        testing::internal::CaptureStderr();
+        std::string msg;
+        try {
+            read_image(c.first);
+        } catch (const Error &e) {
+            msg = e.what();
+        }
+        std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_EQ(err, "") << c.first;
+        EXPECT_EQ(msg.rfind(c.first + ": ", 0), 0u) << msg;
+        EXPECT_NE(msg.find(c.second), std::string::npos) << msg;
+    }
+}
+
 // Truncated and corrupted PNGs fail with one message of ours: libpng printed its own
 // "libpng error: ..." line on stderr and OIIO's error path leaked (issue 10).
 TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
@@ -774,19 +792,7 @@ TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
         {write("ascii.png", ascii), "corrupt PNG signature"},
         {write("sig5.png", std::vector<char>(bytes.begin(), bytes.begin() + 5)),
          "corrupt PNG signature"}};
-    for (const auto &c : cases) {
-        testing::internal::CaptureStderr();
-        std::string msg;
-        try {
-            read_image(c.first);
-        } catch (const Error &e) {
-            msg = e.what();
-        }
-        std::string err = testing::internal::GetCapturedStderr();
-        EXPECT_EQ(err, "") << c.first;
-        EXPECT_EQ(msg.rfind(c.first + ": ", 0), 0u) << msg;
-        EXPECT_NE(msg.find(c.second), std::string::npos) << msg;
-    }
+    expect_read_errors(cases);
     EXPECT_EQ(read_image(full).width(), 32);
 }
 
@@ -815,19 +821,7 @@ TEST(ImageIo, TruncatedJpegsAreErrors) {
          "truncated JPEG"},
         {write("soi_eoi.jpg", std::vector<char>{char(0xFF), char(0xD8), char(0xFF), char(0xD9)}),
          "corrupt JPEG (it ends before its image data)"}};
-    for (const auto &c : cases) {
-        testing::internal::CaptureStderr();
-        std::string msg;
-        try {
-            read_image(c.first);
-        } catch (const Error &e) {
-            msg = e.what();
-        }
-        std::string err = testing::internal::GetCapturedStderr();
-        EXPECT_EQ(err, "") << c.first;
-        EXPECT_EQ(msg.rfind(c.first + ": ", 0), 0u) << msg;
-        EXPECT_NE(msg.find(c.second), std::string::npos) << msg;
-    }
+    expect_read_errors(cases);
     std::vector<char> trailing = bytes;
     trailing.insert(trailing.end(), {'e', 'x', 't', 'r', 'a'});
     const Image back = read_image(write("trailing.jpg", trailing));
