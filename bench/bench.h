@@ -26,6 +26,7 @@ struct RenderBenchOptions {
     int sphere_rings = 500;  ///< 4·rings² triangles: 500 ≈ 1M
     std::string env_path;    ///< environment of the big sphere ("" = the shared studio map)
     bool scaling = true;     ///< also print the scaling section
+    std::string scene = "both";  ///< "demo", "sphere" or "both" (profiling one scene)
 };
 int run_render_bench(const RenderBenchOptions &o);
 

@@ -211,7 +211,8 @@ int run_render_bench(const RenderBenchOptions &a) {
     demo.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
     Bounds3f b = demo.bounds();
     Camera demo_cam = demo.cameras.empty() ? frame_bounds(b.min, b.max) : demo.cameras.front();
-    bench_scene("demo scene", demo, demo_cam, a);
+    if (a.scene != "sphere") bench_scene("demo scene", demo, demo_cam, a);
+    if (a.scene == "demo") return 0;
 
     Scene big = make_anisotropic_sphere_scene(a.sphere_rings);
     std::string env = a.env_path.empty() ? shared_studio_map() : a.env_path;
@@ -222,7 +223,7 @@ int run_render_bench(const RenderBenchOptions &a) {
     std::snprintf(label, sizeof label, "UV sphere %zu triangles under %s",
                   big.meshes[0].triangle_count(), env.c_str());
     bench_scene(label, big, cam, a);
-    if (a.scaling) bench_scaling(big, big.environment, cam, a);
+    if (a.scaling && a.scene == "both") bench_scaling(big, big.environment, cam, a);
     return 0;
 }
 

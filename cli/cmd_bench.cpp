@@ -54,6 +54,9 @@ void register_bench(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--sphere-rings", a->render.sphere_rings,
                     "render: rings of the big sphere (4·rings² triangles; default 500 ≈ 1M)");
     sub->add_flag("--no-scaling", a->no_scaling, "render: skip the scaling figures");
+    sub->add_option("--scene", a->render.scene,
+                    "render: demo, sphere or both (default both; scaling needs both)")
+        ->check(CLI::IsMember({"demo", "sphere", "both"}));
     // bake
     sub->add_option("--bake-size", a->bake.size, "bake: texture side (default 4096)");
     sub->add_option("--supersample", a->bake.supersample, "bake: k (default 2)");

@@ -18,7 +18,7 @@ namespace {
 /// Tag mixed into the per-dimension seed to derive the index-shuffle seed.
 constexpr uint64_t kIndexShuffleTag = 0x696e646578ULL;  // "index"
 
-uint32_t reverse_bits(uint32_t v) {
+inline uint32_t reverse_bits(uint32_t v) {
     v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
     v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
     v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
@@ -45,25 +45,37 @@ constexpr std::array<uint32_t, 32> kSobolDimension1 = make_sobol_dimension1();
 
 /// The same matrix applied a byte at a time: entry [k][b] is the XOR of the columns
 /// selected by the bits of byte value b at byte position k (4 lookups per point instead
-/// of one XOR per index bit).
+/// of one XOR per index bit). With `reversed`, the columns are bit-reversed, so the tables
+/// give reverse_bits(sobol_u32(a, 1)) directly: the form the Owen scramble starts from.
 using SobolByteTables = std::array<std::array<uint32_t, 256>, 4>;
-constexpr SobolByteTables make_sobol_byte_tables() {
+constexpr uint32_t reverse_bits_constexpr(uint32_t v) {
+    uint32_t r = 0;
+    for (int i = 0; i < 32; ++i)
+        if (v & (1u << i)) r |= 1u << (31 - i);
+    return r;
+}
+constexpr SobolByteTables make_sobol_byte_tables(bool reversed) {
     SobolByteTables t{};
     for (int k = 0; k < 4; ++k)
         for (uint32_t b = 0; b < 256; ++b) {
             uint32_t v = 0;
             for (int j = 0; j < 8; ++j)
                 if (b & (1u << j)) v ^= kSobolDimension1[8 * k + j];
-            t[k][b] = v;
+            t[k][b] = reversed ? reverse_bits_constexpr(v) : v;
         }
     return t;
 }
-constexpr SobolByteTables kSobolDimension1Bytes = make_sobol_byte_tables();
+constexpr SobolByteTables kSobolDimension1Bytes = make_sobol_byte_tables(false);
+constexpr SobolByteTables kSobolDimension1BytesReversed = make_sobol_byte_tables(true);
+
+inline uint32_t apply_byte_tables(const SobolByteTables &t, uint32_t a) {
+    return t[0][a & 0xffu] ^ t[1][(a >> 8) & 0xffu] ^ t[2][(a >> 16) & 0xffu] ^ t[3][a >> 24];
+}
 
 /// Burley's hash-based Laine–Karras permutation on bit-reversed values: each step
 /// (adding a seed, x ^= x·even) changes a bit only as a function of the bits below it,
 /// so reversing the bits around it gives a nested uniform (Owen) scramble.
-uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
+inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     x += seed;
     x ^= x * 0x6c50b47cu;
     x ^= x * 0xb82f1e52u;
@@ -72,7 +84,7 @@ uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     return x;
 }
 
-uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
+inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
     return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
 
@@ -84,8 +96,7 @@ Float u32_to_unit_float(uint32_t v) { return Float(v >> 8) * 0x1p-24f; }
 
 uint32_t sobol_u32(uint32_t a, int dimension) {
     if (dimension == 0) return reverse_bits(a);
-    return kSobolDimension1Bytes[0][a & 0xffu] ^ kSobolDimension1Bytes[1][(a >> 8) & 0xffu] ^
-           kSobolDimension1Bytes[2][(a >> 16) & 0xffu] ^ kSobolDimension1Bytes[3][a >> 24];
+    return apply_byte_tables(kSobolDimension1Bytes, a);
 }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) {
@@ -101,14 +112,24 @@ void Sampler::start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim) {
     m_index = index;
     m_dim = dim;
     m_pixel_hash = hash(uint32_t(pixel.x), uint32_t(pixel.y), m_seed);
+    m_index_reversed = reverse_bits(index);
 }
 
 namespace {
 
 /// The value(s) of one 1D (n = 1) or 2D (n = 2) request at dimension `dim`;
-/// `pixel_hash` = hash(pixel.x, pixel.y, sampler seed).
-void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index, uint32_t dim, int n,
-                   Float *out) {
+/// `pixel_hash` = hash(pixel.x, pixel.y, sampler seed), `index_reversed` =
+/// reverse_bits(index).
+/// Sobol: x_d = owen_scramble(sobol_u32(shuffled, d), seed_d) with shuffled =
+/// nested_uniform_scramble_index(index, seed_2). Each scramble is reverse ∘ LK ∘ reverse,
+/// and Sobol' dimension 0 is itself a bit reversal, so the adjacent reversals cancel:
+///   shuffled = reverse(LK(reverse(index), seed_2)),
+///   x_0 = reverse(LK(shuffled, seed_0)),
+///   x_1 = reverse(LK(reverse(sobol_u32(shuffled, 1)), seed_1)) (reversed tables),
+/// the same bits as composing the exported building blocks (tested), with three bit
+/// reversals per 2D request instead of seven.
+inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
+                          uint32_t index_reversed, uint32_t dim, int n, Float *out) {
     if (kind == SamplerKind::Independent) {
         PCG32 rng;
         rng.seed(hash_combine(pixel_hash, index), dim);
@@ -116,26 +137,28 @@ void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index, uint32
         return;
     }
     // One 64-bit hash per request; its halves and a remix seed the three scrambles.
-    uint64_t seed = hash_combine(pixel_hash, dim);
-    uint64_t seed2 = mix_bits(seed ^ kIndexShuffleTag);
-    uint32_t shuffled = nested_uniform_scramble_index(index, uint32_t(seed2));
-    const uint32_t dim_seed[2] = {uint32_t(seed), uint32_t(seed >> 32)};
-    for (int d = 0; d < n; ++d)
-        out[d] = u32_to_unit_float(owen_scramble(sobol_u32(shuffled, d), dim_seed[d]));
+    const uint64_t seed = hash_combine(pixel_hash, dim);
+    const uint64_t seed2 = mix_bits(seed ^ kIndexShuffleTag);
+    const uint32_t shuffled =
+        reverse_bits(laine_karras_permutation(index_reversed, uint32_t(seed2)));
+    out[0] = u32_to_unit_float(reverse_bits(laine_karras_permutation(shuffled, uint32_t(seed))));
+    if (n == 2)
+        out[1] = u32_to_unit_float(reverse_bits(laine_karras_permutation(
+            apply_byte_tables(kSobolDimension1BytesReversed, shuffled), uint32_t(seed >> 32))));
 }
 
 }  // namespace
 
 Float Sampler::get_1d() {
     Float v;
-    stream_values(m_kind, m_pixel_hash, m_index, m_dim, 1, &v);
+    stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, m_dim, 1, &v);
     m_dim += 1;
     return v;
 }
 
 Vec2f Sampler::get_2d() {
     Float v[2];
-    stream_values(m_kind, m_pixel_hash, m_index, m_dim, 2, v);
+    stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, m_dim, 2, v);
     m_dim += 2;
     return Vec2f(v[0], v[1]);
 }
@@ -144,7 +167,7 @@ Vec2f Sampler::get_pixel_2d() {
     // Dimensions 0–1 whatever the current position; the integrator calls this first, right
     // after start_pixel_sample(p, i, 0), so the stream then continues at dimension 2.
     Float v[2];
-    stream_values(m_kind, m_pixel_hash, m_index, 0, 2, v);
+    stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, 0, 2, v);
     m_dim = std::max(m_dim, 2u);
     return Vec2f(v[0], v[1]);
 }

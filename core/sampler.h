@@ -45,6 +45,7 @@ class Sampler {
     uint32_t m_index = 0;
     uint32_t m_dim = 0;
     uint64_t m_pixel_hash = 0;  ///< hash(pixel, seed), set by start_pixel_sample
+    uint32_t m_index_reversed = 0;  ///< reverse of m_index's bits (every request starts there)
 };
 
 // Building blocks, exposed for tests.

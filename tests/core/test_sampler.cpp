@@ -150,6 +150,42 @@ TEST(Sampler, ScrambledPixelStreamsAreNets) {
     }
 }
 
+// The stream computes its values with the bit reversals of the scrambles and of Sobol'
+// dimension 0 cancelled against each other; the exported building blocks compose them
+// one by one. Both must give the same bits for every request (seed derivation as
+// documented in core/sampler.cpp: one hash_combine(hash(px, py, seed), dim) per request,
+// its low/high halves for the two coordinates and a remix for the index shuffle).
+TEST(Sampler, StreamEqualsComposedBuildingBlocks) {
+    const uint64_t kIndexShuffleTag = 0x696e646578ULL;
+    size_t checked = 0;
+    for (uint32_t seed : {0u, 7u})
+        for (int py = 0; py < 5; ++py)
+            for (int px = 0; px < 5; ++px)
+                for (uint32_t index : {0u, 1u, 2u, 3u, 63u, 1000u, 65535u, 4000000u}) {
+                    Sampler s(SamplerKind::Sobol, seed);
+                    s.start_pixel_sample(Vec2i(px, py), index, 0);
+                    const uint64_t pixel_hash = hash(uint32_t(px), uint32_t(py), seed);
+                    Vec2f p = s.get_pixel_2d();
+                    Float one = s.get_1d();
+                    Vec2f two = s.get_2d();
+                    auto expect = [&](uint32_t dim, int d) {
+                        const uint64_t h = hash_combine(pixel_hash, dim);
+                        const uint32_t shuffled = nested_uniform_scramble_index(
+                            index, uint32_t(mix_bits(h ^ kIndexShuffleTag)));
+                        const uint32_t v = owen_scramble(sobol_u32(shuffled, d),
+                                                         d == 0 ? uint32_t(h) : uint32_t(h >> 32));
+                        return Float(v >> 8) * 0x1p-24f;
+                    };
+                    ASSERT_EQ(p.x, expect(0, 0));
+                    ASSERT_EQ(p.y, expect(0, 1));
+                    ASSERT_EQ(one, expect(2, 0));
+                    ASSERT_EQ(two.x, expect(3, 0));
+                    ASSERT_EQ(two.y, expect(3, 1));
+                    checked += 5;
+                }
+    EXPECT_EQ(checked, size_t(2 * 25 * 8 * 5));
+}
+
 TEST(Sampler, ValuesInUnitInterval) {
     for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
         Sampler s(kind, 3);
