@@ -18,17 +18,17 @@ namespace {
 
 constexpr Float kDielectricF0 = 0.04f;  // glTF: ior 1.5
 
-/// The GGX specular term without Fresnel, D(wm) G2(wo, wi) / (4 cosθo cosθi). The
-/// height-correlated G2 divided by the cosines is rewritten as
+/// The GGX specular term without Fresnel, D(wm) G2(wo, wi) / (4 cosθo cosθi), for
+/// dm = D(wm). The height-correlated G2 divided by the cosines is rewritten as
 ///   1 / (2 (cosθi · s(wo) + cosθo · s(wi))),   s(w) = sqrt(z² + αx² x² + αy² y²),
 /// which is exact and stays finite at grazing angles.
-Float ggx_specular(const GGX &ggx, const Vec3f &wo, const Vec3f &wi, const Vec3f &wm) {
+Float ggx_specular(const GGX &ggx, const Vec3f &wo, const Vec3f &wi, Float dm) {
     Float ax = ggx.alpha_x(), ay = ggx.alpha_y();
     Float so = std::sqrt(sqr(wo.z) + sqr(ax * wo.x) + sqr(ay * wo.y));
     Float si = std::sqrt(sqr(wi.z) + sqr(ax * wi.x) + sqr(ay * wi.y));
     Float denom = 2.f * (wi.z * so + wo.z * si);
     if (!(denom > 0)) return 0.f;
-    Float value = ggx.d(wm) / denom;
+    Float value = dm / denom;
     return is_finite(value) ? value : 0.f;
 }
 
@@ -60,16 +60,36 @@ struct Lobes {
     Color3f specular{0.f}, diffuse{0.f};
 };
 
+/// The one-sample mixture pdf of wi (solid angle) for the half vector h of (wo, wi) and
+/// dm = D(h.wm), with p_spec the probability of sampling the specular lobe at wo; wo and
+/// wi in the upper hemisphere.
+Float mixture_pdf(const GGX &ggx, Float p_spec, const Vec3f &wo, const Vec3f &wi,
+                  const std::optional<HalfVector> &h, Float dm) {
+    Float pdf_spec = 0;
+    // Jacobian of the reflection wm → wi: dωm/dωi = 1 / (4 wo·wm).
+    if (p_spec > 0 && h && h->cos_half > 0)
+        pdf_spec = ggx.d_visible(wo, h->wm, dm) / (4.f * h->cos_half);
+    Float pdf_diffuse = p_spec < 1 ? wi.z * kInvPi : 0.f;
+    Float value = p_spec * pdf_spec + (1.f - p_spec) * pdf_diffuse;
+    return is_finite(value) ? value : 0.f;
+}
+
+/// f's two parts and, when pdf is given, the mixture pdf of wi for p_spec (see
+/// mixture_pdf); the half vector and D(wm) are computed once for both.
 Lobes eval_lobes(const Color3f &base_color, Float metallic, Float specular_weight,
-                 const GGX &ggx, const Vec3f &wo, const Vec3f &wi) {
+                 const GGX &ggx, const Vec3f &wo, const Vec3f &wi, Float p_spec = 0,
+                 Float *pdf = nullptr) {
     Lobes l;
+    if (pdf) *pdf = 0.f;
     if (!upper(wo) || !upper(wi)) return l;
     // wo + wi = 0 happens only for opposite directions on the horizon, a set of measure
     // zero where the half vector is undefined: return 0 there, like pbrt.
-    std::optional<HalfVector> h = half_vector(wo, wi);
+    const std::optional<HalfVector> h = half_vector(wo, wi);
+    const Float dm = h ? ggx.d(h->wm) : 0.f;
+    if (pdf) *pdf = mixture_pdf(ggx, p_spec, wo, wi, h, dm);
     if (!h) return l;
     Float c = h->cos_half;
-    Float spec = ggx_specular(ggx, wo, wi, h->wm);
+    Float spec = ggx_specular(ggx, wo, wi, dm);
     Float f_dielectric = specular_weight * fresnel_schlick(kDielectricF0, c);
     // mix(dielectric, metal, metallic) with dielectric = F_d spec + (1 − F_d) base/π and
     // metal = F_schlick(base) spec.
@@ -124,18 +144,16 @@ Float GltfBxDF::spec_probability(const Vec3f &wo) const {
 
 Float GltfBxDF::pdf(const Vec3f &wo, const Vec3f &wi) const {
     if (!upper(wo) || !upper(wi)) return 0.f;
-    Float p = spec_probability(wo);
-    Float pdf_spec = 0;
-    if (p > 0) {
-        if (std::optional<HalfVector> h = half_vector(wo, wi)) {
-            // Jacobian of the reflection wm → wi: dωm/dωi = 1 / (4 wo·wm).
-            if (h->cos_half > 0)
-                pdf_spec = m_ggx.d_visible(wo, h->wm) / (4.f * h->cos_half);
-        }
-    }
-    Float pdf_diffuse = p < 1 ? wi.z * kInvPi : 0.f;
-    Float value = p * pdf_spec + (1.f - p) * pdf_diffuse;
-    return is_finite(value) ? value : 0.f;
+    const std::optional<HalfVector> h = half_vector(wo, wi);
+    return mixture_pdf(m_ggx, spec_probability(wo), wo, wi, h, h ? m_ggx.d(h->wm) : 0.f);
+}
+
+Color3f GltfBxDF::eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular,
+                           Float *pdf) const {
+    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, wi,
+                         spec_probability(wo), pdf);
+    *f_specular = l.specular;
+    return finite_or_black(l.specular + l.diffuse);
 }
 
 std::optional<BSDFSample> GltfBxDF::sample(const Vec3f &wo, Float u_lobe, Vec2f u) const {
@@ -152,9 +170,9 @@ std::optional<BSDFSample> GltfBxDF::sample(const Vec3f &wo, Float u_lobe, Vec2f 
     }
     if (!upper(s.wi)) return std::nullopt;
     s.wi = glm::normalize(s.wi);
-    s.pdf = pdf(wo, s.wi);
+    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, s.wi, p,
+                         &s.pdf);
     if (!(s.pdf > 0) || !is_finite(s.pdf)) return std::nullopt;
-    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, s.wi);
     s.f = finite_or_black(l.specular + l.diffuse);
     s.f_specular = l.specular;
     return s;
@@ -197,6 +215,15 @@ std::optional<BSDFSample> BSDF::sample(const Vec3f &wo, Float u_lobe, Vec2f u) c
     if (!is_finite(s->wi) || !is_finite(s->f) || !is_finite(s->f_specular))
         return std::nullopt;
     return s;
+}
+
+Color3f BSDF::eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular,
+                       Float *pdf) const {
+    Vec3f lo = m_frame.to_local(wo), li = m_frame.to_local(wi);
+    *f_specular = Color3f(0.f);
+    *pdf = 0.f;
+    if (!upper(lo) || !upper(li)) return Color3f(0.f);
+    return m_bxdf.eval_pdf(lo, li, f_specular, pdf);
 }
 
 Float BSDF::pdf(const Vec3f &wo, const Vec3f &wi) const {

@@ -6,6 +6,8 @@
 //   sample(...)    returns wi with f(wo, wi) and pdf(wi) (solid angle); the caller
 //                  multiplies by |cos θi| / pdf.
 //   pdf(wo, wi)    the density of sample() in solid angle.
+//   eval_pdf(...)  eval() and pdf() of one pair at once (what next-event estimation
+//                  with MIS needs), the same bits as the two calls.
 // The BxDF (GltfBxDF) works in the local shading frame only (z = n, x = groove u). The
 // BSDF wrapper owns the Frame, converts world ↔ local and does every degeneracy check
 // (wo or wi on or below the shading horizon → f = 0, pdf = 0, no sample), so the
@@ -56,6 +58,9 @@ class GltfBxDF {
     /// u_lobe chooses the lobe, u the direction.
     std::optional<BSDFSample> sample(const Vec3f &wo, Float u_lobe, Vec2f u) const;
     Float pdf(const Vec3f &wo, const Vec3f &wi) const;
+    /// eval(wo, wi, f_specular) and pdf(wo, wi) (in *pdf) with one half vector and one
+    /// D(wm): the same values as the separate calls, bit for bit.
+    Color3f eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular, Float *pdf) const;
 
     /// Probability with which sample() picks the specular lobe (depends on wo).
     Float spec_probability(const Vec3f &wo) const;
@@ -83,6 +88,8 @@ class BSDF {
     Color3f eval(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular) const;
     std::optional<BSDFSample> sample(const Vec3f &wo, Float u_lobe, Vec2f u) const;
     Float pdf(const Vec3f &wo, const Vec3f &wi) const;
+    /// eval(wo, wi, f_specular) and pdf(wo, wi) from one local-frame conversion.
+    Color3f eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular, Float *pdf) const;
 
   private:
     Frame m_frame;

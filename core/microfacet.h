@@ -37,6 +37,9 @@ class GGX {
         return 1.f / (1.f + lambda(wo) + lambda(wi));
     }
     Float d_visible(const Vec3f &w, const Vec3f &wm) const;
+    /// d_visible(w, wm) when dm = d(wm) is already known (a BSDF evaluating f and pdf
+    /// together computes D once).
+    Float d_visible(const Vec3f &w, const Vec3f &wm, Float dm) const;
     Vec3f sample_visible(const Vec3f &w, Vec2f u) const;
     Float pdf(const Vec3f &w, const Vec3f &wm) const { return d_visible(w, wm); }
 

@@ -186,12 +186,23 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 const Float u_spare = sampler.get_1d();
 
                 // Adds a shadow ray for light arriving along wi with incident radiance-like
-                // Li and strategy weight w / pdf folded into `scale`.
-                auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float scale,
-                                     Float dist) {
+                // Li over its sampling density light_pdf (selection pmf included),
+                // MIS-weighted against BSDF sampling; a delta light has light_pdf 0 and
+                // weight delta_scale (1 / its selection pmf) instead.
+                auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float dist,
+                                     Float light_pdf, Float delta_scale) {
                     if (glm::dot(wi, si.ng) <= 0) return;
                     Color3f f_spec;
-                    Color3f f = bsdf.eval(wo, wi, &f_spec);
+                    Float bsdf_pdf;
+                    Color3f f = bsdf.eval_pdf(wo, wi, &f_spec, &bsdf_pdf);
+                    Float scale = delta_scale;
+                    if (light_pdf > 0) {
+                        const Float w = opts.env_strategy == EnvStrategy::Mis
+                                            ? power_heuristic(1, light_pdf, 1, bsdf_pdf)
+                                            : 1.f;
+                        if (!(w > 0)) return;
+                        scale = w / light_pdf;
+                    }
                     if (is_black(f)) return;
                     Float cos_i = std::abs(glm::dot(wi, si.ns));
                     ShadowRay sr;
@@ -212,24 +223,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
                 Vec2f u_point;
                 if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
-                    auto mis = [&](Float light_pdf, const Vec3f &wi) {
-                        return opts.env_strategy == EnvStrategy::Mis
-                                   ? power_heuristic(1, light_pdf, 1, bsdf.pdf(wo, wi))
-                                   : 1.f;
-                    };
                     if (sl->kind == LightKind::Punctual) {
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
-                            add_light(ls->wi, ls->Li, 1.f / sl->pmf, ls->dist);
+                            add_light(ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf);
                     } else if (sl->kind == LightKind::Environment) {
-                        if (auto es = env->sample(u_point)) {
-                            const Float pdf = sl->pmf * es->pdf;
-                            const Float w = mis(pdf, es->wi);
-                            if (w > 0) add_light(es->wi, es->L, w / pdf, kInfinity);
-                        }
+                        if (auto es = env->sample(u_point))
+                            add_light(es->wi, es->L, kInfinity, sl->pmf * es->pdf, 0.f);
                     } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
-                        const Float pdf = sl->pmf * as->pdf;
-                        const Float w = mis(pdf, as->wi);
-                        if (w > 0) add_light(as->wi, as->Le, w / pdf, as->dist);
+                        add_light(as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f);
                     }
                 }
 

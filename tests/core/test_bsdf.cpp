@@ -194,6 +194,36 @@ TEST(Bsdf, SampleAgreesWithEvalAndPdf) {
     EXPECT_GT(world_checked, 15000);
 }
 
+// eval_pdf (one half vector, one D) is what next-event estimation calls; it must give the
+// bits of the separate eval() and pdf() calls, in the local frame and through the
+// world-space wrapper, including pairs below the horizon (all zero).
+TEST(Bsdf, EvalPdfEqualsSeparateCalls) {
+    PCG32 rng(29);
+    int nonzero = 0;
+    for (int i = 0; i < 20000; ++i) {
+        GltfBxDF bxdf(Color3f(rng.next_float(), rng.next_float(), rng.next_float()),
+                      rng.next_float(), rng.next_float(), rng.next_float());
+        Vec3f wo = sample_uniform_hemisphere(rng.next_2d());
+        Vec3f wi = sample_uniform_sphere(rng.next_2d());
+        Color3f f_spec, f_spec_ref;
+        Float pdf;
+        Color3f f = bxdf.eval_pdf(wo, wi, &f_spec, &pdf);
+        Color3f f_ref = bxdf.eval(wo, wi, &f_spec_ref);
+        ASSERT_EQ(f, f_ref) << i;
+        ASSERT_EQ(f_spec, f_spec_ref) << i;
+        ASSERT_EQ(pdf, bxdf.pdf(wo, wi)) << i;
+        BSDF bsdf(random_frame(rng), bxdf);
+        Vec3f wo_w = bsdf.frame().to_world(wo), wi_w = bsdf.frame().to_world(wi);
+        f = bsdf.eval_pdf(wo_w, wi_w, &f_spec, &pdf);
+        f_ref = bsdf.eval(wo_w, wi_w, &f_spec_ref);
+        ASSERT_EQ(f, f_ref) << i;
+        ASSERT_EQ(f_spec, f_spec_ref) << i;
+        ASSERT_EQ(pdf, bsdf.pdf(wo_w, wi_w)) << i;
+        if (pdf > 0 && !is_black(f)) ++nonzero;
+    }
+    EXPECT_GT(nonzero, 8000);  // about half the pairs have wi above the horizon
+}
+
 TEST(Bsdf, Reciprocity) {
     // Metal: F(wo·wm) with wo·wm = wi·wm; dielectric: the Lambert weight 1 − F(wo·wm) has
     // the same symmetry, so glTF's fresnel_mix is reciprocal too.
