@@ -24,6 +24,45 @@ constexpr Float kSideWeight = 0.125f, kCentreWeight = 0.75f;
 /// overflow the filter and the sampling distribution).
 constexpr Float kMaxRadiance = 1e20f;
 
+/// atan2(y, x) within 2e-7 rad of std::atan2 (same quadrant and sign conventions):
+/// x·P(x²) fitted (least squares on Chebyshev nodes, this project's fit) to atan on
+/// [0, 1], with the octant reduction atan(t) = π/2 − atan(1/t). About four times faster
+/// than the library call that every escaped ray and every environment sample made.
+inline Float fast_atan2(Float y, Float x) {
+    const Float ax = std::abs(x), ay = std::abs(y);
+    const Float hi = std::max(ax, ay), lo = std::min(ax, ay);
+    if (!(hi > 0) || !std::isfinite(hi)) return std::atan2(y, x);  // zeros, Inf, NaN
+    const Float t = lo / hi, t2 = t * t;
+    Float p = -0.004073309246450663f;
+    p = p * t2 + 0.021946610882878304f;
+    p = p * t2 - 0.056063175201416016f;
+    p = p * t2 + 0.09656256437301636f;
+    p = p * t2 - 0.13915802538394928f;
+    p = p * t2 + 0.19948509335517883f;
+    p = p * t2 - 0.3333010673522949f;
+    p = p * t2 + 0.999999463558197f;
+    Float r = t * p;
+    if (ay > ax) r = kPiOver2 - r;
+    if (std::signbit(x)) r = kPi - r;
+    return std::copysign(r, y);
+}
+
+/// acos(x) for x clamped to [−1, 1], within 3e-7 rad of std::acos: sqrt(1 − |x|)·Q(|x|)
+/// fitted (as above) on [0, 1], acos(−x) = π − acos(x).
+inline Float fast_acos(Float x) {
+    const Float a = std::min(std::abs(x), Float(1));
+    Float q = -0.0014118539402261376f;
+    q = q * a + 0.007149144541472197f;
+    q = q * a - 0.01768672466278076f;
+    q = q * a + 0.03125903755426407f;
+    q = q * a - 0.05028845742344856f;
+    q = q * a + 0.08899561315774918f;
+    q = q * a - 0.21459968388080597f;
+    q = q * a + 1.5707963705062866f;
+    const Float r = std::sqrt(1.f - a) * q;
+    return x < 0 ? kPi - r : r;
+}
+
 std::string texel_message(const std::string &name, int x, int y, const char *what) {
     std::ostringstream s;
     s << name << ": texel (" << x << ", " << y << ") " << what;
@@ -146,10 +185,10 @@ EnvironmentMap EnvironmentMap::load(const std::string &path, Float rotation,
 Vec2f EnvironmentMap::direction_to_uv(const Vec3f &d) const {
     // Undo the rotation: R(−rotation)·d.
     Vec3f l(m_cos_rot * d.x - m_sin_rot * d.z, d.y, m_sin_rot * d.x + m_cos_rot * d.z);
-    Float u = std::atan2(l.x, -l.z) * kInv2Pi;
+    Float u = fast_atan2(l.x, -l.z) * kInv2Pi;
     u -= std::floor(u);
     if (!(u < 1)) u = 0;
-    Float v = safe_acos(l.y) * kInvPi;
+    Float v = fast_acos(l.y) * kInvPi;
     return Vec2f(u, std::clamp(v, Float(0), Float(1)));
 }
 

@@ -193,6 +193,39 @@ TEST(Envmap, MappingConventions) {
     EXPECT_LT(near_seam.x, 1.f);
 }
 
+// direction_to_uv uses polynomial atan2/acos; against the double-precision library
+// functions over the whole sphere (incl. the seam, the poles and the octant borders) u
+// and v stay within 1e-6 (a thousandth of a texel of a 1k map).
+TEST(Envmap, DirectionToUvMatchesDoublePrecision) {
+    EnvironmentMap env(Image(8, 4, 3, 1.f));
+    PCG32 rng(5);
+    double worst_u = 0, worst_v = 0;
+    auto check = [&](Vec3f d) {
+        d = glm::normalize(d);
+        double u = std::atan2(double(d.x), -double(d.z)) / (2 * M_PI);
+        u -= std::floor(u);
+        double v = std::acos(std::clamp(double(d.y), -1.0, 1.0)) / M_PI;
+        Vec2f got = env.direction_to_uv(d);
+        double du = std::abs(got.x - u);
+        du = std::min(du, 1 - du);  // across the seam 0 and 1 are the same column
+        if (std::hypot(d.x, d.z) > 1e-6) worst_u = std::max(worst_u, du);
+        worst_v = std::max(worst_v, std::abs(got.y - v));
+    };
+    for (int i = 0; i < 200000; ++i) {
+        Float z = 1 - 2 * rng.next_float(), phi = 2 * kPi * rng.next_float();
+        Float s = std::sqrt(std::max(0.f, 1 - z * z));
+        check(Vec3f(s * std::cos(phi), z, s * std::sin(phi)));
+    }
+    for (Float a : {0.f, 1e-7f, 0.3f, 1.f, 3.f, 1e7f})
+        for (Float sx : {-1.f, 1.f})
+            for (Float sz : {-1.f, 1.f})
+                for (Float y : {-0.999999f, -0.5f, 0.f, 0.5f, 0.999999f})
+                    check(Vec3f(sx * a, y, sz * 1.f));
+    std::printf("direction_to_uv vs double: worst |du| %.3g, |dv| %.3g\n", worst_u, worst_v);
+    EXPECT_LT(worst_u, 1e-6);
+    EXPECT_LT(worst_v, 1e-6);
+}
+
 TEST(Envmap, RotationMovesFeatures) {
     // A feature on the centre column (+Z) appears at R(rotation)·(+Z).
     Image img(kW, kH, 3, 0.1f);
