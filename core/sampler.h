@@ -32,6 +32,10 @@ class Sampler {
 
     /// Positions the stream at sample `index` of `pixel`, dimension `dim`.
     void start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim = 0);
+    /// Continues the current pixel sample at dimension `dim`: the same stream as
+    /// start_pixel_sample(pixel, index, dim) without hashing the pixel again (a path
+    /// keeps its sampler from vertex to vertex).
+    void set_dimension(uint32_t dim) { m_dim = dim; }
     Float get_1d();
     Vec2f get_2d();
     /// The sample position inside the pixel (offset in [0,1)²); always dimensions 0–1

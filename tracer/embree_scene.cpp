@@ -121,7 +121,11 @@ EmbreeScene::EmbreeScene(const Scene &scene, const std::vector<InstanceGeometry>
 
 EmbreeScene::~EmbreeScene() = default;
 
-void EmbreeScene::intersect(RayQuery *queries, size_t n, bool coherent) const {
+namespace {
+
+/// Traces queries[index(0..n)] through rtcIntersect1M in chunks, in place.
+template <typename Index>
+void intersect_chunks(RTCScene scene, RayQuery *queries, size_t n, bool coherent, Index index) {
     constexpr size_t kChunk = 256;
     RTCRayHit buffer[kChunk];
     RTCIntersectContext ctx;
@@ -131,13 +135,24 @@ void EmbreeScene::intersect(RayQuery *queries, size_t n, bool coherent) const {
     for (size_t start = 0; start < n; start += kChunk) {
         size_t m = std::min(kChunk, n - start);
         for (size_t i = 0; i < m; ++i) {
-            to_embree(queries[start + i], buffer[i].ray);
+            to_embree(queries[index(start + i)], buffer[i].ray);
             buffer[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
             buffer[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect1M(m_impl->scene, &ctx, buffer, unsigned(m), sizeof(RTCRayHit));
-        for (size_t i = 0; i < m; ++i) from_embree(buffer[i], queries[start + i]);
+        rtcIntersect1M(scene, &ctx, buffer, unsigned(m), sizeof(RTCRayHit));
+        for (size_t i = 0; i < m; ++i) from_embree(buffer[i], queries[index(start + i)]);
     }
+}
+
+}  // namespace
+
+void EmbreeScene::intersect(RayQuery *queries, size_t n, bool coherent) const {
+    intersect_chunks(m_impl->scene, queries, n, coherent, [](size_t k) { return k; });
+}
+
+void EmbreeScene::intersect(RayQuery *queries, const int *indices, size_t n) const {
+    intersect_chunks(m_impl->scene, queries, n, false,
+                     [indices](size_t k) { return size_t(indices[k]); });
 }
 
 void EmbreeScene::occluded(const RayQuery *queries, size_t n, uint8_t *occluded) const {

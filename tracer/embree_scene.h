@@ -41,6 +41,9 @@ class EmbreeScene {
 
     /// Closest hits for n queries; `coherent` hints that the rays are camera rays.
     void intersect(RayQuery *queries, size_t n, bool coherent = false) const;
+    /// Closest hits for queries[indices[0..n)] in place (the surviving paths of a
+    /// wavefront, without compacting them into a separate array first); incoherent rays.
+    void intersect(RayQuery *queries, const int *indices, size_t n) const;
     /// occluded[i] = 1 when something lies on queries[i] within (tmin, tmax).
     void occluded(const RayQuery *queries, size_t n, uint8_t *occluded) const;
 

@@ -17,6 +17,7 @@ struct PathState {
     Color3f L{0.f}, L_spec{0.f};
     Float prev_pdf = 0;        ///< BSDF pdf of the ray that reached this vertex
     Vec3f prev_p{0.f};         ///< the vertex that ray left (for area-light pdfs)
+    Sampler sampler;           ///< positioned at this path's (pixel, sample index)
 };
 
 struct ShadowRay {
@@ -26,7 +27,7 @@ struct ShadowRay {
 
 struct TileBuffers {
     std::vector<PathState> paths;
-    std::vector<RayQuery> rays, batch, shadow_queries;
+    std::vector<RayQuery> rays, shadow_queries;
     std::vector<int> active, next_active;
     std::vector<ShadowRay> shadows;
     std::vector<uint8_t> blocked;
@@ -68,7 +69,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     // of allocating (and page-faulting) afresh every tile.
     thread_local TileBuffers buffers;
     std::vector<PathState> &paths = buffers.paths;
-    std::vector<RayQuery> &rays = buffers.rays, &batch = buffers.batch;
+    std::vector<RayQuery> &rays = buffers.rays;
     std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
     std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
     std::vector<ShadowRay> &shadows = buffers.shadows;
@@ -77,7 +78,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     rays.resize(n);
     active.reserve(n);
     next_active.reserve(n);
-    Sampler sampler(opts.sampler, opts.seed);
+    const Sampler tile_sampler(opts.sampler, opts.seed);
     const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
 
@@ -86,11 +87,13 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
         active.clear();
         for (int i = 0; i < n; ++i) {
             Vec2i pixel(x0 + i % tw, y0 + i / tw);
+            paths[i] = PathState();
+            paths[i].pixel = i;
+            Sampler &sampler = paths[i].sampler;
+            sampler = tile_sampler;
             sampler.start_pixel_sample(pixel, uint32_t(s), 0);
             Vec2f film = Vec2f(pixel) + sampler.get_pixel_2d();
             Ray r = camera.generate_ray(film);
-            paths[i] = PathState();
-            paths[i].pixel = i;
             RayQuery &q = rays[i];
             q = RayQuery();
             q.o = r.o;
@@ -100,16 +103,12 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
         local.camera_rays += uint64_t(n);
 
         for (int depth = 0; !active.empty(); ++depth) {
-            // Intersect all active rays as one batch: camera rays in place (every path is
-            // active), later bounces as a compacted copy scattered back.
-            if (depth == 0) {
+            // Intersect all active rays as one batch, in place: camera rays (every path is
+            // active) as coherent, later bounces through the list of surviving paths.
+            if (depth == 0)
                 ctx.bvh.intersect(rays.data(), size_t(n), true);
-            } else {
-                batch.resize(active.size());
-                for (size_t k = 0; k < active.size(); ++k) batch[k] = rays[active[k]];
-                ctx.bvh.intersect(batch.data(), batch.size(), false);
-                for (size_t k = 0; k < active.size(); ++k) rays[active[k]] = batch[k];
-            }
+            else
+                ctx.bvh.intersect(rays.data(), active.data(), active.size());
             shadow_queries.clear();
             shadows.clear();
             next_active.clear();
@@ -117,7 +116,6 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             for (int i : active) {
                 PathState &path = paths[i];
                 const RayQuery &q = rays[i];
-                const Vec2i pixel(x0 + i % tw, y0 + i / tw);
 
                 if (!q.hit()) {
                     // Escaped: the environment, MIS-weighted against its own sampling.
@@ -178,7 +176,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
 
                 const BSDF bsdf = si.bsdf();
                 const Vec3f wo = si.wo;
-                sampler.start_pixel_sample(pixel, uint32_t(s), 2 + kDimsPerVertex * depth);
+                Sampler &sampler = path.sampler;
+                sampler.set_dimension(2 + kDimsPerVertex * depth);
                 const Vec2f u_choice = sampler.get_2d();
                 const Float u_lobe = sampler.get_1d();
                 const Vec2f u_dir = sampler.get_2d();
