@@ -7,8 +7,9 @@
 //   - samples/s and Mrays/s of the path tracer (all rays: camera, bounce, shadow),
 //   - raw Embree Mrays/s: plain single-ray intersect1 calls on the same BVH for the same
 //     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
-//     number of threads, measured in the same run, and the ratio tracer / raw (the
-//     tracer's rate counts tracing time only, not the BVH build),
+//     number of threads, measured in the same run (best of three trials of >= 0.3 s), and
+//     the ratio tracer / raw (the tracer's rate counts tracing time only, not the BVH
+//     build),
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
 //     sampling against a high-spp Sobol reference of the same scene, and their ratio.
 // Scaling (tracing time only, the sphere scene, 16 spp unless varied): pixels (128² →
@@ -65,22 +66,31 @@ double raw_embree_mrays(const Scene &scene, const Camera &cam, int res, int thre
         b.o = offset_ray_origin(si.p, si.ng, b.d);
         rays.push_back(b);
     }
-    // Several passes for a stable figure.
-    const int passes = 4;
+    // Passes over the rays until a trial has run for at least 0.3 s; the best of three
+    // trials is the figure (the machine is shared: the best trial is the least disturbed
+    // one, and a higher raw rate only makes the tracer / raw ratio more conservative).
     tbb::task_arena arena(threads);
-    auto t0 = Clock::now();
-    arena.execute([&] {
-        for (int p = 0; p < passes; ++p)
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
-                              [&](const tbb::blocked_range<size_t> &r) {
-                                  for (size_t i = r.begin(); i != r.end(); ++i) {
-                                      RayQuery q = rays[i];
-                                      bvh.intersect1(q);
-                                  }
-                              });
-    });
-    double secs = seconds_since(t0);
-    return double(rays.size()) * passes / secs * 1e-6;
+    double best = 0;
+    for (int trial = 0; trial < 3; ++trial) {
+        auto t0 = Clock::now();
+        size_t traced = 0;
+        double secs = 0;
+        do {
+            arena.execute([&] {
+                tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+                                  [&](const tbb::blocked_range<size_t> &r) {
+                                      for (size_t i = r.begin(); i != r.end(); ++i) {
+                                          RayQuery q = rays[i];
+                                          bvh.intersect1(q);
+                                      }
+                                  });
+            });
+            traced += rays.size();
+            secs = seconds_since(t0);
+        } while (secs < 0.3);
+        best = std::max(best, double(traced) / secs * 1e-6);
+    }
+    return best;
 }
 
 double rel_mse(const Image &img, const Image &ref) {
@@ -122,7 +132,7 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s)\n",
                 r.stats.samples / trace_s * 1e-6, tracer_mrays, describe(r.stats).c_str());
     std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
-                "one cosine bounce, %d threads)\n",
+                "one cosine bounce, %d threads, best of 3 trials)\n",
                 raw, threads);
     std::printf("  ratio tracer / raw Embree: %.3f\n", tracer_mrays / raw);
 

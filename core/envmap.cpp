@@ -247,12 +247,22 @@ Color3f EnvironmentMap::eval_pdf(const Vec3f &d, Float *pdf) const {
 }
 
 std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u) const {
+    return sample_impl(u, nullptr);
+}
+
+std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u, const Vec3f &upper) const {
+    return sample_impl(u, &upper);
+}
+
+std::optional<EnvironmentSample> EnvironmentMap::sample_impl(Vec2f u,
+                                                             const Vec3f *upper) const {
     if (m_distribution.integral() == 0) return std::nullopt;
     Float map_pdf;
     Vec2f uv = m_distribution.sample(u, &map_pdf);
     if (map_pdf == 0) return std::nullopt;
     EnvironmentSample s;
     s.wi = uv_to_direction(uv);
+    if (upper && !(glm::dot(s.wi, *upper) > 0)) return std::nullopt;
     // L and pdf from the direction's own uv (not the sampled one), so that they equal
     // eval(wi) and pdf(wi) exactly, as MIS needs.
     s.L = eval_pdf(s.wi, &s.pdf);

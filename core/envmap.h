@@ -47,6 +47,10 @@ class EnvironmentMap {
 
     Color3f eval(const Vec3f &d) const;
     std::optional<EnvironmentSample> sample(Vec2f u) const;
+    /// sample(u), except that a direction with wi · upper <= 0 (one the caller discards:
+    /// below the surface it lights) is rejected before its radiance and pdf are looked
+    /// up. The samples it keeps are those of sample(u), bit for bit.
+    std::optional<EnvironmentSample> sample(Vec2f u, const Vec3f &upper) const;
     Float pdf(const Vec3f &d) const;
     /// eval(d) and pdf(d) from one direction → uv conversion (bit-identical to both).
     Color3f eval_pdf(const Vec3f &d, Float *pdf) const;
@@ -64,6 +68,7 @@ class EnvironmentMap {
     bool mis_compensation() const { return m_mis_compensation; }
 
   private:
+    std::optional<EnvironmentSample> sample_impl(Vec2f u, const Vec3f *upper) const;
     Color3f eval_uv(Vec2f uv) const;
     Float pdf_uv(Vec2f uv, const Vec3f &d) const;
 

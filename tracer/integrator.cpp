@@ -226,7 +226,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
                             add_light(ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf);
                     } else if (sl->kind == LightKind::Environment) {
-                        if (auto es = env->sample(u_point))
+                        // Directions below the geometric surface are discarded by
+                        // add_light: reject them before the radiance lookup.
+                        if (auto es = env->sample(u_point, si.ng))
                             add_light(es->wi, es->L, kInfinity, sl->pmf * es->pdf, 0.f);
                     } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
                         add_light(as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f);

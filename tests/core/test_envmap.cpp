@@ -349,6 +349,33 @@ TEST(Envmap, SamplingMisCompensation) {
     EXPECT_TRUE(flat.sample(Vec2f(0.3f, 0.6f)).has_value());
 }
 
+// sample(u, upper) is sample(u) with the directions below `upper` dropped: every kept
+// sample has the bits of sample(u), every dropped one had wi · upper <= 0.
+TEST(Envmap, SampleWithUpperNormalDropsOnlyLowerDirections) {
+    EnvironmentMap env(hot_spot_map(), 0.4f);
+    PCG32 rng(23);
+    int kept = 0, dropped = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const Vec3f upper = sample_uniform_sphere(rng.next_2d());
+        const Vec2f u = rng.next_2d();
+        auto all = env.sample(u);
+        auto culled = env.sample(u, upper);
+        ASSERT_TRUE(all.has_value());
+        if (culled) {
+            ++kept;
+            ASSERT_EQ(culled->wi, all->wi);
+            ASSERT_EQ(culled->L, all->L);
+            ASSERT_EQ(culled->pdf, all->pdf);
+            ASSERT_GT(glm::dot(all->wi, upper), 0.f);
+        } else {
+            ++dropped;
+            ASSERT_LE(glm::dot(all->wi, upper), 0.f);
+        }
+    }
+    EXPECT_GT(kept, 5000);
+    EXPECT_GT(dropped, 5000);
+}
+
 TEST(Envmap, TableIsCellAverageOfBilinearTimesSinTheta) {
     // p(u, v) of a cell must be proportional to the mean of luminance(eval) over the cell
     // (measured here by a 16 × 16 midpoint rule) times sinθ at the cell centre.
