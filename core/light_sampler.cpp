@@ -25,6 +25,9 @@ Float scene_radius(const std::vector<InstanceGeometry> &geometry) {
     return r > 0 && std::isfinite(r) ? r : 1.f;
 }
 
+/// Narrowest light interval whose remapped u.x is used (below: u_spare, see the header).
+constexpr Float kMinRemapWidth = 1.f / 256.f;
+
 LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float scene_radius,
                            bool include_environment, bool include_area) {
     for (const Light &l : scene.lights) m_power.push_back(punctual_light_power(l, scene_radius));
@@ -42,6 +45,10 @@ LightSampler::LightSampler(const Scene &scene, const AreaLights &area, Float sce
     m_count = m_power.size();
     if (m_count) m_distribution = Distribution1D(m_power);
     if (m_env_entry >= 0) m_env_pmf = pmf_of(m_env_entry);
+    for (size_t i = 0; i < m_count; ++i) {
+        const Float p = pmf_of(int(i));
+        if (p > 0 && p < kMinRemapWidth) m_uses_spare = true;
+    }
 }
 
 std::optional<SampledLight> LightSampler::sample(Float u) const {
@@ -55,7 +62,6 @@ std::optional<SampledLight> LightSampler::sample(Vec2f u, Float u_spare, Vec2f *
     // One light (an environment alone, say): what the search would return, without it.
     const int entry = m_count == 1 ? 0 : m_distribution.sample_discrete(u.x, &pmf, &remapped);
     if (!(pmf > 0)) return std::nullopt;
-    constexpr Float kMinRemapWidth = 1.f / 256.f;
     *u_light = Vec2f(pmf >= kMinRemapWidth ? remapped : u_spare, u.y);
     SampledLight s;
     s.pmf = pmf;

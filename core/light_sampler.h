@@ -49,6 +49,9 @@ class LightSampler {
     /// remapped value would keep too few bits of a float, and the independent `u_spare`
     /// replaces it (it does not depend on the choice, so the point is still uniform).
     std::optional<SampledLight> sample(Vec2f u, Float u_spare, Vec2f *u_light) const;
+    /// Whether sample(u, u_spare, ...) can read u_spare at all (some light's interval is
+    /// narrower than 2⁻⁸); when not, callers need not draw it.
+    bool uses_spare() const { return m_uses_spare; }
 
     Float pmf_punctual(int i) const { return pmf_of(i); }
     Float pmf_environment() const { return m_env_pmf; }
@@ -57,6 +60,7 @@ class LightSampler {
     const std::vector<Float> &powers() const { return m_power; }
 
   private:
+    bool m_uses_spare = false;
     Float pmf_of(int entry) const { return m_count ? m_distribution.pmf(entry) : 0.f; }
 
     Distribution1D m_distribution;

@@ -177,12 +177,19 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 const BSDF bsdf = si.bsdf();
                 const Vec3f wo = si.wo;
                 Sampler &sampler = path.sampler;
-                sampler.set_dimension(2 + kDimsPerVertex * depth);
+                // The vertex's 7 dimensions (see integrator.h); the roulette and spare
+                // values are drawn only where they can be used (values are a pure function
+                // of the dimension, so skipping one changes no other).
+                const uint32_t dim = 2 + kDimsPerVertex * uint32_t(depth);
+                sampler.set_dimension(dim);
                 const Vec2f u_choice = sampler.get_2d();
                 const Float u_lobe = sampler.get_1d();
                 const Vec2f u_dir = sampler.get_2d();
-                const Float u_rr = sampler.get_1d();
-                const Float u_spare = sampler.get_1d();
+                Float u_spare = 0.f;
+                if (lights.uses_spare()) {
+                    sampler.set_dimension(dim + 6);
+                    u_spare = sampler.get_1d();
+                }
 
                 // Adds a shadow ray for light arriving along wi with incident radiance-like
                 // Li over its sampling density light_pdf (selection pmf included),
@@ -249,6 +256,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 path.prev_pdf = bs->pdf;
                 path.prev_p = si.p;
                 if (depth + 1 >= kRouletteDepth) {
+                    sampler.set_dimension(dim + 5);
+                    const Float u_rr = sampler.get_1d();
                     Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
                     if (u_rr < q_rr) continue;
                     path.throughput /= (1.f - q_rr);
