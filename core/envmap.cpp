@@ -24,24 +24,29 @@ constexpr Float kSideWeight = 0.125f, kCentreWeight = 0.75f;
 /// overflow the filter and the sampling distribution).
 constexpr Float kMaxRadiance = 1e20f;
 
+/// c[0]·x^(N−1) + c[1]·x^(N−2) + … + c[N−1] by Horner's rule.
+template <size_t N>
+inline Float horner(Float x, const Float (&c)[N]) {
+    Float p = c[0];
+    for (size_t k = 1; k < N; ++k) p = p * x + c[k];
+    return p;
+}
+
 /// atan2(y, x) within 2e-7 rad of std::atan2 (same quadrant and sign conventions):
 /// x·P(x²) fitted (least squares on Chebyshev nodes, this project's fit) to atan on
-/// [0, 1], with the octant reduction atan(t) = π/2 − atan(1/t). About four times faster
-/// than the library call that every escaped ray and every environment sample made.
+/// [0, 1], with the octant reduction atan(t) = π/2 − atan(1/t). Cheaper than the library
+/// call that every escaped ray and every environment sample made (−7 % tracing time on
+/// the demo scene).
 inline Float fast_atan2(Float y, Float x) {
+    static constexpr Float kAtan[] = {-0.004073309246450663f, 0.021946610882878304f,
+                                      -0.056063175201416016f, 0.09656256437301636f,
+                                      -0.13915802538394928f,  0.19948509335517883f,
+                                      -0.3333010673522949f,   0.999999463558197f};
     const Float ax = std::abs(x), ay = std::abs(y);
     const Float hi = std::max(ax, ay), lo = std::min(ax, ay);
     if (!(hi > 0) || !std::isfinite(hi)) return std::atan2(y, x);  // zeros, Inf, NaN
-    const Float t = lo / hi, t2 = t * t;
-    Float p = -0.004073309246450663f;
-    p = p * t2 + 0.021946610882878304f;
-    p = p * t2 - 0.056063175201416016f;
-    p = p * t2 + 0.09656256437301636f;
-    p = p * t2 - 0.13915802538394928f;
-    p = p * t2 + 0.19948509335517883f;
-    p = p * t2 - 0.3333010673522949f;
-    p = p * t2 + 0.999999463558197f;
-    Float r = t * p;
+    const Float t = lo / hi;
+    Float r = t * horner(t * t, kAtan);
     if (ay > ax) r = kPiOver2 - r;
     if (std::signbit(x)) r = kPi - r;
     return std::copysign(r, y);
@@ -50,16 +55,12 @@ inline Float fast_atan2(Float y, Float x) {
 /// acos(x) for x clamped to [−1, 1], within 3e-7 rad of std::acos: sqrt(1 − |x|)·Q(|x|)
 /// fitted (as above) on [0, 1], acos(−x) = π − acos(x).
 inline Float fast_acos(Float x) {
+    static constexpr Float kAcos[] = {-0.0014118539402261376f, 0.007149144541472197f,
+                                      -0.01768672466278076f,   0.03125903755426407f,
+                                      -0.05028845742344856f,   0.08899561315774918f,
+                                      -0.21459968388080597f,   1.5707963705062866f};
     const Float a = std::min(std::abs(x), Float(1));
-    Float q = -0.0014118539402261376f;
-    q = q * a + 0.007149144541472197f;
-    q = q * a - 0.01768672466278076f;
-    q = q * a + 0.03125903755426407f;
-    q = q * a - 0.05028845742344856f;
-    q = q * a + 0.08899561315774918f;
-    q = q * a - 0.21459968388080597f;
-    q = q * a + 1.5707963705062866f;
-    const Float r = std::sqrt(1.f - a) * q;
+    const Float r = std::sqrt(1.f - a) * horner(a, kAcos);
     return x < 0 ? kPi - r : r;
 }
 
