@@ -550,25 +550,12 @@ class Baker {
             texel_coords(pl, q);
             // Tile-relative coordinates keep the edge functions precise.
             for (Vec2f &v : q) v -= Vec2f(Float(ox), Float(oy));
-            Float area = (q[1].x - q[0].x) * (q[2].y - q[0].y) -
-                         (q[2].x - q[0].x) * (q[1].y - q[0].y);
-            if (!(std::abs(area) > 1e-12f)) continue;
-            const Float sg = area > 0 ? 1.f : -1.f;
-            const Float inv_area = 1.f / std::abs(area);
-            // Edge e is opposite vertex e: E_e(p) = A_e·x + B_e·y + C_e, ≥ 0 inside.
-            // A sample exactly on an edge belongs to the triangle for which that edge is
-            // a top-left edge, so a sample on a shared edge is counted once (the two
-            // triangles' edge functions are exact negatives of each other).
-            Float A[3], B[3], C[3], R[3];
-            bool top_left[3];
-            for (int e = 0; e < 3; ++e) {
-                const Vec2f &a = q[(e + 1) % 3], &b = q[(e + 2) % 3];
-                A[e] = sg * (a.y - b.y);
-                B[e] = sg * (b.x - a.x);
-                C[e] = sg * (a.x * b.y - a.y * b.x);
-                R[e] = 0.5f * (std::abs(A[e]) + std::abs(B[e]));
-                top_left[e] = A[e] > 0 || (A[e] == 0 && B[e] > 0);
-            }
+            // Edge functions, touch radii and top-left rule (core/uv_raster.h).
+            TriangleEdges te;
+            if (!triangle_edges(q, &te)) continue;
+            const Float *A = te.A, *B = te.B, *C = te.C, *R = te.R;
+            const bool *top_left = te.top_left;
+            const Float inv_area = te.inv_area;
             Float xmin = std::min({q[0].x, q[1].x, q[2].x}),
                   xmax = std::max({q[0].x, q[1].x, q[2].x});
             Float ymin = std::min({q[0].y, q[1].y, q[2].y}),

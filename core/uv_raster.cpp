@@ -10,6 +10,24 @@
 
 namespace microsculpt {
 
+bool triangle_edges(const Vec2f q[3], TriangleEdges *edges) {
+    const Float area = (q[1].x - q[0].x) * (q[2].y - q[0].y) -
+                       (q[2].x - q[0].x) * (q[1].y - q[0].y);
+    if (!(std::abs(area) > 1e-12f)) return false;
+    const Float sg = area > 0 ? 1.f : -1.f;
+    TriangleEdges &t = *edges;
+    t.inv_area = 1.f / std::abs(area);
+    for (int e = 0; e < 3; ++e) {
+        const Vec2f &a = q[(e + 1) % 3], &b = q[(e + 2) % 3];
+        t.A[e] = sg * (a.y - b.y);
+        t.B[e] = sg * (b.x - a.x);
+        t.C[e] = sg * (a.x * b.y - a.y * b.x);
+        t.R[e] = 0.5f * (std::abs(t.A[e]) + std::abs(t.B[e]));
+        t.top_left[e] = t.A[e] > 0 || (t.A[e] == 0 && t.B[e] > 0);
+    }
+    return true;
+}
+
 Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     Float best = kInfinity;
     Vec3f out(1, 0, 0);
@@ -69,21 +87,11 @@ void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &
                                    std::floor(std::min({q[0].y, q[1].y, q[2].y})));
                 for (Vec2f &v : q) v -= origin;
                 const int ox = int(origin.x), oy = int(origin.y);
-                Float area = (q[1].x - q[0].x) * (q[2].y - q[0].y) -
-                             (q[2].x - q[0].x) * (q[1].y - q[0].y);
-                if (!(std::abs(area) > 1e-12f)) continue;
-                const Float sg = area > 0 ? 1.f : -1.f, inv_area = 1.f / std::abs(area);
-                // Edge e is opposite vertex e: E_e(p) = A_e·x + B_e·y + C_e, ≥ 0 inside.
-                Float A[3], B[3], C[3], R[3];
-                bool top_left[3];
-                for (int e = 0; e < 3; ++e) {
-                    const Vec2f &a = q[(e + 1) % 3], &b = q[(e + 2) % 3];
-                    A[e] = sg * (a.y - b.y);
-                    B[e] = sg * (b.x - a.x);
-                    C[e] = sg * (a.x * b.y - a.y * b.x);
-                    R[e] = 0.5f * (std::abs(A[e]) + std::abs(B[e]));
-                    top_left[e] = A[e] > 0 || (A[e] == 0 && B[e] > 0);
-                }
+                TriangleEdges te;
+                if (!triangle_edges(q, &te)) continue;
+                const Float *A = te.A, *B = te.B, *C = te.C, *R = te.R;
+                const bool *top_left = te.top_left;
+                const Float inv_area = te.inv_area;
                 int x0 = std::max(0, ox),
                     x1 = std::min(width - 1,
                                   ox + int(std::floor(std::max({q[0].x, q[1].x, q[2].x}))));

@@ -45,6 +45,21 @@ struct UvOverlap {
 UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
                              const std::vector<uint32_t> &indices, int resolution = 256);
 
+/// The edge functions of a 2D triangle q[0..2] in texel units (coordinates relative to an
+/// origin near the triangle keep them precise), shared by this rasteriser and the baker's:
+/// E_e(p) = A[e]·x + B[e]·y + C[e] for the edge opposite vertex e, >= 0 inside whatever the
+/// winding; a texel whose centre has E_e + R[e] < 0 for some e does not touch the
+/// triangle (R[e] = (|A[e]| + |B[e]|) / 2); a sample exactly on edge e belongs to the
+/// triangle when top_left[e] (the two triangles of a shared edge have exactly negated
+/// functions, so such a sample counts once); inv_area = 1 / |twice the signed area|.
+struct TriangleEdges {
+    Float A[3], B[3], C[3], R[3];
+    bool top_left[3];
+    Float inv_area;
+};
+/// The edges of q; false for a degenerate triangle (|twice the area| <= 1e-12).
+bool triangle_edges(const Vec2f q[3], TriangleEdges *edges);
+
 /// Barycentrics (of p[0], p[1], p[2]) of the point of the triangle nearest to q (2D).
 Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q);
 
