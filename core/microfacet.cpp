@@ -39,13 +39,11 @@ Float GGX::lambda(const Vec3f &w) const {
 }
 
 Float GGX::d_visible(const Vec3f &w, const Vec3f &wm) const {
-    // w below the surface is mirrored to the upper hemisphere, as in sample_visible().
-    Vec3f wu = w.z < 0 ? -w : w;
-    if (!(glm::dot(wu, wm) > 0)) return 0.f;
     return d_visible(w, wm, d(wm));
 }
 
 Float GGX::d_visible(const Vec3f &w, const Vec3f &wm, Float dm) const {
+    // w below the surface is mirrored to the upper hemisphere, as in sample_visible().
     Vec3f wu = w.z < 0 ? -w : w;
     Float cos_wm = glm::dot(wu, wm);
     if (!(cos_wm > 0)) return 0.f;

@@ -18,7 +18,7 @@ namespace {
 /// Tag mixed into the per-dimension seed to derive the index-shuffle seed.
 constexpr uint64_t kIndexShuffleTag = 0x696e646578ULL;  // "index"
 
-inline uint32_t reverse_bits(uint32_t v) {
+constexpr uint32_t reverse_bits(uint32_t v) {
     v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
     v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
     v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
@@ -48,12 +48,6 @@ constexpr std::array<uint32_t, 32> kSobolDimension1 = make_sobol_dimension1();
 /// of one XOR per index bit). With `reversed`, the columns are bit-reversed, so the tables
 /// give reverse_bits(sobol_u32(a, 1)) directly: the form the Owen scramble starts from.
 using SobolByteTables = std::array<std::array<uint32_t, 256>, 4>;
-constexpr uint32_t reverse_bits_constexpr(uint32_t v) {
-    uint32_t r = 0;
-    for (int i = 0; i < 32; ++i)
-        if (v & (1u << i)) r |= 1u << (31 - i);
-    return r;
-}
 constexpr SobolByteTables make_sobol_byte_tables(bool reversed) {
     SobolByteTables t{};
     for (int k = 0; k < 4; ++k)
@@ -61,7 +55,7 @@ constexpr SobolByteTables make_sobol_byte_tables(bool reversed) {
             uint32_t v = 0;
             for (int j = 0; j < 8; ++j)
                 if (b & (1u << j)) v ^= kSobolDimension1[8 * k + j];
-            t[k][b] = reversed ? reverse_bits_constexpr(v) : v;
+            t[k][b] = reversed ? reverse_bits(v) : v;
         }
     return t;
 }

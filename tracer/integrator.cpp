@@ -198,14 +198,16 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float dist,
                                      Float light_pdf, Float delta_scale) {
                     if (glm::dot(wi, si.ng) <= 0) return;
+                    // The BSDF's pdf is needed only for the MIS weight.
+                    const bool mis =
+                        light_pdf > 0 && opts.env_strategy == EnvStrategy::Mis;
                     Color3f f_spec;
-                    Float bsdf_pdf;
-                    Color3f f = bsdf.eval_pdf(wo, wi, &f_spec, &bsdf_pdf);
+                    Float bsdf_pdf = 0;
+                    const Color3f f = mis ? bsdf.eval_pdf(wo, wi, &f_spec, &bsdf_pdf)
+                                          : bsdf.eval(wo, wi, &f_spec);
                     Float scale = delta_scale;
                     if (light_pdf > 0) {
-                        const Float w = opts.env_strategy == EnvStrategy::Mis
-                                            ? power_heuristic(1, light_pdf, 1, bsdf_pdf)
-                                            : 1.f;
+                        const Float w = mis ? power_heuristic(1, light_pdf, 1, bsdf_pdf) : 1.f;
                         if (!(w > 0)) return;
                         scale = w / light_pdf;
                     }
