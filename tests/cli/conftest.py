@@ -1,25 +1,18 @@
 """pytest configuration for the end-to-end tests of the `microsculpt` executable."""
 import os
 import pathlib
-import shutil
+import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "support"))
+from exe_fixture import ROOT, add_microsculpt_option, exe  # noqa: E402,F401 (fixture)
+
 SHARED = ROOT.parent / "shared" / "data"
 
 
 def pytest_addoption(parser):
-    parser.addoption("--microsculpt", default=str(ROOT / "build" / "cli" / "microsculpt"),
-                     help="path to the microsculpt executable")
-
-
-@pytest.fixture(scope="session")
-def exe(request):
-    path = request.config.getoption("--microsculpt")
-    if not os.path.exists(path):
-        pytest.fail(f"microsculpt executable not found at {path}")
-    return path
+    add_microsculpt_option(parser)
 
 
 @pytest.fixture

@@ -2,63 +2,15 @@
 mesh whose uvs span two UDIM tiles, `sculpt -o` writes one 16-bit KHR texture per tile
 (`name.<UDIM>.png`, listed in the anisotropyTexture's extras) that a stroke on one side
 changes for its own tile only, the output reloads with its tiles, and `bake --udim`
-re-encodes each tile's texels (values compared after decoding the PNGs here)."""
+re-encodes each tile's texels (values compared after decoding the PNGs with the suites'
+own decoder, tests/support/png_reader.py)."""
 import json
 import math
-import struct
-import zlib
 
 from cli_support import run
 from gltf_fixtures import write_gltf
+from png_reader import decode_png  # tests/support: the suites' own PNG decoder
 from test_sculpt import assert_clean_failure, grid_arrays, strokes_doc
-
-
-def read_png(path):
-    """(width, height, channels, rows of pixel tuples in [0, 1]) of an 8/16-bit grey or RGB
-    PNG (no interlacing), decoded here, independently of microsculpt's image code."""
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", path
-    pos, idat, ihdr = 8, b"", None
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            ihdr = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    w, h, depth, ctype, _, _, interlace = ihdr
-    assert interlace == 0 and ctype in (0, 2), ihdr
-    channels = 3 if ctype == 2 else 1
-    bpp = channels * depth // 8
-    stride = w * bpp
-    raw = zlib.decompress(idat)
-    rows, prev = [], bytearray(stride)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b = prev[i]
-            c = prev[i - bpp] if i >= bpp else 0
-            if f == 1:
-                line[i] = (line[i] + a) & 255
-            elif f == 2:
-                line[i] = (line[i] + b) & 255
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                line[i] = (line[i] + pred) & 255
-        prev = line
-        scale = 65535.0 if depth == 16 else 255.0
-        fmt = ">" + ("H" if depth == 16 else "B") * (w * channels)
-        vals = struct.unpack(fmt, bytes(line))
-        rows.append([tuple(v / scale for v in vals[x * channels:(x + 1) * channels])
-                     for x in range(w)])
-    return w, h, depth, channels, rows
 
 
 def udim_grid(tmp_path, n=8):
@@ -86,9 +38,10 @@ def sculpt(exe, tmp_path, scene, name, strokes, *extra):
 
 
 def tile(tmp_path, name, udim):
-    w, h, depth, channels, rows = read_png(tmp_path / f"{name}_anisotropy_0.{udim}.png")
-    assert (w, h, depth, channels) == (32, 32, 16, 3)
-    return rows
+    """The texels of a sculpted tile as rows of [r, g, b] in [0, 1]."""
+    png = decode_png(tmp_path / f"{name}_anisotropy_0.{udim}.png")
+    assert (png.width, png.height, png.depth, png.channels) == (32, 32, 16, 3)
+    return png.normalised().tolist()
 
 
 def line_angle(a, b):
@@ -136,8 +89,9 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "2 tiles" in r.stdout, r.stdout
     for udim in (1001, 1002):
-        w, h, depth, channels, baked = read_png(tmp_path / f"baked.{udim}.png")
-        assert (w, h, channels) == (32, 32, 3)
+        png = decode_png(tmp_path / f"baked.{udim}.png")
+        assert (png.width, png.height, png.channels) == (32, 32, 3)
+        baked = png.normalised().tolist()
         src = tile(tmp_path, "right", udim)
         angles = [line_angle(src[y][x], baked[y][x]) for y in range(32) for x in range(32)
                   if src[y][x][2] > 0.5]

@@ -3,10 +3,10 @@
 The server fixture starts `microsculpt serve` on a free port (--port 0), reads the URL it
 prints, and stops it with SIGTERM at the end (it must exit 0: a crash fails the test)."""
 import json
-import os
 import pathlib
 import re
 import subprocess
+import sys
 import threading
 import time
 import urllib.error
@@ -14,22 +14,14 @@ import urllib.request
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "support"))
+from exe_fixture import ROOT, add_microsculpt_option, exe  # noqa: E402,F401 (fixture)
 
 
 def pytest_addoption(parser):
-    parser.addoption("--microsculpt", default=str(ROOT / "build" / "cli" / "microsculpt"),
-                     help="path to the microsculpt executable")
+    add_microsculpt_option(parser)
     parser.addoption("--artefacts", default=str(ROOT / "build" / "tests" / "serve_artefacts"),
                      help="folder for the test artefacts (page screenshots)")
-
-
-@pytest.fixture(scope="session")
-def exe(request):
-    path = request.config.getoption("--microsculpt")
-    if not os.path.exists(path):
-        pytest.fail(f"microsculpt executable not found at {path}")
-    return path
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from png_reader import read_png
+from png_reader import read_png  # tests/support: the suites' own PNG decoder
 
 W, H = 96, 54
 # A small texture field keeps start-up short (the default 1024² one is exercised by the
