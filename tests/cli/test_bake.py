@@ -12,7 +12,7 @@ import subprocess
 import pytest
 
 from cli_support import assert_clean_failure, run
-from gltf_fixtures import quad_arrays, write_gltf
+from gltf_fixtures import GltfBuffer, quad_arrays, write_gltf
 
 HERE = pathlib.Path(__file__).resolve().parent
 VALIDATOR = HERE / "node_modules_root" / "node_modules" / "gltf-validator" / "package.json"
@@ -58,40 +58,20 @@ def grid_with_field(path, n=8, udim=False):
             a, b = j * (n + 1) + i, j * (n + 1) + i + 1
             c, d = a + n + 1, b + n + 1
             idx += [a, b, d, a, d, c]
-    blob = bytearray()
-    views, accessors = [], []
-
-    def add(data, fmt, typ, ctype, target, minmax=False):
-        while len(blob) % 4:
-            blob.append(0)
-        off = len(blob)
-        for v in data:
-            blob.extend(struct.pack("<" + fmt, *(v if isinstance(v, tuple) else (v,))))
-        views.append({"buffer": 0, "byteOffset": off, "byteLength": len(blob) - off,
-                      "target": target})
-        acc = {"bufferView": len(views) - 1, "componentType": ctype, "count": len(data),
-               "type": typ}
-        if minmax:
-            acc["min"] = [min(v[k] for v in data) for k in range(3)]
-            acc["max"] = [max(v[k] for v in data) for k in range(3)]
-        accessors.append(acc)
-        return len(accessors) - 1
-
-    attrs = {"POSITION": add(pos, "fff", "VEC3", 5126, 34962, True),
-             "NORMAL": add(nrm, "fff", "VEC3", 5126, 34962),
-             "TEXCOORD_0": add(uv, "ff", "VEC2", 5126, 34962),
-             "_MICROSCULPT_DIRECTION": add(dirs, "fff", "VEC3", 5126, 34962),
-             "_MICROSCULPT_STRENGTH": add(strength, "f", "SCALAR", 5126, 34962)}
-    prim = {"attributes": attrs, "indices": add(idx, "I", "SCALAR", 5125, 34963),
+    buf = GltfBuffer()
+    attrs = {"POSITION": buf.add(pos, "fff", "VEC3", 5126, 34962, True),
+             "NORMAL": buf.add(nrm, "fff", "VEC3", 5126, 34962),
+             "TEXCOORD_0": buf.add(uv, "ff", "VEC2", 5126, 34962),
+             "_MICROSCULPT_DIRECTION": buf.add(dirs, "fff", "VEC3", 5126, 34962),
+             "_MICROSCULPT_STRENGTH": buf.add(strength, "f", "SCALAR", 5126, 34962)}
+    prim = {"attributes": attrs, "indices": buf.add(idx, "I", "SCALAR", 5125, 34963),
             "material": 0, "mode": 4}
-    bin_path = path.with_suffix(".bin")
-    bin_path.write_bytes(bytes(blob))
     doc = {"asset": {"version": "2.0", "generator": "microsculpt tests"},
            "extensionsUsed": ["KHR_materials_anisotropy"],
            "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
            "meshes": [{"name": "grid", "primitives": [prim]}],
-           "materials": [ANISO], "accessors": accessors, "bufferViews": views,
-           "buffers": [{"byteLength": len(blob), "uri": bin_path.name}]}
+           "materials": [ANISO], "accessors": buf.accessors, "bufferViews": buf.views,
+           "buffers": buf.buffers(path)}
     path.write_text(json.dumps(doc))
     return path
 

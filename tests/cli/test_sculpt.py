@@ -3,29 +3,13 @@
 and leaves no output; the demo's embedded stroke file is scenes/demo/strokes.json."""
 import json
 import math
-import pathlib
 import struct
 import zlib
 
 import pytest
 
-from cli_support import run
+from cli_support import assert_clean_failure_in, run
 from gltf_fixtures import write_gltf
-
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def assert_clean_failure(result, out_dir, needle):
-    """Exit 1, one error line containing `needle`, and nothing written into out_dir."""
-    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
-    lines = [l for l in result.stderr.splitlines() if l.strip()]
-    # Nothing but microsculpt's own lines (no libpng/Embree/sanitizer text), one of which
-    # is the error.
-    assert all(l.startswith("microsculpt:") for l in lines), result.stderr
-    errors = [l for l in lines if not l.startswith("microsculpt: warning:")]
-    assert len(errors) == 1, result.stderr
-    assert needle in errors[0], errors[0]
-    assert list(out_dir.iterdir()) == [], list(out_dir.iterdir())
 
 
 def write_png_grey(path, width, height, value):
@@ -154,7 +138,7 @@ def test_bad_input_exits_1_and_writes_nothing(exe, tmp_path):
         out_dir.mkdir()
         r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3",
                 "-o", out_dir / "o.gltf", "--render", out_dir / "o.png")
-        assert_clean_failure(r, out_dir, needle)
+        assert_clean_failure_in(r, out_dir, needle)
         assert f"{name}.json" in r.stderr, r.stderr
 
 
@@ -165,17 +149,17 @@ def test_bad_paths_and_usage(exe, tmp_path):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     r = run(exe, "sculpt", scene, "--strokes", tmp_path / "nope.json", "-o", out_dir / "o.gltf")
-    assert_clean_failure(r, out_dir, "nope.json: cannot open stroke file")
+    assert_clean_failure_in(r, out_dir, "nope.json: cannot open stroke file")
     r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.obj")
-    assert_clean_failure(r, out_dir, "unsupported scene format '.obj'")
+    assert_clean_failure_in(r, out_dir, "unsupported scene format '.obj'")
     r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.gltf",
             "--render", out_dir / "missing" / "o.png")
-    assert_clean_failure(r, out_dir, "does not exist")
+    assert_clean_failure_in(r, out_dir, "does not exist")
     r = run(exe, "sculpt", tmp_path / "nope.gltf", "--strokes", strokes, "-o", out_dir / "o.gltf")
-    assert_clean_failure(r, out_dir, "nope.gltf")
+    assert_clean_failure_in(r, out_dir, "nope.gltf")
     # No light for "auto" and no environment.
     r = run(exe, "sculpt", scene, "--strokes", strokes, "-o", out_dir / "o.gltf")
-    assert_clean_failure(r, out_dir, "views[0].strokes[0].light: index 0 out of range")
+    assert_clean_failure_in(r, out_dir, "views[0].strokes[0].light: index 0 out of range")
     assert run(exe, "sculpt", scene, "-o", out_dir / "o.gltf").returncode == 2
     assert run(exe, "sculpt", "--strokes", strokes, "-o", out_dir / "o.gltf").returncode == 2
 
@@ -187,6 +171,9 @@ def test_demo_embeds_the_scene_stroke_file(exe, tmp_path):
     for name in ("before.png", "render.png", "render.exr", "before_after.png",
                  "review.png", "sculpted.gltf", "strokes.json"):
         assert (out / name).exists(), name
+    # Imported here, not at the top: tests/python imports this module (grid_arrays) with
+    # only tests/cli on sys.path, and exe_fixture is in tests/support (conftest adds it).
+    from exe_fixture import ROOT
     embedded = json.loads((out / "strokes.json").read_text())
     source = json.loads((ROOT / "scenes" / "demo" / "strokes.json").read_text())
     assert embedded == source
@@ -247,7 +234,7 @@ def test_bad_field_option(exe, tmp_path, field, needle):
     out.parent.mkdir()
     r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
             "--field", field)
-    assert_clean_failure(r, out.parent, needle)
+    assert_clean_failure_in(r, out.parent, needle)
 
 
 def test_texture_field_needs_uvs(exe, tmp_path):
@@ -259,7 +246,7 @@ def test_texture_field_needs_uvs(exe, tmp_path):
     out.parent.mkdir()
     r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out,
             "--field", "texture")
-    assert_clean_failure(r, out.parent, "has no TEXCOORD_0 (UVs); a texture field needs them")
+    assert_clean_failure_in(r, out.parent, "has no TEXCOORD_0 (UVs); a texture field needs them")
     # Without --field the mesh simply keeps a vertex field.
     info = run(exe, "info", scene)
     assert "field: vertex, 25 vertices (no TEXCOORD_0)" in info.stdout, info.stdout

@@ -7,10 +7,10 @@ own decoder, tests/support/png_reader.py)."""
 import json
 import math
 
-from cli_support import run
+from cli_support import assert_clean_failure_in, run
 from gltf_fixtures import write_gltf
 from png_reader import decode_png  # tests/support: the suites' own PNG decoder
-from test_sculpt import assert_clean_failure, grid_arrays, strokes_doc
+from test_sculpt import grid_arrays, strokes_doc
 
 
 def udim_grid(tmp_path, n=8):
@@ -103,8 +103,8 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     # Without --udim the two tiles have no single-texture form: one clear error.
     outdir = tmp_path / "none"
     outdir.mkdir()
-    assert_clean_failure(run(exe, "bake", right, "--size", 32, "-o", outdir / "t.png"), outdir,
-                         "bake with --udim")
+    assert_clean_failure_in(run(exe, "bake", right, "--size", 32, "-o", outdir / "t.png"),
+                            outdir, "bake with --udim")
 
 
 def test_udim_sculpt_with_vertex_field_keeps_vertices(exe, tmp_path):

@@ -5,6 +5,7 @@
 // sphere under a small softbox, and bit-identical images for any thread count.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -12,6 +13,7 @@
 
 #include "core/procedural.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
@@ -137,32 +139,14 @@ Camera front_camera() {
 // indirect light (floor ↔ sphere) and an environment sharing the light distribution.
 TEST(AreaLights, StrategiesAgree) {
     Scene s = softbox_scene(0.8f, 20.f, true);
-    const EnvStrategy strategies[3] = {EnvStrategy::Mis, EnvStrategy::LightOnly,
-                                       EnvStrategy::BsdfOnly};
-    double mu[3], se[3];
-    for (int k = 0; k < 3; ++k) {
-        double m[6];
-        for (int seed = 0; seed < 6; ++seed) {
-            RenderOptions o;
-            o.width = o.height = 24;
-            o.spp = 32;
-            o.max_depth = 3;
-            o.seed = uint32_t(seed);
-            o.env_strategy = strategies[k];
-            m[seed] = mean_rgb(render(s, front_camera(), o).beauty);
-        }
-        double a = 0, v = 0;
-        for (double x : m) a += x;
-        a /= 6;
-        for (double x : m) v += (x - a) * (x - a);
-        mu[k] = a;
-        se[k] = std::sqrt(v / 5 / 6);
-    }
+    // [0] MIS, [1] light sampling only, [2] BSDF sampling only.
+    const std::array<test::SeedMean, 3> e = test::beauty_means_by_strategy(s, front_camera());
     for (int k = 1; k < 3; ++k) {
-        double tol = 4.0 * std::sqrt(se[0] * se[0] + se[k] * se[k]) + 1e-4 * mu[0];
-        EXPECT_NEAR(mu[k], mu[0], tol) << "strategy " << k << " se " << se[k];
+        double tol =
+            4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
+        EXPECT_NEAR(e[k].mean, e[0].mean, tol) << "strategy " << k << " se " << e[k].se;
     }
-    EXPECT_GT(mu[0], 0.01);
+    EXPECT_GT(e[0].mean, 0.01);
 }
 
 double rel_mse(const Image &img, const Image &ref) {

@@ -15,9 +15,13 @@
 #include "core/procedural.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
+
+using test::argmax;
+using test::brushed_metal;
 
 constexpr int kRes = 128;
 constexpr Float kRadius = 6.f, kHardness = 0.5f;
@@ -36,16 +40,6 @@ Camera top_camera() {
     return Camera::look_at(Vec3f(0, 3.2f, 0), Vec3f(0.f), Vec3f(0, 0, -1), radians(40.f));
 }
 
-Material brushed() {
-    Material m;
-    m.base_color_factor = Vec4f(0.9f, 0.9f, 0.9f, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.3f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.9f;
-    return m;
-}
-
 /// The plane with a neutral field, except a disc around kPatchCentre whose grooves run
 /// along Z: there (and only there) light 0's highlight is visible.
 Scene two_light_scene() {
@@ -59,7 +53,7 @@ Scene two_light_scene() {
                              : kNeutral;
     m.loaded_direction = m.direction;
     m.field_source = FieldSource::MicrosculptAttribute;
-    s.materials.push_back(brushed());
+    s.materials.push_back(brushed_metal(0.3f));
     s.instances.push_back(Instance{0, Mat4f(1.f), -1});
     s.lights.push_back(Light::directional(kToWeak, Color3f(1.f)));
     s.lights.push_back(Light::directional(kToStrong, Color3f(8.f)));
@@ -72,14 +66,9 @@ Scene with_only_light(const Scene &s, size_t k) {
     return t;
 }
 
+/// The specular-only AOV from top_camera at kRes × kRes.
 Image specular(const Scene &scene, int spp = 16) {
-    RenderOptions o;
-    o.width = kRes;
-    o.height = kRes;
-    o.spp = spp;
-    o.max_depth = 1;
-    o.aovs = {Aov::Specular};
-    return render(scene, top_camera(), o).aovs.at("specular");
+    return test::specular_aov(scene, top_camera(), kRes, kRes, spp);
 }
 
 Vec2f film_of(const Vec3f &p) {
@@ -204,13 +193,6 @@ std::vector<double> per_vertex_scores(const Scene &scene, bool aligned) {
         }
     }
     return scores;
-}
-
-size_t argmax(const std::vector<double> &v) {
-    size_t best = 0;
-    for (size_t i = 1; i < v.size(); ++i)
-        if (v[i] > v[best]) best = i;
-    return best;
 }
 
 void print(const char *label, const std::vector<double> &v) {

@@ -2,6 +2,7 @@
 // determinism contracts (thread count, crop windows).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -12,6 +13,7 @@
 #include "core/procedural.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
@@ -170,34 +172,15 @@ TEST(Render, LambertFurnaceGivesAlbedo) {
 // Environment-only, BSDF-only and MIS estimators agree within their error bars.
 TEST(Render, EnvironmentStrategiesAgree) {
     Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 32);
-    double means[3][6];
-    const EnvStrategy strategies[3] = {EnvStrategy::Mis, EnvStrategy::LightOnly,
-                                       EnvStrategy::BsdfOnly};
-    for (int k = 0; k < 3; ++k)
-        for (int seed = 0; seed < 6; ++seed) {
-            RenderOptions o;
-            o.width = o.height = 24;
-            o.spp = 32;
-            o.max_depth = 3;
-            o.seed = uint32_t(seed);
-            o.env_strategy = strategies[k];
-            means[k][seed] = mean(render(s, front_camera(), o).beauty);
-        }
-    double mu[3], se[3];
-    for (int k = 0; k < 3; ++k) {
-        double m = 0, v = 0;
-        for (double x : means[k]) m += x;
-        m /= 6;
-        for (double x : means[k]) v += (x - m) * (x - m);
-        mu[k] = m;
-        se[k] = std::sqrt(v / 5 / 6);
-    }
+    // [0] MIS, [1] environment sampling only, [2] BSDF sampling only.
+    const std::array<test::SeedMean, 3> e = test::beauty_means_by_strategy(s, front_camera());
     for (int k = 1; k < 3; ++k) {
-        double tol = 4.0 * std::sqrt(se[0] * se[0] + se[k] * se[k]) + 1e-4 * mu[0];
-        EXPECT_NEAR(mu[k], mu[0], tol) << "strategy " << k << " se " << se[k];
+        double tol =
+            4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
+        EXPECT_NEAR(e[k].mean, e[0].mean, tol) << "strategy " << k << " se " << e[k].se;
     }
     // MIS must not be noisier than either single strategy by much.
-    EXPECT_LT(se[0], 1.5 * std::min(se[1], se[2]) + 1e-6);
+    EXPECT_LT(e[0].se, 1.5 * std::min(e[1].se, e[2].se) + 1e-6);
 }
 
 TEST(Render, IdenticalForAnyThreadCount) {

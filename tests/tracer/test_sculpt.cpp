@@ -26,6 +26,7 @@
 #include "core/rng.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
@@ -45,16 +46,10 @@ std::string shared_data_path(const std::string &rel) {
 
 constexpr int kRes = 128;
 
-Material brushed_metal(Float roughness = 0.3f, Float strength = 0.9f,
-                       Color3f base = Color3f(0.9f)) {
-    Material m;
-    m.base_color_factor = Vec4f(base, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = roughness;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = strength;
-    return m;
-}
+using test::argmax;
+using test::brushed_metal;
+using test::distance_to;
+using test::sculpt;
 
 /// A unit sphere at the origin (UvTangent field: grooves along the parallels).
 Scene sphere_scene(int rings = 128, const Material &mat = brushed_metal()) {
@@ -106,36 +101,9 @@ Stroke with_light(Stroke s, int index) {
     return s;
 }
 
-std::vector<StrokeReport> sculpt(Scene &scene, const StrokeFile &file, int threads = 0) {
-    BrushView queries(scene);
-    BrushOptions o;
-    o.threads = threads;
-    BrushEngine engine(scene, queries, o);
-    return engine.apply(file);
-}
-
-/// The specular-only AOV from `cam` (direct lighting, so punctual lights give no noise
-/// beyond pixel antialiasing).
+/// The specular-only AOV from `cam`, by default at 4 spp and kRes × kRes.
 Image specular(const Scene &scene, const Camera &cam, int spp = 4, int w = kRes, int h = kRes) {
-    RenderOptions o;
-    o.width = w;
-    o.height = h;
-    o.spp = spp;
-    o.max_depth = 1;
-    o.aovs = {Aov::Specular};
-    return render(scene, cam, o).aovs.at("specular");
-}
-
-/// Distance from pixel centre (x + 0.5, y + 0.5) to the polyline.
-Float distance_to(const std::vector<Vec2f> &pts, int x, int y) {
-    Vec2f c(x + 0.5f, y + 0.5f);
-    Float best = glm::length(c - pts[0]);
-    for (size_t i = 0; i + 1 < pts.size(); ++i) {
-        Vec2f a = pts[i], b = pts[i + 1];
-        Float t = std::clamp(glm::dot(c - a, b - a) / glm::dot(b - a, b - a), 0.f, 1.f);
-        best = std::min(best, glm::length(c - (a + t * (b - a))));
-    }
-    return best;
+    return test::specular_aov(scene, cam, w, h, spp);
 }
 
 /// Mean (per channel) of the pixels within `radius` of the polyline.
@@ -314,13 +282,6 @@ std::vector<double> brute_force_scores(const Scene &scene, const std::vector<Lig
         }
     }
     return scores;
-}
-
-size_t argmax(const std::vector<double> &v) {
-    size_t best = 0;
-    for (size_t i = 1; i < v.size(); ++i)
-        if (v[i] > v[best]) best = i;
-    return best;
 }
 
 /// Two spheres: the region lies on the big one, the small one shadows part of it from

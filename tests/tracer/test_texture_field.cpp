@@ -20,19 +20,17 @@
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
 
-Material brushed(Float roughness = 0.25f, Float strength = 0.9f) {
-    Material m;
-    m.base_color_factor = Vec4f(0.9f, 0.9f, 0.9f, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = roughness;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = strength;
-    return m;
-}
+using test::brushed_metal;
+using test::distance_to;
+using test::one_view;
+using test::plane_camera;
+using test::sculpt;
+using test::stroke_along;
 
 /// A 2-unit plane of n × n quads (UVs [0,1]²; grooves along ∂p/∂u = +X) under a point
 /// light, seen obliquely from +Z.
@@ -40,73 +38,15 @@ Scene plane_scene(int n) {
     Scene s;
     s.meshes.push_back(make_plane(2.f, n));
     s.meshes[0].material = 0;
-    s.materials.push_back(brushed());
+    s.materials.push_back(brushed_metal(0.25f));
     s.instances.push_back(Instance{0, Mat4f(1.f), -1});
     s.lights.push_back(Light::point(Vec3f(1.2f, 1.5f, 1.0f), Color3f(6.f)));
     return s;
 }
 
-Camera plane_camera() {
-    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
-}
-
-Stroke line(Tool tool, std::vector<Vec2f> pts, Float radius, Float hardness = 0.5f,
-            int light = 0) {
-    Stroke s;
-    s.tool = tool;
-    s.radius = radius;
-    s.hardness = hardness;
-    if (tool_uses_light(tool)) {
-        s.light.kind = StrokeLight::Kind::Index;
-        s.light.index = light;
-    }
-    for (Vec2f p : pts) s.points.push_back({p, 1.f});
-    return s;
-}
-
-StrokeFile one_view(const Camera &cam, int w, int h, std::vector<Stroke> strokes) {
-    StrokeView v;
-    v.name = "test";
-    v.camera = cam;
-    v.width = w;
-    v.height = h;
-    v.where = "test.json: views[0]";
-    v.strokes = std::move(strokes);
-    for (size_t i = 0; i < v.strokes.size(); ++i)
-        v.strokes[i].where = v.where + ".strokes[" + std::to_string(i) + "]";
-    StrokeFile f;
-    f.path = "test.json";
-    f.views.push_back(std::move(v));
-    return f;
-}
-
-std::vector<StrokeReport> sculpt(Scene &s, const StrokeFile &f, int threads = 0) {
-    BrushView q(s);
-    BrushOptions o;
-    o.threads = threads;
-    BrushEngine e(s, q, o);
-    return e.apply(f);
-}
-
+/// The specular-only AOV at this file's 4 spp.
 Image specular(const Scene &s, const Camera &cam, int w, int h) {
-    RenderOptions o;
-    o.width = w;
-    o.height = h;
-    o.spp = 4;
-    o.max_depth = 1;
-    o.aovs = {Aov::Specular};
-    return render(s, cam, o).aovs.at("specular");
-}
-
-Float distance_to(const std::vector<Vec2f> &pts, int x, int y) {
-    Vec2f c(x + 0.5f, y + 0.5f);
-    Float best = glm::length(c - pts[0]);
-    for (size_t i = 0; i + 1 < pts.size(); ++i) {
-        Vec2f a = pts[i], b = pts[i + 1];
-        Float t = std::clamp(glm::dot(c - a, b - a) / glm::dot(b - a, b - a), 0.f, 1.f);
-        best = std::min(best, glm::length(c - (a + t * (b - a))));
-    }
-    return best;
+    return test::specular_aov(s, cam, w, h, 4);
 }
 
 struct StrokeEffect {
@@ -151,7 +91,8 @@ TEST(TextureField, ThinStrokeOnACoarseMesh) {
     const std::vector<Vec2f> pts = {Vec2f(150, 120), Vec2f(200, 132)};
     const Float radius = 2.5f;  // a 5-pixel-wide highlight stroke
     const Camera cam = plane_camera();
-    const StrokeFile file = one_view(cam, kW, kH, {line(Tool::Highlight, pts, radius)});
+    const StrokeFile file =
+        one_view(cam, kW, kH, {stroke_along(Tool::Highlight, pts, radius)});
     auto run = [&](int quads, const FieldChoice &choice) {
         Scene s = plane_scene(quads);
         apply_field_choice(s, choice);
@@ -182,12 +123,12 @@ TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
     constexpr int kW = 192, kH = 192;
     const Camera cam = plane_camera();
     std::vector<Stroke> strokes = {
-        line(Tool::Highlight, {Vec2f(60, 80), Vec2f(140, 100)}, 12.f),
-        line(Tool::Comb, {Vec2f(50, 120), Vec2f(150, 90)}, 10.f),
-        line(Tool::Smooth, {Vec2f(70, 90), Vec2f(130, 110)}, 14.f),
-        line(Tool::Suppress, {Vec2f(100, 60), Vec2f(110, 140)}, 6.f),
-        line(Tool::Erase, {Vec2f(90, 100)}, 8.f, 0.3f)};
-    Stroke st = line(Tool::Strength, {Vec2f(80, 70), Vec2f(120, 75)}, 9.f);
+        stroke_along(Tool::Highlight, {Vec2f(60, 80), Vec2f(140, 100)}, 12.f),
+        stroke_along(Tool::Comb, {Vec2f(50, 120), Vec2f(150, 90)}, 10.f),
+        stroke_along(Tool::Smooth, {Vec2f(70, 90), Vec2f(130, 110)}, 14.f),
+        stroke_along(Tool::Suppress, {Vec2f(100, 60), Vec2f(110, 140)}, 6.f),
+        stroke_along(Tool::Erase, {Vec2f(90, 100)}, 8.f, 0.3f)};
+    Stroke st = stroke_along(Tool::Strength, {Vec2f(80, 70), Vec2f(120, 75)}, 9.f);
     st.value = 0.3f;
     strokes.push_back(st);
     const StrokeFile file = one_view(cam, kW, kH, strokes);
@@ -233,7 +174,7 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
                                        Vec3f(0, 1, 0), radians(45));
     const std::vector<Vec2f> pts = {Vec2f(100, 60), Vec2f(130, 70)};
     std::vector<StrokeReport> rep =
-        sculpt(s, one_view(cam, 256, 128, {line(Tool::Highlight, pts, 6.f)}));
+        sculpt(s, one_view(cam, 256, 128, {stroke_along(Tool::Highlight, pts, 6.f)}));
     const TextureField &edited = s.meshes[size_t(mi)].texture_field;
     std::vector<uint8_t> changed(edited.texels.size(), 0);
     size_t n_changed = 0;
@@ -270,7 +211,7 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
     EXPECT_LT(worst_inside, 0.02);  // 16-bit PNG precision (8-bit texels would be ~0.2°)
 
     // Erase at weight 1 over the same footprint restores the loaded texels bit for bit.
-    sculpt(s, one_view(cam, 256, 128, {line(Tool::Erase, pts, 6.f, 1.f)}));
+    sculpt(s, one_view(cam, 256, 128, {stroke_along(Tool::Erase, pts, 6.f, 1.f)}));
     EXPECT_EQ(std::memcmp(s.meshes[size_t(mi)].texture_field.texels.data(), original.texels.data(),
                           original.texels.size() * sizeof(Vec3f)),
               0);
@@ -281,8 +222,8 @@ TEST(TextureField, AgreesWithTheVertexFieldOnTheBevySphere) {
     const std::string path = test::shared_data_path("gltf/Sphere/sphere.gltf");
     auto load = [&](FieldChoice::Mode mode) {
         Scene s = load_gltf(path);
-        for (Material &m : s.materials) m = brushed(0.3f, 0.9f);
-        if (s.materials.empty()) s.materials.push_back(brushed(0.3f, 0.9f));
+        for (Material &m : s.materials) m = brushed_metal(0.3f, 0.9f);
+        if (s.materials.empty()) s.materials.push_back(brushed_metal(0.3f, 0.9f));
         for (Mesh &m : s.meshes) m.material = 0;
         s.lights.push_back(Light::point(Vec3f(2.f, 2.f, 3.f), Color3f(20.f)));
         FieldChoice c;
@@ -323,7 +264,7 @@ TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
         Scene s;
         s.meshes.push_back(make_uv_sphere(1.f, 160, 320));
         s.meshes[0].material = 0;
-        s.materials.push_back(brushed());
+        s.materials.push_back(brushed_metal(0.25f));
         s.instances.push_back(Instance{0, Mat4f(1.f), -1});
         s.lights.push_back(Light::point(Vec3f(-2.f, 2.5f, 4.f), Color3f(25.f)));
         FieldChoice c;
@@ -339,8 +280,8 @@ TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
     all.tool = Tool::AlignAll;
     all.light.kind = StrokeLight::Kind::Index;
     all.light.index = 0;
-    const StrokeFile file = one_view(cam, 128, 128,
-                                     {all, line(Tool::Comb, {Vec2f(40, 64), Vec2f(90, 50)}, 14.f)});
+    const Stroke comb = stroke_along(Tool::Comb, {Vec2f(40, 64), Vec2f(90, 50)}, 14.f);
+    const StrokeFile file = one_view(cam, 128, 128, {all, comb});
     sculpt(v, file);
     sculpt(t, file);
     BakeOptions o;

@@ -19,19 +19,15 @@
 #include "core/tangent_map.h"
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
 
-Material brushed() {
-    Material m;
-    m.base_color_factor = Vec4f(0.9f, 0.9f, 0.9f, 1.f);
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.25f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.9f;
-    return m;
-}
+using test::brushed_metal;
+using test::plane_camera;
+using test::sculpt;
+using test::stroke_along;
 
 /// A 2-unit plane of n × n quads in y = 0 whose uvs span [0,2] × [0,1] (tiles 1001 and
 /// 1002; n even, so no triangle straddles u = 1), under a point light.
@@ -42,17 +38,13 @@ Scene udim_plane(int n) {
     m.tangents.clear();  // generated from the new uvs
     m.material = 0;
     s.meshes.push_back(std::move(m));
-    s.materials.push_back(brushed());
+    s.materials.push_back(brushed_metal(0.25f));
     s.instances.push_back(Instance{0, Mat4f(1.f), -1});
     s.lights.push_back(Light::point(Vec3f(1.2f, 1.5f, 1.0f), Color3f(6.f)));
     return s;
 }
 
 constexpr int kW = 192, kH = 192;
-
-Camera plane_camera() {
-    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
-}
 
 /// Film position of a point on the plane.
 Vec2f on_screen(const Vec3f &p) {
@@ -62,41 +54,9 @@ Vec2f on_screen(const Vec3f &p) {
     return film;
 }
 
-Stroke line(Tool tool, std::vector<Vec2f> pts, Float radius, Float hardness = 0.5f) {
-    Stroke s;
-    s.tool = tool;
-    s.radius = radius;
-    s.hardness = hardness;
-    if (tool_uses_light(tool)) {
-        s.light.kind = StrokeLight::Kind::Index;
-        s.light.index = 0;
-    }
-    for (Vec2f p : pts) s.points.push_back({p, 1.f});
-    return s;
-}
-
+/// A stroke file with one view of the plane: plane_camera at kW × kH.
 StrokeFile one_view(std::vector<Stroke> strokes) {
-    StrokeView v;
-    v.name = "test";
-    v.camera = plane_camera();
-    v.width = kW;
-    v.height = kH;
-    v.where = "test.json: views[0]";
-    v.strokes = std::move(strokes);
-    for (size_t i = 0; i < v.strokes.size(); ++i)
-        v.strokes[i].where = v.where + ".strokes[" + std::to_string(i) + "]";
-    StrokeFile f;
-    f.path = "test.json";
-    f.views.push_back(std::move(v));
-    return f;
-}
-
-std::vector<StrokeReport> sculpt(Scene &s, const StrokeFile &f, int threads = 0) {
-    BrushView q(s);
-    BrushOptions o;
-    o.threads = threads;
-    BrushEngine e(s, q, o);
-    return e.apply(f);
+    return test::one_view(plane_camera(), kW, kH, std::move(strokes));
 }
 
 FieldChoice texture_of(int size) {
@@ -201,9 +161,9 @@ TEST(UdimField, DefaultChoiceIsATextureFieldPerTile) {
 
 /// A highlight on the x > 0 half of the plane (tile 1002), away from the tile border.
 StrokeFile tile_1002_stroke() {
-    return one_view({line(Tool::Highlight,
-                          {on_screen(Vec3f(0.35f, 0.f, -0.1f)), on_screen(Vec3f(0.7f, 0.f, 0.2f))},
-                          6.f)});
+    return one_view({stroke_along(
+        Tool::Highlight,
+        {on_screen(Vec3f(0.35f, 0.f, -0.1f)), on_screen(Vec3f(0.7f, 0.f, 0.2f))}, 6.f)});
 }
 
 TEST(UdimField, StrokeInTile1002ChangesOnlyTile1002AndEraseRestoresIt) {
@@ -224,9 +184,10 @@ TEST(UdimField, StrokeInTile1002ChangesOnlyTile1002AndEraseRestoresIt) {
     // The same stroke mirrored to x < 0 edits tile 1001 only.
     Scene m = udim_plane(4);
     apply_field_choice(m, texture_of(256));
-    sculpt(m, one_view({line(Tool::Highlight,
-                             {on_screen(Vec3f(-0.7f, 0.f, -0.1f)), on_screen(Vec3f(-0.35f, 0.f, 0.2f))},
-                             6.f)}));
+    sculpt(m, one_view({stroke_along(
+                  Tool::Highlight,
+                  {on_screen(Vec3f(-0.7f, 0.f, -0.1f)), on_screen(Vec3f(-0.35f, 0.f, 0.2f))},
+                  6.f)}));
     EXPECT_GT(count_changed(m.meshes[0].texture_field.tile_texels(0), before.tile_texels(0)), 100u);
     EXPECT_EQ(count_changed(m.meshes[0].texture_field.tile_texels(1), before.tile_texels(1)), 0u);
 
@@ -299,8 +260,12 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     Scene v = scene(FieldChoice::Mode::Vertex), t = scene(FieldChoice::Mode::Texture);
     ASSERT_EQ(t.meshes[0].texture_field.tile_count(), 2);
     const StrokeFile file = one_view(
-        {line(Tool::Comb, {on_screen(Vec3f(-0.8f, 0.f, 0.3f)), on_screen(Vec3f(0.8f, 0.f, -0.2f))}, 30.f),
-         line(Tool::Highlight, {on_screen(Vec3f(0.2f, 0.f, 0.5f)), on_screen(Vec3f(0.6f, 0.f, -0.5f))}, 20.f)});
+        {stroke_along(
+             Tool::Comb,
+             {on_screen(Vec3f(-0.8f, 0.f, 0.3f)), on_screen(Vec3f(0.8f, 0.f, -0.2f))}, 30.f),
+         stroke_along(
+             Tool::Highlight,
+             {on_screen(Vec3f(0.2f, 0.f, 0.5f)), on_screen(Vec3f(0.6f, 0.f, -0.5f))}, 20.f)});
     sculpt(v, file);
     sculpt(t, file);
     BakeOptions o;
@@ -340,12 +305,13 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
 TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
     // Strokes across the tile border with every tool.
     const Vec2f a = on_screen(Vec3f(-0.5f, 0.f, 0.f)), b = on_screen(Vec3f(0.5f, 0.f, 0.1f));
-    std::vector<Stroke> strokes = {line(Tool::Highlight, {a, b}, 12.f),
-                                   line(Tool::Comb, {b, a}, 10.f),
-                                   line(Tool::Smooth, {a, b}, 14.f),
-                                   line(Tool::Suppress, {a + Vec2f(0, 10), b}, 6.f),
-                                   line(Tool::Erase, {on_screen(Vec3f(0.f))}, 8.f, 0.3f)};
-    Stroke st = line(Tool::Strength, {a, b}, 9.f);
+    std::vector<Stroke> strokes = {
+        stroke_along(Tool::Highlight, {a, b}, 12.f),
+        stroke_along(Tool::Comb, {b, a}, 10.f),
+        stroke_along(Tool::Smooth, {a, b}, 14.f),
+        stroke_along(Tool::Suppress, {a + Vec2f(0, 10), b}, 6.f),
+        stroke_along(Tool::Erase, {on_screen(Vec3f(0.f))}, 8.f, 0.3f)};
+    Stroke st = stroke_along(Tool::Strength, {a, b}, 9.f);
     st.value = 0.3f;
     strokes.push_back(st);
     const StrokeFile file = one_view(strokes);
