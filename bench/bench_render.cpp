@@ -9,7 +9,7 @@
 //     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
 //     number of threads, measured in the same run (best of three trials of >= 0.3 s), and
 //     the ratio tracer / raw (the tracer's rate counts tracing time only, not the BVH
-//     build),
+//     build, and is the best of three runs too),
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
 //     sampling against a high-spp Sobol reference of the same scene, and their ratio.
 // Scaling (tracing time only, the sphere scene, 16 spp unless varied): pixels (128² →
@@ -123,13 +123,20 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     o.width = o.height = a.res;
     o.spp = a.spp;
     o.threads = a.threads;
+    // The tracer is timed like the raw baseline: the best of three runs (the images are
+    // identical; the least disturbed run is the figure), so that the ratio compares the
+    // two under the same conditions.
     RenderResult r = render(scene, cam, o);
+    for (int run = 1; run < 3; ++run) {
+        RenderResult again = render(scene, cam, o);
+        if (again.stats.trace_seconds() < r.stats.trace_seconds()) r = std::move(again);
+    }
     const int threads = effective_threads(a.threads);
     const double trace_s = r.stats.trace_seconds();
     const double tracer_mrays = r.stats.rays() / trace_s * 1e-6;
     const double raw = raw_embree_mrays(scene, cam, a.res, threads);
     std::printf("%s: %dx%d, %d spp, %d threads\n", label, a.res, a.res, a.spp, threads);
-    std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s)\n",
+    std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s, best of 3 runs)\n",
                 r.stats.samples / trace_s * 1e-6, tracer_mrays, describe(r.stats).c_str());
     std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
                 "one cosine bounce, %d threads, best of 3 trials)\n",
