@@ -5,6 +5,8 @@
 // tiles total) from the worker threads, each call holding the GIL; an exception it raises
 // (or a signal such as Ctrl-C, when render() runs in the main thread) stops the render and
 // is re-raised by render().
+// PreparedScene(scene) builds the scene's BVH once from a copy of it; render() of a
+// PreparedScene reuses that build (the same images, bit for bit).
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -124,9 +126,25 @@ void check_int(int v, int lo, int hi, const char *what) {
 }  // namespace
 
 void declare_render(py::module_ &m) {
+    py::class_<PreparedScene, std::shared_ptr<PreparedScene>>(
+        m, "PreparedScene",
+        "A scene made ready for render(): a copy of the scene with its BVH and emissive "
+        "triangles built once, so that many renders of it (frames, crops, Dask tiles) do not "
+        "build them again. Later edits of the Scene do not reach it: prepare it again. "
+        "Not picklable: send the Scene and prepare it where it renders.")
+        .def(py::init([](const std::shared_ptr<Scene> &scene, int threads) {
+                 check_int(threads, 0, 4096, "threads");
+                 auto copy = std::make_shared<const Scene>(*scene);
+                 return without_gil(
+                     [&] { return std::make_shared<PreparedScene>(copy, threads); });
+             }),
+             py::arg("scene"), py::arg("threads") = 0)
+        .def_property_readonly("build_seconds", &PreparedScene::build_seconds,
+                               "Wall time the build took (s).");
+
     m.def(
         "render",
-        [](const std::shared_ptr<Scene> &scene, py::object camera, int width, int height,
+        [](py::object scene_arg, py::object camera, int width, int height,
            int spp, int max_depth, uint32_t seed, py::object aovs, int threads,
            py::object progress, const std::string &sampler, const std::string &env_strategy,
            py::object crop, int tile_size, int field_spacing) -> py::object {
@@ -156,6 +174,16 @@ void declare_render(py::module_ &m) {
             }
             if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
                 throw py::type_error("render: progress must be callable(done, total) or None");
+            std::shared_ptr<PreparedScene> prepared;
+            std::shared_ptr<Scene> scene_ptr;
+            if (py::isinstance<PreparedScene>(scene_arg))
+                prepared = scene_arg.cast<std::shared_ptr<PreparedScene>>();
+            else if (py::isinstance<Scene>(scene_arg))
+                scene_ptr = scene_arg.cast<std::shared_ptr<Scene>>();
+            else
+                throw py::type_error("render: scene must be a Scene or a PreparedScene, got " +
+                                     py::repr(scene_arg).cast<std::string>());
+            const Scene *scene = prepared ? &prepared->scene() : scene_ptr.get();
             Camera cam;
             if (camera.is_none()) {
                 cam = default_camera(*scene);
@@ -172,11 +200,16 @@ void declare_render(py::module_ &m) {
             relay->callback = progress;
             opts.progress = [relay](int done, int total) { (*relay)(done, total); };
 
-            // A private copy: other threads may edit the scene while this one renders.
-            Scene copy = *scene;
             RenderResult r;
             try {
-                r = without_gil([&] { return render(copy, cam, opts); });
+                if (prepared) {
+                    r = without_gil([&] { return render(*prepared, cam, opts); });
+                } else {
+                    // A private copy: other threads may edit the scene while this one
+                    // renders.
+                    Scene copy = *scene;
+                    r = without_gil([&] { return render(copy, cam, opts); });
+                }
             } catch (const RenderInterrupted &) {
                 std::rethrow_exception(relay->error);
             }
@@ -193,7 +226,7 @@ void declare_render(py::module_ &m) {
         py::arg("progress") = py::none(), py::arg("sampler") = "sobol",
         py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
         py::arg("tile_size") = 16, py::arg("field_spacing") = 16,
-        "Path-traces the scene. camera: a Camera, the name of one of the scene's cameras, or "
+        "Path-traces the scene (a Scene, or a PreparedScene to reuse its build). camera: a Camera, the name of one of the scene's cameras, or "
         "None for the scene's first camera (else a view framing the scene). Returns the beauty as float32 (H, W, 3), or with aovs "
         "(names from albedo, normal, direction, uv, depth, specular, id, field_lines, or "
         "'all') a dict {'beauty': ..., name: (H, W, C)}. field_lines is the groove field drawn as "

@@ -1,4 +1,5 @@
-// tracer/render.cpp — option checks, the TBB tile scheduler and image assembly.
+// tracer/render.cpp — option checks, the prepared scene (geometry, BVH, emissive
+// triangles), the TBB tile scheduler and image assembly.
 #include "tracer/render.h"
 
 #include <tbb/global_control.h>
@@ -77,27 +78,83 @@ void check_options(const RenderOptions &o, CropWindow *crop) {
                     std::to_string(o.height) + " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
 }
 
+int thread_count(int threads) {
+    return threads > 0 ? threads : tbb::info::default_concurrency();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 }  // namespace
+
+struct PreparedScene::Impl {
+    std::shared_ptr<const Scene> scene;
+    std::vector<InstanceGeometry> geometry;
+    std::unique_ptr<EmbreeScene> bvh;
+    std::unique_ptr<AreaLights> area_lights;  ///< points into *scene and geometry
+    Float radius = 0;
+    double build_seconds = 0;
+};
+
+PreparedScene::PreparedScene(std::shared_ptr<const Scene> scene, int threads)
+    : m_impl(std::make_unique<Impl>()) {
+    MICROSCULPT_CHECK(scene != nullptr);
+    const auto start = std::chrono::steady_clock::now();
+    const int n = thread_count(threads);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(n));
+    tbb::task_arena arena(n);
+    Impl &p = *m_impl;
+    p.scene = std::move(scene);
+    p.geometry = build_world_geometry(*p.scene);
+    arena.execute([&] { p.bvh = std::make_unique<EmbreeScene>(*p.scene, p.geometry); });
+    p.area_lights = std::make_unique<AreaLights>(*p.scene, p.geometry);
+    p.radius = scene_radius(p.geometry);
+    p.build_seconds = seconds_since(start);
+}
+
+PreparedScene::~PreparedScene() = default;
+PreparedScene::PreparedScene(PreparedScene &&) noexcept = default;
+PreparedScene &PreparedScene::operator=(PreparedScene &&) noexcept = default;
+
+const Scene &PreparedScene::scene() const { return *m_impl->scene; }
+
+double PreparedScene::build_seconds() const { return m_impl->build_seconds; }
 
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts) {
     CropWindow crop;
-    check_options(opts, &crop);
-    auto start = std::chrono::steady_clock::now();
+    check_options(opts, &crop);  // before the build: bad options fail fast
+    const auto start = std::chrono::steady_clock::now();
+    // Borrowed, not copied: the PreparedScene does not outlive this call.
+    const PreparedScene prepared(std::shared_ptr<const Scene>(&scene, [](const Scene *) {}),
+                                 opts.threads);
+    RenderResult r = render(prepared, camera, opts);
+    r.stats.build_seconds = prepared.build_seconds();
+    r.stats.seconds = seconds_since(start);
+    return r;
+}
 
-    int threads = opts.threads > 0 ? opts.threads : tbb::info::default_concurrency();
+RenderResult render(const PreparedScene &prepared, const Camera &camera,
+                    const RenderOptions &opts) {
+    CropWindow crop;
+    check_options(opts, &crop);
+    const auto start = std::chrono::steady_clock::now();
+
+    const int threads = thread_count(opts.threads);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
     tbb::task_arena arena(threads);
 
-    const std::vector<InstanceGeometry> geometry = build_world_geometry(scene);
-    std::unique_ptr<EmbreeScene> bvh;
-    arena.execute([&] { bvh = std::make_unique<EmbreeScene>(scene, geometry); });
-    const AreaLights area_lights(scene, geometry);
-    const LightSampler light_sampler(scene, area_lights, scene_radius(geometry),
+    const PreparedScene::Impl &p = prepared.impl();
+    const Scene &scene = *p.scene;
+    const std::vector<InstanceGeometry> &geometry = p.geometry;
+    const EmbreeScene *bvh = p.bvh.get();
+    const AreaLights &area_lights = *p.area_lights;
+    // Which lights NEE draws depends on the options: built per render (a pass over the
+    // lights).
+    const LightSampler light_sampler(scene, area_lights, p.radius,
                                      opts.env_strategy != EnvStrategy::BsdfOnly,
                                      opts.env_strategy != EnvStrategy::BsdfOnly);
     TracerContext ctx{scene, geometry, *bvh, camera, opts, area_lights, light_sampler};
-    const double build_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     const int cw = crop.x1 - crop.x0, ch = crop.y1 - crop.y0, ts = opts.tile_size;
     const int tiles_x = (cw + ts - 1) / ts, tiles_y = (ch + ts - 1) / ts;
@@ -171,9 +228,8 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
             field_line_segments(scene, geometry, *bvh, camera, opts.width, opts.height,
                                 opts.field_line_spacing, crop),
             opts.field_line_spacing, crop);
-    result.stats.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    result.stats.build_seconds = build_seconds;
+    result.stats.seconds = seconds_since(start);
+    result.stats.build_seconds = 0;
     return result;
 }
 

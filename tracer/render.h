@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -80,7 +81,36 @@ struct RenderResult {
     RenderStats stats;
 };
 
-/// Renders `scene` from `camera`. Throws Error for invalid options.
+/// A scene made ready for rendering: its world-space geometry, Embree BVH and emissive
+/// triangles, built once and shared by every render() of it (a pipeline rendering many
+/// frames, crops or Dask tiles of one scene pays for the build once). It keeps the scene
+/// it was made from (shared, never modified); a scene edited afterwards needs a new
+/// PreparedScene. Any number of render() calls may use one PreparedScene at a time.
+class PreparedScene {
+  public:
+    /// Builds on `threads` cores (0: all). Throws Error when Embree refuses the geometry.
+    explicit PreparedScene(std::shared_ptr<const Scene> scene, int threads = 0);
+    ~PreparedScene();
+    PreparedScene(PreparedScene &&) noexcept;
+    PreparedScene &operator=(PreparedScene &&) noexcept;
+
+    const Scene &scene() const;
+    /// Wall time the build took.
+    double build_seconds() const;
+
+    struct Impl;
+    const Impl &impl() const { return *m_impl; }
+
+  private:
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Renders `scene` from `camera`: PreparedScene(scene) and render() of it, the build
+/// counted in stats.build_seconds. Throws Error for invalid options.
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts);
+/// Renders a prepared scene; the same images, bit for bit, as render() of its scene
+/// (stats.build_seconds is 0: nothing is built).
+RenderResult render(const PreparedScene &scene, const Camera &camera,
+                    const RenderOptions &opts);
 
 }  // namespace microsculpt

@@ -36,6 +36,7 @@ from ._core import (
     Mesh,
     MeshList,
     MicrosculptWarning,
+    PreparedScene,
     Scene,
     __version__,
     aov_names,
@@ -53,7 +54,7 @@ from ._core import (
 
 # Report the public names as living in the package, not in the native module.
 for _obj in (Camera, CameraList, Environment, Error, Light, LightList, Material, MaterialList,
-             Mesh, MeshList, MicrosculptWarning, Scene):
+             Mesh, MeshList, MicrosculptWarning, PreparedScene, Scene):
     _obj.__module__ = __name__
 del _obj
 
@@ -78,6 +79,7 @@ __all__ = [
     "Mesh",
     "MeshList",
     "MicrosculptWarning",
+    "PreparedScene",
     "Scene",
     "__version__",
     "aov_names",

@@ -256,9 +256,16 @@ class Scene:
     def save(self, path: PathLike, texture_size: int = 1024, supersample: int = 2,
              padding: int = 16) -> None: ...
 
+class PreparedScene:
+    """A copy of a scene with its BVH and emissive triangles built once: render() of it
+    reuses the build (the same images). Edits of the Scene made later do not reach it."""
+    def __init__(self, scene: Scene, threads: int = 0) -> None: ...
+    @property
+    def build_seconds(self) -> float: ...
+
 def write_demo_scene(dir: PathLike) -> dict[str, str]: ...
 
-def render(scene: Scene, camera: Union[Camera, str, None] = None, width: int = 512,
+def render(scene: Union[Scene, PreparedScene], camera: Union[Camera, str, None] = None, width: int = 512,
            height: int = 512, spp: int = 16, max_depth: int = 8, seed: int = 0,
            aovs: Sequence[str] = ..., threads: int = 0,
            progress: Optional[Callable[[int, int], object]] = None, sampler: str = "sobol",

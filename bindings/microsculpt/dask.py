@@ -15,12 +15,16 @@
 bindings/py_pickle.cpp; client.scatter(broadcast=True)), never through a shared file
 system; each task renders one crop window (`tile` × `tile` pixels, the last row and
 column smaller when `tile` does not divide the image) with `ms.render(..., crop=...)`.
-Each task builds the scene's BVH again, so very small tiles of a big scene waste time in
-builds; `threads` (per task, 0 = all the worker's cores) is passed on.
+Each worker prepares the scene once (`ms.PreparedScene`: its BVH and emissive triangles)
+and renders all its tiles from that build; the prepared scene lives as long as the
+worker holds the scattered scene (one `render` call). `threads` (per task, 0 = all the
+worker's cores) is passed on.
 
 Needs `pip install microsculpt[dask]` (dask[distributed]); the core package does not.
 """
 import sys
+import threading
+import weakref
 
 import numpy as np
 
@@ -41,9 +45,33 @@ def tiles(x0, y0, x1, y1, tile):
             for y in range(y0, y1, tile) for x in range(x0, x1, tile)]
 
 
+# Per worker process: the PreparedScene of each scattered scene object, keyed by id() and
+# dropped when the scene object is (a weak reference's callback), and how many were built
+# (read by the tests through client.run).
+_prepared = {}
+_prepared_lock = threading.Lock()
+prepared_builds = 0
+
+
+def _prepared_scene(scene, threads):
+    """The worker's PreparedScene of `scene`, built on first use. Tasks run in several
+    threads of a worker: the lock makes them wait for one build instead of each building."""
+    global prepared_builds
+    key = id(scene)
+    with _prepared_lock:
+        entry = _prepared.get(key)
+        if entry is None or entry[0]() is not scene:
+            ref = weakref.ref(scene, lambda _, key=key: _prepared.pop(key, None))
+            entry = (ref, _core.PreparedScene(scene, threads=threads))
+            _prepared[key] = entry
+            prepared_builds += 1
+        return entry[1]
+
+
 def _render_tile(scene, crop, options):
     """One task: the crop window of the frame (runs on a worker)."""
-    return _core.render(scene, crop=crop, **options)
+    prepared = _prepared_scene(scene, options.get("threads", 0))
+    return _core.render(prepared, crop=crop, **options)
 
 
 def show_progress(futures, label, stream=None):

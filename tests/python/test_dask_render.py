@@ -113,3 +113,30 @@ def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
     exec(compile(code, "README.md:Scale-out", "exec"), env)
     ref = ms.render(env["scene"], width=50, height=30, spp=2, aovs=["albedo"])
     assert_equal_results(ref, env["image"])
+
+
+def _worker_cache(dask_worker=None):
+    """(PreparedScenes built so far, PreparedScenes held) in one worker process."""
+    import microsculpt.dask as md
+    return md.prepared_builds, len(md._prepared)
+
+
+def test_each_worker_builds_the_scene_once(ms, client, scene):
+    """A render of many tiles prepares the scene (BVH) once per worker, not once per tile,
+    and the worker lets the prepared scene go when the render is over."""
+    before = client.run(_worker_cache)
+    opts = dict(width=W, height=H, spp=1, seed=3)
+    got = ms.dask.render(scene, client, tile=12, progress=False, **opts)
+    tiles = len(ms.dask.tiles(0, 0, W, H, 12))
+    after = client.run(_worker_cache)
+    built = {w: after[w][0] - before[w][0] for w in after}
+    assert tiles == 24
+    assert all(b <= 1 for b in built.values()), built
+    assert 1 <= sum(built.values()) <= len(built), built
+    assert np.array_equal(got, ms.render(scene, **opts))
+    # The scattered scene is released after the render; its PreparedScene goes with it.
+    import time
+    deadline = time.monotonic() + 20
+    while any(held for _, held in client.run(_worker_cache).values()):
+        assert time.monotonic() < deadline, client.run(_worker_cache)
+        time.sleep(0.1)
