@@ -64,6 +64,15 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     # same texel for texel in both right-half runs, tile 1002 differs; strokes on
     # different halves differ in both tiles.
     assert tile(tmp_path, "right", 1001) == tile(tmp_path, "comb", 1001)
+    # Absolute values, not only comparisons through the same decoder (a decoder reading
+    # 16-bit samples in the wrong byte order passes those): the untouched tile 1001 holds
+    # the loaded field: grooves along the uv tangent T at full strength, so the stretch
+    # direction t = n × T = B, (0, 1) in the tangent frame, which the KHR encoding stores
+    # as (0.5, 1, 1) on every covered texel (0.5 is 32768 / 65535 in 16 bits).
+    covered = [t for row in tile(tmp_path, "right", 1001) for t in row if t[2] > 0.5]
+    assert len(covered) > 500, len(covered)
+    assert all(abs(r - 0.5) <= 1 / 65535 and g == 1 and b == 1
+               for r, g, b in covered), sorted(covered)[:3]
     assert tile(tmp_path, "right", 1002) != tile(tmp_path, "comb", 1002)
     assert tile(tmp_path, "right", 1001) != tile(tmp_path, "left", 1001)
     assert tile(tmp_path, "right", 1002) != tile(tmp_path, "left", 1002)
