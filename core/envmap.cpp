@@ -9,6 +9,8 @@
 
 #include <sstream>
 
+#include "core/envmap_fit.h"
+
 #include "core/error.h"
 #include "core/image_io.h"
 
@@ -23,46 +25,6 @@ constexpr Float kSideWeight = 0.125f, kCentreWeight = 0.75f;
 /// Largest texel value: 2^31 texels of 1e20 still sum to a finite float (FLT_MAX would
 /// overflow the filter and the sampling distribution).
 constexpr Float kMaxRadiance = 1e20f;
-
-/// c[0]·x^(N−1) + c[1]·x^(N−2) + … + c[N−1] by Horner's rule.
-template <size_t N>
-inline Float horner(Float x, const Float (&c)[N]) {
-    Float p = c[0];
-    for (size_t k = 1; k < N; ++k) p = p * x + c[k];
-    return p;
-}
-
-/// atan2(y, x) within 2e-7 rad of std::atan2 (same quadrant and sign conventions):
-/// x·P(x²) fitted (least squares on Chebyshev nodes, this project's fit) to atan on
-/// [0, 1], with the octant reduction atan(t) = π/2 − atan(1/t). Cheaper than the library
-/// call that every escaped ray and every environment sample made (−7 % tracing time on
-/// the demo scene).
-inline Float fast_atan2(Float y, Float x) {
-    static constexpr Float kAtan[] = {-0.004073309246450663f, 0.021946610882878304f,
-                                      -0.056063175201416016f, 0.09656256437301636f,
-                                      -0.13915802538394928f,  0.19948509335517883f,
-                                      -0.3333010673522949f,   0.999999463558197f};
-    const Float ax = std::abs(x), ay = std::abs(y);
-    const Float hi = std::max(ax, ay), lo = std::min(ax, ay);
-    if (!(hi > 0) || !std::isfinite(hi)) return std::atan2(y, x);  // zeros, Inf, NaN
-    const Float t = lo / hi;
-    Float r = t * horner(t * t, kAtan);
-    if (ay > ax) r = kPiOver2 - r;
-    if (std::signbit(x)) r = kPi - r;
-    return std::copysign(r, y);
-}
-
-/// acos(x) for x clamped to [−1, 1], within 3e-7 rad of std::acos: sqrt(1 − |x|)·Q(|x|)
-/// fitted (as above) on [0, 1], acos(−x) = π − acos(x).
-inline Float fast_acos(Float x) {
-    static constexpr Float kAcos[] = {-0.0014118539402261376f, 0.007149144541472197f,
-                                      -0.01768672466278076f,   0.03125903755426407f,
-                                      -0.05028845742344856f,   0.08899561315774918f,
-                                      -0.21459968388080597f,   1.5707963705062866f};
-    const Float a = std::min(std::abs(x), Float(1));
-    const Float r = std::sqrt(1.f - a) * horner(a, kAcos);
-    return x < 0 ? kPi - r : r;
-}
 
 std::string texel_message(const std::string &name, int x, int y, const char *what) {
     std::ostringstream s;
@@ -186,10 +148,10 @@ EnvironmentMap EnvironmentMap::load(const std::string &path, Float rotation,
 Vec2f EnvironmentMap::direction_to_uv(const Vec3f &d) const {
     // Undo the rotation: R(−rotation)·d.
     Vec3f l(m_cos_rot * d.x - m_sin_rot * d.z, d.y, m_sin_rot * d.x + m_cos_rot * d.z);
-    Float u = fast_atan2(l.x, -l.z) * kInv2Pi;
+    Float u = envmap_fit::fast_atan2(l.x, -l.z) * kInv2Pi;
     u -= std::floor(u);
     if (!(u < 1)) u = 0;
-    Float v = fast_acos(l.y) * kInvPi;
+    Float v = envmap_fit::fast_acos(l.y) * kInvPi;
     return Vec2f(u, std::clamp(v, Float(0), Float(1)));
 }
 

@@ -54,6 +54,11 @@ class EnvironmentMap {
     Float pdf(const Vec3f &d) const;
     /// eval(d) and pdf(d) from one direction → uv conversion (bit-identical to both).
     Color3f eval_pdf(const Vec3f &d, Float *pdf) const;
+    /// eval_pdf() of n directions: L[k] and pdf[k] are eval_pdf(d[k], &pdf[k]) bit for bit.
+    /// Four directions at a time in SIMD lanes (core/envmap_batch.cpp), so that the long
+    /// dependent chains of four lookups (direction → uv, bilinear texels, pdf) run side by
+    /// side; a group with a zero or non-finite direction goes through eval_pdf() instead.
+    void eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) const;
 
     /// Map coordinates ↔ world directions (rotation included).
     Vec2f direction_to_uv(const Vec3f &d) const;

@@ -31,6 +31,9 @@ struct TileBuffers {
     std::vector<int> active, next_active;
     std::vector<ShadowRay> shadows;
     std::vector<uint8_t> blocked;
+    std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
+    std::vector<Color3f> escaped_L;
+    std::vector<Float> escaped_pdf;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -74,6 +77,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
     std::vector<ShadowRay> &shadows = buffers.shadows;
     std::vector<uint8_t> &blocked = buffers.blocked;
+    std::vector<Vec3f> &escaped_dirs = buffers.escaped_dirs;
+    std::vector<Color3f> &escaped_L = buffers.escaped_L;
+    std::vector<Float> &escaped_pdf = buffers.escaped_pdf;
     paths.resize(n);
     rays.resize(n);
     active.reserve(n);
@@ -113,6 +119,20 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             shadows.clear();
             next_active.clear();
 
+            // The environment seen by the escaped rays, looked up for all of them at once
+            // (EnvironmentMap's batch eval_pdf: the same bits, several lookups side by side);
+            // the loop below takes the results in the same order.
+            escaped_dirs.clear();
+            if (env)
+                for (int i : active)
+                    if (!rays[i].hit()) escaped_dirs.push_back(rays[i].d);
+            escaped_L.resize(escaped_dirs.size());
+            escaped_pdf.resize(escaped_dirs.size());
+            if (!escaped_dirs.empty())
+                env->eval_pdf(escaped_dirs.data(), escaped_dirs.size(), escaped_L.data(),
+                              escaped_pdf.data());
+            size_t escaped = 0;
+
             for (int i : active) {
                 PathState &path = paths[i];
                 const RayQuery &q = rays[i];
@@ -120,8 +140,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 if (!q.hit()) {
                     // Escaped: the environment, MIS-weighted against its own sampling.
                     if (env) {
-                        Float env_pdf;
-                        Color3f Le = env->eval_pdf(q.d, &env_pdf);
+                        const Float env_pdf = escaped_pdf[escaped];
+                        const Color3f Le = escaped_L[escaped];
+                        ++escaped;
                         Float w = 1.f;
                         if (depth > 0) {
                             if (opts.env_strategy == EnvStrategy::LightOnly)
