@@ -217,6 +217,35 @@ std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u, const Vec3f &up
     return sample_impl(u, &upper);
 }
 
+void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
+                            std::optional<EnvironmentSample> *out,
+                            SampleScratch *scratch) const {
+    // The steps of sample_impl: table sample and uv → direction per sample, then the
+    // lookups of every kept direction at once, then sample_impl's final checks.
+    scratch->wi.clear();
+    scratch->index.clear();
+    for (size_t k = 0; k < n; ++k) {
+        out[k].reset();
+        if (m_distribution.integral() == 0) continue;
+        Float map_pdf;
+        const Vec2f uv = m_distribution.sample(u[k], &map_pdf);
+        if (map_pdf == 0) continue;
+        const Vec3f wi = uv_to_direction(uv);
+        if (!(glm::dot(wi, upper[k]) > 0)) continue;
+        scratch->wi.push_back(wi);
+        scratch->index.push_back(uint32_t(k));
+    }
+    const size_t m = scratch->wi.size();
+    scratch->L.resize(m);
+    scratch->pdf.resize(m);
+    eval_pdf(scratch->wi.data(), m, scratch->L.data(), scratch->pdf.data());
+    for (size_t j = 0; j < m; ++j) {
+        const Float pdf = scratch->pdf[j];
+        if (!(pdf > 0) || !std::isfinite(pdf)) continue;
+        out[scratch->index[j]] = EnvironmentSample{scratch->wi[j], scratch->L[j], pdf};
+    }
+}
+
 std::optional<EnvironmentSample> EnvironmentMap::sample_impl(Vec2f u,
                                                              const Vec3f *upper) const {
     if (m_distribution.integral() == 0) return std::nullopt;

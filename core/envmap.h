@@ -59,6 +59,17 @@ class EnvironmentMap {
     /// dependent chains of four lookups (direction → uv, bilinear texels, pdf) run side by
     /// side; a group with a zero or non-finite direction goes through eval_pdf() instead.
     void eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) const;
+    /// sample(u[k], upper[k]) for k < n into out[k], bit for bit, with the radiance and
+    /// pdf lookups of the kept directions done by the batch eval_pdf. `scratch` holds
+    /// working arrays between calls (any state; resized here).
+    struct SampleScratch {
+        std::vector<Vec3f> wi;
+        std::vector<Color3f> L;
+        std::vector<Float> pdf;
+        std::vector<uint32_t> index;
+    };
+    void sample(const Vec2f *u, const Vec3f *upper, size_t n,
+                std::optional<EnvironmentSample> *out, SampleScratch *scratch) const;
 
     /// Map coordinates ↔ world directions (rotation included).
     Vec2f direction_to_uv(const Vec3f &d) const;

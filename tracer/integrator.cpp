@@ -25,6 +25,24 @@ struct ShadowRay {
     Color3f contrib{0.f}, contrib_spec{0.f};
 };
 
+/// What next-event estimation needs of a path vertex: its BSDF and geometry, and the
+/// path's weights as they were when the vertex was reached (before BSDF sampling).
+struct NeeVertex {
+    int path = 0;
+    bool first = false;  ///< vertex 0: the specular AOV takes f_specular, not spec_weight · f
+    BSDF bsdf;
+    Vec3f wo, p, ng, ns;
+    Color3f throughput, spec_weight;
+};
+
+/// An environment light sample deferred to the batch after the shading loop, where the
+/// radiance and pdf lookups of all of them run in SIMD lanes (EnvironmentMap's batch
+/// sample). Its sample values and upper normal are in TileBuffers::env_u / env_upper.
+struct EnvRequest {
+    NeeVertex vertex;
+    Float pmf = 0;  ///< selection pmf of the environment
+};
+
 struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
@@ -34,6 +52,11 @@ struct TileBuffers {
     std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
     std::vector<Color3f> escaped_L;
     std::vector<Float> escaped_pdf;
+    std::vector<EnvRequest> env_requests;
+    std::vector<Vec2f> env_u;
+    std::vector<Vec3f> env_upper;
+    std::vector<std::optional<EnvironmentSample>> env_samples;
+    EnvironmentMap::SampleScratch env_scratch;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -42,6 +65,42 @@ Color3f safe_div(const Color3f &a, const Color3f &b) {
 }
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
+
+/// Adds a shadow ray from vertex v for light arriving along wi with incident
+/// radiance-like Li over its sampling density light_pdf (selection pmf included),
+/// MIS-weighted against BSDF sampling; a delta light has light_pdf 0 and weight
+/// delta_scale (1 / its selection pmf) instead.
+void add_light(const NeeVertex &v, EnvStrategy strategy, const Vec3f &wi, const Color3f &Li,
+               Float dist, Float light_pdf, Float delta_scale,
+               std::vector<RayQuery> *shadow_queries, std::vector<ShadowRay> *shadows) {
+    if (glm::dot(wi, v.ng) <= 0) return;
+    // The BSDF's pdf is needed only for the MIS weight.
+    const bool mis = light_pdf > 0 && strategy == EnvStrategy::Mis;
+    Color3f f_spec;
+    Float bsdf_pdf = 0;
+    const Color3f f = mis ? v.bsdf.eval_pdf(v.wo, wi, &f_spec, &bsdf_pdf)
+                          : v.bsdf.eval(v.wo, wi, &f_spec);
+    Float scale = delta_scale;
+    if (light_pdf > 0) {
+        const Float w = mis ? power_heuristic(1, light_pdf, 1, bsdf_pdf) : 1.f;
+        if (!(w > 0)) return;
+        scale = w / light_pdf;
+    }
+    if (is_black(f)) return;
+    Float cos_i = std::abs(glm::dot(wi, v.ns));
+    ShadowRay sr;
+    sr.path = v.path;
+    sr.contrib = v.throughput * f * Li * (cos_i * scale);
+    if (!usable(sr.contrib)) return;
+    sr.contrib_spec = v.first ? f_spec * Li * (cos_i * scale)
+                              : v.spec_weight * f * Li * (cos_i * scale);
+    RayQuery sq;
+    sq.o = offset_ray_origin(v.p, v.ng, wi);
+    sq.d = wi;
+    sq.tmax = std::isinf(dist) ? kInfinity : dist * (1.f - 1e-4f);
+    shadow_queries->push_back(sq);
+    shadows->push_back(sr);
+}
 
 }  // namespace
 
@@ -80,6 +139,10 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     std::vector<Vec3f> &escaped_dirs = buffers.escaped_dirs;
     std::vector<Color3f> &escaped_L = buffers.escaped_L;
     std::vector<Float> &escaped_pdf = buffers.escaped_pdf;
+    std::vector<EnvRequest> &env_requests = buffers.env_requests;
+    std::vector<std::optional<EnvironmentSample>> &env_samples = buffers.env_samples;
+    std::vector<Vec2f> &env_u = buffers.env_u;
+    std::vector<Vec3f> &env_upper = buffers.env_upper;
     paths.resize(n);
     rays.resize(n);
     active.reserve(n);
@@ -117,6 +180,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 ctx.bvh.intersect(rays.data(), active.data(), active.size());
             shadow_queries.clear();
             shadows.clear();
+            env_requests.clear();
+            env_u.clear();
+            env_upper.clear();
             next_active.clear();
 
             // The environment seen by the escaped rays, looked up for all of them at once
@@ -212,56 +278,24 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     u_spare = sampler.get_1d();
                 }
 
-                // Adds a shadow ray for light arriving along wi with incident radiance-like
-                // Li over its sampling density light_pdf (selection pmf included),
-                // MIS-weighted against BSDF sampling; a delta light has light_pdf 0 and
-                // weight delta_scale (1 / its selection pmf) instead.
-                auto add_light = [&](const Vec3f &wi, const Color3f &Li, Float dist,
-                                     Float light_pdf, Float delta_scale) {
-                    if (glm::dot(wi, si.ng) <= 0) return;
-                    // The BSDF's pdf is needed only for the MIS weight.
-                    const bool mis =
-                        light_pdf > 0 && opts.env_strategy == EnvStrategy::Mis;
-                    Color3f f_spec;
-                    Float bsdf_pdf = 0;
-                    const Color3f f = mis ? bsdf.eval_pdf(wo, wi, &f_spec, &bsdf_pdf)
-                                          : bsdf.eval(wo, wi, &f_spec);
-                    Float scale = delta_scale;
-                    if (light_pdf > 0) {
-                        const Float w = mis ? power_heuristic(1, light_pdf, 1, bsdf_pdf) : 1.f;
-                        if (!(w > 0)) return;
-                        scale = w / light_pdf;
-                    }
-                    if (is_black(f)) return;
-                    Float cos_i = std::abs(glm::dot(wi, si.ns));
-                    ShadowRay sr;
-                    sr.path = i;
-                    sr.contrib = path.throughput * f * Li * (cos_i * scale);
-                    if (!usable(sr.contrib)) return;
-                    sr.contrib_spec = depth == 0 ? f_spec * Li * (cos_i * scale)
-                                                 : path.spec_weight * f * Li * (cos_i * scale);
-                    RayQuery sq;
-                    sq.o = offset_ray_origin(si.p, si.ng, wi);
-                    sq.d = wi;
-                    sq.tmax = std::isinf(dist) ? kInfinity : dist * (1.f - 1e-4f);
-                    shadow_queries.push_back(sq);
-                    shadows.push_back(sr);
-                };
-
                 // Next-event estimation: one light chosen by power (punctual, environment
                 // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
+                // Environment samples are drawn after this loop, in one batch.
                 Vec2f u_point;
                 if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
+                    const NeeVertex v{i,          depth == 0, bsdf, wo, si.p, si.ng, si.ns,
+                                      path.throughput, path.spec_weight};
                     if (sl->kind == LightKind::Punctual) {
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
-                            add_light(ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf);
+                            add_light(v, opts.env_strategy, ls->wi, ls->Li, ls->dist, 0.f,
+                                      1.f / sl->pmf, &shadow_queries, &shadows);
                     } else if (sl->kind == LightKind::Environment) {
-                        // Directions below the geometric surface are discarded by
-                        // add_light: reject them before the radiance lookup.
-                        if (auto es = env->sample(u_point, si.ng))
-                            add_light(es->wi, es->L, kInfinity, sl->pmf * es->pdf, 0.f);
+                        env_requests.push_back(EnvRequest{v, sl->pmf});
+                        env_u.push_back(u_point);
+                        env_upper.push_back(si.ng);
                     } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
-                        add_light(as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f);
+                        add_light(v, opts.env_strategy, as->wi, as->Le, as->dist,
+                                  sl->pmf * as->pdf, 0.f, &shadow_queries, &shadows);
                     }
                 }
 
@@ -292,6 +326,19 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 nq.d = bs->wi;
                 next_active.push_back(i);
             }
+
+            // The environment's light samples in one batch. Directions below the
+            // geometric surface are discarded by add_light: reject them before the
+            // radiance lookup.
+            env_samples.resize(env_requests.size());
+            if (!env_requests.empty())
+                env->sample(env_u.data(), env_upper.data(), env_requests.size(),
+                            env_samples.data(), &buffers.env_scratch);
+            for (size_t k = 0; k < env_requests.size(); ++k)
+                if (const auto &es = env_samples[k])
+                    add_light(env_requests[k].vertex, opts.env_strategy, es->wi, es->L,
+                              kInfinity, env_requests[k].pmf * es->pdf, 0.f,
+                              &shadow_queries, &shadows);
 
             // Shadow rays as one batch.
             if (!shadow_queries.empty()) {
