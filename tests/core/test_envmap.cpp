@@ -3,11 +3,14 @@
 // bilinear lookup between texel centres, chi² of sample() against pdf() on synthetic maps
 // (hot spot, seam, poles, rotation, MIS compensation) in the texel-aligned (u, v) domain
 // and on the sphere, pdf/eval consistency of samples, the importance-sampled estimate of
-// ∫L dω, input validation, the all-black map, and the shared studio HDR when available.
+// ∫L dω, input validation, the all-black map, the batch lookups and samples against the
+// scalar ones bit for bit, and the shared studio HDR when available.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <filesystem>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -374,6 +377,90 @@ TEST(Envmap, SampleWithUpperNormalDropsOnlyLowerDirections) {
     }
     EXPECT_GT(kept, 5000);
     EXPECT_GT(dropped, 5000);
+}
+
+/// Maps that exercise the batch lookups: synthetic hot spots (rotated, scaled,
+/// MIS-compensated), odd sizes, a constant and an all-black map (no pdf).
+std::vector<EnvironmentMap> batch_test_maps() {
+    std::vector<EnvironmentMap> maps;
+    maps.emplace_back(hot_spot_map());
+    maps.emplace_back(hot_spot_map(), 2.2f, 0.7f, true);
+    maps.emplace_back(synthetic_map({{3.f, 30.f, 2.f, 9.f}}), -0.6f);
+    Image odd(37, 19, 3);
+    for (int y = 0; y < 19; ++y)
+        for (int x = 0; x < 37; ++x) odd.set_rgb(x, y, Color3f(0.1f + x, 0.5f, 1.f + 0.3f * y));
+    maps.emplace_back(odd, 0.9f);
+    maps.push_back(EnvironmentMap::constant(Color3f(0.3f, 0.6f, 0.9f)));
+    maps.emplace_back(Image(16, 8, 3, 0.f));
+    return maps;
+}
+
+/// Directions: random ones, then the poles, the seam, the axes, signed zeros, a zero
+/// vector, NaN and Inf components (which the batch hands to the scalar path).
+std::vector<Vec3f> batch_test_directions(size_t random) {
+    std::vector<Vec3f> d;
+    PCG32 rng(41);
+    for (size_t i = 0; i < random; ++i) d.push_back(sample_uniform_sphere(rng.next_2d()));
+    const Float inf = std::numeric_limits<Float>::infinity();
+    for (Vec3f v : {Vec3f(0, 1, 0), Vec3f(0, -1, 0), Vec3f(0, 0, -1), Vec3f(0, 0, 1),
+                    Vec3f(1, 0, 0), Vec3f(-1, 0, 0), Vec3f(-0.f, 0.3f, 1), Vec3f(0.f, -0.2f, -1),
+                    Vec3f(-0.f, 0.f, -0.f), Vec3f(1e-30f, 0.5f, -1), Vec3f(-1e-8f, 0.1f, 0.99f),
+                    Vec3f(NAN, 0, 1), Vec3f(inf, 0, 0), Vec3f(0, -inf, 1), Vec3f(0.6f, 0.8f, 0.f)})
+        d.push_back(v);
+    d.push_back(Vec3f(0.2f, 0.3f, 0.4f));  // a length that leaves a partial group of four
+    return d;
+}
+
+bool same_bits(const void *a, const void *b, size_t n) { return std::memcmp(a, b, n) == 0; }
+
+TEST(Envmap, BatchEvalPdfEqualsScalar) {
+    const std::vector<Vec3f> dirs = batch_test_directions(20000);
+    for (const EnvironmentMap &env : batch_test_maps()) {
+        for (size_t n : {dirs.size(), size_t(3), size_t(0)}) {
+            std::vector<Color3f> L(n + 1, Color3f(-1.f));
+            std::vector<Float> pdf(n + 1, -1.f);
+            env.eval_pdf(dirs.data(), n, L.data(), pdf.data());
+            int differing = 0;
+            for (size_t k = 0; k < n; ++k) {
+                Float p;
+                const Color3f c = env.eval_pdf(dirs[k], &p);
+                differing += !same_bits(&c, &L[k], sizeof c) || !same_bits(&p, &pdf[k], sizeof p);
+            }
+            EXPECT_EQ(differing, 0) << env.image().width() << "x" << env.image().height();
+            EXPECT_EQ(pdf[n], -1.f);  // nothing written past n
+        }
+    }
+}
+
+TEST(Envmap, BatchSampleEqualsScalar) {
+    PCG32 rng(43);
+    std::vector<Vec2f> u(5003);
+    std::vector<Vec3f> upper(u.size());
+    for (size_t k = 0; k < u.size(); ++k) {
+        u[k] = rng.next_2d();
+        upper[k] = sample_uniform_sphere(rng.next_2d());
+    }
+    EnvironmentMap::SampleScratch scratch;
+    for (const EnvironmentMap &env : batch_test_maps()) {
+        std::vector<std::optional<EnvironmentSample>> out(u.size());
+        env.sample(u.data(), upper.data(), u.size(), out.data(), &scratch);
+        int kept = 0, differing = 0;
+        for (size_t k = 0; k < u.size(); ++k) {
+            const auto s = env.sample(u[k], upper[k]);
+            if (s.has_value() != out[k].has_value()) {
+                ++differing;
+                continue;
+            }
+            if (!s) continue;
+            ++kept;
+            differing += !same_bits(&s->wi, &out[k]->wi, sizeof s->wi) ||
+                         !same_bits(&s->L, &out[k]->L, sizeof s->L) ||
+                         !same_bits(&s->pdf, &out[k]->pdf, sizeof s->pdf);
+        }
+        EXPECT_EQ(differing, 0);
+        if (env.power() > 0) EXPECT_GT(kept, 1500);  // about half lie above `upper`
+        else EXPECT_EQ(kept, 0);
+    }
 }
 
 TEST(Envmap, TableIsCellAverageOfBilinearTimesSinTheta) {
