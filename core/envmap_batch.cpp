@@ -94,7 +94,10 @@ void EnvironmentMap::eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) 
         const __m128 lz = sin_rot * dx + cos_rot * dz;
         __m128 ok;
         __m128 u = atan2_4(lx, _mm_xor_ps(lz, splat(-0.f)), &ok) * splat(kInv2Pi);
-        const __m128 finite = _mm_cmplt_ps(abs4(dy), splat(std::numeric_limits<Float>::infinity()));
+        const __m128 inf = splat(std::numeric_limits<Float>::infinity());
+        const __m128 finite = _mm_and_ps(_mm_cmplt_ps(abs4(dx), inf),
+                                         _mm_and_ps(_mm_cmplt_ps(abs4(dy), inf),
+                                                    _mm_cmplt_ps(abs4(dz), inf)));
         if (_mm_movemask_ps(_mm_and_ps(ok, finite)) != 0xf) {
             for (size_t j = k; j < k + 4; ++j) L[j] = eval_pdf(d[j], &pdf[j]);
             continue;

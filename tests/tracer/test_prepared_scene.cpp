@@ -10,6 +10,7 @@
 
 #include "core/procedural.h"
 #include "tracer/render.h"
+#include "tracer_support.h"
 
 namespace microsculpt {
 namespace {
@@ -20,13 +21,7 @@ std::shared_ptr<Scene> lit_sphere() {
     auto s = std::make_shared<Scene>();
     s->meshes.push_back(make_uv_sphere(1.f, 32, 64));
     s->meshes[0].material = 0;
-    Material metal;
-    metal.base_color_factor = Vec4f(0.9f, 0.7f, 0.5f, 1.f);
-    metal.metallic_factor = 1.f;
-    metal.roughness_factor = 0.35f;
-    metal.has_anisotropy = true;
-    metal.anisotropy_strength = 0.8f;
-    s->materials.push_back(metal);
+    s->materials.push_back(test::brushed_metal(0.35f, 0.8f, Color3f(0.9f, 0.7f, 0.5f)));
     // A plane facing −Y (rotated about X) at height 2: a softbox above the sphere.
     s->meshes.push_back(make_plane(1.f, 1));
     s->meshes[1].material = 1;
