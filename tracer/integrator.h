@@ -5,7 +5,10 @@
 // environment and every punctual light, BSDF sampling for the continuation), trace all
 // shadow rays as one array, repeat with the surviving paths. Ray generation, intersection
 // and shading are separate loops over arrays, so intersection can use packet/stream calls
-// without changing the shading code (DESIGN §7).
+// without changing the shading code (DESIGN §7). The environment is looked up in batches
+// (core/envmap.h, SIMD lanes): for the escaped rays before the shading loop, and for the
+// environment's light samples after it (their shadow rays join the batch then); the
+// results are the bits of one lookup at a time.
 // Estimator: at each vertex, next-event estimation toward ONE light picked by power from
 // all of them (core/light_sampler.h: punctual, environment, emissive triangles) plus BSDF
 // sampling for the continuation; the environment and emissive triangles found by either
