@@ -5,9 +5,9 @@
 #pragma once
 
 #include <cmath>
-#include <cstddef>
 
 #include "core/math.h"
+#include "core/poly_fit.h"
 
 namespace microsculpt::envmap_fit {
 
@@ -24,19 +24,7 @@ inline constexpr Float kAcos[] = {-0.0014118539402261376f, 0.007149144541472197f
                                   -0.05028845742344856f,   0.08899561315774918f,
                                   -0.21459968388080597f,   1.5707963705062866f};
 
-/// c[0]·x^(N−1) + c[1]·x^(N−2) + … + c[N−1] by Horner's rule (T: a float or a vector of
-/// floats; `p * x + c` in that order for both).
-template <typename T, size_t N, typename Splat>
-inline T horner(T x, const Float (&c)[N], Splat splat) {
-    T p = splat(c[0]);
-    for (size_t k = 1; k < N; ++k) p = p * x + splat(c[k]);
-    return p;
-}
-
-template <size_t N>
-inline Float horner(Float x, const Float (&c)[N]) {
-    return horner(x, c, [](Float v) { return v; });
-}
+using poly_fit::horner;
 
 /// atan2(y, x) within 2e-7 rad of std::atan2 (same quadrant and sign conventions), with
 /// the octant reduction atan(t) = π/2 − atan(1/t). Cheaper than the library call that

@@ -7,6 +7,8 @@
 // tan θ = sin θ / cos θ is ever formed.
 #include "core/microfacet.h"
 
+#include "core/poly_fit.h"
+
 namespace microsculpt {
 
 namespace {
@@ -72,10 +74,13 @@ Vec3f GGX::sample_visible(const Vec3f &w, Vec2f u) const {
     // Uniform point on the unit disk (polar map), then warp its lower half so the
     // density matches the projected area of the visible hemisphere: the half of the disk
     // behind wh shrinks by the factor (1 + cosθh) / 2.
+    // (sin, cos) of φ = 2π u.y by the polynomial of core/poly_fit.h, which the batch
+    // form in lanes (core/bsdf_batch.cpp) evaluates identically.
     Float r = std::sqrt(u.x);
-    Float phi = 2.f * kPi * u.y;
-    Float p1 = r * std::cos(phi);
-    Float p2 = r * std::sin(phi);
+    Float sin_phi, cos_phi;
+    poly_fit::sincos_turn(u.y, &sin_phi, &cos_phi);
+    Float p1 = r * cos_phi;
+    Float p2 = r * sin_phi;
     Float s = 0.5f * (1.f + wh.z);
     p2 = (1.f - s) * safe_sqrt(1.f - sqr(p1)) + s * p2;
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/poly_fit.h"
 
 namespace microsculpt {
 
@@ -31,15 +32,16 @@ int cell_of(Float x, size_t n) {
 Vec2f sample_uniform_disk_concentric(Vec2f u) {
     Vec2f o = 2.f * u - Vec2f(1.f);
     if (o.x == 0 && o.y == 0) return Vec2f(0.f);
-    Float r, theta;
-    if (std::abs(o.x) > std::abs(o.y)) {
-        r = o.x;
-        theta = kPiOver4 * (o.y / o.x);
-    } else {
-        r = o.y;
-        theta = kPiOver2 - kPiOver4 * (o.x / o.y);
-    }
-    return r * Vec2f(std::cos(theta), std::sin(theta));
+    // θ = π/4 · o.y/o.x in the first wedge pair, π/2 − π/4 · o.x/o.y in the second,
+    // where (cos θ, sin θ) = (sin, cos) of π/4 · o.x/o.y: the polynomial of
+    // core/poly_fit.h on |angle| ≤ π/4 either way (the batch form in lanes,
+    // core/bsdf_batch.cpp, evaluates it identically).
+    const bool first = std::abs(o.x) > std::abs(o.y);
+    const Float r = first ? o.x : o.y;
+    const Float angle = kPiOver4 * (first ? o.y / o.x : o.x / o.y);
+    Float s, c;
+    poly_fit::sincos_eighth(angle, &s, &c);
+    return first ? Vec2f(r * c, r * s) : Vec2f(r * s, r * c);
 }
 
 Vec2f invert_uniform_disk_concentric(Vec2f p) {
