@@ -8,6 +8,7 @@
 //   pdf(wo, wi)    the density of sample() in solid angle.
 //   eval_pdf(...)  eval() and pdf() of one pair at once (what next-event estimation
 //                  with MIS needs), the same bits as the two calls.
+//   sample_bsdfs   sample() of many (BSDF, wo, u) at once in SIMD lanes, the same bits.
 // The BxDF (GltfBxDF) works in the local shading frame only (z = n, x = groove u). The
 // BSDF wrapper owns the Frame, converts world ↔ local and does every degeneracy check
 // (wo or wi on or below the shading horizon → f = 0, pdf = 0, no sample), so the
@@ -64,6 +65,10 @@ class GltfBxDF {
 
     /// Probability with which sample() picks the specular lobe (depends on wo).
     Float spec_probability(const Vec3f &wo) const;
+    /// The parameters after clamping to glTF's ranges.
+    const Color3f &base_color() const { return m_base_color; }
+    Float metallic() const { return m_metallic; }
+    Float specular_weight() const { return m_specular_weight; }
     /// Albedo used for the albedo AOV: the diffuse colour plus the specular F0, clamped.
     Color3f albedo() const;
     const GGX &distribution() const { return m_ggx; }
@@ -95,5 +100,17 @@ class BSDF {
     Frame m_frame;
     GltfBxDF m_bxdf;
 };
+
+/// One request of the batch sample below: BSDF::sample(wo, u_lobe, u) of `bsdf`.
+struct BSDFSampleQuery {
+    BSDF bsdf;
+    Vec3f wo;
+    Float u_lobe;
+    Vec2f u;
+};
+
+/// out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u) for k < n, the same bits,
+/// four queries at a time in SIMD lanes where the target has SSE2 (core/bsdf_batch.cpp).
+void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> *out);
 
 }  // namespace microsculpt
