@@ -43,6 +43,13 @@ struct EnvRequest {
     Float pmf = 0;  ///< selection pmf of the environment
 };
 
+/// A path vertex whose BSDF sample (in TileBuffers::bsdf_queries, same index) runs in the
+/// batch after the shading loop: what its continuation needs of the hit.
+struct Continuation {
+    int path = 0;
+    Vec3f p, ng, ns;
+};
+
 struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
@@ -57,6 +64,9 @@ struct TileBuffers {
     std::vector<Vec3f> env_upper;
     std::vector<std::optional<EnvironmentSample>> env_samples;
     EnvironmentMap::SampleScratch env_scratch;
+    std::vector<BSDFSampleQuery> bsdf_queries;
+    std::vector<Continuation> continuations;
+    std::vector<std::optional<BSDFSample>> bsdf_samples;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -143,6 +153,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     std::vector<std::optional<EnvironmentSample>> &env_samples = buffers.env_samples;
     std::vector<Vec2f> &env_u = buffers.env_u;
     std::vector<Vec3f> &env_upper = buffers.env_upper;
+    std::vector<std::optional<BSDFSample>> &bsdf_samples = buffers.bsdf_samples;
     paths.resize(n);
     rays.resize(n);
     active.reserve(n);
@@ -183,6 +194,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             env_requests.clear();
             env_u.clear();
             env_upper.clear();
+            buffers.bsdf_queries.clear();
+            buffers.continuations.clear();
             next_active.clear();
 
             // The environment seen by the escaped rays, looked up for all of them at once
@@ -299,10 +312,23 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     }
                 }
 
-                // BSDF sampling for the continuation.
-                auto bs = bsdf.sample(wo, u_lobe, u_dir);
-                if (!bs || glm::dot(bs->wi, si.ng) <= 0) continue;
-                Float cos_i = std::abs(glm::dot(bs->wi, si.ns));
+                // BSDF sampling for the continuation, in one batch after this loop.
+                buffers.bsdf_queries.push_back(BSDFSampleQuery{bsdf, wo, u_lobe, u_dir});
+                buffers.continuations.push_back(Continuation{i, si.p, si.ng, si.ns});
+            }
+
+            // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
+            // the same bits as BSDF::sample), then each path's throughput, roulette and
+            // next ray, in the order of `active`.
+            bsdf_samples.resize(buffers.bsdf_queries.size());
+            sample_bsdfs(buffers.bsdf_queries.data(), buffers.bsdf_queries.size(),
+                         bsdf_samples.data());
+            for (size_t k = 0; k < buffers.continuations.size(); ++k) {
+                const Continuation &c = buffers.continuations[k];
+                const std::optional<BSDFSample> &bs = bsdf_samples[k];
+                if (!bs || glm::dot(bs->wi, c.ng) <= 0) continue;
+                PathState &path = paths[c.path];
+                Float cos_i = std::abs(glm::dot(bs->wi, c.ns));
                 Color3f weight = bs->f * (cos_i / bs->pdf);
                 if (!usable(weight)) continue;
                 if (depth == 0)
@@ -311,20 +337,20 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     path.spec_weight *= weight;
                 path.throughput *= weight;
                 path.prev_pdf = bs->pdf;
-                path.prev_p = si.p;
+                path.prev_p = c.p;
                 if (depth + 1 >= kRouletteDepth) {
-                    sampler.set_dimension(dim + 5);
-                    const Float u_rr = sampler.get_1d();
+                    path.sampler.set_dimension(2 + kDimsPerVertex * uint32_t(depth) + 5);
+                    const Float u_rr = path.sampler.get_1d();
                     Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
                     if (u_rr < q_rr) continue;
                     path.throughput /= (1.f - q_rr);
                     path.spec_weight /= (1.f - q_rr);
                 }
-                RayQuery &nq = rays[i];
+                RayQuery &nq = rays[c.path];
                 nq = RayQuery();
-                nq.o = offset_ray_origin(si.p, si.ng, bs->wi);
+                nq.o = offset_ray_origin(c.p, c.ng, bs->wi);
                 nq.d = bs->wi;
-                next_active.push_back(i);
+                next_active.push_back(c.path);
             }
 
             // The environment's light samples in one batch. Directions below the
