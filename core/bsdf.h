@@ -8,7 +8,8 @@
 //   pdf(wo, wi)    the density of sample() in solid angle.
 //   eval_pdf(...)  eval() and pdf() of one pair at once (what next-event estimation
 //                  with MIS needs), the same bits as the two calls.
-//   sample_bsdfs   sample() of many (BSDF, wo, u) at once in SIMD lanes, the same bits.
+//   sample_bsdfs, eval_pdf_bsdfs  sample() and eval_pdf() of many queries at once in SIMD
+//                  lanes, the same bits.
 // The BxDF (GltfBxDF) works in the local shading frame only (z = n, x = groove u). The
 // BSDF wrapper owns the Frame, converts world ↔ local and does every degeneracy check
 // (wo or wi on or below the shading horizon → f = 0, pdf = 0, no sample), so the
@@ -112,5 +113,16 @@ struct BSDFSampleQuery {
 /// out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u) for k < n, the same bits,
 /// four queries at a time in SIMD lanes where the target has SSE2 (core/bsdf_batch.cpp).
 void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> *out);
+
+/// One request of the batch evaluation below: BSDF::eval_pdf(wo, wi, ...) of `bsdf`.
+struct BSDFEvalQuery {
+    BSDF bsdf;
+    Vec3f wo, wi;
+};
+
+/// f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]) for k < n, the
+/// same bits, four at a time in SIMD lanes where the target has SSE2.
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
+                    Float *pdf);
 
 }  // namespace microsculpt

@@ -1,5 +1,5 @@
-// core/bsdf_batch.cpp — sample_bsdfs of core/bsdf.h: BSDF::sample over an array of
-// queries, four at a time in SSE2 lanes. Each lane computes exactly what the scalar path
+// core/bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs of core/bsdf.h: BSDF::sample and
+// BSDF::eval_pdf over arrays of queries, four at a time in SSE2 lanes. Each lane computes exactly what the scalar path
 // computes (core/bsdf.cpp, core/microfacet.cpp, core/sampling.cpp: world → local, the
 // lobe probability, the visible-normal and the cosine-hemisphere samples with the
 // polynomial sine/cosine of core/poly_fit.h, f and the mixture pdf, local → world),
@@ -8,7 +8,7 @@
 // take is kept, every early return of the scalar code is a lane of the `ok` mask.
 // std::min/max/clamp are mirrored by the operand order of minps/maxps or by explicit
 // selects where NaN or signed zeros would tell them apart. The last n mod 4 queries, and
-// every query on targets without SSE2, take BSDF::sample itself.
+// every query on targets without SSE2, take the scalar calls themselves.
 #include "core/bsdf.h"
 
 #include <limits>
@@ -234,15 +234,16 @@ F4 eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specul
 }
 
 /// One field of four queries as lanes.
-template <typename Field>
-inline F4 load(const BSDFSampleQuery *q, Field field) {
+template <typename Query, typename Field>
+inline F4 load(const Query *q, Field field) {
     return _mm_setr_ps(field(q[0]), field(q[1]), field(q[2]), field(q[3]));
 }
 
-#define MS_LANE(expr) load(q, [](const BSDFSampleQuery &e) -> Float { return expr; })
+#define MS_LANE(expr) load(q, [](const auto &e) -> Float { return expr; })
 
-/// Four queries q[0..3] into out[0..3].
-void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
+/// The BSDF parameters of four queries (anything with a `bsdf` member).
+template <typename Query>
+Lanes load_bsdfs(const Query *q) {
     Lanes b;
     b.fx = {MS_LANE(e.bsdf.frame().x.x), MS_LANE(e.bsdf.frame().x.y), MS_LANE(e.bsdf.frame().x.z)};
     b.fy = {MS_LANE(e.bsdf.frame().y.x), MS_LANE(e.bsdf.frame().y.y), MS_LANE(e.bsdf.frame().y.z)};
@@ -253,11 +254,22 @@ void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
     b.specular_weight = MS_LANE(e.bsdf.bxdf().specular_weight());
     b.ax = MS_LANE(e.bsdf.bxdf().distribution().alpha_x());
     b.ay = MS_LANE(e.bsdf.bxdf().distribution().alpha_y());
+    return b;
+}
+
+/// Frame::to_local in lanes.
+inline V3 to_local(const Lanes &b, const V3 &w) {
+    return {dot(w, b.fx), dot(w, b.fy), dot(w, b.fz)};
+}
+
+/// Four queries q[0..3] into out[0..3].
+void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
+    const Lanes b = load_bsdfs(q);
     const V3 wo_world{MS_LANE(e.wo.x), MS_LANE(e.wo.y), MS_LANE(e.wo.z)};
     const F4 u_lobe = MS_LANE(e.u_lobe), ux = MS_LANE(e.u.x), uy = MS_LANE(e.u.y);
 
     // World → local (Frame::to_local), then GltfBxDF::sample.
-    const V3 wo{dot(wo_world, b.fx), dot(wo_world, b.fy), dot(wo_world, b.fz)};
+    const V3 wo = to_local(b, wo_world);
     F4 ok = upper4(wo);
     const F4 p = spec_probability4(b, wo);
     const F4 glossy = _mm_cmplt_ps(u_lobe, p);
@@ -298,6 +310,28 @@ void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
     }
 }
 
+/// Four queries q[0..3] into f, f_specular, pdf [0..3] (BSDF::eval_pdf, then
+/// GltfBxDF::eval_pdf: the lobes with the mixture pdf for spec_probability(wo)).
+void eval_pdf4(const BSDFEvalQuery *q, Color3f *f, Color3f *f_specular, Float *pdf) {
+    const Lanes b = load_bsdfs(q);
+    const V3 wo = to_local(b, V3{MS_LANE(e.wo.x), MS_LANE(e.wo.y), MS_LANE(e.wo.z)});
+    const V3 wi = to_local(b, V3{MS_LANE(e.wi.x), MS_LANE(e.wi.y), MS_LANE(e.wi.z)});
+    V3 specular, diffuse;
+    F4 p;
+    // Where wo or wi is not upper, eval_lobes4's lobes and pdf are zero already: the
+    // values BSDF::eval_pdf returns there.
+    eval_lobes4(b, wo, wi, spec_probability4(b, wo), &specular, &diffuse, &p);
+    const V3 sum = finite_or_black(specular + diffuse);
+    alignas(16) Float v[7][4];
+    const F4 parts[7] = {sum.x, sum.y, sum.z, specular.x, specular.y, specular.z, p};
+    for (int j = 0; j < 7; ++j) _mm_store_ps(v[j], parts[j]);
+    for (int l = 0; l < 4; ++l) {
+        f[l] = Color3f(v[0][l], v[1][l], v[2][l]);
+        f_specular[l] = Color3f(v[3][l], v[4][l], v[5][l]);
+        pdf[l] = v[6][l];
+    }
+}
+
 #undef MS_LANE
 
 }  // namespace
@@ -308,10 +342,23 @@ void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> 
     for (; k < n; ++k) out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u);
 }
 
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
+                    Float *pdf) {
+    size_t k = 0;
+    for (; k + 4 <= n; k += 4) eval_pdf4(q + k, f + k, f_specular + k, pdf + k);
+    for (; k < n; ++k) f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
+}
+
 #else
 
 void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> *out) {
     for (size_t k = 0; k < n; ++k) out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u);
+}
+
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
+                    Float *pdf) {
+    for (size_t k = 0; k < n; ++k)
+        f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
 }
 
 #endif

@@ -1,6 +1,6 @@
-// tests/core/test_bsdf_batch.cpp — sample_bsdfs (core/bsdf_batch.cpp, SIMD lanes) against
-// BSDF::sample bit for bit, and the polynomial sine/cosine of core/poly_fit.h that both
-// use against libm.
+// tests/core/test_bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs (core/bsdf_batch.cpp,
+// SIMD lanes) against BSDF::sample and BSDF::eval_pdf bit for bit, and the polynomial
+// sine/cosine of core/poly_fit.h that both use against libm.
 //
 // The queries cover what the integrator hands the batch and what it could: random
 // materials (metals, dielectrics, specular weight 0, roughness from the GGX floor to 1,
@@ -100,6 +100,48 @@ TEST(BsdfBatch, EqualsScalarBitForBit) {
     // Partial groups: the tail takes the scalar path, the rest the lanes.
     for (size_t n : {size_t(0), size_t(1), size_t(3), size_t(5), size_t(7)})
         EXPECT_EQ(count_differing(q, n), 0) << n;
+}
+
+TEST(BsdfBatch, EvalPdfEqualsScalarBitForBit) {
+    // wi from the BSDF's own sampling (where f and pdf are large), uniform on the sphere
+    // (half below the horizon), on the horizon, equal to wo and opposite to it.
+    const std::vector<BSDFSampleQuery> s = random_queries(40000, 9);
+    PCG32 rng(10);
+    std::vector<BSDFEvalQuery> q;
+    for (const BSDFSampleQuery &e : s) {
+        Vec3f wi = sample_uniform_sphere(rng.next_2d());
+        const Float pick = rng.next_float();
+        if (pick < 0.4f) {
+            if (auto bs = e.bsdf.sample(e.wo, e.u_lobe, e.u)) wi = bs->wi;
+        } else if (pick < 0.42f) {
+            wi = e.bsdf.frame().to_world(Vec3f(0.f, 1.f, 0.f));
+        } else if (pick < 0.44f) {
+            wi = e.wo;
+        } else if (pick < 0.45f) {
+            wi = -e.wo;
+        }
+        q.push_back(BSDFEvalQuery{e.bsdf, e.wo, wi});
+    }
+    const Float nan = std::numeric_limits<Float>::quiet_NaN();
+    q[1].wi = Vec3f(nan, 0.f, 1.f);
+    q[6].wo = Vec3f(0.f, std::numeric_limits<Float>::infinity(), 0.f);
+    for (size_t n : {q.size(), size_t(0), size_t(1), size_t(6)}) {
+        std::vector<Color3f> f(n + 1, Color3f(-1.f)), fs(n + 1, Color3f(-1.f));
+        std::vector<Float> pdf(n + 1, -1.f);
+        eval_pdf_bsdfs(q.data(), n, f.data(), fs.data(), pdf.data());
+        int differing = 0, nonzero = 0;
+        for (size_t k = 0; k < n; ++k) {
+            Color3f g, gs;
+            Float p;
+            g = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &gs, &p);
+            differing += !same_bits(&g, &f[k], sizeof g) || !same_bits(&gs, &fs[k], sizeof gs) ||
+                         !same_bits(&p, &pdf[k], sizeof p);
+            nonzero += p > 0;
+        }
+        EXPECT_EQ(differing, 0) << n;
+        if (n == q.size()) EXPECT_GT(nonzero, 10000);
+        EXPECT_EQ(pdf[n], -1.f) << "written past n";
+    }
 }
 
 TEST(BsdfBatch, NonFiniteInputsGiveNoSample) {
