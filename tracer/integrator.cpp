@@ -50,6 +50,18 @@ struct Continuation {
     Vec3f p, ng, ns;
 };
 
+/// A light sample of vertex v waiting for the batch BSDF evaluation (its query is in
+/// TileBuffers::eval_queries at the same index): light arriving along wi with incident
+/// radiance-like Li over its sampling density light_pdf (selection pmf included); a delta
+/// light has light_pdf 0 and weight delta_scale (1 / its selection pmf) instead.
+struct PendingLight {
+    int path = 0;
+    bool first = false;
+    Vec3f p, ng, ns, wi;
+    Color3f throughput, spec_weight, Li;
+    Float dist = 0, light_pdf = 0, delta_scale = 0;
+};
+
 struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
@@ -67,6 +79,10 @@ struct TileBuffers {
     std::vector<BSDFSampleQuery> bsdf_queries;
     std::vector<Continuation> continuations;
     std::vector<std::optional<BSDFSample>> bsdf_samples;
+    std::vector<BSDFEvalQuery> eval_queries;
+    std::vector<PendingLight> pending;
+    std::vector<Color3f> eval_f, eval_f_spec;
+    std::vector<Float> eval_pdf;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -76,38 +92,42 @@ Color3f safe_div(const Color3f &a, const Color3f &b) {
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
 
-/// Adds a shadow ray from vertex v for light arriving along wi with incident
-/// radiance-like Li over its sampling density light_pdf (selection pmf included),
-/// MIS-weighted against BSDF sampling; a delta light has light_pdf 0 and weight
-/// delta_scale (1 / its selection pmf) instead.
-void add_light(const NeeVertex &v, EnvStrategy strategy, const Vec3f &wi, const Color3f &Li,
-               Float dist, Float light_pdf, Float delta_scale,
-               std::vector<RayQuery> *shadow_queries, std::vector<ShadowRay> *shadows) {
+/// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of vertex v for the
+/// batch evaluation, unless wi is below the geometric surface.
+void queue_light(const NeeVertex &v, const Vec3f &wi, const Color3f &Li, Float dist,
+                 Float light_pdf, Float delta_scale, std::vector<BSDFEvalQuery> *queries,
+                 std::vector<PendingLight> *pending) {
     if (glm::dot(wi, v.ng) <= 0) return;
+    queries->push_back(BSDFEvalQuery{v.bsdf, v.wo, wi});
+    pending->push_back(PendingLight{v.path, v.first, v.p, v.ng, v.ns, wi, v.throughput,
+                                    v.spec_weight, Li, dist, light_pdf, delta_scale});
+}
+
+/// Adds the shadow ray of a pending light sample given f(wo, wi), its specular part and
+/// the BSDF's pdf of wi, MIS-weighted against BSDF sampling unless a delta light.
+void add_light(const PendingLight &l, EnvStrategy strategy, const Color3f &f,
+               const Color3f &f_spec, Float bsdf_pdf, std::vector<RayQuery> *shadow_queries,
+               std::vector<ShadowRay> *shadows) {
     // The BSDF's pdf is needed only for the MIS weight.
-    const bool mis = light_pdf > 0 && strategy == EnvStrategy::Mis;
-    Color3f f_spec;
-    Float bsdf_pdf = 0;
-    const Color3f f = mis ? v.bsdf.eval_pdf(v.wo, wi, &f_spec, &bsdf_pdf)
-                          : v.bsdf.eval(v.wo, wi, &f_spec);
-    Float scale = delta_scale;
-    if (light_pdf > 0) {
-        const Float w = mis ? power_heuristic(1, light_pdf, 1, bsdf_pdf) : 1.f;
+    const bool mis = l.light_pdf > 0 && strategy == EnvStrategy::Mis;
+    Float scale = l.delta_scale;
+    if (l.light_pdf > 0) {
+        const Float w = mis ? power_heuristic(1, l.light_pdf, 1, bsdf_pdf) : 1.f;
         if (!(w > 0)) return;
-        scale = w / light_pdf;
+        scale = w / l.light_pdf;
     }
     if (is_black(f)) return;
-    Float cos_i = std::abs(glm::dot(wi, v.ns));
+    Float cos_i = std::abs(glm::dot(l.wi, l.ns));
     ShadowRay sr;
-    sr.path = v.path;
-    sr.contrib = v.throughput * f * Li * (cos_i * scale);
+    sr.path = l.path;
+    sr.contrib = l.throughput * f * l.Li * (cos_i * scale);
     if (!usable(sr.contrib)) return;
-    sr.contrib_spec = v.first ? f_spec * Li * (cos_i * scale)
-                              : v.spec_weight * f * Li * (cos_i * scale);
+    sr.contrib_spec = l.first ? f_spec * l.Li * (cos_i * scale)
+                              : l.spec_weight * f * l.Li * (cos_i * scale);
     RayQuery sq;
-    sq.o = offset_ray_origin(v.p, v.ng, wi);
-    sq.d = wi;
-    sq.tmax = std::isinf(dist) ? kInfinity : dist * (1.f - 1e-4f);
+    sq.o = offset_ray_origin(l.p, l.ng, l.wi);
+    sq.d = l.wi;
+    sq.tmax = std::isinf(l.dist) ? kInfinity : l.dist * (1.f - 1e-4f);
     shadow_queries->push_back(sq);
     shadows->push_back(sr);
 }
@@ -154,6 +174,10 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     std::vector<Vec2f> &env_u = buffers.env_u;
     std::vector<Vec3f> &env_upper = buffers.env_upper;
     std::vector<std::optional<BSDFSample>> &bsdf_samples = buffers.bsdf_samples;
+    std::vector<BSDFEvalQuery> &eval_queries = buffers.eval_queries;
+    std::vector<PendingLight> &pending = buffers.pending;
+    std::vector<Color3f> &eval_f = buffers.eval_f, &eval_f_spec = buffers.eval_f_spec;
+    std::vector<Float> &eval_pdf = buffers.eval_pdf;
     paths.resize(n);
     rays.resize(n);
     active.reserve(n);
@@ -195,6 +219,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             env_u.clear();
             env_upper.clear();
             buffers.bsdf_queries.clear();
+            eval_queries.clear();
+            pending.clear();
             buffers.continuations.clear();
             next_active.clear();
 
@@ -300,15 +326,15 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                                       path.throughput, path.spec_weight};
                     if (sl->kind == LightKind::Punctual) {
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
-                            add_light(v, opts.env_strategy, ls->wi, ls->Li, ls->dist, 0.f,
-                                      1.f / sl->pmf, &shadow_queries, &shadows);
+                            queue_light(v, ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf,
+                                        &eval_queries, &pending);
                     } else if (sl->kind == LightKind::Environment) {
                         env_requests.push_back(EnvRequest{v, sl->pmf});
                         env_u.push_back(u_point);
                         env_upper.push_back(si.ng);
                     } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
-                        add_light(v, opts.env_strategy, as->wi, as->Le, as->dist,
-                                  sl->pmf * as->pdf, 0.f, &shadow_queries, &shadows);
+                        queue_light(v, as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f,
+                                    &eval_queries, &pending);
                     }
                 }
 
@@ -362,9 +388,19 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                             env_samples.data(), &buffers.env_scratch);
             for (size_t k = 0; k < env_requests.size(); ++k)
                 if (const auto &es = env_samples[k])
-                    add_light(env_requests[k].vertex, opts.env_strategy, es->wi, es->L,
-                              kInfinity, env_requests[k].pmf * es->pdf, 0.f,
-                              &shadow_queries, &shadows);
+                    queue_light(env_requests[k].vertex, es->wi, es->L, kInfinity,
+                                env_requests[k].pmf * es->pdf, 0.f, &eval_queries, &pending);
+
+            // The BSDF values of all light samples in one batch (SIMD lanes, the same bits
+            // as BSDF::eval_pdf), then their shadow rays in the order they were queued.
+            eval_f.resize(eval_queries.size());
+            eval_f_spec.resize(eval_queries.size());
+            eval_pdf.resize(eval_queries.size());
+            eval_pdf_bsdfs(eval_queries.data(), eval_queries.size(), eval_f.data(),
+                           eval_f_spec.data(), eval_pdf.data());
+            for (size_t k = 0; k < pending.size(); ++k)
+                add_light(pending[k], opts.env_strategy, eval_f[k], eval_f_spec[k],
+                          eval_pdf[k], &shadow_queries, &shadows);
 
             // Shadow rays as one batch.
             if (!shadow_queries.empty()) {
