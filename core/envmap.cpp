@@ -220,17 +220,21 @@ std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u, const Vec3f &up
 void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
                             std::optional<EnvironmentSample> *out,
                             SampleScratch *scratch) const {
-    // The steps of sample_impl: table sample and uv → direction per sample, then the
-    // lookups of every kept direction at once, then sample_impl's final checks.
+    // The steps of sample_impl: the table samples of all (staged with prefetches), uv →
+    // direction per sample, then the lookups of every kept direction at once, then
+    // sample_impl's final checks.
     scratch->wi.clear();
     scratch->index.clear();
+    for (size_t k = 0; k < n; ++k) out[k].reset();
+    if (m_distribution.integral() == 0) return;
+    scratch->uv.resize(n);
+    scratch->map_pdf.resize(n);
+    scratch->rows.resize(n);
+    m_distribution.sample(u, n, scratch->uv.data(), scratch->map_pdf.data(),
+                          scratch->rows.data());
     for (size_t k = 0; k < n; ++k) {
-        out[k].reset();
-        if (m_distribution.integral() == 0) continue;
-        Float map_pdf;
-        const Vec2f uv = m_distribution.sample(u[k], &map_pdf);
-        if (map_pdf == 0) continue;
-        const Vec3f wi = uv_to_direction(uv);
+        if (scratch->map_pdf[k] == 0) continue;
+        const Vec3f wi = uv_to_direction(scratch->uv[k]);
         if (!(glm::dot(wi, upper[k]) > 0)) continue;
         scratch->wi.push_back(wi);
         scratch->index.push_back(uint32_t(k));

@@ -67,6 +67,9 @@ class EnvironmentMap {
         std::vector<Color3f> L;
         std::vector<Float> pdf;
         std::vector<uint32_t> index;
+        std::vector<Vec2f> uv;
+        std::vector<Float> map_pdf;
+        std::vector<int> rows;
     };
     void sample(const Vec2f *u, const Vec3f *upper, size_t n,
                 std::optional<EnvironmentSample> *out, SampleScratch *scratch) const;

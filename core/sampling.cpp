@@ -151,12 +151,29 @@ Distribution1D::Distribution1D(std::vector<Float> weights) : m_func(std::move(we
     }
 }
 
+size_t Distribution1D::guide_slot(double u) const {
+    const size_t n = m_func.size();
+    return std::min(size_t(u * double(n)), n - 1);
+}
+
+void Distribution1D::prefetch_guide(Float u) const {
+    if (m_func.empty()) return;
+    __builtin_prefetch(&m_guide[guide_slot(double(clamp_unit(u)))]);
+}
+
+void Distribution1D::prefetch_cells(Float u) const {
+    if (m_func.empty()) return;
+    const int first = std::max(m_guide[guide_slot(double(clamp_unit(u)))], 0);
+    __builtin_prefetch(&m_cdf[size_t(first)]);
+    __builtin_prefetch(&m_func[size_t(first)]);
+}
+
 int Distribution1D::find_cell(double u) const {
     // Index i with cdf[i] <= u < cdf[i+1] (so the cell has non-zero width) for u in [0,1):
     // the upper bound of u, searched only between the guide entries around u (the cell is
     // monotone in u, so it lies between the cells of j/n and (j+1)/n).
     const size_t n = m_func.size();
-    size_t j = std::min(size_t(u * double(n)), n - 1);
+    const size_t j = guide_slot(u);
     auto first = m_cdf.begin() + std::max(m_guide[j], 0);
     auto last = m_cdf.begin() + std::min(size_t(m_guide[j + 1]) + 2, n + 1);
     int i = int(std::upper_bound(first, last, u) - m_cdf.begin()) - 1;
@@ -234,6 +251,24 @@ Vec2f Distribution2D::sample(Vec2f u, Float *pdf) const {
     Float x = m_conditional[row].sample(u.x, &pdf_u);
     if (pdf) *pdf = pdf_v * pdf_u;
     return Vec2f(x, v);
+}
+
+void Distribution2D::sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf,
+                            int *rows) const {
+    // The steps of sample(u) in three passes: the marginal (small, cached) for every
+    // sample, with a hint for its row's guide entry; the hints for the row's CDF and
+    // weights; then the row samples, whose loads have had the other samples' work to
+    // arrive in.
+    for (size_t k = 0; k < n; ++k) {
+        out[k].y = m_marginal.sample(u[k].y, &pdf[k], &rows[k]);
+        m_conditional[size_t(rows[k])].prefetch_guide(u[k].x);
+    }
+    for (size_t k = 0; k < n; ++k) m_conditional[size_t(rows[k])].prefetch_cells(u[k].x);
+    for (size_t k = 0; k < n; ++k) {
+        Float pdf_u;
+        out[k].x = m_conditional[size_t(rows[k])].sample(u[k].x, &pdf_u);
+        pdf[k] = pdf[k] * pdf_u;
+    }
 }
 
 Float Distribution2D::pdf(Vec2f p) const {

@@ -79,8 +79,16 @@ class Distribution1D {
     /// Inverse of sample(): the u that maps to x.
     Float invert(Float x) const;
 
+    /// Cache hints for a later sample(u) (no effect on any value): the guide-table entry
+    /// it reads first, then, once that has arrived, the CDF and weight entries where its
+    /// search starts. Batches issue the first for all samples, then the second, then
+    /// sample, so that the misses of many samples overlap (Distribution2D's batch sample).
+    void prefetch_guide(Float u) const;
+    void prefetch_cells(Float u) const;
+
   private:
     int find_cell(double u) const;
+    size_t guide_slot(double u) const;
 
     std::vector<Float> m_func;
     std::vector<double> m_cdf;  // n + 1 entries, m_cdf[0] = 0, m_cdf[n] = 1
@@ -100,6 +108,9 @@ class Distribution2D {
 
     /// Sample p in [0,1)² with density *pdf on [0,1)² (when non-null).
     Vec2f sample(Vec2f u, Float *pdf = nullptr) const;
+    /// out[k] = sample(u[k], &pdf[k]) for k < n, the same bits; the row searches of all
+    /// samples are staged with prefetches (rows: n entries of working space).
+    void sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf, int *rows) const;
     Float pdf(Vec2f p) const;
     Vec2f invert(Vec2f p) const;
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cstdio>
 #include <numeric>
 
@@ -393,6 +394,40 @@ TEST(Sampling, Distribution2DAllZeroIsUniform) {
     Vec2f edge = d.sample(Vec2f(1.f, 1.f));
     EXPECT_LT(edge.x, 1.f);
     EXPECT_LT(edge.y, 1.f);
+}
+
+TEST(Sampling, Distribution2DBatchSampleEqualsScalar) {
+    // A peaky table (a bright spot, zero rows and zero cells, a smooth floor) and u on
+    // cell edges, 0, 1 and out of range: the staged batch gives the scalar bits.
+    const int nu = 97, nv = 41;
+    std::vector<Float> w(size_t(nu) * nv);
+    PCG32 rng(21);
+    for (int v = 0; v < nv; ++v)
+        for (int x = 0; x < nu; ++x) {
+            Float value = v % 7 == 3 ? 0.f : 0.01f + rng.next_float();
+            if (std::abs(v - 20) < 3 && std::abs(x - 60) < 4) value = 5000.f;
+            if (x % 11 == 0) value = 0.f;
+            w[size_t(v) * nu + size_t(x)] = value;
+        }
+    const Distribution2D d(w, nu, nv);
+    std::vector<Vec2f> u(4001);
+    for (size_t k = 0; k < u.size(); ++k) u[k] = rng.next_2d();
+    u[0] = Vec2f(0.f);
+    u[1] = Vec2f(1.f);
+    u[2] = Vec2f(-0.5f, 2.f);
+    u[3] = Vec2f(Float(30) / nu, Float(20) / nv);
+    std::vector<Vec2f> out(u.size() + 1, Vec2f(-1.f));
+    std::vector<Float> pdf(u.size() + 1, -1.f);
+    std::vector<int> rows(u.size());
+    d.sample(u.data(), u.size(), out.data(), pdf.data(), rows.data());
+    int differing = 0;
+    for (size_t k = 0; k < u.size(); ++k) {
+        Float p;
+        const Vec2f s = d.sample(u[k], &p);
+        differing += std::memcmp(&s, &out[k], sizeof s) != 0 || std::memcmp(&p, &pdf[k], sizeof p) != 0;
+    }
+    EXPECT_EQ(differing, 0);
+    EXPECT_EQ(pdf[u.size()], -1.f);  // nothing written past n
 }
 
 }  // namespace
