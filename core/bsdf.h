@@ -114,13 +114,14 @@ struct BSDFSampleQuery {
 /// four queries at a time in SIMD lanes where the target has SSE2 (core/bsdf_batch.cpp).
 void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> *out);
 
-/// One request of the batch evaluation below: BSDF::eval_pdf(wo, wi, ...) of `bsdf`.
+/// One request of the batch evaluation below: BSDF::eval_pdf(wo, wi, ...) of *bsdf (which
+/// the caller keeps alive; several light samples of one vertex share it).
 struct BSDFEvalQuery {
-    BSDF bsdf;
+    const BSDF *bsdf;
     Vec3f wo, wi;
 };
 
-/// f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]) for k < n, the
+/// f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]) for k < n, the
 /// same bits, four at a time in SIMD lanes where the target has SSE2.
 void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
                     Float *pdf);

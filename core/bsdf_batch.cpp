@@ -241,19 +241,22 @@ inline F4 load(const Query *q, Field field) {
 
 #define MS_LANE(expr) load(q, [](const auto &e) -> Float { return expr; })
 
-/// The BSDF parameters of four queries (anything with a `bsdf` member).
+inline const BSDF &bsdf_of(const BSDFSampleQuery &q) { return q.bsdf; }
+inline const BSDF &bsdf_of(const BSDFEvalQuery &q) { return *q.bsdf; }
+
+/// The BSDF parameters of four queries.
 template <typename Query>
 Lanes load_bsdfs(const Query *q) {
     Lanes b;
-    b.fx = {MS_LANE(e.bsdf.frame().x.x), MS_LANE(e.bsdf.frame().x.y), MS_LANE(e.bsdf.frame().x.z)};
-    b.fy = {MS_LANE(e.bsdf.frame().y.x), MS_LANE(e.bsdf.frame().y.y), MS_LANE(e.bsdf.frame().y.z)};
-    b.fz = {MS_LANE(e.bsdf.frame().z.x), MS_LANE(e.bsdf.frame().z.y), MS_LANE(e.bsdf.frame().z.z)};
-    b.base = {MS_LANE(e.bsdf.bxdf().base_color().x), MS_LANE(e.bsdf.bxdf().base_color().y),
-              MS_LANE(e.bsdf.bxdf().base_color().z)};
-    b.metallic = MS_LANE(e.bsdf.bxdf().metallic());
-    b.specular_weight = MS_LANE(e.bsdf.bxdf().specular_weight());
-    b.ax = MS_LANE(e.bsdf.bxdf().distribution().alpha_x());
-    b.ay = MS_LANE(e.bsdf.bxdf().distribution().alpha_y());
+    b.fx = {MS_LANE(bsdf_of(e).frame().x.x), MS_LANE(bsdf_of(e).frame().x.y), MS_LANE(bsdf_of(e).frame().x.z)};
+    b.fy = {MS_LANE(bsdf_of(e).frame().y.x), MS_LANE(bsdf_of(e).frame().y.y), MS_LANE(bsdf_of(e).frame().y.z)};
+    b.fz = {MS_LANE(bsdf_of(e).frame().z.x), MS_LANE(bsdf_of(e).frame().z.y), MS_LANE(bsdf_of(e).frame().z.z)};
+    b.base = {MS_LANE(bsdf_of(e).bxdf().base_color().x), MS_LANE(bsdf_of(e).bxdf().base_color().y),
+              MS_LANE(bsdf_of(e).bxdf().base_color().z)};
+    b.metallic = MS_LANE(bsdf_of(e).bxdf().metallic());
+    b.specular_weight = MS_LANE(bsdf_of(e).bxdf().specular_weight());
+    b.ax = MS_LANE(bsdf_of(e).bxdf().distribution().alpha_x());
+    b.ay = MS_LANE(bsdf_of(e).bxdf().distribution().alpha_y());
     return b;
 }
 
@@ -346,7 +349,7 @@ void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_spe
                     Float *pdf) {
     size_t k = 0;
     for (; k + 4 <= n; k += 4) eval_pdf4(q + k, f + k, f_specular + k, pdf + k);
-    for (; k < n; ++k) f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
+    for (; k < n; ++k) f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
 }
 
 #else
@@ -358,7 +361,7 @@ void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> 
 void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
                     Float *pdf) {
     for (size_t k = 0; k < n; ++k)
-        f[k] = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
+        f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
 }
 
 #endif

@@ -25,40 +25,33 @@ struct ShadowRay {
     Color3f contrib{0.f}, contrib_spec{0.f};
 };
 
-/// What next-event estimation needs of a path vertex: its BSDF and geometry, and the
-/// path's weights as they were when the vertex was reached (before BSDF sampling).
-struct NeeVertex {
+/// A shaded path vertex that continues: what its continuation and its next-event
+/// estimation need besides its BSDF and wo (those are in TileBuffers::bsdf_queries at the
+/// same index), with the path's weights as they were when the vertex was reached.
+struct HitVertex {
     int path = 0;
     bool first = false;  ///< vertex 0: the specular AOV takes f_specular, not spec_weight · f
-    BSDF bsdf;
-    Vec3f wo, p, ng, ns;
+    Vec3f p, ng, ns;
     Color3f throughput, spec_weight;
 };
 
-/// An environment light sample deferred to the batch after the shading loop, where the
-/// radiance and pdf lookups of all of them run in SIMD lanes (EnvironmentMap's batch
-/// sample). Its sample values and upper normal are in TileBuffers::env_u / env_upper.
+/// An environment light sample of hit vertex `hit`, deferred to the batch after the
+/// shading loop, where the radiance and pdf lookups of all of them run in SIMD lanes
+/// (EnvironmentMap's batch sample). Its sample values and upper normal are in
+/// TileBuffers::env_u / env_upper.
 struct EnvRequest {
-    NeeVertex vertex;
+    uint32_t hit = 0;
     Float pmf = 0;  ///< selection pmf of the environment
 };
 
-/// A path vertex whose BSDF sample (in TileBuffers::bsdf_queries, same index) runs in the
-/// batch after the shading loop: what its continuation needs of the hit.
-struct Continuation {
-    int path = 0;
-    Vec3f p, ng, ns;
-};
-
-/// A light sample of vertex v waiting for the batch BSDF evaluation (its query is in
-/// TileBuffers::eval_queries at the same index): light arriving along wi with incident
-/// radiance-like Li over its sampling density light_pdf (selection pmf included); a delta
-/// light has light_pdf 0 and weight delta_scale (1 / its selection pmf) instead.
+/// A light sample of hit vertex `hit` waiting for the batch BSDF evaluation: light
+/// arriving along wi with incident radiance-like Li over its sampling density light_pdf
+/// (selection pmf included); a delta light has light_pdf 0 and weight delta_scale
+/// (1 / its selection pmf) instead.
 struct PendingLight {
-    int path = 0;
-    bool first = false;
-    Vec3f p, ng, ns, wi;
-    Color3f throughput, spec_weight, Li;
+    uint32_t hit = 0;
+    Vec3f wi;
+    Color3f Li;
     Float dist = 0, light_pdf = 0, delta_scale = 0;
 };
 
@@ -77,7 +70,7 @@ struct TileBuffers {
     std::vector<std::optional<EnvironmentSample>> env_samples;
     EnvironmentMap::SampleScratch env_scratch;
     std::vector<BSDFSampleQuery> bsdf_queries;
-    std::vector<Continuation> continuations;
+    std::vector<HitVertex> hits;
     std::vector<std::optional<BSDFSample>> bsdf_samples;
     std::vector<BSDFEvalQuery> eval_queries;
     std::vector<PendingLight> pending;
@@ -92,22 +85,20 @@ Color3f safe_div(const Color3f &a, const Color3f &b) {
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
 
-/// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of vertex v for the
-/// batch evaluation, unless wi is below the geometric surface.
-void queue_light(const NeeVertex &v, const Vec3f &wi, const Color3f &Li, Float dist,
-                 Float light_pdf, Float delta_scale, std::vector<BSDFEvalQuery> *queries,
+/// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of hit vertex h for
+/// the batch evaluation, unless wi is below the geometric surface.
+void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi,
+                 const Color3f &Li, Float dist, Float light_pdf, Float delta_scale,
                  std::vector<PendingLight> *pending) {
-    if (glm::dot(wi, v.ng) <= 0) return;
-    queries->push_back(BSDFEvalQuery{v.bsdf, v.wo, wi});
-    pending->push_back(PendingLight{v.path, v.first, v.p, v.ng, v.ns, wi, v.throughput,
-                                    v.spec_weight, Li, dist, light_pdf, delta_scale});
+    if (glm::dot(wi, hits[h].ng) <= 0) return;
+    pending->push_back(PendingLight{h, wi, Li, dist, light_pdf, delta_scale});
 }
 
 /// Adds the shadow ray of a pending light sample given f(wo, wi), its specular part and
 /// the BSDF's pdf of wi, MIS-weighted against BSDF sampling unless a delta light.
-void add_light(const PendingLight &l, EnvStrategy strategy, const Color3f &f,
-               const Color3f &f_spec, Float bsdf_pdf, std::vector<RayQuery> *shadow_queries,
-               std::vector<ShadowRay> *shadows) {
+void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy,
+               const Color3f &f, const Color3f &f_spec, Float bsdf_pdf,
+               std::vector<RayQuery> *shadow_queries, std::vector<ShadowRay> *shadows) {
     // The BSDF's pdf is needed only for the MIS weight.
     const bool mis = l.light_pdf > 0 && strategy == EnvStrategy::Mis;
     Float scale = l.delta_scale;
@@ -117,15 +108,15 @@ void add_light(const PendingLight &l, EnvStrategy strategy, const Color3f &f,
         scale = w / l.light_pdf;
     }
     if (is_black(f)) return;
-    Float cos_i = std::abs(glm::dot(l.wi, l.ns));
+    Float cos_i = std::abs(glm::dot(l.wi, v.ns));
     ShadowRay sr;
-    sr.path = l.path;
-    sr.contrib = l.throughput * f * l.Li * (cos_i * scale);
+    sr.path = v.path;
+    sr.contrib = v.throughput * f * l.Li * (cos_i * scale);
     if (!usable(sr.contrib)) return;
-    sr.contrib_spec = l.first ? f_spec * l.Li * (cos_i * scale)
-                              : l.spec_weight * f * l.Li * (cos_i * scale);
+    sr.contrib_spec = v.first ? f_spec * l.Li * (cos_i * scale)
+                              : v.spec_weight * f * l.Li * (cos_i * scale);
     RayQuery sq;
-    sq.o = offset_ray_origin(l.p, l.ng, l.wi);
+    sq.o = offset_ray_origin(v.p, v.ng, l.wi);
     sq.d = l.wi;
     sq.tmax = std::isinf(l.dist) ? kInfinity : l.dist * (1.f - 1e-4f);
     shadow_queries->push_back(sq);
@@ -174,6 +165,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     std::vector<Vec2f> &env_u = buffers.env_u;
     std::vector<Vec3f> &env_upper = buffers.env_upper;
     std::vector<std::optional<BSDFSample>> &bsdf_samples = buffers.bsdf_samples;
+    std::vector<BSDFSampleQuery> &bsdf_queries = buffers.bsdf_queries;
+    std::vector<HitVertex> &hits = buffers.hits;
     std::vector<BSDFEvalQuery> &eval_queries = buffers.eval_queries;
     std::vector<PendingLight> &pending = buffers.pending;
     std::vector<Color3f> &eval_f = buffers.eval_f, &eval_f_spec = buffers.eval_f_spec;
@@ -218,10 +211,10 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             env_requests.clear();
             env_u.clear();
             env_upper.clear();
-            buffers.bsdf_queries.clear();
+            bsdf_queries.clear();
             eval_queries.clear();
             pending.clear();
-            buffers.continuations.clear();
+            buffers.hits.clear();
             next_active.clear();
 
             // The environment seen by the escaped rays, looked up for all of them at once
@@ -300,8 +293,6 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 }
                 if (depth >= opts.max_depth) continue;
 
-                const BSDF bsdf = si.bsdf();
-                const Vec3f wo = si.wo;
                 Sampler &sampler = path.sampler;
                 // The vertex's 7 dimensions (see integrator.h); the roulette and spare
                 // values are drawn only where they can be used (values are a pure function
@@ -317,40 +308,40 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                     u_spare = sampler.get_1d();
                 }
 
+                // The vertex: its BSDF sample for the continuation runs in one batch after
+                // this loop.
+                const uint32_t h = uint32_t(hits.size());
+                bsdf_queries.push_back(BSDFSampleQuery{si.bsdf(), si.wo, u_lobe, u_dir});
+                hits.push_back(HitVertex{i, depth == 0, si.p, si.ng, si.ns, path.throughput,
+                                         path.spec_weight});
+
                 // Next-event estimation: one light chosen by power (punctual, environment
                 // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
                 // Environment samples are drawn after this loop, in one batch.
                 Vec2f u_point;
                 if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
-                    const NeeVertex v{i,          depth == 0, bsdf, wo, si.p, si.ng, si.ns,
-                                      path.throughput, path.spec_weight};
                     if (sl->kind == LightKind::Punctual) {
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
-                            queue_light(v, ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf,
-                                        &eval_queries, &pending);
+                            queue_light(hits, h, ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf,
+                                        &pending);
                     } else if (sl->kind == LightKind::Environment) {
-                        env_requests.push_back(EnvRequest{v, sl->pmf});
+                        env_requests.push_back(EnvRequest{h, sl->pmf});
                         env_u.push_back(u_point);
                         env_upper.push_back(si.ng);
                     } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
-                        queue_light(v, as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f,
-                                    &eval_queries, &pending);
+                        queue_light(hits, h, as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f,
+                                    &pending);
                     }
                 }
-
-                // BSDF sampling for the continuation, in one batch after this loop.
-                buffers.bsdf_queries.push_back(BSDFSampleQuery{bsdf, wo, u_lobe, u_dir});
-                buffers.continuations.push_back(Continuation{i, si.p, si.ng, si.ns});
             }
 
             // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
             // the same bits as BSDF::sample), then each path's throughput, roulette and
             // next ray, in the order of `active`.
-            bsdf_samples.resize(buffers.bsdf_queries.size());
-            sample_bsdfs(buffers.bsdf_queries.data(), buffers.bsdf_queries.size(),
-                         bsdf_samples.data());
-            for (size_t k = 0; k < buffers.continuations.size(); ++k) {
-                const Continuation &c = buffers.continuations[k];
+            bsdf_samples.resize(bsdf_queries.size());
+            sample_bsdfs(bsdf_queries.data(), bsdf_queries.size(), bsdf_samples.data());
+            for (size_t k = 0; k < hits.size(); ++k) {
+                const HitVertex &c = hits[k];
                 const std::optional<BSDFSample> &bs = bsdf_samples[k];
                 if (!bs || glm::dot(bs->wi, c.ng) <= 0) continue;
                 PathState &path = paths[c.path];
@@ -388,19 +379,22 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                             env_samples.data(), &buffers.env_scratch);
             for (size_t k = 0; k < env_requests.size(); ++k)
                 if (const auto &es = env_samples[k])
-                    queue_light(env_requests[k].vertex, es->wi, es->L, kInfinity,
-                                env_requests[k].pmf * es->pdf, 0.f, &eval_queries, &pending);
+                    queue_light(hits, env_requests[k].hit, es->wi, es->L, kInfinity,
+                                env_requests[k].pmf * es->pdf, 0.f, &pending);
 
             // The BSDF values of all light samples in one batch (SIMD lanes, the same bits
             // as BSDF::eval_pdf), then their shadow rays in the order they were queued.
+            for (const PendingLight &l : pending)
+                eval_queries.push_back(
+                    BSDFEvalQuery{&bsdf_queries[l.hit].bsdf, bsdf_queries[l.hit].wo, l.wi});
             eval_f.resize(eval_queries.size());
             eval_f_spec.resize(eval_queries.size());
             eval_pdf.resize(eval_queries.size());
             eval_pdf_bsdfs(eval_queries.data(), eval_queries.size(), eval_f.data(),
                            eval_f_spec.data(), eval_pdf.data());
             for (size_t k = 0; k < pending.size(); ++k)
-                add_light(pending[k], opts.env_strategy, eval_f[k], eval_f_spec[k],
-                          eval_pdf[k], &shadow_queries, &shadows);
+                add_light(pending[k], hits[pending[k].hit], opts.env_strategy, eval_f[k],
+                          eval_f_spec[k], eval_pdf[k], &shadow_queries, &shadows);
 
             // Shadow rays as one batch.
             if (!shadow_queries.empty()) {

@@ -120,7 +120,7 @@ TEST(BsdfBatch, EvalPdfEqualsScalarBitForBit) {
         } else if (pick < 0.45f) {
             wi = -e.wo;
         }
-        q.push_back(BSDFEvalQuery{e.bsdf, e.wo, wi});
+        q.push_back(BSDFEvalQuery{&e.bsdf, e.wo, wi});
     }
     const Float nan = std::numeric_limits<Float>::quiet_NaN();
     q[1].wi = Vec3f(nan, 0.f, 1.f);
@@ -133,7 +133,7 @@ TEST(BsdfBatch, EvalPdfEqualsScalarBitForBit) {
         for (size_t k = 0; k < n; ++k) {
             Color3f g, gs;
             Float p;
-            g = q[k].bsdf.eval_pdf(q[k].wo, q[k].wi, &gs, &p);
+            g = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &gs, &p);
             differing += !same_bits(&g, &f[k], sizeof g) || !same_bits(&gs, &fs[k], sizeof gs) ||
                          !same_bits(&p, &pdf[k], sizeof p);
             nonzero += p > 0;
