@@ -101,27 +101,35 @@ uint32_t nested_uniform_scramble_index(uint32_t index, uint32_t seed) {
     return nested_uniform_scramble(index, seed);
 }
 
-void Sampler::start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim) {
-    m_pixel = pixel;
-    m_index = index;
-    m_dim = dim;
-    m_pixel_hash = hash(uint32_t(pixel.x), uint32_t(pixel.y), m_seed);
-    m_index_reversed = reverse_bits(index);
-}
-
 namespace {
 
-/// The value(s) of one 1D (n = 1) or 2D (n = 2) request at dimension `dim`;
-/// `pixel_hash` = hash(pixel.x, pixel.y, sampler seed), `index_reversed` =
-/// reverse_bits(index).
-/// Sobol: x_d = owen_scramble(sobol_u32(shuffled, d), seed_d) with shuffled =
-/// nested_uniform_scramble_index(index, seed_2). Each scramble is reverse ∘ LK ∘ reverse,
+/// The Sobol' value(s) of one 1D (n = 1) or 2D (n = 2) request from its seeds: `seed` =
+/// hash_combine(pixel_hash, dim) (its halves seed the two coordinates' scrambles),
+/// `shuffle` = shuffle_seed(seed) (the index shuffle), `index_reversed` =
+/// reverse_bits(index), with pixel_hash = hash(pixel.x, pixel.y, sampler seed).
+/// x_d = owen_scramble(sobol_u32(shuffled, d), seed_d) with shuffled =
+/// nested_uniform_scramble_index(index, shuffle). Each scramble is reverse ∘ LK ∘ reverse,
 /// and Sobol' dimension 0 is itself a bit reversal, so the adjacent reversals cancel:
-///   shuffled = reverse(LK(reverse(index), seed_2)),
+///   shuffled = reverse(LK(reverse(index), shuffle)),
 ///   x_0 = reverse(LK(shuffled, seed_0)),
 ///   x_1 = reverse(LK(reverse(sobol_u32(shuffled, 1)), seed_1)) (reversed tables),
 /// the same bits as composing the exported building blocks (tested), with three bit
 /// reversals per 2D request instead of seven.
+inline void sobol_values(uint64_t seed, uint32_t shuffle, uint32_t index_reversed, int n,
+                         Float *out) {
+    const uint32_t shuffled = reverse_bits(laine_karras_permutation(index_reversed, shuffle));
+    out[0] = u32_to_unit_float(reverse_bits(laine_karras_permutation(shuffled, uint32_t(seed))));
+    if (n == 2)
+        out[1] = u32_to_unit_float(reverse_bits(laine_karras_permutation(
+            apply_byte_tables(kSobolDimension1BytesReversed, shuffled), uint32_t(seed >> 32))));
+}
+
+/// The index-shuffle seed of a request's seed.
+inline uint32_t shuffle_seed(uint64_t seed) {
+    return uint32_t(mix_bits(seed ^ kIndexShuffleTag));
+}
+
+/// The value(s) of one request at dimension `dim` for either kind.
 inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
                           uint32_t index_reversed, uint32_t dim, int n, Float *out) {
     if (kind == SamplerKind::Independent) {
@@ -132,16 +140,31 @@ inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
     }
     // One 64-bit hash per request; its halves and a remix seed the three scrambles.
     const uint64_t seed = hash_combine(pixel_hash, dim);
-    const uint64_t seed2 = mix_bits(seed ^ kIndexShuffleTag);
-    const uint32_t shuffled =
-        reverse_bits(laine_karras_permutation(index_reversed, uint32_t(seed2)));
-    out[0] = u32_to_unit_float(reverse_bits(laine_karras_permutation(shuffled, uint32_t(seed))));
-    if (n == 2)
-        out[1] = u32_to_unit_float(reverse_bits(laine_karras_permutation(
-            apply_byte_tables(kSobolDimension1BytesReversed, shuffled), uint32_t(seed >> 32))));
+    sobol_values(seed, shuffle_seed(seed), index_reversed, n, out);
 }
 
 }  // namespace
+
+Sampler::PixelSeeds Sampler::pixel_seeds(Vec2i pixel) const {
+    PixelSeeds p;
+    p.pixel_hash = hash(uint32_t(pixel.x), uint32_t(pixel.y), m_seed);
+    p.film_seed = hash_combine(p.pixel_hash, 0);
+    p.film_shuffle = shuffle_seed(p.film_seed);
+    return p;
+}
+
+void Sampler::start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim) {
+    start_pixel_sample(pixel_seeds(pixel), index, dim);
+}
+
+void Sampler::start_pixel_sample(const PixelSeeds &seeds, uint32_t index, uint32_t dim) {
+    m_index = index;
+    m_dim = dim;
+    m_pixel_hash = seeds.pixel_hash;
+    m_film_seed = seeds.film_seed;
+    m_film_shuffle = seeds.film_shuffle;
+    m_index_reversed = reverse_bits(index);
+}
 
 Float Sampler::get_1d() {
     Float v;
@@ -161,7 +184,10 @@ Vec2f Sampler::get_pixel_2d() {
     // Dimensions 0–1 whatever the current position; the integrator calls this first, right
     // after start_pixel_sample(p, i, 0), so the stream then continues at dimension 2.
     Float v[2];
-    stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, 0, 2, v);
+    if (m_kind == SamplerKind::Sobol)
+        sobol_values(m_film_seed, m_film_shuffle, m_index_reversed, 2, v);
+    else
+        stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, 0, 2, v);
     m_dim = std::max(m_dim, 2u);
     return Vec2f(v[0], v[1]);
 }

@@ -30,8 +30,21 @@ class Sampler {
     SamplerKind kind() const { return m_kind; }
     uint32_t seed() const { return m_seed; }
 
+    /// The per-pixel part of start_pixel_sample (the pixel's hash and the seeds of its
+    /// film position, dimensions 0–1), the same for every sample index of the pixel: a
+    /// renderer computes it once per pixel instead of once per sample.
+    struct PixelSeeds {
+        uint64_t pixel_hash = 0;
+        uint64_t film_seed = 0;        ///< hash_combine(pixel_hash, 0)
+        uint32_t film_shuffle = 0;     ///< the index-shuffle seed of dimension 0
+    };
+    PixelSeeds pixel_seeds(Vec2i pixel) const;
+
     /// Positions the stream at sample `index` of `pixel`, dimension `dim`.
     void start_pixel_sample(Vec2i pixel, uint32_t index, uint32_t dim = 0);
+    /// The same from the pixel's precomputed seeds (pixel_seeds(pixel) of this sampler's
+    /// seed): the same stream, bit for bit.
+    void start_pixel_sample(const PixelSeeds &seeds, uint32_t index, uint32_t dim = 0);
     /// Continues the current pixel sample at dimension `dim`: the same stream as
     /// start_pixel_sample(pixel, index, dim) without hashing the pixel again (a path
     /// keeps its sampler from vertex to vertex).
@@ -45,10 +58,11 @@ class Sampler {
   private:
     SamplerKind m_kind;
     uint32_t m_seed;
-    Vec2i m_pixel{0, 0};
     uint32_t m_index = 0;
     uint32_t m_dim = 0;
     uint64_t m_pixel_hash = 0;  ///< hash(pixel, seed), set by start_pixel_sample
+    uint64_t m_film_seed = 0;   ///< PixelSeeds::film_seed of the current pixel
+    uint32_t m_film_shuffle = 0;
     uint32_t m_index_reversed = 0;  ///< reverse of m_index's bits (every request starts there)
 };
 

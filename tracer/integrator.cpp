@@ -76,6 +76,7 @@ struct TileBuffers {
     std::vector<PendingLight> pending;
     std::vector<Color3f> eval_f, eval_f_spec;
     std::vector<Float> eval_pdf;
+    std::vector<Sampler::PixelSeeds> pixel_seeds;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -178,6 +179,11 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     const Sampler tile_sampler(opts.sampler, opts.seed);
     const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
+    // The per-pixel part of every pixel's sample streams, hashed once for all samples.
+    std::vector<Sampler::PixelSeeds> &pixel_seeds = buffers.pixel_seeds;
+    pixel_seeds.resize(n);
+    for (int i = 0; i < n; ++i)
+        pixel_seeds[i] = tile_sampler.pixel_seeds(Vec2i(x0 + i % tw, y0 + i / tw));
 
     for (int s = 0; s < opts.spp; ++s) {
         // Camera rays.
@@ -188,7 +194,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             paths[i].pixel = i;
             Sampler &sampler = paths[i].sampler;
             sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel, uint32_t(s), 0);
+            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 0);
             Vec2f film = Vec2f(pixel) + sampler.get_pixel_2d();
             Ray r = camera.generate_ray(film);
             RayQuery &q = rays[i];

@@ -353,5 +353,37 @@ TEST(Sampler, SobolBeatsIndependentOnASmoothIntegrand) {
     EXPECT_GT(independent / sobol, 6.0);
 }
 
+TEST(Sampler, PrecomputedPixelSeedsGiveTheSameStream) {
+    // start_pixel_sample(pixel_seeds(p), i, d) is start_pixel_sample(p, i, d): every value
+    // of the film position and of 40 further dimensions, both kinds, several seeds.
+    int compared = 0, differing = 0;
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent})
+        for (uint32_t seed : {0u, 7u, 0xdeadbeefu})
+            for (int y = 0; y < 6; ++y)
+                for (int x = 0; x < 6; ++x)
+                    for (uint32_t index : {0u, 1u, 5u, 63u, 1000u}) {
+                        const Vec2i pixel(37 * x, 11 * y + 1);
+                        Sampler a(kind, seed), b(kind, seed);
+                        a.start_pixel_sample(pixel, index, 0);
+                        b.start_pixel_sample(b.pixel_seeds(pixel), index, 0);
+                        differing += a.get_pixel_2d() != b.get_pixel_2d();
+                        for (int d = 0; d < 20; ++d) {
+                            differing += a.get_2d() != b.get_2d();
+                            differing += a.get_1d() != b.get_1d();
+                            compared += 2;
+                        }
+                        // Restarted mid-stream, as the integrator never does but may.
+                        a.start_pixel_sample(pixel, index, 9);
+                        b.start_pixel_sample(b.pixel_seeds(pixel), index, 9);
+                        differing += a.get_2d() != b.get_2d();
+                        compared += 2;
+                    }
+    EXPECT_EQ(differing, 0);
+    EXPECT_GT(compared, 20000);
+    // Different pixels' seeds differ (the precomputation is not a constant).
+    const Sampler s;
+    EXPECT_NE(s.pixel_seeds(Vec2i(0, 0)).film_seed, s.pixel_seeds(Vec2i(1, 0)).film_seed);
+}
+
 }  // namespace
 }  // namespace microsculpt
