@@ -184,9 +184,9 @@ V3 sample_cosine4(F4 ux, F4 uy) {
     return {dx, dy, safe_sqrt4(one - dx * dx - dy * dy)};
 }
 
-/// eval_lobes of core/bsdf.cpp with the mixture pdf for p_spec; returns the lanes where
-/// its early return (wo or wi not upper) is not taken.
-F4 eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specular,
+/// eval_lobes of core/bsdf.cpp with the mixture pdf for p_spec: lobes and pdf are zero in
+/// the lanes where its early return (wo or wi not upper) is taken.
+void eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specular,
                V3 *diffuse, F4 *pdf) {
     const F4 zero = _mm_setzero_ps(), one = splat(1.f);
     const F4 valid = band(upper4(wo), upper4(wi));
@@ -230,7 +230,6 @@ F4 eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specul
     const V3 d = finite_or_black((one - b.metallic) * (one - fd) * splat(kInvPi) * b.base);
     *specular = {band(keep, s.x), band(keep, s.y), band(keep, s.z)};
     *diffuse = {band(keep, d.x), band(keep, d.y), band(keep, d.z)};
-    return valid;
 }
 
 /// One field of four queries as lanes.

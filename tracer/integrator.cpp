@@ -206,6 +206,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
         local.camera_rays += uint64_t(n);
 
         for (int depth = 0; !active.empty(); ++depth) {
+            // The first of this depth's 7 sampler dimensions (see integrator.h).
+            const uint32_t dim = 2 + kDimsPerVertex * uint32_t(depth);
             // Intersect all active rays as one batch, in place: camera rays (every path is
             // active) as coherent, later bounces through the list of surviving paths.
             if (depth == 0)
@@ -220,7 +222,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             bsdf_queries.clear();
             eval_queries.clear();
             pending.clear();
-            buffers.hits.clear();
+            hits.clear();
             next_active.clear();
 
             // The environment seen by the escaped rays, looked up for all of them at once
@@ -303,7 +305,6 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 // The vertex's 7 dimensions (see integrator.h); the roulette and spare
                 // values are drawn only where they can be used (values are a pure function
                 // of the dimension, so skipping one changes no other).
-                const uint32_t dim = 2 + kDimsPerVertex * uint32_t(depth);
                 sampler.set_dimension(dim);
                 const Vec2f u_choice = sampler.get_2d();
                 const Float u_lobe = sampler.get_1d();
@@ -362,7 +363,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 path.prev_pdf = bs->pdf;
                 path.prev_p = c.p;
                 if (depth + 1 >= kRouletteDepth) {
-                    path.sampler.set_dimension(2 + kDimsPerVertex * uint32_t(depth) + 5);
+                    path.sampler.set_dimension(dim + 5);
                     const Float u_rr = path.sampler.get_1d();
                     Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
                     if (u_rr < q_rr) continue;
@@ -377,7 +378,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             }
 
             // The environment's light samples in one batch. Directions below the
-            // geometric surface are discarded by add_light: reject them before the
+            // geometric surface are discarded by queue_light: reject them before the
             // radiance lookup.
             env_samples.resize(env_requests.size());
             if (!env_requests.empty())
