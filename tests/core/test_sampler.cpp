@@ -364,9 +364,15 @@ TEST(Sampler, PrecomputedPixelSeedsGiveTheSameStream) {
                     for (uint32_t index : {0u, 1u, 5u, 63u, 1000u}) {
                         const Vec2i pixel(37 * x, 11 * y + 1);
                         Sampler a(kind, seed), b(kind, seed);
+                        // The oracle of the film position is the generic request at
+                        // dimension 0 (get_2d hashes its seeds per call; get_pixel_2d takes
+                        // the precomputed ones).
+                        a.start_pixel_sample(pixel, index, 0);
+                        const Vec2f film = a.get_2d();
                         a.start_pixel_sample(pixel, index, 0);
                         b.start_pixel_sample(b.pixel_seeds(pixel), index, 0);
-                        differing += a.get_pixel_2d() != b.get_pixel_2d();
+                        differing += film != b.get_pixel_2d();
+                        differing += a.get_pixel_2d() != film;
                         for (int d = 0; d < 20; ++d) {
                             differing += a.get_2d() != b.get_2d();
                             differing += a.get_1d() != b.get_1d();
