@@ -7,9 +7,10 @@
 //   - samples/s and Mrays/s of the path tracer (all rays: camera, bounce, shadow),
 //   - raw Embree Mrays/s: plain single-ray intersect1 calls on the same BVH for the same
 //     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
-//     number of threads, measured in the same run (best of three trials of >= 0.3 s), and
-//     the ratio tracer / raw (the tracer's rate counts tracing time only, not the BVH
-//     build, and is the best of three runs too),
+//     number of threads, measured in the same run (best of three trials of >= 0.3 s, each
+//     right after one of the tracer's three runs), and the ratio tracer / raw (the
+//     tracer's rate counts tracing time only, not the BVH build, and is its best run),
+//     with the spread of the three run / trial pairs,
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
 //     sampling against a high-spp Sobol reference of the same scene, and their ratio.
 // Scaling (tracing time only, the sphere scene, 16 spp unless varied): pixels (128² →
@@ -36,62 +37,66 @@ namespace microsculpt::bench {
 
 namespace {
 
-/// Raw Embree rate on the scene: camera rays, then one cosine bounce per hit, traced with
-/// plain intersect1 calls, `threads` at a time (TBB over blocks of rays, as the tracer).
-double raw_embree_mrays(const Scene &scene, const Camera &cam, int res, int threads) {
-    std::vector<InstanceGeometry> geom = build_world_geometry(scene);
-    EmbreeScene bvh(scene, geom);
-    std::vector<RayQuery> rays;
-    rays.reserve(size_t(res) * res * 2);
-    PCG32 rng(7);
-    for (int y = 0; y < res; ++y)
-        for (int x = 0; x < res; ++x) {
-            Ray r = cam.generate_ray(Vec2f(x + 0.5f, y + 0.5f), res, res);
-            RayQuery q;
-            q.o = r.o;
-            q.d = r.d;
-            rays.push_back(q);
+/// Raw Embree on the scene: camera rays, then one cosine bounce per hit, traced with plain
+/// intersect1 calls, `threads` at a time (TBB over blocks of rays, as the tracer). The
+/// rays are made once; each trial() passes over them until it has run for >= 0.3 s and
+/// returns its Mrays/s, so that the caller can interleave trials with the tracer's runs.
+class RawEmbree {
+  public:
+    RawEmbree(const Scene &scene, const Camera &cam, int res, int threads)
+        : m_geom(build_world_geometry(scene)), m_bvh(scene, m_geom), m_arena(threads) {
+        m_rays.reserve(size_t(res) * res * 2);
+        PCG32 rng(7);
+        for (int y = 0; y < res; ++y)
+            for (int x = 0; x < res; ++x) {
+                Ray r = cam.generate_ray(Vec2f(x + 0.5f, y + 0.5f), res, res);
+                RayQuery q;
+                q.o = r.o;
+                q.d = r.d;
+                m_rays.push_back(q);
+            }
+        // Make the bounce rays with the scene itself so they are realistic.
+        const size_t n_cam = m_rays.size();
+        for (size_t i = 0; i < n_cam; ++i) {
+            RayQuery q = m_rays[i];
+            m_bvh.intersect1(q);
+            if (!q.hit()) continue;
+            SurfaceInteraction si;
+            compute_interaction(scene, m_geom[q.instance], q.primitive, q.b1, q.b2, q.d, &si);
+            Frame f = Frame::from_z(si.ng);
+            RayQuery b;
+            b.d = f.to_world(sample_cosine_hemisphere(rng.next_2d()));
+            b.o = offset_ray_origin(si.p, si.ng, b.d);
+            m_rays.push_back(b);
         }
-    // Make the bounce rays with the scene itself so they are realistic.
-    size_t n_cam = rays.size();
-    for (size_t i = 0; i < n_cam; ++i) {
-        RayQuery q = rays[i];
-        bvh.intersect1(q);
-        if (!q.hit()) continue;
-        SurfaceInteraction si;
-        compute_interaction(scene, geom[q.instance], q.primitive, q.b1, q.b2, q.d, &si);
-        Frame f = Frame::from_z(si.ng);
-        RayQuery b;
-        b.d = f.to_world(sample_cosine_hemisphere(rng.next_2d()));
-        b.o = offset_ray_origin(si.p, si.ng, b.d);
-        rays.push_back(b);
     }
-    // Passes over the rays until a trial has run for at least 0.3 s; the best of three
-    // trials is the figure (the machine is shared: the best trial is the least disturbed
-    // one, and a higher raw rate only makes the tracer / raw ratio more conservative).
-    tbb::task_arena arena(threads);
-    double best = 0;
-    for (int trial = 0; trial < 3; ++trial) {
+
+    double trial() {
         auto t0 = Clock::now();
         size_t traced = 0;
         double secs = 0;
         do {
-            arena.execute([&] {
-                tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+            m_arena.execute([&] {
+                tbb::parallel_for(tbb::blocked_range<size_t>(0, m_rays.size(), 4096),
                                   [&](const tbb::blocked_range<size_t> &r) {
                                       for (size_t i = r.begin(); i != r.end(); ++i) {
-                                          RayQuery q = rays[i];
-                                          bvh.intersect1(q);
+                                          RayQuery q = m_rays[i];
+                                          m_bvh.intersect1(q);
                                       }
                                   });
             });
-            traced += rays.size();
+            traced += m_rays.size();
             secs = seconds_since(t0);
         } while (secs < 0.3);
-        best = std::max(best, double(traced) / secs * 1e-6);
+        return double(traced) / secs * 1e-6;
     }
-    return best;
-}
+
+  private:
+    std::vector<InstanceGeometry> m_geom;
+    EmbreeScene m_bvh;
+    tbb::task_arena m_arena;
+    std::vector<RayQuery> m_rays;
+};
 
 double rel_mse(const Image &img, const Image &ref) {
     double sum = 0;
@@ -123,25 +128,35 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     o.width = o.height = a.res;
     o.spp = a.spp;
     o.threads = a.threads;
-    // The tracer is timed like the raw baseline: the best of three runs (the images are
-    // identical; the least disturbed run is the figure), so that the ratio compares the
-    // two under the same conditions.
-    RenderResult r = render(scene, cam, o);
-    for (int run = 1; run < 3; ++run) {
-        RenderResult again = render(scene, cam, o);
-        if (again.stats.trace_seconds() < r.stats.trace_seconds()) r = std::move(again);
-    }
+    // The tracer's runs and raw Embree's trials alternate (run, trial, run, trial, ...),
+    // so that a slow spell of the shared machine falls on both; the figure is the best
+    // run against the best trial (the least disturbed of each; the images are identical),
+    // and the spread of the per-pair ratios is printed beside it.
     const int threads = effective_threads(a.threads);
+    RawEmbree raw_embree(scene, cam, a.res, threads);
+    RenderResult r;
+    double raw = 0, pair_min = 1e30, pair_max = 0;
+    for (int run = 0; run < 3; ++run) {
+        RenderResult again = render(scene, cam, o);
+        const double raw_trial = raw_embree.trial();
+        const double pair = again.stats.rays() / again.stats.trace_seconds() * 1e-6 / raw_trial;
+        pair_min = std::min(pair_min, pair);
+        pair_max = std::max(pair_max, pair);
+        raw = std::max(raw, raw_trial);
+        if (run == 0 || again.stats.trace_seconds() < r.stats.trace_seconds())
+            r = std::move(again);
+    }
     const double trace_s = r.stats.trace_seconds();
     const double tracer_mrays = r.stats.rays() / trace_s * 1e-6;
-    const double raw = raw_embree_mrays(scene, cam, a.res, threads);
     std::printf("%s: %dx%d, %d spp, %d threads\n", label, a.res, a.res, a.spp, threads);
     std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s, best of 3 runs)\n",
                 r.stats.samples / trace_s * 1e-6, tracer_mrays, describe(r.stats).c_str());
     std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
-                "one cosine bounce, %d threads, best of 3 trials)\n",
+                "one cosine bounce, %d threads, best of 3 trials, each after a tracer run)\n",
                 raw, threads);
-    std::printf("  ratio tracer / raw Embree: %.3f\n", tracer_mrays / raw);
+    std::printf("  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
+                "%.3f-%.3f)\n",
+                tracer_mrays / raw, pair_min, pair_max);
 
     // Monte Carlo efficiency against a high-spp reference.
     RenderOptions e = o;
