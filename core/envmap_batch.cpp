@@ -98,8 +98,14 @@ void EnvironmentMap::eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) 
         bool scalar;  ///< done by eval_pdf() in the first stage
     };
     Group groups[kGroups];
-    auto prefetch = [&](int32_t x, int32_t y) {
-        _mm_prefetch(reinterpret_cast<const char *>(&m_texels[size_t(y) * w + x]), _MM_HINT_T0);
+    // The texels of a bilinear row: x1 is x0's neighbour, in the same cache line unless
+    // they straddle a line's end (or wrap): one prefetch per distinct line.
+    auto prefetch_row = [&](int32_t xa, int32_t xb, int32_t y) {
+        const char *a = reinterpret_cast<const char *>(&m_texels[size_t(y) * w + xa]);
+        const char *b = reinterpret_cast<const char *>(&m_texels[size_t(y) * w + xb]);
+        _mm_prefetch(a, _MM_HINT_T0);
+        if ((reinterpret_cast<uintptr_t>(a) ^ reinterpret_cast<uintptr_t>(b)) >= 64)
+            _mm_prefetch(b, _MM_HINT_T0);
     };
 
     size_t k = 0;
@@ -149,11 +155,8 @@ void EnvironmentMap::eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) 
             _mm_store_si128(reinterpret_cast<__m128i *>(g->y0), y0);
             _mm_store_si128(reinterpret_cast<__m128i *>(g->y1), y1);
             for (int j = 0; j < 4; ++j) {
-                // x1 is x0's neighbour: one line per row unless they straddle a line end.
-                prefetch(g->x0[j], g->y0[j]);
-                prefetch(g->x1[j], g->y0[j]);
-                prefetch(g->x0[j], g->y1[j]);
-                prefetch(g->x1[j], g->y1[j]);
+                prefetch_row(g->x0[j], g->x1[j], g->y0[j]);
+                if (g->y1[j] != g->y0[j]) prefetch_row(g->x0[j], g->x1[j], g->y1[j]);
             }
             g->u = u;
             g->v = v;
