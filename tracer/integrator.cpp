@@ -77,6 +77,7 @@ struct TileBuffers {
     std::vector<Color3f> eval_f, eval_f_spec;
     std::vector<Float> eval_pdf;
     std::vector<Sampler::PixelSeeds> pixel_seeds;
+    std::vector<Vec2f> film_offsets;
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -182,20 +183,30 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
     // The per-pixel part of every pixel's sample streams, hashed once for all samples.
     std::vector<Sampler::PixelSeeds> &pixel_seeds = buffers.pixel_seeds;
     pixel_seeds.resize(n);
+    std::vector<Vec2f> &film_offsets = buffers.film_offsets;
+    film_offsets.resize(n);
     for (int i = 0; i < n; ++i)
         pixel_seeds[i] = tile_sampler.pixel_seeds(Vec2i(x0 + i % tw, y0 + i / tw));
 
     for (int s = 0; s < opts.spp; ++s) {
-        // Camera rays.
+        // Camera rays. The film positions first, in a loop of their own: each is a long
+        // dependent chain of integer hashing, and a short loop body lets the processor
+        // run several pixels' chains side by side.
+        for (int i = 0; i < n; ++i) {
+            Sampler sampler = tile_sampler;
+            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 0);
+            film_offsets[i] = sampler.get_pixel_2d();
+        }
         active.clear();
         for (int i = 0; i < n; ++i) {
             Vec2i pixel(x0 + i % tw, y0 + i / tw);
             paths[i] = PathState();
             paths[i].pixel = i;
+            // Positioned where get_pixel_2d() leaves a stream: at dimension 2.
             Sampler &sampler = paths[i].sampler;
             sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 0);
-            Vec2f film = Vec2f(pixel) + sampler.get_pixel_2d();
+            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 2);
+            Vec2f film = Vec2f(pixel) + film_offsets[i];
             Ray r = camera.generate_ray(film);
             RayQuery &q = rays[i];
             q = RayQuery();
