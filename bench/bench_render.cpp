@@ -180,15 +180,16 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
                 eff[0] / eff[1], a.ref_spp, a.eff_res, a.eff_res);
 }
 
-/// Tracing seconds of one render (the best of two, to damp a noisy machine).
+/// Tracing seconds of a render (the best of `runs`, two by default, to damp a noisy
+/// machine).
 double trace_time(const Scene &scene, const Camera &cam, int res, int spp, int threads,
-                  RenderStats *stats = nullptr) {
+                  RenderStats *stats = nullptr, int runs = 2) {
     RenderOptions o;
     o.width = o.height = res;
     o.spp = spp;
     o.threads = threads;
     double best = 1e30;
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < runs; ++k) {
         RenderResult r = render(scene, cam, o);
         if (r.stats.trace_seconds() < best) {
             best = r.stats.trace_seconds();
@@ -225,10 +226,16 @@ void bench_scaling(const Scene &sphere, const std::shared_ptr<const EnvironmentM
                     st.build_seconds);
     }
     if (threads >= 2) {
-        const double t1 = trace_time(sphere, cam, 128, 32, 1);
-        const double t2 = trace_time(sphere, cam, 128, 32, 2);
-        std::printf("  threads    1: %.3f s, 2: %.3f s: %.2fx faster on 2 threads\n", t1, t2,
-                    t1 / t2);
+        // One- and two-thread runs alternate (1, 2, 1, 2, 1, 2; the best of each), so that a
+        // busy spell of the machine does not fall on one side only.
+        double t1 = 1e30, t2 = 1e30;
+        for (int k = 0; k < 3; ++k) {
+            t1 = std::min(t1, trace_time(sphere, cam, 128, 32, 1, nullptr, 1));
+            t2 = std::min(t2, trace_time(sphere, cam, 128, 32, 2, nullptr, 1));
+        }
+        std::printf("  threads    1: %.3f s, 2: %.3f s: %.2fx faster on 2 threads (best of 3 "
+                    "alternated runs each)\n",
+                    t1, t2, t1 / t2);
     } else {
         std::printf("  threads    (one core only: no thread scaling figure)\n");
     }
