@@ -108,10 +108,13 @@ std::optional<AreaLightSample> AreaLights::sample(size_t i, const Vec3f &ref, Ve
     const AreaLight &l = m_lights[i];
     const Float side = side_of(l, ref);
     if (side == 0 || (!l.two_sided && side < 0)) return std::nullopt;
-    const Float omega = spherical_triangle_solid_angle(ref, l.p0, l.p1, l.p2);
+    // The directions toward the vertices and the solid angle, prepared once for both the
+    // choice of strategy and the spherical sample.
+    const std::optional<SphericalTriangle> st = SphericalTriangle::from(ref, l.p0, l.p1, l.p2);
+    const Float omega = st ? st->solid_angle() : 0.f;
     AreaLightSample s;
     if (uses_solid_angle(omega)) {
-        std::optional<Vec3f> w = sample_spherical_triangle(ref, l.p0, l.p1, l.p2, u);
+        std::optional<Vec3f> w = st->sample(u);
         if (!w) return std::nullopt;
         const Float cos_l = glm::dot(*w, l.n);
         if (cos_l == 0) return std::nullopt;

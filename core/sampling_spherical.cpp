@@ -24,7 +24,7 @@ Vec3d arc_tangent(const Vec3d &from, const Vec3d &to) {
     return len > 0 ? t / len : Vec3d(0.0);
 }
 
-double solid_angle(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
+double solid_angle_of(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
     double num = std::abs(glm::dot(a, glm::cross(b, c)));
     double den = 1.0 + glm::dot(a, b) + glm::dot(b, c) + glm::dot(c, a);
     if (num == 0 && den >= 0) return 0;
@@ -33,23 +33,22 @@ double solid_angle(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
 
 }  // namespace
 
-Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
-                                     const Vec3f &p2) {
-    Vec3d a, b, c;
-    if (!unit_toward(ref, p0, &a) || !unit_toward(ref, p1, &b) || !unit_toward(ref, p2, &c))
-        return 0;
-    return Float(solid_angle(a, b, c));
+std::optional<SphericalTriangle> SphericalTriangle::from(const Vec3f &ref, const Vec3f &p0,
+                                                         const Vec3f &p1, const Vec3f &p2) {
+    SphericalTriangle t;
+    if (!unit_toward(ref, p0, &t.m_a) || !unit_toward(ref, p1, &t.m_b) ||
+        !unit_toward(ref, p2, &t.m_c))
+        return std::nullopt;
+    t.m_area = solid_angle_of(t.m_a, t.m_b, t.m_c);
+    return t;
 }
 
-std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0,
-                                               const Vec3f &p1, const Vec3f &p2, Vec2f u) {
-    Vec3d a, b, c;
-    if (!unit_toward(ref, p0, &a) || !unit_toward(ref, p1, &b) || !unit_toward(ref, p2, &c))
-        return std::nullopt;
-    const double area = solid_angle(a, b, c);
+std::optional<Vec3f> SphericalTriangle::sample(Vec2f u) const {
+    const Vec3d &a = m_a, &b = m_b;
+    const double area = m_area;
     if (!(area > 0)) return std::nullopt;
     // Interior angle at vertex a, between the arcs toward b and toward c.
-    const Vec3d tb = arc_tangent(a, b), tc = arc_tangent(a, c);
+    const Vec3d tb = arc_tangent(a, b), tc = arc_tangent(a, m_c);
     const double alpha = std::atan2(glm::length(glm::cross(tb, tc)), glm::dot(tb, tc));
     const double sin_alpha = std::sin(alpha), cos_alpha = std::cos(alpha);
 
@@ -69,6 +68,18 @@ std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0
     double len = glm::length(w);
     if (!(len > 0)) return std::nullopt;
     return Vec3f(w / len);
+}
+
+Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
+                                     const Vec3f &p2) {
+    const std::optional<SphericalTriangle> t = SphericalTriangle::from(ref, p0, p1, p2);
+    return t ? t->solid_angle() : 0.f;
+}
+
+std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0,
+                                               const Vec3f &p1, const Vec3f &p2, Vec2f u) {
+    const std::optional<SphericalTriangle> t = SphericalTriangle::from(ref, p0, p1, p2);
+    return t ? t->sample(u) : std::nullopt;
 }
 
 }  // namespace microsculpt

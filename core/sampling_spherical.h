@@ -9,6 +9,9 @@
 // spherical_triangle_solid_angle() uses Van Oosterom & Strackee's formula
 //   tan(Ω/2) = |a·(b×c)| / (1 + a·b + b·c + c·a)
 // on the unit vectors a, b, c toward the vertices, the same Ω the sampler divides into.
+// SphericalTriangle holds those unit vectors and Ω for one (ref, triangle): a light that
+// needs both the solid angle and a sample prepares it once (the two free functions are
+// the same arithmetic, bit for bit, each preparing its own).
 #pragma once
 
 #include <optional>
@@ -16,6 +19,23 @@
 #include "core/math.h"
 
 namespace microsculpt {
+
+/// Triangle p0 p1 p2 as seen from a point: unit directions toward its vertices and the
+/// solid angle they span, in double precision.
+class SphericalTriangle {
+  public:
+    /// nullopt when ref coincides with a vertex.
+    static std::optional<SphericalTriangle> from(const Vec3f &ref, const Vec3f &p0,
+                                                 const Vec3f &p1, const Vec3f &p2);
+    /// Ω in steradians, [0, 2π]; 0 when ref is in the triangle's plane outside it.
+    Float solid_angle() const { return Float(m_area); }
+    /// A unit direction uniform over Ω (density 1 / solid_angle()); nullopt when Ω is 0.
+    std::optional<Vec3f> sample(Vec2f u) const;
+
+  private:
+    glm::dvec3 m_a{0.0}, m_b{0.0}, m_c{0.0};
+    double m_area = 0;
+};
 
 /// Solid angle (steradians, in [0, 2π]) of triangle p0 p1 p2 seen from ref; 0 when ref
 /// is on a vertex or in the triangle's plane outside it.
