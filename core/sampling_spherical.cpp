@@ -49,12 +49,25 @@ std::optional<Vec3f> SphericalTriangle::sample(Vec2f u) const {
     if (!(area > 0)) return std::nullopt;
     // Interior angle at vertex a, between the arcs toward b and toward c.
     const Vec3d tb = arc_tangent(a, b), tc = arc_tangent(a, m_c);
-    const double alpha = std::atan2(glm::length(glm::cross(tb, tc)), glm::dot(tb, tc));
-    const double sin_alpha = std::sin(alpha), cos_alpha = std::cos(alpha);
+    // Its sine and cosine are |tb × tc| and tb · tc (the tangents are unit), normalised
+    // so that rounding cannot leave the unit circle; no angle is formed (Arvo's formulas
+    // need α only inside sin(Ω' − α) and cos(Ω' − α), expanded below).
+    double sin_alpha = glm::length(glm::cross(tb, tc)), cos_alpha = glm::dot(tb, tc);
+    const double r = std::sqrt(sin_alpha * sin_alpha + cos_alpha * cos_alpha);
+    if (r > 0) {
+        sin_alpha /= r;
+        cos_alpha /= r;
+    } else {
+        sin_alpha = 0;  // as the angle atan2(0, 0) = 0 would give
+        cos_alpha = 1;
+    }
 
-    // First dimension: the sub-triangle a b c' of area u.x·Ω, c' on the arc from a to c.
+    // First dimension: the sub-triangle a b c' of area Ω' = u.x·Ω, c' on the arc from a
+    // to c; s = sin(Ω' − α), t = cos(Ω' − α).
     const double sub = double(u.x) * area;
-    const double s = std::sin(sub - alpha), t = std::cos(sub - alpha);
+    const double sin_sub = std::sin(sub), cos_sub = std::cos(sub);
+    const double s = sin_sub * cos_alpha - cos_sub * sin_alpha;
+    const double t = cos_sub * cos_alpha + sin_sub * sin_alpha;
     const double uu = t - cos_alpha, vv = s + sin_alpha * glm::dot(a, b);
     const double den = (vv * s + uu * t) * sin_alpha;
     double q = den != 0 ? ((vv * t - uu * s) * cos_alpha - vv) / den : 1.0;
