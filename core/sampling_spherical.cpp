@@ -13,7 +13,7 @@ bool unit_toward(const Vec3f &ref, const Vec3f &p, Vec3d *out) {
     Vec3d d = Vec3d(p) - Vec3d(ref);
     double len = glm::length(d);
     if (!(len > 0)) return false;
-    *out = d / len;
+    *out = d * (1.0 / len);  // one division, not three
     return true;
 }
 
@@ -21,7 +21,7 @@ bool unit_toward(const Vec3f &ref, const Vec3f &p, Vec3d *out) {
 Vec3d arc_tangent(const Vec3d &from, const Vec3d &to) {
     Vec3d t = to - glm::dot(to, from) * from;
     double len = glm::length(t);
-    return len > 0 ? t / len : Vec3d(0.0);
+    return len > 0 ? t * (1.0 / len) : Vec3d(0.0);
 }
 
 double solid_angle_of(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
@@ -80,7 +80,7 @@ std::optional<Vec3f> SphericalTriangle::sample(Vec2f u) const {
     const Vec3d w = z * b + std::sqrt(std::max(0.0, 1.0 - z * z)) * arc_tangent(b, c2);
     double len = glm::length(w);
     if (!(len > 0)) return std::nullopt;
-    return Vec3f(w / len);
+    return Vec3f(w * (1.0 / len));
 }
 
 Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
