@@ -3,9 +3,9 @@
 // sampling (core/sampling_spherical.h): chi² of light selection + point sampling as
 // directions on the sphere against an independently written mixture pdf (ray–triangle
 // tests and Girard's angle-excess solid angle, not the code under test), the solid angle
-// against Girard's formula, the area-sampling pdf conversion through E[1/pdf] = Ω, the
-// power of every kind of light, sidedness, and textured radiance against
-// compute_interaction().
+// against Girard's formula, sampled directions against a long-double Arvo oracle, the
+// area-sampling pdf conversion through E[1/pdf] = Ω, the power of every kind of light,
+// sidedness, and textured radiance against compute_interaction().
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -313,6 +313,91 @@ TEST(SphericalTriangle, Chi2UniformOverSolidAngle) {
             opts);
         EXPECT_TRUE(r.passed) << "triangle " << k << ": " << r.message;
     }
+}
+
+/// Arvo's sample of the spherical triangle (a, b, c) in long double, written from the paper
+/// with the interior angle α as the angle between the planes a×b and a×c and Girard's
+/// area: an oracle that shares no step with SphericalTriangle's own formulas.
+Vec3d arvo_reference(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, const Vec3f &p2,
+                     Vec2f u) {
+    using L = long double;
+    struct V {
+        L x, y, z;
+    };
+    auto sub = [](V p, V q) { return V{p.x - q.x, p.y - q.y, p.z - q.z}; };
+    auto add = [](V p, V q) { return V{p.x + q.x, p.y + q.y, p.z + q.z}; };
+    auto mul = [](L k, V p) { return V{k * p.x, k * p.y, k * p.z}; };
+    auto dot = [](V p, V q) { return p.x * q.x + p.y * q.y + p.z * q.z; };
+    auto cross = [](V p, V q) {
+        return V{p.y * q.z - p.z * q.y, p.z * q.x - p.x * q.z, p.x * q.y - p.y * q.x};
+    };
+    auto unit = [&](V p) { return mul(1 / std::sqrt(dot(p, p)), p); };
+    auto angle = [&](V p, V q) { return std::atan2(std::sqrt(dot(cross(p, q), cross(p, q))), dot(p, q)); };
+    const V o{ref.x, ref.y, ref.z};
+    const V A = unit(sub(V{p0.x, p0.y, p0.z}, o)), B = unit(sub(V{p1.x, p1.y, p1.z}, o)),
+            C = unit(sub(V{p2.x, p2.y, p2.z}, o));
+    const L alpha = angle(cross(A, B), cross(A, C));
+    const L beta = angle(cross(B, C), cross(B, A));
+    const L gamma = angle(cross(C, A), cross(C, B));
+    const L area = alpha + beta + gamma - L(M_PI);
+    const L area_sub = L(u.x) * area;
+    const L s = std::sin(area_sub - alpha), t = std::cos(area_sub - alpha);
+    const L uu = t - std::cos(alpha), vv = s + std::sin(alpha) * dot(A, B);
+    L q = ((vv * t - uu * s) * std::cos(alpha) - vv) / ((vv * s + uu * t) * std::sin(alpha));
+    q = std::clamp(q, L(-1), L(1));
+    const V C2 = add(mul(q, A), mul(std::sqrt(1 - q * q), unit(sub(C, mul(dot(C, A), A)))));
+    L z = 1 - L(u.y) * (1 - dot(C2, B));
+    z = std::clamp(z, L(-1), L(1));
+    const V P = add(mul(z, B), mul(std::sqrt(1 - z * z), unit(sub(C2, mul(dot(C2, B), B)))));
+    return Vec3d(double(P.x), double(P.y), double(P.z));
+}
+
+// The sampled direction itself (not only its distribution) against the long-double oracle
+// on random triangles of moderate size around the origin, and the prepared form against
+// the one-shot function bit for bit.
+TEST(SphericalTriangle, SampleMatchesLongDoubleArvo) {
+    PCG32 rng(31);
+    int compared = 0;
+    double worst = 0;
+    for (int k = 0; k < 2000; ++k) {
+        // Even k: vertices spread over the sphere at distances 0.5–3 (large triangles);
+        // odd k: vertices within ±0.15 of a point at distance 2 (small ones, ~1e-3–1e-2 sr,
+        // the size of a softbox seen from across a room).
+        auto random_direction = [&] {
+            const Vec2f a = rng.next_2d();
+            const Float z = 1 - 2 * a.x, r = std::sqrt(std::max(0.f, 1 - z * z));
+            const Float phi = 2 * Float(M_PI) * a.y;
+            return Vec3f(r * std::cos(phi), r * std::sin(phi), z);
+        };
+        const Vec3f centre = 2.f * random_direction();
+        Vec3f p[3];
+        for (Vec3f &v : p)
+            v = k % 2 == 0 ? (0.5f + 2.5f * rng.next_float()) * random_direction()
+                           : centre + 0.15f * (2.f * Vec3f(rng.next_float(), rng.next_float(),
+                                                            rng.next_float()) -
+                                               1.f);
+        const Vec3f ref(0.f);
+        const double omega = girard_solid_angle(ref, p[0], p[1], p[2]);
+        if (!(omega > 1e-3) || omega > 6) continue;  // well-conditioned triangles only
+        const std::optional<SphericalTriangle> st = SphericalTriangle::from(ref, p[0], p[1], p[2]);
+        ASSERT_TRUE(st);
+        EXPECT_NEAR(st->solid_angle(), omega, 1e-5 * omega);
+        const Vec2f u = rng.next_2d();
+        const std::optional<Vec3f> w = st->sample(u);
+        const std::optional<Vec3f> w1 = sample_spherical_triangle(ref, p[0], p[1], p[2], u);
+        ASSERT_TRUE(w && w1);
+        EXPECT_EQ(w->x, w1->x);
+        EXPECT_EQ(w->y, w1->y);
+        EXPECT_EQ(w->z, w1->z);
+        const Vec3d expected = arvo_reference(ref, p[0], p[1], p[2], u);
+        const double err = glm::length(Vec3d(*w) - expected);
+        worst = std::max(worst, err);
+        EXPECT_LT(err, 1e-5) << "triangle " << k << ", u = (" << u.x << ", " << u.y << ")";
+        ++compared;
+    }
+    EXPECT_GT(compared, 1000);
+    std::printf("[spherical] %d samples, worst distance to the long-double reference %.3g\n",
+                compared, worst);
 }
 
 // Area sampling of a small distant triangle (below the solid-angle threshold): the pdf is
