@@ -50,6 +50,9 @@ int run_info(const std::string &path) {
             for (int t : plan.udim_tiles) tiles += (tiles.empty() ? "" : ",") + std::to_string(t);
             std::printf("    field: texture %dx%d ×%zu tiles (%s) (%s)\n", plan.size,
                         plan.size, plan.udim_tiles.size(), tiles.c_str(), plan.reason.c_str());
+            if (plan.udim_straddling > 0)
+                std::printf("    uv: %zu triangle(s) cross a UDIM tile border (each belongs "
+                            "to the tile of its uv centroid)\n", plan.udim_straddling);
         } else if (plan.kind == FieldKind::Texture) {
             std::printf("    field: texture %dx%d (%s)\n", plan.size, plan.size,
                         plan.reason.c_str());

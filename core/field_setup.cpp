@@ -41,16 +41,21 @@ std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
     return tiles;
 }
 
-/// UV overlap measured tile by tile (each tile's triangles by centroid, modulo 1).
+/// UV overlap measured tile by tile (each tile's triangles by centroid, in the tile's own
+/// square: a UDIM tile does not wrap, so the part of a triangle that crosses its border is
+/// outside it, not stacked on the tile's other side).
 UvOverlap measure_tiled_overlap(const Mesh &m, const std::vector<int> &tiles) {
     UvOverlap sum;
+    std::vector<Vec2f> local(m.uv0.size());
     for (int udim : tiles) {
         std::vector<uint32_t> idx;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
             Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
             if (udim_of_uv(c) == udim) idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
         }
-        UvOverlap o = measure_uv_overlap(m.uv0, idx);
+        const Vec2f origin = udim_origin(udim);
+        for (size_t v = 0; v < local.size(); ++v) local[v] = m.uv0[v] - origin;
+        UvOverlap o = measure_uv_overlap(local, idx, 256, false);
         sum.covered += o.covered;
         sum.overlapping += o.overlapping;
     }
@@ -129,6 +134,8 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     }
     const bool spread_outside = outside && !tiles.empty();
     if (spread_outside) tiles.clear();
+    if (!tiles.empty() && m.texture_field.empty())
+        p.udim_straddling = count_udim_straddling(m.uv0, m.indices);
     if (has_uvs(m))
         p.overlap = tiles.empty() ? measure_uv_overlap(m.uv0, m.indices)
                                   : measure_tiled_overlap(m, tiles);
@@ -205,6 +212,8 @@ void apply_field_choice(Scene &scene, const FieldChoice &choice) {
             m.tangents = generate_tangents(m.positions, m.normals, m.uv0, m.indices);
             m.had_tangents = false;
         }
+        // (Making a UDIM field bakes the vertex field into the tiles: the baker warns
+        // about triangles that cross a tile border.)
         if (m.texture_field.empty())
             m.texture_field = make_texture_field(scene, int(i), p.size, !p.udim_tiles.empty());
         else if (m.texture_field.width != p.size || m.texture_field.height != p.size)

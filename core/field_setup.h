@@ -12,7 +12,10 @@
 // overlap is measured per tile (each tile's triangles, modulo 1); centroids spread over
 // several tiles with some outside the UDIM range keep a vertex field (with a warning; an
 // explicit `texture` is an error). Centroids all in one tile (whichever) give the
-// single-tile field addressed like a KHR texture, as before UDIM.
+// single-tile field addressed like a KHR texture, as before UDIM. Triangles whose uvs
+// cross a tile border belong wholly to their centroid's tile: the plan counts them
+// (FieldPlan::udim_straddling), the overlap measure leaves out their part beyond the
+// border, and making the UDIM field (the baker) warns once with their number.
 // Moving a field keeps what it holds:
 //  - vertex → texture: the vertex field baked into the texture by the baker
 //    (core/tangent_map.h, KHR encoding relative to the material's rotation, full float
@@ -53,6 +56,7 @@ struct FieldPlan {
     std::vector<int> udim_tiles;  ///< Texture: its UDIM tiles; empty for a single tile
     UvOverlap overlap;      ///< measured on TEXCOORD_0 (per UDIM tile; empty without uvs)
     bool overlap_forced_vertex = false;
+    size_t udim_straddling = 0;  ///< UDIM: triangles crossing their centroid tile's border
     std::string reason;     ///< "no TEXCOORD_0", "overlapping uvs (3.2 %)", "KHR texture", ...
 };
 FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice);

@@ -1082,6 +1082,12 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (skipped_wide)
         warning(mesh_label(mesh) +
                 ": triangles spanning more than 16 texture repeats were not baked");
+    if (opts.udim)
+        if (const size_t n = count_udim_straddling(mesh.uv0, mesh.indices))
+            warning(mesh_label(mesh) + ": " + std::to_string(n) +
+                    " triangle(s) cross a UDIM tile border; each belongs to the tile of its "
+                    "uv centroid only (baked and painted there), so the next tile misses its "
+                    "part beyond the border");
     if (canvases.empty()) canvases[1001].udim = 1001;
 
     BakeResult result;

@@ -25,6 +25,25 @@ Vec2f udim_origin(int udim) {
     return Vec2f(Float(k % 10), -Float(k / 10));
 }
 
+size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices) {
+    size_t n = 0;
+    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const Vec2f *p[3] = {&uv[indices[t]], &uv[indices[t + 1]], &uv[indices[t + 2]]};
+        const int udim = udim_of_uv((*p[0] + *p[1] + *p[2]) / 3.f);
+        if (udim == 0) continue;
+        // The tile's square in (u, 1 − v): [U, U + 1] × [V, V + 1], borders included.
+        const double U = double((udim - kUdimFirst) % 10), V = double((udim - kUdimFirst) / 10);
+        for (const Vec2f *q : p) {
+            const double u = double(q->x), w = 1.0 - double(q->y);
+            if (!(u >= U && u <= U + 1 && w >= V && w <= V + 1)) {
+                ++n;
+                break;
+            }
+        }
+    }
+    return n;
+}
+
 int TextureField::find_tile(int udim_number) const {
     if (empty()) return -1;
     if (!udim) return udim_number == kUdimFirst ? 0 : -1;

@@ -62,6 +62,11 @@ constexpr int kUdimFirst = 1001, kUdimLast = 2000;
 int udim_of_uv(const Vec2f &uv);
 /// The uv of tile `udim`'s corner (U, −V): tile-local uv = uv − udim_origin(udim).
 Vec2f udim_origin(int udim);
+/// The number of triangles (indices into uv) whose uvs cross the border of the UDIM tile
+/// of their uv centroid — the tile every UDIM consumer (texture field, brush, baker) puts
+/// the whole triangle in. A vertex on the tile's border is inside it; triangles whose
+/// centroid lies in no UDIM tile are not counted.
+size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices);
 
 struct TextureField {
     int width = 0, height = 0;  ///< of every tile

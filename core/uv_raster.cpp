@@ -159,11 +159,12 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
 }
 
 UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
-                             const std::vector<uint32_t> &indices, int resolution) {
+                             const std::vector<uint32_t> &indices, int resolution,
+                             bool repeat) {
     MICROSCULPT_CHECK(resolution > 0 && indices.size() % 3 == 0);
     std::vector<uint8_t> count(size_t(resolution) * size_t(resolution), 0);
     UvOverlap r;
-    for_each_texel(uvs, indices, resolution, resolution, true,
+    for_each_texel(uvs, indices, resolution, resolution, repeat,
                    [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *,
                        const Vec2f &) {
         if (!inside) return;

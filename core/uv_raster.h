@@ -35,7 +35,8 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
                                           const std::vector<uint32_t> &indices, int width,
                                           int height, bool repeat);
 
-/// How much of a mesh's uv layout (modulo 1) is covered by more than one triangle, measured
+/// How much of a mesh's uv layout (modulo 1; with `repeat` off, the unit square only, the
+/// parts of triangles outside it ignored) is covered by more than one triangle, measured
 /// at the centres of a resolution² grid.
 struct UvOverlap {
     size_t covered = 0;      ///< grid centres covered by some triangle
@@ -43,7 +44,8 @@ struct UvOverlap {
     double fraction() const { return covered ? double(overlapping) / double(covered) : 0.0; }
 };
 UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
-                             const std::vector<uint32_t> &indices, int resolution = 256);
+                             const std::vector<uint32_t> &indices, int resolution = 256,
+                             bool repeat = true);
 
 /// The edge functions of a 2D triangle q[0..2] in texel units (coordinates relative to an
 /// origin near the triangle keep them precise), shared by this rasteriser and the baker's:

@@ -128,3 +128,25 @@ def test_udim_sculpt_with_vertex_field_keeps_vertices(exe, tmp_path):
     assert "texels" not in r.stdout
     assert not list(tmp_path.glob("v_anisotropy_0.10*.png"))
     assert "microsculpt_attribute" in run(exe, "info", out).stdout
+
+
+def test_udim_triangles_across_a_tile_border_are_counted_and_warned_once(exe, tmp_path):
+    """An odd grid (5 columns over u 0-2): its middle column spans u 0.8-1.2, so its 10
+    triangles cross the border of tiles 1001 and 1002. `info` counts them (and does not
+    take them for overlapping charts); `sculpt` warns once, naming the mesh."""
+    scene = udim_grid(tmp_path, n=5)
+    info = run(exe, "info", scene)
+    assert info.returncode == 0, info.stderr
+    assert ("field: texture 1024x1024 ×2 tiles (1001,1002) (non-overlapping uvs in each "
+            "UDIM tile)") in info.stdout, info.stdout
+    assert "uv: 10 triangle(s) cross a UDIM tile border" in info.stdout, info.stdout
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(strokes_doc(RIGHT)))
+    r = run(exe, "sculpt", scene, "--strokes", path, "--light", "point:0,1,3", "-o",
+            tmp_path / "odd.gltf", "--field", "texture:32")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("cross a UDIM tile border") == 1, r.stderr
+    assert "10 triangle(s)" in r.stderr, r.stderr
+    # The even grid of the other tests: no such line, no such warning.
+    even = run(exe, "info", udim_grid(tmp_path))
+    assert "cross a UDIM tile border" not in even.stdout, even.stdout

@@ -30,6 +30,7 @@
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;
 using microsculpt::test::TempDir;
+using microsculpt::test::WarningCapture;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -39,19 +40,6 @@ constexpr int kFloat = 5126, kU8 = 5121, kU16 = 5123, kU32 = 5125;
 
 
 /// Captures warnings for the lifetime of the object.
-struct WarningCapture {
-    std::vector<std::string> messages;
-    WarningCapture() {
-        set_warning_sink([this](const std::string &m) { messages.push_back(m); });
-    }
-    ~WarningCapture() { set_warning_sink(nullptr); }
-    int count(const std::string &needle) const {
-        int n = 0;
-        for (const auto &m : messages) n += m.find(needle) != std::string::npos;
-        return n;
-    }
-};
-
 std::string base64(const std::vector<uint8_t> &data) {
     static const char *tbl =
         "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

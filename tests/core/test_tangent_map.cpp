@@ -29,6 +29,7 @@
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;
 using microsculpt::test::TempDir;
+using microsculpt::test::WarningCapture;
 namespace fs = std::filesystem;
 
 namespace {
@@ -517,6 +518,39 @@ TEST(TangentMap, UdimTwoTiles) {
     Mesh bad = make_plane(2.f, 4);
     for (Vec2f &uv : bad.uv0) uv.x -= 3.f;
     EXPECT_THROW(bake_tangent_map(scene_of(bad), 0, o), Error);
+}
+
+TEST(TangentMap, UdimStraddlingTrianglesWarnOnceWithTheirCount) {
+    // u over [0, 2] in 3 columns of quads: the middle column spans u in [2/3, 4/3], so its
+    // 6 triangles cross the border u = 1 of tiles 1001 and 1002.
+    Mesh m = make_plane(2.f, 3);
+    for (Vec2f &uv : m.uv0) uv.x *= 2.f;
+    EXPECT_EQ(count_udim_straddling(m.uv0, m.indices), 6u);
+    BakeOptions o;
+    o.size = 32;
+    o.udim = true;
+    {
+        WarningCapture w;
+        bake_tangent_map(scene_of(m), 0, o);
+        EXPECT_EQ(w.count("cross a UDIM tile border"), 1);
+        EXPECT_EQ(w.count("6 triangle(s)"), 1);
+    }
+    // The row border: 1 − v over [0, 2] in 3 rows, u within tile column 0.
+    Mesh rows = make_plane(2.f, 3);
+    for (Vec2f &uv : rows.uv0) uv.y = 2.f * uv.y - 1.f;
+    EXPECT_EQ(count_udim_straddling(rows.uv0, rows.indices), 6u);
+    // 4 columns: vertices on u = 1 belong to both tiles, no triangle crosses; and a
+    // wrapped (non-UDIM) bake has no tile borders at all.
+    Mesh even = make_plane(2.f, 4);
+    for (Vec2f &uv : even.uv0) uv.x *= 2.f;
+    EXPECT_EQ(count_udim_straddling(even.uv0, even.indices), 0u);
+    {
+        WarningCapture w;
+        bake_tangent_map(scene_of(even), 0, o);
+        o.udim = false;
+        bake_tangent_map(scene_of(m), 0, o);
+        EXPECT_EQ(w.count("UDIM"), 0);
+    }
 }
 
 TEST(TangentMap, WrapsWithoutUdim) {

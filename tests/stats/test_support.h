@@ -1,5 +1,5 @@
-// tests/stats/test_support.h — what many test files need: temporary folders and access to
-// the external assets in ../shared/data.
+// tests/stats/test_support.h — what many test files need: temporary folders, access to
+// the external assets in ../shared/data, and a capture of the warnings a call emits.
 //
 // Shared data lives in ../shared/data beside the project root (MICROSCULPT_SOURCE_DIR,
 // defined for every test binary). When that folder is absent a test that needs it skips
@@ -18,8 +18,28 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "core/error.h"
 
 namespace microsculpt::test {
+
+/// Collects every warning (core/error.h) emitted while it lives, instead of printing it.
+struct WarningCapture {
+    std::vector<std::string> messages;
+    WarningCapture() {
+        set_warning_sink([this](const std::string &m) { messages.push_back(m); });
+    }
+    ~WarningCapture() { set_warning_sink(nullptr); }
+    WarningCapture(const WarningCapture &) = delete;
+    WarningCapture &operator=(const WarningCapture &) = delete;
+    /// How many of the messages contain `needle`.
+    int count(const std::string &needle) const {
+        int n = 0;
+        for (const std::string &m : messages) n += m.find(needle) != std::string::npos;
+        return n;
+    }
+};
 
 /// Absolute path of ../shared/data/<relative> (not checked).
 inline std::string shared_data_path(const std::string &relative) {

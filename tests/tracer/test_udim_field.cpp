@@ -1,7 +1,8 @@
 // tests/tracer/test_udim_field.cpp — texture fields with one image per UDIM tile
 // (core/texture_field.h): per-tile lookups, the default field choice on a mesh whose uvs
 // span tiles, strokes that edit only the tile they touch, save → reload of every tile,
-// bake --udim against a dense vertex field, and thread-count independence. The mesh is
+// bake --udim against a dense vertex field, thread-count independence, and triangles that
+// cross a tile border (counted, warned about once, not taken for overlap). The mesh is
 // built here: a 2-unit plane whose u runs 0–2, so x < 0 lies in tile 1001, x > 0 in 1002.
 #include <gtest/gtest.h>
 
@@ -28,6 +29,7 @@ using test::brushed_metal;
 using test::plane_camera;
 using test::sculpt;
 using test::stroke_along;
+using test::WarningCapture;
 
 /// A 2-unit plane of n × n quads in y = 0 whose uvs span [0,2] × [0,1] (tiles 1001 and
 /// 1002; n even, so no triangle straddles u = 1), under a point light.
@@ -157,6 +159,37 @@ TEST(UdimField, DefaultChoiceIsATextureFieldPerTile) {
     FieldPlan ps = plan_field(stacked, 0, FieldChoice());
     EXPECT_EQ(ps.kind, FieldKind::Vertex);
     EXPECT_TRUE(ps.overlap_forced_vertex);
+}
+
+// Triangles across a tile border belong to their centroid's tile: counted in the plan
+// (`info` prints it), not taken for stacked charts (a UDIM tile does not wrap, so their
+// part beyond the border is not measured on the tile's other side), and warned about
+// once, when the UDIM field is made, not again after.
+TEST(UdimField, StraddlingTrianglesAreCountedAndWarnedOnce) {
+    Scene odd = udim_plane(3);  // the middle column of quads spans u in [2/3, 4/3]
+    FieldPlan p = plan_field(odd, 0, FieldChoice());
+    EXPECT_EQ(p.kind, FieldKind::Texture) << p.reason;
+    EXPECT_EQ(p.udim_tiles, (std::vector<int>{1001, 1002}));
+    EXPECT_EQ(p.overlap.overlapping, 0u);
+    EXPECT_GT(p.overlap.covered, 0u);
+    EXPECT_EQ(p.udim_straddling, 6u);
+    {
+        WarningCapture w;
+        apply_field_choice(odd, texture_of(32));
+        EXPECT_EQ(w.count("6 triangle(s) cross a UDIM tile border"), 1);
+        EXPECT_EQ(w.messages.size(), 1u);
+    }
+    ASSERT_TRUE(odd.meshes[0].texture_field.udim);
+    {
+        WarningCapture w;
+        apply_field_choice(odd, texture_of(32));  // the field exists: nothing is made
+        EXPECT_EQ(w.count("UDIM"), 0);
+    }
+    Scene even = udim_plane(4);
+    EXPECT_EQ(plan_field(even, 0, FieldChoice()).udim_straddling, 0u);
+    WarningCapture w;
+    apply_field_choice(even, texture_of(32));
+    EXPECT_EQ(w.count("UDIM"), 0);
 }
 
 /// A highlight on the x > 0 half of the plane (tile 1002), away from the tile border.
