@@ -1,9 +1,9 @@
 // bench/bench_brush.cpp — `microsculpt bench brush`: the brush engine's throughput
 // (stamps/s of a 200-stamp highlight stroke at radius 20 px in a 1024×1024 view) on a list
-// of scene cases (~100k- and ~1M-vertex spheres, and a 2048² texture field on a
-// ~100k-triangle sphere with its one-time texel-to-surface mapping), each also reported
-// relative to the first, and the time of one "auto" light choice on the ~1M-vertex
-// sphere under the studio map.
+// of scene cases (~100k- and ~1M-vertex spheres, a 2048² texture field on a ~100k-triangle
+// sphere with its one-time texel-to-surface mapping, and the same texels as four 1024²
+// UDIM tiles), each also reported relative to the first, and the time of one "auto" light
+// choice on the ~1M-vertex sphere under the studio map.
 // To add a case, append to brush_cases(): a label, a function building the scene (the
 // view looks down −Z at the origin from z = 3.2; light 0 is the stroke's light) and,
 // optionally, a separately timed preparation (as the texture field's).
@@ -18,6 +18,7 @@
 #include "bench/bench_common.h"
 #include "core/brush.h"
 #include "core/demo_scene.h"
+#include "core/error.h"
 #include "core/field_setup.h"
 #include "core/image_io.h"
 #include "core/procedural.h"
@@ -76,6 +77,27 @@ std::vector<BrushCase> brush_cases() {
     texture.prepare_label = "field from the vertices";
     texture.samples = "texels";
     cases.push_back(texture);
+    // The same texel count over four UDIM tiles (the sphere's u stretched over tiles
+    // 1001-1004, 1024² texels each): the per-tile mapping and lookups of a film asset.
+    BrushCase udim = make_case("4 UDIM tiles of 1024^2", [] {
+        Scene s = bench_sphere(158);
+        // (The analytic tangents follow u and stay valid: stretching u keeps its direction.)
+        for (Vec2f &uv : s.meshes[0].uv0) uv.x *= 4.f;
+        return s;
+    });
+    udim.prepare = [](Scene &s) {
+        FieldChoice tex;
+        tex.mode = FieldChoice::Mode::Texture;
+        tex.size = 1024;
+        apply_field_choice(s, tex);
+        const TextureField &f = s.meshes[0].texture_field;
+        if (!f.udim || f.tile_list() != "1001,1002,1003,1004")
+            throw Error("bench brush: the UDIM case made tiles '" + f.tile_list() +
+                        "', not 1001-1004");
+    };
+    udim.prepare_label = "tiles from the vertices";
+    udim.samples = "texels";
+    cases.push_back(udim);
     return cases;
 }
 
