@@ -9,10 +9,10 @@
 // at the centres of a 256² grid) is covered twice (mirrored or stacked charts).
 // UDIM: when the triangles' uv centroids lie in two or more UDIM tiles (1001–2000), the
 // texture field has one SIZE × SIZE image per such tile (core/texture_field.h) and the
-// overlap is measured per tile (each tile's triangles, modulo 1); centroids spread over
-// several tiles with some outside the UDIM range keep a vertex field (with a warning; an
-// explicit `texture` is an error). Centroids all in one tile (whichever) give the
-// single-tile field addressed like a KHR texture, as before UDIM. Triangles whose uvs
+// overlap is measured per tile (each tile's triangles, in its own square); centroids
+// spread over several tiles with some outside the UDIM range keep a vertex field (with a
+// warning; an explicit `texture` is an error). Centroids all in one tile (whichever) give
+// the single-tile field addressed like a KHR texture, as before UDIM. Triangles whose uvs
 // cross a tile border belong wholly to their centroid's tile: the plan counts them
 // (FieldPlan::udim_straddling), the overlap measure leaves out their part beyond the
 // border, and making the UDIM field (the baker) warns once with their number.
