@@ -23,7 +23,10 @@ asset succeeded, 1 when one failed (or the stroke file or environment is unusabl
 usage errors.
 Files: ASSETs, the stroke file (and its masks) and OUT are read and written by the workers
 at the paths given (made absolute), so a remote cluster needs them on storage every worker
-sees; the environment is loaded once here and sent to every worker as its texels.
+sees; the environment is loaded once here and sent to the workers as its texels, as the
+result of a task of its own (not scattered data: if the worker holding it dies, the
+scheduler computes it again from the task, where a scattered value would be lost — Dask's
+active memory manager keeps one replica of broadcast data).
 --scheduler local:N starts a LocalCluster of N worker processes with one thread each.
 """
 import argparse
@@ -203,6 +206,12 @@ def _write_json_atomically(path, data):
     os.replace(tmp, path)
 
 
+def _shared(value):
+    """Returns value: run as a task, it makes value a result the scheduler can compute
+    again from the task's own copy when the worker holding it dies."""
+    return value
+
+
 def _scheduler_attempts(client, keys):
     """How often each task's worker died under it (TaskState.suspicious) + 1, or None."""
     def query(dask_scheduler, keys=keys):
@@ -266,10 +275,11 @@ def run(argv=None, client=None):
     t0 = time.perf_counter()
     try:
         from distributed import as_completed
+        token = f"{os.getpid()}-{int(started * 1000)}"
         env_future = None
         if env is not None:
-            [env_future] = client.scatter([env], broadcast=True, hash=False)
-        token = f"{os.getpid()}-{int(started * 1000)}"
+            env_future = client.submit(_shared, env, key=f"microsculpt-batch-env-{token}",
+                                       pure=False)
         futures = {}
         for name, path in names.items():
             f = client.submit(sculpt_asset, path, name, out_dir, job, env_future,
@@ -278,11 +288,13 @@ def run(argv=None, client=None):
         results = {}
         for k, f in enumerate(as_completed(list(futures)), 1):
             name = futures[f]
-            if f.status == "error":
-                entry = {"asset": names[name], "name": name, "status": "failed",
-                         "error": _one_line(f.exception())}
-            else:
+            try:
                 entry = f.result()
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except BaseException as e:  # the task failed, or was cancelled or lost
+                entry = {"asset": names[name], "name": name, "status": "failed",
+                         "error": _one_line(e)}
             results[name] = entry
             status = "ok" if entry["status"] == "ok" else "FAILED: " + entry["error"]
             secs = entry.get("seconds", {}).get("total")

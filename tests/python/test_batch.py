@@ -140,21 +140,40 @@ def test_batch_equals_the_cli(assets, cli_outputs, tmp_path):
 
 def test_killed_worker_is_retried(assets, cli_outputs, client, tmp_path):
     """A worker process is killed (SIGKILL) while it runs a good asset's task: the nanny
-    starts a new one, the scheduler runs the task again, every good asset completes."""
+    starts a new one, the scheduler runs the task again, every good asset completes. The
+    killer prefers the worker that holds the environment (the input every task shares)
+    alone, as it does once Dask's memory manager has dropped the other copies: its death
+    must not lose the environment."""
     out = tmp_path / "out"
     proc = run_batch(batch_args(assets, out, client.scheduler.address))
     killed = {}
 
     def kill_one():
         deadline = time.monotonic() + 120
+        first_seen = None
         while time.monotonic() < deadline and proc.poll() is None:
-            for worker, keys in client.processing().items():
-                good = [k for k in keys if re.match(r"microsculpt-batch-[abd]-", str(k))]
-                if good:
-                    pid = client.run(os.getpid, workers=[worker])[worker]
-                    os.kill(pid, signal.SIGKILL)
-                    killed["key"] = str(good[0])
-                    return
+            # The environment's key: its task's, or a scattered value's (named by type).
+            holders = {w for k, ws in client.who_has().items()
+                       if str(k).startswith(("microsculpt-batch-env-", "Environment-"))
+                       for w in ws}
+            running = {w: [k for k in keys if re.match(r"microsculpt-batch-[abd]-", str(k))]
+                       for w, keys in client.processing().items()}
+            running = {w: good for w, good in running.items() if good}
+            if running and first_seen is None:
+                first_seen = time.monotonic()
+            # Best: the sole holder (after the memory manager dropped the other copies,
+            # every 2 s); else, after 3 s, any worker running a good asset.
+            choice = [w for w in running if holders == {w}]
+            if not choice and running and time.monotonic() - first_seen > 3:
+                choice = list(running)
+            if choice:
+                worker = choice[0]
+                pid = client.run(os.getpid, workers=[worker])[worker]
+                os.kill(pid, signal.SIGKILL)
+                killed["key"] = str(running[worker][0])
+                print(f"killed {worker} running {killed['key']}; it held the environment "
+                      f"alone: {holders == {worker}}")
+                return
             time.sleep(0.02)
 
     killer = threading.Thread(target=kill_one)
