@@ -11,13 +11,14 @@
 `ms.render(scene, **render_options)` returns — the beauty as float32 (H, W, 3), or with
 `aovs` the dict {'beauty': ..., name: ...} — bit for bit: every sample is a pure function of
 (pixel, sample index, seed), so a crop renders exactly the pixels of the full frame
-(DESIGN §7). The scene travels once to every worker as its pickle (glTF bytes plus state,
-bindings/py_pickle.cpp; client.scatter(broadcast=True)), never through a shared file
-system; each task renders one crop window (`tile` × `tile` pixels, the last row and
+(DESIGN §7). The scene travels once to every worker that renders tiles, as its pickle
+(glTF bytes plus state, bindings/py_pickle.cpp), the result of a task of its own that the
+scheduler computes again if its holder dies (scattered data would be lost), never through
+a shared file system; each task renders one crop window (`tile` × `tile` pixels, the last row and
 column smaller when `tile` does not divide the image) with `ms.render(..., crop=...)`.
 Each worker prepares the scene once (`ms.PreparedScene`: its BVH and emissive triangles)
 and renders all its tiles from that build; the prepared scene lives as long as the
-worker holds the scattered scene (one `render` call). `threads` (per task, 0 = all the
+worker holds the scene (one `render` call). `threads` (per task, 0 = all the
 worker's cores) is passed on.
 
 Needs `pip install microsculpt[dask]` (dask[distributed]); the core package does not.
@@ -45,7 +46,7 @@ def tiles(x0, y0, x1, y1, tile):
             for y in range(y0, y1, tile) for x in range(x0, x1, tile)]
 
 
-# Per worker process: the PreparedScene of each scattered scene object, keyed by id() and
+# Per worker process: the PreparedScene of each scene object it holds, keyed by id() and
 # dropped when the scene object is (a weak reference's callback), and how many were built
 # (read by the tests through client.run).
 _prepared = {}
@@ -66,6 +67,11 @@ def _prepared_scene(scene, threads):
             _prepared[key] = entry
             prepared_builds += 1
         return entry[1]
+
+
+def _shared(value):
+    """Returns value: as a task, it makes value a result the scheduler can recompute."""
+    return value
 
 
 def _render_tile(scene, crop, options):
@@ -123,7 +129,10 @@ def render(scene, client, tile=64, *, progress=None, **render_options):
                              f"{width}x{height} frame")
     windows = tiles(x0, y0, x1, y1, tile)
 
-    [scene_future] = client.scatter([scene], broadcast=True, hash=False)
+    # The scene as the result of a task of its own, not scattered data: if the worker
+    # holding it dies, the scheduler computes it again from the task (Dask's active memory
+    # manager keeps one replica even of broadcast data, which would die with its worker).
+    scene_future = client.submit(_shared, scene, pure=False)
     futures = [client.submit(_render_tile, scene_future, w, render_options, pure=False)
                for w in windows]
     try:
