@@ -31,11 +31,12 @@ size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uin
         const Vec2f *p[3] = {&uv[indices[t]], &uv[indices[t + 1]], &uv[indices[t + 2]]};
         const int udim = udim_of_uv((*p[0] + *p[1] + *p[2]) / 3.f);
         if (udim == 0) continue;
-        // The tile's square in (u, 1 − v): [U, U + 1] × [V, V + 1], borders included.
-        const double U = double((udim - kUdimFirst) % 10), V = double((udim - kUdimFirst) / 10);
+        // The tile's square in tile-local uv: [0, 1]², borders included.
+        const Vec2f origin = udim_origin(udim);
         for (const Vec2f *q : p) {
-            const double u = double(q->x), w = 1.0 - double(q->y);
-            if (!(u >= U && u <= U + 1 && w >= V && w <= V + 1)) {
+            const double u = double(q->x) - double(origin.x);
+            const double v = double(q->y) - double(origin.y);
+            if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) {
                 ++n;
                 break;
             }

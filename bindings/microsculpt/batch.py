@@ -37,6 +37,7 @@ import sys
 import time
 
 from . import _core as ms
+from .dask import _shared
 
 REPORT_FORMAT = 1
 
@@ -204,12 +205,6 @@ def _write_json_atomically(path, data):
         json.dump(data, f, indent=2)
         f.write("\n")
     os.replace(tmp, path)
-
-
-def _shared(value):
-    """Returns value: run as a task, it makes value a result the scheduler can compute
-    again from the task's own copy when the worker holding it dies."""
-    return value
 
 
 def _scheduler_attempts(client, keys):

@@ -14,8 +14,9 @@
 (DESIGN §7). The scene travels once to every worker that renders tiles, as its pickle
 (glTF bytes plus state, bindings/py_pickle.cpp), the result of a task of its own that the
 scheduler computes again if its holder dies (scattered data would be lost), never through
-a shared file system; each task renders one crop window (`tile` × `tile` pixels, the last row and
-column smaller when `tile` does not divide the image) with `ms.render(..., crop=...)`.
+a shared file system; each task renders one crop window (`tile` × `tile` pixels, the last
+row and column smaller when `tile` does not divide the image) with `ms.render(...,
+crop=...)`.
 Each worker prepares the scene once (`ms.PreparedScene`: its BVH and emissive triangles)
 and renders all its tiles from that build; the prepared scene lives as long as the
 worker holds the scene (one `render` call). `threads` (per task, 0 = all the
@@ -70,7 +71,9 @@ def _prepared_scene(scene, threads):
 
 
 def _shared(value):
-    """Returns value: as a task, it makes value a result the scheduler can recompute."""
+    """Returns value. Submitted as a task, it makes value a result the scheduler can compute
+    again from the task when the worker holding it dies, which scattered data is not (also
+    used by microsculpt.batch for its environment)."""
     return value
 
 

@@ -28,6 +28,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/image_io.h"
+#include "stats/test_support.h"
 
 namespace microsculpt {
 namespace {
@@ -281,13 +282,16 @@ TEST(ImageIo, ExrReadImageGivesTheBeauty) {
           uv(9, 3, 2, 0.25f);
     const std::string multi = dir.file("multi.exr");
     write_exr(multi, {{"", &rgba}, {"extra", &extra}, {"depth", &depth}, {"uv", &uv}});
+    Image beauty, extra_back, depth_back, uv_back;
     std::vector<std::string> warnings;
-    set_warning_sink([&](const std::string &w) { warnings.push_back(w); });
-    Image beauty = read_image(multi);
-    Image extra_back = read_image(multi, false, "extra");
-    Image depth_back = read_image(multi, false, "depth");
-    Image uv_back = read_image(multi, false, "uv");
-    set_warning_sink(nullptr);
+    {
+        test::WarningCapture capture;
+        beauty = read_image(multi);
+        extra_back = read_image(multi, false, "extra");
+        depth_back = read_image(multi, false, "depth");
+        uv_back = read_image(multi, false, "uv");
+        warnings = capture.messages;
+    }
     EXPECT_EQ(beauty.data(), rgba.data());
     EXPECT_EQ(extra_back.data(), extra.data());
     EXPECT_EQ(depth_back.data(), depth.data());
