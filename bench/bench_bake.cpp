@@ -5,12 +5,12 @@
 #include <cstdio>
 
 #include "bench/bench.h"
-#include "bench/bench_common.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/gltf_io.h"
-#include "core/procedural.h"
-#include "core/tangent_map.h"
+#include "bench_common.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "gltf/gltf_import.h"
+#include "scene/procedural.h"
+#include "edit/tangent_map.h"
 
 namespace microsculpt::bench {
 

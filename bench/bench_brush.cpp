@@ -15,13 +15,13 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "bench/bench.h"
-#include "bench/bench_common.h"
-#include "core/brush.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/field_setup.h"
-#include "core/image_io.h"
-#include "core/procedural.h"
+#include "bench_common.h"
+#include "edit/brush.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
+#include "util/image_io.h"
+#include "scene/procedural.h"
 #include "tracer/brush_view.h"
 
 namespace microsculpt::bench {

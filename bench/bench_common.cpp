@@ -1,5 +1,5 @@
 // bench/bench_common.cpp — thread counts, the shared studio map and scratch folders.
-#include "bench/bench_common.h"
+#include "bench_common.h"
 
 #include <unistd.h>
 

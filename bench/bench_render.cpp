@@ -24,12 +24,12 @@
 #include <tbb/task_arena.h>
 
 #include "bench/bench.h"
-#include "bench/bench_common.h"
-#include "core/demo_scene.h"
-#include "core/gltf_io.h"
-#include "core/procedural.h"
-#include "core/rng.h"
-#include "core/sampling.h"
+#include "bench_common.h"
+#include "scene/demo_scene.h"
+#include "gltf/gltf_import.h"
+#include "scene/procedural.h"
+#include "util/rng.h"
+#include "util/sampling.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
 

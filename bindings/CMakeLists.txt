@@ -19,7 +19,6 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 file(GLOB MICROSCULPT_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 pybind11_add_module(_core MODULE ${MICROSCULPT_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE microsculpt_tracer microsculpt_warnings)
-target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(_core PRIVATE MICROSCULPT_VERSION="${PROJECT_VERSION}")
 
 set(MICROSCULPT_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/microsculpt)

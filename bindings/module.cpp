@@ -2,8 +2,8 @@
 // exception and warning types, and the calls to every declare_<area>() (one py_*.cpp each,
 // in the OpenImageIO style). The Python package `microsculpt` re-exports what is defined
 // here (bindings/microsculpt/__init__.py).
-#include "bindings/py_common.h"
-#include "core/error.h"
+#include "py_common.h"
+#include "util/error.h"
 
 #ifndef MICROSCULPT_VERSION
 #error "MICROSCULPT_VERSION must be defined by the build (bindings/CMakeLists.txt)"

@@ -1,12 +1,12 @@
-// bindings/py_bake.cpp — leaving microsculpt from Python: bake() (core/tangent_map.h), a
+// bindings/py_bake.cpp — leaving microsculpt from Python: bake() (edit/tangent_map.h), a
 // mesh's direction field as a tangent-map array, write_tangent_map() to write it as the CLI
-// does, and Scene.save() (core/gltf_export.h), the glTF with _MICROSCULPT_* attributes and
+// does, and Scene.save() (gltf/gltf_export.h), the glTF with _MICROSCULPT_* attributes and
 // baked KHR_materials_anisotropy textures. Both run on a copy of the scene without the GIL.
 #include <algorithm>
 
-#include "bindings/py_common.h"
-#include "core/gltf_export.h"
-#include "core/tangent_map.h"
+#include "py_common.h"
+#include "gltf/gltf_export.h"
+#include "edit/tangent_map.h"
 
 namespace microsculpt::python {
 

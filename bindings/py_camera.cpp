@@ -1,10 +1,10 @@
-// bindings/py_camera.cpp — microsculpt.Camera (core/camera.h): the look-at pinhole camera,
+// bindings/py_camera.cpp — microsculpt.Camera (scene/camera.h): the look-at pinhole camera,
 // free-standing or an element of a scene's cameras, with projection helpers, and
 // frame_bounds(). Angles are radians as in C++ (yfov), with yfov_deg beside it because
 // look_at() takes degrees like the CLI's --fov.
 #include <sstream>
 
-#include "bindings/py_common.h"
+#include "py_common.h"
 
 namespace microsculpt::python {
 

@@ -1,13 +1,13 @@
 // bindings/py_common.cpp — the shared helpers of the Python module: the warning queue
 // behind without_gil(), argument checks with ValueError/TypeError messages, and the
 // conversions between numpy arrays and vertex data or images (py_common.h).
-#include "bindings/py_common.h"
+#include "py_common.h"
 
 #include <cstring>
 #include <mutex>
 #include <sstream>
 
-#include "core/error.h"
+#include "util/error.h"
 
 namespace microsculpt::python {
 

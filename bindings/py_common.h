@@ -31,9 +31,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "core/image.h"
-#include "core/math.h"
-#include "core/scene.h"
+#include "util/image.h"
+#include "util/math.h"
+#include "scene/scene.h"
 
 namespace py = pybind11;
 

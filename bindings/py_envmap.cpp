@@ -1,10 +1,10 @@
-// bindings/py_envmap.cpp — microsculpt.Environment (core/envmap.h): the importance-sampled
+// bindings/py_envmap.cpp — microsculpt.Environment (scene/envmap.h): the importance-sampled
 // lat-long environment, loaded from a file (what --env/--env-rotate/--env-intensity give),
 // made from a float32 array or constant, with eval/pdf/sample for tests driven from Python.
 #include <sstream>
 
-#include "bindings/py_common.h"
-#include "core/envmap.h"
+#include "py_common.h"
+#include "scene/envmap.h"
 
 namespace microsculpt::python {
 

@@ -1,10 +1,10 @@
 // bindings/py_image.cpp — image files from Python: read_image, write_image and write_exr
-// (core/image_io.h) on float32 (H, W, C) numpy arrays, so that pipelines and the tests read
+// (util/image_io.h) on float32 (H, W, C) numpy arrays, so that pipelines and the tests read
 // and write exactly what the CLI does.
 #include <map>
 
-#include "bindings/py_common.h"
-#include "core/image_io.h"
+#include "py_common.h"
+#include "util/image_io.h"
 
 namespace microsculpt::python {
 

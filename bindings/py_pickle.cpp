@@ -31,10 +31,10 @@
 #include <fstream>
 #include <iterator>
 
-#include "bindings/py_common.h"
-#include "core/error.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
+#include "py_common.h"
+#include "util/error.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
 
 namespace microsculpt::python {
 

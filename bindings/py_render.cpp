@@ -14,8 +14,8 @@
 #include <sstream>
 #include <thread>
 
-#include "bindings/py_common.h"
-#include "core/error.h"
+#include "py_common.h"
+#include "util/error.h"
 #include "tracer/render.h"
 
 namespace microsculpt::python {

@@ -1,4 +1,4 @@
-// bindings/py_scene.cpp — microsculpt.Scene and its elements (core/scene.h, mesh.h,
+// bindings/py_scene.cpp — microsculpt.Scene and its elements (scene/scene.h, mesh.h,
 // material.h, lights.h, gltf_io.h, demo_scene.h): loading glTF, meshes with their vertex
 // data and direction field as float32 numpy arrays, editable materials, lights and cameras
 // as list-like views of the scene, and the environment. Every setter checks its value
@@ -6,10 +6,10 @@
 #include <cstring>
 #include <sstream>
 
-#include "bindings/py_common.h"
-#include "core/demo_scene.h"
-#include "core/field.h"
-#include "core/gltf_io.h"
+#include "py_common.h"
+#include "scene/demo_scene.h"
+#include "field/line_field.h"
+#include "gltf/gltf_import.h"
 
 namespace microsculpt::python {
 

@@ -1,15 +1,15 @@
-// bindings/py_strokes.cpp — microsculpt.apply_strokes() (core/stroke.h, core/brush.h,
+// bindings/py_strokes.cpp — microsculpt.apply_strokes() (edit/stroke.h, edit/brush.h,
 // tracer/brush_view.h): replays a stroke file, or the same document given as a Python dict,
 // on a scene's direction field and returns what each stroke did. The replay runs on a copy
 // of the scene without the GIL; only when every stroke succeeded are the edited meshes
 // moved back, so a bad stroke leaves the scene unchanged.
 #include <chrono>
 
-#include "bindings/py_common.h"
-#include "core/brush.h"
-#include "core/error.h"
-#include "core/field_setup.h"
-#include "core/stroke.h"
+#include "py_common.h"
+#include "edit/brush.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
+#include "edit/stroke.h"
 #include "tracer/brush_view.h"
 
 namespace microsculpt::python {

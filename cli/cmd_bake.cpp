@@ -1,6 +1,6 @@
 // cli/cmd_bake.cpp — `microsculpt bake`: one mesh's direction field as a tangent-map
-// texture (core/tangent_map.h), optionally the whole scene as glTF with the baked
-// anisotropy textures (core/gltf_export.h). Its benchmark is `microsculpt bench bake`
+// texture (edit/tangent_map.h), optionally the whole scene as glTF with the baked
+// anisotropy textures (gltf/gltf_export.h). Its benchmark is `microsculpt bench bake`
 // (bench/bench_bake.cpp).
 // Bad input (no UVs, an unknown mesh, a size outside 1..32768, an unwritable output)
 // throws microsculpt::Error before anything is written: exit 1, one line, no file.
@@ -11,14 +11,14 @@
 #include <filesystem>
 #include <thread>
 
-#include "cli/commands.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/procedural.h"
-#include "core/tangent_map.h"
+#include "commands.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "scene/procedural.h"
+#include "edit/tangent_map.h"
 
 namespace microsculpt::cli {
 

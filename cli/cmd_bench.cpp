@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "bench/bench.h"
-#include "cli/commands.h"
-#include "core/error.h"
+#include "commands.h"
+#include "util/error.h"
 
 namespace microsculpt::cli {
 

@@ -12,15 +12,15 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cli/commands.h"
-#include "core/brush.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/field_setup.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/tangent_map.h"
+#include "commands.h"
+#include "edit/brush.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "edit/tangent_map.h"
 #include "tracer/brush_view.h"
 #include "tracer/field_lines.h"
 

@@ -2,10 +2,10 @@
 #include <cstdio>
 #include <string>
 
-#include "cli/commands.h"
-#include "core/area_light.h"
-#include "core/field_setup.h"
-#include "core/gltf_io.h"
+#include "commands.h"
+#include "scene/area_light.h"
+#include "edit/field_setup.h"
+#include "gltf/gltf_import.h"
 
 namespace microsculpt::cli {
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "cli/commands.h"
-#include "core/error.h"
-#include "core/image_io.h"
+#include "commands.h"
+#include "util/error.h"
+#include "util/image_io.h"
 #include "tracer/field_lines.h"
 
 namespace microsculpt::cli {

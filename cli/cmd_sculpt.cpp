@@ -1,6 +1,6 @@
 // cli/cmd_sculpt.cpp — `microsculpt sculpt`: replay a stroke file on a scene's direction
-// field (core/brush.h with Embree visibility from tracer/brush_view.h), print one summary
-// line per stroke, write the edited scene as glTF (core/gltf_export.h) and optionally render
+// field (edit/brush.h with Embree visibility from tracer/brush_view.h), print one summary
+// line per stroke, write the edited scene as glTF (gltf/gltf_export.h) and optionally render
 // it from the first view (its benchmark is `microsculpt bench brush`, bench/bench_brush.cpp).
 // Bad input (stroke file, scene, options, output paths) throws microsculpt::Error before
 // anything is written: exit 1, one line, no output file.
@@ -12,14 +12,14 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "cli/commands.h"
-#include "core/brush.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/field_setup.h"
-#include "core/gltf_export.h"
-#include "core/image_io.h"
-#include "core/procedural.h"
+#include "commands.h"
+#include "edit/brush.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
+#include "gltf/gltf_export.h"
+#include "util/image_io.h"
+#include "scene/procedural.h"
 #include "tracer/brush_view.h"
 
 namespace microsculpt::cli {

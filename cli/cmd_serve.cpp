@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "cli/commands.h"
-#include "cli/serve/server.h"
-#include "cli/serve/session.h"
-#include "core/error.h"
-#include "core/field_setup.h"
+#include "commands.h"
+#include "serve/server.h"
+#include "serve/session.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
 
 namespace microsculpt::cli {
 

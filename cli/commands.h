@@ -10,7 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/scene.h"
+#include "scene/scene.h"
 #include "tracer/render.h"
 
 namespace microsculpt::cli {
@@ -49,7 +49,7 @@ CLI::Option *add_threads_option(CLI::App *app, int *threads);
 void refuse_overwriting_inputs(const std::string &output,
                                const std::vector<std::string> &inputs);
 /// Throws Error when a width × height image of `channels` floats (times `layers`)
-/// exceeds the memory budget (core/budget.h); `what` names the option.
+/// exceeds the memory budget (util/budget.h); `what` names the option.
 void check_image_budget(int width, int height, int channels, const std::string &what);
 
 /// Parses "WxH" (each 1..32768).

@@ -7,11 +7,11 @@
 #include <mutex>
 #include <sstream>
 
-#include "cli/commands.h"
-#include "core/budget.h"
-#include "core/error.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
+#include "commands.h"
+#include "util/budget.h"
+#include "util/error.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
 
 namespace microsculpt::cli {
 

@@ -1,8 +1,8 @@
 // cli/main.cpp — `microsculpt`: dispatch to the subcommands and map errors to exit codes.
 #include <cstdio>
 
-#include "cli/commands.h"
-#include "core/error.h"
+#include "commands.h"
+#include "util/error.h"
 
 int main(int argc, char **argv) {
     using namespace microsculpt;

@@ -4,6 +4,5 @@
 foreach(target fuzz_gltf fuzz_export fuzz_image fuzz_strokes)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE microsculpt_core)
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

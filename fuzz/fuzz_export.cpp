@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "fuzz/fuzz_support.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     using namespace microsculpt;

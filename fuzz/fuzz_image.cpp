@@ -1,9 +1,9 @@
 // fuzz/fuzz_image.cpp — libFuzzer target: read_image (OpenImageIO behind our checks) on
 // arbitrary bytes, under an extension picked by the first byte (.png .hdr .exr .jpg .pfm),
 // then the environment map built from what was read (validation, sampling tables).
-#include "core/envmap.h"
-#include "core/image_io.h"
-#include "fuzz/fuzz_support.h"
+#include "scene/envmap.h"
+#include "util/image_io.h"
+#include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     using namespace microsculpt;

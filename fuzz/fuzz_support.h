@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "core/image.h"
-#include "core/image_io.h"
+#include "util/error.h"
+#include "util/image.h"
+#include "util/image_io.h"
 
 namespace microsculpt::fuzz {
 

@@ -1,12 +1,12 @@
 // cli/serve/frame_png.cpp — 8-bit PNG encoding with zlib (see frame_png.h).
-#include "cli/serve/frame_png.h"
+#include "serve/frame_png.h"
 
 #include <zlib.h>
 
 #include <cmath>
 #include <vector>
 
-#include "core/error.h"
+#include "util/error.h"
 
 namespace microsculpt::serve {
 

@@ -1,7 +1,7 @@
 // cli/serve/frame_png.h — the editor's frames as PNG bytes in memory (no file written).
 //
 // to_display_png: the linear RGB render scaled by 2^exposure, sRGB-encoded, clamped to
-// [0, 1] and rounded to the nearest 8-bit code — the rule of core/image_io.h write_ldr, so
+// [0, 1] and rounded to the nearest 8-bit code — the rule of util/image_io.h write_ldr, so
 // a frame's pixels are the pixels `microsculpt render -o x.png --exposure E` writes.
 // overlay_png: the premultiplied RGBA field-lines overlay (tracer/field_lines.h) as a
 // straight-alpha 8-bit RGBA PNG for the page to draw over the canvas.
@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "core/image.h"
+#include "util/image.h"
 
 namespace microsculpt::serve {
 

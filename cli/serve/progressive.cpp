@@ -1,5 +1,5 @@
 // cli/serve/progressive.cpp — passes of growing sample counts on a background thread.
-#include "cli/serve/progressive.h"
+#include "serve/progressive.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "cli/serve/frame_png.h"
-#include "core/area_light.h"
-#include "core/interaction.h"
-#include "core/light_sampler.h"
+#include "serve/frame_png.h"
+#include "scene/area_light.h"
+#include "render/interaction.h"
+#include "render/light_sampler.h"
 #include "tracer/embree_scene.h"
 #include "tracer/field_lines.h"
 #include "tracer/integrator.h"

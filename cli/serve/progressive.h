@@ -29,8 +29,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/scene.h"
+#include "scene/camera.h"
+#include "scene/scene.h"
 
 namespace microsculpt::serve {
 

@@ -1,5 +1,5 @@
 // cli/serve/security.cpp — see security.h.
-#include "cli/serve/security.h"
+#include "serve/security.h"
 
 #include <random>
 

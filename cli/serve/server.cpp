@@ -1,5 +1,5 @@
 // cli/serve/server.cpp — cpp-httplib routes and the request checks (see server.h).
-#include "cli/serve/server.h"
+#include "serve/server.h"
 
 #include <httplib.h>
 #include <signal.h>
@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <thread>
 
-#include "cli/serve/security.h"
-#include "cli/serve/serve_page.h"  // generated: kServePage
-#include "core/error.h"
+#include "serve/security.h"
+#include "serve/serve_page.h"  // generated: kServePage
+#include "util/error.h"
 
 namespace microsculpt::serve {
 

@@ -20,7 +20,7 @@
 
 #include <string>
 
-#include "cli/serve/session.h"
+#include "serve/session.h"
 
 namespace microsculpt::serve {
 

@@ -1,14 +1,14 @@
 // cli/serve/session.cpp — strokes, views, undo/redo and saving (see session.h).
-#include "cli/serve/session.h"
+#include "serve/session.h"
 
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
-#include "core/gltf_export.h"
-#include "core/image_io.h"
-#include "core/light_select.h"
-#include "core/stroke.h"
+#include "util/error.h"
+#include "gltf/gltf_export.h"
+#include "util/image_io.h"
+#include "edit/light_select.h"
+#include "edit/stroke.h"
 #include "tracer/brush_view.h"
 
 namespace microsculpt::serve {

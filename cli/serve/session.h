@@ -6,12 +6,12 @@
 // scene itself is only changed inside ProgressiveRenderer::edit).
 // Strokes arrive as §5 stroke objects and are applied exactly as `microsculpt sculpt`
 // replays them: each is wrapped in a one-stroke stroke file of the current view, parsed
-// and resolved by core/stroke.h and applied by the BrushEngine, so the saved
+// and resolved by edit/stroke.h and applied by the BrushEngine, so the saved
 // DIR/strokes.json (consecutive strokes of one view grouped into one view entry, in
 // order) replays to the very same field bits. "mask" strokes are refused (they would
 // read files).
 // Views: a camera is a §5 camera (a glTF camera's name or a look-at object); the camera
-// the session renders and paints through is the one core/stroke.h builds from that JSON,
+// the session renders and paints through is the one edit/stroke.h builds from that JSON,
 // so the saved file describes exactly the view that was painted. A new camera moves the
 // current view when that has no strokes yet, else it starts a new view; a camera equal to
 // an earlier view's returns to that view. Views without strokes are not saved.
@@ -28,11 +28,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/serve/progressive.h"
-#include "core/brush.h"
-#include "core/field_setup.h"
-#include "core/scene.h"
-#include "core/stroke.h"
+#include "serve/progressive.h"
+#include "edit/brush.h"
+#include "edit/field_setup.h"
+#include "scene/scene.h"
+#include "edit/stroke.h"
 
 namespace microsculpt {
 class BrushView;

@@ -1,6 +1,6 @@
-// tests/core/test_area_light.cpp — emissive triangles as lights (core/area_light.h), the
-// power distribution over all lights (core/light_sampler.h) and spherical-triangle
-// sampling (core/sampling_spherical.h): chi² of light selection + point sampling as
+// tests/core/test_area_light.cpp — emissive triangles as lights (scene/area_light.h), the
+// power distribution over all lights (render/light_sampler.h) and spherical-triangle
+// sampling (util/sampling_spherical.h): chi² of light selection + point sampling as
 // directions on the sphere against an independently written mixture pdf (ray–triangle
 // tests and Girard's angle-excess solid angle, not the code under test), the solid angle
 // against Girard's formula, sampled directions against a long-double Arvo oracle, the
@@ -11,10 +11,11 @@
 #include <memory>
 #include <numeric>
 
-#include "core/area_light.h"
-#include "core/light_sampler.h"
-#include "core/rng.h"
-#include "core/sampling_spherical.h"
+#include "render/interaction.h"
+#include "scene/area_light.h"
+#include "render/light_sampler.h"
+#include "util/rng.h"
+#include "util/sampling_spherical.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {

@@ -11,12 +11,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "stats/test_support.h"
-#include "core/brush.h"
-#include "core/error.h"
-#include "core/field.h"
-#include "core/line_field.h"
-#include "core/procedural.h"
-#include "core/rng.h"
+#include "edit/brush.h"
+#include "util/error.h"
+#include "field/line_field.h"
+#include "scene/mesh_topology.h"
+#include "scene/procedural.h"
+#include "util/rng.h"
 
 namespace microsculpt {
 namespace {

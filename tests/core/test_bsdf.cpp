@@ -1,4 +1,4 @@
-// tests/core/test_bsdf.cpp — tests of the glTF metallic-roughness BSDF (core/bsdf.h):
+// tests/core/test_bsdf.cpp — tests of the glTF metallic-roughness BSDF (render/bsdf.h):
 // chi² of GltfBxDF::sample against pdf in the local frame and of BSDF::sample through
 // random shading frames in world space, sample/eval/pdf consistency, reciprocity, white
 // furnace and energy bounds estimated by importance sampling with a t-test style bound,
@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "core/bsdf.h"
-#include "core/frame.h"
-#include "core/rng.h"
-#include "core/sampling.h"
+#include "render/bsdf.h"
+#include "util/frame.h"
+#include "util/rng.h"
+#include "util/sampling.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {

@@ -1,6 +1,6 @@
-// tests/core/test_bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs (core/bsdf_batch.cpp,
+// tests/core/test_bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs (core/render/src/bsdf_batch.cpp,
 // SIMD lanes) against BSDF::sample and BSDF::eval_pdf bit for bit, and the polynomial
-// sine/cosine of core/poly_fit.h that both use against libm.
+// sine/cosine of util/poly_fit.h that both use against libm.
 //
 // The queries cover what the integrator hands the batch and what it could: random
 // materials (metals, dielectrics, specular weight 0, roughness from the GGX floor to 1,
@@ -15,10 +15,10 @@
 #include <limits>
 #include <vector>
 
-#include "core/bsdf.h"
-#include "core/poly_fit.h"
-#include "core/rng.h"
-#include "core/sampling.h"
+#include "render/bsdf.h"
+#include "util/poly_fit.h"
+#include "util/rng.h"
+#include "util/sampling.h"
 
 namespace microsculpt {
 namespace {

@@ -19,10 +19,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
 
 namespace microsculpt {
 namespace {

@@ -1,5 +1,5 @@
 // tests/core/test_env_clusters.cpp — the environment clusters of light_candidates()
-// (core/light_select.h) against hand-made lat-long maps with known bright spots. The
+// (edit/light_select.h) against hand-made lat-long maps with known bright spots. The
 // oracle is written from DESIGN §2's mapping and the texels' exact solid angles; it does
 // not call the environment map's own direction or sampling code.
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/envmap.h"
-#include "core/light_select.h"
-#include "core/scene.h"
+#include "scene/envmap.h"
+#include "edit/light_select.h"
+#include "scene/scene.h"
 
 using namespace microsculpt;
 

@@ -1,4 +1,4 @@
-// tests/core/test_envmap.cpp — the lat-long environment map of core/envmap.h: the
+// tests/core/test_envmap.cpp — the lat-long environment map of scene/envmap.h: the
 // Mitsuba mapping conventions and the rotation about +Y, uv ↔ direction round trips, the
 // bilinear lookup between texel centres, chi² of sample() against pdf() on synthetic maps
 // (hot spot, seam, poles, rotation, MIS compensation) in the texel-aligned (u, v) domain
@@ -15,9 +15,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "core/envmap.h"
-#include "core/error.h"
-#include "core/rng.h"
+#include "scene/envmap.h"
+#include "util/error.h"
+#include "util/rng.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {

@@ -1,4 +1,4 @@
-// tests/core/test_gltf_export.cpp — glTF export (core/gltf_export.h): an edited field
+// tests/core/test_gltf_export.cpp — glTF export (gltf/gltf_export.h): an edited field
 // survives export and reload (TANGENT, _MICROSCULPT_DIRECTION/_STRENGTH, the frame it was
 // baked against); unedited KHR meshes are written as they were; a material shared by
 // primitives with different fields is duplicated; KHR_materials_anisotropy with a baked
@@ -16,14 +16,14 @@
 #include <string>
 
 #include "stats/test_support.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/field.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/procedural.h"
-#include "core/tangent_map.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "field/line_field.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "scene/procedural.h"
+#include "edit/tangent_map.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;

@@ -1,4 +1,4 @@
-// tests/core/test_gltf_io.cpp — glTF import (core/gltf_io.h) plus the mesh and scene
+// tests/core/test_gltf_io.cpp — glTF import (gltf/gltf_import.h) plus the mesh and scene
 // helpers it relies on. Every fixture is a tiny glTF written by the test itself into a
 // temporary directory (JSON + base64 data URIs, or an external .bin, or a .glb); the
 // Khronos/Bevy samples in ../shared/data are loaded when present.
@@ -19,13 +19,13 @@
 #include <unistd.h>
 
 #include "stats/test_support.h"
-#include "core/error.h"
-#include "core/field.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/image.h"
-#include "core/scene.h"
-#include "core/tangent.h"
+#include "util/error.h"
+#include "field/line_field.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "util/image.h"
+#include "scene/scene.h"
+#include "field/tangent.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;

@@ -25,9 +25,9 @@
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 
-#include "core/error.h"
-#include "core/image.h"
-#include "core/image_io.h"
+#include "util/error.h"
+#include "util/image.h"
+#include "util/image_io.h"
 #include "stats/test_support.h"
 
 namespace microsculpt {

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "core/budget.h"
-#include "core/camera.h"
-#include "core/envmap.h"
-#include "core/error.h"
-#include "core/image.h"
-#include "core/image_io.h"
-#include "core/sampling.h"
+#include "util/budget.h"
+#include "scene/camera.h"
+#include "scene/envmap.h"
+#include "util/error.h"
+#include "util/image.h"
+#include "util/image_io.h"
+#include "util/sampling.h"
 #include "stats/test_support.h"
 
 using namespace microsculpt;

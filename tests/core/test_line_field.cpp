@@ -5,10 +5,11 @@
 
 #include <cmath>
 
-#include "core/bsdf.h"
-#include "core/line_field.h"
-#include "core/procedural.h"
-#include "core/rng.h"
+#include "render/bsdf.h"
+#include "field/line_field.h"
+#include "scene/mesh_topology.h"
+#include "scene/procedural.h"
+#include "util/rng.h"
 
 namespace microsculpt {
 namespace {

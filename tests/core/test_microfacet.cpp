@@ -1,5 +1,5 @@
 // tests/core/test_microfacet.cpp — tests of the anisotropic GGX distribution
-// (core/microfacet.h): normalization of D and of the visible-normal distribution by
+// (render/microfacet.h): normalization of D and of the visible-normal distribution by
 // deterministic quadrature, closed-form values of D and Λ and their orientation (alpha_x
 // acts along x), masking bounds, the KHR roughness mapping, and chi² tests of the Heitz
 // 2018 visible-normal sampler against d_visible. The chi² harness itself (tail
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/frame.h"
-#include "core/microfacet.h"
-#include "core/rng.h"
+#include "util/frame.h"
+#include "render/microfacet.h"
+#include "util/rng.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {

@@ -3,7 +3,7 @@
 // UVs in [0,1], no zero-area triangle, front faces agreeing with the normals, surface
 // areas converging to the analytic ones at the expected O(h²) rate, watertightness of
 // the closed meshes after welding seams by position, and agreement of the analytic
-// tangents with generate_tangents (core/tangent.h).
+// tangents with generate_tangents (field/tangent.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/procedural.h"
-#include "core/tangent.h"
+#include "scene/procedural.h"
+#include "field/tangent.h"
 
 namespace microsculpt {
 namespace {

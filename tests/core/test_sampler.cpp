@@ -1,4 +1,4 @@
-// tests/core/test_sampler.cpp — the per-pixel sample streams of core/sampler.h: the first
+// tests/core/test_sampler.cpp — the per-pixel sample streams of util/sampler.h: the first
 // two Sobol' dimensions form (0, k, 2)-nets, Owen scrambling and the index shuffle keep
 // that stratification for every pixel and padded dimension, values stay in [0, 1), values
 // are a pure function of (pixel, index, dimension, seed) for both kinds, pixels and
@@ -10,8 +10,8 @@
 #include <set>
 #include <vector>
 
-#include "core/rng.h"
-#include "core/sampler.h"
+#include "util/rng.h"
+#include "util/sampler.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {
@@ -153,7 +153,7 @@ TEST(Sampler, ScrambledPixelStreamsAreNets) {
 // The stream computes its values with the bit reversals of the scrambles and of Sobol'
 // dimension 0 cancelled against each other; the exported building blocks compose them
 // one by one. Both must give the same bits for every request (seed derivation as
-// documented in core/sampler.cpp: one hash_combine(hash(px, py, seed), dim) per request,
+// documented in core/util/src/sampler.cpp: one hash_combine(hash(px, py, seed), dim) per request,
 // its low/high halves for the two coordinates and a remix for the index shuffle).
 TEST(Sampler, StreamEqualsComposedBuildingBlocks) {
     const uint64_t kIndexShuffleTag = 0x696e646578ULL;

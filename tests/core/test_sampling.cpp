@@ -1,4 +1,4 @@
-// tests/core/test_sampling.cpp — the warps and tabulated distributions of core/sampling.h:
+// tests/core/test_sampling.cpp — the warps and tabulated distributions of util/sampling.h:
 // chi² of every warp against its pdf (sphere domain for directions, exact area maps to the
 // square for the disk and the triangle), pdf normalization, inverse round trips, and for
 // Distribution1D/2D chi² of the cell frequencies against the weights, pdf consistency,
@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <numeric>
 
-#include "core/rng.h"
-#include "core/sampling.h"
+#include "util/rng.h"
+#include "util/sampling.h"
 #include "stats/chi2.h"
 
 namespace microsculpt {

@@ -8,10 +8,10 @@
 #include <string>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "core/image_io.h"
-#include "core/scene.h"
-#include "core/stroke.h"
+#include "util/error.h"
+#include "util/image_io.h"
+#include "scene/scene.h"
+#include "edit/stroke.h"
 
 namespace microsculpt {
 namespace {

@@ -1,11 +1,11 @@
-// tests/core/test_tangent.cpp — tangent frames from UV gradients (core/tangent.h): exact
+// tests/core/test_tangent.cpp — tangent frames from UV gradients (field/tangent.h): exact
 // ∂p/∂u on affine UV maps, handedness under mirroring, Gram–Schmidt against bent normals,
 // and the fallbacks for degenerate UVs.
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "core/tangent.h"
+#include "field/tangent.h"
 
 using namespace microsculpt;
 

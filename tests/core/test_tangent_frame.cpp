@@ -1,16 +1,16 @@
 // tests/core/test_tangent_frame.cpp — the one owner of the tangent frame and the KHR decode
-// (core/tangent_frame.h): frames and their fallbacks, the normal map, the KHR direction
+// (field/tangent_frame.h): frames and their fallbacks, the normal map, the KHR direction
 // pair, and the zero-direction texel decoded the same way by the renderer (texture and
 // texture field), the baker's decoder and the loader's rule.
 #include <gtest/gtest.h>
 
-#include "core/field.h"
-#include "core/interaction.h"
-#include "core/procedural.h"
-#include "core/rng.h"
-#include "core/tangent_frame.h"
-#include "core/tangent_map.h"
-#include "core/texture_field.h"
+#include "field/line_field.h"
+#include "render/interaction.h"
+#include "scene/procedural.h"
+#include "util/rng.h"
+#include "field/tangent_frame.h"
+#include "edit/tangent_map.h"
+#include "field/texture_field.h"
 
 namespace microsculpt {
 namespace {

@@ -1,5 +1,5 @@
 // tests/core/test_tangent_map.cpp — the tangent-map baker and its encodings
-// (core/tangent_map.h): encode/decode pairs, bake → decode round trips at the vertices
+// (edit/tangent_map.h): encode/decode pairs, bake → decode round trips at the vertices
 // for khr, rotation and object, texel sign consistency, padding rings, conservative
 // coverage, UDIM tiles and file names, wrapping, determinism across thread counts,
 // errors, and the comparison with the reference anisotropy textures of the Khronos
@@ -16,15 +16,15 @@
 #include <vector>
 
 #include "stats/test_support.h"
-#include "core/demo_scene.h"
-#include "core/error.h"
-#include "core/field.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/interaction.h"
-#include "core/procedural.h"
-#include "core/rng.h"
-#include "core/tangent_map.h"
+#include "scene/demo_scene.h"
+#include "util/error.h"
+#include "field/line_field.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "render/interaction.h"
+#include "scene/procedural.h"
+#include "util/rng.h"
+#include "edit/tangent_map.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;

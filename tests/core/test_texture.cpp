@@ -7,8 +7,8 @@
 #include <cmath>
 #include <memory>
 
-#include "core/image.h"
-#include "core/texture.h"
+#include "util/image.h"
+#include "util/texture.h"
 
 namespace microsculpt {
 namespace {

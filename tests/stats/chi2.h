@@ -21,7 +21,7 @@
 #include <optional>
 #include <string>
 
-#include "core/math.h"
+#include "util/math.h"
 
 namespace microsculpt::stats {
 

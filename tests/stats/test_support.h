@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "util/error.h"
 
 namespace microsculpt::test {
 
-/// Collects every warning (core/error.h) emitted while it lives, instead of printing it.
+/// Collects every warning (util/error.h) emitted while it lives, instead of printing it.
 struct WarningCapture {
     std::vector<std::string> messages;
     WarningCapture() {

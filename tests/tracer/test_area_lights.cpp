@@ -11,7 +11,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "core/procedural.h"
+#include "scene/procedural.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
 

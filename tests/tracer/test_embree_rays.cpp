@@ -7,8 +7,8 @@
 #include <limits>
 #include <vector>
 
-#include "core/interaction.h"
-#include "core/procedural.h"
+#include "render/interaction.h"
+#include "scene/procedural.h"
 #include "tracer/embree_scene.h"
 
 using namespace microsculpt;

@@ -17,11 +17,11 @@
 #include <nlohmann/json.hpp>
 
 #include "stats/test_support.h"
-#include "core/demo_scene.h"
-#include "core/field.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/tangent_map.h"
+#include "scene/demo_scene.h"
+#include "field/line_field.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "edit/tangent_map.h"
 #include "tracer/render.h"
 
 namespace microsculpt {

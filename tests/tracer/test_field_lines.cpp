@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/error.h"
-#include "core/procedural.h"
+#include "util/error.h"
+#include "scene/procedural.h"
 #include "tracer/field_lines.h"
 #include "tracer/render.h"
 

@@ -13,11 +13,11 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "core/envmap.h"
-#include "core/field.h"
-#include "core/gltf_io.h"
-#include "core/image_io.h"
-#include "core/texture.h"
+#include "scene/envmap.h"
+#include "field/line_field.h"
+#include "gltf/gltf_import.h"
+#include "util/image_io.h"
+#include "util/texture.h"
 #include "stats/test_support.h"
 #include "tracer/render.h"
 

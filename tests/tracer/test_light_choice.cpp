@@ -11,8 +11,8 @@
 
 #include <cstdio>
 
-#include "core/brush.h"
-#include "core/procedural.h"
+#include "edit/brush.h"
+#include "scene/procedural.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
 #include "tracer_support.h"

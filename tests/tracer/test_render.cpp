@@ -9,8 +9,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "stats/test_support.h"
-#include "core/error.h"
-#include "core/procedural.h"
+#include "util/error.h"
+#include "scene/procedural.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"

@@ -9,14 +9,14 @@
 #include <algorithm>
 #include <cstring>
 
-#include "core/brush.h"
-#include "core/field.h"
-#include "core/field_setup.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/procedural.h"
-#include "core/tangent_frame.h"
-#include "core/tangent_map.h"
+#include "edit/brush.h"
+#include "field/line_field.h"
+#include "edit/field_setup.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "scene/procedural.h"
+#include "field/tangent_frame.h"
+#include "edit/tangent_map.h"
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"

@@ -1,5 +1,5 @@
 // tests/tracer/test_udim_field.cpp — texture fields with one image per UDIM tile
-// (core/texture_field.h): per-tile lookups, the default field choice on a mesh whose uvs
+// (field/texture_field.h): per-tile lookups, the default field choice on a mesh whose uvs
 // span tiles, strokes that edit only the tile they touch, save → reload of every tile,
 // bake --udim against a dense vertex field, thread-count independence, and triangles that
 // cross a tile border (counted, warned about once, not taken for overlap). The mesh is
@@ -10,14 +10,14 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/brush.h"
-#include "core/error.h"
-#include "core/field_setup.h"
-#include "core/gltf_export.h"
-#include "core/gltf_io.h"
-#include "core/procedural.h"
-#include "core/tangent_frame.h"
-#include "core/tangent_map.h"
+#include "edit/brush.h"
+#include "util/error.h"
+#include "edit/field_setup.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "scene/procedural.h"
+#include "field/tangent_frame.h"
+#include "edit/tangent_map.h"
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
 #include "tracer_support.h"

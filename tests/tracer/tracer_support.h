@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/brush.h"
+#include "edit/brush.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
 
@@ -35,7 +35,7 @@ inline Material brushed_metal(Float roughness = 0.3f, Float strength = 0.9f,
 
 /// The camera of the plane suites (test_texture_field, test_udim_field): from
 /// (0, 2.2, 2.2) at the origin, 40° vertical field of view, so the 2-unit plane y = 0
-/// (core/procedural.h make_plane) is seen obliquely from +Z.
+/// (scene/procedural.h make_plane) is seen obliquely from +Z.
 inline Camera plane_camera() {
     return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0),
                            radians(40.f));

@@ -1,0 +1,18 @@
+# microsculpt_edit: stroke files, the brush engine, the dominant-light choice, field placement, the
+# tangent-map baker.
+microsculpt_add_family(edit
+  PUBLIC_HEADERS
+  include/edit/brush.h
+  include/edit/field_setup.h
+  include/edit/light_select.h
+  include/edit/stroke.h
+  include/edit/tangent_map.h
+  SOURCES
+  src/brush.cpp
+  src/field_setup.cpp
+  src/light_select.cpp
+  src/stroke.cpp
+  src/tangent_map.cpp
+  DEPENDS microsculpt_render
+  PRIVATE_DEPENDS nlohmann_json::nlohmann_json
+)

@@ -1,0 +1,129 @@
+// edit/stroke.h — stroke files, format `microsculpt_strokes` version 1 (DESIGN §5).
+//
+// A stroke file is JSON: {"microsculpt_strokes": 1, "views": [...]}. Each view has a
+// camera (a look-at object {"eye", "target", "up", "yfov_deg"} or the name of a glTF
+// camera), a resolution ("width", "height") and a list of strokes drawn in that view's
+// pixel coordinates (origin top-left, y down, like the renderer's images).
+// Stroke keys, with defaults:
+//   tool      highlight | align_all | suppress | comb | smooth | erase | strength (required)
+//   light     index (glTF punctual lights first, then --light lights) | {"direction":
+//             [x, y, z]} (world, toward the light) | "auto" (default: the light that
+//             contributes most to the first stamp's region now, kept for the stroke) |
+//             "auto_each" (the same, chosen again at every stamp) | "brightest" (the light
+//             whose highlight would be brightest there once aligned, chosen at the first
+//             stamp; edit/light_select.h); only for highlight, suppress and align_all
+//   radius    footprint radius in pixels (> 0, default 20)
+//   hardness  falloff(r/radius): 1 inside hardness·radius, smooth to 0 at radius ([0, 1],
+//             default 0.5)
+//   strength  blend weight multiplier ([0, 1], default 1)
+//   spacing   stamp distance as a fraction of the radius ([0.01, 10], default 0.25)
+//   points    [[x, y], [x, y, pressure], ...] (pressure in [0, 1], default 1)
+//   mask      a grey image of the view's size whose value is the weight per pixel; it
+//             replaces points (and radius, hardness, spacing); relative paths are relative
+//             to the stroke file's folder
+//   value     the strength tool's target anisotropy strength multiplier (>= 0, required)
+// align_all takes no points or mask (it edits every visible vertex of the view); comb needs
+// points with at least two distinct positions (its target is the stroke's own direction);
+// the other tools need points or a mask. Points outside the image are allowed (what
+// falls outside is clipped). Unknown keys, keys that do not apply to the tool, wrong
+// types, NaN/Inf and out-of-range values are errors.
+// Every error throws microsculpt::Error naming the file and the JSON path of the bad value:
+//   "strokes.json: views[0].strokes[3].radius: must be > 0".
+// resolve_strokes() checks what needs the scene (camera names, light indices, whether
+// "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails
+// half-way.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scene/camera.h"
+#include "util/image.h"
+#include "util/math.h"
+
+namespace microsculpt {
+
+struct Scene;
+
+enum class Tool { Highlight, AlignAll, Suppress, Comb, Smooth, Erase, Strength };
+const char *to_string(Tool t);
+/// True for the tools that take a `light` (highlight, suppress, align_all).
+bool tool_uses_light(Tool t);
+
+struct StrokeLight {
+    enum class Kind { Index, Direction, Auto, AutoEach, Brightest };
+    Kind kind = Kind::Auto;
+    int index = -1;                ///< Kind::Index
+    Vec3f direction{0.f, 1.f, 0.f};  ///< Kind::Direction: unit, world, toward the light
+};
+
+/// The stroke-file name of a light kind: "index", "direction", "auto", "auto_each",
+/// "brightest".
+const char *to_string(StrokeLight::Kind k);
+/// True for the kinds the engine chooses by scoring the candidates (auto, auto_each,
+/// brightest).
+bool is_chosen(StrokeLight::Kind k);
+
+struct StrokePoint {
+    Vec2f position{0.f};  ///< pixels
+    Float pressure = 1.f;
+};
+
+struct Stroke {
+    Tool tool = Tool::Highlight;
+    StrokeLight light;
+    Float radius = 20.f;
+    Float hardness = 0.5f;
+    Float strength = 1.f;
+    Float spacing = 0.25f;
+    Float value = 1.f;  ///< the strength tool's target
+    std::vector<StrokePoint> points;
+    Image mask;         ///< one channel, the view's size; empty when the stroke has points
+    std::string mask_path;
+    std::string where;  ///< "<file>: views[i].strokes[j]", the prefix of replay errors
+};
+
+struct StrokeView {
+    std::string name;
+    std::string camera_name;  ///< a glTF camera, resolved by resolve_strokes()
+    Camera camera;            ///< the look-at camera, or the resolved glTF camera
+    int width = 0, height = 0;
+    std::vector<Stroke> strokes;
+    std::string where;        ///< "<file>: views[i]"
+};
+
+struct StrokeFile {
+    std::string path;  ///< the name errors use
+    std::vector<StrokeView> views;
+    bool resolved = false;
+};
+
+/// Reads and validates a stroke file (masks are loaded and checked too).
+StrokeFile load_strokes(const std::string &path);
+/// Parses stroke-file text. `name` is the file name errors use; relative mask paths are
+/// resolved against `base_dir` ("" = the current directory).
+StrokeFile parse_strokes(const std::string &text, const std::string &name,
+                         const std::string &base_dir = "");
+/// Resolves glTF camera names and checks light indices (and that "auto" has a punctual
+/// light or an environment to choose from) against the scene. Throws Error naming the
+/// file and JSON path.
+void resolve_strokes(StrokeFile *file, const Scene &scene);
+/// The light checks of resolve_strokes for one view.
+void check_view_lights(const StrokeView &view, const Scene &scene);
+
+/// Brush falloff: 1 for x ≤ hardness, 1 − smoothstep from hardness to 1, 0 for x ≥ 1
+/// (x = distance / radius). hardness = 1 gives a hard disc.
+Float brush_falloff(Float x, Float hardness);
+
+/// A stamp laid along a stroke: its centre, pressure and the stroke's direction there.
+struct Stamp {
+    Vec2f center{0.f};
+    Float pressure = 1.f;
+    Vec2f direction{1.f, 0.f};  ///< unit, pixels (y down); (1, 0) for a single point
+};
+/// Stamps every spacing × radius pixels of arc length along the polyline, starting at its
+/// first point (k·Δ for k = 0 … ⌊L/Δ⌋); pressure is interpolated linearly along each
+/// segment, the direction is the segment's. Zero-length segments are skipped.
+std::vector<Stamp> lay_stamps(const Stroke &stroke);
+
+}  // namespace microsculpt

@@ -1,0 +1,168 @@
+// edit/tangent_map.h — baking a mesh's direction field into a tangent-map texture
+// (DESIGN §6), and the encode/decode pair of every texel encoding.
+//
+// Frame: at a surface point the tangent frame is (T, B = cross(N, T)·w, N) built by
+// field/tangent_frame.h, the one owner the renderer uses too: N the normalised interpolated
+// vertex normal, T the interpolated vertex tangent projected onto N's plane, w the
+// handedness of the triangle's first vertex (B points toward DECREASING v, "up in the
+// texture"). KHR texels decode through tangent_frame.h as well.
+// A tangent-space direction is d = (dot(s, T), dot(s, B)) of a 3D direction s ⟂ N.
+//
+// Encodings (what a texel stores; s is the stretch direction t = N × u unless `grooves`
+// asks for the groove u itself; field.h converts, nowhere else):
+//  - khr: RGB = (d × 0.5 + 0.5, strength), the KHR_materials_anisotropy texture;
+//  - rotation: one channel, angle of d CCW from T (toward B), [0,1) = 0–360°;
+//  - object: RGB = s in the mesh's local (object) space × 0.5 + 0.5.
+// Texels no triangle reaches (and padding does not fill) hold the neutral value: khr
+// (0.5, 0.5, 0) (no direction, no strength), rotation 0, object (0.5, 0.5, 0.5).
+//
+// The baker: every triangle is rasterised in UV space with k×k samples per texel at the
+// sub-texel centres; a texel a triangle touches without any of its samples inside
+// (slivers, chart borders) gets that triangle's value at the point nearest to the texel
+// centre (conservative rasterisation) unless another triangle covers a sample of it. The
+// field at a sample is the line-field interpolation of the vertex field (field.h
+// interpolate_line_field), or — for a mesh whose field is unedited
+// KHR_materials_anisotropy data — the material's anisotropy texture evaluated at the
+// sample (what the renderer shades: interaction.cpp). Samples of a texel are averaged as
+// a line field (doubled angle in tangent space; sign-aligned sum for object space). Then
+// each texel's sign is chosen to agree with its already-signed neighbours — breadth-first
+// inside each 64×64 tile, then whole tile pieces flipped breadth-first over the graph of
+// their shared borders — so bilinear filtering does not cancel directions; charts are
+// dilated by `padding` texels (each ring the average of its filled 8-neighbours). With
+// `udim`, a triangle goes to the tile of its UV centroid: tile 1001 + U + 10·V with U =
+// ⌊u⌋ and V = ⌊1 − v⌋ (glTF's v runs down; UDIM rows count up), 0 ≤ U ≤ 9, 0 ≤ V ≤ 99.
+// Without it, UVs outside [0,1]² wrap (REPEAT). A mesh whose field is a texture field
+// is baked from its texels (the texture field's tiles, one output tile each; a UDIM
+// texture field needs `udim`), see bake_tangent_map. Results are deterministic: tiles run in
+// parallel (TBB) but every texel's sum is taken in triangle order, so the image does not
+// depend on the thread count. The common case (tangent-space encodings of a per-vertex
+// field, or KHR data without a texture) evaluates four samples at a time with the same
+// formulas, skipping normalisations that do not change a direction; degenerate samples
+// fall back to the per-sample path.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "util/image.h"
+#include "util/image_io.h"
+#include "scene/scene.h"
+#include "field/tangent_frame.h"
+
+namespace microsculpt {
+
+enum class TangentEncoding { Khr, Rotation, Object };
+const char *to_string(TangentEncoding e);
+/// "khr" | "rotation" | "object"; throws Error otherwise.
+TangentEncoding parse_tangent_encoding(const std::string &name);
+/// Channels of a baked image: 3 (khr, object) or 1 (rotation).
+int encoding_channels(TangentEncoding e);
+
+/// The tangent-space direction (unit) of groove u (unit, ⟂ f.n): of its stretch direction
+/// N × u, or of u itself when `grooves`. Returns (1, 0) for a degenerate input.
+Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves);
+/// Inverse of groove_to_tangent_space: the unit groove ⟂ f.n. False (and *groove
+/// untouched) when d is zero.
+bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves,
+                             Vec3f *groove);
+
+/// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode gives
+/// decode_khr_direction(RG) (field/tangent_frame.h: the zero direction is (1, 0)) and B as
+/// strength, and returns false when RG held the zero direction.
+Vec3f encode_khr(const Vec2f &d, Float strength);
+bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength);
+/// rotation texel pair: value = angle(d)/(2π) in [0,1), CCW from T; decode gives unit d.
+Float encode_rotation(const Vec2f &d);
+Vec2f decode_rotation(Float value);
+/// object texel pair: RGB = s × 0.5 + 0.5 for unit object-space s; decode normalises
+/// (false for the zero vector).
+Vec3f encode_object(const Vec3f &s);
+bool decode_object(const Vec3f &rgb, Vec3f *s);
+
+/// Encodes groove u (unit, ⟂ f.n, object space) and strength into a texel of `e`
+/// (channels as encoding_channels; unused ones 0). `rotation` (radians) is the
+/// anisotropyRotation the texture is meant for: khr and rotation store d rotated by
+/// −rotation (object ignores it).
+Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
+                   const TangentFrame &f, bool grooves, Float rotation = 0);
+/// Decodes a texel of `e` back to the groove (unit, ⟂ f.n) and strength (khr only; 1
+/// otherwise). False when the texel holds no direction (khr: the zero direction, which
+/// still decodes to the default direction as everywhere else; object: the zero vector,
+/// *groove untouched).
+bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f,
+                  bool grooves, Vec3f *groove, Float *strength, Float rotation = 0);
+
+/// Where the baker reads the field of a mesh whose field is unedited
+/// KHR_materials_anisotropy data.
+enum class BakeFieldSource {
+    AsRendered,  ///< the anisotropy texture at each sample, as the renderer shades it
+    Vertices,    ///< always the per-vertex field (line-field interpolation)
+};
+
+struct BakeOptions {
+    int size = 1024;  ///< width = height of each tile, 1..32768
+    TangentEncoding encoding = TangentEncoding::Khr;
+    bool grooves = false;  ///< store groove directions instead of stretch directions
+    int padding = 16;      ///< chart dilation in texels (≥ 0)
+    int supersample = 2;   ///< k: k×k samples per texel, 1..16
+    bool udim = false;     ///< UDIM tiles instead of wrapping
+    /// anisotropyRotation the texture will be used with (radians; see encode_texel).
+    Float rotation = 0;
+    /// Use the mesh material's anisotropyRotation instead of `rotation` (export does).
+    bool relative_to_material_rotation = false;
+    BakeFieldSource field_source = BakeFieldSource::AsRendered;
+    bool consistent_signs = true;  ///< the neighbour sign pass (off only for tests)
+    int threads = 0;               ///< 0: all cores
+};
+
+/// Texel states in BakedTile::mask.
+constexpr uint8_t kTexelEmpty = 0, kTexelCovered = 1;
+/// Padding ring r (1..padding) is stored as kTexelCovered + r.
+
+struct BakedTile {
+    int udim = 1001;
+    Image image;                ///< size × size, encoding_channels() channels, linear
+    std::vector<uint8_t> mask;  ///< per texel, row-major: empty, covered, or ring
+};
+
+struct BakeResult {
+    std::vector<BakedTile> tiles;  ///< one (udim 1001) without UDIM; sorted by udim
+    uint64_t covered_texels = 0, padded_texels = 0, samples = 0;
+    double seconds = 0;
+};
+
+/// Bakes mesh `mesh_index` of `scene`. Throws Error (naming the mesh) when the mesh has
+/// no TEXCOORD_0, an option is out of range, (UDIM) a triangle lies in no valid tile, or
+/// the mesh has a UDIM texture field and `udim` is off.
+BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts);
+
+/// The demo's entry point: bakes one mesh (no UDIM) and returns the image.
+Image bake_mesh_to_image(const Scene &scene, int mesh_index,
+                         const BakeOptions &opts = {});
+
+/// Index of the mesh named `name` ("<gltf mesh>/<primitive>", or the glTF mesh name alone
+/// when that mesh has one baked primitive); throws Error listing the mesh names.
+int find_mesh(const Scene &scene, const std::string &name);
+
+struct TangentMapWriteOptions {
+    ExrPixelType exr_type = ExrPixelType::Half;
+    int png_bits = 16;  ///< 8 or 16
+};
+/// `path` with the UDIM number before the extension: "a/b.png" → "a/b.1001.png".
+std::string udim_path(const std::string &path, int udim);
+/// Writes the tiles (.exr or .png, always linear): `path` itself without UDIM, else one
+/// udim_path() per tile. All files are written to temporaries first and renamed only when
+/// every one succeeded, so a failure leaves none. Returns the paths written.
+std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
+                                           bool udim,
+                                           const TangentMapWriteOptions &opts = {});
+/// write_tangent_map's files written to temporaries and not committed: (target,
+/// temporary) per tile, for a caller that commits them together with other files
+/// (`bake --gltf`: GltfExportOptions::with_files). On an error nothing is left behind.
+std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
+    const std::string &path, const BakeResult &r, bool udim,
+    const TangentMapWriteOptions &opts = {});
+
+}  // namespace microsculpt

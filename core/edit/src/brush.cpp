@@ -1,0 +1,894 @@
+// core/edit/src/brush.cpp — the brush engine over field samples: a mesh's samples are its welded
+// vertices (vertex field) or its texel centres mapped to the surface (texture field,
+// field/uv_raster.h). One stamping path serves both: per-view projection of the samples
+// into a screen-space grid, stamp selection (footprint, facing, cached batched
+// visibility, falloff), the tool targets computed in world space, light choice for
+// "auto"/"auto_each", the per-stroke reports. Only the last step — reading and writing a
+// sample's field — depends on where the field lives (FieldAccess below). Parallel loops
+// touch disjoint samples and read only pre-stamp state, so results are the same for any
+// thread count.
+#include "edit/brush.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "util/error.h"
+#include "field/line_field.h"
+#include "scene/mesh_topology.h"
+#include "field/tangent_frame.h"
+#include "field/uv_raster.h"
+
+namespace microsculpt {
+
+CameraProjection::CameraProjection(const Camera &camera, int width, int height)
+    : m_eye(camera.eye), m_width(width), m_height(height) {
+    camera.basis(&m_right, &m_up, &m_forward);
+    m_tan_half = std::tan(0.5f * camera.yfov);
+    m_aspect = Float(width) / Float(height);
+}
+
+bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const {
+    // The arithmetic of Camera::project, with the basis computed once.
+    Vec3f d = p - m_eye;
+    Float z = glm::dot(d, m_forward);
+    if (!(z > 0)) return false;
+    Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
+    Float sy = glm::dot(d, m_up) / (z * m_tan_half);
+    *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
+    if (depth) *depth = z;
+    return true;
+}
+
+namespace {
+
+/// A field sample of one instance that faces the eye and lands inside the image.
+struct GridEntry {
+    Vec2f film;
+    uint32_t instance;
+    uint32_t sample;  ///< vertex field: the weld group's representative; texture: texel sample
+};
+
+/// The texel centres of a texture field on the surface, in the mesh's local space: one
+/// sample per mapped texel (field/uv_raster.h), with its shading frame (normal map
+/// applied, field/tangent_frame.h), uvs, chart and UDIM tile (index into the field's tiles;
+/// 0 for a single-tile field). Samples are ordered by tile, then texel.
+struct TexelSamples {
+    std::vector<uint32_t> texel, chart;  ///< texel: y · W + x within its tile
+    std::vector<uint16_t> tile;
+    std::vector<Vec3f> p;
+    std::vector<TangentFrame> frame;
+    std::vector<Vec2f> uv0, uv1;
+    std::vector<int32_t> of_texel;  ///< tile · W · H + texel → sample, −1 when unmapped
+    size_t size() const { return texel.size(); }
+};
+
+/// A blend of doubled-angle unit vector c toward t by the fraction w of the angle between
+/// them, the shorter way round (blend_direction's rule in texture space): w ≥ 1 gives t,
+/// w ≤ 0 gives c. A zero c counts as the KHR default direction (1, 0).
+Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
+    if (!(w > 0)) return c;
+    if (w >= 1) return t;
+    if (!(glm::dot(c, c) > 0)) c = Vec2f(1.f, 0.f);
+    Float a = std::atan2(c.y, c.x);
+    Float delta = std::remainder(std::atan2(t.y, t.x) - a, 2.f * kPi);
+    Float phi = a + w * delta;
+    return Vec2f(std::cos(phi), std::sin(phi));
+}
+
+TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
+    const TextureField &tf = mesh.texture_field;
+    const std::vector<Vec2f> &raw = tf.mapping.texcoord == 1 ? mesh.uv1 : mesh.uv0;
+    if (raw.size() != mesh.vertex_count())
+        throw Error("brush: mesh '" + mesh.name + "' has a texture field but no TEXCOORD_" +
+                    std::to_string(tf.mapping.texcoord));
+    std::vector<Vec2f> uvs(raw.size());
+    for (size_t i = 0; i < raw.size(); ++i) uvs[i] = tf.mapping.transform(raw[i]);
+    std::vector<TexelPoint> points;
+    std::vector<uint16_t> point_tile;
+    if (!tf.udim) {
+        points = map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
+                                   tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
+        point_tile.assign(points.size(), 0);
+    } else {
+        // Each UDIM tile on its own: the uvs moved to the tile's corner, no wrapping.
+        std::vector<Vec2f> shifted(uvs.size());
+        for (int k = 0; k < tf.tile_count(); ++k) {
+            const Vec2f origin = udim_origin(tf.tile_udim(k));
+            for (size_t i = 0; i < uvs.size(); ++i) shifted[i] = uvs[i] - origin;
+            std::vector<TexelPoint> tp =
+                map_texel_centres(shifted, mesh.indices, tf.width, tf.height, false);
+            points.insert(points.end(), tp.begin(), tp.end());
+            point_tile.resize(points.size(), uint16_t(k));
+        }
+    }
+    std::vector<uint32_t> charts = triangle_charts(mesh.indices, mesh.vertex_count());
+    const Material &mat = scene.material_of(mesh);
+    const bool has_tangents = mesh.tangents.size() == mesh.vertex_count();
+    TexelSamples ts;
+    const size_t n = points.size();
+    ts.texel.resize(n);
+    ts.tile = std::move(point_tile);
+    ts.chart.resize(n);
+    ts.p.resize(n);
+    ts.frame.resize(n);
+    ts.uv0.resize(n);
+    ts.uv1.resize(n);
+    ts.of_texel.assign(tf.texel_count() * size_t(tf.tile_count()), -1);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<size_t> &range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) {
+            const TexelPoint &tp = points[k];
+            const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+            const Vec3f &b = tp.bary;
+            auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
+            ts.texel[k] = tp.texel;
+            ts.chart[k] = charts[tp.triangle];
+            ts.p[k] = lerp3(mesh.positions);
+            Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
+                                  mesh.positions[i[2]] - mesh.positions[i[0]]);
+            Float ngl = glm::length(ng);
+            ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
+            Vec3f ns = lerp3(mesh.normals);
+            Float nsl = glm::length(ns);
+            ns = nsl > 0 ? ns / nsl : ng;
+            if (glm::dot(ng, ns) < 0) ng = -ng;
+            if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
+            if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
+            TangentFrame &f = ts.frame[k];
+            bool has_frame = false;
+            Float w = 1.f;
+            if (has_tangents) {
+                Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
+                          b.z * Vec3f(mesh.tangents[i[2]]);
+                w = mesh.tangents[i[0]].w;
+                has_frame = make_tangent_frame(ns, t, w, &f);
+            } else {
+                make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
+            }
+            if (has_frame && mat.normal_texture.valid()) {
+                const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
+                Vec4f rgb = nt.sample(mat.normal_texture.transform(
+                    mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
+                apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
+            }
+        }
+    });
+    for (size_t k = 0; k < n; ++k)
+        ts.of_texel[size_t(ts.tile[k]) * tf.texel_count() + ts.texel[k]] = int32_t(k);
+    return ts;
+}
+
+enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
+
+struct Selected {
+    uint32_t entry;
+    Float weight;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct BrushEngine::Impl {
+    Scene &scene;
+    const SceneQueries &queries;
+    BrushOptions opts;
+    std::vector<InstanceGeometry> world;
+    std::vector<Mat3f> lin, inv_lin;  // per instance
+    std::vector<MeshTopology> topo;   // per mesh
+    std::vector<TexelSamples> texels;  // per mesh (empty for vertex fields)
+    std::vector<KhrRotation> rotation;  // per mesh: its material's anisotropyRotation
+    /// World position and normal of every texel sample, per instance (texture fields).
+    std::vector<std::vector<Vec3f>> texel_p, texel_n;
+    std::vector<std::vector<uint32_t>> stamp_mark, stamp_slot, stroke_mark;  // per mesh sample
+    std::vector<LightCandidate> candidates;
+    Float scene_diag = 1.f, ray_eps = 1e-4f;
+    uint32_t stamp_serial = 0, stroke_serial = 0;
+
+    // The current view.
+    const ViewProjection *proj = nullptr;
+    int width = 0, height = 0, cell = 8, grid_w = 0, grid_h = 0;
+    std::vector<uint32_t> cell_start;
+    std::vector<GridEntry> entries;
+    std::vector<uint8_t> vis;
+
+    // Scratch of the current stamp.
+    std::vector<Selected> selection;
+    std::vector<std::pair<uint32_t, Float>> footprint;  // (entry, d² or weight)
+
+    Impl(Scene &s, const SceneQueries &q, const BrushOptions &o)
+        : scene(s), queries(q), opts(o) {
+        if (opts.grid_cell < 1) throw Error("brush: grid_cell must be >= 1");
+        for (const Mesh &m : scene.meshes) {
+            if (m.direction.size() != m.vertex_count() || m.normals.size() != m.vertex_count())
+                throw Error("brush: mesh '" + m.name + "' has no per-vertex field or normals");
+        }
+        world = build_world_geometry(scene);
+        for (const Instance &inst : scene.instances) {
+            Mat3f l(inst.to_world);
+            lin.push_back(l);
+            inv_lin.push_back(glm::inverse(l));
+        }
+        topo.reserve(scene.meshes.size());
+        for (Mesh &m : scene.meshes) {
+            topo.emplace_back(m, opts.weld_tolerance);
+            if (m.strength.size() != m.vertex_count()) m.strength.assign(m.vertex_count(), 1.f);
+            if (m.loaded_direction.size() != m.vertex_count()) m.loaded_direction = m.direction;
+            if (m.loaded_strength.size() != m.vertex_count()) m.loaded_strength = m.strength;
+            texels.push_back(m.field_kind() == FieldKind::Texture ? map_texel_samples(scene, m)
+                                                                  : TexelSamples());
+            for (int k = 0; k < m.texture_field.tile_count(); ++k)
+                if (m.texture_field.tile_loaded(k).size() != m.texture_field.texel_count())
+                    m.texture_field.tile_loaded(k) = m.texture_field.tile_texels(k);
+            rotation.push_back(KhrRotation(scene.material_of(m).anisotropy_rotation));
+            size_t samples = std::max(m.vertex_count(), texels.back().size());
+            stamp_mark.emplace_back(samples, 0u);
+            stamp_slot.emplace_back(samples, 0u);
+            stroke_mark.emplace_back(samples, 0u);
+        }
+        texel_p.resize(scene.instances.size());
+        texel_n.resize(scene.instances.size());
+        for (size_t i = 0; i < scene.instances.size(); ++i) {
+            const TexelSamples &ts = texels[size_t(scene.instances[i].mesh)];
+            if (ts.size() == 0) continue;
+            const Mat4f &to_world = scene.instances[i].to_world;
+            Mat3f nrm = glm::transpose(inv_lin[i]);
+            texel_p[i].resize(ts.size());
+            texel_n[i].resize(ts.size());
+            for (size_t k = 0; k < ts.size(); ++k) {
+                texel_p[i][k] = Vec3f(to_world * Vec4f(ts.p[k], 1.f));
+                Vec3f nw = nrm * ts.frame[k].n;
+                Float len = glm::length(nw);
+                texel_n[i][k] = len > 0 ? nw / len : Vec3f(0, 1, 0);
+            }
+        }
+        Bounds3f b = scene.bounds();
+        scene_diag = b.empty() ? 1.f : std::max(glm::length(b.diagonal()), 1e-6f);
+        ray_eps = 1e-4f * scene_diag;
+        candidates = light_candidates(scene, opts.light_select);
+    }
+
+    // ---- samples -------------------------------------------------------------------
+
+    /// The field texel of texel sample s of mesh mi (in its UDIM tile).
+    Vec3f &field_texel(size_t mi, uint32_t s) {
+        const TexelSamples &ts = texels[mi];
+        return scene.meshes[mi].texture_field.tile_texels(ts.tile[s])[ts.texel[s]];
+    }
+    const Vec3f &field_texel(size_t mi, uint32_t s) const {
+        const TexelSamples &ts = texels[mi];
+        return scene.meshes[mi].texture_field.tile_texels(ts.tile[s])[ts.texel[s]];
+    }
+
+    bool is_texel(size_t instance) const {
+        return texels[size_t(scene.instances[instance].mesh)].size() > 0;
+    }
+    /// World position and unit normal of a sample of an instance.
+    const Vec3f &sample_p(size_t instance, uint32_t s) const {
+        return is_texel(instance) ? texel_p[instance][s] : world[instance].positions[s];
+    }
+    const Vec3f &sample_n(size_t instance, uint32_t s) const {
+        return is_texel(instance) ? texel_n[instance][s] : world[instance].normals[s];
+    }
+    /// The samples an instance projects: welded vertices, or every texel sample.
+    size_t sample_count(size_t instance) const {
+        size_t mi = size_t(scene.instances[instance].mesh);
+        return is_texel(instance) ? texels[mi].size() : topo[mi].representatives().size();
+    }
+    uint32_t sample_id(size_t instance, size_t k) const {
+        size_t mi = size_t(scene.instances[instance].mesh);
+        return is_texel(instance) ? uint32_t(k) : topo[mi].representatives()[k];
+    }
+
+    // ---- views ---------------------------------------------------------------------
+
+    /// Projects every welded vertex once and buckets the visible-side ones into the grid.
+    void begin_view(const ViewProjection &projection) {
+        proj = &projection;
+        width = projection.width();
+        height = projection.height();
+        cell = opts.grid_cell;
+        grid_w = (width + cell - 1) / cell;
+        grid_h = (height + cell - 1) / cell;
+        const size_t cells = size_t(grid_w) * size_t(grid_h);
+        std::vector<std::vector<int32_t>> cell_of(scene.instances.size());
+        std::vector<std::vector<Vec2f>> film_of(scene.instances.size());
+        std::vector<uint32_t> count(cells + 1, 0);
+        for (size_t i = 0; i < scene.instances.size(); ++i) {
+            const size_t n_samples = sample_count(i);
+            cell_of[i].assign(n_samples, -1);
+            film_of[i].resize(n_samples);
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, n_samples, 4096),
+                              [&](const tbb::blocked_range<size_t> &range) {
+                for (size_t k = range.begin(); k != range.end(); ++k) {
+                    uint32_t v = sample_id(i, k);
+                    const Vec3f &p = sample_p(i, v);
+                    Vec2f film;
+                    Float depth;
+                    if (!projection.project(p, &film, &depth)) continue;
+                    if (!(film.x >= 0 && film.x < Float(width) && film.y >= 0 &&
+                          film.y < Float(height)))
+                        continue;
+                    if (!(glm::dot(sample_n(i, v), projection.eye_point(p) - p) > 0)) continue;
+                    int cx = std::min(int(film.x) / cell, grid_w - 1);
+                    int cy = std::min(int(film.y) / cell, grid_h - 1);
+                    cell_of[i][k] = cy * grid_w + cx;
+                    film_of[i][k] = film;
+                }
+            });
+            for (int32_t c : cell_of[i])
+                if (c >= 0) ++count[size_t(c) + 1];
+        }
+        for (size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
+        cell_start = count;
+        entries.resize(cell_start[cells]);
+        std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+        for (size_t i = 0; i < scene.instances.size(); ++i) {
+            for (size_t k = 0; k < cell_of[i].size(); ++k) {
+                int32_t c = cell_of[i][k];
+                if (c < 0) continue;
+                entries[fill[size_t(c)]++] =
+                    GridEntry{film_of[i][k], uint32_t(i), sample_id(i, k)};
+            }
+        }
+        vis.assign(entries.size(), kVisUnknown);
+    }
+
+    /// Fills the visibility of the listed entries that are still unknown (one batch).
+    void resolve_visibility() {
+        std::vector<uint32_t> unknown;
+        for (const auto &f : footprint)
+            if (vis[f.first] == kVisUnknown) unknown.push_back(f.first);
+        if (unknown.empty()) return;
+        std::vector<ShadowRay> rays(unknown.size());
+        std::vector<uint8_t> blocked(unknown.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, unknown.size(), 1024),
+                          [&](const tbb::blocked_range<size_t> &range) {
+            for (size_t j = range.begin(); j != range.end(); ++j) {
+                const GridEntry &e = entries[unknown[j]];
+                const Vec3f &p = sample_p(e.instance, e.sample);
+                Vec3f eye = proj->eye_point(p);
+                Vec3f d = p - eye;
+                Float dist = glm::length(d);
+                ShadowRay &r = rays[j];
+                r.o = eye;
+                r.d = dist > 0 ? d / dist : Vec3f(0, 0, 1);
+                r.tmin = 0;
+                r.tmax = std::max(0.f, dist - std::max(2e-5f * dist, 1e-5f * scene_diag));
+            }
+        });
+        queries.occluded(rays.data(), rays.size(), blocked.data());
+        for (size_t j = 0; j < unknown.size(); ++j)
+            vis[unknown[j]] = blocked[j] ? kHidden : kVisible;
+    }
+
+    /// Adds (entry, weight) to the stamp's selection, one slot per mesh vertex: when
+    /// another instance of the same mesh already selected that vertex, the larger weight
+    /// wins (the earlier one on ties).
+    void add_selected(uint32_t entry, Float weight) {
+        const GridEntry &e = entries[entry];
+        size_t mesh = size_t(scene.instances[e.instance].mesh);
+        uint32_t &mark = stamp_mark[mesh][e.sample];
+        uint32_t &slot = stamp_slot[mesh][e.sample];
+        if (mark == stamp_serial) {
+            if (weight > selection[slot].weight) selection[slot] = Selected{entry, weight};
+            return;
+        }
+        mark = stamp_serial;
+        slot = uint32_t(selection.size());
+        selection.push_back(Selected{entry, weight});
+    }
+
+    void select_disc(Vec2f centre, Float radius, Float hardness, Float amplitude) {
+        selection.clear();
+        footprint.clear();
+        ++stamp_serial;
+        if (!(amplitude > 0) || entries.empty()) return;
+        int x0 = int(std::floor((centre.x - radius) / Float(cell)));
+        int x1 = int(std::floor((centre.x + radius) / Float(cell)));
+        int y0 = int(std::floor((centre.y - radius) / Float(cell)));
+        int y1 = int(std::floor((centre.y + radius) / Float(cell)));
+        x0 = std::max(x0, 0);
+        y0 = std::max(y0, 0);
+        x1 = std::min(x1, grid_w - 1);
+        y1 = std::min(y1, grid_h - 1);
+        const Float r2 = radius * radius;
+        for (int cy = y0; cy <= y1; ++cy)
+            for (int cx = x0; cx <= x1; ++cx) {
+                size_t c = size_t(cy) * size_t(grid_w) + size_t(cx);
+                for (uint32_t e = cell_start[c]; e < cell_start[c + 1]; ++e) {
+                    Vec2f d = entries[e].film - centre;
+                    Float d2 = glm::dot(d, d);
+                    if (d2 < r2) footprint.emplace_back(e, d2);
+                }
+            }
+        resolve_visibility();
+        for (const auto &f : footprint) {
+            if (vis[f.first] != kVisible) continue;
+            Float w = amplitude * brush_falloff(std::sqrt(f.second) / radius, hardness);
+            if (w > 0) add_selected(f.first, w);
+        }
+    }
+
+    /// Every entry with its weight (mask: amplitude × mask value at its pixel).
+    void select_all(Float amplitude, const Image *mask) {
+        selection.clear();
+        footprint.clear();
+        ++stamp_serial;
+        if (!(amplitude > 0)) return;
+        for (uint32_t e = 0; e < entries.size(); ++e) {
+            Float w = amplitude;
+            if (mask) {
+                int x = std::min(int(entries[e].film.x), width - 1);
+                int y = std::min(int(entries[e].film.y), height - 1);
+                w *= mask->at(x, y, 0);
+            }
+            if (w > 0) footprint.emplace_back(e, w);
+        }
+        resolve_visibility();
+        for (const auto &f : footprint)
+            if (vis[f.first] == kVisible) add_selected(f.first, f.second);
+    }
+
+    // ---- lights --------------------------------------------------------------------
+
+    LightChoice choose_for_selection(LightScore mode) const {
+        std::vector<RegionVertex> region;
+        size_t cap = size_t(std::max(1, opts.max_score_vertices));
+        size_t stride = (selection.size() + cap - 1) / cap;
+        stride = std::max<size_t>(stride, 1);
+        for (size_t i = 0; i < selection.size(); i += stride) {
+            const GridEntry &e = entries[selection[i].entry];
+            const size_t mi = size_t(scene.instances[e.instance].mesh);
+            const Mesh &mesh = scene.meshes[mi];
+            RegionVertex rv;
+            rv.p = sample_p(e.instance, e.sample);
+            rv.n = sample_n(e.instance, e.sample);
+            rv.wo = glm::normalize(proj->eye_point(rv.p) - rv.p);
+            Vec3f u;
+            if (is_texel(e.instance)) {
+                const TexelSamples &ts = texels[mi];
+                const Vec3f &t = field_texel(mi, e.sample);
+                if (!khr_direction_to_groove(field_texel_direction(t), rotation[mi],
+                                             ts.frame[e.sample], &u))
+                    u = ts.frame[e.sample].t;
+                rv.uv0 = ts.uv0[e.sample];
+                rv.uv1 = ts.uv1[e.sample];
+                rv.strength = t.z;
+            } else {
+                u = mesh.direction[e.sample];
+                if (!mesh.uv0.empty()) rv.uv0 = mesh.uv0[e.sample];
+                if (!mesh.uv1.empty()) rv.uv1 = mesh.uv1[e.sample];
+                rv.strength = mesh.strength[e.sample];
+            }
+            if (!project_to_tangent_plane(lin[e.instance] * u, rv.n, &rv.u))
+                rv.u = Frame::from_z(rv.n).x;
+            rv.weight = selection[i].weight * Float(stride);
+            rv.mesh = int(mi);
+            rv.vertex = e.sample;
+            region.push_back(rv);
+        }
+        return choose_light(scene, candidates, region, queries, ray_eps, mode);
+    }
+
+    // ---- tools ---------------------------------------------------------------------
+
+    /// The surface tangent at p whose screen image runs along `dir` (pixels).
+    bool comb_target(const Vec3f &p, const Vec3f &n, Vec2f dir, Vec3f *out) const {
+        Vec2f f0;
+        Float depth;
+        if (!proj->project(p, &f0, &depth)) return false;
+        Vec3f a, b;
+        coordinate_system(n, &a, &b);
+        Float eps = 1e-3f * std::min(depth, scene_diag);
+        Vec2f fa, fb;
+        if (!proj->project(p + eps * a, &fa, nullptr) || !proj->project(p + eps * b, &fb, nullptr))
+            return false;
+        Vec2f ja = (fa - f0) / eps, jb = (fb - f0) / eps;  // columns of the Jacobian
+        Float det = ja.x * jb.y - jb.x * ja.y;
+        Float scale = glm::dot(ja, ja) + glm::dot(jb, jb);
+        if (!(std::abs(det) > 1e-6f * scale)) return false;
+        Float x = (dir.x * jb.y - jb.x * dir.y) / det;
+        Float y = (ja.x * dir.y - dir.x * ja.y) / det;
+        Vec3f t = x * a + y * b;
+        Float len = glm::length(t);
+        if (!(len > 0)) return false;
+        *out = t / len;
+        return true;
+    }
+
+    /// Gives every copy of representative r the direction u (projected onto the copy's
+    /// tangent plane when its normal differs), so an edit never opens a seam.
+    void write_group(Mesh &mesh, const MeshTopology &t, uint32_t r, const Vec3f &u) {
+        for (const uint32_t *c = t.copies_begin(r); c != t.copies_end(r); ++c)
+            mesh.direction[*c] = mesh.normals[*c] == mesh.normals[r]
+                                     ? u
+                                     : blend_direction(mesh.direction[*c], u, mesh.normals[*c],
+                                                       1.f);
+    }
+
+    /// Blends sample s of an instance toward the world-space target line by w: a vertex
+    /// group in local space (blend_direction), or a texel in texture space (the target
+    /// carried to local space, then to the texel's frame; blend on the doubled angle).
+    void blend_toward(size_t instance, uint32_t s, const Vec3f &target_world, Float w) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        Vec3f local = inv_lin[instance] * target_world;
+        if (!is_texel(instance)) {
+            Vec3f u = blend_direction(mesh.direction[s], local, mesh.normals[s], w);
+            write_group(mesh, topo[mi], s, u);
+            return;
+        }
+        const TexelSamples &ts = texels[mi];
+        const TangentFrame &f = ts.frame[s];
+        Vec3f groove;
+        if (!project_to_tangent_plane(local, f.n, &groove)) return;
+        Vec2f target = doubled_angle(groove_to_khr_direction(groove, rotation[mi], f));
+        Vec3f &t = field_texel(mi, s);
+        Vec2f c = blend_doubled(Vec2f(t.x, t.y), target, w);
+        t.x = c.x;
+        t.y = c.y;
+    }
+
+    void erase_sample(size_t instance, uint32_t s, Float w) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (is_texel(instance)) {
+            TextureField &tf = mesh.texture_field;
+            const int tile = texels[mi].tile[s];
+            const uint32_t i = texels[mi].texel[s];
+            Vec3f &t = tf.tile_texels(tile)[i];
+            const Vec3f &l = tf.tile_loaded(tile)[i];
+            if (w >= 1) {
+                t = l;
+                return;
+            }
+            Vec2f c = glm::dot(Vec2f(l.x, l.y), Vec2f(l.x, l.y)) > 0
+                          ? blend_doubled(Vec2f(t.x, t.y), Vec2f(l.x, l.y), w)
+                          : lerp(w, Vec2f(t.x, t.y), Vec2f(l.x, l.y));
+            t = Vec3f(c, lerp(w, t.z, l.z));
+            return;
+        }
+        const MeshTopology &t = topo[mi];
+        for (const uint32_t *c = t.copies_begin(s); c != t.copies_end(s); ++c) {
+            if (w >= 1) {
+                mesh.direction[*c] = mesh.loaded_direction[*c];
+                mesh.strength[*c] = mesh.loaded_strength[*c];
+            } else {
+                mesh.direction[*c] = blend_direction(mesh.direction[*c], mesh.loaded_direction[*c],
+                                                     mesh.normals[*c], w);
+                mesh.strength[*c] = lerp(w, mesh.strength[*c], mesh.loaded_strength[*c]);
+            }
+        }
+    }
+
+    void paint_strength(size_t instance, uint32_t s, Float w, Float value) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (is_texel(instance)) {
+            Float &z = field_texel(mi, s).z;
+            z = w >= 1 ? value : lerp(w, z, value);
+            return;
+        }
+        const MeshTopology &t = topo[mi];
+        for (const uint32_t *c = t.copies_begin(s); c != t.copies_end(s); ++c)
+            mesh.strength[*c] = w >= 1 ? value : lerp(w, mesh.strength[*c], value);
+    }
+
+    /// The line-field average around a sample: the welded 1-ring of a vertex, or the
+    /// texel's mapped 3×3 neighbours of its own chart (doubled-angle mean in texture space).
+    /// Returns false when undefined.
+    bool smooth_target(size_t instance, uint32_t s, Vec3f *vertex_avg, Vec2f *texel_avg) {
+        const size_t mi = size_t(scene.instances[instance].mesh);
+        Mesh &mesh = scene.meshes[mi];
+        if (!is_texel(instance)) {
+            MeshTopology &t = topo[mi];
+            t.build_rings(mesh);
+            return ring_average(mesh, t, s, vertex_avg);
+        }
+        const TexelSamples &ts = texels[mi];
+        const TextureField &tf = mesh.texture_field;
+        const int x = int(ts.texel[s] % uint32_t(tf.width)), y = int(ts.texel[s] / uint32_t(tf.width));
+        // Neighbours within the sample's own UDIM tile (and chart).
+        const std::vector<Vec3f> &tile = tf.tile_texels(ts.tile[s]);
+        const size_t tile_base = size_t(ts.tile[s]) * tf.texel_count();
+        Vec2f sum(0.f);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (!dx && !dy) continue;
+                int nx = x + dx, ny = y + dy;
+                if (nx < 0 || ny < 0 || nx >= tf.width || ny >= tf.height) continue;
+                int32_t j = ts.of_texel[tile_base + tf.index(nx, ny)];
+                if (j < 0 || ts.chart[size_t(j)] != ts.chart[s]) continue;
+                const Vec3f &t = tile[tf.index(nx, ny)];
+                sum += Vec2f(t.x, t.y);
+            }
+        Float len = glm::length(sum);
+        if (!(len > 1e-6f)) return false;
+        *texel_avg = sum / len;
+        return true;
+    }
+
+    void apply_sample(const Stroke &s, const Stamp *stamp, const LightCandidate *light,
+                      const Selected &sel) {
+        const GridEntry &e = entries[sel.entry];
+        const uint32_t r = e.sample;
+        const Float w = sel.weight;
+        const Vec3f &p = sample_p(e.instance, r);
+        const Vec3f &n = sample_n(e.instance, r);
+        switch (s.tool) {
+        case Tool::Highlight:
+        case Tool::AlignAll:
+        case Tool::Suppress: {
+            Vec3f wi;
+            if (!light || !candidate_direction(scene, *light, p, &wi)) return;
+            Vec3f h = wi + glm::normalize(proj->eye_point(p) - p);
+            if (!(glm::dot(h, h) > 1e-12f)) return;
+            Vec3f target;
+            if (!ideal_direction(n, glm::normalize(h), &target)) return;
+            if (s.tool == Tool::Suppress) target = rotate_90(target, n);
+            blend_toward(e.instance, r, target, w);
+            return;
+        }
+        case Tool::Comb: {
+            Vec3f target;
+            if (!stamp || !comb_target(p, n, stamp->direction, &target)) return;
+            blend_toward(e.instance, r, target, w);
+            return;
+        }
+        case Tool::Erase: erase_sample(e.instance, r, w); return;
+        case Tool::Strength: paint_strength(e.instance, r, w, s.value); return;
+        case Tool::Smooth: return;  // serial, see smooth_selection()
+        }
+    }
+
+    /// Gauss–Seidel sweep toward the neighbourhood average, in selection order.
+    void smooth_selection() {
+        for (const Selected &sel : selection) {
+            const GridEntry &e = entries[sel.entry];
+            const size_t mi = size_t(scene.instances[e.instance].mesh);
+            Mesh &mesh = scene.meshes[mi];
+            const uint32_t r = e.sample;
+            Vec3f avg;
+            Vec2f tavg;
+            if (!smooth_target(e.instance, r, &avg, &tavg)) continue;
+            if (is_texel(e.instance)) {
+                Vec3f &t = field_texel(mi, r);
+                Vec2f c = blend_doubled(Vec2f(t.x, t.y), tavg, sel.weight);
+                t.x = c.x;
+                t.y = c.y;
+            } else {
+                write_group(mesh, topo[mi], r,
+                            blend_direction(mesh.direction[r], avg, mesh.normals[r], sel.weight));
+            }
+        }
+    }
+
+    /// Applies the current selection with one stamp's data; adds the samples newly
+    /// touched in this stroke to *vertices / *texels.
+    void apply_selection(const Stroke &s, const Stamp *stamp, const LightCandidate *light,
+                         size_t *vertices, size_t *texels_touched) {
+        if (selection.empty()) return;
+        if (s.tool == Tool::Smooth) {
+            smooth_selection();
+        } else {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, selection.size(), 64),
+                              [&](const tbb::blocked_range<size_t> &range) {
+                for (size_t i = range.begin(); i != range.end(); ++i)
+                    apply_sample(s, stamp, light, selection[i]);
+            });
+        }
+        for (const Selected &sel : selection) {
+            const GridEntry &e = entries[sel.entry];
+            const size_t mi = size_t(scene.instances[e.instance].mesh);
+            scene.meshes[mi].field_edited = true;
+            if (is_texel(e.instance)) {
+                if (stroke_mark[mi][e.sample] != stroke_serial) {
+                    stroke_mark[mi][e.sample] = stroke_serial;
+                    ++*texels_touched;
+                }
+                continue;
+            }
+            const MeshTopology &t = topo[mi];
+            for (const uint32_t *c = t.copies_begin(e.sample); c != t.copies_end(e.sample); ++c)
+                if (stroke_mark[mi][*c] != stroke_serial) {
+                    stroke_mark[mi][*c] = stroke_serial;
+                    ++*vertices;
+                }
+        }
+    }
+
+    StrokeReport run_stroke(const Stroke &s, const StrokeView &view, int view_index,
+                            int stroke_index) {
+        auto t0 = std::chrono::steady_clock::now();
+        ++stroke_serial;
+        StrokeReport rep;
+        rep.view = view_index;
+        rep.stroke = stroke_index;
+        rep.view_name = view.name;
+        rep.tool = s.tool;
+        rep.uses_light = tool_uses_light(s.tool);
+        rep.light_kind = s.light.kind;
+
+        LightCandidate fixed;
+        const LightCandidate *light = nullptr;
+        const bool is_auto = rep.uses_light && is_chosen(s.light.kind);
+        const LightScore mode = s.light.kind == StrokeLight::Kind::Brightest
+                                    ? LightScore::Aligned
+                                    : LightScore::Current;
+        const bool each = rep.uses_light && s.light.kind == StrokeLight::Kind::AutoEach;
+        if (rep.uses_light && s.light.kind == StrokeLight::Kind::Index) {
+            fixed = candidates[size_t(s.light.index)];
+            light = &fixed;
+            rep.light = s.light.index;
+            rep.light_used = fixed;
+        } else if (rep.uses_light && s.light.kind == StrokeLight::Kind::Direction) {
+            fixed = direction_candidate(s.light.direction);
+            light = &fixed;
+            rep.light_used = fixed;
+        }
+        // "auto", "brightest": chosen at the first stamp with a region; "auto_each": at
+        // every stamp.
+        auto pick = [&]() {
+            if (!is_auto || selection.empty()) return;
+            if (light && !each) return;
+            LightChoice c = choose_for_selection(mode);
+            if (c.best < 0) return;
+            if (rep.light < 0) {
+                rep.choice = c;
+                rep.light = c.best;
+                rep.light_used = candidates[size_t(c.best)];
+            } else if (c.best != rep.light) {
+                ++rep.light_switches;
+            }
+            fixed = candidates[size_t(c.best)];
+            light = &fixed;
+        };
+
+        if (s.tool == Tool::AlignAll || !s.mask.empty()) {
+            select_all(s.strength, s.mask.empty() ? nullptr : &s.mask);
+            rep.footprint_vertices += selection.size();
+            pick();
+            apply_selection(s, nullptr, light, &rep.vertices_touched, &rep.texels_touched);
+            rep.stamps = 1;
+        } else {
+            std::vector<Stamp> stamps = lay_stamps(s);
+            for (const Stamp &st : stamps) {
+                select_disc(st.center, s.radius, s.hardness, s.strength * st.pressure);
+                rep.footprint_vertices += selection.size();
+                pick();
+                apply_selection(s, &st, light, &rep.vertices_touched, &rep.texels_touched);
+            }
+            rep.stamps = stamps.size();
+        }
+        rep.seconds = seconds_since(t0);
+        return rep;
+    }
+
+    std::vector<StrokeReport> run_view(const StrokeView &view, const ViewProjection &projection,
+                                       int view_index) {
+        check_view_lights(view, scene);
+        if (projection.width() != view.width || projection.height() != view.height)
+            throw Error(view.where + ": the projection is " + std::to_string(projection.width()) +
+                        "x" + std::to_string(projection.height()) + " but the view is " +
+                        std::to_string(view.width) + "x" + std::to_string(view.height));
+        std::vector<StrokeReport> reports;
+        auto body = [&] {
+            begin_view(projection);
+            for (size_t i = 0; i < view.strokes.size(); ++i)
+                reports.push_back(run_stroke(view.strokes[i], view, view_index, int(i)));
+        };
+        if (opts.threads > 0) {
+            tbb::task_arena arena(opts.threads);
+            arena.execute(body);
+        } else {
+            body();
+        }
+        proj = nullptr;
+        return reports;
+    }
+};
+
+BrushEngine::BrushEngine(Scene &scene, const SceneQueries &queries, const BrushOptions &opts)
+    : m_impl(std::make_unique<Impl>(scene, queries, opts)) {}
+
+BrushEngine::~BrushEngine() = default;
+
+std::vector<StrokeReport> BrushEngine::apply(const StrokeFile &file) {
+    // A file resolve_strokes() has seen is used as it is (the CLI and Python resolve once,
+    // before anything is edited); an unresolved one is resolved here, on a copy.
+    StrokeFile copy;
+    if (!file.resolved) {
+        copy = file;
+        resolve_strokes(&copy, m_impl->scene);
+    }
+    const StrokeFile &resolved = file.resolved ? file : copy;
+    std::vector<StrokeReport> all;
+    for (size_t v = 0; v < resolved.views.size(); ++v) {
+        const StrokeView &view = resolved.views[v];
+        CameraProjection projection(view.camera, view.width, view.height);
+        std::vector<StrokeReport> r = m_impl->run_view(view, projection, int(v));
+        all.insert(all.end(), r.begin(), r.end());
+    }
+    return all;
+}
+
+std::vector<StrokeReport> BrushEngine::apply_view(const StrokeView &view,
+                                                  const ViewProjection &projection,
+                                                  int view_index) {
+    return m_impl->run_view(view, projection, view_index);
+}
+
+const std::vector<LightCandidate> &BrushEngine::candidates() const {
+    return m_impl->candidates;
+}
+
+const std::vector<InstanceGeometry> &BrushEngine::world() const { return m_impl->world; }
+
+std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
+                                        const SceneQueries &queries, const BrushOptions &opts) {
+    BrushEngine engine(scene, queries, opts);
+    return engine.apply(file);
+}
+
+std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
+                          const StrokeReport &r, bool verbose) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s", r.view,
+                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
+                  r.stamps == 1 ? "" : "s");
+    std::string out = buf;
+    // The samples it edited: vertices, texels (texture fields), or both.
+    if (r.vertices_touched > 0 || r.texels_touched == 0)
+        out += ", " + std::to_string(r.vertices_touched) + " vertices touched";
+    if (r.texels_touched > 0) out += ", " + std::to_string(r.texels_touched) + " texels touched";
+    if (r.uses_light) {
+        const bool is_auto = is_chosen(r.light_kind);
+        const char *mode = to_string(r.light_kind);
+        if (!is_auto) {
+            out += ", " + describe_candidate(scene, r.light_used);
+        } else if (r.light < 0) {
+            out += std::string(", light ") + mode + ": nothing chosen (no vertex touched)";
+        } else {
+            std::snprintf(buf, sizeof buf, ", light %s -> %s score %.4g", mode,
+                          describe_candidate(scene, r.light_used).c_str(), r.choice.score);
+            out += buf;
+            if (r.choice.runner_up >= 0) {
+                std::snprintf(
+                    buf, sizeof buf, ", runner-up %s score %.4g",
+                    describe_candidate(scene, candidates[size_t(r.choice.runner_up)]).c_str(),
+                    r.choice.runner_up_score);
+                out += buf;
+            } else {
+                out += ", no runner-up";
+            }
+            if (r.light_kind == StrokeLight::Kind::AutoEach) {
+                std::snprintf(buf, sizeof buf, ", another light at %zu stamp%s",
+                              r.light_switches, r.light_switches == 1 ? "" : "s");
+                out += buf;
+            }
+        }
+    }
+    std::snprintf(buf, sizeof buf, " (%.3f s)", r.seconds);
+    out += buf;
+    if (verbose && r.uses_light && !r.choice.scores.empty()) {
+        out += r.light_kind == StrokeLight::Kind::Brightest
+                   ? "\n    scores: the highlight of each candidate with the region aligned "
+                     "to it"
+                   : "\n    scores: what each candidate contributes to the region with the "
+                     "field as it is now";
+        for (size_t k = 0; k < r.choice.scores.size() && k < candidates.size(); ++k) {
+            std::snprintf(buf, sizeof buf, "\n    candidate %zu: %s score %.6g", k,
+                          describe_candidate(scene, candidates[k]).c_str(), r.choice.scores[k]);
+            out += buf;
+        }
+    }
+    return out;
+}
+
+}  // namespace microsculpt

@@ -1,0 +1,207 @@
+// core/field/src/texture_field.cpp — texture-space direction fields (texture_field.h): doubled-angle
+// lookups with glTF sampler semantics, the conversion from and to KHR anisotropy texels.
+#include "field/texture_field.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "util/error.h"
+#include "field/tangent_frame.h"
+
+namespace microsculpt {
+
+const char *to_string(FieldKind k) {
+    return k == FieldKind::Texture ? "texture" : "vertex";
+}
+
+int udim_of_uv(const Vec2f &uv) {
+    double u = std::floor(double(uv.x)), v = std::floor(1.0 - double(uv.y));
+    if (!(u >= 0 && u <= 9 && v >= 0 && v <= 99)) return 0;
+    return kUdimFirst + int(u) + 10 * int(v);
+}
+
+Vec2f udim_origin(int udim) {
+    int k = udim - kUdimFirst;
+    return Vec2f(Float(k % 10), -Float(k / 10));
+}
+
+size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices) {
+    size_t n = 0;
+    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const Vec2f *p[3] = {&uv[indices[t]], &uv[indices[t + 1]], &uv[indices[t + 2]]};
+        const int udim = udim_of_uv((*p[0] + *p[1] + *p[2]) / 3.f);
+        if (udim == 0) continue;
+        // The tile's square in tile-local uv: [0, 1]², borders included.
+        const Vec2f origin = udim_origin(udim);
+        for (const Vec2f *q : p) {
+            const double u = double(q->x) - double(origin.x);
+            const double v = double(q->y) - double(origin.y);
+            if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) {
+                ++n;
+                break;
+            }
+        }
+    }
+    return n;
+}
+
+int TextureField::find_tile(int udim_number) const {
+    if (empty()) return -1;
+    if (!udim) return udim_number == kUdimFirst ? 0 : -1;
+    if (udim_number == first_udim) return 0;
+    for (size_t k = 0; k < more_tiles.size(); ++k)
+        if (more_tiles[k].udim == udim_number) return int(k + 1);
+    return -1;
+}
+
+void TextureField::add_tile(int udim_number, std::vector<Vec3f> tile_texels_,
+                            std::shared_ptr<const Image> tile_source_) {
+    MICROSCULPT_CHECK(udim && tile_texels_.size() == size_t(width) * size_t(height));
+    MICROSCULPT_CHECK(udim_number > tile_udim(tile_count() - 1));
+    TextureFieldTile t;
+    t.udim = udim_number;
+    t.loaded = tile_texels_;
+    t.texels = std::move(tile_texels_);
+    t.source = std::move(tile_source_);
+    more_tiles.push_back(std::move(t));
+}
+
+std::string TextureField::tile_list() const {
+    std::string s;
+    for (int k = 0; k < tile_count(); ++k)
+        s += (k ? "," : "") + std::to_string(tile_udim(k));
+    return s;
+}
+
+namespace {
+
+Vec3f bilinear(const TextureField &f, const std::vector<Vec3f> &t, const TexelLookup &l) {
+    const Vec3f &a = t[f.index(l.x0, l.y0)], &b = t[f.index(l.x1, l.y0)];
+    const Vec3f &c = t[f.index(l.x0, l.y1)], &d = t[f.index(l.x1, l.y1)];
+    Vec3f top = (1.f - l.fx) * a + l.fx * b;
+    Vec3f bottom = (1.f - l.fx) * c + l.fx * d;
+    return (1.f - l.fy) * top + l.fy * bottom;
+}
+
+void texel_to_sample(const Vec3f &v, Vec2f *direction, Float *strength) {
+    if (!half_angle(Vec2f(v.x, v.y), direction)) *direction = Vec2f(1.f, 0.f);
+    *strength = v.z;
+}
+
+}  // namespace
+
+void TextureField::sample(const Vec2f &uv0, const Vec2f &uv1, Vec2f *direction,
+                          Float *strength) const {
+    MICROSCULPT_CHECK(!texels.empty());
+    const Vec2f uv = field_uv(uv0, uv1);
+    if (!udim) {
+        TexelLookup l = texel_lookup(uv, width, height, wrap_s, wrap_t, nearest);
+        texel_to_sample(bilinear(*this, texels, l), direction, strength);
+        return;
+    }
+    // The tile of the uv; a uv exactly on a tile's right or top edge (u or 1 − v an
+    // integer: vertices of charts that touch the tile border) reads the tile it borders
+    // when its own tile has no image.
+    const double fu = std::floor(double(uv.x)), fv = std::floor(1.0 - double(uv.y));
+    const bool on_u = fu == double(uv.x), on_v = fv == 1.0 - double(uv.y);
+    for (int c = 0; c < 4; ++c) {
+        if (((c & 1) && !on_u) || ((c & 2) && !on_v)) continue;
+        const double tu = fu - (c & 1), tv = fv - ((c >> 1) & 1);
+        if (!(tu >= 0 && tu <= 9 && tv >= 0 && tv <= 99)) continue;
+        const int udim_number = kUdimFirst + int(tu) + 10 * int(tv);
+        const int k = find_tile(udim_number);
+        if (k < 0) continue;
+        sample_tile(k, uv - udim_origin(udim_number), direction, strength);
+        return;
+    }
+    texel_to_sample(Vec3f(0.f), direction, strength);
+}
+
+void TextureField::sample_tile(int k, const Vec2f &local_uv, Vec2f *direction,
+                               Float *strength) const {
+    MICROSCULPT_CHECK(k >= 0 && k < tile_count());
+    TexelLookup l = udim ? texel_lookup(local_uv, width, height, WrapMode::ClampToEdge,
+                                        WrapMode::ClampToEdge, nearest)
+                         : texel_lookup(local_uv, width, height, wrap_s, wrap_t, nearest);
+    texel_to_sample(bilinear(*this, tile_texels(k), l), direction, strength);
+}
+
+Vec3f khr_texel_to_field(const Vec3f &rgb) {
+    Vec2f v(2.f * rgb.x - 1.f, 2.f * rgb.y - 1.f);
+    if (!(glm::dot(v, v) > 1e-12f)) return Vec3f(0.f, 0.f, rgb.z);
+    return Vec3f(doubled_angle(decode_khr_direction(Vec2f(rgb.x, rgb.y))), rgb.z);
+}
+
+Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref) {
+    Vec2f d;
+    if (!half_angle(Vec2f(texel.x, texel.y), &d)) d = Vec2f(1.f, 0.f);
+    return glm::dot(d, sign_ref) < 0 ? -d : d;
+}
+
+TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
+    MICROSCULPT_CHECK(tex.image && !tex.image->empty());
+    const Image &img = *tex.image;
+    TextureField f;
+    f.width = img.width();
+    f.height = img.height();
+    f.mapping = ref;
+    f.wrap_s = tex.wrap_s;
+    f.wrap_t = tex.wrap_t;
+    f.nearest = tex.nearest;
+    auto rgb = std::make_shared<Image>(f.width, f.height, 3);
+    f.texels.resize(size_t(f.width) * size_t(f.height));
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            // Texture::sample's channel rules at the texel centre, without filtering.
+            Vec4f t;
+            int c = img.channels();
+            if (c >= 3)
+                t = Vec4f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2), 1.f);
+            else
+                t = Vec4f(img.at(x, y, 0), img.at(x, y, 0), img.at(x, y, 0), 1.f);
+            rgb->set_rgb(x, y, Vec3f(t));
+            f.texels[f.index(x, y)] = khr_texel_to_field(Vec3f(t));
+        }
+    f.loaded = f.texels;
+    f.source = std::move(rgb);
+    return f;
+}
+
+Image texture_field_to_khr_image(const TextureField &field, int tile) {
+    MICROSCULPT_CHECK(tile >= 0 && tile < field.tile_count());
+    Image img(field.width, field.height, 3);
+    const std::vector<Vec3f> &texels = field.tile_texels(tile), &loaded = field.tile_loaded(tile);
+    const std::shared_ptr<const Image> &source = field.tile_source(tile);
+    const bool have_source = source && source->width() == field.width &&
+                             source->height() == field.height &&
+                             loaded.size() == texels.size();
+    for (int y = 0; y < field.height; ++y)
+        for (int x = 0; x < field.width; ++x) {
+            size_t i = field.index(x, y);
+            const Vec3f &t = texels[i];
+            if (have_source && std::memcmp(&t, &loaded[i], sizeof(Vec3f)) == 0) {
+                img.set_rgb(x, y, source->rgb(x, y));
+                continue;
+            }
+            // Sign: the source texel's direction, else the left, else the upper neighbour.
+            Vec2f ref(0.f);
+            if (have_source) {
+                Vec3f s = source->rgb(x, y);
+                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
+            }
+            if (!(glm::dot(ref, ref) > 1e-12f) && x > 0) {
+                Vec3f s = img.rgb(x - 1, y);
+                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
+            }
+            if (!(glm::dot(ref, ref) > 1e-12f) && y > 0) {
+                Vec3f s = img.rgb(x, y - 1);
+                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
+            }
+            Vec2f d = field_texel_direction(t, ref);
+            img.set_rgb(x, y, Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f,
+                                    std::clamp(t.z, 0.f, 1.f)));
+        }
+    return img;
+}
+
+}  // namespace microsculpt

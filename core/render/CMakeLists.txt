@@ -1,0 +1,16 @@
+# microsculpt_render: the GGX microfacet distribution, the BSDF (scalar and batch), surface
+# interactions, light sampling.
+microsculpt_add_family(render
+  PUBLIC_HEADERS
+  include/render/bsdf.h
+  include/render/interaction.h
+  include/render/light_sampler.h
+  include/render/microfacet.h
+  SOURCES
+  src/bsdf.cpp
+  src/bsdf_batch.cpp
+  src/interaction.cpp
+  src/light_sampler.cpp
+  src/microfacet.cpp
+  DEPENDS microsculpt_scene
+)

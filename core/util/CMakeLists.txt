@@ -1,0 +1,28 @@
+# microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
+# samplers, images and image I/O, textures.
+microsculpt_add_family(util
+  PUBLIC_HEADERS
+  include/util/budget.h
+  include/util/error.h
+  include/util/frame.h
+  include/util/image.h
+  include/util/image_io.h
+  include/util/math.h
+  include/util/poly_fit.h
+  include/util/ray.h
+  include/util/rng.h
+  include/util/sampler.h
+  include/util/sampling.h
+  include/util/sampling_spherical.h
+  include/util/texture.h
+  SOURCES
+  src/error.cpp
+  src/image.cpp
+  src/image_io.cpp
+  src/sampler.cpp
+  src/sampling.cpp
+  src/sampling_spherical.cpp
+  src/texture.cpp
+  DEPENDS glm::glm TBB::tbb
+  PRIVATE_DEPENDS PkgConfig::OIIO OpenEXR::OpenEXR
+)

@@ -1,0 +1,123 @@
+// util/sampling.h — warps from [0,1)² to other domains and tabulated distributions.
+//
+// Warps come in threes (pbrt-v4 / Mitsuba 3): sample_x(u) maps uniform numbers to the
+// domain, x_pdf(v) is the density of that map *with respect to the domain's own measure*
+// (area for disks, solid angle for directions), and invert_x(v) maps back to [0,1)².
+// Directions use the shading-frame convention: +z is the pole / normal.
+//
+// Distribution1D is piecewise constant over [0,1) with n cells; Distribution2D is a
+// marginal over rows (v) times one conditional per row (u), both piecewise constant over
+// [0,1)². Both accept non-negative finite weights; an all-zero table becomes uniform (so
+// sampling never fails) and integral() reports 0.
+#pragma once
+
+#include <vector>
+
+#include "util/math.h"
+
+namespace microsculpt {
+
+// ---- warps ----------------------------------------------------------------------------
+/// Concentric map of the square onto the unit disk (Shirley–Chiu). Density 1/π on area.
+Vec2f sample_uniform_disk_concentric(Vec2f u);
+Vec2f invert_uniform_disk_concentric(Vec2f p);
+
+/// Uniform direction on the unit sphere; pdf 1/(4π) per steradian.
+Vec3f sample_uniform_sphere(Vec2f u);
+inline Float uniform_sphere_pdf() { return kInv4Pi; }
+Vec2f invert_uniform_sphere(const Vec3f &w);
+
+/// Uniform direction on the +z hemisphere; pdf 1/(2π).
+Vec3f sample_uniform_hemisphere(Vec2f u);
+inline Float uniform_hemisphere_pdf() { return kInv2Pi; }
+Vec2f invert_uniform_hemisphere(const Vec3f &w);
+
+/// Cosine-weighted direction on the +z hemisphere (Malley); pdf cosθ/π (0 below).
+Vec3f sample_cosine_hemisphere(Vec2f u);
+inline Float cosine_hemisphere_pdf(Float cos_theta) {
+    return cos_theta > 0 ? cos_theta * kInvPi : 0.f;
+}
+Vec2f invert_cosine_hemisphere(const Vec3f &w);
+
+/// Uniform direction in the cone of half-angle acos(cos_max) around +z;
+/// pdf 1/(2π(1 − cos_max)).
+Vec3f sample_uniform_cone(Vec2f u, Float cos_max);
+Float uniform_cone_pdf(Float cos_max);
+
+/// Uniform barycentrics (b0, b1) on a triangle (b2 = 1 − b0 − b1); pdf 1/area.
+Vec2f sample_uniform_triangle(Vec2f u);
+
+/// Power heuristic with β = 2 for nf samples of pdf f against ng samples of pdf g.
+inline Float power_heuristic(int nf, Float f_pdf, int ng, Float g_pdf) {
+    Float f = nf * f_pdf, g = ng * g_pdf;
+    if (std::isinf(f * f)) return 1.f;
+    if (f == 0 && g == 0) return 0.f;
+    return (f * f) / (f * f + g * g);
+}
+
+// ---- tabulated distributions ----------------------------------------------------------
+class Distribution1D {
+  public:
+    Distribution1D() = default;
+    /// Weights per cell (>= 0, finite). Cell i covers [i/n, (i+1)/n).
+    explicit Distribution1D(std::vector<Float> weights);
+
+    size_t size() const { return m_func.size(); }
+    /// ∫ f over [0,1) = mean of the weights.
+    Float integral() const { return m_integral; }
+    /// Cell weights as given.
+    const std::vector<Float> &weights() const { return m_func; }
+
+    /// Continuous sample in [0,1). Returns x; sets *pdf (density on [0,1)) and *offset
+    /// (cell index) when non-null.
+    Float sample(Float u, Float *pdf = nullptr, int *offset = nullptr) const;
+    /// Discrete sample: a cell index with probability weight_i / Σ weights.
+    int sample_discrete(Float u, Float *pmf = nullptr, Float *u_remapped = nullptr) const;
+    /// Density at x in [0,1) (0 outside).
+    Float pdf(Float x) const;
+    Float pmf(int i) const;
+    /// Inverse of sample(): the u that maps to x.
+    Float invert(Float x) const;
+
+    /// Cache hints for a later sample(u) (no effect on any value): the guide-table entry
+    /// it reads first, then, once that has arrived, the CDF and weight entries where its
+    /// search starts. Batches issue the first for all samples, then the second, then
+    /// sample, so that the misses of many samples overlap (Distribution2D's batch sample).
+    void prefetch_guide(Float u) const;
+    void prefetch_cells(Float u) const;
+
+  private:
+    int find_cell(double u) const;
+    size_t guide_slot(double u) const;
+
+    std::vector<Float> m_func;
+    std::vector<double> m_cdf;  // n + 1 entries, m_cdf[0] = 0, m_cdf[n] = 1
+    std::vector<int> m_guide;   // n + 1 entries: the cell of u = j / n
+    Float m_integral = 0;
+};
+
+class Distribution2D {
+  public:
+    Distribution2D() = default;
+    /// Row-major weights: w[v * nu + u], nu columns (u), nv rows (v).
+    Distribution2D(const std::vector<Float> &weights, int nu, int nv);
+
+    int width() const { return m_nu; }
+    int height() const { return m_nv; }
+    Float integral() const { return m_marginal.integral(); }
+
+    /// Sample p in [0,1)² with density *pdf on [0,1)² (when non-null).
+    Vec2f sample(Vec2f u, Float *pdf = nullptr) const;
+    /// out[k] = sample(u[k], &pdf[k]) for k < n, the same bits; the row searches of all
+    /// samples are staged with prefetches (rows: n entries of working space).
+    void sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf, int *rows) const;
+    Float pdf(Vec2f p) const;
+    Vec2f invert(Vec2f p) const;
+
+  private:
+    int m_nu = 0, m_nv = 0;
+    std::vector<Distribution1D> m_conditional;  // one per row
+    Distribution1D m_marginal;                  // over rows
+};
+
+}  // namespace microsculpt

@@ -1,0 +1,525 @@
+// core/util/src/image_io.cpp — image files in and out, and the atomic-write helpers. Reading goes
+// through OpenImageIO (any format it knows), always as float, with size and finiteness
+// checks so that a bad file becomes one clear Error instead of a crash or a NaN render.
+// Multi-layer EXR output uses OpenEXR directly (ZIP compression, channel names below);
+// PNG and JPEG output goes through OpenImageIO with exposure, sRGB encoding, clamping and
+// round-to-nearest quantisation done here, so OIIO only ever sees integer pixels. Every
+// write goes to a hidden temporary file beside the target and is renamed over it at the
+// end. OpenImageIO and OpenEXR stay private to this file.
+#include "util/image_io.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenImageIO/imageio.h>
+
+#include "util/budget.h"
+#include "util/error.h"
+
+namespace microsculpt {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxImageSide = 65536;
+constexpr int64_t kMaxImagePixels = int64_t(1) << 31;
+
+/// Library messages can span several lines and name our temporary file: make them one
+/// line (lines joined by "; ") that names the target instead.
+std::string one_line(std::string msg, const std::string &tmp = {},
+                     const std::string &path = {}) {
+    if (!tmp.empty()) {
+        for (size_t pos = msg.find(tmp); pos != std::string::npos;
+             pos = msg.find(tmp, pos + path.size()))
+            msg.replace(pos, tmp.size(), path);
+    }
+    std::string out;
+    bool pending_break = false;
+    for (char c : msg) {
+        if (c == '\n' || c == '\r') {
+            pending_break = !out.empty();
+            continue;
+        }
+        if (pending_break) {
+            out += "; ";
+            pending_break = false;
+        }
+        out += c;
+    }
+    while (!out.empty() && (out.back() == ' ' || out.back() == '\t' || out.back() == ';'))
+        out.pop_back();
+    return out.empty() ? std::string("unknown error") : out;
+}
+
+[[noreturn]] void throw_unsupported_format(const std::string &path,
+                                           const std::string &ext) {
+    if (ext.empty())
+        throw Error(path + ": no image file extension (use .exr, .png, .jpg)");
+    throw Error(path + ": unsupported image format '" + ext + "' (use .exr, .png, .jpg)");
+}
+
+std::string size_string(int w, int h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+}
+
+/// EXR channel suffixes for a layer of n channels (see image_io.h).
+std::vector<std::string> exr_channel_suffixes(int n) {
+    switch (n) {
+        case 1: return {"Y"};
+        case 2: return {"U", "V"};
+        case 3: return {"R", "G", "B"};
+        default: return {"R", "G", "B", "A"};
+    }
+}
+
+void check_writable_image(const std::string &path, const Image &img,
+                          const std::string &what) {
+    if (img.empty() || img.width() <= 0 || img.height() <= 0)
+        throw Error(path + ": " + what + " has no pixels");
+    if (img.channels() < 1 || img.channels() > 4)
+        throw Error(path + ": " + what + " has " + std::to_string(img.channels()) +
+                    " channels (1 to 4 can be written)");
+}
+
+}  // namespace
+
+std::string file_extension(const std::string &path) {
+    std::string ext = fs::path(path).extension().string();
+    if (ext == ".") return "";
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading
+
+namespace {
+
+uint32_t png_crc(const unsigned char *p, size_t n) {
+    static const std::array<uint32_t, 256> table = [] {
+        std::array<uint32_t, 256> t{};
+        for (uint32_t i = 0; i < 256; ++i) {
+            uint32_t c = i;
+            for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+            t[i] = c;
+        }
+        return t;
+    }();
+    uint32_t c = ~0u;
+    for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
+    return ~c;
+}
+
+void check_png_bytes(const unsigned char *p, size_t n, const std::string &path) {
+    auto be32 = [&](size_t at) {
+        return uint32_t(p[at]) << 24 | uint32_t(p[at + 1]) << 16 | uint32_t(p[at + 2]) << 8 |
+               p[at + 3];
+    };
+    size_t at = 8;
+    bool first = true;
+    while (true) {
+        if (at + 12 > n) throw Error(path + ": truncated PNG (it ends before its IEND chunk)");
+        uint64_t length = be32(at);
+        if (at + 12 + length > n)
+            throw Error(path + ": truncated PNG (a chunk of " + std::to_string(length) +
+                        " bytes runs past the end of the file)");
+        std::string type(reinterpret_cast<const char *>(p + at + 4), 4);
+        if (first && type != "IHDR") throw Error(path + ": corrupt PNG (no IHDR chunk first)");
+        if (png_crc(p + at + 4, size_t(length) + 4) != be32(at + 8 + size_t(length)))
+            throw Error(path + ": corrupt PNG (CRC mismatch in chunk '" + type + "')");
+        at += 12 + size_t(length);
+        first = false;
+        if (type == "IEND") return;
+    }
+}
+
+/// JPEG markers from SOI to EOI: every segment's length inside the data; after a
+/// start-of-scan the entropy-coded data runs to the next marker (0xFF followed by
+/// anything but a stuffed 0x00 or a restart marker RST0..7), so progressive files with
+/// several scans are walked too. Bytes after EOI are allowed (cameras append them).
+void check_jpeg_bytes(const unsigned char *p, size_t n, const std::string &path) {
+    size_t i = 2;
+    bool scanned = false;
+    while (true) {
+        if (i >= n)
+            throw Error(path + (scanned ? ": truncated JPEG (it ends inside its image data, "
+                                          "before the end-of-image marker)"
+                                        : ": truncated JPEG (it ends before its image data)"));
+        if (p[i] != 0xFF)
+            throw Error(path + ": corrupt JPEG (no marker at byte " + std::to_string(i) + ")");
+        while (i < n && p[i] == 0xFF) ++i;  // fill bytes before a marker
+        if (i >= n) continue;
+        const unsigned char m = p[i++];
+        if (m == 0xD9) {
+            if (!scanned) throw Error(path + ": corrupt JPEG (it ends before its image data)");
+            return;
+        }
+        if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // markers without a length
+        if (i + 2 > n) continue;  // reported as truncated above
+        const size_t len = size_t(p[i]) << 8 | p[i + 1];
+        if (len < 2) throw Error(path + ": corrupt JPEG (a segment of length " +
+                                 std::to_string(len) + ")");
+        if (i + len > n)
+            throw Error(path + ": truncated JPEG (a segment of " + std::to_string(len) +
+                        " bytes runs past the end of the file)");
+        i += len;
+        if (m != 0xDA) continue;
+        scanned = true;
+        while (i + 1 < n && !(p[i] == 0xFF && p[i + 1] != 0x00 &&
+                              !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7)))
+            ++i;
+        if (i + 1 >= n) i = n;
+    }
+}
+
+/// Reads a file whose first bytes say PNG or JPEG and checks its structure (before libpng
+/// or libjpeg sees it: a damaged file then fails with one message instead of the library's
+/// own stderr line, OIIO's leaking error path, or a silently grey image).
+void check_file_structure(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[4] = {};
+    in.read(reinterpret_cast<char *>(head), 4);
+    const bool png = in.gcount() == 4 && std::memcmp(head, "\x89PNG", 4) == 0;
+    const bool jpeg = in.gcount() >= 2 && head[0] == 0xFF && head[1] == 0xD8;
+    if (!png && !jpeg) return;  // OIIO decides what it is
+    in.seekg(0);
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    check_image_bytes(bytes.data(), bytes.size(), path);
+}
+
+}  // namespace
+
+void check_image_bytes(const unsigned char *p, size_t n, const std::string &name) {
+    static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (n >= 4 && std::memcmp(p, sig, 4) == 0) {
+        // (libpng prints its own line for a damaged signature: found by fuzz_image.)
+        if (n < 8 || std::memcmp(p, sig, 8) != 0)
+            throw Error(name + ": corrupt PNG signature (a text-mode transfer?)");
+        check_png_bytes(p, n, name);
+    } else if (n >= 2 && p[0] == 0xFF && p[1] == 0xD8) {
+        check_jpeg_bytes(p, n, name);
+    }
+}
+
+Image read_image(const std::string &path, bool srgb_to_linear, const std::string &layer) {
+    std::error_code ec;
+    fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) throw Error(path + ": no such file");
+    if (fs::is_directory(st)) throw Error(path + ": is a directory, not an image");
+    if (!fs::is_regular_file(st)) throw Error(path + ": is not a regular file");
+    check_file_structure(path);
+
+    // Keep straight (unassociated) alpha as stored: glTF textures and PNGs use it, and
+    // OIIO would otherwise premultiply on read.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) throw Error(path + ": cannot read image: " + one_line(OIIO::geterror()));
+    const OIIO::ImageSpec spec = in->spec();
+
+    // Size checks before any allocation.
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error(path + ": image has zero size (" +
+                    size_string(spec.width, spec.height) + ", " +
+                    std::to_string(spec.nchannels) + " channels)");
+    if (spec.width > kMaxImageSide || spec.height > kMaxImageSide ||
+        int64_t(spec.width) * int64_t(spec.height) > kMaxImagePixels)
+        throw Error(path + ": image size " + size_string(spec.width, spec.height) +
+                    " is too large (at most 65536 per side and 2^31 pixels)");
+    if (spec.depth > 1) throw Error(path + ": volume images are not supported");
+    if (spec.deep) throw Error(path + ": deep images are not supported");
+
+    // Which channels: a named layer (or the beauty of a layered file) by channel name,
+    // else the first ones (at most 4).
+    std::vector<int> picked;
+    bool layered = false;
+    for (int c = 0; c < spec.nchannels; ++c)
+        layered = layered || std::string(spec.channel_name(c)).find('.') != std::string::npos;
+    if (!layer.empty() || layered) {
+        auto find = [&](const std::string &name) {
+            for (int c = 0; c < spec.nchannels; ++c)
+                if (spec.channel_name(c) == name) return c;
+            return -1;
+        };
+        const std::string prefix = layer.empty() ? "" : layer + ".";
+        for (int n : {4, 3, 2, 1}) {
+            std::vector<int> idx;
+            for (const std::string &suffix : exr_channel_suffixes(n))
+                idx.push_back(find(prefix + suffix));
+            if (std::find(idx.begin(), idx.end(), -1) == idx.end()) {
+                picked = idx;
+                break;
+            }
+        }
+        if (picked.empty()) {
+            std::set<std::string> names;
+            for (int c = 0; c < spec.nchannels; ++c) {
+                std::string ch = spec.channel_name(c);
+                size_t dot = ch.rfind('.');
+                names.insert(dot == std::string::npos ? "\"\" (beauty)" : ch.substr(0, dot));
+            }
+            std::string list;
+            for (const std::string &n : names) list += (list.empty() ? "" : ", ") + n;
+            throw Error(path + ": no layer '" + layer + "' (layers: " + list + ")");
+        }
+    } else {
+        for (int c = 0; c < std::min(spec.nchannels, 4); ++c) picked.push_back(c);
+        if (spec.nchannels > 4)
+            warning(path + ": image has " + std::to_string(spec.nchannels) +
+                    " channels; reading the first 4");
+    }
+    const int channels = int(picked.size());
+    // The file's channels as float plus the picked ones, before anything is allocated.
+    check_memory_budget(uint64_t(spec.width) * uint64_t(spec.height),
+                        uint64_t(spec.nchannels + channels) * sizeof(Float),
+                        path + ": image of " + size_string(spec.width, spec.height) + " texels");
+
+    std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
+        throw Error(path + ": cannot read image: " + one_line(in->geterror()));
+    in->close();
+    Image img(spec.width, spec.height, channels);
+    for (size_t p = 0, np = size_t(spec.width) * size_t(spec.height); p < np; ++p)
+        for (int c = 0; c < channels; ++c)
+            img.data()[p * size_t(channels) + size_t(c)] =
+                all[p * size_t(spec.nchannels) + size_t(picked[size_t(c)])];
+
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            for (int c = 0; c < channels; ++c)
+                if (!std::isfinite(img.at(x, y, c)))
+                    throw Error(path + ": pixel (" + std::to_string(x) + ", " +
+                                std::to_string(y) + ") is not finite");
+
+    // sRGB decoding applies to integer (8/16-bit) data only: float data in a file is
+    // linear already. Alpha (channel 1 of grey+alpha, channel 3 of RGBA) stays linear.
+    if (srgb_to_linear && !spec.format.is_floating_point()) {
+        const int colour = channels == 2 ? 1 : std::min(channels, 3);
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x)
+                for (int c = 0; c < colour; ++c)
+                    if (c != spec.alpha_channel)
+                        img.at(x, y, c) = microsculpt::srgb_to_linear(img.at(x, y, c));
+    }
+    return img;
+}
+
+// ---------------------------------------------------------------------------------------
+// Writing
+
+void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
+               ExrPixelType type) {
+    if (layers.empty()) throw Error(path + ": no layers to write");
+
+    // Validate everything before the file is created.
+    std::set<std::string> names;
+    const Image *first = nullptr;
+    std::string first_name;
+    for (const ExrLayer &layer : layers) {
+        const std::string what = layer.name.empty() ? std::string("beauty layer")
+                                                    : "layer '" + layer.name + "'";
+        if (!layer.image) throw Error(path + ": " + what + " has no image");
+        check_writable_image(path, *layer.image, what);
+        if (!names.insert(layer.name).second) throw Error(path + ": duplicate " + what);
+        if (!first) {
+            first = layer.image;
+            first_name = what;
+        } else if (layer.image->width() != first->width() ||
+                   layer.image->height() != first->height()) {
+            throw Error(path + ": " + what + " is " +
+                        size_string(layer.image->width(), layer.image->height()) +
+                        " but " + first_name + " is " +
+                        size_string(first->width(), first->height()) +
+                        " (all layers must have the same size)");
+        }
+    }
+    const int w = first->width(), h = first->height();
+    const Imf::PixelType pixel_type = type == ExrPixelType::Half ? Imf::HALF : Imf::FLOAT;
+
+    write_atomically(path, [&](const std::string &tmp) {
+        try {
+            Imf::Header header(w, h);
+            header.compression() = Imf::ZIP_COMPRESSION;
+            Imf::FrameBuffer frame_buffer;
+            // Half pixels are converted up front into buffers with the image's own
+            // layout.
+            std::vector<std::vector<Imath::half>> half_pixels(layers.size());
+            for (size_t i = 0; i < layers.size(); ++i) {
+                const Image &img = *layers[i].image;
+                const int n = img.channels();
+                char *base;
+                size_t elem;
+                if (pixel_type == Imf::HALF) {
+                    half_pixels[i].reserve(img.data().size());
+                    for (Float v : img.data()) half_pixels[i].push_back(Imath::half(v));
+                    base = reinterpret_cast<char *>(half_pixels[i].data());
+                    elem = sizeof(Imath::half);
+                } else {
+                    // OpenEXR only reads through the slice pointer when writing.
+                    base = const_cast<char *>(
+                        reinterpret_cast<const char *>(img.data().data()));
+                    elem = sizeof(float);
+                }
+                const std::string prefix =
+                    layers[i].name.empty() ? "" : layers[i].name + ".";
+                const std::vector<std::string> suffixes = exr_channel_suffixes(n);
+                for (int c = 0; c < n; ++c) {
+                    const std::string name = prefix + suffixes[size_t(c)];
+                    header.channels().insert(name, Imf::Channel(pixel_type));
+                    frame_buffer.insert(
+                        name, Imf::Slice(pixel_type, base + size_t(c) * elem,
+                                         elem * size_t(n), elem * size_t(n) * size_t(w)));
+                }
+            }
+            Imf::OutputFile file(tmp.c_str(), header);
+            file.setFrameBuffer(frame_buffer);
+            file.writePixels(h);
+        } catch (const std::exception &e) {
+            throw Error(path +
+                        ": cannot write OpenEXR file: " + one_line(e.what(), tmp, path));
+        }
+    });
+}
+
+void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts) {
+    const std::string ext = file_extension(path);
+    const bool jpeg = ext == ".jpg" || ext == ".jpeg";
+    if (ext != ".png" && !jpeg) throw_unsupported_format(path, ext);
+    check_writable_image(path, image, "image");
+    if (!jpeg && opts.bits != 8 && opts.bits != 16)
+        throw Error(path + ": PNG bit depth must be 8 or 16 (got " +
+                    std::to_string(opts.bits) + ")");
+    if (!std::isfinite(opts.exposure))
+        throw Error(path + ": exposure must be a finite number of stops");
+
+    // Channel layout: grey+alpha (2) and RGBA (4) have alpha last; JPEG drops alpha.
+    const int bits = jpeg ? 8 : opts.bits;
+    const int in_channels = image.channels();
+    const bool has_alpha = in_channels == 2 || in_channels == 4;
+    const int colour = has_alpha ? in_channels - 1 : in_channels;
+    const int out_channels = jpeg && has_alpha ? colour : in_channels;
+    const bool write_alpha = out_channels > colour;
+    const Float scale = std::exp2(opts.exposure);
+    const Float max_code = bits == 8 ? 255.f : 65535.f;
+
+    // Exposure and sRGB for colour only; clamp to [0,1] (NaN → 0); round to nearest.
+    const size_t npixels = size_t(image.width()) * size_t(image.height());
+    std::vector<uint16_t> codes(npixels * size_t(out_channels));
+    const std::vector<Float> &src = image.data();
+    for (size_t p = 0; p < npixels; ++p) {
+        for (int c = 0; c < out_channels; ++c) {
+            const bool is_alpha = write_alpha && c == out_channels - 1;
+            Float v =
+                src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
+            if (!is_alpha) {
+                v *= scale;
+                if (opts.srgb) v = linear_to_srgb(v);
+            }
+            uint16_t code = 0;
+            if (v >= 1.f)
+                code = uint16_t(max_code);
+            else if (v > 0.f)
+                code = uint16_t(v * max_code + 0.5f);
+            codes[p * size_t(out_channels) + size_t(c)] = code;
+        }
+    }
+    std::vector<uint8_t> codes8;
+    if (bits == 8) codes8.assign(codes.begin(), codes.end());
+    const OIIO::TypeDesc format =
+        bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+    const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
+                                   : static_cast<const void *>(codes.data());
+
+    write_atomically(path, [&](const std::string &tmp) {
+        auto fail = [&](const std::string &msg) {
+            throw Error(path + ": cannot write image: " + one_line(msg, tmp, path));
+        };
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) fail(OIIO::geterror());
+        OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
+        switch (out_channels) {
+            case 1: spec.channelnames = {"Y"}; break;
+            case 2: spec.channelnames = {"Y", "A"}; break;
+            case 3: spec.channelnames = {"R", "G", "B"}; break;
+            default: spec.channelnames = {"R", "G", "B", "A"}; break;
+        }
+        spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
+        // Our alpha is straight: stop OIIO from un-premultiplying it.
+        if (write_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
+        spec.attribute("oiio:ColorSpace", opts.srgb ? "sRGB" : "Linear");
+        if (jpeg) spec.attribute("Compression", "jpeg:95");
+        if (!out->open(tmp, spec)) fail(out->geterror());
+        if (!out->write_image(format, pixels)) fail(out->geterror());
+        if (!out->close()) fail(out->geterror());
+    });
+}
+
+void write_image(const std::string &path, const Image &image, const LdrOptions &opts) {
+    const std::string ext = file_extension(path);
+    if (ext == ".exr")
+        write_exr(path, {ExrLayer{"", &image}}, ExrPixelType::Float);
+    else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg")
+        write_ldr(path, image, opts);
+    else
+        throw_unsupported_format(path, ext);
+}
+
+// ---------------------------------------------------------------------------------------
+// Atomic writes
+
+std::string make_temp_path(const std::string &path) {
+    const fs::path target(path);
+    if (target.filename().empty()) throw Error(path + ": not a file name");
+    const fs::path dir = target.parent_path();
+    if (!dir.empty()) {
+        std::error_code ec;
+        fs::file_status st = fs::status(dir, ec);
+        if (!fs::exists(st))
+            throw Error(path + ": cannot write: directory '" + dir.string() +
+                        "' does not exist");
+        if (!fs::is_directory(st))
+            throw Error(path + ": cannot write: '" + dir.string() +
+                        "' is not a directory");
+    }
+    static std::atomic<unsigned long> counter{0};
+    const std::string name =
+        "." + target.stem().string() + ".tmp-" + std::to_string(long(::getpid())) + "-" +
+        std::to_string(counter.fetch_add(1)) + target.extension().string();
+    return (dir / name).string();
+}
+
+void commit_temp_file(const std::string &tmp_path, const std::string &path) {
+    if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        discard_temp_file(tmp_path);
+        throw Error(path + ": cannot write: " + std::strerror(err));
+    }
+}
+
+void discard_temp_file(const std::string &tmp_path) {
+    std::error_code ec;
+    fs::remove(tmp_path, ec);
+}
+
+}  // namespace microsculpt

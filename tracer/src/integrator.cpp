@@ -1,0 +1,445 @@
+// tracer/src/integrator.cpp — the wavefront-per-tile path tracer (see integrator.h).
+#include "tracer/integrator.h"
+
+#include "util/sampling.h"
+
+namespace microsculpt {
+
+namespace {
+
+constexpr uint32_t kDimsPerVertex = 7;
+constexpr int kRouletteDepth = 3;
+
+struct PathState {
+    int pixel = 0;             ///< index into the tile
+    Color3f throughput{1.f};
+    Color3f spec_weight{0.f};  ///< share of throughput that left vertex 0 specularly
+    Color3f L{0.f}, L_spec{0.f};
+    Float prev_pdf = 0;        ///< BSDF pdf of the ray that reached this vertex
+    Vec3f prev_p{0.f};         ///< the vertex that ray left (for area-light pdfs)
+    Sampler sampler;           ///< positioned at this path's (pixel, sample index)
+};
+
+struct ShadowRay {
+    int path = 0;
+    Color3f contrib{0.f}, contrib_spec{0.f};
+};
+
+/// A shaded path vertex that continues: what its continuation and its next-event
+/// estimation need besides its BSDF and wo (those are in TileBuffers::bsdf_queries at the
+/// same index), with the path's weights as they were when the vertex was reached.
+struct HitVertex {
+    int path = 0;
+    bool first = false;  ///< vertex 0: the specular AOV takes f_specular, not spec_weight · f
+    Vec3f p, ng, ns;
+    Color3f throughput, spec_weight;
+};
+
+/// An environment light sample of hit vertex `hit`, deferred to the batch after the
+/// shading loop, where the radiance and pdf lookups of all of them run in SIMD lanes
+/// (EnvironmentMap's batch sample). Its sample values and upper normal are in
+/// TileBuffers::env_u / env_upper.
+struct EnvRequest {
+    uint32_t hit = 0;
+    Float pmf = 0;  ///< selection pmf of the environment
+};
+
+/// A light sample of hit vertex `hit` waiting for the batch BSDF evaluation: light
+/// arriving along wi with incident radiance-like Li over its sampling density light_pdf
+/// (selection pmf included); a delta light has light_pdf 0 and weight delta_scale
+/// (1 / its selection pmf) instead.
+struct PendingLight {
+    uint32_t hit = 0;
+    Vec3f wi;
+    Color3f Li;
+    Float dist = 0, light_pdf = 0, delta_scale = 0;
+};
+
+struct TileBuffers {
+    std::vector<PathState> paths;
+    std::vector<RayQuery> rays, shadow_queries;
+    std::vector<int> active, next_active;
+    std::vector<ShadowRay> shadows;
+    std::vector<uint8_t> blocked;
+    std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
+    std::vector<Color3f> escaped_L;
+    std::vector<Float> escaped_pdf;
+    std::vector<EnvRequest> env_requests;
+    std::vector<Vec2f> env_u;
+    std::vector<Vec3f> env_upper;
+    std::vector<std::optional<EnvironmentSample>> env_samples;
+    EnvironmentMap::SampleScratch env_scratch;
+    std::vector<BSDFSampleQuery> bsdf_queries;
+    std::vector<HitVertex> hits;
+    std::vector<std::optional<BSDFSample>> bsdf_samples;
+    std::vector<BSDFEvalQuery> eval_queries;
+    std::vector<PendingLight> pending;
+    std::vector<Color3f> eval_f, eval_f_spec;
+    std::vector<Float> eval_pdf;
+    std::vector<Sampler::PixelSeeds> pixel_seeds;
+    std::vector<Vec2f> film_offsets;
+};
+
+Color3f safe_div(const Color3f &a, const Color3f &b) {
+    return Color3f(b.x > 0 ? a.x / b.x : 0.f, b.y > 0 ? a.y / b.y : 0.f,
+                   b.z > 0 ? a.z / b.z : 0.f);
+}
+
+bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
+
+/// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of hit vertex h for
+/// the batch evaluation, unless wi is below the geometric surface.
+void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi,
+                 const Color3f &Li, Float dist, Float light_pdf, Float delta_scale,
+                 std::vector<PendingLight> *pending) {
+    if (glm::dot(wi, hits[h].ng) <= 0) return;
+    pending->push_back(PendingLight{h, wi, Li, dist, light_pdf, delta_scale});
+}
+
+/// Adds the shadow ray of a pending light sample given f(wo, wi), its specular part and
+/// the BSDF's pdf of wi, MIS-weighted against BSDF sampling unless a delta light.
+void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy,
+               const Color3f &f, const Color3f &f_spec, Float bsdf_pdf,
+               std::vector<RayQuery> *shadow_queries, std::vector<ShadowRay> *shadows) {
+    // The BSDF's pdf is needed only for the MIS weight.
+    const bool mis = l.light_pdf > 0 && strategy == EnvStrategy::Mis;
+    Float scale = l.delta_scale;
+    if (l.light_pdf > 0) {
+        const Float w = mis ? power_heuristic(1, l.light_pdf, 1, bsdf_pdf) : 1.f;
+        if (!(w > 0)) return;
+        scale = w / l.light_pdf;
+    }
+    if (is_black(f)) return;
+    Float cos_i = std::abs(glm::dot(l.wi, v.ns));
+    ShadowRay sr;
+    sr.path = v.path;
+    sr.contrib = v.throughput * f * l.Li * (cos_i * scale);
+    if (!usable(sr.contrib)) return;
+    sr.contrib_spec = v.first ? f_spec * l.Li * (cos_i * scale)
+                              : v.spec_weight * f * l.Li * (cos_i * scale);
+    RayQuery sq;
+    sq.o = offset_ray_origin(v.p, v.ng, l.wi);
+    sq.d = l.wi;
+    sq.tmax = std::isinf(l.dist) ? kInfinity : l.dist * (1.f - 1e-4f);
+    shadow_queries->push_back(sq);
+    shadows->push_back(sr);
+}
+
+}  // namespace
+
+void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
+                 TileAccumulator *acc, RenderStats *stats) {
+    const RenderOptions &opts = ctx.opts;
+    const EnvironmentMap *env = ctx.scene.environment.get();
+    const AreaLights &area = ctx.area_lights;
+    const LightSampler &lights = ctx.light_sampler;
+    const int tw = x1 - x0, th = y1 - y0, n = tw * th;
+    const bool want_aovs = !opts.aovs.empty();
+    acc->x0 = x0;
+    acc->y0 = y0;
+    acc->width = tw;
+    acc->height = th;
+    acc->beauty.assign(n, Color3f(0.f));
+    acc->specular.assign(n, Color3f(0.f));
+    if (want_aovs) {
+        acc->albedo.assign(n, Color3f(0.f));
+        acc->normal.assign(n, Color3f(0.f));
+        acc->direction.assign(n, Color3f(0.f));
+        acc->uv.assign(n, Vec2f(0.f));
+        acc->depth.assign(n, 0.f);
+        acc->id.assign(n, Vec2i(-1, -1));
+    }
+
+    // Work arrays live as long as the worker thread: tiles reuse their capacity instead
+    // of allocating (and page-faulting) afresh every tile.
+    thread_local TileBuffers buffers;
+    std::vector<PathState> &paths = buffers.paths;
+    std::vector<RayQuery> &rays = buffers.rays;
+    std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
+    std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
+    std::vector<ShadowRay> &shadows = buffers.shadows;
+    std::vector<uint8_t> &blocked = buffers.blocked;
+    std::vector<Vec3f> &escaped_dirs = buffers.escaped_dirs;
+    std::vector<Color3f> &escaped_L = buffers.escaped_L;
+    std::vector<Float> &escaped_pdf = buffers.escaped_pdf;
+    std::vector<EnvRequest> &env_requests = buffers.env_requests;
+    std::vector<std::optional<EnvironmentSample>> &env_samples = buffers.env_samples;
+    std::vector<Vec2f> &env_u = buffers.env_u;
+    std::vector<Vec3f> &env_upper = buffers.env_upper;
+    std::vector<std::optional<BSDFSample>> &bsdf_samples = buffers.bsdf_samples;
+    std::vector<BSDFSampleQuery> &bsdf_queries = buffers.bsdf_queries;
+    std::vector<HitVertex> &hits = buffers.hits;
+    std::vector<BSDFEvalQuery> &eval_queries = buffers.eval_queries;
+    std::vector<PendingLight> &pending = buffers.pending;
+    std::vector<Color3f> &eval_f = buffers.eval_f, &eval_f_spec = buffers.eval_f_spec;
+    std::vector<Float> &eval_pdf = buffers.eval_pdf;
+    paths.resize(n);
+    rays.resize(n);
+    active.reserve(n);
+    next_active.reserve(n);
+    const Sampler tile_sampler(opts.sampler, opts.seed);
+    const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
+    RenderStats local;
+    // The per-pixel part of every pixel's sample streams, hashed once for all samples.
+    std::vector<Sampler::PixelSeeds> &pixel_seeds = buffers.pixel_seeds;
+    pixel_seeds.resize(n);
+    std::vector<Vec2f> &film_offsets = buffers.film_offsets;
+    film_offsets.resize(n);
+    for (int i = 0; i < n; ++i)
+        pixel_seeds[i] = tile_sampler.pixel_seeds(Vec2i(x0 + i % tw, y0 + i / tw));
+
+    for (int s = 0; s < opts.spp; ++s) {
+        // Camera rays. The film positions first, in a loop of their own: each is a long
+        // dependent chain of integer hashing, and a short loop body lets the processor
+        // run several pixels' chains side by side.
+        for (int i = 0; i < n; ++i) {
+            Sampler sampler = tile_sampler;
+            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 0);
+            film_offsets[i] = sampler.get_pixel_2d();
+        }
+        active.clear();
+        for (int i = 0; i < n; ++i) {
+            Vec2i pixel(x0 + i % tw, y0 + i / tw);
+            paths[i] = PathState();
+            paths[i].pixel = i;
+            // Positioned where get_pixel_2d() leaves a stream: at dimension 2.
+            Sampler &sampler = paths[i].sampler;
+            sampler = tile_sampler;
+            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 2);
+            Vec2f film = Vec2f(pixel) + film_offsets[i];
+            Ray r = camera.generate_ray(film);
+            RayQuery &q = rays[i];
+            q = RayQuery();
+            q.o = r.o;
+            q.d = r.d;
+            active.push_back(i);
+        }
+        local.camera_rays += uint64_t(n);
+
+        for (int depth = 0; !active.empty(); ++depth) {
+            // The first of this depth's 7 sampler dimensions (see integrator.h).
+            const uint32_t dim = 2 + kDimsPerVertex * uint32_t(depth);
+            // Intersect all active rays as one batch, in place: camera rays (every path is
+            // active) as coherent, later bounces through the list of surviving paths.
+            if (depth == 0)
+                ctx.bvh.intersect(rays.data(), size_t(n), true);
+            else
+                ctx.bvh.intersect(rays.data(), active.data(), active.size());
+            shadow_queries.clear();
+            shadows.clear();
+            env_requests.clear();
+            env_u.clear();
+            env_upper.clear();
+            bsdf_queries.clear();
+            eval_queries.clear();
+            pending.clear();
+            hits.clear();
+            next_active.clear();
+
+            // The environment seen by the escaped rays, looked up for all of them at once
+            // (EnvironmentMap's batch eval_pdf: the same bits, several lookups side by side);
+            // the loop below takes the results in the same order.
+            escaped_dirs.clear();
+            if (env)
+                for (int i : active)
+                    if (!rays[i].hit()) escaped_dirs.push_back(rays[i].d);
+            escaped_L.resize(escaped_dirs.size());
+            escaped_pdf.resize(escaped_dirs.size());
+            if (!escaped_dirs.empty())
+                env->eval_pdf(escaped_dirs.data(), escaped_dirs.size(), escaped_L.data(),
+                              escaped_pdf.data());
+            size_t escaped = 0;
+
+            for (int i : active) {
+                PathState &path = paths[i];
+                const RayQuery &q = rays[i];
+
+                if (!q.hit()) {
+                    // Escaped: the environment, MIS-weighted against its own sampling.
+                    if (env) {
+                        const Float env_pdf = escaped_pdf[escaped];
+                        const Color3f Le = escaped_L[escaped];
+                        ++escaped;
+                        Float w = 1.f;
+                        if (depth > 0) {
+                            if (opts.env_strategy == EnvStrategy::LightOnly)
+                                w = 0.f;
+                            else if (opts.env_strategy == EnvStrategy::Mis)
+                                w = power_heuristic(1, path.prev_pdf, 1,
+                                                    lights.pmf_environment() * env_pdf);
+                        }
+                        Color3f c = path.throughput * Le * w;
+                        if (is_finite(c)) {
+                            path.L += c;
+                            path.L_spec += path.spec_weight * Le * w;
+                        }
+                    }
+                    continue;
+                }
+
+                SurfaceInteraction si;
+                compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1,
+                                    q.b2, q.d, &si);
+                if (depth == 0 && want_aovs) {
+                    int k = path.pixel;
+                    acc->albedo[k] += si.bxdf().albedo();
+                    acc->normal[k] += si.ns;
+                    acc->direction[k] += si.groove;
+                    acc->uv[k] += si.uv;
+                    acc->depth[k] += q.tmax;
+                    if (s == 0) acc->id[k] = Vec2i(si.mesh, si.primitive);
+                }
+                if (!is_black(si.emission)) {
+                    // An emissive triangle (one-sided unless doubleSided): weight 1 when
+                    // seen from the camera or when NEE could not have picked it, else
+                    // MIS against the light-sampling density from the previous vertex.
+                    const int li = area.light_index(q.instance, q.primitive);
+                    Float w = 1.f;
+                    if (li >= 0 && !area.emits_toward(size_t(li), si.wo)) {
+                        w = 0.f;
+                    } else if (li >= 0 && depth > 0) {
+                        const Float light_pdf =
+                            lights.pmf_area(li) * area.pdf(size_t(li), path.prev_p, si.p);
+                        if (opts.env_strategy == EnvStrategy::LightOnly)
+                            w = light_pdf > 0 ? 0.f : 1.f;
+                        else if (opts.env_strategy == EnvStrategy::Mis)
+                            w = power_heuristic(1, path.prev_pdf, 1, light_pdf);
+                    }
+                    if (w > 0) {
+                        path.L += path.throughput * si.emission * w;
+                        path.L_spec += path.spec_weight * si.emission * w;
+                    }
+                }
+                if (depth >= opts.max_depth) continue;
+
+                Sampler &sampler = path.sampler;
+                // The vertex's 7 dimensions (see integrator.h); the roulette and spare
+                // values are drawn only where they can be used (values are a pure function
+                // of the dimension, so skipping one changes no other).
+                sampler.set_dimension(dim);
+                const Vec2f u_choice = sampler.get_2d();
+                const Float u_lobe = sampler.get_1d();
+                const Vec2f u_dir = sampler.get_2d();
+                Float u_spare = 0.f;
+                if (lights.uses_spare()) {
+                    sampler.set_dimension(dim + 6);
+                    u_spare = sampler.get_1d();
+                }
+
+                // The vertex: its BSDF sample for the continuation runs in one batch after
+                // this loop.
+                const uint32_t h = uint32_t(hits.size());
+                bsdf_queries.push_back(BSDFSampleQuery{si.bsdf(), si.wo, u_lobe, u_dir});
+                hits.push_back(HitVertex{i, depth == 0, si.p, si.ng, si.ns, path.throughput,
+                                         path.spec_weight});
+
+                // Next-event estimation: one light chosen by power (punctual, environment
+                // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
+                // Environment samples are drawn after this loop, in one batch.
+                Vec2f u_point;
+                if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
+                    if (sl->kind == LightKind::Punctual) {
+                        if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
+                            queue_light(hits, h, ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf,
+                                        &pending);
+                    } else if (sl->kind == LightKind::Environment) {
+                        env_requests.push_back(EnvRequest{h, sl->pmf});
+                        env_u.push_back(u_point);
+                        env_upper.push_back(si.ng);
+                    } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
+                        queue_light(hits, h, as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f,
+                                    &pending);
+                    }
+                }
+            }
+
+            // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
+            // the same bits as BSDF::sample), then each path's throughput, roulette and
+            // next ray, in the order of `active`.
+            bsdf_samples.resize(bsdf_queries.size());
+            sample_bsdfs(bsdf_queries.data(), bsdf_queries.size(), bsdf_samples.data());
+            for (size_t k = 0; k < hits.size(); ++k) {
+                const HitVertex &c = hits[k];
+                const std::optional<BSDFSample> &bs = bsdf_samples[k];
+                if (!bs || glm::dot(bs->wi, c.ng) <= 0) continue;
+                PathState &path = paths[c.path];
+                Float cos_i = std::abs(glm::dot(bs->wi, c.ns));
+                Color3f weight = bs->f * (cos_i / bs->pdf);
+                if (!usable(weight)) continue;
+                if (depth == 0)
+                    path.spec_weight = path.throughput * weight * safe_div(bs->f_specular, bs->f);
+                else
+                    path.spec_weight *= weight;
+                path.throughput *= weight;
+                path.prev_pdf = bs->pdf;
+                path.prev_p = c.p;
+                if (depth + 1 >= kRouletteDepth) {
+                    path.sampler.set_dimension(dim + 5);
+                    const Float u_rr = path.sampler.get_1d();
+                    Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
+                    if (u_rr < q_rr) continue;
+                    path.throughput /= (1.f - q_rr);
+                    path.spec_weight /= (1.f - q_rr);
+                }
+                RayQuery &nq = rays[c.path];
+                nq = RayQuery();
+                nq.o = offset_ray_origin(c.p, c.ng, bs->wi);
+                nq.d = bs->wi;
+                next_active.push_back(c.path);
+            }
+
+            // The environment's light samples in one batch. Directions below the
+            // geometric surface are discarded by queue_light: reject them before the
+            // radiance lookup.
+            env_samples.resize(env_requests.size());
+            if (!env_requests.empty())
+                env->sample(env_u.data(), env_upper.data(), env_requests.size(),
+                            env_samples.data(), &buffers.env_scratch);
+            for (size_t k = 0; k < env_requests.size(); ++k)
+                if (const auto &es = env_samples[k])
+                    queue_light(hits, env_requests[k].hit, es->wi, es->L, kInfinity,
+                                env_requests[k].pmf * es->pdf, 0.f, &pending);
+
+            // The BSDF values of all light samples in one batch (SIMD lanes, the same bits
+            // as BSDF::eval_pdf), then their shadow rays in the order they were queued.
+            for (const PendingLight &l : pending)
+                eval_queries.push_back(
+                    BSDFEvalQuery{&bsdf_queries[l.hit].bsdf, bsdf_queries[l.hit].wo, l.wi});
+            eval_f.resize(eval_queries.size());
+            eval_f_spec.resize(eval_queries.size());
+            eval_pdf.resize(eval_queries.size());
+            eval_pdf_bsdfs(eval_queries.data(), eval_queries.size(), eval_f.data(),
+                           eval_f_spec.data(), eval_pdf.data());
+            for (size_t k = 0; k < pending.size(); ++k)
+                add_light(pending[k], hits[pending[k].hit], opts.env_strategy, eval_f[k],
+                          eval_f_spec[k], eval_pdf[k], &shadow_queries, &shadows);
+
+            // Shadow rays as one batch.
+            if (!shadow_queries.empty()) {
+                blocked.resize(shadow_queries.size());
+                ctx.bvh.occluded(shadow_queries.data(), shadow_queries.size(), blocked.data());
+                for (size_t k = 0; k < shadows.size(); ++k) {
+                    if (blocked[k]) continue;
+                    PathState &path = paths[shadows[k].path];
+                    path.L += shadows[k].contrib;
+                    path.L_spec += shadows[k].contrib_spec;
+                }
+                local.shadow_rays += shadow_queries.size();
+            }
+            local.bounce_rays += next_active.size();
+            active.swap(next_active);
+        }
+
+        for (int i = 0; i < n; ++i) {
+            acc->beauty[i] += paths[i].L;
+            acc->specular[i] += paths[i].L_spec;
+        }
+    }
+    local.samples = uint64_t(n) * uint64_t(opts.spp);
+    stats->camera_rays += local.camera_rays;
+    stats->bounce_rays += local.bounce_rays;
+    stats->shadow_rays += local.shadow_rays;
+    stats->samples += local.samples;
+}
+
+}  // namespace microsculpt
