@@ -6,11 +6,11 @@
 
 #include "bench/bench.h"
 #include "bench_common.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
-#include "gltf/gltf_import.h"
-#include "scene/procedural.h"
 #include "edit/tangent_map.h"
+#include "gltf/gltf_import.h"
+#include "scene/demo_scene.h"
+#include "scene/procedural.h"
+#include "util/error.h"
 
 namespace microsculpt::bench {
 
@@ -33,10 +33,9 @@ void bake_one(const char *label, const Scene &scene, int mesh, const BakeBenchOp
     std::printf(
         "  %s: %zu triangles, %dx%d khr, supersample %d: %.3f s wall (best of %d), "
         "%.1f Mtexels/s, %.1f Msamples/s, %llu texels covered, %llu padded\n",
-        label, scene.meshes[size_t(mesh)].triangle_count(), a.size, a.size, a.supersample,
-        best, std::max(1, a.repeats), texels / best * 1e-6,
-        double(r.samples) / best * 1e-6, (unsigned long long)r.covered_texels,
-        (unsigned long long)r.padded_texels);
+        label, scene.meshes[size_t(mesh)].triangle_count(), a.size, a.size, a.supersample, best,
+        std::max(1, a.repeats), texels / best * 1e-6, double(r.samples) / best * 1e-6,
+        (unsigned long long)r.covered_texels, (unsigned long long)r.padded_texels);
 }
 
 }  // namespace

@@ -17,12 +17,12 @@
 #include "bench/bench.h"
 #include "bench_common.h"
 #include "edit/brush.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
 #include "edit/field_setup.h"
-#include "util/image_io.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
 #include "tracer/brush_view.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt::bench {
 
@@ -60,13 +60,12 @@ std::vector<BrushCase> brush_cases() {
     cases.push_back(make_case("100k sphere", [] { return bench_sphere(224); }));
     cases.push_back(make_case("1M sphere", [] { return bench_sphere(707); }));
     cases.push_back(make_case("100k sphere + 900k elsewhere", [] {
-                         Scene s = bench_sphere(224);
-                         s.meshes.push_back(make_uv_sphere(1.f, 671, 2 * 671));
-                         s.meshes.back().material = 0;
-                         s.instances.push_back(Instance{
-                             1, glm::translate(Mat4f(1.f), Vec3f(0.f, 0.f, 8.f)), -1});
-                         return s;
-                     }));
+        Scene s = bench_sphere(224);
+        s.meshes.push_back(make_uv_sphere(1.f, 671, 2 * 671));
+        s.meshes.back().material = 0;
+        s.instances.push_back(Instance{1, glm::translate(Mat4f(1.f), Vec3f(0.f, 0.f, 8.f)), -1});
+        return s;
+    }));
     BrushCase texture = make_case("2048^2 texture field", [] { return bench_sphere(158); });
     texture.prepare = [](Scene &s) {
         FieldChoice tex;
@@ -137,8 +136,10 @@ Stroke bench_stroke(StrokeLight light) {
 
 int run_brush_bench(const BrushBenchOptions &a) {
     const int threads = effective_threads(a.threads);
-    std::printf("brush benchmark: 1024x1024 view, 200-stamp highlight stroke, radius 20 px, "
-                "%d thread%s\n", threads, threads == 1 ? "" : "s");
+    std::printf(
+        "brush benchmark: 1024x1024 view, 200-stamp highlight stroke, radius 20 px, "
+        "%d thread%s\n",
+        threads, threads == 1 ? "" : "s");
     StrokeLight fixed;
     fixed.kind = StrokeLight::Kind::Index;
     fixed.index = 0;
@@ -179,14 +180,14 @@ int run_brush_bench(const BrushBenchOptions &a) {
             std::snprintf(buf, sizeof buf, "%s %.3f s, ", c.prepare_label, prepare_s);
             prepared = buf;
         }
-        std::printf("  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
-                    "%.0f %s/stamp, %.2fx the first case); setup: %sBVH %.3f s, engine (welding, "
-                    "texel-to-surface mapping) %.3f s, view grid %.3f s\n",
-                    c.label.c_str(), vertices, r[0].stamps, r[0].seconds,
-                    double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp.back(),
-                    double(r[0].footprint_vertices) / double(r[0].stamps), c.samples,
-                    per_stamp.back() / per_stamp.front(), prepared.c_str(), bvh_s, setup_s,
-                    view_s);
+        std::printf(
+            "  %-29s %8zu vertices: %zu stamps in %.4f s = %.0f stamps/s (%.1f us/stamp, "
+            "%.0f %s/stamp, %.2fx the first case); setup: %sBVH %.3f s, engine (welding, "
+            "texel-to-surface mapping) %.3f s, view grid %.3f s\n",
+            c.label.c_str(), vertices, r[0].stamps, r[0].seconds,
+            double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp.back(),
+            double(r[0].footprint_vertices) / double(r[0].stamps), c.samples,
+            per_stamp.back() / per_stamp.front(), prepared.c_str(), bvh_s, setup_s, view_s);
     }
 
     // One "auto" choice on the 1M-vertex sphere under the studio environment.
@@ -219,12 +220,12 @@ int run_brush_bench(const BrushBenchOptions &a) {
         stroke_s[k] = r[0].seconds;
         if (k == 1) auto_report = r[0];
     }
-    std::printf("  auto light choice under %s: %zu candidates (sampling + clustering %.4f s), "
-                "%zu region vertices; one-stamp stroke %.4f s with auto vs %.4f s with a fixed "
-                "light -> choice %.4f s; chose candidate %d, runner-up %d\n",
-                env.c_str(), cands.size(), cand_s, auto_report.vertices_touched, stroke_s[1],
-                stroke_s[0], stroke_s[1] - stroke_s[0], auto_report.light,
-                auto_report.choice.runner_up);
+    std::printf(
+        "  auto light choice under %s: %zu candidates (sampling + clustering %.4f s), "
+        "%zu region vertices; one-stamp stroke %.4f s with auto vs %.4f s with a fixed "
+        "light -> choice %.4f s; chose candidate %d, runner-up %d\n",
+        env.c_str(), cands.size(), cand_s, auto_report.vertices_touched, stroke_s[1], stroke_s[0],
+        stroke_s[1] - stroke_s[0], auto_report.light, auto_report.choice.runner_up);
     return 0;
 }
 

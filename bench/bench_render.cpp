@@ -25,13 +25,13 @@
 
 #include "bench/bench.h"
 #include "bench_common.h"
-#include "scene/demo_scene.h"
 #include "gltf/gltf_import.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
-#include "util/rng.h"
-#include "util/sampling.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
+#include "util/rng.h"
+#include "util/sampling.h"
 
 namespace microsculpt::bench {
 
@@ -143,20 +143,21 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
         pair_min = std::min(pair_min, pair);
         pair_max = std::max(pair_max, pair);
         raw = std::max(raw, raw_trial);
-        if (run == 0 || again.stats.trace_seconds() < r.stats.trace_seconds())
-            r = std::move(again);
+        if (run == 0 || again.stats.trace_seconds() < r.stats.trace_seconds()) r = std::move(again);
     }
     const double trace_s = r.stats.trace_seconds();
     const double tracer_mrays = r.stats.rays() / trace_s * 1e-6;
     std::printf("%s: %dx%d, %d spp, %d threads\n", label, a.res, a.res, a.spp, threads);
     std::printf("  path tracer   %.3f Msamples/s, %.2f Mrays/s (%s, best of 3 runs)\n",
                 r.stats.samples / trace_s * 1e-6, tracer_mrays, describe(r.stats).c_str());
-    std::printf("  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
-                "one cosine bounce, %d threads, best of 3 trials, each after a tracer run)\n",
-                raw, threads);
-    std::printf("  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
-                "%.3f-%.3f)\n",
-                tracer_mrays / raw, pair_min, pair_max);
+    std::printf(
+        "  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
+        "one cosine bounce, %d threads, best of 3 trials, each after a tracer run)\n",
+        raw, threads);
+    std::printf(
+        "  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
+        "%.3f-%.3f)\n",
+        tracer_mrays / raw, pair_min, pair_max);
 
     // Monte Carlo efficiency against a high-spp reference.
     RenderOptions e = o;
@@ -220,10 +221,11 @@ void bench_scaling(const Scene &sphere, const std::shared_ptr<const EnvironmentM
         const double t = trace_time(s, cam, 128, 16, a.threads, &st);
         if (i == 0) base = t / double(st.rays());
         const double per_ray = t / double(st.rays());
-        std::printf("  triangles  %8zu: %.3f s, %.2f Mrays/s, %.2fx the time per ray of 100k "
-                    "(BVH build %.2f s)\n",
-                    s.meshes[0].triangle_count(), t, st.rays() / t * 1e-6, per_ray / base,
-                    st.build_seconds);
+        std::printf(
+            "  triangles  %8zu: %.3f s, %.2f Mrays/s, %.2fx the time per ray of 100k "
+            "(BVH build %.2f s)\n",
+            s.meshes[0].triangle_count(), t, st.rays() / t * 1e-6, per_ray / base,
+            st.build_seconds);
     }
     if (threads >= 2) {
         // One- and two-thread runs alternate (1, 2, 1, 2, 1, 2; the best of each), so that a
@@ -233,9 +235,10 @@ void bench_scaling(const Scene &sphere, const std::shared_ptr<const EnvironmentM
             t1 = std::min(t1, trace_time(sphere, cam, 128, 32, 1, nullptr, 1));
             t2 = std::min(t2, trace_time(sphere, cam, 128, 32, 2, nullptr, 1));
         }
-        std::printf("  threads    1: %.3f s, 2: %.3f s: %.2fx faster on 2 threads (best of 3 "
-                    "alternated runs each)\n",
-                    t1, t2, t1 / t2);
+        std::printf(
+            "  threads    1: %.3f s, 2: %.3f s: %.2fx faster on 2 threads (best of 3 "
+            "alternated runs each)\n",
+            t1, t2, t1 / t2);
     } else {
         std::printf("  threads    (one core only: no thread scaling figure)\n");
     }

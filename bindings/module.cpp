@@ -11,8 +11,9 @@
 
 PYBIND11_MODULE(_core, m) {
     using namespace microsculpt::python;
-    m.doc() = "microsculpt: sculpt anisotropic highlights by editing a direction field "
-              "(native core; import the `microsculpt` package instead).";
+    m.doc() =
+        "microsculpt: sculpt anisotropic highlights by editing a direction field "
+        "(native core; import the `microsculpt` package instead).";
     m.attr("__version__") = MICROSCULPT_VERSION;
 
     // microsculpt::Error (bad input: files, JSON, options) keeps its message and derives

@@ -4,9 +4,9 @@
 // baked KHR_materials_anisotropy textures. Both run on a copy of the scene without the GIL.
 #include <algorithm>
 
-#include "py_common.h"
-#include "gltf/gltf_export.h"
 #include "edit/tangent_map.h"
+#include "gltf/gltf_export.h"
+#include "py_common.h"
 
 namespace microsculpt::python {
 
@@ -77,8 +77,8 @@ void declare_bake(py::module_ &m) {
         py::arg("scene"), py::arg("mesh"), py::arg("size") = 1024, py::arg("encoding") = "khr",
         py::arg("grooves") = false, py::arg("padding") = 16, py::arg("supersample") = 2,
         py::arg("udim") = false, py::arg("rotation") = 0.f,
-        py::arg("relative_to_material_rotation") = false,
-        py::arg("field_source") = "as_rendered", py::arg("threads") = 0,
+        py::arg("relative_to_material_rotation") = false, py::arg("field_source") = "as_rendered",
+        py::arg("threads") = 0,
         "Bakes a mesh's direction field (mesh: Mesh, name or index) into a tangent map: a "
         "float32 (size, size, C) array, linear (khr and object: C = 3, rotation: C = 1), or "
         "with udim a dict {udim tile number: array}. Equal to `microsculpt bake` with the "
@@ -103,8 +103,8 @@ void declare_bake(py::module_ &m) {
                 for (auto item : py::reinterpret_borrow<py::dict>(image)) {
                     BakedTile t;
                     t.udim = item.first.cast<int>();
-                    t.image = array_to_image(item.second, "write_tangent_map: tile " +
-                                                              std::to_string(t.udim));
+                    t.image = array_to_image(item.second,
+                                             "write_tangent_map: tile " + std::to_string(t.udim));
                     r.tiles.push_back(std::move(t));
                 }
                 std::sort(r.tiles.begin(), r.tiles.end(),
@@ -116,17 +116,15 @@ void declare_bake(py::module_ &m) {
             }
             return without_gil([&] { return write_tangent_map(p, r, udim, wo); });
         },
-        py::arg("path"), py::arg("image"), py::arg("exr_type") = "half",
-        py::arg("png_bits") = 16,
+        py::arg("path"), py::arg("image"), py::arg("exr_type") = "half", py::arg("png_bits") = 16,
         "Writes what bake() returned as `microsculpt bake` does (.exr or .png, linear; a "
         "UDIM dict as path.<udim>.ext); returns the paths written.");
 
-    auto scene_cls = py::reinterpret_borrow<py::class_<Scene, std::shared_ptr<Scene>>>(
-        m.attr("Scene"));
+    auto scene_cls =
+        py::reinterpret_borrow<py::class_<Scene, std::shared_ptr<Scene>>>(m.attr("Scene"));
     scene_cls.def(
         "save",
-        [](const Scene &scene, py::object path, int texture_size, int supersample,
-           int padding) {
+        [](const Scene &scene, py::object path, int texture_size, int supersample, int padding) {
             std::string p = path_string(path, "Scene.save: path");
             check_int(texture_size, 1, 32768, "Scene.save: texture_size");
             check_int(supersample, 1, 16, "Scene.save: supersample");

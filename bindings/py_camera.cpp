@@ -30,10 +30,9 @@ Camera make_look_at(const Vec3f &eye, const Vec3f &target, const Vec3f &up, Floa
 
 std::string camera_repr(const Camera &c) {
     std::ostringstream s;
-    s << "Camera(name='" << c.name << "', eye=(" << c.eye.x << ", " << c.eye.y << ", "
-      << c.eye.z << "), target=(" << c.target.x << ", " << c.target.y << ", " << c.target.z
-      << "), up=(" << c.up.x << ", " << c.up.y << ", " << c.up.z
-      << "), yfov_deg=" << degrees(c.yfov) << ")";
+    s << "Camera(name='" << c.name << "', eye=(" << c.eye.x << ", " << c.eye.y << ", " << c.eye.z
+      << "), target=(" << c.target.x << ", " << c.target.y << ", " << c.target.z << "), up=("
+      << c.up.x << ", " << c.up.y << ", " << c.up.z << "), yfov_deg=" << degrees(c.yfov) << ")";
     return s.str();
 }
 
@@ -48,8 +47,8 @@ void declare_camera(py::module_ &m) {
     py::class_<PyCamera> cls(m, "Camera",
                              "A perspective pinhole camera: eye, target, up and the vertical "
                              "field of view yfov (radians). Pixel (0,0) is the top-left.");
-    cls.def(py::init([](const Vec3f &eye, const Vec3f &target, const Vec3f &up,
-                        Float yfov_deg, const std::string &name) {
+    cls.def(py::init([](const Vec3f &eye, const Vec3f &target, const Vec3f &up, Float yfov_deg,
+                        const std::string &name) {
                 return PyCamera(make_look_at(eye, target, up, yfov_deg, name));
             }),
             py::arg("eye") = Vec3f(0, 0, 3), py::arg("target") = Vec3f(0, 0, 0),
@@ -124,8 +123,8 @@ void declare_camera(py::module_ &m) {
         },
         py::arg("film"), py::arg("width"), py::arg("height"),
         "(origin, unit direction) of the primary ray through film position (pixels).");
-    cls.def("copy", [](const PyCamera &c) { return PyCamera(c.get()); },
-            "A free-standing copy.");
+    cls.def(
+        "copy", [](const PyCamera &c) { return PyCamera(c.get()); }, "A free-standing copy.");
     cls.def("__repr__", [](const PyCamera &c) { return camera_repr(c.get()); });
 
     m.def(

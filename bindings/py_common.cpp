@@ -45,10 +45,9 @@ std::string expected_shape(size_t n, int channels) {
 }  // namespace
 
 void install_warning_queue(py::module_ &m) {
-    g_warning_category =
-        PyErr_NewExceptionWithDoc("microsculpt._core.MicrosculptWarning",
-                                  "Warnings of the microsculpt library (loader, brush, ...).",
-                                  PyExc_UserWarning, nullptr);
+    g_warning_category = PyErr_NewExceptionWithDoc(
+        "microsculpt._core.MicrosculptWarning",
+        "Warnings of the microsculpt library (loader, brush, ...).", PyExc_UserWarning, nullptr);
     if (!g_warning_category) throw py::error_already_set();
     m.attr("MicrosculptWarning") = py::handle(g_warning_category);
     set_warning_sink([](const std::string &msg) {
@@ -78,8 +77,8 @@ void flush_warnings_noexcept() {
 void discard_warnings() { take_warnings(); }
 
 Float check_finite(Float v, const std::string &what) {
-    if (!std::isfinite(v)) throw py::value_error(what + ": must be finite, got " +
-                                                 std::to_string(v));
+    if (!std::isfinite(v))
+        throw py::value_error(what + ": must be finite, got " + std::to_string(v));
     return v;
 }
 
@@ -108,8 +107,7 @@ std::string path_string(py::handle obj, const std::string &what) {
     } catch (py::error_already_set &e) {
         if (!e.matches(PyExc_TypeError)) throw;
     }
-    throw py::type_error(what + ": expected a path (str or os.PathLike), got " +
-                         describe(obj));
+    throw py::type_error(what + ": expected a path (str or os.PathLike), got " + describe(obj));
 }
 
 py::array_t<float> float_array(const float *data, const std::vector<py::ssize_t> &shape) {
@@ -122,8 +120,7 @@ py::array_t<float> float_array(const float *data, const std::vector<py::ssize_t>
 }
 
 py::array_t<float> image_to_array(const Image &image) {
-    return float_array(image.data().data(),
-                       {image.height(), image.width(), image.channels()});
+    return float_array(image.data().data(), {image.height(), image.width(), image.channels()});
 }
 
 py::array_t<float> scalars_to_array(const std::vector<Float> &v) {
@@ -142,13 +139,11 @@ static py::array_t<float> float32_array(py::handle obj, const std::string &what,
     return py::reinterpret_borrow<py::array_t<float>>(obj);
 }
 
-std::vector<float> checked_array(py::handle obj, size_t n, int channels,
-                                 const std::string &what) {
+std::vector<float> checked_array(py::handle obj, size_t n, int channels, const std::string &what) {
     const std::string expected = expected_shape(n, channels);
     py::array_t<float> a = float32_array(obj, what, expected);
     const py::ssize_t ndim = channels == 0 ? 1 : 2;
-    if (a.ndim() != ndim || size_t(a.shape(0)) != n ||
-        (channels > 0 && a.shape(1) != channels))
+    if (a.ndim() != ndim || size_t(a.shape(0)) != n || (channels > 0 && a.shape(1) != channels))
         throw py::value_error(what + ": expected shape " + expected + ", got " + describe(obj));
     const size_t c = channels == 0 ? 1 : size_t(channels);
     std::vector<float> out(n * c);
@@ -172,8 +167,10 @@ Image array_to_image(py::handle obj, const std::string &what) {
     py::array_t<float> a = float32_array(obj, what, "(H, W, C)");
     if ((a.ndim() != 2 && a.ndim() != 3) || a.shape(0) < 1 || a.shape(1) < 1 ||
         (a.ndim() == 3 && (a.shape(2) < 1 || a.shape(2) > 4)))
-        throw py::value_error(what + ": expected shape (H, W) or (H, W, C) with C in 1..4, "
-                                     "got " + describe(obj));
+        throw py::value_error(what +
+                              ": expected shape (H, W) or (H, W, C) with C in 1..4, "
+                              "got " +
+                              describe(obj));
     const int h = int(a.shape(0)), w = int(a.shape(1));
     const int c = a.ndim() == 3 ? int(a.shape(2)) : 1;
     Image image(w, h, c);

@@ -31,9 +31,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "scene/scene.h"
 #include "util/image.h"
 #include "util/math.h"
-#include "scene/scene.h"
 
 namespace py = pybind11;
 
@@ -156,8 +156,7 @@ py::array_t<float> scalars_to_array(const std::vector<Float> &v);
 /// Checks that `obj` is a float32 numpy array of shape (n, C) (or (n,) when C == 0) with
 /// finite values and returns it as float32 data, row-major. `what` names the argument in
 /// messages ("Mesh 'quad/0'.positions").
-std::vector<float> checked_array(py::handle obj, size_t n, int channels,
-                                 const std::string &what);
+std::vector<float> checked_array(py::handle obj, size_t n, int channels, const std::string &what);
 
 template <glm::length_t C>
 std::vector<glm::vec<C, float, glm::defaultp>> array_to_vectors(py::handle obj, size_t n,
@@ -172,20 +171,25 @@ std::vector<glm::vec<C, float, glm::defaultp>> array_to_vectors(py::handle obj, 
 // ---- handles to scene elements ----------------------------------------------------------
 
 /// Which vector of Scene a SceneItem<T> indexes, and the element's name in messages.
-template <typename T> struct SceneMember;
-template <> struct SceneMember<Mesh> {
+template <typename T>
+struct SceneMember;
+template <>
+struct SceneMember<Mesh> {
     static std::vector<Mesh> &of(Scene &s) { return s.meshes; }
     static constexpr const char *kind = "mesh";
 };
-template <> struct SceneMember<Material> {
+template <>
+struct SceneMember<Material> {
     static std::vector<Material> &of(Scene &s) { return s.materials; }
     static constexpr const char *kind = "material";
 };
-template <> struct SceneMember<Light> {
+template <>
+struct SceneMember<Light> {
     static std::vector<Light> &of(Scene &s) { return s.lights; }
     static constexpr const char *kind = "light";
 };
-template <> struct SceneMember<Camera> {
+template <>
+struct SceneMember<Camera> {
     static std::vector<Camera> &of(Scene &s) { return s.cameras; }
     static constexpr const char *kind = "camera";
 };
@@ -203,10 +207,9 @@ class SceneItem {
         if (!m_scene) return *m_value;
         std::vector<T> &v = SceneMember<T>::of(*m_scene);
         if (m_index >= v.size())
-            throw py::index_error(std::string(SceneMember<T>::kind) + " " +
-                                  std::to_string(m_index) +
-                                  " no longer exists in its scene (the scene has " +
-                                  std::to_string(v.size()) + ")");
+            throw py::index_error(
+                std::string(SceneMember<T>::kind) + " " + std::to_string(m_index) +
+                " no longer exists in its scene (the scene has " + std::to_string(v.size()) + ")");
         return v[m_index];
     }
     bool in_scene() const { return bool(m_scene); }

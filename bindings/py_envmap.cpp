@@ -25,19 +25,19 @@ void declare_envmap(py::module_ &m) {
         m, "Environment",
         "A lat-long environment map (DESIGN §2 mapping: v = 0 is +Y, the centre column looks "
         "along +Z), rotated about +Y by rotation_deg and scaled by intensity.");
-    cls.def(py::init([](py::object path, Float rotation_deg, Float intensity,
-                        bool mis_compensation) {
-                std::string p = path_string(path, "Environment: path");
-                check_env_args(rotation_deg, intensity);
-                return without_gil([&] {
-                    return std::make_shared<EnvironmentMap>(EnvironmentMap::load(
-                        p, radians(rotation_deg), intensity, mis_compensation));
-                });
-            }),
-            py::arg("path"), py::arg("rotation_deg") = 0.f, py::arg("intensity") = 1.f,
-            py::arg("mis_compensation") = false,
-            "Loads an .hdr/.exr lat-long map (as --env FILE --env-rotate DEG "
-            "--env-intensity X).");
+    cls.def(
+        py::init([](py::object path, Float rotation_deg, Float intensity, bool mis_compensation) {
+            std::string p = path_string(path, "Environment: path");
+            check_env_args(rotation_deg, intensity);
+            return without_gil([&] {
+                return std::make_shared<EnvironmentMap>(
+                    EnvironmentMap::load(p, radians(rotation_deg), intensity, mis_compensation));
+            });
+        }),
+        py::arg("path"), py::arg("rotation_deg") = 0.f, py::arg("intensity") = 1.f,
+        py::arg("mis_compensation") = false,
+        "Loads an .hdr/.exr lat-long map (as --env FILE --env-rotate DEG "
+        "--env-intensity X).");
     cls.def_static(
         "from_array",
         [](py::handle image, Float rotation_deg, Float intensity, bool mis_compensation) {
@@ -66,8 +66,7 @@ void declare_envmap(py::module_ &m) {
                               [](const EnvironmentMap &e) { return degrees(e.rotation()); });
     cls.def_property_readonly("intensity", &EnvironmentMap::intensity);
     cls.def_property_readonly("width", [](const EnvironmentMap &e) { return e.image().width(); });
-    cls.def_property_readonly("height",
-                              [](const EnvironmentMap &e) { return e.image().height(); });
+    cls.def_property_readonly("height", [](const EnvironmentMap &e) { return e.image().height(); });
     cls.def_property_readonly("power", &EnvironmentMap::power,
                               "integral of the luminance over the sphere");
     cls.def_property_readonly(
@@ -92,8 +91,7 @@ void declare_envmap(py::module_ &m) {
     cls.def("__repr__", [](const EnvironmentMap &e) {
         std::ostringstream s;
         s << "Environment(" << e.image().width() << "x" << e.image().height()
-          << ", rotation_deg=" << degrees(e.rotation()) << ", intensity=" << e.intensity()
-          << ")";
+          << ", rotation_deg=" << degrees(e.rotation()) << ", intensity=" << e.intensity() << ")";
         return s.str();
     });
 }

@@ -13,8 +13,7 @@ void declare_image(py::module_ &m) {
         "read_image",
         [](py::object path, bool srgb_to_linear, const std::string &layer) {
             std::string p = path_string(path, "read_image: path");
-            Image image =
-                without_gil([&] { return read_image(p, srgb_to_linear, layer); });
+            Image image = without_gil([&] { return read_image(p, srgb_to_linear, layer); });
             return image_to_array(image);
         },
         py::arg("path"), py::arg("srgb_to_linear") = false, py::arg("layer") = "",

@@ -31,10 +31,10 @@
 #include <fstream>
 #include <iterator>
 
-#include "py_common.h"
-#include "util/error.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
+#include "py_common.h"
+#include "util/error.h"
 
 namespace microsculpt::python {
 
@@ -42,7 +42,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kPickleVersion = 2;  // 2: UDIM texture-field tiles
+constexpr int kPickleVersion = 2;             // 2: UDIM texture-field tiles
 constexpr uint32_t kStateMagic = 0x4b50534d;  // "MSPK"
 
 // ---- a flat binary writer / reader of PODs, strings and vectors ------------------------
@@ -232,8 +232,7 @@ void read_mesh(Reader &r, Mesh *mp) {
     Mesh &m = *mp;
     std::string name = r.str();
     if (name != m.name)
-        throw Error("unpickling a Scene: mesh '" + m.name + "' came back where '" + name +
-                    "' was");
+        throw Error("unpickling a Scene: mesh '" + m.name + "' came back where '" + name + "' was");
     m.positions = r.vec<Vec3f>();
     m.normals = r.vec<Vec3f>();
     m.uv0 = r.vec<Vec2f>();
@@ -459,9 +458,8 @@ std::shared_ptr<EnvironmentMap> env_from_state(py::handle state) {
         throw py::value_error("unpickling an Environment: bad state");
     Image img(w, h, c);
     std::memcpy(img.data().data(), texels.data(), texels.size());
-    return without_gil([&] {
-        return std::make_shared<EnvironmentMap>(std::move(img), rotation, intensity, mis);
-    });
+    return without_gil(
+        [&] { return std::make_shared<EnvironmentMap>(std::move(img), rotation, intensity, mis); });
 }
 
 // ---- files through a private temporary directory ------------------------------------------
@@ -514,17 +512,17 @@ py::tuple scene_getstate(const Scene &scene) {
     std::vector<std::pair<std::string, std::string>> files;
     std::string state;
     quietly_without_gil([&] {
-            TempDir dir;
-            GltfExportOptions o;
-            o.texture_size = 16;
-            o.supersample = 1;
-            o.padding = 0;
-            save_gltf(copy, (dir.path() / kSceneFile).string(), o);
-            for (const fs::directory_entry &e : fs::recursive_directory_iterator(dir.path()))
-                if (e.is_regular_file())
-                    files.emplace_back(fs::relative(e.path(), dir.path()).generic_string(),
-                                       read_bytes(e.path()));
-            state = scene_state(copy);
+        TempDir dir;
+        GltfExportOptions o;
+        o.texture_size = 16;
+        o.supersample = 1;
+        o.padding = 0;
+        save_gltf(copy, (dir.path() / kSceneFile).string(), o);
+        for (const fs::directory_entry &e : fs::recursive_directory_iterator(dir.path()))
+            if (e.is_regular_file())
+                files.emplace_back(fs::relative(e.path(), dir.path()).generic_string(),
+                                   read_bytes(e.path()));
+        state = scene_state(copy);
     });
     py::dict out;
     for (const auto &[name, bytes] : files) out[py::str(name)] = py::bytes(bytes);
@@ -564,14 +562,14 @@ std::shared_ptr<Scene> scene_setstate(py::tuple t) {
 }  // namespace
 
 void declare_pickle(py::module_ &m) {
-    auto scene_cls = py::reinterpret_borrow<py::class_<Scene, std::shared_ptr<Scene>>>(
-        m.attr("Scene"));
-    scene_cls.def(py::pickle(
-        [](const Scene &s) { return scene_getstate(s); },
-        [](py::tuple t) { return scene_setstate(std::move(t)); }));
+    auto scene_cls =
+        py::reinterpret_borrow<py::class_<Scene, std::shared_ptr<Scene>>>(m.attr("Scene"));
+    scene_cls.def(py::pickle([](const Scene &s) { return scene_getstate(s); },
+                             [](py::tuple t) { return scene_setstate(std::move(t)); }));
 
-    auto env_cls = py::reinterpret_borrow<py::class_<EnvironmentMap, std::shared_ptr<EnvironmentMap>>>(
-        m.attr("Environment"));
+    auto env_cls =
+        py::reinterpret_borrow<py::class_<EnvironmentMap, std::shared_ptr<EnvironmentMap>>>(
+            m.attr("Environment"));
     env_cls.def(py::pickle(
         [](const EnvironmentMap &e) {
             // A shared_ptr that does not own: the state is built before this returns.

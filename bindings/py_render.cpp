@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "py_common.h"
-#include "util/error.h"
 #include "tracer/render.h"
+#include "util/error.h"
 
 namespace microsculpt::python {
 
@@ -104,8 +104,7 @@ EnvStrategy strategy_from(const std::string &s) {
     if (s == "mis") return EnvStrategy::Mis;
     if (s == "light") return EnvStrategy::LightOnly;
     if (s == "bsdf") return EnvStrategy::BsdfOnly;
-    throw py::value_error("render: env_strategy must be 'mis', 'light' or 'bsdf', got '" + s +
-                          "'");
+    throw py::value_error("render: env_strategy must be 'mis', 'light' or 'bsdf', got '" + s + "'");
 }
 
 /// The CLI's default view: the scene's first camera, else one framing its bounds.
@@ -118,9 +117,8 @@ Camera default_camera(const Scene &scene) {
 
 void check_int(int v, int lo, int hi, const char *what) {
     if (v < lo || v > hi)
-        throw py::value_error(std::string("render: ") + what + " must be in " +
-                              std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
-                              std::to_string(v));
+        throw py::value_error(std::string("render: ") + what + " must be in " + std::to_string(lo) +
+                              ".." + std::to_string(hi) + ", got " + std::to_string(v));
 }
 
 }  // namespace
@@ -135,8 +133,7 @@ void declare_render(py::module_ &m) {
         .def(py::init([](const std::shared_ptr<Scene> &scene, int threads) {
                  check_int(threads, 0, 4096, "threads");
                  auto copy = std::make_shared<const Scene>(*scene);
-                 return without_gil(
-                     [&] { return std::make_shared<PreparedScene>(copy, threads); });
+                 return without_gil([&] { return std::make_shared<PreparedScene>(copy, threads); });
              }),
              py::arg("scene"), py::arg("threads") = 0)
         .def_property_readonly("build_seconds", &PreparedScene::build_seconds,
@@ -144,10 +141,10 @@ void declare_render(py::module_ &m) {
 
     m.def(
         "render",
-        [](py::object scene_arg, py::object camera, int width, int height,
-           int spp, int max_depth, uint32_t seed, py::object aovs, int threads,
-           py::object progress, const std::string &sampler, const std::string &env_strategy,
-           py::object crop, int tile_size, int field_spacing) -> py::object {
+        [](py::object scene_arg, py::object camera, int width, int height, int spp, int max_depth,
+           uint32_t seed, py::object aovs, int threads, py::object progress,
+           const std::string &sampler, const std::string &env_strategy, py::object crop,
+           int tile_size, int field_spacing) -> py::object {
             RenderOptions opts;
             check_int(width, 1, 32768, "width");
             check_int(height, 1, 32768, "height");
@@ -190,8 +187,8 @@ void declare_render(py::module_ &m) {
             } else if (py::isinstance<py::str>(camera)) {
                 std::string name = camera.cast<std::string>();
                 int i = scene->find_camera(name);
-                if (i < 0) throw py::value_error("render: the scene has no camera named '" +
-                                                 name + "'");
+                if (i < 0)
+                    throw py::value_error("render: the scene has no camera named '" + name + "'");
                 cam = scene->cameras[size_t(i)];
             } else {
                 cam = camera.cast<const SceneItem<Camera> &>().get();
@@ -221,13 +218,14 @@ void declare_render(py::module_ &m) {
             return std::move(out);
         },
         py::arg("scene"), py::arg("camera") = py::none(), py::arg("width") = 512,
-        py::arg("height") = 512, py::arg("spp") = 16, py::arg("max_depth") = 8,
-        py::arg("seed") = 0, py::arg("aovs") = py::list(), py::arg("threads") = 0,
-        py::arg("progress") = py::none(), py::arg("sampler") = "sobol",
-        py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
+        py::arg("height") = 512, py::arg("spp") = 16, py::arg("max_depth") = 8, py::arg("seed") = 0,
+        py::arg("aovs") = py::list(), py::arg("threads") = 0, py::arg("progress") = py::none(),
+        py::arg("sampler") = "sobol", py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
         py::arg("tile_size") = 16, py::arg("field_spacing") = 16,
-        "Path-traces the scene (a Scene, or a PreparedScene to reuse its build). camera: a Camera, the name of one of the scene's cameras, or "
-        "None for the scene's first camera (else a view framing the scene). Returns the beauty as float32 (H, W, 3), or with aovs "
+        "Path-traces the scene (a Scene, or a PreparedScene to reuse its build). camera: a Camera, "
+        "the name of one of the scene's cameras, or "
+        "None for the scene's first camera (else a view framing the scene). Returns the beauty as "
+        "float32 (H, W, 3), or with aovs "
         "(names from albedo, normal, direction, uv, depth, specular, id, field_lines, or "
         "'all') a dict {'beauty': ..., name: (H, W, C)}. field_lines is the groove field drawn as "
         "segments every field_spacing pixels, RGBA premultiplied: beauty with the overlay = "
@@ -235,7 +233,8 @@ void declare_render(py::module_ &m) {
         "render` with the same settings, for any thread count.");
 
     m.def(
-        "aov_names", [] {
+        "aov_names",
+        [] {
             std::vector<std::string> out;
             for (Aov a : parse_aov_list("all")) out.push_back(aov_name(a));
             return out;

@@ -6,10 +6,10 @@
 #include <cstring>
 #include <sstream>
 
-#include "py_common.h"
-#include "scene/demo_scene.h"
 #include "field/line_field.h"
 #include "gltf/gltf_import.h"
+#include "py_common.h"
+#include "scene/demo_scene.h"
 
 namespace microsculpt::python {
 
@@ -151,8 +151,7 @@ void set_strength(const PyMesh &pm, py::handle array) {
     const std::string what = mesh_what(pm, "strength");
     std::vector<float> s = checked_array(array, m.vertex_count(), 0, what);
     for (size_t i = 0; i < s.size(); ++i)
-        if (s[i] < 0)
-            throw py::value_error(what + "[" + std::to_string(i) + "]: must be >= 0");
+        if (s[i] < 0) throw py::value_error(what + "[" + std::to_string(i) + "]: must be >= 0");
     m.strength.assign(s.begin(), s.end());
     m.field_edited = true;
 }
@@ -180,27 +179,30 @@ void declare_mesh(py::module_ &m) {
         [](const PyMesh &p, int v) {
             int n = int(p.scene()->materials.size());
             if (v < -1 || v >= n)
-                throw py::value_error(mesh_what(p, "material") + ": must be -1 (default) or in "
-                                      "0.." + std::to_string(n - 1));
+                throw py::value_error(mesh_what(p, "material") +
+                                      ": must be -1 (default) or in "
+                                      "0.." +
+                                      std::to_string(n - 1));
             p.get().material = v;
         },
         "index into scene.materials, -1 for the glTF default material");
-    cls.def_property_readonly("vertex_count", [](const PyMesh &p) { return p.get().vertex_count(); });
+    cls.def_property_readonly("vertex_count",
+                              [](const PyMesh &p) { return p.get().vertex_count(); });
     cls.def_property_readonly("triangle_count",
                               [](const PyMesh &p) { return p.get().triangle_count(); });
     cls.def_property(
         "positions", [](const PyMesh &p) { return vectors_to_array<3>(p.get().positions); },
         [](const PyMesh &p, py::handle a) {
-            p.get().positions = array_to_vectors<3>(a, p.get().vertex_count(),
-                                                    mesh_what(p, "positions"));
+            p.get().positions =
+                array_to_vectors<3>(a, p.get().vertex_count(), mesh_what(p, "positions"));
         },
         "(N, 3) float32, local space");
     cls.def_property(
         "normals", [](const PyMesh &p) { return vectors_to_array<3>(p.get().normals); },
         [](const PyMesh &p, py::handle a) {
             std::string what = mesh_what(p, "normals");
-            p.get().normals = unit_vectors(
-                array_to_vectors<3>(a, p.get().vertex_count(), what), what);
+            p.get().normals =
+                unit_vectors(array_to_vectors<3>(a, p.get().vertex_count(), what), what);
         },
         "(N, 3) float32, unit (normalised on assignment)");
     cls.def_property(
@@ -227,8 +229,9 @@ void declare_mesh(py::module_ &m) {
             return vectors_to_array<4>(p.get().tangents);
         },
         "(N, 4) float32: xyz = T, w = handedness (B = cross(N, T) * w), or None");
-    cls.def_property_readonly("indices", [](const PyMesh &p) { return indices_array(p.get()); },
-                              "(T, 3) uint32 triangle vertex indices");
+    cls.def_property_readonly(
+        "indices", [](const PyMesh &p) { return indices_array(p.get()); },
+        "(T, 3) uint32 triangle vertex indices");
     cls.def_property(
         "direction", [](const PyMesh &p) { return vectors_to_array<3>(p.get().direction); },
         &set_direction,
@@ -244,11 +247,12 @@ void declare_mesh(py::module_ &m) {
         "loaded_direction",
         [](const PyMesh &p) { return vectors_to_array<3>(p.get().loaded_direction); },
         "the field as loaded (what the erase tool restores)");
-    cls.def_property_readonly(
-        "loaded_strength",
-        [](const PyMesh &p) { return scalars_to_array(p.get().loaded_strength); });
-    cls.def_property_readonly(
-        "field_source", [](const PyMesh &p) { return std::string(to_string(p.get().field_source)); });
+    cls.def_property_readonly("loaded_strength", [](const PyMesh &p) {
+        return scalars_to_array(p.get().loaded_strength);
+    });
+    cls.def_property_readonly("field_source", [](const PyMesh &p) {
+        return std::string(to_string(p.get().field_source));
+    });
     cls.def_property_readonly(
         "field_kind", [](const PyMesh &p) { return std::string(to_string(p.get().field_kind())); },
         "where the field lives: 'vertex' (direction / strength) or 'texture' "
@@ -273,8 +277,7 @@ void declare_mesh(py::module_ &m) {
             py::dict tiles;
             for (int k = 0; k < f.tile_count(); ++k) {
                 const std::vector<Vec3f> &t = f.tile_texels(k);
-                py::array_t<float> a(
-                    {py::ssize_t(f.height), py::ssize_t(f.width), py::ssize_t(3)});
+                py::array_t<float> a({py::ssize_t(f.height), py::ssize_t(f.width), py::ssize_t(3)});
                 std::memcpy(a.mutable_data(), t.data(), t.size() * sizeof(Vec3f));
                 tiles[py::int_(f.tile_udim(k))] = std::move(a);
             }
@@ -282,12 +285,12 @@ void declare_mesh(py::module_ &m) {
         },
         "every tile of the texture field: {UDIM number: (H, W, 3) float32 copy}, ascending; "
         "{1001: texture_field} for a single-tile field, None for a vertex field");
-    cls.def_property_readonly("field_edited", [](const PyMesh &p) { return p.get().field_edited; },
-                              "True once the field was changed: the renderer then uses the "
-                              "per-vertex field instead of the material's texture");
+    cls.def_property_readonly(
+        "field_edited", [](const PyMesh &p) { return p.get().field_edited; },
+        "True once the field was changed: the renderer then uses the "
+        "per-vertex field instead of the material's texture");
     cls.def_property_readonly("had_normals", [](const PyMesh &p) { return p.get().had_normals; });
-    cls.def_property_readonly("had_tangents",
-                              [](const PyMesh &p) { return p.get().had_tangents; });
+    cls.def_property_readonly("had_tangents", [](const PyMesh &p) { return p.get().had_tangents; });
     cls.def(
         "bounds",
         [](const PyMesh &p) {
@@ -304,8 +307,8 @@ void declare_mesh(py::module_ &m) {
                   ? "texture field " + std::to_string(mesh.texture_field.width) + "x" +
                         std::to_string(mesh.texture_field.height) + ", "
                   : std::string())
-          << "field " << to_string(mesh.field_source)
-          << (mesh.field_edited ? " (edited)" : "") << ")";
+          << "field " << to_string(mesh.field_source) << (mesh.field_edited ? " (edited)" : "")
+          << ")";
         return s.str();
     });
 }
@@ -355,12 +358,15 @@ void declare_material(py::module_ &m) {
             p.get().base_color_factor = v;
         },
         "linear RGBA, each in [0, 1]");
-    material_factor(cls, "metallic_factor", [](Material &x) -> Float & { return x.metallic_factor; },
-                    0, 1, "[0, 1]");
-    material_factor(cls, "roughness_factor",
-                    [](Material &x) -> Float & { return x.roughness_factor; }, 0, 1, "[0, 1]");
-    material_factor(cls, "normal_scale", [](Material &x) -> Float & { return x.normal_scale; },
-                    -kBig, kBig, "normal map scale");
+    material_factor(
+        cls, "metallic_factor", [](Material &x) -> Float & { return x.metallic_factor; }, 0, 1,
+        "[0, 1]");
+    material_factor(
+        cls, "roughness_factor", [](Material &x) -> Float & { return x.roughness_factor; }, 0, 1,
+        "[0, 1]");
+    material_factor(
+        cls, "normal_scale", [](Material &x) -> Float & { return x.normal_scale; }, -kBig, kBig,
+        "normal map scale");
     cls.def_property(
         "emissive_factor", [](const PyMaterial &p) { return p.get().emissive_factor; },
         [](const PyMaterial &p, const Vec3f &v) {
@@ -369,21 +375,22 @@ void declare_material(py::module_ &m) {
             p.get().emissive_factor = v;
         },
         "linear RGB, each in [0, 1] (times emissive_strength)");
-    material_factor(cls, "emissive_strength",
-                    [](Material &x) -> Float & { return x.emissive_strength; }, 0, kBig,
-                    "KHR_materials_emissive_strength, >= 0");
+    material_factor(
+        cls, "emissive_strength", [](Material &x) -> Float & { return x.emissive_strength; }, 0,
+        kBig, "KHR_materials_emissive_strength, >= 0");
     cls.def_property(
         "has_anisotropy", [](const PyMaterial &p) { return p.get().has_anisotropy; },
         [](const PyMaterial &p, bool v) { p.get().has_anisotropy = v; },
         "the material carries KHR_materials_anisotropy");
-    material_factor(cls, "anisotropy_strength",
-                    [](Material &x) -> Float & { return x.anisotropy_strength; }, 0, 1, "[0, 1]");
-    material_factor(cls, "anisotropy_rotation",
-                    [](Material &x) -> Float & { return x.anisotropy_rotation; }, -kBig, kBig,
-                    "radians, CCW from the tangent");
-    material_factor(cls, "specular_factor",
-                    [](Material &x) -> Float & { return x.specular_factor; }, 0, 1,
-                    "KHR_materials_specular weight, [0, 1]");
+    material_factor(
+        cls, "anisotropy_strength", [](Material &x) -> Float & { return x.anisotropy_strength; }, 0,
+        1, "[0, 1]");
+    material_factor(
+        cls, "anisotropy_rotation", [](Material &x) -> Float & { return x.anisotropy_rotation; },
+        -kBig, kBig, "radians, CCW from the tangent");
+    material_factor(
+        cls, "specular_factor", [](Material &x) -> Float & { return x.specular_factor; }, 0, 1,
+        "KHR_materials_specular weight, [0, 1]");
     cls.def_property(
         "double_sided", [](const PyMaterial &p) { return p.get().double_sided; },
         [](const PyMaterial &p, bool v) { p.get().double_sided = v; });
@@ -400,9 +407,9 @@ void declare_material(py::module_ &m) {
     cls.def("__repr__", [](const PyMaterial &p) {
         const Material &x = p.get();
         std::ostringstream s;
-        s << "Material('" << x.name << "', base_color_factor=(" << x.base_color_factor.x
-          << ", " << x.base_color_factor.y << ", " << x.base_color_factor.z << ", "
-          << x.base_color_factor.w << "), metallic_factor=" << x.metallic_factor
+        s << "Material('" << x.name << "', base_color_factor=(" << x.base_color_factor.x << ", "
+          << x.base_color_factor.y << ", " << x.base_color_factor.z << ", " << x.base_color_factor.w
+          << "), metallic_factor=" << x.metallic_factor
           << ", roughness_factor=" << x.roughness_factor;
         if (x.has_anisotropy)
             s << ", anisotropy_strength=" << x.anisotropy_strength
@@ -449,9 +456,9 @@ void declare_light(py::module_ &m) {
     cls.def_static(
         "directional",
         [](const Vec3f &toward_light, const Color3f &irradiance) {
-            return PyLight(Light::directional(
-                check_direction(toward_light, "Light.directional: toward_light"),
-                check_colour(irradiance, "Light.directional: irradiance")));
+            return PyLight(
+                Light::directional(check_direction(toward_light, "Light.directional: toward_light"),
+                                   check_colour(irradiance, "Light.directional: irradiance")));
         },
         py::arg("toward_light"), py::arg("irradiance"),
         "A distant light; toward_light is the direction TOWARD the light.");
@@ -470,9 +477,9 @@ void declare_light(py::module_ &m) {
         py::arg("intensity"),
         "A spot light at p pointing along dir; cone angles in radians (0 <= inner <= outer "
         "<= pi/2).");
-    cls.def_property_readonly("type",
-                              [](const PyLight &l) { return light_type_name(l.get().type); },
-                              "'point', 'spot' or 'directional'");
+    cls.def_property_readonly(
+        "type", [](const PyLight &l) { return light_type_name(l.get().type); },
+        "'point', 'spot' or 'directional'");
     cls.def_property(
         "name", [](const PyLight &l) { return l.get().name; },
         [](const PyLight &l, const std::string &v) { l.get().name = v; });
@@ -504,26 +511,26 @@ void declare_light(py::module_ &m) {
         });
     cls.def_property_readonly("in_scene", &PyLight::in_scene,
                               "True for an element of a scene's lights");
-    cls.def("copy", [](const PyLight &l) { return PyLight(l.get()); }, "A free-standing copy.");
+    cls.def(
+        "copy", [](const PyLight &l) { return PyLight(l.get()); }, "A free-standing copy.");
     cls.def("__repr__", [](const PyLight &l) {
         const Light &x = l.get();
         std::ostringstream s;
         s << "Light('" << light_type_name(x.type) << "'";
         if (!x.name.empty()) s << ", name='" << x.name << "'";
         if (x.type != LightType::Directional)
-            s << ", position=(" << x.position.x << ", " << x.position.y << ", "
-              << x.position.z << ")";
+            s << ", position=(" << x.position.x << ", " << x.position.y << ", " << x.position.z
+              << ")";
         if (x.type != LightType::Point)
-            s << ", direction=(" << x.direction.x << ", " << x.direction.y << ", "
-              << x.direction.z << ")";
+            s << ", direction=(" << x.direction.x << ", " << x.direction.y << ", " << x.direction.z
+              << ")";
         s << ", intensity=(" << x.intensity.x << ", " << x.intensity.y << ", " << x.intensity.z
           << "))";
         return s.str();
     });
 
     m.def(
-        "parse_light_spec",
-        [](const std::string &spec) { return PyLight(parse_light_spec(spec)); },
+        "parse_light_spec", [](const std::string &spec) { return PyLight(parse_light_spec(spec)); },
         py::arg("spec"),
         "A light from a --light SPEC: point:X,Y,Z[:R,G,B], dir:DX,DY,DZ[:R,G,B] or "
         "spot:X,Y,Z:DX,DY,DZ:INNER_DEG,OUTER_DEG[:R,G,B].");
@@ -537,7 +544,8 @@ std::string scene_repr(const Scene &s) {
     };
     std::string r = "Scene('" + s.path + "', " + count(s.meshes.size(), "mesh", "meshes") + ", " +
                     count(s.materials.size(), "material", "materials") + ", " +
-                    count(s.lights.size(), "light", "lights") + ", " + count(s.cameras.size(), "camera", "cameras");
+                    count(s.lights.size(), "light", "lights") + ", " +
+                    count(s.cameras.size(), "camera", "cameras");
     if (s.environment)
         r += ", environment " + std::to_string(s.environment->image().width()) + "x" +
              std::to_string(s.environment->image().height());
@@ -561,8 +569,7 @@ void declare_scene_class(py::module_ &m) {
     cls.def_property_readonly(
         "meshes", [](const ScenePtr &s) { return ItemList<Mesh>{s}; },
         "the meshes (one per glTF primitive), indexable by position or name");
-    cls.def_property_readonly(
-        "materials", [](const ScenePtr &s) { return ItemList<Material>{s}; });
+    cls.def_property_readonly("materials", [](const ScenePtr &s) { return ItemList<Material>{s}; });
     cls.def_property(
         "lights", [](const ScenePtr &s) { return ItemList<Light>{s}; },
         [](const ScenePtr &s, py::iterable items) { assign_list<Light>(*s, items); },
@@ -616,9 +623,9 @@ void declare_scene_class(py::module_ &m) {
         "copy", [](const Scene &s) { return std::make_shared<Scene>(s); },
         "An independent copy (images and the glTF source are shared, read-only).");
     cls.def("__copy__", [](const Scene &s) { return std::make_shared<Scene>(s); });
-    cls.def("__deepcopy__",
-            [](const Scene &s, py::dict) { return std::make_shared<Scene>(s); },
-            py::arg("memo"));
+    cls.def(
+        "__deepcopy__", [](const Scene &s, py::dict) { return std::make_shared<Scene>(s); },
+        py::arg("memo"));
     cls.def("__repr__", &scene_repr);
 
     m.def(

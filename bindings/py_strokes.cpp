@@ -5,12 +5,12 @@
 // moved back, so a bad stroke leaves the scene unchanged.
 #include <chrono>
 
-#include "py_common.h"
 #include "edit/brush.h"
-#include "util/error.h"
 #include "edit/field_setup.h"
 #include "edit/stroke.h"
+#include "py_common.h"
 #include "tracer/brush_view.h"
+#include "util/error.h"
 
 namespace microsculpt::python {
 
@@ -21,12 +21,11 @@ std::string dict_to_json(py::handle doc) {
     py::object json = py::module_::import("json");
     py::cpp_function to_plain([](py::handle o) -> py::object {
         if (py::hasattr(o, "tolist")) return o.attr("tolist")();
-        throw py::type_error("apply_strokes: " +
-                             py::repr(o).cast<std::string>() + " is not JSON data");
+        throw py::type_error("apply_strokes: " + py::repr(o).cast<std::string>() +
+                             " is not JSON data");
     });
     try {
-        return json.attr("dumps")(doc, py::arg("default") = to_plain,
-                                  py::arg("allow_nan") = false)
+        return json.attr("dumps")(doc, py::arg("default") = to_plain, py::arg("allow_nan") = false)
             .cast<std::string>();
     } catch (py::error_already_set &e) {
         if (e.matches(PyExc_ValueError) || e.matches(PyExc_TypeError))
@@ -57,11 +56,11 @@ py::dict report_dict(const Replay &r, size_t i) {
     d["vertices_touched"] = s.vertices_touched;
     d["texels_touched"] = s.texels_touched;
     d["uses_light"] = s.uses_light;
-    d["light_kind"] = s.uses_light ? py::object(py::str(to_string(s.light_kind)))
-                                   : py::object(py::none());
+    d["light_kind"] =
+        s.uses_light ? py::object(py::str(to_string(s.light_kind))) : py::object(py::none());
     d["light"] = or_none(s.light);
-    d["light_description"] = s.uses_light ? py::object(py::str(r.light_descriptions[i]))
-                                          : py::object(py::none());
+    d["light_description"] =
+        s.uses_light ? py::object(py::str(r.light_descriptions[i])) : py::object(py::none());
     const bool chose = s.uses_light && is_chosen(s.light_kind);
     d["score"] = chose ? py::object(py::float_(s.choice.score)) : py::object(py::none());
     d["runner_up"] = chose ? or_none(s.choice.runner_up) : py::object(py::none());
@@ -86,14 +85,17 @@ void declare_strokes(py::module_ &m) {
             FieldChoice choice;
             if (!field.is_none()) {
                 if (!py::isinstance<py::str>(field))
-                    throw py::type_error("apply_strokes: field must be 'vertex', 'texture' "
-                                         "or None");
+                    throw py::type_error(
+                        "apply_strokes: field must be 'vertex', 'texture' "
+                        "or None");
                 std::string kind = field.cast<std::string>();
                 if (kind != "vertex" && kind != "texture")
-                    throw py::value_error("apply_strokes: field must be 'vertex', 'texture' "
-                                          "or None, got '" + kind + "'");
-                choice.mode = kind == "vertex" ? FieldChoice::Mode::Vertex
-                                               : FieldChoice::Mode::Texture;
+                    throw py::value_error(
+                        "apply_strokes: field must be 'vertex', 'texture' "
+                        "or None, got '" +
+                        kind + "'");
+                choice.mode =
+                    kind == "vertex" ? FieldChoice::Mode::Vertex : FieldChoice::Mode::Texture;
             }
             if (!field_size.is_none()) {
                 if (choice.mode != FieldChoice::Mode::Texture)
@@ -112,14 +114,16 @@ void declare_strokes(py::module_ &m) {
                 file = without_gil([&] { return parse_strokes(text, "strokes", dir); });
             } else if (py::isinstance<py::str>(strokes) || py::hasattr(strokes, "__fspath__")) {
                 if (!base_dir.is_none())
-                    throw py::value_error("apply_strokes: base_dir is only for stroke dicts "
-                                          "(a file's masks are relative to its folder)");
+                    throw py::value_error(
+                        "apply_strokes: base_dir is only for stroke dicts "
+                        "(a file's masks are relative to its folder)");
                 std::string path = path_string(strokes, "apply_strokes: strokes");
                 file = without_gil([&] { return load_strokes(path); });
             } else {
-                throw py::type_error("apply_strokes: strokes must be a stroke-file path or a "
-                                     "dict in the microsculpt_strokes format, got " +
-                                     std::string(Py_TYPE(strokes.ptr())->tp_name));
+                throw py::type_error(
+                    "apply_strokes: strokes must be a stroke-file path or a "
+                    "dict in the microsculpt_strokes format, got " +
+                    std::string(Py_TYPE(strokes.ptr())->tp_name));
             }
 
             BrushOptions opts;
@@ -140,8 +144,8 @@ void declare_strokes(py::module_ &m) {
                 }
                 for (const LightCandidate &c : engine.candidates())
                     out.candidates.push_back(describe_candidate(copy, c));
-                out.seconds = std::chrono::duration<double>(
-                                  std::chrono::steady_clock::now() - start).count();
+                out.seconds =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                 return out;
             });
             // Success: move the edited meshes back in place (Mesh handles stay valid).

@@ -12,13 +12,13 @@
 #include <thread>
 
 #include "commands.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
+#include "edit/tangent_map.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
-#include "util/image_io.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
-#include "edit/tangent_map.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt::cli {
 
@@ -42,9 +42,7 @@ struct BakeArgs {
 };
 
 /// Fails early when `path`'s directory does not exist (the write itself is atomic).
-void check_output_dir(const std::string &path) {
-    discard_temp_file(make_temp_path(path));
-}
+void check_output_dir(const std::string &path) { discard_temp_file(make_temp_path(path)); }
 
 /// The mesh to bake: --mesh, else the first mesh with UVs whose material is anisotropic,
 /// else the first mesh with UVs.
@@ -69,8 +67,7 @@ int run_bake(const BakeArgs &a) {
     if (a.padding < 0 || a.padding > 250)
         throw Error("--padding " + std::to_string(a.padding) + ": must be in 0..250");
     if (a.supersample < 1 || a.supersample > 16)
-        throw Error("--supersample " + std::to_string(a.supersample) +
-                    ": must be in 1..16");
+        throw Error("--supersample " + std::to_string(a.supersample) + ": must be in 1..16");
     if (a.png_bits != 8 && a.png_bits != 16)
         throw Error("--png-bits " + std::to_string(a.png_bits) + ": must be 8 or 16");
     if (a.exr_type != "half" && a.exr_type != "float")
@@ -128,8 +125,7 @@ int run_bake(const BakeArgs &a) {
         mesh.name.c_str(), mesh.triangle_count(), to_string(mesh.field_source),
         mesh.field_edited ? ", edited" : "", a.size, a.size, a.encoding.c_str(),
         a.grooves ? " (grooves)" : "", r.tiles.size(), r.tiles.size() == 1 ? "" : "s",
-        (unsigned long long)r.covered_texels, (unsigned long long)r.padded_texels,
-        r.seconds);
+        (unsigned long long)r.covered_texels, (unsigned long long)r.padded_texels, r.seconds);
     for (const std::string &p : written) std::printf("  wrote %s\n", p.c_str());
     if (!a.gltf.empty()) std::printf("  wrote %s\n", a.gltf.c_str());
     return 0;
@@ -139,8 +135,7 @@ int run_bake(const BakeArgs &a) {
 
 void register_bake(CLI::App &app, std::function<int()> *run) {
     auto a = std::make_shared<BakeArgs>();
-    CLI::App *sub =
-        app.add_subcommand("bake", "bake a mesh's direction field to a tangent map");
+    CLI::App *sub = app.add_subcommand("bake", "bake a mesh's direction field to a tangent map");
     add_scene_options(sub, &a->scene);
     sub->add_option("--mesh", a->mesh,
                     "mesh to bake, NAME or NAME/PRIMITIVE (default: the "
@@ -151,17 +146,14 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
                     "(angle CCW from T, [0,1] = 0-360 deg) or object (object space)");
     sub->add_flag("--grooves", a->grooves, "store groove directions instead of stretch");
     sub->add_option("--padding", a->padding, "chart padding in texels (default 16)");
-    sub->add_option("--supersample", a->supersample,
-                    "k: k x k samples per texel (default 2)");
-    sub->add_flag("--udim", a->udim,
-                  "UDIM tiles OUT.<1001+>.ext for UVs outside [0,1]^2");
+    sub->add_option("--supersample", a->supersample, "k: k x k samples per texel (default 2)");
+    sub->add_flag("--udim", a->udim, "UDIM tiles OUT.<1001+>.ext for UVs outside [0,1]^2");
     sub->add_flag("--material-rotation", a->material_rotation,
                   "store directions relative to the material's anisotropyRotation");
     sub->add_option("--exr-type", a->exr_type, "EXR pixels: half (default) or float");
     sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16 (default 16)");
     add_threads_option(sub, &a->threads);
-    sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")
-        ->required();
+    sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")->required();
     sub->add_option("--gltf", a->gltf,
                     "also write the scene as glTF (.gltf or .glb) with "
                     "the baked anisotropy textures");

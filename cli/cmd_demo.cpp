@@ -14,15 +14,15 @@
 
 #include "commands.h"
 #include "edit/brush.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
 #include "edit/field_setup.h"
+#include "edit/tangent_map.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
-#include "util/image_io.h"
-#include "edit/tangent_map.h"
+#include "scene/demo_scene.h"
 #include "tracer/brush_view.h"
 #include "tracer/field_lines.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt::cli {
 
@@ -87,12 +87,10 @@ int run_demo(const DemoArgs &a) {
     auto out = [&](const char *name) { return (fs::path(a.out_dir) / name).string(); };
     std::string scene_dir = a.scene_dir.empty() ? out("scene") : a.scene_dir;
     DemoScenePaths paths = write_demo_scene(scene_dir);
-    std::printf("demo scene: %s, environment %s\n", paths.gltf.c_str(),
-                paths.environment.c_str());
+    std::printf("demo scene: %s, environment %s\n", paths.gltf.c_str(), paths.environment.c_str());
 
     Scene scene = load_gltf(paths.gltf);
-    scene.environment =
-        std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
     RenderOptions opts;
     parse_resolution(a.res, &opts.width, &opts.height);
     opts.spp = a.spp;
@@ -139,13 +137,12 @@ int run_demo(const DemoArgs &a) {
     write_image(out("before_after.png"), side_by_side(before.beauty, r.beauty), png);
     write_image(out("review.png"),
                 composite_field_lines(r.beauty, r.aovs.at("field_lines"), a.exposure));
-    std::printf("wrote %s (strokes), %s, %s (before | after), %s (beauty + AOVs), %s (the "
-                "field drawn over the render), %s, %s (disc tangent map)\n%s\n",
-                strokes_path.c_str(), out("sculpted.gltf").c_str(),
-                out("before_after.png").c_str(), out("render.exr").c_str(),
-                out("review.png").c_str(),
-                out("before.png").c_str(), out("disc_tangent_map.png").c_str(),
-                format_stats(r.stats).c_str());
+    std::printf(
+        "wrote %s (strokes), %s, %s (before | after), %s (beauty + AOVs), %s (the "
+        "field drawn over the render), %s, %s (disc tangent map)\n%s\n",
+        strokes_path.c_str(), out("sculpted.gltf").c_str(), out("before_after.png").c_str(),
+        out("render.exr").c_str(), out("review.png").c_str(), out("before.png").c_str(),
+        out("disc_tangent_map.png").c_str(), format_stats(r.stats).c_str());
     return 0;
 }
 
@@ -154,8 +151,9 @@ int run_demo(const DemoArgs &a) {
 void register_demo(CLI::App &app, std::function<int()> *run) {
     auto args = std::make_shared<DemoArgs>();
     CLI::App *sub = app.add_subcommand(
-        "demo", "generate the built-in scene (sphere, disc, torus, studio light), sculpt it "
-                "and render before | after");
+        "demo",
+        "generate the built-in scene (sphere, disc, torus, studio light), sculpt it "
+        "and render before | after");
     sub->add_option("-o,--output", args->out_dir, "output folder (default demo_out)");
     sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
     sub->add_option("--res", args->res, "resolution WxH (default 640x360)");

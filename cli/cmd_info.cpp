@@ -3,9 +3,9 @@
 #include <string>
 
 #include "commands.h"
-#include "scene/area_light.h"
 #include "edit/field_setup.h"
 #include "gltf/gltf_import.h"
+#include "scene/area_light.h"
 
 namespace microsculpt::cli {
 
@@ -24,40 +24,41 @@ int run_info(const std::string &path) {
     Scene scene = load_gltf(path);
     Bounds3f b = scene.bounds();
     std::printf("scene %s\n", path.c_str());
-    std::printf("bounds [%g %g %g] – [%g %g %g]\n", b.min.x, b.min.y, b.min.z, b.max.x,
-                b.max.y, b.max.z);
-    std::printf("meshes %zu, instances %zu, materials %zu, textures %zu, lights %zu, "
-                "cameras %zu\n",
-                scene.meshes.size(), scene.instances.size(), scene.materials.size(),
-                scene.textures.size(), scene.lights.size(), scene.cameras.size());
+    std::printf("bounds [%g %g %g] – [%g %g %g]\n", b.min.x, b.min.y, b.min.z, b.max.x, b.max.y,
+                b.max.z);
+    std::printf(
+        "meshes %zu, instances %zu, materials %zu, textures %zu, lights %zu, "
+        "cameras %zu\n",
+        scene.meshes.size(), scene.instances.size(), scene.materials.size(), scene.textures.size(),
+        scene.lights.size(), scene.cameras.size());
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh &m = scene.meshes[i];
         const Material &mat = scene.material_of(m);
-        std::printf("  mesh %zu '%s': %zu vertices, %zu triangles, uv %s, tangents %s, "
-                    "material '%s'%s, field from %s%s\n",
-                    i, m.name.c_str(), m.vertex_count(), m.triangle_count(),
-                    m.uv0.empty() ? "no" : "yes",
-                    m.tangents.empty() ? "none" : (m.had_tangents ? "file" : "generated"),
-                    mat.name.c_str(),
-                    mat.has_anisotropy
-                        ? (" (anisotropy " + std::to_string(mat.anisotropy_strength) + ")").c_str()
-                        : "",
-                    to_string(m.field_source), m.field_edited ? " (edited)" : "");
+        std::printf(
+            "  mesh %zu '%s': %zu vertices, %zu triangles, uv %s, tangents %s, "
+            "material '%s'%s, field from %s%s\n",
+            i, m.name.c_str(), m.vertex_count(), m.triangle_count(), m.uv0.empty() ? "no" : "yes",
+            m.tangents.empty() ? "none" : (m.had_tangents ? "file" : "generated"), mat.name.c_str(),
+            mat.has_anisotropy
+                ? (" (anisotropy " + std::to_string(mat.anisotropy_strength) + ")").c_str()
+                : "",
+            to_string(m.field_source), m.field_edited ? " (edited)" : "");
         // Where sculpt puts the field by default (DESIGN §3).
         FieldPlan plan = plan_field(scene, int(i), FieldChoice());
         if (plan.kind == FieldKind::Texture && !plan.udim_tiles.empty()) {
             std::string tiles;
             for (int t : plan.udim_tiles) tiles += (tiles.empty() ? "" : ",") + std::to_string(t);
-            std::printf("    field: texture %dx%d ×%zu tiles (%s) (%s)\n", plan.size,
-                        plan.size, plan.udim_tiles.size(), tiles.c_str(), plan.reason.c_str());
+            std::printf("    field: texture %dx%d ×%zu tiles (%s) (%s)\n", plan.size, plan.size,
+                        plan.udim_tiles.size(), tiles.c_str(), plan.reason.c_str());
             if (plan.udim_straddling > 0)
-                std::printf("    uv: %zu triangle(s) cross a UDIM tile border (each belongs "
-                            "to the tile of its uv centroid)\n", plan.udim_straddling);
+                std::printf(
+                    "    uv: %zu triangle(s) cross a UDIM tile border (each belongs "
+                    "to the tile of its uv centroid)\n",
+                    plan.udim_straddling);
         } else if (plan.kind == FieldKind::Texture) {
             std::printf("    field: texture %dx%d (%s)\n", plan.size, plan.size,
                         plan.reason.c_str());
-        }
-        else
+        } else
             std::printf("    field: vertex, %zu vertices (%s)\n", m.vertex_count(),
                         plan.reason.c_str());
     }
@@ -78,10 +79,10 @@ int run_info(const std::string &path) {
     }
     for (size_t i = 0; i < count.size(); ++i)
         if (count[i])
-            std::printf("  area light: instance %zu (mesh '%s'), %zu emissive triangles, "
-                        "power %g\n",
-                        i, scene.meshes[size_t(scene.instances[i].mesh)].name.c_str(), count[i],
-                        power[i]);
+            std::printf(
+                "  area light: instance %zu (mesh '%s'), %zu emissive triangles, "
+                "power %g\n",
+                i, scene.meshes[size_t(scene.instances[i].mesh)].name.c_str(), count[i], power[i]);
     for (const Camera &c : scene.cameras)
         std::printf("  camera '%s': eye (%g %g %g), yfov %g deg\n", c.name.c_str(), c.eye.x,
                     c.eye.y, c.eye.z, degrees(c.yfov));

@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "tracer/field_lines.h"
 #include "util/error.h"
 #include "util/image_io.h"
-#include "tracer/field_lines.h"
 
 namespace microsculpt::cli {
 
@@ -69,8 +69,9 @@ int run_render(const RenderArgs &a) {
     opts.field_line_spacing = a.field_spacing;
     const bool overlay_only = opts.aovs == std::vector<Aov>{Aov::FieldLines};
     if (!opts.aovs.empty() && !overlay_only && file_extension(a.output) != ".exr")
-        throw Error(a.output + ": AOVs are written as EXR layers; use an .exr output (only "
-                               "field_lines alone can be drawn into a PNG/JPEG)");
+        throw Error(a.output +
+                    ": AOVs are written as EXR layers; use an .exr output (only "
+                    "field_lines alone can be drawn into a PNG/JPEG)");
     // Beauty and its accumulator, 4 floats per AOV layer: checked before loading.
     check_image_budget(opts.width, opts.height, 8 + 4 * int(opts.aovs.size()), "--res " + a.res);
     refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path});

@@ -14,13 +14,13 @@
 
 #include "commands.h"
 #include "edit/brush.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
 #include "edit/field_setup.h"
 #include "gltf/gltf_export.h"
-#include "util/image_io.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
 #include "tracer/brush_view.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt::cli {
 
@@ -59,8 +59,8 @@ void check_output(const std::string &path, std::initializer_list<const char *> e
 int run_sculpt(const SculptArgs &a) {
     auto t0 = std::chrono::steady_clock::now();
     check_output(a.output, {".gltf", ".glb"}, "scene");
-    if (!a.render_path.empty()) check_output(a.render_path, {".png", ".jpg", ".jpeg", ".exr"},
-                                             "image");
+    if (!a.render_path.empty())
+        check_output(a.render_path, {".png", ".jpg", ".jpeg", ".exr"}, "image");
     if (a.threads < 0) throw Error("--threads must be >= 0");
     if (a.spp < 1) throw Error("--spp must be >= 1");
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
@@ -87,7 +87,8 @@ int run_sculpt(const SculptArgs &a) {
         std::printf("%zu light candidate%s:\n", engine.candidates().size(),
                     engine.candidates().size() == 1 ? "" : "s");
         for (size_t k = 0; k < engine.candidates().size(); ++k)
-            std::printf("  %zu: %s\n", k, describe_candidate(scene, engine.candidates()[k]).c_str());
+            std::printf("  %zu: %s\n", k,
+                        describe_candidate(scene, engine.candidates()[k]).c_str());
     }
     std::vector<StrokeReport> reports = engine.apply(strokes);
     for (const StrokeReport &r : reports)

@@ -9,10 +9,10 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "edit/field_setup.h"
 #include "serve/server.h"
 #include "serve/session.h"
 #include "util/error.h"
-#include "edit/field_setup.h"
 
 namespace microsculpt::cli {
 
@@ -101,7 +101,8 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
     sub->add_option("-o,--output", args->out_dir,
                     "output folder: strokes.json, edited.gltf and its tangent maps")
         ->required();
-    sub->add_option("--res", args->res, "preview (and stroke view) resolution WxH (default 512x512)");
+    sub->add_option("--res", args->res,
+                    "preview (and stroke view) resolution WxH (default 512x512)");
     sub->add_option("--spp", args->spp, "samples per pixel of the refined frame (default 64)");
     sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
     sub->add_option("--exposure", args->exposure, "display exposure in stops");

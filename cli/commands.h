@@ -46,8 +46,7 @@ constexpr int kMaxThreads = 1024;
 CLI::Option *add_threads_option(CLI::App *app, int *threads);
 /// Throws Error when `output` is the same file as one of `inputs` (empty ones are
 /// ignored): a command never overwrites what it reads.
-void refuse_overwriting_inputs(const std::string &output,
-                               const std::vector<std::string> &inputs);
+void refuse_overwriting_inputs(const std::string &output, const std::vector<std::string> &inputs);
 /// Throws Error when a width × height image of `channels` floats (times `layers`)
 /// exceeds the memory budget (util/budget.h); `what` names the option.
 void check_image_budget(int width, int height, int channels, const std::string &what);

@@ -2,15 +2,15 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <sstream>
 
 #include "commands.h"
+#include "gltf/gltf_import.h"
 #include "util/budget.h"
 #include "util/error.h"
-#include "gltf/gltf_import.h"
 #include "util/image_io.h"
 
 namespace microsculpt::cli {
@@ -36,9 +36,8 @@ Scene load_scene(const SceneOptions &o) {
         throw Error("--env-intensity must be finite and >= 0");
     Scene scene = load_gltf(o.scene_path);
     if (!o.env_path.empty())
-        scene.environment = std::make_shared<EnvironmentMap>(
-            EnvironmentMap::load(o.env_path, radians(o.env_rotate_deg), o.env_intensity,
-                                 o.env_mis_compensation));
+        scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(
+            o.env_path, radians(o.env_rotate_deg), o.env_intensity, o.env_mis_compensation));
     for (Light &l : extra) scene.lights.push_back(std::move(l));
     return scene;
 }
@@ -78,9 +77,9 @@ Camera choose_camera(const Scene &scene, const CameraOptions &o) {
         if (i < 0) {
             std::string names;
             for (const Camera &c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
-            throw Error(scene.path + ": no camera named '" + o.camera_name + "'" +
-                        (names.empty() ? " (the scene has no cameras)"
-                                       : " (cameras: " + names + ")"));
+            throw Error(
+                scene.path + ": no camera named '" + o.camera_name + "'" +
+                (names.empty() ? " (the scene has no cameras)" : " (cameras: " + names + ")"));
         }
         return scene.cameras[i];
     }
@@ -106,13 +105,11 @@ Camera choose_camera(const Scene &scene, const CameraOptions &o) {
 CLI::Option *add_threads_option(CLI::App *app, int *threads) {
     return app
         ->add_option("--threads", *threads,
-                     "worker threads, 0 = all cores (at most " + std::to_string(kMaxThreads) +
-                         ")")
+                     "worker threads, 0 = all cores (at most " + std::to_string(kMaxThreads) + ")")
         ->check(CLI::Range(0, kMaxThreads));
 }
 
-void refuse_overwriting_inputs(const std::string &output,
-                               const std::vector<std::string> &inputs) {
+void refuse_overwriting_inputs(const std::string &output, const std::vector<std::string> &inputs) {
     namespace fs = std::filesystem;
     std::error_code ec;
     if (output.empty() || !fs::exists(output, ec)) return;
@@ -125,9 +122,9 @@ void refuse_overwriting_inputs(const std::string &output,
 }
 
 void check_image_budget(int width, int height, int channels, const std::string &what) {
-    check_memory_budget(uint64_t(width) * uint64_t(height), uint64_t(channels) * sizeof(float),
-                        what + ": a " + std::to_string(width) + "x" + std::to_string(height) +
-                            " image");
+    check_memory_budget(
+        uint64_t(width) * uint64_t(height), uint64_t(channels) * sizeof(float),
+        what + ": a " + std::to_string(width) + "x" + std::to_string(height) + " image");
 }
 
 void parse_resolution(const std::string &s, int *w, int *h) {
@@ -180,8 +177,8 @@ void write_render(const std::string &path, const RenderResult &r, float exposure
 
 std::function<void(int, int)> make_progress_bar(const std::string &label) {
     if (!isatty(STDERR_FILENO)) return {};
-    auto start = std::make_shared<std::chrono::steady_clock::time_point>(
-        std::chrono::steady_clock::now());
+    auto start =
+        std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     auto mutex = std::make_shared<std::mutex>();
     return [start, mutex, label](int done, int total) {
         std::lock_guard<std::mutex> lock(*mutex);
@@ -207,8 +204,8 @@ std::string format_stats(const RenderStats &s) {
                   "%.3f Msamples/s, %.3f s (%.3f s scene build + %.3f s tracing)",
                   (unsigned long long)s.rays(), (unsigned long long)s.camera_rays,
                   (unsigned long long)s.bounce_rays, (unsigned long long)s.shadow_rays,
-                  t > 0 ? s.rays() / t * 1e-6 : 0.0, t > 0 ? s.samples / t * 1e-6 : 0.0,
-                  s.seconds, s.build_seconds, t);
+                  t > 0 ? s.rays() / t * 1e-6 : 0.0, t > 0 ? s.samples / t * 1e-6 : 0.0, s.seconds,
+                  s.build_seconds, t);
     return buf;
 }
 

@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "fuzz_support.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
-#include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     using namespace microsculpt;
@@ -32,8 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     try {
         Scene back = load_gltf(out);
         if (back.meshes.size() != scene.meshes.size()) {
-            std::fprintf(stderr, "export round trip: %zu meshes became %zu\n",
-                         scene.meshes.size(), back.meshes.size());
+            std::fprintf(stderr, "export round trip: %zu meshes became %zu\n", scene.meshes.size(),
+                         back.meshes.size());
             std::abort();
         }
     } catch (const Error &e) {

@@ -2,8 +2,8 @@
 // start with the GLB magic, else as a .gltf (external URIs may name a.bin / a.png).
 #include <cstring>
 
-#include "gltf/gltf_import.h"
 #include "fuzz_support.h"
+#include "gltf/gltf_import.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     using namespace microsculpt;

@@ -1,9 +1,9 @@
 // fuzz/fuzz_strokes.cpp — libFuzzer target: parse_strokes on arbitrary text (masks named
 // in it are read from the scratch folder: m.png is a valid 64×48 mask, a.png a 4×4 image),
 // then resolve_strokes against a small scene with a camera "cam" and one light.
-#include "scene/procedural.h"
 #include "edit/stroke.h"
 #include "fuzz_support.h"
+#include "scene/procedural.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     using namespace microsculpt;

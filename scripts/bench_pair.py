@@ -12,6 +12,7 @@ disturbances, and the median of the pairs is the figure to quote (docs/performan
 Also checks that both images are byte-identical or reports that they differ (a change
 meant to keep the bits must show "identical").
 """
+
 import argparse
 import pathlib
 import re
@@ -22,8 +23,9 @@ import tempfile
 
 
 def tracing_seconds(exe, args, out):
-    r = subprocess.run([exe, "render", *args, "-o", str(out), "--stats"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [exe, "render", *args, "-o", str(out), "--stats"], capture_output=True, text=True
+    )
     if r.returncode != 0:
         sys.exit(f"bench_pair: {exe} render failed:\n{r.stderr}")
     m = re.search(r"([0-9.]+) s tracing", r.stdout + r.stderr)
@@ -42,7 +44,7 @@ def main():
     p.add_argument("new")
     p.add_argument("--reps", type=int, default=7)
     a = p.parse_args(argv[:split])
-    render_args = argv[split + 1:]
+    render_args = argv[split + 1 :]
     with tempfile.TemporaryDirectory() as tmp:
         old_out, new_out = pathlib.Path(tmp, "old.exr"), pathlib.Path(tmp, "new.exr")
         old_t, new_t = [], []
@@ -53,8 +55,10 @@ def main():
     mo, mn = statistics.median(old_t), statistics.median(new_t)
     print("render " + " ".join(render_args))
     print("  pairs (old/new): " + " ".join(f"{o / n:.2f}" for o, n in zip(old_t, new_t)))
-    print(f"  old median {mo:.3f} s, new median {mn:.3f} s: new is {mo / mn:.2f}x as fast "
-          f"({a.reps} pairs)")
+    print(
+        f"  old median {mo:.3f} s, new median {mn:.3f} s: new is {mo / mn:.2f}x as fast "
+        f"({a.reps} pairs)"
+    )
     print("  images: " + ("identical" if same else "differ"))
 
 

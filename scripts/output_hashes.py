@@ -16,6 +16,7 @@ The stroke files and the derived inputs are written once into --inputs (default
 OUT_DIR/../inputs) and reused, so both runs read the same files. Needs ../shared/data.
 --quick leaves out the slow jobs (the 640x360 demo and the serve session).
 """
+
 import argparse
 import hashlib
 import json
@@ -25,7 +26,6 @@ import re
 import shutil
 import subprocess
 import sys
-import threading
 import time
 import urllib.request
 
@@ -72,8 +72,9 @@ class Runner:
         d = self.out / job
         d.mkdir(parents=True, exist_ok=True)
         env = dict(os.environ, PYTHONPATH=str(self.build / "bindings"))
-        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           cwd=d, env=env)
+        p = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, cwd=d, env=env
+        )
         if p.returncode != 0:
             sys.exit(f"{job}: exit {p.returncode}\n{p.stderr}")
 
@@ -85,9 +86,13 @@ class Runner:
 
 
 def stroke_file(width, height, views):
-    return {"microsculpt_strokes": 1, "views": [
-        {"name": f"v{i}", "camera": cam, "width": width, "height": height, "strokes": s}
-        for i, (cam, s) in enumerate(views)]}
+    return {
+        "microsculpt_strokes": 1,
+        "views": [
+            {"name": f"v{i}", "camera": cam, "width": width, "height": height, "strokes": s}
+            for i, (cam, s) in enumerate(views)
+        ],
+    }
 
 
 def every_tool(w, h):
@@ -98,18 +103,42 @@ def every_tool(w, h):
     return [
         {"tool": "highlight", "light": "auto", "radius": 0.08 * w, "points": line},
         {"tool": "comb", "radius": 0.06 * w, "hardness": 0.6, "points": up},
-        {"tool": "highlight", "light": 0, "radius": 0.05 * w, "strength": 0.8,
-         "points": [[cx, cy - 0.2 * h], [cx + 0.1 * w, cy - 0.1 * h]]},
+        {
+            "tool": "highlight",
+            "light": 0,
+            "radius": 0.05 * w,
+            "strength": 0.8,
+            "points": [[cx, cy - 0.2 * h], [cx + 0.1 * w, cy - 0.1 * h]],
+        },
         {"tool": "smooth", "radius": 0.1 * w, "points": [[cx, cy]]},
-        {"tool": "suppress", "light": "brightest", "radius": 0.05 * w,
-         "points": [[cx - 0.2 * w, cy + 0.2 * h], [cx - 0.1 * w, cy + 0.25 * h]]},
-        {"tool": "highlight", "light": "auto_each", "radius": 0.04 * w,
-         "points": [[cx + 0.2 * w, cy + 0.2 * h], [cx + 0.25 * w, cy + 0.1 * h],
-                    [cx + 0.28 * w, cy - 0.1 * h]]},
-        {"tool": "highlight", "light": {"direction": [0.3, 1, 0.2]}, "radius": 0.05 * w,
-         "points": [[cx - 0.25 * w, cy - 0.25 * h], [cx - 0.2 * w, cy - 0.15 * h]]},
-        {"tool": "strength", "value": 0.4, "radius": 0.05 * w,
-         "points": [[cx + 0.1 * w, cy + 0.1 * h]]},
+        {
+            "tool": "suppress",
+            "light": "brightest",
+            "radius": 0.05 * w,
+            "points": [[cx - 0.2 * w, cy + 0.2 * h], [cx - 0.1 * w, cy + 0.25 * h]],
+        },
+        {
+            "tool": "highlight",
+            "light": "auto_each",
+            "radius": 0.04 * w,
+            "points": [
+                [cx + 0.2 * w, cy + 0.2 * h],
+                [cx + 0.25 * w, cy + 0.1 * h],
+                [cx + 0.28 * w, cy - 0.1 * h],
+            ],
+        },
+        {
+            "tool": "highlight",
+            "light": {"direction": [0.3, 1, 0.2]},
+            "radius": 0.05 * w,
+            "points": [[cx - 0.25 * w, cy - 0.25 * h], [cx - 0.2 * w, cy - 0.15 * h]],
+        },
+        {
+            "tool": "strength",
+            "value": 0.4,
+            "radius": 0.05 * w,
+            "points": [[cx + 0.1 * w, cy + 0.1 * h]],
+        },
         {"tool": "erase", "radius": 0.04 * w, "points": [[cx - 0.05 * w, cy]]},
     ]
 
@@ -122,8 +151,7 @@ def make_inputs(r, inputs):
     r.run("_inputs_demo", ["demo", "-o", str(inputs / "demo"), "--res", "32x18", "--spp", "1"])
     shutil.rmtree(r.out / "_inputs_demo")
     for name, path in ASSETS.items():
-        p = subprocess.run([r.exe, "info", str(path)], capture_output=True, text=True,
-                           check=True)
+        p = subprocess.run([r.exe, "info", str(path)], capture_output=True, text=True, check=True)
         m = re.search(r"bounds \[([^\]]+)\] . \[([^\]]+)\]", p.stdout)
         if not m:
             sys.exit(f"info {path}: no bounds in\n{p.stdout}")
@@ -131,15 +159,23 @@ def make_inputs(r, inputs):
         hi = [float(v) for v in m.group(2).split()]
         c = [(a + b) / 2 for a, b in zip(lo, hi)]
         rad = max(1e-3, 0.5 * sum((b - a) ** 2 for a, b in zip(lo, hi)) ** 0.5)
-        front = {"eye": [c[0], c[1] + 0.3 * rad, c[2] + 3.0 * rad], "target": c,
-                 "up": [0, 1, 0], "yfov_deg": 40}
-        side = {"eye": [c[0] + 2.2 * rad, c[1] + 0.5 * rad, c[2] + 2.0 * rad], "target": c,
-                "up": [0, 1, 0], "yfov_deg": 40}
-        doc = stroke_file(96, 96, [(front, every_tool(96, 96)),
-                                   (side, every_tool(96, 96)[:3])])
+        front = {
+            "eye": [c[0], c[1] + 0.3 * rad, c[2] + 3.0 * rad],
+            "target": c,
+            "up": [0, 1, 0],
+            "yfov_deg": 40,
+        }
+        side = {
+            "eye": [c[0] + 2.2 * rad, c[1] + 0.5 * rad, c[2] + 2.0 * rad],
+            "target": c,
+            "up": [0, 1, 0],
+            "yfov_deg": 40,
+        }
+        doc = stroke_file(96, 96, [(front, every_tool(96, 96)), (side, every_tool(96, 96)[:3])])
         (inputs / f"{name}.strokes.json").write_text(json.dumps(doc, indent=1))
         (inputs / f"{name}.lookat").write_text(
-            f"{front['eye'][0]},{front['eye'][1]},{front['eye'][2]}:{c[0]},{c[1]},{c[2]}")
+            f"{front['eye'][0]},{front['eye'][1]},{front['eye'][2]}:{c[0]},{c[1]},{c[2]}"
+        )
     (inputs / "done").write_text("")
 
 
@@ -156,12 +192,46 @@ def jobs(r, inputs, quick):
     for s in ("light", "bsdf"):
         r.run("render", base + ["--env-strategy", s, "-o", f"@{s}.exr"])
     r.run("render", base + ["--max-depth", "2", "--threads", "1", "-o", "@depth2.exr"])
-    r.run("render", base + ["--light", "point:1,3,2:20,20,20", "--light",
-                            "spot:0,3,0:0,-1,0:20,30", "--light", "dir:0.3,1,0.2:2,2,2",
-                            "--exposure", "-1", "-o", "@lights.png"])
-    r.run("render", ["render", gltf, "--res", "64x36", "--spp", "4", "--env", env,
-                     "--env-rotate", "90", "--env-intensity", "0.5", "--env-mis-compensation",
-                     "--aov", "field_lines", "--field-spacing", "8", "-o", "@fl.exr"])
+    r.run(
+        "render",
+        base
+        + [
+            "--light",
+            "point:1,3,2:20,20,20",
+            "--light",
+            "spot:0,3,0:0,-1,0:20,30",
+            "--light",
+            "dir:0.3,1,0.2:2,2,2",
+            "--exposure",
+            "-1",
+            "-o",
+            "@lights.png",
+        ],
+    )
+    r.run(
+        "render",
+        [
+            "render",
+            gltf,
+            "--res",
+            "64x36",
+            "--spp",
+            "4",
+            "--env",
+            env,
+            "--env-rotate",
+            "90",
+            "--env-intensity",
+            "0.5",
+            "--env-mis-compensation",
+            "--aov",
+            "field_lines",
+            "--field-spacing",
+            "8",
+            "-o",
+            "@fl.exr",
+        ],
+    )
     r.run("info", ["info", gltf], keep_stdout=True)
     # The shared assets: info, render, sculpt (vertex and texture fields), bake.
     for name, path in ASSETS.items():
@@ -169,33 +239,85 @@ def jobs(r, inputs, quick):
         strokes = str(inputs / f"{name}.strokes.json")
         lookat = (inputs / f"{name}.lookat").read_text()
         r.run(job, ["info", str(path)], keep_stdout=True)
-        r.run(job, ["render", str(path), "--env", str(ENV), "--res", "64x64", "--spp", "8",
-                    "--lookat", lookat, "--aov", "all", "-o", "@render.exr"])
+        r.run(
+            job,
+            [
+                "render",
+                str(path),
+                "--env",
+                str(ENV),
+                "--res",
+                "64x64",
+                "--spp",
+                "8",
+                "--lookat",
+                lookat,
+                "--aov",
+                "all",
+                "-o",
+                "@render.exr",
+            ],
+        )
         for field in ("vertex", "") + (("texture:256",) if name == "sphere" else ()):
             tag = field.replace(":", "") or "default"
-            args = ["sculpt", str(path), "--strokes", strokes, "--env", str(ENV),
-                    "--light", "point:1,3,2:20,20,20", "-o", f"@{tag}/edited.gltf",
-                    "--render", f"@{tag}/edited.exr", "--spp", "4", "-v"]
+            args = [
+                "sculpt",
+                str(path),
+                "--strokes",
+                strokes,
+                "--env",
+                str(ENV),
+                "--light",
+                "point:1,3,2:20,20,20",
+                "-o",
+                f"@{tag}/edited.gltf",
+                "--render",
+                f"@{tag}/edited.exr",
+                "--spp",
+                "4",
+                "-v",
+            ]
             if field:
                 args += ["--field", field]
             (r.out / job / tag).mkdir(parents=True, exist_ok=True)
             r.run(job, args, keep_stdout=True)
         edited = str(r.out / job / "default" / "edited.gltf")
         for enc in ("khr", "rotation", "object"):
-            r.run(job, ["bake", edited, "--size", "128", "--encoding", enc,
-                        "-o", f"@bake_{enc}.exr"])
-        r.run(job, ["bake", str(path), "--size", "96", "--grooves", "--padding", "4",
-                    "--supersample", "3", "--material-rotation", "--png-bits", "8",
-                    "-o", "@bake_orig.png"])
-        r.run(job, ["bake", edited, "--size", "64", "--udim", "-o", "@udim.png",
-                    "--gltf", "@baked.gltf"])
+            r.run(
+                job, ["bake", edited, "--size", "128", "--encoding", enc, "-o", f"@bake_{enc}.exr"]
+            )
+        r.run(
+            job,
+            [
+                "bake",
+                str(path),
+                "--size",
+                "96",
+                "--grooves",
+                "--padding",
+                "4",
+                "--supersample",
+                "3",
+                "--material-rotation",
+                "--png-bits",
+                "8",
+                "-o",
+                "@bake_orig.png",
+            ],
+        )
+        r.run(
+            job,
+            ["bake", edited, "--size", "64", "--udim", "-o", "@udim.png", "--gltf", "@baked.gltf"],
+        )
     # Python entry points.
-    r.python("python", f"""
+    r.python(
+        "python",
+        f"""
 import pickle, hashlib, numpy as np, microsculpt as ms
-scene = ms.Scene.load({str(ASSETS['sphere'])!r})
+scene = ms.Scene.load({str(ASSETS["sphere"])!r})
 scene.environment = ms.Environment({str(ENV)!r})
 scene.lights.append(ms.parse_light_spec("point:1,3,2:20,20,20"))
-doc = {(inputs / 'sphere.strokes.json').read_text()!r}
+doc = {(inputs / "sphere.strokes.json").read_text()!r}
 import json
 rep = ms.apply_strokes(scene, json.loads(doc), field="texture", field_size=128)
 summaries = [s["summary"].rsplit(" (", 1)[0] for s in rep["strokes"]]
@@ -208,12 +330,13 @@ s2 = pickle.loads(pickle.dumps(scene))
 np.save("render_pickled.npy", ms.render(s2, width=32, height=32, spp=2))
 p = ms.PreparedScene(scene)
 np.save("render_prepared_crop.npy", ms.render(p, width=48, height=48, spp=4, crop=(8, 8, 40, 30)))
-v = ms.Scene.load({str(ASSETS['disc'])!r})
+v = ms.Scene.load({str(ASSETS["disc"])!r})
 v.environment = scene.environment
 v.lights.append(ms.parse_light_spec("point:1,3,2:20,20,20"))
-ms.apply_strokes(v, {str(inputs / 'disc.strokes.json')!r}, field="vertex")
+ms.apply_strokes(v, {str(inputs / "disc.strokes.json")!r}, field="vertex")
 np.save("disc_dirs.npy", np.concatenate([m.direction for m in v.meshes]))
-""")
+""",
+    )
     if not quick:
         serve(r, gltf, env)
 
@@ -221,28 +344,61 @@ np.save("disc_dirs.npy", np.concatenate([m.direction for m in v.meshes]))
 def serve(r, gltf, env):
     d = r.out / "serve"
     d.mkdir(parents=True, exist_ok=True)
-    proc = subprocess.Popen([r.exe, "serve", gltf, "--env", env, "--port", "0", "--res",
-                             "64x36", "--spp", "4", "-o", str(d / "out")],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(
+        [
+            r.exe,
+            "serve",
+            gltf,
+            "--env",
+            env,
+            "--port",
+            "0",
+            "--res",
+            "64x36",
+            "--spp",
+            "4",
+            "-o",
+            str(d / "out"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     try:
         url = proc.stdout.readline().strip()
         m = re.match(r"http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]+)$", url)
         base, token = f"http://127.0.0.1:{m.group(1)}", m.group(2)
 
         def post(path, body):
-            req = urllib.request.Request(base + path, data=json.dumps(body).encode(),
-                                         method="POST",
-                                         headers={"Origin": base, "X-Microsculpt-Token": token,
-                                                  "Content-Type": "application/json"})
+            req = urllib.request.Request(
+                base + path,
+                data=json.dumps(body).encode(),
+                method="POST",
+                headers={
+                    "Origin": base,
+                    "X-Microsculpt-Token": token,
+                    "Content-Type": "application/json",
+                },
+            )
             with urllib.request.urlopen(req, timeout=120) as f:
                 return json.loads(f.read())
+
         hashes = []
         for s in every_tool(64, 36)[:4]:
             hashes.append(post("/api/strokes", s)["field_hash"])
         post("/api/undo", {})
         post("/api/redo", {})
-        post("/api/view", {"camera": {"eye": [0.5, 1, 3], "target": [0, 0.3, 0],
-                                      "up": [0, 1, 0], "yfov_deg": 35}})
+        post(
+            "/api/view",
+            {
+                "camera": {
+                    "eye": [0.5, 1, 3],
+                    "target": [0, 0.3, 0],
+                    "up": [0, 1, 0],
+                    "yfov_deg": 35,
+                }
+            },
+        )
         hashes.append(post("/api/strokes", every_tool(64, 36)[1])["field_hash"])
         hashes.append(post("/api/save", {})["field_hash"])
         (d / "field_hashes.txt").write_text("\n".join(hashes) + "\n")

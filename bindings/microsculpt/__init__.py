@@ -24,6 +24,7 @@ renders crop tiles on a Dask cluster; `python -m microsculpt.batch` sculpts and 
 assets, one task each. Both are imported on first use (`ms.dask`), so the core package needs
 nothing but numpy.
 """
+
 from ._core import (
     Camera,
     CameraList,
@@ -53,8 +54,21 @@ from ._core import (
 )
 
 # Report the public names as living in the package, not in the native module.
-for _obj in (Camera, CameraList, Environment, Error, Light, LightList, Material, MaterialList,
-             Mesh, MeshList, MicrosculptWarning, PreparedScene, Scene):
+for _obj in (
+    Camera,
+    CameraList,
+    Environment,
+    Error,
+    Light,
+    LightList,
+    Material,
+    MaterialList,
+    Mesh,
+    MeshList,
+    MicrosculptWarning,
+    PreparedScene,
+    Scene,
+):
     _obj.__module__ = __name__
 del _obj
 
@@ -63,6 +77,7 @@ def __getattr__(name):
     """The optional submodules (dask, batch) are imported on first access."""
     if name in ("dask", "batch"):
         import importlib
+
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 

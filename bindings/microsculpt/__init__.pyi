@@ -1,4 +1,5 @@
 """Type stubs of the microsculpt package (the native module microsculpt._core)."""
+
 from __future__ import annotations
 
 import os
@@ -23,11 +24,18 @@ class MicrosculptWarning(UserWarning):
 
 class Camera:
     """A perspective pinhole camera; pixel (0, 0) is the top-left."""
-    def __init__(self, eye: Vec3 = (0.0, 0.0, 3.0), target: Vec3 = (0.0, 0.0, 0.0),
-                 up: Vec3 = (0.0, 1.0, 0.0), yfov_deg: float = 40.0, name: str = "") -> None: ...
+    def __init__(
+        self,
+        eye: Vec3 = (0.0, 0.0, 3.0),
+        target: Vec3 = (0.0, 0.0, 0.0),
+        up: Vec3 = (0.0, 1.0, 0.0),
+        yfov_deg: float = 40.0,
+        name: str = "",
+    ) -> None: ...
     @staticmethod
-    def look_at(eye: Vec3, target: Vec3, up: Vec3 = (0.0, 1.0, 0.0),
-                yfov_deg: float = 40.0) -> Camera: ...
+    def look_at(
+        eye: Vec3, target: Vec3, up: Vec3 = (0.0, 1.0, 0.0), yfov_deg: float = 40.0
+    ) -> Camera: ...
     name: str
     eye: tuple[float, float, float]
     target: tuple[float, float, float]
@@ -37,23 +45,36 @@ class Camera:
     yfov_deg: float
     @property
     def in_scene(self) -> bool: ...
-    def basis(self) -> tuple[tuple[float, float, float], tuple[float, float, float],
-                             tuple[float, float, float]]: ...
+    def basis(
+        self,
+    ) -> tuple[
+        tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]
+    ]: ...
     def project(self, p: Vec3, width: int, height: int) -> Optional[tuple[float, float, float]]:
         """(x, y, depth) of a world point in pixels, or None when behind the eye."""
-    def generate_ray(self, film: Vec2, width: int, height: int
-                     ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+    def generate_ray(
+        self, film: Vec2, width: int, height: int
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
     def copy(self) -> Camera: ...
 
 def frame_bounds(bmin: Vec3, bmax: Vec3, yfov_deg: float = 40.0) -> Camera: ...
 
 class Environment:
     """A lat-long environment map, rotated about +Y and scaled by intensity."""
-    def __init__(self, path: PathLike, rotation_deg: float = 0.0, intensity: float = 1.0,
-                 mis_compensation: bool = False) -> None: ...
+    def __init__(
+        self,
+        path: PathLike,
+        rotation_deg: float = 0.0,
+        intensity: float = 1.0,
+        mis_compensation: bool = False,
+    ) -> None: ...
     @staticmethod
-    def from_array(image: FloatArray, rotation_deg: float = 0.0, intensity: float = 1.0,
-                   mis_compensation: bool = False) -> Environment: ...
+    def from_array(
+        image: FloatArray,
+        rotation_deg: float = 0.0,
+        intensity: float = 1.0,
+        mis_compensation: bool = False,
+    ) -> Environment: ...
     @staticmethod
     def constant(radiance: Vec3) -> Environment: ...
     @property
@@ -72,8 +93,9 @@ class Environment:
     def image(self) -> FloatArray: ...
     def eval(self, d: Vec3) -> tuple[float, float, float]: ...
     def pdf(self, d: Vec3) -> float: ...
-    def sample(self, u: Vec2) -> Optional[tuple[tuple[float, float, float],
-                                                tuple[float, float, float], float]]: ...
+    def sample(
+        self, u: Vec2
+    ) -> Optional[tuple[tuple[float, float, float], tuple[float, float, float], float]]: ...
     def direction_to_uv(self, d: Vec3) -> tuple[float, float]: ...
     def uv_to_direction(self, uv: Vec2) -> tuple[float, float, float]: ...
 
@@ -128,6 +150,7 @@ class Mesh:
 
 class Material:
     """glTF metallic-roughness + KHR_materials_anisotropy; fields are range-checked."""
+
     name: str
     @property
     def index(self) -> int: ...
@@ -156,8 +179,7 @@ class Light:
     @staticmethod
     def directional(toward_light: Vec3, irradiance: Vec3) -> Light: ...
     @staticmethod
-    def spot(p: Vec3, dir: Vec3, inner_rad: float, outer_rad: float,
-             intensity: Vec3) -> Light: ...
+    def spot(p: Vec3, dir: Vec3, inner_rad: float, outer_rad: float, intensity: Vec3) -> Light: ...
     @property
     def type(self) -> str: ...
     name: str
@@ -253,8 +275,9 @@ class Scene:
     def copy(self) -> Scene: ...
     def __copy__(self) -> Scene: ...
     def __deepcopy__(self, memo: dict) -> Scene: ...
-    def save(self, path: PathLike, texture_size: int = 1024, supersample: int = 2,
-             padding: int = 16) -> None: ...
+    def save(
+        self, path: PathLike, texture_size: int = 1024, supersample: int = 2, padding: int = 16
+    ) -> None: ...
 
 class PreparedScene:
     """A copy of a scene with its BVH and emissive triangles built once: render() of it
@@ -264,23 +287,36 @@ class PreparedScene:
     def build_seconds(self) -> float: ...
 
 def write_demo_scene(dir: PathLike) -> dict[str, str]: ...
-
-def render(scene: Union[Scene, PreparedScene], camera: Union[Camera, str, None] = None, width: int = 512,
-           height: int = 512, spp: int = 16, max_depth: int = 8, seed: int = 0,
-           aovs: Sequence[str] = ..., threads: int = 0,
-           progress: Optional[Callable[[int, int], object]] = None, sampler: str = "sobol",
-           env_strategy: str = "mis", crop: Optional[Sequence[int]] = None,
-           tile_size: int = 16, field_spacing: int = 16
-           ) -> Union[FloatArray, dict[str, FloatArray]]:
+def render(
+    scene: Union[Scene, PreparedScene],
+    camera: Union[Camera, str, None] = None,
+    width: int = 512,
+    height: int = 512,
+    spp: int = 16,
+    max_depth: int = 8,
+    seed: int = 0,
+    aovs: Sequence[str] = ...,
+    threads: int = 0,
+    progress: Optional[Callable[[int, int], object]] = None,
+    sampler: str = "sobol",
+    env_strategy: str = "mis",
+    crop: Optional[Sequence[int]] = None,
+    tile_size: int = 16,
+    field_spacing: int = 16,
+) -> Union[FloatArray, dict[str, FloatArray]]:
     """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given.
     'field_lines' is the groove field as segments every field_spacing pixels, RGBA
     premultiplied (H, W, 4): fl[..., :3] + (1 - fl[..., 3:]) * beauty draws it over."""
-def aov_names() -> list[str]: ...
 
-def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],
-                  threads: int = 0, base_dir: Optional[PathLike] = None,
-                  field: Optional[str] = None, field_size: Optional[int] = None
-                  ) -> dict[str, object]:
+def aov_names() -> list[str]: ...
+def apply_strokes(
+    scene: Scene,
+    strokes: Union[PathLike, Mapping[str, object]],
+    threads: int = 0,
+    base_dir: Optional[PathLike] = None,
+    field: Optional[str] = None,
+    field_size: Optional[int] = None,
+) -> dict[str, object]:
     """Replays strokes on the scene in place: {'strokes': [...], 'candidates': [...],
     'seconds': float}. field: None (DESIGN §3 default), 'vertex' or 'texture'
     (field_size texels per side). A stroke's "light" is an index, {"direction": [x, y, z]},
@@ -288,18 +324,32 @@ def apply_strokes(scene: Scene, strokes: Union[PathLike, Mapping[str, object]],
     "brightest" (the light whose aligned highlight would be brightest there); each
     report's 'light_kind' names it and 'scores' holds the candidates' scores."""
 
-def bake(scene: Scene, mesh: Union[Mesh, str, int], size: int = 1024, encoding: str = "khr",
-         grooves: bool = False, padding: int = 16, supersample: int = 2, udim: bool = False,
-         rotation: float = 0.0, relative_to_material_rotation: bool = False,
-         field_source: str = "as_rendered", threads: int = 0
-         ) -> Union[FloatArray, dict[int, FloatArray]]: ...
-def write_tangent_map(path: PathLike, image: Union[FloatArray, Mapping[int, FloatArray]],
-                      exr_type: str = "half", png_bits: int = 16) -> list[str]: ...
-
+def bake(
+    scene: Scene,
+    mesh: Union[Mesh, str, int],
+    size: int = 1024,
+    encoding: str = "khr",
+    grooves: bool = False,
+    padding: int = 16,
+    supersample: int = 2,
+    udim: bool = False,
+    rotation: float = 0.0,
+    relative_to_material_rotation: bool = False,
+    field_source: str = "as_rendered",
+    threads: int = 0,
+) -> Union[FloatArray, dict[int, FloatArray]]: ...
+def write_tangent_map(
+    path: PathLike,
+    image: Union[FloatArray, Mapping[int, FloatArray]],
+    exr_type: str = "half",
+    png_bits: int = 16,
+) -> list[str]: ...
 def read_image(path: PathLike, srgb_to_linear: bool = False, layer: str = "") -> FloatArray: ...
-def write_image(path: PathLike, image: FloatArray, exposure: float = 0.0, srgb: bool = True,
-                bits: int = 8) -> None: ...
-def write_exr(path: PathLike, layers: Mapping[str, FloatArray],
-              pixel_type: str = "float") -> None: ...
+def write_image(
+    path: PathLike, image: FloatArray, exposure: float = 0.0, srgb: bool = True, bits: int = 8
+) -> None: ...
+def write_exr(
+    path: PathLike, layers: Mapping[str, FloatArray], pixel_type: str = "float"
+) -> None: ...
 
 __all__: list[str]

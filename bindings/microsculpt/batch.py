@@ -29,6 +29,7 @@ scheduler computes it again from the task, where a scattered value would be lost
 active memory manager keeps one replica of broadcast data).
 --scheduler local:N starts a LocalCluster of N worker processes with one thread each.
 """
+
 import argparse
 import json
 import os
@@ -43,6 +44,7 @@ REPORT_FORMAT = 1
 
 
 # ---- one asset (runs on a worker) -------------------------------------------------------
+
 
 def _one_line(e):
     if type(e).__name__ == "KilledWorker":
@@ -70,26 +72,55 @@ def _written_files(gltf_path):
 
 
 def _stroke_entry(s):
-    keep = ("view", "stroke", "view_name", "tool", "stamps", "vertices_touched",
-            "texels_touched", "uses_light", "light_kind", "light", "light_description",
-            "score", "runner_up", "runner_up_score", "light_switches", "seconds", "summary")
+    keep = (
+        "view",
+        "stroke",
+        "view_name",
+        "tool",
+        "stamps",
+        "vertices_touched",
+        "texels_touched",
+        "uses_light",
+        "light_kind",
+        "light",
+        "light_description",
+        "score",
+        "runner_up",
+        "runner_up_score",
+        "light_switches",
+        "seconds",
+        "summary",
+    )
     return {k: s[k] for k in keep}
 
 
 def sculpt_asset(asset, name, out_dir, job, environment=None):
     """Loads, sculpts, saves and bakes one asset; never raises — returns its report entry."""
     import socket
-    entry = {"asset": asset, "name": name, "status": "failed", "error": None,
-             "host": socket.gethostname(), "pid": os.getpid(), "seconds": {},
-             "outputs": [], "strokes": [], "baked": [], "not_baked": []}
+
+    entry = {
+        "asset": asset,
+        "name": name,
+        "status": "failed",
+        "error": None,
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+        "seconds": {},
+        "outputs": [],
+        "strokes": [],
+        "baked": [],
+        "not_baked": [],
+    }
     t0 = time.perf_counter()
     cpu0 = time.process_time()
     stage = "load"
     try:
         out_gltf = os.path.join(out_dir, name + ".gltf")
         if os.path.exists(out_gltf) and os.path.samefile(out_gltf, asset):
-            raise ms.Error(f"{out_gltf}: the output is an input of this command ({asset}); "
-                           "choose another output folder")
+            raise ms.Error(
+                f"{out_gltf}: the output is an input of this command ({asset}); "
+                "choose another output folder"
+            )
         scene = ms.Scene.load(asset)
         if environment is not None:
             scene.environment = environment
@@ -98,8 +129,13 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
         t1 = time.perf_counter()
         entry["seconds"]["load"] = t1 - t0
         stage = "strokes"
-        report = ms.apply_strokes(scene, job["strokes"], threads=job["threads"],
-                                  field=job["field"], field_size=job["field_size"])
+        report = ms.apply_strokes(
+            scene,
+            job["strokes"],
+            threads=job["threads"],
+            field=job["field"],
+            field_size=job["field_size"],
+        )
         entry["strokes"] = [_stroke_entry(s) for s in report["strokes"]]
         entry["candidates"] = report["candidates"]
         t2 = time.perf_counter()
@@ -121,8 +157,14 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
                 if baked_scene.meshes[i].uvs is None:
                     entry["not_baked"].append({"mesh": mesh, "reason": "no TEXCOORD_0 (UVs)"})
                     continue
-                image = ms.bake(baked_scene, i, size=job["bake"], encoding=job["encoding"],
-                                udim=job["udim"], threads=job["threads"])
+                image = ms.bake(
+                    baked_scene,
+                    i,
+                    size=job["bake"],
+                    encoding=job["encoding"],
+                    udim=job["udim"],
+                    threads=job["threads"],
+                )
                 for p in ms.write_tangent_map(path, image):
                     entry["outputs"].append(os.path.relpath(p, out_dir))
                 entry["baked"].append({"mesh": mesh, "path": os.path.basename(path)})
@@ -138,37 +180,67 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
 
 # ---- the batch (runs on the client) --------------------------------------------------------
 
+
 def _parser():
     p = argparse.ArgumentParser(
         prog="python -m microsculpt.batch",
         description="Sculpt (and bake) many assets with one stroke file on a Dask cluster, "
-                    "one task per asset; outputs equal microsculpt sculpt + bake.")
+        "one task per asset; outputs equal microsculpt sculpt + bake.",
+    )
     p.add_argument("assets", nargs="+", metavar="ASSET", help="glTF scenes (.gltf, .glb)")
-    p.add_argument("--scheduler", required=True,
-                   help="a Dask scheduler ADDRESS (tcp://host:8786) or local:N (a "
-                        "LocalCluster of N worker processes, one thread each)")
+    p.add_argument(
+        "--scheduler",
+        required=True,
+        help="a Dask scheduler ADDRESS (tcp://host:8786) or local:N (a "
+        "LocalCluster of N worker processes, one thread each)",
+    )
     p.add_argument("--strokes", required=True, help="stroke file (microsculpt_strokes v1)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
     p.add_argument("--env", help="environment map, lat-long (.hdr, .exr)")
     p.add_argument("--env-rotate", type=float, default=0.0, help="degrees about +Y")
     p.add_argument("--env-intensity", type=float, default=1.0)
     p.add_argument("--env-mis-compensation", action="store_true")
-    p.add_argument("--light", action="append", default=[], metavar="SPEC",
-                   help="extra light as in the CLI: point:X,Y,Z[:R,G,B] | dir:... | spot:... "
-                        "(repeatable)")
-    p.add_argument("--field", help="where the field lives: vertex, texture or texture:SIZE "
-                                   "(default as sculpt's)")
-    p.add_argument("--bake", type=int, metavar="SIZE",
-                   help="also bake every edited mesh to a SIZE x SIZE tangent map")
-    p.add_argument("--encoding", default="khr", choices=["khr", "rotation", "object"],
-                   help="tangent-map encoding (default khr)")
-    p.add_argument("--udim", action="store_true",
-                   help="bake UDIM tiles OUT/<name>.<mesh>.tangent.<1001+>.png (bake --udim)")
-    p.add_argument("--bake-format", default="png", choices=["png", "exr"],
-                   help="tangent-map file type (default png: 16-bit; exr: half)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="threads per task (default 1: the workers give the parallelism; "
-                        "0 = all the worker's cores)")
+    p.add_argument(
+        "--light",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="extra light as in the CLI: point:X,Y,Z[:R,G,B] | dir:... | spot:... (repeatable)",
+    )
+    p.add_argument(
+        "--field",
+        help="where the field lives: vertex, texture or texture:SIZE (default as sculpt's)",
+    )
+    p.add_argument(
+        "--bake",
+        type=int,
+        metavar="SIZE",
+        help="also bake every edited mesh to a SIZE x SIZE tangent map",
+    )
+    p.add_argument(
+        "--encoding",
+        default="khr",
+        choices=["khr", "rotation", "object"],
+        help="tangent-map encoding (default khr)",
+    )
+    p.add_argument(
+        "--udim",
+        action="store_true",
+        help="bake UDIM tiles OUT/<name>.<mesh>.tangent.<1001+>.png (bake --udim)",
+    )
+    p.add_argument(
+        "--bake-format",
+        default="png",
+        choices=["png", "exr"],
+        help="tangent-map file type (default png: 16-bit; exr: half)",
+    )
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="threads per task (default 1: the workers give the parallelism; "
+        "0 = all the worker's cores)",
+    )
     return p
 
 
@@ -184,6 +256,7 @@ def _parse_field(text, parser):
 def _connect(scheduler, parser):
     import dask
     from distributed import Client, LocalCluster
+
     m = re.fullmatch(r"local:(\d+)", scheduler)
     if m:
         n = int(m.group(1))
@@ -191,8 +264,13 @@ def _connect(scheduler, parser):
             parser.error("--scheduler local:N needs N >= 1")
         # A task whose worker died is rescheduled once, then reported (KilledWorker).
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", silence_logs=40)
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=40,
+            )
         return Client(cluster), cluster
     if scheduler.startswith("local"):
         parser.error(f"--scheduler '{scheduler}': expected local:N or an address")
@@ -209,9 +287,13 @@ def _write_json_atomically(path, data):
 
 def _scheduler_attempts(client, keys):
     """How often each task's worker died under it (TaskState.suspicious) + 1, or None."""
+
     def query(dask_scheduler, keys=keys):
-        return {k: (dask_scheduler.tasks[k].suspicious if k in dask_scheduler.tasks else None)
-                for k in keys}
+        return {
+            k: (dask_scheduler.tasks[k].suspicious if k in dask_scheduler.tasks else None)
+            for k in keys
+        }
+
     try:
         return client.run_on_scheduler(query)
     except Exception:
@@ -247,38 +329,63 @@ def run(argv=None, client=None):
     try:
         for spec in a.light:
             ms.parse_light_spec(spec)
-        env = (ms.Environment(os.path.abspath(a.env), rotation_deg=a.env_rotate,
-                              intensity=a.env_intensity,
-                              mis_compensation=a.env_mis_compensation) if a.env else None)
+        env = (
+            ms.Environment(
+                os.path.abspath(a.env),
+                rotation_deg=a.env_rotate,
+                intensity=a.env_intensity,
+                mis_compensation=a.env_mis_compensation,
+            )
+            if a.env
+            else None
+        )
         os.makedirs(out_dir, exist_ok=True)
     except (ms.Error, ValueError, OSError) as e:
         print(f"microsculpt.batch: {_one_line(e)}", file=sys.stderr)
         return 1
 
-    job = {"strokes": strokes, "lights": list(a.light), "field": field,
-           "field_size": field_size, "bake": a.bake, "encoding": a.encoding,
-           "udim": a.udim, "bake_format": a.bake_format, "threads": a.threads}
+    job = {
+        "strokes": strokes,
+        "lights": list(a.light),
+        "field": field,
+        "field_size": field_size,
+        "bake": a.bake,
+        "encoding": a.encoding,
+        "udim": a.udim,
+        "bake_format": a.bake_format,
+        "threads": a.threads,
+    }
     own_cluster = None
     if client is None:
         try:
             client, own_cluster = _connect(a.scheduler, parser)
         except (OSError, TimeoutError, ValueError) as e:
-            print(f"microsculpt.batch: --scheduler {a.scheduler}: {_one_line(e)}",
-                  file=sys.stderr)
+            print(f"microsculpt.batch: --scheduler {a.scheduler}: {_one_line(e)}", file=sys.stderr)
             return 1
     started = time.time()
     t0 = time.perf_counter()
     try:
         from distributed import as_completed
+
         token = f"{os.getpid()}-{int(started * 1000)}"
         env_future = None
         if env is not None:
-            env_future = client.submit(_shared, env, key=f"microsculpt-batch-env-{token}",
-                                       pure=False)
+            env_future = client.submit(
+                _shared, env, key=f"microsculpt-batch-env-{token}", pure=False
+            )
         futures = {}
         for name, path in names.items():
-            f = client.submit(sculpt_asset, path, name, out_dir, job, env_future,
-                              key=f"microsculpt-batch-{name}-{token}", retries=1, pure=False)
+            f = client.submit(
+                sculpt_asset,
+                path,
+                name,
+                out_dir,
+                job,
+                env_future,
+                key=f"microsculpt-batch-{name}-{token}",
+                retries=1,
+                pure=False,
+            )
             futures[f] = name
         results = {}
         for k, f in enumerate(as_completed(list(futures)), 1):
@@ -288,14 +395,21 @@ def run(argv=None, client=None):
             except (KeyboardInterrupt, SystemExit):
                 raise
             except BaseException as e:  # the task failed, or was cancelled or lost
-                entry = {"asset": names[name], "name": name, "status": "failed",
-                         "error": _one_line(e)}
+                entry = {
+                    "asset": names[name],
+                    "name": name,
+                    "status": "failed",
+                    "error": _one_line(e),
+                }
             results[name] = entry
             status = "ok" if entry["status"] == "ok" else "FAILED: " + entry["error"]
             secs = entry.get("seconds", {}).get("total")
-            print(f"batch: [{k}/{len(futures)}] {name}: {status}"
-                  + (f" ({secs:.2f} s)" if secs is not None else ""), file=sys.stderr,
-                  flush=True)
+            print(
+                f"batch: [{k}/{len(futures)}] {name}: {status}"
+                + (f" ({secs:.2f} s)" if secs is not None else ""),
+                file=sys.stderr,
+                flush=True,
+            )
         suspicious = _scheduler_attempts(client, [f.key for f in futures])
         for f, name in futures.items():
             s = suspicious.get(f.key)
@@ -317,8 +431,10 @@ def run(argv=None, client=None):
         "env_rotate_deg": a.env_rotate,
         "env_intensity": a.env_intensity,
         "lights": list(a.light),
-        "options": {k: job[k] for k in ("field", "field_size", "bake", "encoding", "udim",
-                                        "bake_format", "threads")},
+        "options": {
+            k: job[k]
+            for k in ("field", "field_size", "bake", "encoding", "udim", "bake_format", "threads")
+        },
         "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
         "seconds": time.perf_counter() - t0,
         "ok": len(ordered) - failed,
@@ -326,9 +442,11 @@ def run(argv=None, client=None):
         "assets": ordered,
     }
     _write_json_atomically(os.path.join(out_dir, "report.json"), report)
-    print(f"batch: {len(ordered) - failed} of {len(ordered)} assets ok in "
-          f"{report['seconds']:.2f} s; report {os.path.join(out_dir, 'report.json')}",
-          file=sys.stderr)
+    print(
+        f"batch: {len(ordered) - failed} of {len(ordered)} assets ok in "
+        f"{report['seconds']:.2f} s; report {os.path.join(out_dir, 'report.json')}",
+        file=sys.stderr,
+    )
     return 1 if failed else 0
 
 
@@ -340,4 +458,5 @@ if __name__ == "__main__":
     # Run as the package's module, so that the tasks refer to microsculpt.batch (importable
     # on the workers) rather than to this __main__.
     from microsculpt.batch import main as _main
+
     _main()

@@ -24,6 +24,7 @@ worker's cores) is passed on.
 
 Needs `pip install microsculpt[dask]` (dask[distributed]); the core package does not.
 """
+
 import sys
 import threading
 import weakref
@@ -43,8 +44,11 @@ def tiles(x0, y0, x1, y1, tile):
     tile × tile, cut at the right and bottom edges."""
     if tile < 1:
         raise ValueError(f"dask.render: tile must be >= 1, got {tile}")
-    return [(x, y, min(x + tile, x1), min(y + tile, y1))
-            for y in range(y0, y1, tile) for x in range(x0, x1, tile)]
+    return [
+        (x, y, min(x + tile, x1), min(y + tile, y1))
+        for y in range(y0, y1, tile)
+        for x in range(x0, x1, tile)
+    ]
 
 
 # Per worker process: the PreparedScene of each scene object it holds, keyed by id() and
@@ -86,6 +90,7 @@ def _render_tile(scene, crop, options):
 def show_progress(futures, label, stream=None):
     """Waits for the futures, drawing a one-line bar on `stream` (stderr) as they finish."""
     from distributed import as_completed
+
     stream = stream or sys.stderr
     total = len(futures)
     done = 0
@@ -128,16 +133,18 @@ def render(scene, client, tile=64, *, progress=None, **render_options):
     else:
         x0, y0, x1, y1 = (int(c) for c in crop)
         if not (0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height):
-            raise ValueError(f"dask.render: crop {tuple(crop)} is not inside the "
-                             f"{width}x{height} frame")
+            raise ValueError(
+                f"dask.render: crop {tuple(crop)} is not inside the {width}x{height} frame"
+            )
     windows = tiles(x0, y0, x1, y1, tile)
 
     # The scene as the result of a task of its own, not scattered data: if the worker
     # holding it dies, the scheduler computes it again from the task (Dask's active memory
     # manager keeps one replica even of broadcast data, which would die with its worker).
     scene_future = client.submit(_shared, scene, pure=False)
-    futures = [client.submit(_render_tile, scene_future, w, render_options, pure=False)
-               for w in windows]
+    futures = [
+        client.submit(_render_tile, scene_future, w, render_options, pure=False) for w in windows
+    ]
     try:
         if progress if progress is not None else _interactive():
             show_progress(futures, "render")
@@ -151,7 +158,7 @@ def render(scene, client, tile=64, *, progress=None, **render_options):
         first = get(parts[0])
         out = np.empty((y1 - y0, x1 - x0, first.shape[2]), dtype=first.dtype)
         for (wx0, wy0, wx1, wy1), part in zip(windows, parts):
-            out[wy0 - y0:wy1 - y0, wx0 - x0:wx1 - x0] = get(part)
+            out[wy0 - y0 : wy1 - y0, wx0 - x0 : wx1 - x0] = get(part)
         out.flags.writeable = False
         return out
 

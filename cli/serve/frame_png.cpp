@@ -20,13 +20,12 @@ void put_chunk(std::string *out, const char *type, const std::string &data) {
     put_u32(out, uint32_t(data.size()));
     std::string body = std::string(type, 4) + data;
     out->append(body);
-    put_u32(out, uint32_t(crc32(0, reinterpret_cast<const Bytef *>(body.data()),
-                                uInt(body.size()))));
+    put_u32(out,
+            uint32_t(crc32(0, reinterpret_cast<const Bytef *>(body.data()), uInt(body.size()))));
 }
 
 /// PNG of 8-bit samples, `channels` 3 (RGB) or 4 (RGBA), rows top to bottom.
-std::string encode_png(const std::vector<uint8_t> &pixels, int width, int height,
-                       int channels) {
+std::string encode_png(const std::vector<uint8_t> &pixels, int width, int height, int channels) {
     const size_t row = size_t(width) * size_t(channels);
     std::vector<uint8_t> raw;
     raw.reserve((row + 1) * size_t(height));
@@ -45,9 +44,9 @@ std::string encode_png(const std::vector<uint8_t> &pixels, int width, int height
     std::string ihdr;
     put_u32(&ihdr, uint32_t(width));
     put_u32(&ihdr, uint32_t(height));
-    ihdr += char(8);                          // bit depth
-    ihdr += char(channels == 4 ? 6 : 2);      // colour type: RGBA or RGB
-    ihdr += std::string("\0\0\0", 3);         // deflate, adaptive filters, no interlace
+    ihdr += char(8);                      // bit depth
+    ihdr += char(channels == 4 ? 6 : 2);  // colour type: RGBA or RGB
+    ihdr += std::string("\0\0\0", 3);     // deflate, adaptive filters, no interlace
     put_chunk(&out, "IHDR", ihdr);
     put_chunk(&out, "IDAT", packed);
     put_chunk(&out, "IEND", "");

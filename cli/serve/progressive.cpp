@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "serve/frame_png.h"
-#include "scene/area_light.h"
 #include "render/interaction.h"
 #include "render/light_sampler.h"
+#include "scene/area_light.h"
+#include "serve/frame_png.h"
 #include "tracer/embree_scene.h"
 #include "tracer/field_lines.h"
 #include "tracer/integrator.h"
@@ -21,8 +21,7 @@ namespace microsculpt::serve {
 namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t)
-        .count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
@@ -41,8 +40,8 @@ ProgressiveRenderer::ProgressiveRenderer(const Scene &scene, const Camera &camer
     for (int spp = 1; spp < o.max_spp; spp *= 4) m_schedule.push_back(spp);
     m_schedule.push_back(o.max_spp);
     World &w = *m_world;
-    w.arena = std::make_unique<tbb::task_arena>(
-        o.threads > 0 ? o.threads : tbb::info::default_concurrency());
+    w.arena = std::make_unique<tbb::task_arena>(o.threads > 0 ? o.threads
+                                                              : tbb::info::default_concurrency());
     w.geometry = build_world_geometry(scene);
     w.arena->execute([&] { w.bvh = std::make_unique<EmbreeScene>(scene, w.geometry); });
     w.area = std::make_unique<AreaLights>(scene, w.geometry);
@@ -147,8 +146,8 @@ void ProgressiveRenderer::run() {
         if (job.level == 0)
             overlay = job.overlay
                           ? overlay_png(draw_field_lines(
-                                field_line_segments(m_scene, w.geometry, *w.bvh, job.camera,
-                                                    width, height, m_opts.field_line_spacing),
+                                field_line_segments(m_scene, w.geometry, *w.bvh, job.camera, width,
+                                                    height, m_opts.field_line_spacing),
                                 m_opts.field_line_spacing, CropWindow{0, 0, width, height}))
                           : std::string();
 
@@ -180,7 +179,8 @@ void ProgressiveRenderer::run() {
                 render_tile(ctx, x0, y0, x1, y1, &acc, &stats);
                 for (int y = 0; y < acc.height; ++y)
                     for (int x = 0; x < acc.width; ++x)
-                        beauty.set_rgb(x0 + x, y0 + y, acc.beauty[size_t(y * acc.width + x)] * inv_spp);
+                        beauty.set_rgb(x0 + x, y0 + y,
+                                       acc.beauty[size_t(y * acc.width + x)] * inv_spp);
             });
         });
         scene_lock.unlock();
@@ -202,7 +202,8 @@ void ProgressiveRenderer::run() {
         }
         if (m_opts.log) {
             char buf[200];
-            std::snprintf(buf, sizeof buf, "frame %llu: generation %llu, %d spp, pass %.1f ms, "
+            std::snprintf(buf, sizeof buf,
+                          "frame %llu: generation %llu, %d spp, pass %.1f ms, "
                           "%.1f ms after the change",
                           (unsigned long long)frame->serial, (unsigned long long)frame->generation,
                           frame->spp, frame->pass_ms, frame->ms_after_edit);

@@ -49,8 +49,8 @@ struct Frame {
     std::string png;          ///< the beauty, display-encoded
     std::string overlay_png;  ///< field lines (RGBA); empty when the overlay is off
     int spp = 0;
-    uint64_t generation = 0;  ///< the job's generation (bumped by every edit)
-    uint64_t serial = 0;      ///< counts published frames
+    uint64_t generation = 0;   ///< the job's generation (bumped by every edit)
+    uint64_t serial = 0;       ///< counts published frames
     double ms_after_edit = 0;  ///< from the edit that started the job to this frame
     double pass_ms = 0;        ///< the pass alone
 };

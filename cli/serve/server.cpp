@@ -81,9 +81,9 @@ int serve_forever(Session &session, const ServerOptions &opts) {
     svr.set_pre_routing_handler([&](const httplib::Request &req, httplib::Response &res) {
         const std::string host = req.get_header_value("Host");
         if (!host_allowed(host, port, extra_host)) {
-            send_error(res, 403, "Host '" + host + "' is not this server (127.0.0.1:" +
-                                     std::to_string(port) + " or localhost:" +
-                                     std::to_string(port) + ")");
+            send_error(res, 403,
+                       "Host '" + host + "' is not this server (127.0.0.1:" + std::to_string(port) +
+                           " or localhost:" + std::to_string(port) + ")");
             return httplib::Server::HandlerResponse::Handled;
         }
         const std::string given_query = req.get_param_value("token");
@@ -91,26 +91,27 @@ int serve_forever(Session &session, const ServerOptions &opts) {
         if (given.empty()) given = req.get_header_value("X-Microsculpt-Token");
         if (given.empty()) given = cookie_value(req.get_header_value("Cookie"), cookie);
         if (!token_equals(token, given)) {
-            send_error(res, 403, "missing or wrong token: open the URL that microsculpt serve "
-                                 "printed");
+            send_error(res, 403,
+                       "missing or wrong token: open the URL that microsculpt serve "
+                       "printed");
             return httplib::Server::HandlerResponse::Handled;
         }
         if (req.method != "GET" && req.method != "HEAD" &&
             !origin_allowed(req.get_header_value("Origin"), host)) {
-            send_error(res, 403, "writes need the Origin http://" + host + " (got '" +
-                                     req.get_header_value("Origin") + "')");
+            send_error(res, 403,
+                       "writes need the Origin http://" + host + " (got '" +
+                           req.get_header_value("Origin") + "')");
             return httplib::Server::HandlerResponse::Handled;
         }
         if (!given_query.empty())
-            res.set_header("Set-Cookie", cookie + "=" + token +
-                                             "; Path=/; HttpOnly; SameSite=Strict");
+            res.set_header("Set-Cookie",
+                           cookie + "=" + token + "; Path=/; HttpOnly; SameSite=Strict");
         return httplib::Server::HandlerResponse::Unhandled;
     });
     if (opts.log_requests)
         svr.set_logger([](const httplib::Request &req, const httplib::Response &res) {
             if (req.path == "/api/state" && res.status == 200) return;  // the page's polling
-            std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(),
-                         res.status);
+            std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(), res.status);
         });
     svr.set_exception_handler(
         [](const httplib::Request &, httplib::Response &res, std::exception_ptr ep) {
@@ -172,8 +173,7 @@ int serve_forever(Session &session, const ServerOptions &opts) {
                  if (!body.is_object()) throw Error("view: body must be a JSON object");
                  for (auto it = body.begin(); it != body.end(); ++it)
                      if (it.key() != "camera" && it.key() != "overlay")
-                         throw Error("view: unknown key \"" + it.key() +
-                                     "\" (camera, overlay)");
+                         throw Error("view: unknown key \"" + it.key() + "\" (camera, overlay)");
                  if (body.contains("overlay")) {
                      if (!body["overlay"].is_boolean())
                          throw Error("view: \"overlay\" must be true or false");
@@ -187,7 +187,8 @@ int serve_forever(Session &session, const ServerOptions &opts) {
                  if (!body.is_object()) throw Error("save: body must be a JSON object");
                  std::string dir;
                  for (auto it = body.begin(); it != body.end(); ++it) {
-                     if (it.key() != "dir") throw Error("save: unknown key \"" + it.key() + "\" (dir)");
+                     if (it.key() != "dir")
+                         throw Error("save: unknown key \"" + it.key() + "\" (dir)");
                      if (!it->is_string()) throw Error("save: \"dir\" must be a string");
                      dir = it->get<std::string>();
                  }

@@ -4,12 +4,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "util/error.h"
-#include "gltf/gltf_export.h"
-#include "util/image_io.h"
 #include "edit/light_select.h"
 #include "edit/stroke.h"
+#include "gltf/gltf_export.h"
 #include "tracer/brush_view.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt::serve {
 
@@ -33,8 +33,8 @@ std::string format_stroke_file(const json &file) {
         const json &view = views[v];
         out += v ? ",\n    {" : "\n    {";
         out += "\"name\": " + view["name"].dump() + ", \"camera\": " + view["camera"].dump() +
-               ", \"width\": " + view["width"].dump() + ", \"height\": " +
-               view["height"].dump() + ",\n     \"strokes\": [";
+               ", \"width\": " + view["width"].dump() + ", \"height\": " + view["height"].dump() +
+               ",\n     \"strokes\": [";
         const json &strokes = view["strokes"];
         for (size_t i = 0; i < strokes.size(); ++i)
             out += (i ? ",\n       " : "\n       ") + strokes[i].dump();
@@ -128,7 +128,8 @@ json Session::view_json(const View &v, const json &strokes) const {
 
 Camera Session::resolve_camera(const json &camera) const {
     View probe{"view", camera, Camera()};
-    json file{{"microsculpt_strokes", 1}, {"views", json::array({view_json(probe, json::array())})}};
+    json file{{"microsculpt_strokes", 1},
+              {"views", json::array({view_json(probe, json::array())})}};
     StrokeFile f = parse_strokes(file.dump(), "camera");
     resolve_strokes(&f, m_scene);
     f.views[0].camera.validate("camera");
@@ -188,8 +189,9 @@ json Session::add_stroke(const json &stroke) {
     std::lock_guard<std::mutex> lock(m_mutex);
     if (!stroke.is_object()) throw Error("stroke: must be a JSON object (a §5 stroke)");
     if (stroke.contains("mask"))
-        throw Error("stroke: \"mask\" is not accepted by serve (it would read a file); "
-                    "paint with points");
+        throw Error(
+            "stroke: \"mask\" is not accepted by serve (it would read a file); "
+            "paint with points");
     Applied a{m_view, stroke, json()};
     // Validate before anything changes: a bad stroke leaves the session as it was.
     one_stroke_file(m_view, stroke);
@@ -311,8 +313,8 @@ json Session::save(const std::string &subdir) {
         out.close();
         if (!out) throw Error(strokes + ": write failed");
     });
-    return json{{"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()},
-                {"field_hash", m_hash}};
+    return json{
+        {"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()}, {"field_hash", m_hash}};
 }
 
 uint64_t Session::generation() const { return m_renderer->generation(); }

@@ -28,11 +28,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "serve/progressive.h"
 #include "edit/brush.h"
 #include "edit/field_setup.h"
-#include "scene/scene.h"
 #include "edit/stroke.h"
+#include "scene/scene.h"
+#include "serve/progressive.h"
 
 namespace microsculpt {
 class BrushView;

@@ -1,11 +1,13 @@
 """Helpers shared by the CLI tests: running the executable and checking clean failures."""
+
 import subprocess
 
 
 def run(exe, *args, cwd=None):
     """Runs `exe args...` and returns the CompletedProcess (text output captured)."""
-    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=600)
+    return subprocess.run(
+        [exe, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=600
+    )
 
 
 def assert_one_error(result, needle):

@@ -1,4 +1,5 @@
 """pytest configuration for the end-to-end tests of the `microsculpt` executable."""
+
 import os
 import pathlib
 import sys

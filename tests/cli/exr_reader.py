@@ -2,12 +2,13 @@
 oracle does not reuse the code it checks): scanline files, NONE / ZIPS / ZIP compression,
 HALF / FLOAT / UINT channels, as write_exr produces. read_exr(path) returns
 (width, height, {channel name: [values row-major, top row first]})."""
+
 import struct
 import zlib
 
-_SIZES = {0: 4, 1: 2, 2: 4}       # UINT, HALF, FLOAT bytes per value
+_SIZES = {0: 4, 1: 2, 2: 4}  # UINT, HALF, FLOAT bytes per value
 _FORMATS = {0: "I", 1: "e", 2: "f"}
-_LINES = {0: 1, 2: 1, 3: 16}      # lines per chunk: NONE, ZIPS, ZIP
+_LINES = {0: 1, 2: 1, 3: 16}  # lines per chunk: NONE, ZIPS, ZIP
 
 
 def _cstring(data, at):
@@ -40,7 +41,7 @@ def read_exr(path):
         name, at = _cstring(data, at)
         kind, at = _cstring(data, at)
         (size,) = struct.unpack_from("<i", data, at)
-        attrs[name] = (kind, data[at + 4:at + 4 + size])
+        attrs[name] = (kind, data[at + 4 : at + 4 + size])
         at += 4 + size
     at += 1
     channels, ch = [], attrs["channels"][1]
@@ -65,7 +66,7 @@ def read_exr(path):
         y0, size = struct.unpack_from("<ii", data, off)
         n = min(lines, ymax + 1 - y0)
         raw_size = n * width * sum(_SIZES[p] for _, p in channels)
-        block = data[off + 8:off + 8 + size]
+        block = data[off + 8 : off + 8 + size]
         block = block if compression == 0 else _unzip(block, raw_size)
         pos = 0
         for line in range(n):
@@ -73,6 +74,6 @@ def read_exr(path):
             for name, ptype in channels:
                 count = width * _SIZES[ptype]
                 vals = struct.unpack_from("<%d%s" % (width, _FORMATS[ptype]), block, pos)
-                values[name][row:row + width] = vals
+                values[name][row : row + width] = vals
                 pos += count
     return width, height, values

@@ -1,7 +1,7 @@
 """Writes small glTF files for the CLI tests (valid and deliberately broken)."""
+
 import base64
 import json
-import math
 import pathlib
 import struct
 
@@ -34,10 +34,15 @@ class GltfBuffer:
         off = len(blob)
         for v in data:
             blob.extend(struct.pack("<" + fmt, *(v if isinstance(v, tuple) else (v,))))
-        self.views.append({"buffer": 0, "byteOffset": off, "byteLength": len(blob) - off,
-                           "target": target})
-        acc = {"bufferView": len(self.views) - 1, "componentType": ctype, "count": len(data),
-               "type": typ}
+        self.views.append(
+            {"buffer": 0, "byteOffset": off, "byteLength": len(blob) - off, "target": target}
+        )
+        acc = {
+            "bufferView": len(self.views) - 1,
+            "componentType": ctype,
+            "count": len(data),
+            "type": typ,
+        }
         if minmax:
             acc["min"] = [min(v[i] for v in data) for i in range(3)]
             acc["max"] = [max(v[i] for v in data) for i in range(3)]
@@ -48,16 +53,29 @@ class GltfBuffer:
         """The document's "buffers": the blob as a base64 data URI (`embed`), or written to
         <path without suffix>.bin beside the glTF at `path` and referenced by name."""
         if embed:
-            return [{"byteLength": len(self.blob),
-                     "uri": "data:application/octet-stream;base64," +
-                            base64.b64encode(bytes(self.blob)).decode()}]
+            return [
+                {
+                    "byteLength": len(self.blob),
+                    "uri": "data:application/octet-stream;base64,"
+                    + base64.b64encode(bytes(self.blob)).decode(),
+                }
+            ]
         bin_path = pathlib.Path(path).with_suffix(".bin")
         bin_path.write_bytes(bytes(self.blob))
         return [{"byteLength": len(self.blob), "uri": bin_path.name}]
 
 
-def write_gltf(path, positions, normals=None, uvs=None, indices=None, embed=False,
-               material=None, extensions_used=None, images=None):
+def write_gltf(
+    path,
+    positions,
+    normals=None,
+    uvs=None,
+    indices=None,
+    embed=False,
+    material=None,
+    extensions_used=None,
+    images=None,
+):
     """Writes a one-primitive glTF with a perspective camera; returns the path."""
     path = pathlib.Path(path)
     buf = GltfBuffer()

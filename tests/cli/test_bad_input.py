@@ -2,6 +2,7 @@
 exits with its code (1 = bad input, 2 = usage), prints exactly one error line that names
 the file or option and the problem, leaves its output folder empty (no output, no
 temporary), and stays within a memory budget (RLIMIT_AS in the child) and a time budget."""
+
 import os
 import pathlib
 import resource
@@ -46,24 +47,37 @@ def test_corpus_is_large_enough():
     assert len({c["name"] for c in CASES}) == len(CASES)
 
 
-PARAMS = [pytest.param(c, id=c["name"], marks=[pytest.mark.xfail(strict=True,
-                                                                  reason=c["known_gap"])]
-                        if c["known_gap"] else []) for c in CASES]
+PARAMS = [
+    pytest.param(
+        c,
+        id=c["name"],
+        marks=[pytest.mark.xfail(strict=True, reason=c["known_gap"])] if c["known_gap"] else [],
+    )
+    for c in CASES
+]
 
 
 @pytest.mark.parametrize("case", PARAMS)
 def test_bad_input_case(exe, corpus, case):
     d = corpus / case["name"]
-    args = [a.replace("{in}", str(d / "in")).replace("{out}", str(d / "out"))
-            for a in case["args"]]
+    args = [a.replace("{in}", str(d / "in")).replace("{out}", str(d / "out")) for a in case["args"]]
     inputs_before = sorted(p.name for p in (d / "in").iterdir())
-    r = subprocess.run([str(pathlib.Path(exe).resolve()), *args], capture_output=True, text=True, timeout=TIME_LIMIT,
-                       preexec_fn=limit_memory, cwd=d)
+    r = subprocess.run(
+        [str(pathlib.Path(exe).resolve()), *args],
+        capture_output=True,
+        text=True,
+        timeout=TIME_LIMIT,
+        preexec_fn=limit_memory,
+        cwd=d,
+    )
     assert r.returncode == case["exit"], (r.returncode, r.stdout, r.stderr[-2000:])
     lines = [l for l in r.stderr.splitlines() if l.strip()]
     if case["exit"] == 1:
-        errors = [l for l in lines if l.startswith("microsculpt:") and
-                  not l.startswith("microsculpt: warning:")]
+        errors = [
+            l
+            for l in lines
+            if l.startswith("microsculpt:") and not l.startswith("microsculpt: warning:")
+        ]
         # Exactly one error line, nothing else but microsculpt's own warnings.
         assert len(errors) == 1, r.stderr
         assert all(l.startswith("microsculpt:") for l in lines), r.stderr

@@ -1,6 +1,7 @@
 """End-to-end tests of `microsculpt bake` (DESIGN §6, §8): the tangent map in every format
 and encoding, UDIM tiles, the glTF export beside it, the Khronos glTF Validator on that
 export, and the bad-input cases (exit 1, one line, no partial file)."""
+
 import json
 import math
 import os
@@ -10,7 +11,6 @@ import struct
 import subprocess
 
 import pytest
-
 from cli_support import assert_clean_failure, run
 from gltf_fixtures import GltfBuffer, quad_arrays, write_gltf
 
@@ -26,15 +26,26 @@ def png_size(path):
     return w, h, depth, ctype
 
 
-ANISO = {"name": "brushed", "pbrMetallicRoughness": {"metallicFactor": 1, "roughnessFactor": 0.3},
-         "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.7,
-                                                     "anisotropyRotation": 0.3}}}
+ANISO = {
+    "name": "brushed",
+    "pbrMetallicRoughness": {"metallicFactor": 1, "roughnessFactor": 0.3},
+    "extensions": {
+        "KHR_materials_anisotropy": {"anisotropyStrength": 0.7, "anisotropyRotation": 0.3}
+    },
+}
 
 
 def aniso_quad(path, uvs=None):
     pos, nrm, uv, idx = quad_arrays()
-    return write_gltf(path, pos, nrm, uvs if uvs is not None else uv, idx, material=ANISO,
-                      extensions_used=["KHR_materials_anisotropy"])
+    return write_gltf(
+        path,
+        pos,
+        nrm,
+        uvs if uvs is not None else uv,
+        idx,
+        material=ANISO,
+        extensions_used=["KHR_materials_anisotropy"],
+    )
 
 
 def grid_with_field(path, n=8, udim=False):
@@ -59,19 +70,31 @@ def grid_with_field(path, n=8, udim=False):
             c, d = a + n + 1, b + n + 1
             idx += [a, b, d, a, d, c]
     buf = GltfBuffer()
-    attrs = {"POSITION": buf.add(pos, "fff", "VEC3", 5126, 34962, True),
-             "NORMAL": buf.add(nrm, "fff", "VEC3", 5126, 34962),
-             "TEXCOORD_0": buf.add(uv, "ff", "VEC2", 5126, 34962),
-             "_MICROSCULPT_DIRECTION": buf.add(dirs, "fff", "VEC3", 5126, 34962),
-             "_MICROSCULPT_STRENGTH": buf.add(strength, "f", "SCALAR", 5126, 34962)}
-    prim = {"attributes": attrs, "indices": buf.add(idx, "I", "SCALAR", 5125, 34963),
-            "material": 0, "mode": 4}
-    doc = {"asset": {"version": "2.0", "generator": "microsculpt tests"},
-           "extensionsUsed": ["KHR_materials_anisotropy"],
-           "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-           "meshes": [{"name": "grid", "primitives": [prim]}],
-           "materials": [ANISO], "accessors": buf.accessors, "bufferViews": buf.views,
-           "buffers": buf.buffers(path)}
+    attrs = {
+        "POSITION": buf.add(pos, "fff", "VEC3", 5126, 34962, True),
+        "NORMAL": buf.add(nrm, "fff", "VEC3", 5126, 34962),
+        "TEXCOORD_0": buf.add(uv, "ff", "VEC2", 5126, 34962),
+        "_MICROSCULPT_DIRECTION": buf.add(dirs, "fff", "VEC3", 5126, 34962),
+        "_MICROSCULPT_STRENGTH": buf.add(strength, "f", "SCALAR", 5126, 34962),
+    }
+    prim = {
+        "attributes": attrs,
+        "indices": buf.add(idx, "I", "SCALAR", 5125, 34963),
+        "material": 0,
+        "mode": 4,
+    }
+    doc = {
+        "asset": {"version": "2.0", "generator": "microsculpt tests"},
+        "extensionsUsed": ["KHR_materials_anisotropy"],
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"name": "grid", "primitives": [prim]}],
+        "materials": [ANISO],
+        "accessors": buf.accessors,
+        "bufferViews": buf.views,
+        "buffers": buf.buffers(path),
+    }
     path.write_text(json.dumps(doc))
     return path
 
@@ -85,8 +108,9 @@ def test_bake_png_and_exr_all_encodings(exe, tmp_path):
         assert png_size(out) == (32, 32, 16, channels)
         assert "baked mesh 'quad/0'" in r.stdout
     out = tmp_path / "map.exr"
-    r = run(exe, "bake", scene, "--size", 16, "--grooves", "--padding", 2, "--supersample", 3,
-            "-o", out)
+    r = run(
+        exe, "bake", scene, "--size", 16, "--grooves", "--padding", 2, "--supersample", 3, "-o", out
+    )
     assert r.returncode == 0, r.stderr
     assert out.read_bytes()[:4] == b"\x76\x2f\x31\x01"  # OpenEXR magic
     r = run(exe, "bake", scene, "--size", 16, "--png-bits", 8, "-o", tmp_path / "m8.png")
@@ -110,8 +134,17 @@ def test_bake_writes_gltf_beside(exe, tmp_path):
     scene = grid_with_field(tmp_path / "grid.gltf")
     outdir = tmp_path / "out"
     outdir.mkdir()
-    r = run(exe, "bake", scene, "--size", 32, "-o", outdir / "grid_aniso.png",
-            "--gltf", outdir / "grid.gltf")
+    r = run(
+        exe,
+        "bake",
+        scene,
+        "--size",
+        32,
+        "-o",
+        outdir / "grid_aniso.png",
+        "--gltf",
+        outdir / "grid.gltf",
+    )
     assert r.returncode == 0, r.stderr
     doc = json.loads((outdir / "grid.gltf").read_text())
     assert "KHR_materials_anisotropy" in doc["extensionsUsed"]
@@ -142,22 +175,23 @@ def test_bake_bad_input(exe, tmp_path):
     assert_clean_failure(run(exe, "bake", scene, "--size", 32769, "-o", out), out, "--size")
     missing = tmp_path / "no" / "such" / "dir" / "o.png"
     assert_clean_failure(run(exe, "bake", scene, "-o", missing), missing, str(missing.parent))
-    assert_clean_failure(run(exe, "bake", scene, "--encoding", "normal", "-o", out), out,
-                         "normal")
-    assert_clean_failure(run(exe, "bake", scene, "-o", tmp_path / "o.tga"),
-                         tmp_path / "o.tga", "o.tga")
+    assert_clean_failure(run(exe, "bake", scene, "--encoding", "normal", "-o", out), out, "normal")
+    assert_clean_failure(
+        run(exe, "bake", scene, "-o", tmp_path / "o.tga"), tmp_path / "o.tga", "o.tga"
+    )
     gl = tmp_path / "nodir" / "x.gltf"
     assert_clean_failure(run(exe, "bake", scene, "-o", out, "--gltf", gl), out, "nodir")
-    assert not any(p.suffix in (".png", ".exr", ".gltf", ".bin") and p.name.startswith("o")
-                   for p in tmp_path.iterdir())
+    assert not any(
+        p.suffix in (".png", ".exr", ".gltf", ".bin") and p.name.startswith("o")
+        for p in tmp_path.iterdir()
+    )
     # An unwritable directory (root ignores permissions, so only when not root).
     if os.geteuid() != 0:
         ro = tmp_path / "ro"
         ro.mkdir()
         ro.chmod(0o555)
         try:
-            assert_clean_failure(run(exe, "bake", scene, "-o", ro / "o.png"), ro / "o.png",
-                                 "o.png")
+            assert_clean_failure(run(exe, "bake", scene, "-o", ro / "o.png"), ro / "o.png", "o.png")
         finally:
             ro.chmod(0o755)
 
@@ -176,8 +210,12 @@ def require_validator():
 
 
 def validate(path):
-    r = subprocess.run(["node", str(HERE / "validate_gltf.js"), str(path)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        ["node", str(HERE / "validate_gltf.js"), str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     print(r.stdout, r.stderr)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " 0 errors" in r.stdout
@@ -188,8 +226,9 @@ def test_export_passes_gltf_validator(exe, tmp_path):
     require_validator()
     scene = grid_with_field(tmp_path / "grid.gltf")
     for name in ("export.gltf", "export.glb"):
-        r = run(exe, "bake", scene, "--size", 32, "-o", tmp_path / "t.png",
-                "--gltf", tmp_path / name)
+        r = run(
+            exe, "bake", scene, "--size", 32, "-o", tmp_path / "t.png", "--gltf", tmp_path / name
+        )
         assert r.returncode == 0, r.stderr
         validate(tmp_path / name)
 

@@ -1,11 +1,10 @@
 """End-to-end tests of `microsculpt`: exit codes, one-line errors naming the file, and no
 output file left behind when a command fails (DESIGN §8)."""
+
 import math
-import os
 import struct
 
 import pytest
-
 from cli_support import assert_clean_failure, run
 from exr_reader import read_exr
 from gltf_fixtures import quad_arrays, write_gltf
@@ -14,8 +13,20 @@ from gltf_fixtures import quad_arrays, write_gltf
 def test_render_quad_png_and_exr(exe, tmp_path):
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     out = tmp_path / "quad.png"
-    r = run(exe, "render", scene, "--res", "32x24", "--spp", "4", "--light", "dir:0,0,1",
-            "-o", out, "--stats")
+    r = run(
+        exe,
+        "render",
+        scene,
+        "--res",
+        "32x24",
+        "--spp",
+        "4",
+        "--light",
+        "dir:0,0,1",
+        "-o",
+        out,
+        "--stats",
+    )
     assert r.returncode == 0, r.stderr
     assert out.exists() and out.stat().st_size > 0
     assert "Mrays/s" in r.stdout and "Msamples/s" in r.stdout
@@ -111,8 +122,7 @@ def test_mesh_without_normals_is_computed_with_warning(exe, tmp_path):
     p, _, uv, i = quad_arrays()
     scene = write_gltf(tmp_path / "nonormals.gltf", p, None, uv, i)
     out = tmp_path / "o.png"
-    r = run(exe, "render", scene, "--res", "16x16", "--spp", "1", "--light", "dir:0,0,1",
-            "-o", out)
+    r = run(exe, "render", scene, "--res", "16x16", "--spp", "1", "--light", "dir:0,0,1", "-o", out)
     assert r.returncode == 0, r.stderr
     assert "no normals" in r.stderr and "nonormals.gltf" in r.stderr
     assert out.exists()
@@ -128,9 +138,15 @@ def test_unwritable_output(exe, tmp_path):
 def test_bad_options_are_input_errors(exe, tmp_path):
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     out = tmp_path / "o.png"
-    for args in (["--res", "0x10"], ["--res", "banana"], ["--spp", "0"],
-                 ["--crop", "5,5,2,2"], ["--light", "laser:1,2,3"], ["--camera", "nosuch"],
-                 ["--aov", "albedo"]):
+    for args in (
+        ["--res", "0x10"],
+        ["--res", "banana"],
+        ["--spp", "0"],
+        ["--crop", "5,5,2,2"],
+        ["--light", "laser:1,2,3"],
+        ["--camera", "nosuch"],
+        ["--aov", "albedo"],
+    ):
         r = run(exe, "render", scene, *args, "-o", out)
         assert r.returncode == 1, (args, r.stderr)
         assert not out.exists()
@@ -145,10 +161,16 @@ def test_info(exe, tmp_path):
 
 def test_info_lists_area_lights_with_power(exe, tmp_path):
     # A 2×2 quad of radiance 0.5 × 4 (emissive strength): power π · 4 · 2 (one-sided).
-    material = {"emissiveFactor": [0.5, 0.5, 0.5],
-                "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}}}
-    scene = write_gltf(tmp_path / "softbox.gltf", *quad_arrays(), material=material,
-                       extensions_used=["KHR_materials_emissive_strength"])
+    material = {
+        "emissiveFactor": [0.5, 0.5, 0.5],
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}},
+    }
+    scene = write_gltf(
+        tmp_path / "softbox.gltf",
+        *quad_arrays(),
+        material=material,
+        extensions_used=["KHR_materials_emissive_strength"],
+    )
     r = run(exe, "info", scene)
     assert r.returncode == 0, r.stderr
     line = [l for l in r.stdout.splitlines() if "area light" in l]
@@ -165,8 +187,16 @@ def test_crop_matches_full_frame(exe, tmp_path):
     bit, and the crop file has the window's size."""
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     full, crop = tmp_path / "full.exr", tmp_path / "crop.exr"
-    common = ["--res", "40x30", "--spp", "4", "--light", "point:0.5,0.5,2:3,3,3",
-              "--aov", "normal,uv,depth"]
+    common = [
+        "--res",
+        "40x30",
+        "--spp",
+        "4",
+        "--light",
+        "point:0.5,0.5,2:3,3,3",
+        "--aov",
+        "normal,uv,depth",
+    ]
     assert run(exe, "render", scene, *common, "-o", full).returncode == 0
     r = run(exe, "render", scene, *common, "--crop", "8,4,30,20", "-o", crop)
     assert r.returncode == 0, r.stderr
@@ -186,8 +216,13 @@ def test_crop_matches_full_frame(exe, tmp_path):
 def test_demo(exe, tmp_path):
     r = run(exe, "demo", "-o", tmp_path / "demo", "--spp", "2", "--res", "64x36")
     assert r.returncode == 0, r.stderr
-    for name in ("scene/demo.gltf", "scene/demo.bin", "scene/studio.exr", "render.png",
-                 "render.exr"):
+    for name in (
+        "scene/demo.gltf",
+        "scene/demo.bin",
+        "scene/studio.exr",
+        "render.png",
+        "render.exr",
+    ):
         assert (tmp_path / "demo" / name).exists(), name
 
 
@@ -203,8 +238,12 @@ def write_pfm(path, width, height, value_fn):
 
 def test_nan_texel_in_environment_is_rejected(exe, tmp_path):
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
-    env = write_pfm(tmp_path / "nan_env.pfm", 8, 4,
-                    lambda x, y: (math.nan, 0, 0) if (x, y) == (3, 1) else (1, 1, 1))
+    env = write_pfm(
+        tmp_path / "nan_env.pfm",
+        8,
+        4,
+        lambda x, y: (math.nan, 0, 0) if (x, y) == (3, 1) else (1, 1, 1),
+    )
     out = tmp_path / "o.exr"
     r = run(exe, "render", scene, "--env", env, "-o", out)
     assert_clean_failure(r, out, "nan_env.pfm")
@@ -237,15 +276,37 @@ def test_every_aov_layer_holds_the_expected_values(exe, tmp_path):
     scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
     out = tmp_path / "aov.exr"
     W = H = 32
-    r = run(exe, "render", scene, "--res", f"{W}x{H}", "--spp", "16", "--aov", "all",
-            "--light", "dir:0,0,1", "-o", out)
+    r = run(
+        exe,
+        "render",
+        scene,
+        "--res",
+        f"{W}x{H}",
+        "--spp",
+        "16",
+        "--aov",
+        "all",
+        "--light",
+        "dir:0,0,1",
+        "-o",
+        out,
+    )
     assert r.returncode == 0, r.stderr
     w, h, v = read_exr(out)
     assert (w, h) == (W, H)
-    expected = {"R", "G", "B", "specular.R", "specular.G", "specular.B", "depth.Y",
-                "id.U", "id.V", "uv.U", "uv.V"} | {f"{a}.{c}" for a in
-                                                   ("albedo", "normal", "direction")
-                                                   for c in "RGB"}
+    expected = {
+        "R",
+        "G",
+        "B",
+        "specular.R",
+        "specular.G",
+        "specular.B",
+        "depth.Y",
+        "id.U",
+        "id.V",
+        "uv.U",
+        "uv.V",
+    } | {f"{a}.{c}" for a in ("albedo", "normal", "direction") for c in "RGB"}
     expected |= {f"field_lines.{c}" for c in "RGBA"}  # the review overlay (issue 8)
     assert set(v) == expected, sorted(v)
     tan_half = math.tan(0.35)
@@ -268,8 +329,9 @@ def test_every_aov_layer_holds_the_expected_values(exe, tmp_path):
             assert v["id.U"][i] == 0, (px, py)
             if abs(x - y) > margin:  # triangle 0 = (0,1,2) lies below the diagonal y = x
                 assert v["id.V"][i] == (0 if y < x else 1), (px, py, x, y)
-            assert v["depth.Y"][i] == pytest.approx(4 * math.sqrt(sx * sx + sy * sy + 1),
-                                                    abs=2e-3), (px, py)
+            assert v["depth.Y"][i] == pytest.approx(
+                4 * math.sqrt(sx * sx + sy * sy + 1), abs=2e-3
+            ), (px, py)
             assert v["uv.U"][i] == pytest.approx((x + 1) / 2, abs=0.01), (px, py)
             assert v["uv.V"][i] == pytest.approx((1 - y) / 2, abs=0.01), (px, py)
             n = (v["normal.R"][i], v["normal.G"][i], v["normal.B"][i])

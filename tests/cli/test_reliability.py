@@ -2,12 +2,12 @@
 command, declared sizes checked against the memory budget before allocation, outputs that
 never overwrite inputs, exports that other tools accept (no "zfar": 0) and multi-file
 outputs that appear together or not at all."""
+
 import json
 
 import pytest
-
 from cli_support import assert_clean_failure, run
-from gltf_fixtures import quad_arrays, write_gltf
+from gltf_fixtures import write_gltf
 from test_sculpt import GOOD, grid_arrays, strokes_doc, write_png_grey
 
 
@@ -22,8 +22,11 @@ def stroke_file(tmp_path):
 
 
 def one_error_line(result):
-    errors = [l for l in result.stderr.splitlines() if l.startswith("microsculpt:")
-              or "Error" in l or "error" in l]
+    errors = [
+        l
+        for l in result.stderr.splitlines()
+        if l.startswith("microsculpt:") or "Error" in l or "error" in l
+    ]
     return errors
 
 
@@ -104,13 +107,27 @@ def test_outputs_never_overwrite_inputs(exe, tmp_path):
     cases = [
         (["render", scene, "--env", env, "--res", "8x8", "-o", env], "env.png"),
         (["sculpt", scene, "--strokes", strokes, "-o", scene], "grid.gltf"),
-        (["sculpt", scene, "--strokes", strokes, "--env", env, "-o", tmp_path / "s.gltf",
-          "--render", env], "env.png"),
-        (["sculpt", scene, "--strokes", masked, "-o", tmp_path / "s.gltf", "--render", mask],
-         "mask.png"),
+        (
+            [
+                "sculpt",
+                scene,
+                "--strokes",
+                strokes,
+                "--env",
+                env,
+                "-o",
+                tmp_path / "s.gltf",
+                "--render",
+                env,
+            ],
+            "env.png",
+        ),
+        (
+            ["sculpt", scene, "--strokes", masked, "-o", tmp_path / "s.gltf", "--render", mask],
+            "mask.png",
+        ),
         (["bake", scene, "--size", "8", "-o", env, "--env", env], "env.png"),
-        (["bake", scene, "--size", "8", "-o", tmp_path / "t.png", "--gltf", scene],
-         "grid.gltf"),
+        (["bake", scene, "--size", "8", "-o", tmp_path / "t.png", "--gltf", scene], "grid.gltf"),
     ]
     for cmd, needle in cases:
         r = run(exe, *cmd)
@@ -148,8 +165,17 @@ def test_sculpt_output_is_all_or_nothing(exe, tmp_path):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     (out_dir / "s.gltf").mkdir()
-    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3",
-            "-o", out_dir / "s.gltf")
+    r = run(
+        exe,
+        "sculpt",
+        scene,
+        "--strokes",
+        strokes,
+        "--light",
+        "point:0,1,3",
+        "-o",
+        out_dir / "s.gltf",
+    )
     assert r.returncode == 1, (r.stdout, r.stderr)
     assert "s.gltf" in r.stderr
     assert sorted(p.name for p in out_dir.iterdir()) == ["s.gltf"], list(out_dir.iterdir())
@@ -160,33 +186,46 @@ def test_bake_gltf_output_is_all_or_nothing(exe, tmp_path):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     (out_dir / "b.bin").mkdir()  # the export's .bin cannot be written
-    r = run(exe, "bake", scene, "--size", "8", "-o", out_dir / "t.png",
-            "--gltf", out_dir / "b.gltf")
+    r = run(
+        exe, "bake", scene, "--size", "8", "-o", out_dir / "t.png", "--gltf", out_dir / "b.gltf"
+    )
     assert r.returncode == 1, (r.stdout, r.stderr)
     assert "b.bin" in r.stderr, r.stderr
     assert sorted(p.name for p in out_dir.iterdir()) == ["b.bin"], list(out_dir.iterdir())
 
 
-def test_exports_of_every_shared_sample_and_a_camera_without_zfar_validate(exe, tmp_path,
-                                                                         shared_data):
+def test_exports_of_every_shared_sample_and_a_camera_without_zfar_validate(
+    exe, tmp_path, shared_data
+):
     """The Khronos glTF Validator reports 0 errors on the re-export (bake --gltf, .gltf and
     .glb) of every shared sample, and on a sculpted scene whose camera has no zfar (was
     VALUE_NOT_IN_RANGE /cameras/0/perspective/zfar)."""
     from test_bake import require_validator, validate
+
     require_validator()
     samples = sorted(p for p in (shared_data / "gltf").rglob("*") if p.suffix in (".gltf", ".glb"))
     assert len(samples) >= 5, samples
     for src in samples:
         for ext in (".gltf", ".glb"):
             out = tmp_path / f"{src.stem}{ext}"
-            r = run(exe, "bake", src, "--size", 16, "-o", tmp_path / f"{src.stem}.png",
-                    "--gltf", out)
+            r = run(
+                exe, "bake", src, "--size", 16, "-o", tmp_path / f"{src.stem}.png", "--gltf", out
+            )
             assert r.returncode == 0, (src, r.stderr)
             validate(out)
     scene = grid_scene(tmp_path)
     out = tmp_path / "sculpted.gltf"
-    r = run(exe, "sculpt", scene, "--strokes", stroke_file(tmp_path), "--light",
-            "point:0,1,3", "-o", out)
+    r = run(
+        exe,
+        "sculpt",
+        scene,
+        "--strokes",
+        stroke_file(tmp_path),
+        "--light",
+        "point:0,1,3",
+        "-o",
+        out,
+    )
     assert r.returncode == 0, r.stderr
     assert "zfar" not in json.loads(out.read_text())["cameras"][0]["perspective"]
     validate(out)

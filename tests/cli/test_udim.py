@@ -4,6 +4,7 @@ mesh whose uvs span two UDIM tiles, `sculpt -o` writes one 16-bit KHR texture pe
 changes for its own tile only, the output reloads with its tiles, and `bake --udim`
 re-encodes each tile's texels (values compared after decoding the PNGs with the suites'
 own decoder, tests/support/png_reader.py)."""
+
 import json
 import math
 
@@ -17,8 +18,9 @@ def udim_grid(tmp_path, n=8):
     """The fixture grid (facing the camera 'cam') with u running 0-2: x < 0 lies in tile
     1001, x > 0 in tile 1002 (n even: no triangle straddles u = 1)."""
     positions, normals, uvs, indices = grid_arrays(n)
-    return write_gltf(tmp_path / "udim.gltf", positions, normals,
-                      [(2.0 * u, v) for u, v in uvs], indices)
+    return write_gltf(
+        tmp_path / "udim.gltf", positions, normals, [(2.0 * u, v) for u, v in uvs], indices
+    )
 
 
 # Screen x > 32 of the 64 × 48 view is the grid's x > 0 half (tile 1002).
@@ -31,8 +33,20 @@ def sculpt(exe, tmp_path, scene, name, strokes, *extra):
     path = tmp_path / (name + ".json")
     path.write_text(json.dumps(strokes_doc(strokes)))
     out = tmp_path / (name + ".gltf")
-    r = run(exe, "sculpt", scene, "--strokes", path, "--light", "point:0,1,3", "-o", out,
-            "--field", "texture:32", *extra)
+    r = run(
+        exe,
+        "sculpt",
+        scene,
+        "--strokes",
+        path,
+        "--light",
+        "point:0,1,3",
+        "-o",
+        out,
+        "--field",
+        "texture:32",
+        *extra,
+    )
     assert r.returncode == 0, r.stderr
     return out
 
@@ -54,12 +68,14 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     scene = udim_grid(tmp_path)
     info = run(exe, "info", scene)
     assert info.returncode == 0, info.stderr
-    assert ("field: texture 1024x1024 ×2 tiles (1001,1002) (non-overlapping uvs in each "
-            "UDIM tile)") in info.stdout, info.stdout
+    assert (
+        "field: texture 1024x1024 ×2 tiles (1001,1002) (non-overlapping uvs in each UDIM tile)"
+    ) in info.stdout, info.stdout
 
+    # Each run writes its tiles under its name; tile() reads them back.
     right = sculpt(exe, tmp_path, scene, "right", RIGHT)
-    left = sculpt(exe, tmp_path, scene, "left", LEFT)
-    comb = sculpt(exe, tmp_path, scene, "comb", RIGHT_COMB)
+    sculpt(exe, tmp_path, scene, "left", LEFT)
+    sculpt(exe, tmp_path, scene, "comb", RIGHT_COMB)
     # A stroke on the right half changes tile 1002 only: the untouched tile 1001 is the
     # same texel for texel in both right-half runs, tile 1002 differs; strokes on
     # different halves differ in both tiles.
@@ -71,8 +87,9 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     # as (0.5, 1, 1) on every covered texel (0.5 is 32768 / 65535 in 16 bits).
     covered = [t for row in tile(tmp_path, "right", 1001) for t in row if t[2] > 0.5]
     assert len(covered) > 500, len(covered)
-    assert all(abs(r - 0.5) <= 1 / 65535 and g == 1 and b == 1
-               for r, g, b in covered), sorted(covered)[:3]
+    assert all(abs(r - 0.5) <= 1 / 65535 and g == 1 and b == 1 for r, g, b in covered), sorted(
+        covered
+    )[:3]
     assert tile(tmp_path, "right", 1002) != tile(tmp_path, "comb", 1002)
     assert tile(tmp_path, "right", 1001) != tile(tmp_path, "left", 1001)
     assert tile(tmp_path, "right", 1002) != tile(tmp_path, "left", 1002)
@@ -88,8 +105,9 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
 
     back = run(exe, "info", right)
     assert back.returncode == 0, back.stderr
-    assert "field: texture 32x32 ×2 tiles (1001,1002) (KHR anisotropy texture)" in back.stdout, \
+    assert "field: texture 32x32 ×2 tiles (1001,1002) (KHR anisotropy texture)" in back.stdout, (
         back.stdout
+    )
 
     # bake --udim re-encodes each tile's texels: at the field's own size every covered
     # texel holds the sculpt output's line (16-bit precision), up to its sign.
@@ -102,8 +120,12 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
         assert (png.width, png.height, png.channels) == (32, 32, 3)
         baked = png.normalised().tolist()
         src = tile(tmp_path, "right", udim)
-        angles = [line_angle(src[y][x], baked[y][x]) for y in range(32) for x in range(32)
-                  if src[y][x][2] > 0.5]
+        angles = [
+            line_angle(src[y][x], baked[y][x])
+            for y in range(32)
+            for x in range(32)
+            if src[y][x][2] > 0.5
+        ]
         assert len(angles) > 500, len(angles)
         angles.sort()
         assert angles[len(angles) // 2] < 0.05, (udim, angles[len(angles) // 2], angles[-1])
@@ -112,8 +134,9 @@ def test_udim_info_sculpt_reload_and_bake(exe, tmp_path):
     # Without --udim the two tiles have no single-texture form: one clear error.
     outdir = tmp_path / "none"
     outdir.mkdir()
-    assert_clean_failure_in(run(exe, "bake", right, "--size", 32, "-o", outdir / "t.png"),
-                            outdir, "bake with --udim")
+    assert_clean_failure_in(
+        run(exe, "bake", right, "--size", 32, "-o", outdir / "t.png"), outdir, "bake with --udim"
+    )
 
 
 def test_udim_sculpt_with_vertex_field_keeps_vertices(exe, tmp_path):
@@ -122,8 +145,19 @@ def test_udim_sculpt_with_vertex_field_keeps_vertices(exe, tmp_path):
     path = tmp_path / "s.json"
     path.write_text(json.dumps(strokes_doc(RIGHT)))
     out = tmp_path / "v.gltf"
-    r = run(exe, "sculpt", scene, "--strokes", path, "--light", "point:0,1,3", "-o", out,
-            "--field", "vertex")
+    r = run(
+        exe,
+        "sculpt",
+        scene,
+        "--strokes",
+        path,
+        "--light",
+        "point:0,1,3",
+        "-o",
+        out,
+        "--field",
+        "vertex",
+    )
     assert r.returncode == 0, r.stderr
     assert "texels" not in r.stdout
     assert not list(tmp_path.glob("v_anisotropy_0.10*.png"))
@@ -137,13 +171,25 @@ def test_udim_triangles_across_a_tile_border_are_counted_and_warned_once(exe, tm
     scene = udim_grid(tmp_path, n=5)
     info = run(exe, "info", scene)
     assert info.returncode == 0, info.stderr
-    assert ("field: texture 1024x1024 ×2 tiles (1001,1002) (non-overlapping uvs in each "
-            "UDIM tile)") in info.stdout, info.stdout
+    assert (
+        "field: texture 1024x1024 ×2 tiles (1001,1002) (non-overlapping uvs in each UDIM tile)"
+    ) in info.stdout, info.stdout
     assert "uv: 10 triangle(s) cross a UDIM tile border" in info.stdout, info.stdout
     path = tmp_path / "s.json"
     path.write_text(json.dumps(strokes_doc(RIGHT)))
-    r = run(exe, "sculpt", scene, "--strokes", path, "--light", "point:0,1,3", "-o",
-            tmp_path / "odd.gltf", "--field", "texture:32")
+    r = run(
+        exe,
+        "sculpt",
+        scene,
+        "--strokes",
+        path,
+        "--light",
+        "point:0,1,3",
+        "-o",
+        tmp_path / "odd.gltf",
+        "--field",
+        "texture:32",
+    )
     assert r.returncode == 0, r.stderr
     assert r.stderr.count("cross a UDIM tile border") == 1, r.stderr
     assert "10 triangle(s)" in r.stderr, r.stderr

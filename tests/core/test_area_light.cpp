@@ -12,11 +12,11 @@
 #include <numeric>
 
 #include "render/interaction.h"
-#include "scene/area_light.h"
 #include "render/light_sampler.h"
+#include "scene/area_light.h"
+#include "stats/chi2.h"
 #include "util/rng.h"
 #include "util/sampling_spherical.h"
-#include "stats/chi2.h"
 
 namespace microsculpt {
 namespace {
@@ -30,7 +30,8 @@ double girard_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, co
     double sum = 0;
     for (int k = 0; k < 3; ++k) {
         const Vec3d &a = v[k], &b = v[(k + 1) % 3], &c = v[(k + 2) % 3];
-        Vec3d tb = glm::normalize(b - glm::dot(a, b) * a), tc = glm::normalize(c - glm::dot(a, c) * a);
+        Vec3d tb = glm::normalize(b - glm::dot(a, b) * a),
+              tc = glm::normalize(c - glm::dot(a, c) * a);
         sum += std::acos(std::clamp(glm::dot(tb, tc), -1.0, 1.0));
     }
     return sum - M_PI;
@@ -66,8 +67,8 @@ Mesh triangle_mesh(const Vec3f &a, const Vec3f &b, const Vec3f &c) {
 }
 
 /// Adds an emissive triangle (its own mesh, material and instance) to s.
-void add_emitter(Scene &s, const Vec3f &a, const Vec3f &b, const Vec3f &c,
-                 const Color3f &radiance, bool two_sided) {
+void add_emitter(Scene &s, const Vec3f &a, const Vec3f &b, const Vec3f &c, const Color3f &radiance,
+                 bool two_sided) {
     Material m;
     m.emissive_factor = radiance;
     m.double_sided = two_sided;
@@ -100,7 +101,9 @@ Scene mixture_scene() {
     return s;
 }
 
-double area_of(const AreaLight &l) { return 0.5 * glm::length(glm::cross(l.p1 - l.p0, l.p2 - l.p0)); }
+double area_of(const AreaLight &l) {
+    return 0.5 * glm::length(glm::cross(l.p1 - l.p0, l.p2 - l.p0));
+}
 
 TEST(AreaLight, SolidAngleMatchesGirard) {
     const Vec3f ref(0.1f, -0.2f, 0.3f);
@@ -132,8 +135,8 @@ TEST(AreaLight, CollectsEmissiveTrianglesWithPowerAndSides) {
     for (int i = 0; i < 3; ++i) EXPECT_EQ(lights.light_index(i, 0), i);
     // Power = π · area · luminance, twice for the two-sided one.
     EXPECT_NEAR(lights[0].power, M_PI * 2.2 * 2.0, 1e-4);
-    EXPECT_NEAR(lights[1].power, 2 * M_PI * area_of(lights[1]) * luminance(Color3f(0.5f, 1.f, 0.2f)),
-                1e-4);
+    EXPECT_NEAR(lights[1].power,
+                2 * M_PI * area_of(lights[1]) * luminance(Color3f(0.5f, 1.f, 0.2f)), 1e-4);
     // Front faces: counter-clockwise winding. Light 0 faces −Y, light 2 faces −Y too.
     EXPECT_TRUE(lights.emits_toward(0, Vec3f(0, -1, 0)));
     EXPECT_FALSE(lights.emits_toward(0, Vec3f(0, 1, 0)));
@@ -143,8 +146,8 @@ TEST(AreaLight, CollectsEmissiveTrianglesWithPowerAndSides) {
     EXPECT_EQ(lights.pdf(2, Vec3f(0.f), Vec3f(0, -1, 0)), 0.f);
     // A mirroring instance flips the front face.
     Scene m = s;
-    m.instances[0].to_world = Mat4f(Vec4f(-1, 0, 0, 0), Vec4f(0, 1, 0, 0), Vec4f(0, 0, 1, 0),
-                                    Vec4f(0, 0, 0, 1));
+    m.instances[0].to_world =
+        Mat4f(Vec4f(-1, 0, 0, 0), Vec4f(0, 1, 0, 0), Vec4f(0, 0, 1, 0), Vec4f(0, 0, 0, 1));
     auto mgeom = build_world_geometry(m);
     AreaLights mirrored(m, mgeom);
     EXPECT_TRUE(mirrored.emits_toward(0, Vec3f(0, -1, 0)));
@@ -267,15 +270,16 @@ TEST(LightSampler, RemappedChoiceKeepsStratification) {
         auto sl = ls.sample(Vec2f((Float(i) + 0.5f) / n, 0.25f), 0.125f, &u_point);
         ASSERT_TRUE(sl.has_value());
         EXPECT_EQ(u_point.y, 0.25f);
-        int entry = sl->kind == LightKind::Punctual ? 0
-                    : sl->kind == LightKind::Environment ? 1 : 2 + sl->index;
+        int entry = sl->kind == LightKind::Punctual      ? 0
+                    : sl->kind == LightKind::Environment ? 1
+                                                         : 2 + sl->index;
         xs[size_t(entry)].push_back(u_point.x);
     }
     int narrow = 0;
     for (size_t e = 0; e < xs.size(); ++e) {
         const std::vector<Float> &v = xs[e];
-        const double pmf = ls.powers()[e] /
-                           std::accumulate(ls.powers().begin(), ls.powers().end(), 0.0);
+        const double pmf =
+            ls.powers()[e] / std::accumulate(ls.powers().begin(), ls.powers().end(), 0.0);
         EXPECT_NEAR(double(v.size()) / n, pmf, 2.0 / n) << "entry " << e;
         if (pmf < 1.0 / 256) {
             ++narrow;
@@ -308,8 +312,7 @@ TEST(SphericalTriangle, Chi2UniformOverSolidAngle) {
         auto r = stats::chi2_sphere(
             [&](int) { return sample_spherical_triangle(ref, t[0], t[1], t[2], rng.next_2d()); },
             [&](const Vec3f &w) {
-                return ray_triangle(Vec3d(ref), Vec3d(w), t[0], t[1], t[2]) > 0 ? 1.0 / omega
-                                                                                 : 0.0;
+                return ray_triangle(Vec3d(ref), Vec3d(w), t[0], t[1], t[2]) > 0 ? 1.0 / omega : 0.0;
             },
             opts);
         EXPECT_TRUE(r.passed) << "triangle " << k << ": " << r.message;
@@ -319,8 +322,7 @@ TEST(SphericalTriangle, Chi2UniformOverSolidAngle) {
 /// Arvo's sample of the spherical triangle (a, b, c) in long double, written from the paper
 /// with the interior angle α as the angle between the planes a×b and a×c and Girard's
 /// area: an oracle that shares no step with SphericalTriangle's own formulas.
-Vec3d arvo_reference(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, const Vec3f &p2,
-                     Vec2f u) {
+Vec3d arvo_reference(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, const Vec3f &p2, Vec2f u) {
     using L = long double;
     struct V {
         L x, y, z;
@@ -333,7 +335,9 @@ Vec3d arvo_reference(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1, const V
         return V{p.y * q.z - p.z * q.y, p.z * q.x - p.x * q.z, p.x * q.y - p.y * q.x};
     };
     auto unit = [&](V p) { return mul(1 / std::sqrt(dot(p, p)), p); };
-    auto angle = [&](V p, V q) { return std::atan2(std::sqrt(dot(cross(p, q), cross(p, q))), dot(p, q)); };
+    auto angle = [&](V p, V q) {
+        return std::atan2(std::sqrt(dot(cross(p, q), cross(p, q))), dot(p, q));
+    };
     const V o{ref.x, ref.y, ref.z};
     const V A = unit(sub(V{p0.x, p0.y, p0.z}, o)), B = unit(sub(V{p1.x, p1.y, p1.z}, o)),
             C = unit(sub(V{p2.x, p2.y, p2.z}, o));
@@ -375,7 +379,7 @@ TEST(SphericalTriangle, SampleMatchesLongDoubleArvo) {
         for (Vec3f &v : p)
             v = k % 2 == 0 ? (0.5f + 2.5f * rng.next_float()) * random_direction()
                            : centre + 0.15f * (2.f * Vec3f(rng.next_float(), rng.next_float(),
-                                                            rng.next_float()) -
+                                                           rng.next_float()) -
                                                1.f);
         const Vec3f ref(0.f);
         const double omega = girard_solid_angle(ref, p[0], p[1], p[2]);
@@ -436,7 +440,8 @@ TEST(AreaLight, TexturedRadianceMatchesInteraction) {
     s.materials[0].emissive_strength = 3.f;
     auto img = std::make_shared<Image>(4, 4, 3);
     for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < 4; ++x) img->set_rgb(x, y, Color3f(0.1f + 0.2f * x, 0.05f + 0.3f * y, 1.f));
+        for (int x = 0; x < 4; ++x)
+            img->set_rgb(x, y, Color3f(0.1f + 0.2f * x, 0.05f + 0.3f * y, 1.f));
     Texture tex;
     tex.image = img;
     s.textures.push_back(tex);

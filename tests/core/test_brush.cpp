@@ -10,12 +10,12 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "stats/test_support.h"
 #include "edit/brush.h"
-#include "util/error.h"
 #include "field/line_field.h"
 #include "scene/mesh_topology.h"
 #include "scene/procedural.h"
+#include "stats/test_support.h"
+#include "util/error.h"
 #include "util/rng.h"
 
 namespace microsculpt {
@@ -302,11 +302,13 @@ TEST(Brush, SuppressCombEraseAndStrength) {
     sup.light.index = 0;
     // Comb along a 30°-down diagonal (screen y down).
     Stroke comb = dab(Tool::Comb, Vec2f(70, 70), 12.f, 1.f);
-    comb.points = {{Vec2f(60, 60), 1.f}, {Vec2f(60 + 30 * std::cos(radians(30.f)),
-                                                 60 + 30 * std::sin(radians(30.f))), 1.f}};
+    comb.points = {
+        {Vec2f(60, 60), 1.f},
+        {Vec2f(60 + 30 * std::cos(radians(30.f)), 60 + 30 * std::sin(radians(30.f))), 1.f}};
     BrushEngine engine(s, none);
     engine.apply_view(view_with({sup, comb}), view);
-    const Vec3f wi = glm::normalize(Vec3f(0.4f, 0.7f, 1.f)), h = glm::normalize(wi + Vec3f(0, 0, 1));
+    const Vec3f wi = glm::normalize(Vec3f(0.4f, 0.7f, 1.f)),
+                h = glm::normalize(wi + Vec3f(0, 0, 1));
     Vec3f ustar = glm::normalize(glm::cross(Vec3f(0, 0, 1), h));
     size_t sup_n = 0, comb_n = 0;
     for (uint32_t v = 0; v < s.meshes[0].vertex_count(); ++v) {
@@ -353,8 +355,7 @@ TEST(Brush, SeamCopiesMoveTogether) {
     Scene s;
     s.meshes.push_back(make_uv_sphere(0.8f, 24, 48));
     // Turn it so the seam (the −Z… +X meridian at u = 0) faces the eye: u = 0 is +X.
-    s.instances.push_back(
-        Instance{0, glm::rotate(Mat4f(1.f), radians(-90.f), Vec3f(0, 1, 0)), -1});
+    s.instances.push_back(Instance{0, glm::rotate(Mat4f(1.f), radians(-90.f), Vec3f(0, 1, 0)), -1});
     s.lights.push_back(Light::directional(Vec3f(0.3f, 1.f, 1.f), Color3f(1.f)));
     OrthoView view(128, 128, 50.f);
     SphereOccluders none;
@@ -384,10 +385,10 @@ TEST(Brush, BrightestPicksTheBrightestAlignedHighlightAndTiesGoToTheLowerIndex) 
     for (int bright : {0, 1}) {
         Scene s = plane_scene(32);
         // Two distant lights from different sides; `bright` is 3× stronger.
-        s.lights.push_back(Light::directional(Vec3f(-0.5f, 0.3f, 1.f),
-                                              Color3f(bright == 0 ? 3.f : 1.f)));
-        s.lights.push_back(Light::directional(Vec3f(0.6f, -0.2f, 1.f),
-                                              Color3f(bright == 1 ? 3.f : 1.f)));
+        s.lights.push_back(
+            Light::directional(Vec3f(-0.5f, 0.3f, 1.f), Color3f(bright == 0 ? 3.f : 1.f)));
+        s.lights.push_back(
+            Light::directional(Vec3f(0.6f, -0.2f, 1.f), Color3f(bright == 1 ? 3.f : 1.f)));
         Stroke st = dab(Tool::Highlight, Vec2f(64, 64), 10.f);
         st.light.kind = StrokeLight::Kind::Brightest;
         BrushEngine engine(s, none);
@@ -456,12 +457,11 @@ TEST(Brush, SameBitsForAnyThreadCount) {
     };
     Mesh m1 = run(1), m2 = run(2);
     ASSERT_EQ(m1.direction.size(), m2.direction.size());
-    EXPECT_EQ(std::memcmp(m1.direction.data(), m2.direction.data(),
-                          m1.direction.size() * sizeof(Vec3f)),
-              0);
-    EXPECT_EQ(std::memcmp(m1.strength.data(), m2.strength.data(),
-                          m1.strength.size() * sizeof(Float)),
-              0);
+    EXPECT_EQ(
+        std::memcmp(m1.direction.data(), m2.direction.data(), m1.direction.size() * sizeof(Vec3f)),
+        0);
+    EXPECT_EQ(
+        std::memcmp(m1.strength.data(), m2.strength.data(), m1.strength.size() * sizeof(Float)), 0);
 }
 
 TEST(Brush, RejectsBadViewsBeforeEditing) {

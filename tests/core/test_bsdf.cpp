@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "render/bsdf.h"
+#include "stats/chi2.h"
 #include "util/frame.h"
 #include "util/rng.h"
 #include "util/sampling.h"
-#include "stats/chi2.h"
 
 namespace microsculpt {
 namespace {
@@ -125,8 +125,8 @@ TEST(Bsdf, SampleChi2WorldFrame) {
     PCG32 frames(99);
     for (size_t i = 0; i < kWorldConfigs.size(); ++i) {
         const MaterialConfig &c = kWorldConfigs[i];
-        BSDF bsdf(random_frame(frames), GltfBxDF(c.base_color, c.metallic, c.roughness,
-                                                 c.strength));
+        BSDF bsdf(random_frame(frames),
+                  GltfBxDF(c.base_color, c.metallic, c.roughness, c.strength));
         Vec3f wo = bsdf.frame().to_world(direction_deg(c.theta_deg, c.phi_deg));
         PCG32 rng(300 + i);
         stats::Chi2Result r = stats::chi2_sphere(
@@ -145,8 +145,7 @@ TEST(Bsdf, SampleChi2WorldFrame) {
 
 bool near_rel(const Color3f &a, const Color3f &b, Float rel) {
     for (int k = 0; k < 3; ++k)
-        if (!(std::abs(a[k] - b[k]) <=
-              rel * std::max(std::abs(a[k]), std::abs(b[k])) + 1e-12f))
+        if (!(std::abs(a[k] - b[k]) <= rel * std::max(std::abs(a[k]), std::abs(b[k])) + 1e-12f))
             return false;
     return true;
 }
@@ -165,8 +164,8 @@ TEST(Bsdf, SampleAgreesWithEvalAndPdf) {
         ASSERT_TRUE(near_rel(s->f, bxdf.eval(wo, s->wi), 1e-4f)) << i;
         ASSERT_TRUE(near_rel(s->f_specular, bxdf.eval_specular(wo, s->wi), 1e-4f)) << i;
         ASSERT_NEAR(s->pdf, bxdf.pdf(wo, s->wi), 1e-4f * s->pdf) << i;
-        ASSERT_EQ(s->lobe, u_lobe < bxdf.spec_probability(wo) ? LobeFlags::Glossy
-                                                             : LobeFlags::Diffuse);
+        ASSERT_EQ(s->lobe,
+                  u_lobe < bxdf.spec_probability(wo) ? LobeFlags::Glossy : LobeFlags::Diffuse);
     }
     EXPECT_GT(checked, 15000);
 
@@ -178,13 +177,11 @@ TEST(Bsdf, SampleAgreesWithEvalAndPdf) {
     for (int i = 0; i < 20000; ++i) {
         BSDF bsdf(random_frame(rng),
                   GltfBxDF(Color3f(rng.next_float(), rng.next_float(), rng.next_float()),
-                           rng.next_float(), 0.3f + 0.7f * rng.next_float(),
-                           rng.next_float()));
+                           rng.next_float(), 0.3f + 0.7f * rng.next_float(), rng.next_float()));
         Vec3f wo = bsdf.frame().to_world(sample_uniform_hemisphere(rng.next_2d()));
         std::optional<BSDFSample> s = bsdf.sample(wo, rng.next_float(), rng.next_2d());
         if (!s) continue;
-        if (bsdf.frame().to_local(s->wi).z < 1e-3f || glm::length(wo + s->wi) < 0.05f)
-            continue;
+        if (bsdf.frame().to_local(s->wi).z < 1e-3f || glm::length(wo + s->wi) < 0.05f) continue;
         ++world_checked;
         ASSERT_TRUE(near_rel(s->f, bsdf.eval(wo, s->wi), 1e-3f)) << i;
         ASSERT_TRUE(near_rel(s->f_specular, bsdf.eval_specular(wo, s->wi), 1e-3f)) << i;
@@ -230,14 +227,13 @@ TEST(Bsdf, Reciprocity) {
     PCG32 rng(23);
     for (Float metallic : {1.f, 0.f, 0.4f}) {
         for (int i = 0; i < 20000; ++i) {
-            GltfBxDF bxdf(Color3f(rng.next_float(), rng.next_float(), rng.next_float()),
-                          metallic, rng.next_float(), rng.next_float());
+            GltfBxDF bxdf(Color3f(rng.next_float(), rng.next_float(), rng.next_float()), metallic,
+                          rng.next_float(), rng.next_float());
             Vec3f wo = sample_uniform_hemisphere(rng.next_2d());
             Vec3f wi = sample_uniform_hemisphere(rng.next_2d());
             ASSERT_TRUE(near_rel(bxdf.eval(wo, wi), bxdf.eval(wi, wo), 1e-5f))
                 << "metallic " << metallic << " sample " << i;
-            ASSERT_TRUE(
-                near_rel(bxdf.eval_specular(wo, wi), bxdf.eval_specular(wi, wo), 1e-5f));
+            ASSERT_TRUE(near_rel(bxdf.eval_specular(wo, wi), bxdf.eval_specular(wi, wo), 1e-5f));
         }
     }
 }
@@ -276,8 +272,7 @@ std::vector<Estimate> albedos(const GltfBxDF &bxdf, const Vec3f &wo, int n, uint
     for (int i = 0; i < n; ++i) {
         Float u_lobe = rng.next_float();
         std::optional<BSDFSample> s = bxdf.sample(wo, u_lobe, rng.next_2d());
-        for (size_t k = 0; k < g.size(); ++k)
-            acc[k].add(s ? g[k](*s) * s->wi.z / s->pdf : 0.0);
+        for (size_t k = 0; k < g.size(); ++k) acc[k].add(s ? g[k](*s) * s->wi.z / s->pdf : 0.0);
     }
     std::vector<Estimate> out;
     for (const Accumulator &a : acc) out.push_back(a.estimate(n));
@@ -298,10 +293,11 @@ TEST(Bsdf, WhiteFurnaceConductor) {
     // baseColor 1 and metallic 1 make F = 1: the albedo is the GGX lobe's energy after
     // masking, ≤ 1 everywhere, and ≥ 0.95 for α ≤ 0.1 and θo ≤ 60° (the missing energy
     // is only multiple scattering, a few tenths of a percent there).
-    struct Rough { Float roughness, strength; };
-    const std::vector<Rough> roughs = {{0.f, 0.f},   {0.1f, 0.f},  {0.3f, 0.f},
-                                       {0.5f, 0.f},   {1.f, 0.f},   {0.3f, 0.8f},
-                                       {0.15f, 1.f},  {0.6f, 0.5f}};
+    struct Rough {
+        Float roughness, strength;
+    };
+    const std::vector<Rough> roughs = {{0.f, 0.f}, {0.1f, 0.f},  {0.3f, 0.f},  {0.5f, 0.f},
+                                       {1.f, 0.f}, {0.3f, 0.8f}, {0.15f, 1.f}, {0.6f, 0.5f}};
     int seed = 0;
     for (const Rough &r : roughs) {
         GltfBxDF bxdf(Color3f(1.f), 1.f, r.roughness, r.strength);
@@ -314,8 +310,7 @@ TEST(Bsdf, WhiteFurnaceConductor) {
             EXPECT_LE(e.mean, 1.0 + 3.0 * e.std_error + 1e-6)
                 << "alpha (" << ax << ", " << ay << ") theta " << theta;
             if (std::max(ax, ay) <= 0.1f && theta <= 60)
-                EXPECT_GE(e.mean, 0.95)
-                    << "alpha (" << ax << ", " << ay << ") theta " << theta;
+                EXPECT_GE(e.mean, 0.95) << "alpha (" << ax << ", " << ay << ") theta " << theta;
         }
         std::printf("\n");
     }
@@ -338,8 +333,10 @@ TEST(Bsdf, ConductorAlbedoMatchesCosineSampling) {
             }
             Estimate cosine = acc.estimate(n);
             double mean = cosine.mean, se = cosine.std_error;
-            std::printf("  conductor roughness %.1f theta %g: VNDF %.4f +- %.4f, "
-                        "cosine %.4f +- %.4f\n", roughness, theta, vndf.mean, vndf.std_error, mean, se);
+            std::printf(
+                "  conductor roughness %.1f theta %g: VNDF %.4f +- %.4f, "
+                "cosine %.4f +- %.4f\n",
+                roughness, theta, vndf.mean, vndf.std_error, mean, se);
             EXPECT_NEAR(vndf.mean, mean, 4.0 * std::hypot(vndf.std_error, se));
         }
     }
@@ -380,8 +377,7 @@ TEST(Bsdf, DiffusePartIsRoughnessIndependent) {
             Accumulator acc;
             for (int i = 0; i < n; ++i) {
                 Vec3f wi = sample_cosine_hemisphere(rng.next_2d());
-                acc.add(wi.z > 0 ? kPiD * double(bxdf.eval(wo, wi).y -
-                                                 bxdf.eval_specular(wo, wi).y)
+                acc.add(wi.z > 0 ? kPiD * double(bxdf.eval(wo, wi).y - bxdf.eval_specular(wo, wi).y)
                                  : 0.0);
             }
             double mean = acc.estimate(n).mean, se = acc.estimate(n).std_error;
@@ -389,8 +385,10 @@ TEST(Bsdf, DiffusePartIsRoughnessIndependent) {
             EXPECT_NEAR(mean, expected, 4.0 * se + 1e-5)
                 << "theta " << theta << " roughness " << roughness;
         }
-        std::printf("  diffuse albedo theta %g: expected rho(1-Fbar) = %.5f, measured %.5f "
-                    "%.5f %.5f\n", theta, expected, means[0], means[1], means[2]);
+        std::printf(
+            "  diffuse albedo theta %g: expected rho(1-Fbar) = %.5f, measured %.5f "
+            "%.5f %.5f\n",
+            theta, expected, means[0], means[1], means[2]);
         // Same wi for every roughness: only the cancellation f − f_specular differs.
         EXPECT_NEAR(means[0], means[2], 1e-3 * expected);
     }
@@ -418,8 +416,7 @@ TEST(Bsdf, DielectricEnergy) {
         for (size_t a = 0; a < kFurnaceAngles.size(); ++a) {
             double theta = kFurnaceAngles[a];
             Vec3f wo = direction_deg(theta, 0);
-            std::vector<Estimate> e =
-                albedos(dielectric, wo, n, 900 + seed, {red, specular_red});
+            std::vector<Estimate> e = albedos(dielectric, wo, n, 900 + seed, {red, specular_red});
             const Estimate &total = e[0], &spec = e[1];
             Estimate cond = albedo(conductor, wo, n, 1900 + seed, red);
             ++seed;
@@ -427,8 +424,8 @@ TEST(Bsdf, DielectricEnergy) {
             double spec_error = std::hypot(spec.std_error, cond.std_error);
             EXPECT_LE(spec.mean, cond.mean + 3.0 * spec_error)
                 << "roughness " << roughness << " theta " << theta;
-            EXPECT_LE(total.mean, cond.mean + diffuse[a] +
-                                      3.0 * std::hypot(total.std_error, cond.std_error))
+            EXPECT_LE(total.mean,
+                      cond.mean + diffuse[a] + 3.0 * std::hypot(total.std_error, cond.std_error))
                 << "roughness " << roughness << " theta " << theta;
             if (theta <= 45)
                 EXPECT_LE(total.mean, 1.01 + 3.0 * total.std_error)
@@ -449,8 +446,8 @@ TEST(Bsdf, FuzzNeverProducesNaN) {
         if (u < 0.05f) return Vec3f(0, 0, 1);
         if (u < 0.1f) return glm::normalize(Vec3f(1.f, rng.next_float() - 0.5f, 0.f));
         if (u < 0.2f)
-            return glm::normalize(Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                                        1e-7f * rng.next_float()));
+            return glm::normalize(
+                Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, 1e-7f * rng.next_float()));
         return random_unit(rng);
     };
     int samples = 0;
@@ -482,13 +479,13 @@ TEST(Bsdf, FuzzNeverProducesNaN) {
         ASSERT_TRUE(is_finite(pdf_w) && pdf_w >= 0);
         Float u_lobe_w = rng.next_float();
         if (std::optional<BSDFSample> s = bsdf.sample(wo_w, u_lobe_w, rng.next_2d())) {
-            ASSERT_TRUE(is_finite(s->wi) && is_finite(s->f) && s->pdf > 0 &&
-                        is_finite(s->pdf)) << i;
+            ASSERT_TRUE(is_finite(s->wi) && is_finite(s->f) && s->pdf > 0 && is_finite(s->pdf))
+                << i;
             ASSERT_GT(glm::dot(s->wi, bsdf.frame().z), 0.f) << i;
         }
         // Directions on or below the shading horizon give nothing.
-        Vec3f below = bsdf.frame().to_world(
-            glm::normalize(Vec3f(wi.x, wi.y, -std::abs(wi.z) - 0.01f)));
+        Vec3f below =
+            bsdf.frame().to_world(glm::normalize(Vec3f(wi.x, wi.y, -std::abs(wi.z) - 0.01f)));
         ASSERT_TRUE(is_black(bsdf.eval(wo_w, below)));
         ASSERT_EQ(bsdf.pdf(wo_w, below), 0.f);
         ASSERT_FALSE(bsdf.sample(below, 0.5f, Vec2f(0.5f)).has_value());

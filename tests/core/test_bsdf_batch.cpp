@@ -41,8 +41,9 @@ Float edge_or_random(PCG32 &rng) {
 
 GltfBxDF random_material(PCG32 &rng) {
     const Color3f base(rng.next_float(), rng.next_float(), rng.next_float());
-    const Float metallic = rng.next_float() < 0.3f ? 1.f : rng.next_float() < 0.5f ? 0.f
-                                                                                   : rng.next_float();
+    const Float metallic = rng.next_float() < 0.3f   ? 1.f
+                           : rng.next_float() < 0.5f ? 0.f
+                                                     : rng.next_float();
     const Float roughness = rng.next_float() < 0.1f ? 0.f : rng.next_float();
     const Float anisotropy = rng.next_float() < 0.3f ? 0.f : rng.next_float();
     const Float specular = rng.next_float() < 0.1f ? 0.f : 1.f;
@@ -58,7 +59,7 @@ std::vector<BSDFSampleQuery> random_queries(size_t n, uint64_t seed) {
         const Frame frame = Frame::from_xz(sample_uniform_sphere(rng.next_2d()), z);
         Vec3f wo = sample_uniform_sphere(rng.next_2d());
         if (rng.next_float() < 0.02f) wo = frame.to_world(Vec3f(1.f, 0.f, 0.f));  // horizon
-        if (rng.next_float() < 0.05f) wo = frame.z;                                 // normal
+        if (rng.next_float() < 0.05f) wo = frame.z;                               // normal
         const GltfBxDF bxdf = random_material(rng);
         Float u_lobe = edge_or_random(rng);
         if (rng.next_float() < 0.05f) {
@@ -185,8 +186,8 @@ TEST(PolyFit, SinCosMatchLibm) {
         Float s, c;
         poly_fit::sincos_turn(u, &s, &c);
         const double phi = 2.0 * 3.14159265358979323846 * double(u);
-        worst = std::max({worst, std::abs(double(s) - std::sin(phi)),
-                          std::abs(double(c) - std::cos(phi))});
+        worst = std::max(
+            {worst, std::abs(double(s) - std::sin(phi)), std::abs(double(c) - std::cos(phi))});
         const Float x = (Float(k) / 50000.f - 1.f) * kPiOver4;
         poly_fit::sincos_eighth(x, &s, &c);
         worst = std::max({worst, std::abs(double(s) - std::sin(double(x))),

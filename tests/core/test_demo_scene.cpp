@@ -19,9 +19,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gltf/gltf_import.h"
 #include "scene/demo_scene.h"
 #include "util/error.h"
-#include "gltf/gltf_import.h"
 #include "util/image_io.h"
 
 namespace microsculpt {
@@ -254,8 +254,7 @@ TEST_F(DemoScene, LoadsBackWithTheDocumentedContent) {
             Float r = glm::length(mesh.positions[i]);
             if (r < 0.1f) continue;
             ++used;
-            if (std::abs(glm::dot(mesh.direction[i], mesh.positions[i] / r)) > 0.05f)
-                ++radial;
+            if (std::abs(glm::dot(mesh.direction[i], mesh.positions[i] / r)) > 0.05f) ++radial;
         }
         EXPECT_GT(used, 100);
         EXPECT_EQ(radial, 0);

@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
-#include "scene/envmap.h"
 #include "edit/light_select.h"
+#include "scene/envmap.h"
 #include "scene/scene.h"
 
 using namespace microsculpt;
@@ -34,8 +34,8 @@ struct Spot {
     double power() const {
         double sum = 0;
         for (int y = y0; y < y0 + side; ++y)
-            sum += side * (2 * M_PI / kW) *
-                   (std::cos(M_PI * y / kH) - std::cos(M_PI * (y + 1) / kH));
+            sum +=
+                side * (2 * M_PI / kW) * (std::cos(M_PI * y / kH) - std::cos(M_PI * (y + 1) / kH));
         return sum * value;
     }
 };
@@ -51,8 +51,8 @@ Scene scene_with_spots(const std::vector<Spot> &spots) {
 }
 
 double angle_deg(const Vec3f &a, const Vec3f &b) {
-    return std::acos(std::clamp(double(glm::dot(glm::normalize(a), glm::normalize(b))), -1.0,
-                                1.0)) *
+    return std::acos(
+               std::clamp(double(glm::dot(glm::normalize(a), glm::normalize(b))), -1.0, 1.0)) *
            180 / M_PI;
 }
 
@@ -107,8 +107,7 @@ TEST(EnvClusters, SpotsCloserThanTheClusterAngleMerge) {
     EXPECT_NEAR(merged[0].irradiance.x / (a.power() + b.power()), 1.0, 0.05);
     // 20 texels apart (28°): two clusters of equal power.
     const Spot far{120, 63, 1, 1000.f};
-    std::vector<LightCandidate> split =
-        environment_candidates(scene_with_spots({a, far}), 2048);
+    std::vector<LightCandidate> split = environment_candidates(scene_with_spots({a, far}), 2048);
     ASSERT_EQ(split.size(), 2u);
     EXPECT_NEAR(split[0].irradiance.x / split[1].irradiance.x, 1.0, 0.15);
     double da = std::min(angle_deg(split[0].direction, a.direction()),

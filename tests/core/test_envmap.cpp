@@ -10,15 +10,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <filesystem>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/envmap.h"
+#include "stats/chi2.h"
 #include "util/error.h"
 #include "util/rng.h"
-#include "stats/chi2.h"
 
 namespace microsculpt {
 namespace {
@@ -164,9 +164,10 @@ void check_sampling(const EnvironmentMap &env, const char *name, uint64_t seed,
 
     double reference = reference_integral(env, 8, support_only);
     double estimate = sampled_integral(env, seed + 2, 100000);
-    std::printf("[envmap] %s: sampled int L = %.5f, quadrature = %.5f (rel %.2e), "
-                "power() = %.5f\n",
-                name, estimate, reference, estimate / reference - 1, env.power());
+    std::printf(
+        "[envmap] %s: sampled int L = %.5f, quadrature = %.5f (rel %.2e), "
+        "power() = %.5f\n",
+        name, estimate, reference, estimate / reference - 1, env.power());
     EXPECT_NEAR(estimate / reference, 1.0, 0.01) << name;
 }
 
@@ -178,10 +179,10 @@ TEST(Envmap, MappingConventions) {
         EXPECT_NEAR(got.x, uv.x, 1e-6f) << d.x << "," << d.y << "," << d.z;
         EXPECT_NEAR(got.y, uv.y, 1e-6f) << d.x << "," << d.y << "," << d.z;
     };
-    expect_uv(Vec3f(1, 0, 0), Vec2f(0.25f, 0.5f));   // u = 0.25 looks along +X
-    expect_uv(Vec3f(0, 0, 1), Vec2f(0.5f, 0.5f));    // the centre column along +Z
+    expect_uv(Vec3f(1, 0, 0), Vec2f(0.25f, 0.5f));  // u = 0.25 looks along +X
+    expect_uv(Vec3f(0, 0, 1), Vec2f(0.5f, 0.5f));   // the centre column along +Z
     expect_uv(Vec3f(-1, 0, 0), Vec2f(0.75f, 0.5f));
-    expect_uv(Vec3f(0, 0, -1), Vec2f(0.f, 0.5f));    // the seam along −Z
+    expect_uv(Vec3f(0, 0, -1), Vec2f(0.f, 0.5f));                    // the seam along −Z
     EXPECT_NEAR(env.direction_to_uv(Vec3f(0, 1, 0)).y, 0.f, 1e-6f);  // v = 0 is +Y
     EXPECT_NEAR(env.direction_to_uv(Vec3f(0, -1, 0)).y, 1.f, 1e-6f);
     auto expect_dir = [&](Vec2f uv, Vec3f d) {
@@ -265,8 +266,7 @@ TEST(Envmap, DirectionUvRoundTrip) {
             for (int i = 0; i < 100; ++i) {
                 Vec2f uv((i + 0.5f) / 100, j / 100.f);
                 Vec2f back = env.direction_to_uv(env.uv_to_direction(uv));
-                worst_uv = std::max(
-                    {worst_uv, std::abs(back.x - uv.x), std::abs(back.y - uv.y)});
+                worst_uv = std::max({worst_uv, std::abs(back.x - uv.x), std::abs(back.y - uv.y)});
             }
         PCG32 rng(17);
         for (int k = 0; k < 5000; ++k) {
@@ -287,8 +287,7 @@ TEST(Envmap, EvalIsBilinearBetweenTexelCentres) {
     PCG32 rng(5);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            img.set_rgb(x, y, Color3f(rng.next_float(), rng.next_float(),
-                                      rng.next_float()));
+            img.set_rgb(x, y, Color3f(rng.next_float(), rng.next_float(), rng.next_float()));
     EnvironmentMap env(img, 0.f, 2.f);
     auto at = [&](Float u, Float v) { return env.eval(env.uv_to_direction(Vec2f(u, v))); };
     for (int y = 0; y < h; ++y)
@@ -458,8 +457,10 @@ TEST(Envmap, BatchSampleEqualsScalar) {
                          !same_bits(&s->pdf, &out[k]->pdf, sizeof s->pdf);
         }
         EXPECT_EQ(differing, 0);
-        if (env.power() > 0) EXPECT_GT(kept, 1500);  // about half lie above `upper`
-        else EXPECT_EQ(kept, 0);
+        if (env.power() > 0)
+            EXPECT_GT(kept, 1500);  // about half lie above `upper`
+        else
+            EXPECT_EQ(kept, 0);
     }
 }
 
@@ -531,8 +532,7 @@ TEST(Envmap, PowerIsTheSolidAngleIntegral) {
     // A smooth synthetic map: the texel sum agrees with the bilinear integral to 1%.
     EnvironmentMap env(hot_spot_map());
     double reference = reference_integral(env, 8);
-    std::printf("[envmap] power() = %.5f, quadrature of eval = %.5f\n", env.power(),
-                reference);
+    std::printf("[envmap] power() = %.5f, quadrature of eval = %.5f\n", env.power(), reference);
     EXPECT_NEAR(env.power() / reference, 1.0, 0.01);
     // The constant map samples right too.
     double estimate = sampled_integral(c, 9, 20000);
@@ -603,9 +603,10 @@ TEST(Envmap, StudioHdr) {
     EXPECT_NEAR(r.pdf_integral, 1.0, 1e-3);
     double reference = reference_integral(env, 2);
     double estimate = sampled_integral(env, 901, 200000);
-    std::printf("[envmap] studio: sampled int L = %.3f, quadrature = %.3f (rel %.2e), "
-                "power() = %.3f\n",
-                estimate, reference, estimate / reference - 1, env.power());
+    std::printf(
+        "[envmap] studio: sampled int L = %.3f, quadrature = %.3f (rel %.2e), "
+        "power() = %.3f\n",
+        estimate, reference, estimate / reference - 1, env.power());
     EXPECT_NEAR(estimate / reference, 1.0, 0.01);
     EXPECT_NEAR(env.power() / reference, 1.0, 0.01);
 }

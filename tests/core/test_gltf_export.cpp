@@ -15,15 +15,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "stats/test_support.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
+#include "edit/tangent_map.h"
 #include "field/line_field.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
-#include "util/image_io.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
-#include "edit/tangent_map.h"
+#include "stats/test_support.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;
@@ -32,7 +32,6 @@ using json = nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
 
 Vec3f rotate_about(const Vec3f &v, const Vec3f &n, Float angle) {
     return std::cos(angle) * v + std::sin(angle) * glm::cross(n, v) +
@@ -43,8 +42,8 @@ Vec3f rotate_about(const Vec3f &v, const Vec3f &n, Float angle) {
 /// edit).
 void edit_field(Mesh *m, Float angle) {
     for (size_t i = 0; i < m->vertex_count(); ++i) {
-        Vec3f d = rotate_about(m->direction[i], m->normals[i],
-                               angle * (1.f + 0.5f * m->positions[i].x));
+        Vec3f d =
+            rotate_about(m->direction[i], m->normals[i], angle * (1.f + 0.5f * m->positions[i].x));
         project_to_tangent_plane(d, m->normals[i], &m->direction[i]);
         m->strength[i] = 0.5f + 0.4f * std::sin(3.f * m->positions[i].y);
     }
@@ -91,8 +90,7 @@ TEST(GltfExport, EditedFieldSurvivesReload) {
 
     json doc = read_json(out);
     auto used = doc["extensionsUsed"];
-    EXPECT_NE(std::find(used.begin(), used.end(), "KHR_materials_anisotropy"),
-              used.end());
+    EXPECT_NE(std::find(used.begin(), used.end(), "KHR_materials_anisotropy"), used.end());
 
     Scene back = load_gltf(out);
     ASSERT_EQ(back.meshes.size(), f.scene.meshes.size());
@@ -121,8 +119,8 @@ TEST(GltfExport, EditedFieldSurvivesReload) {
         make_tangent_frame(b.normals[i], Vec3f(b.tangents[i]), b.tangents[i].w, &fr);
         Vec3f g;
         Float s;
-        ASSERT_TRUE(decode_texel(TangentEncoding::Khr, t, fr, false, &g, &s,
-                                 mb.anisotropy_rotation));
+        ASSERT_TRUE(
+            decode_texel(TangentEncoding::Khr, t, fr, false, &g, &s, mb.anisotropy_rotation));
         EXPECT_LT(max_angle_deg({g}, {b.direction[i]}), 3.f);
         EXPECT_NEAR(s, b.strength[i], 0.05f);
         ++checked;
@@ -130,9 +128,8 @@ TEST(GltfExport, EditedFieldSurvivesReload) {
     EXPECT_GT(checked, 50);
     // Unedited meshes are written as they were: the sphere keeps its KHR field.
     EXPECT_EQ(back.meshes[sphere].field_source, FieldSource::KhrAnisotropy);
-    EXPECT_LT(
-        max_angle_deg(f.scene.meshes[sphere].direction, back.meshes[sphere].direction),
-        1e-3f);
+    EXPECT_LT(max_angle_deg(f.scene.meshes[sphere].direction, back.meshes[sphere].direction),
+              1e-3f);
     EXPECT_EQ(back.materials.size(), f.scene.materials.size());  // disc's was not shared
 }
 
@@ -163,8 +160,7 @@ std::string write_shared_material_gltf(const TempDir &dir) {
         {"meshes", {{{"name", "pair"}, {"primitives", {prim, prim}}}}},
         {"materials",
          {{{"name", "shared"},
-           {"extensions",
-            {{"KHR_materials_anisotropy", {{"anisotropyStrength", 0.6}}}}}}}},
+           {"extensions", {{"KHR_materials_anisotropy", {{"anisotropyStrength", 0.6}}}}}}}},
         {"buffers", {{{"uri", "shared.bin"}, {"byteLength", bin.size()}}}},
         {"bufferViews",
          {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
@@ -180,10 +176,7 @@ std::string write_shared_material_gltf(const TempDir &dir) {
            {"max", {1, 1, 0}}},
           {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
           {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
-          {{"bufferView", 3},
-           {"componentType", 5125},
-           {"count", 6},
-           {"type", "SCALAR"}}}},
+          {{"bufferView", 3}, {"componentType", 5125}, {"count", 6}, {"type", "SCALAR"}}}},
     };
     std::ofstream(dir.file("shared.gltf")) << doc.dump();
     return dir.file("shared.gltf");
@@ -240,8 +233,7 @@ TEST(GltfExport, GlbIsOneFile) {
     EXPECT_EQ(files, 1);
     Scene back = load_gltf(out);
     EXPECT_EQ(back.meshes[disc].field_source, FieldSource::MicrosculptAttribute);
-    EXPECT_LT(max_angle_deg(f.scene.meshes[disc].direction, back.meshes[disc].direction),
-              1e-3f);
+    EXPECT_LT(max_angle_deg(f.scene.meshes[disc].direction, back.meshes[disc].direction), 1e-3f);
     EXPECT_TRUE(back.material_of(back.meshes[disc]).anisotropy_texture.valid());
     EXPECT_EQ(back.lights.size(), f.scene.lights.size());
     EXPECT_EQ(back.cameras.size(), f.scene.cameras.size());
@@ -249,8 +241,7 @@ TEST(GltfExport, GlbIsOneFile) {
 
 TEST(GltfExport, KhronosGlbReexports) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
-    Scene s = load_gltf(
-        shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
+    Scene s = load_gltf(shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
     int edited = find_mesh(s, "Aniso Mesh Tan + Rotation");
     int kept = find_mesh(s, "Aniso Mesh Tan + Texture");
     edit_field(&s.meshes[edited], 0.3f);
@@ -264,11 +255,8 @@ TEST(GltfExport, KhronosGlbReexports) {
         ASSERT_EQ(back.meshes.size(), s.meshes.size()) << name;
         EXPECT_EQ(back.textures.size(), s.textures.size() + 1) << name;
         EXPECT_EQ(back.meshes[kept].field_source, FieldSource::KhrAnisotropy);
-        EXPECT_LT(max_angle_deg(s.meshes[kept].direction, back.meshes[kept].direction),
-                  1e-3f);
-        EXPECT_LT(
-            max_angle_deg(s.meshes[edited].direction, back.meshes[edited].direction),
-            1e-3f);
+        EXPECT_LT(max_angle_deg(s.meshes[kept].direction, back.meshes[kept].direction), 1e-3f);
+        EXPECT_LT(max_angle_deg(s.meshes[edited].direction, back.meshes[edited].direction), 1e-3f);
         // The unedited mesh's anisotropy texture is the original image, bit for bit.
         const Material &mk = back.material_of(back.meshes[kept]);
         const Material &mo = s.material_of(s.meshes[kept]);
@@ -293,8 +281,7 @@ TEST(GltfExport, SceneWithoutSource) {
     Mat4f t(1.f);
     t[3] = Vec4f(2, 0, 0, 1);
     s.instances = {Instance{0, Mat4f(1.f), -1}, Instance{1, t, -1}};
-    s.cameras.push_back(
-        Camera::look_at(Vec3f(0, 1, 5), Vec3f(0.f), Vec3f(0, 1, 0), 0.6f));
+    s.cameras.push_back(Camera::look_at(Vec3f(0, 1, 5), Vec3f(0.f), Vec3f(0, 1, 0), 0.6f));
     s.lights.push_back(Light::point(Vec3f(1, 2, 3), Color3f(5, 4, 3)));
     s.lights.push_back(Light::directional(glm::normalize(Vec3f(0, 1, 1)), Color3f(2.f)));
     TempDir dir{"export"};
@@ -315,10 +302,8 @@ TEST(GltfExport, SceneWithoutSource) {
     ASSERT_EQ(back.cameras.size(), 1u);
     EXPECT_NEAR(glm::length(back.cameras[0].eye - s.cameras[0].eye), 0.f, 1e-5f);
     ASSERT_EQ(back.lights.size(), 2u);
-    EXPECT_NEAR(glm::length(back.lights[0].intensity - s.lights[0].intensity), 0.f,
-                1e-5f);
-    EXPECT_NEAR(glm::length(back.lights[1].direction - s.lights[1].direction), 0.f,
-                1e-5f);
+    EXPECT_NEAR(glm::length(back.lights[0].intensity - s.lights[0].intensity), 0.f, 1e-5f);
+    EXPECT_NEAR(glm::length(back.lights[1].direction - s.lights[1].direction), 0.f, 1e-5f);
 }
 
 TEST(GltfExport, Errors) {
@@ -351,14 +336,15 @@ std::string with_unused_sparse_accessor(DemoFixture &f, uint32_t index, uint32_t
     }
     doc["buffers"][0]["byteLength"] = offset + 16;
     doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", 4}});
-    doc["bufferViews"].push_back(
-        {{"buffer", 0}, {"byteOffset", offset + 4}, {"byteLength", 12}});
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset + 4}, {"byteLength", 12}});
     int iv = int(doc["bufferViews"].size()) - 2;
-    doc["accessors"].push_back(
-        {{"componentType", 5126}, {"type", "VEC3"}, {"count", count},
-         {"sparse", {{"count", 1},
-                     {"indices", {{"bufferView", iv}, {"componentType", 5125}}},
-                     {"values", {{"bufferView", iv + 1}}}}}});
+    doc["accessors"].push_back({{"componentType", 5126},
+                                {"type", "VEC3"},
+                                {"count", count},
+                                {"sparse",
+                                 {{"count", 1},
+                                  {"indices", {{"bufferView", iv}, {"componentType", 5125}}},
+                                  {"values", {{"bufferView", iv + 1}}}}}});
     std::ofstream(gltf) << doc.dump(1);
     return gltf;
 }

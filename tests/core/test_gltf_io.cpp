@@ -18,14 +18,14 @@
 
 #include <unistd.h>
 
+#include "field/line_field.h"
+#include "field/tangent.h"
+#include "gltf/gltf_import.h"
+#include "scene/scene.h"
 #include "stats/test_support.h"
 #include "util/error.h"
-#include "field/line_field.h"
-#include "gltf/gltf_import.h"
-#include "util/image_io.h"
 #include "util/image.h"
-#include "scene/scene.h"
-#include "field/tangent.h"
+#include "util/image_io.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;
@@ -38,11 +38,9 @@ namespace {
 
 constexpr int kFloat = 5126, kU8 = 5121, kU16 = 5123, kU32 = 5125;
 
-
 /// Captures warnings for the lifetime of the object.
 std::string base64(const std::vector<uint8_t> &data) {
-    static const char *tbl =
-        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    static const char *tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     std::string out;
     size_t i = 0;
     for (; i + 2 < data.size(); i += 3) {
@@ -132,9 +130,8 @@ class GltfBuilder {
         doc["bufferViews"].push_back(v);
         return int(doc["bufferViews"].size()) - 1;
     }
-    int accessor(int view_index, int component_type, size_t count,
-                 const std::string &type, size_t byte_offset = 0,
-                 bool normalized = false) {
+    int accessor(int view_index, int component_type, size_t count, const std::string &type,
+                 size_t byte_offset = 0, bool normalized = false) {
         json a = {{"componentType", component_type}, {"count", count}, {"type", type}};
         if (view_index >= 0) a["bufferView"] = view_index;
         if (byte_offset) a["byteOffset"] = byte_offset;
@@ -168,19 +165,16 @@ class GltfBuilder {
         doc["scene"] = 0;
     }
     void embed() {
-        doc["buffers"] = json::array(
-            {{{"byteLength", bin.size()},
-              {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+        doc["buffers"] =
+            json::array({{{"byteLength", bin.size()},
+                          {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     }
     /// Writes NAME.gltf with the buffer as a data URI (or NAME.bin when external).
-    std::string write_gltf(const TempDir &dir, const std::string &name,
-                           bool external = false) {
+    std::string write_gltf(const TempDir &dir, const std::string &name, bool external = false) {
         if (external) {
             std::ofstream(dir.file(name + ".bin"), std::ios::binary)
-                .write(reinterpret_cast<const char *>(bin.data()),
-                       std::streamsize(bin.size()));
-            doc["buffers"] =
-                json::array({{{"byteLength", bin.size()}, {"uri", name + ".bin"}}});
+                .write(reinterpret_cast<const char *>(bin.data()), std::streamsize(bin.size()));
+            doc["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", name + ".bin"}}});
         } else {
             embed();
         }
@@ -247,15 +241,12 @@ void expect_load_error(const std::string &path, const std::string &needle) {
         std::string msg = e.what();
         std::string fname = fs::path(path).filename().string();
         EXPECT_NE(msg.find(fname), std::string::npos) << msg;
-        EXPECT_NE(msg.find(needle), std::string::npos)
-            << "'" << needle << "' not in: " << msg;
+        EXPECT_NE(msg.find(needle), std::string::npos) << "'" << needle << "' not in: " << msg;
         EXPECT_EQ(msg.find('\n'), std::string::npos) << "multi-line: " << msg;
     }
 }
 
-Vec3f xform(const Mat4f &m, const Vec3f &p) {
-    return Vec3f(m * Vec4f(p, 1.f));
-}
+Vec3f xform(const Mat4f &m, const Vec3f &p) { return Vec3f(m * Vec4f(p, 1.f)); }
 
 }  // namespace
 
@@ -278,8 +269,7 @@ TEST(GltfIo, UnitQuadLoads) {
     Quad q;
     ASSERT_EQ(m.vertex_count(), 4u);
     for (size_t i = 0; i < 4; ++i) {
-        EXPECT_EQ(m.positions[i],
-                  Vec3f(q.pos[3 * i], q.pos[3 * i + 1], q.pos[3 * i + 2]));
+        EXPECT_EQ(m.positions[i], Vec3f(q.pos[3 * i], q.pos[3 * i + 1], q.pos[3 * i + 2]));
         EXPECT_EQ(m.normals[i], Vec3f(0, 0, 1));
         EXPECT_EQ(m.uv0[i], Vec2f(q.uv[2 * i], q.uv[2 * i + 1]));
         // Generated tangent: ∂p/∂u = +X; this quad's v grows along +Y, so B (toward
@@ -334,10 +324,8 @@ TEST(GltfIo, NodeHierarchyAccumulatesTransforms) {
     b.doc["nodes"] = json::array();
     int grandchild = 2;
     b.node({{"name", "parent"}, {"translation", {1, 2, 3}}, {"children", {1}}});
-    b.node({{"name", "child"},
-            {"rotation", {0, h, 0, h}},
-            {"mesh", 0},
-            {"children", {grandchild}}});
+    b.node(
+        {{"name", "child"}, {"rotation", {0, h, 0, h}}, {"mesh", 0}, {"children", {grandchild}}});
     b.node({{"name", "grandchild"},
             {"matrix", {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1}},
             {"mesh", 0}});
@@ -356,9 +344,8 @@ TEST(GltfIo, NodeHierarchyAccumulatesTransforms) {
     EXPECT_NEAR(glm::length(xform(gc, Vec3f(1, 0, 0)) - Vec3f(1, 2, 1)), 0.f, 1e-6f);
     EXPECT_NEAR(glm::length(xform(gc, Vec3f(0, 1, 0)) - Vec3f(1, 4, 3)), 0.f, 1e-6f);
     EXPECT_EQ(s.instances[2].node, 3);
-    EXPECT_NEAR(
-        glm::length(xform(s.instances[2].to_world, Vec3f(1, 1, 0)) - Vec3f(1, 1, -5)),
-        0.f, 1e-6f);
+    EXPECT_NEAR(glm::length(xform(s.instances[2].to_world, Vec3f(1, 1, 0)) - Vec3f(1, 1, -5)), 0.f,
+                1e-6f);
     for (const Instance &i : s.instances) EXPECT_EQ(i.mesh, 0);
     // Bounds over all instances: x from 0 (other root) to 1 ... z from −5 to 3.
     Bounds3f bb = s.bounds();
@@ -390,8 +377,7 @@ TEST(GltfIo, NonIndexedPrimitiveGetsGeneratedIndices) {
     EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
     EXPECT_EQ(s.meshes[0].field_source, FieldSource::Arbitrary);
     for (size_t i = 0; i < 6; ++i) {
-        EXPECT_NEAR(glm::dot(s.meshes[0].direction[i], s.meshes[0].normals[i]), 0.f,
-                    1e-6f);
+        EXPECT_NEAR(glm::dot(s.meshes[0].direction[i], s.meshes[0].normals[i]), 0.f, 1e-6f);
         EXPECT_NEAR(glm::length(s.meshes[0].direction[i]), 1.f, 1e-6f);
     }
     EXPECT_TRUE(s.meshes[0].tangents.empty());
@@ -406,10 +392,9 @@ TEST(GltfIo, StripsAndFansBecomeTrianglesAndPointsAreSkipped) {
     int strip_idx = b.indices_u16({0, 1, 2, 3});
     int fan_idx = b.indices_u8({0, 1, 3, 2});
     b.mesh("Strip",
-           json::array(
-               {{{"attributes", {{"POSITION", a}}}, {"indices", strip_idx}, {"mode", 5}},
-                {{"attributes", {{"POSITION", a}}}, {"indices", fan_idx}, {"mode", 6}},
-                {{"attributes", {{"POSITION", a}}}, {"mode", 0}}}));
+           json::array({{{"attributes", {{"POSITION", a}}}, {"indices", strip_idx}, {"mode", 5}},
+                        {{"attributes", {{"POSITION", a}}}, {"indices", fan_idx}, {"mode", 6}},
+                        {{"attributes", {{"POSITION", a}}}, {"mode", 0}}}));
     b.scene({b.node({{"mesh", 0}})});
     WarningCapture w;
     Scene s = load_gltf(b.write_gltf(dir, "strip"));
@@ -448,28 +433,25 @@ TEST(GltfIo, InterleavedStridesNormalisedUvsAndSparse) {
     std::vector<float> sp_val = {0.25f, 0.75f};
     int iv = b.view(sp_idx.data(), 1);
     int vv = b.view(sp_val.data(), 8);
-    b.doc["accessors"].push_back(
-        {{"componentType", kFloat},
-         {"count", 4},
-         {"type", "VEC2"},
-         {"sparse",
-          {{"count", 1},
-           {"indices", {{"bufferView", iv}, {"componentType", kU8}}},
-           {"values", {{"bufferView", vv}}}}}});
+    b.doc["accessors"].push_back({{"componentType", kFloat},
+                                  {"count", 4},
+                                  {"type", "VEC2"},
+                                  {"sparse",
+                                   {{"count", 1},
+                                    {"indices", {{"bufferView", iv}, {"componentType", kU8}}},
+                                    {"values", {{"bufferView", vv}}}}}});
     int u1 = int(b.doc["accessors"].size()) - 1;
-    b.mesh("Interleaved", json::array({{{"attributes",
-                                         {{"POSITION", pa},
-                                          {"NORMAL", na},
-                                          {"TEXCOORD_0", ua},
-                                          {"TEXCOORD_1", u1}}},
-                                        {"indices", b.indices_u8({0, 1, 2, 0, 2, 3})}}}));
+    b.mesh(
+        "Interleaved",
+        json::array({{{"attributes",
+                       {{"POSITION", pa}, {"NORMAL", na}, {"TEXCOORD_0", ua}, {"TEXCOORD_1", u1}}},
+                      {"indices", b.indices_u8({0, 1, 2, 0, 2, 3})}}}));
     b.scene({b.node({{"mesh", 0}})});
     Scene s = load_gltf(b.write_gltf(dir, "interleaved"));
     const Mesh &m = s.meshes.at(0);
     EXPECT_EQ(m.positions[2], Vec3f(1, 1, 0));
     EXPECT_EQ(m.positions[3], Vec3f(0, 1, 0));
-    for (const Vec3f &n : m.normals)
-        EXPECT_NEAR(glm::length(n - Vec3f(0, 0, 1)), 0, 1e-6);
+    for (const Vec3f &n : m.normals) EXPECT_NEAR(glm::length(n - Vec3f(0, 0, 1)), 0, 1e-6);
     EXPECT_EQ(m.uv0[1], Vec2f(1, 0));
     EXPECT_NEAR(m.uv0[3].y, 32768.f / 65535.f, 1e-7f);
     EXPECT_EQ(m.uv1[0], Vec2f(0, 0));
@@ -484,8 +466,7 @@ TEST(GltfIo, MissingNormalsAreComputedWithAWarning) {
     Scene s = load_gltf(path);
     const Mesh &m = s.meshes.at(0);
     EXPECT_FALSE(m.had_normals);
-    for (const Vec3f &n : m.normals)
-        EXPECT_NEAR(glm::length(n - Vec3f(0, 0, 1)), 0, 1e-6);
+    for (const Vec3f &n : m.normals) EXPECT_NEAR(glm::length(n - Vec3f(0, 0, 1)), 0, 1e-6);
     ASSERT_EQ(w.messages.size(), 1u);
     EXPECT_EQ(w.messages[0], path +
                                  ": mesh 'Quad' primitive 0 has no normals; computed "
@@ -563,10 +544,9 @@ TEST(GltfIo, NanInPositionIsAnError) {
     TempDir dir("gltf");
     Quad q;
     q.pos[4] = std::nanf("");
-    expect_load_error(
-        quad_builder(q).write_gltf(dir, "nanpos"),
-        "mesh 'Quad' primitive 0: attribute POSITION: non-finite value (NaN) "
-        "at vertex 1");
+    expect_load_error(quad_builder(q).write_gltf(dir, "nanpos"),
+                      "mesh 'Quad' primitive 0: attribute POSITION: non-finite value (NaN) "
+                      "at vertex 1");
 }
 
 TEST(GltfIo, InfInNormalIsAnError) {
@@ -602,8 +582,7 @@ TEST(GltfIo, ZeroAreaTrianglesAreSkippedWithOneCountedWarning) {
     Scene s = load_gltf(quad_builder(q).write_gltf(dir, "repeated"));
     ASSERT_EQ(s.meshes.size(), 1u);
     EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
-    EXPECT_EQ(w.count("mesh 'Quad' primitive 0: skipped 2 degenerate (zero-area) triangles"),
-              1);
+    EXPECT_EQ(w.count("mesh 'Quad' primitive 0: skipped 2 degenerate (zero-area) triangles"), 1);
     EXPECT_EQ(w.messages.size(), 1u);
     Quad c;
     c.pos[9] = 2, c.pos[10] = 2;  // vertex 3 at (2, 2, 0): collinear with 0 and 2
@@ -620,8 +599,7 @@ TEST(GltfIo, IndexCountNotAMultipleOfThreeDropsTheTail) {
     WarningCapture w;
     Scene s = load_gltf(quad_builder(q).write_gltf(dir, "tail"));
     EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
-    EXPECT_EQ(w.count("skipped 2 trailing indexes (the index count is not a multiple of 3)"),
-              1);
+    EXPECT_EQ(w.count("skipped 2 trailing indexes (the index count is not a multiple of 3)"), 1);
     EXPECT_EQ(w.messages.size(), 1u);
 }
 
@@ -705,31 +683,30 @@ TEST(GltfIo, MaterialFactorsAndTexturesPerColourSpace) {
     std::vector<uint8_t> rgb = {128, 64, 255, 128, 64, 255, 128, 64, 255, 128, 64, 255};
     std::string uri = "data:image/png;base64," + base64(make_png(2, 2, rgb));
     b.doc["images"] = json::array({{{"uri", uri}}});
-    b.doc["samplers"] =
-        json::array({{{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33648}}});
+    b.doc["samplers"] = json::array({{{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33648}}});
     b.doc["textures"] = json::array({{{"source", 0}, {"sampler", 0}}, {{"source", 0}}});
     json transform = {
         {"offset", {0.5, 0.25}}, {"rotation", 0.3}, {"scale", {2, 3}}, {"texCoord", 1}};
-    b.doc["materials"] = json::array(
-        {{{"name", "brushed"},
-          {"doubleSided", true},
-          {"emissiveFactor", {0.1, 0.2, 0.3}},
-          {"emissiveTexture", {{"index", 0}}},
-          {"normalTexture", {{"index", 1}, {"scale", 0.5}}},
-          {"pbrMetallicRoughness",
-           {{"baseColorFactor", {0.5, 0.6, 0.7, 0.8}},
-            {"metallicFactor", 0.25},
-            {"roughnessFactor", 0.75},
-            {"baseColorTexture",
-             {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}},
-            {"metallicRoughnessTexture", {{"index", 0}}}}},
-          {"extensions",
-           {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}},
-            {"KHR_materials_anisotropy",
-             {{"anisotropyStrength", 0.6},
-              {"anisotropyRotation", 0.0},
-              {"anisotropyTexture", {{"index", 0}}}}}}}},
-         {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    b.doc["materials"] =
+        json::array({{{"name", "brushed"},
+                      {"doubleSided", true},
+                      {"emissiveFactor", {0.1, 0.2, 0.3}},
+                      {"emissiveTexture", {{"index", 0}}},
+                      {"normalTexture", {{"index", 1}, {"scale", 0.5}}},
+                      {"pbrMetallicRoughness",
+                       {{"baseColorFactor", {0.5, 0.6, 0.7, 0.8}},
+                        {"metallicFactor", 0.25},
+                        {"roughnessFactor", 0.75},
+                        {"baseColorTexture",
+                         {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}},
+                        {"metallicRoughnessTexture", {{"index", 0}}}}},
+                      {"extensions",
+                       {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}},
+                        {"KHR_materials_anisotropy",
+                         {{"anisotropyStrength", 0.6},
+                          {"anisotropyRotation", 0.0},
+                          {"anisotropyTexture", {{"index", 0}}}}}}}},
+                     {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     b.doc["extensionsUsed"] = {"KHR_materials_anisotropy", "KHR_texture_transform",
                                "KHR_materials_emissive_strength"};
     WarningCapture w;
@@ -798,10 +775,10 @@ GltfBuilder anisotropic_quad(float rotation, float w, bool ms_attributes = false
         attrs["_MICROSCULPT_STRENGTH"] = b.floats({0.25f, 0.5f, 0.75f, 1}, "SCALAR");
     }
     b.doc["extensionsUsed"] = {"KHR_materials_anisotropy"};
-    b.doc["materials"] = json::array(
-        {{{"extensions",
-           {{"KHR_materials_anisotropy",
-             {{"anisotropyStrength", 0.5}, {"anisotropyRotation", rotation}}}}}}});
+    b.doc["materials"] =
+        json::array({{{"extensions",
+                       {{"KHR_materials_anisotropy",
+                         {{"anisotropyStrength", 0.5}, {"anisotropyRotation", rotation}}}}}}});
     return b;
 }
 
@@ -817,8 +794,7 @@ TEST(GltfIo, KhrAnisotropyBecomesGrooveField) {
     for (size_t i = 0; i < 4; ++i) {
         EXPECT_NEAR(std::abs(glm::dot(m0.direction[i], Vec3f(0, 1, 0))), 1.f, 1e-6f);
         // And back: the groove's stretch is ±T.
-        EXPECT_NEAR(std::abs(groove_to_stretch(m0.direction[i], m0.normals[i]).x), 1.f,
-                    1e-6f);
+        EXPECT_NEAR(std::abs(groove_to_stretch(m0.direction[i], m0.normals[i]).x), 1.f, 1e-6f);
         EXPECT_EQ(m0.strength[i], 1.f);
     }
     // Rotation π/2: stretch = B = +Y, groove ∥ X.
@@ -827,13 +803,11 @@ TEST(GltfIo, KhrAnisotropyBecomesGrooveField) {
         EXPECT_NEAR(std::abs(glm::dot(d, Vec3f(1, 0, 0))), 1.f, 1e-6f);
     // Rotation π/4 tells the handedness apart: w = +1 → stretch (1, 1), groove ∥ (1, −1);
     // w = −1 → B = −Y, stretch (1, −1), groove ∥ (1, 1).
-    Vec3f diag_minus = glm::normalize(Vec3f(1, -1, 0)),
-          diag_plus = glm::normalize(Vec3f(1, 1, 0));
+    Vec3f diag_minus = glm::normalize(Vec3f(1, -1, 0)), diag_plus = glm::normalize(Vec3f(1, 1, 0));
     Scene sp = load_gltf(anisotropic_quad(kPiOver4, 1.f).write_gltf(dir, "aniso45p"));
     Scene sm = load_gltf(anisotropic_quad(kPiOver4, -1.f).write_gltf(dir, "aniso45m"));
     for (size_t i = 0; i < 4; ++i) {
-        EXPECT_NEAR(std::abs(glm::dot(sp.meshes[0].direction[i], diag_minus)), 1.f,
-                    1e-6f);
+        EXPECT_NEAR(std::abs(glm::dot(sp.meshes[0].direction[i], diag_minus)), 1.f, 1e-6f);
         EXPECT_NEAR(std::abs(glm::dot(sm.meshes[0].direction[i], diag_plus)), 1.f, 1e-6f);
         EXPECT_EQ(sm.meshes[0].tangents[i].w, -1.f);
     }
@@ -875,22 +849,22 @@ TEST(GltfIo, LightsAndCamerasFromNodes) {
                       {"intensity", 3},
                       {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
                      {{"name", "sun"}, {"type", "directional"}, {"intensity", 2}}});
-    b.doc["cameras"] = json::array(
-        {{{"name", "cam"},
-          {"type", "perspective"},
-          {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}},
-         {{"name", "ortho"},
-          {"type", "orthographic"},
-          {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 10}}}}});
-    int bulb = b.node({{"translation", {0, 5, 0}},
-                       {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    b.doc["cameras"] =
+        json::array({{{"name", "cam"},
+                      {"type", "perspective"},
+                      {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}},
+                     {{"name", "ortho"},
+                      {"type", "orthographic"},
+                      {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 10}}}}});
+    int bulb = b.node(
+        {{"translation", {0, 5, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
     // Spot: rotated −90° about X, so its −Z axis points down −Y; child of a translated
     // parent.
-    int cone = b.node({{"rotation", {-h, 0, 0, h}},
-                       {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+    int cone = b.node(
+        {{"rotation", {-h, 0, 0, h}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
     int cone_parent = b.node({{"translation", {1, 4, 1}}, {"children", {cone}}});
-    int sun = b.node({{"rotation", {-h, 0, 0, h}},
-                      {"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}});
+    int sun = b.node(
+        {{"rotation", {-h, 0, 0, h}}, {"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}});
     int cam = b.node({{"translation", {0, 0, 5}}, {"camera", 0}});
     int ortho = b.node({{"camera", 1}});
     b.scene({0, bulb, cone_parent, sun, cam, ortho});
@@ -962,10 +936,8 @@ TEST(GltfIo, SharedSamplesLoadWithConsistentFields) {
             khr_meshes += m.field_source == FieldSource::KhrAnisotropy;
             float worst_len = 0, worst_dot = 0;
             for (size_t i = 0; i < m.vertex_count(); ++i) {
-                worst_len =
-                    std::max(worst_len, std::abs(glm::length(m.direction[i]) - 1.f));
-                worst_dot =
-                    std::max(worst_dot, std::abs(glm::dot(m.direction[i], m.normals[i])));
+                worst_len = std::max(worst_len, std::abs(glm::length(m.direction[i]) - 1.f));
+                worst_dot = std::max(worst_dot, std::abs(glm::dot(m.direction[i], m.normals[i])));
                 ASSERT_TRUE(std::isfinite(m.strength[i]));
             }
             EXPECT_LT(worst_len, 1e-5f) << m.name;
@@ -973,8 +945,7 @@ TEST(GltfIo, SharedSamplesLoadWithConsistentFields) {
             if (!m.tangents.empty()) {
                 ASSERT_EQ(m.tangents.size(), m.vertex_count());
                 for (size_t i = 0; i < m.vertex_count(); ++i) {
-                    EXPECT_LT(std::abs(glm::dot(Vec3f(m.tangents[i]), m.normals[i])),
-                              1e-4f);
+                    EXPECT_LT(std::abs(glm::dot(Vec3f(m.tangents[i]), m.normals[i])), 1e-4f);
                     EXPECT_EQ(std::abs(m.tangents[i].w), 1.f);
                 }
             }
@@ -989,8 +960,7 @@ TEST(GltfIo, SharedSamplesLoadWithConsistentFields) {
 
 TEST(GltfIo, SharedSampleDetails) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
-    Scene nt =
-        load_gltf(shared_data_path("gltf/NormalTangentTest/NormalTangentTest.glb"));
+    Scene nt = load_gltf(shared_data_path("gltf/NormalTangentTest/NormalTangentTest.glb"));
     ASSERT_EQ(nt.meshes.size(), 1u);
     const Mesh &m = nt.meshes[0];
     EXPECT_EQ(m.vertex_count(), 3983u);
@@ -1011,11 +981,10 @@ TEST(GltfIo, SharedSampleDetails) {
     EXPECT_NEAR(b.max.x, 1.f, 1e-5f);
     // Every vertex of a unit sphere has its normal along its position.
     for (size_t i = 0; i < sphere.meshes[0].vertex_count(); ++i)
-        EXPECT_GT(glm::dot(sphere.meshes[0].normals[i], sphere.meshes[0].positions[i]),
-                  0.99f);
+        EXPECT_GT(glm::dot(sphere.meshes[0].normals[i], sphere.meshes[0].positions[i]), 0.99f);
 
-    Scene rot = load_gltf(
-        shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
+    Scene rot =
+        load_gltf(shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
     int with_texture = 0;
     for (const Material &mat : rot.materials) {
         if (!mat.has_anisotropy) continue;
@@ -1109,8 +1078,8 @@ TEST(GltfIo, DirectoriesAreRefusedWithTheirName) {
     }
     // An image URI naming a directory.
     GltfBuilder t = quad_builder(Quad(), true, true, 0);
-    t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
-                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    t.doc["materials"] =
+        json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     t.doc["textures"] = json::array({{{"source", 0}}});
     t.doc["images"] = json::array({{{"uri", "imgdir.png"}}});
     fs::create_directory(dir.file("imgdir.png"));
@@ -1144,12 +1113,9 @@ TEST(GltfIo, DegenerateCameraNodesAreErrors) {
     expect_load_error(with_camera({{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 4, 1}}},
                                   0.7, "singular"),
                       "camera 'camera0' (node 1)");
-    expect_load_error(with_camera({{"translation", {0, 0, 3e38}}}, 0.7, "far"),
-                      "within");
-    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 3.5, "wide"),
-                      "field of view");
-    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 0.0, "zero"),
-                      "field of view");
+    expect_load_error(with_camera({{"translation", {0, 0, 3e38}}}, 0.7, "far"), "within");
+    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 3.5, "wide"), "field of view");
+    expect_load_error(with_camera({{"translation", {0, 0, 4}}}, 0.0, "zero"), "field of view");
     Scene ok = load_gltf(with_camera({{"translation", {0, 0, 4}}}, 0.7, "ok"));
     ASSERT_EQ(ok.cameras.size(), 1u);
     EXPECT_EQ(ok.cameras[0].problem(), "");
@@ -1168,8 +1134,8 @@ TEST(GltfIo, ImagesDeclaringHugeSizesAreRefusedBeforeDecoding) {
     for (int i = 0; i < 4; ++i) png[29 + size_t(i)] = uint8_t(crc >> (24 - 8 * i));
     write_bytes(dir.file("huge.png"), png);
     GltfBuilder t = quad_builder(Quad(), true, true, 0);
-    t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
-                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    t.doc["materials"] =
+        json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     t.doc["textures"] = json::array({{{"source", 0}}});
     t.doc["images"] = json::array({{{"uri", "huge.png"}}});
     expect_load_error(t.write_gltf(dir, "hugeimg"), "memory budget");
@@ -1194,14 +1160,14 @@ TEST(GltfIo, TruncatedJpegTexturesAreErrors) {
     ASSERT_GT(bytes.size(), 400u);
     auto scene_with = [&](const std::string &uri, const std::string &name) {
         GltfBuilder t = quad_builder(Quad(), true, true, 0);
-        t.doc["materials"] = json::array({{{"pbrMetallicRoughness",
-                                            {{"baseColorTexture", {{"index", 0}}}}}}});
+        t.doc["materials"] =
+            json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
         t.doc["textures"] = json::array({{{"source", 0}}});
         t.doc["images"] = json::array({{{"uri", uri}}});
         return t.write_gltf(dir, name);
     };
-    write_bytes(dir.file("cut.jpg"), std::vector<uint8_t>(bytes.begin(),
-                                                           bytes.begin() + bytes.size() * 3 / 5));
+    write_bytes(dir.file("cut.jpg"),
+                std::vector<uint8_t>(bytes.begin(), bytes.begin() + bytes.size() * 3 / 5));
     expect_load_error(scene_with("cut.jpg", "cutjpg"), "truncated JPEG");
     write_bytes(dir.file("cut_head.jpg"), std::vector<uint8_t>(bytes.begin(), bytes.begin() + 30));
     expect_load_error(scene_with("cut_head.jpg", "cutheadjpg"), "truncated JPEG");
@@ -1251,8 +1217,8 @@ TEST(GltfIo, ImageBufferViewPastItsBufferIsAnError) {
     GltfBuilder b = quad_builder(Quad(), true, true, 0);
     std::vector<uint8_t> png = make_png(2, 2, std::vector<uint8_t>(12, 200));
     int view = b.view(png.data(), png.size());
-    b.doc["materials"] = json::array({{{"pbrMetallicRoughness",
-                                        {{"baseColorTexture", {{"index", 0}}}}}}});
+    b.doc["materials"] =
+        json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     b.doc["textures"] = json::array({{{"source", 0}}});
     b.doc["images"] = json::array({{{"bufferView", view}, {"mimeType", "image/png"}}});
     std::string ok = dir.file("imgview.glb");

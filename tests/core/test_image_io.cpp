@@ -25,10 +25,10 @@
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 
+#include "stats/test_support.h"
 #include "util/error.h"
 #include "util/image.h"
 #include "util/image_io.h"
-#include "stats/test_support.h"
 
 namespace microsculpt {
 namespace {
@@ -38,8 +38,7 @@ namespace fs = std::filesystem;
 /// Path of a file in ../shared/data, or "" (after GTEST_SKIP or FAIL) when it is absent.
 /// Callers return when the result is empty.
 static std::string shared_data_path(const std::string &relative) {
-    std::string path =
-        std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + relative;
+    std::string path = std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + relative;
     if (fs::exists(path)) return path;
     const char *require = std::getenv("MICROSCULPT_REQUIRE_SHARED");
     if (require && std::string(require) == "1")
@@ -54,9 +53,9 @@ class TempDir {
   public:
     TempDir() {
         static int counter = 0;
-        m_path = fs::temp_directory_path() /
-                 ("microsculpt_test_image_io_" + std::to_string(::getpid()) + "_" +
-                  std::to_string(counter++));
+        m_path =
+            fs::temp_directory_path() / ("microsculpt_test_image_io_" + std::to_string(::getpid()) +
+                                         "_" + std::to_string(counter++));
         fs::remove_all(m_path);
         fs::create_directories(m_path);
     }
@@ -93,8 +92,7 @@ struct OiioImage {
     }
 };
 
-OiioImage read_with_oiio(const std::string &path,
-                         OIIO::TypeDesc as = OIIO::TypeDesc::FLOAT) {
+OiioImage read_with_oiio(const std::string &path, OIIO::TypeDesc as = OIIO::TypeDesc::FLOAT) {
     OiioImage out;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
@@ -112,8 +110,7 @@ OiioImage read_with_oiio(const std::string &path,
         ok = in->read_image(0, 0, 0, out.spec.nchannels, as, out.pixels.data());
     } else {
         codes.resize(n);
-        ok = in->read_image(0, 0, 0, out.spec.nchannels, OIIO::TypeDesc::UINT16,
-                            codes.data());
+        ok = in->read_image(0, 0, 0, out.spec.nchannels, OIIO::TypeDesc::UINT16, codes.data());
         out.pixels.assign(codes.begin(), codes.end());
     }
     EXPECT_TRUE(ok) << in->geterror();
@@ -161,31 +158,25 @@ Image pattern_image(int w, int h, int channels, float scale, float bias) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < channels; ++c)
-                img.at(x, y, c) =
-                    bias + scale * (0.1f * x + 0.37f * y + 1.3f * c + 0.01f);
+                img.at(x, y, c) = bias + scale * (0.1f * x + 0.37f * y + 1.3f * c + 0.01f);
     return img;
 }
 
 // -------------------------------------------------------------------------------------
 // EXR
 
-std::vector<ExrLayer> test_layers(const Image &beauty, const Image &albedo,
-                                  const Image &depth, const Image &uv,
-                                  const Image &normal) {
-    return {{"", &beauty},
-            {"albedo", &albedo},
-            {"depth", &depth},
-            {"uv", &uv},
-            {"normal", &normal}};
+std::vector<ExrLayer> test_layers(const Image &beauty, const Image &albedo, const Image &depth,
+                                  const Image &uv, const Image &normal) {
+    return {
+        {"", &beauty}, {"albedo", &albedo}, {"depth", &depth}, {"uv", &uv}, {"normal", &normal}};
 }
 
 const std::map<std::string, std::pair<int, int>> &expected_exr_channels() {
     // channel name → (layer index, channel in layer)
     static const std::map<std::string, std::pair<int, int>> m = {
-        {"R", {0, 0}},        {"G", {0, 1}},        {"B", {0, 2}},
-        {"A", {0, 3}},        {"albedo.R", {1, 0}}, {"albedo.G", {1, 1}},
-        {"albedo.B", {1, 2}}, {"depth.Y", {2, 0}},  {"uv.U", {3, 0}},
-        {"uv.V", {3, 1}},     {"normal.R", {4, 0}}, {"normal.G", {4, 1}},
+        {"R", {0, 0}},        {"G", {0, 1}},        {"B", {0, 2}},        {"A", {0, 3}},
+        {"albedo.R", {1, 0}}, {"albedo.G", {1, 1}}, {"albedo.B", {1, 2}}, {"depth.Y", {2, 0}},
+        {"uv.U", {3, 0}},     {"uv.V", {3, 1}},     {"normal.R", {4, 0}}, {"normal.G", {4, 1}},
         {"normal.B", {4, 2}}};
     return m;
 }
@@ -212,8 +203,7 @@ TEST(ImageIo, ExrMultiLayerFloatRoundTrip) {
     EXPECT_EQ(names, expected_names);
     EXPECT_EQ(r.spec.get_string_attribute("compression"), "zip");
     for (int c = 0; c < r.spec.nchannels; ++c)
-        EXPECT_EQ(r.spec.channelformat(c), OIIO::TypeDesc::FLOAT)
-            << r.spec.channel_name(c);
+        EXPECT_EQ(r.spec.channelformat(c), OIIO::TypeDesc::FLOAT) << r.spec.channel_name(c);
 
     // Bit-exact values, channel by channel.
     int compared = 0;
@@ -329,16 +319,14 @@ TEST(ImageIo, Png8LinearRoundTrip) {
     TempDir dir;
     Image img(16, 16, 3);
     for (int i = 0; i < 256; ++i)
-        for (int c = 0; c < 3; ++c)
-            img.at(i % 16, i / 16, c) = ((i + 85 * c) % 256) / 255.f;
+        for (int c = 0; c < 3; ++c) img.at(i % 16, i / 16, c) = ((i + 85 * c) % 256) / 255.f;
     const std::string path = dir.file("lin8.png");
     write_ldr(path, img, {0.f, false, 8});
     OiioImage raw = read_with_oiio(path, OIIO::TypeDesc::UINT16);
     EXPECT_EQ(raw.spec.format, OIIO::TypeDesc::UINT8);
     std::vector<int> codes = codes8(raw);
     for (int i = 0; i < 256; ++i)
-        for (int c = 0; c < 3; ++c)
-            EXPECT_EQ(codes[size_t(i * 3 + c)], (i + 85 * c) % 256);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(codes[size_t(i * 3 + c)], (i + 85 * c) % 256);
     Image back = read_image(path);
     ASSERT_EQ(back.channels(), 3);
     for (size_t k = 0; k < img.data().size(); ++k)
@@ -430,8 +418,7 @@ TEST(ImageIo, LdrExposure) {
     write_ldr(p2, img, {-2.f, true, 8});
     std::vector<int> c2 = codes8(read_with_oiio(p2, OIIO::TypeDesc::UINT16));
     for (int c = 0; c < 3; ++c)
-        EXPECT_EQ(c2[size_t(c)],
-                  int(std::floor(255.f * linear_to_srgb(rgb[c] / 4.f) + 0.5f)));
+        EXPECT_EQ(c2[size_t(c)], int(std::floor(255.f * linear_to_srgb(rgb[c] / 4.f) + 0.5f)));
     EXPECT_EQ(c2[3], 128);  // alpha gets no sRGB either
 }
 
@@ -497,9 +484,8 @@ TEST(ImageIo, WriteImageByExtension) {
     write_image(dir.file("a.PNG"), img, {0.f, false, 8});
     write_image(dir.file("b.jpeg"), img);
     write_image(dir.file("c.exr"), img);
-    EXPECT_EQ(
-        read_with_oiio(dir.file("a.PNG")).spec.get_string_attribute("oiio:ColorSpace"),
-        "Linear");
+    EXPECT_EQ(read_with_oiio(dir.file("a.PNG")).spec.get_string_attribute("oiio:ColorSpace"),
+              "Linear");
     EXPECT_NEAR(read_image(dir.file("a.PNG")).at(3, 1, 2), 64.f / 255.f, 1e-6f);
     EXPECT_EQ(read_image(dir.file("c.exr")).at(3, 1, 2), 0.25f);
     EXPECT_EQ(dir.entries(), (std::set<std::string>{"a.PNG", "b.jpeg", "c.exr"}));
@@ -507,9 +493,8 @@ TEST(ImageIo, WriteImageByExtension) {
     const std::string bad = dir.file("d.xyz");
     EXPECT_EQ(error_of([&] { write_image(bad, img); }),
               bad + ": unsupported image format '.xyz' (use .exr, .png, .jpg)");
-    EXPECT_EQ(
-        error_of([&] { write_ldr(dir.file("e.tif"), img); }),
-        dir.file("e.tif") + ": unsupported image format '.tif' (use .exr, .png, .jpg)");
+    EXPECT_EQ(error_of([&] { write_ldr(dir.file("e.tif"), img); }),
+              dir.file("e.tif") + ": unsupported image format '.tif' (use .exr, .png, .jpg)");
     expect_one_line_naming(error_of([&] { write_image(dir.file("noext"), img); }),
                            dir.file("noext"));
     expect_one_line_naming(error_of([&] {
@@ -541,8 +526,7 @@ TEST(ImageIo, ReadMissingAndCorruptFiles) {
     TempDir dir;
     const std::string missing = dir.file("missing.png");
     EXPECT_EQ(error_of([&] { read_image(missing); }), missing + ": no such file");
-    expect_one_line_naming(error_of([&] { read_image(dir.path().string()); }),
-                           dir.path().string());
+    expect_one_line_naming(error_of([&] { read_image(dir.path().string()); }), dir.path().string());
 
     const std::string garbage = dir.file("garbage.png");
     std::string bytes;
@@ -555,8 +539,7 @@ TEST(ImageIo, ReadMissingAndCorruptFiles) {
     const std::string good = dir.file("good.png"), cut = dir.file("cut.png");
     write_ldr(good, img, {0.f, false, 16});
     std::ifstream in(good, std::ios::binary);
-    std::string png((std::istreambuf_iterator<char>(in)),
-                    std::istreambuf_iterator<char>());
+    std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ASSERT_GT(png.size(), 200u);
     write_bytes(cut, png.substr(0, png.size() / 2));
     expect_one_line_naming(error_of([&] { read_image(cut); }), cut);
@@ -593,15 +576,13 @@ TEST(ImageIo, ReadRejectsNonFinitePixels) {
     img.at(2, 1, 1) = std::numeric_limits<float>::quiet_NaN();
     const std::string nan_path = dir.file("nan.exr");
     write_exr(nan_path, {{"", &img}}, ExrPixelType::Float);
-    EXPECT_EQ(error_of([&] { read_image(nan_path); }),
-              nan_path + ": pixel (2, 1) is not finite");
+    EXPECT_EQ(error_of([&] { read_image(nan_path); }), nan_path + ": pixel (2, 1) is not finite");
     // 1e5 overflows half precision (max 65504) and is stored as +inf.
     Image big(4, 3, 1, 0.5f);
     big.at(0, 2, 0) = 1e5f;
     const std::string inf_path = dir.file("inf.exr");
     write_exr(inf_path, {{"", &big}}, ExrPixelType::Half);
-    EXPECT_EQ(error_of([&] { read_image(inf_path); }),
-              inf_path + ": pixel (0, 2) is not finite");
+    EXPECT_EQ(error_of([&] { read_image(inf_path); }), inf_path + ": pixel (0, 2) is not finite");
 }
 
 // -------------------------------------------------------------------------------------
@@ -637,14 +618,12 @@ TEST(ImageIo, FailedWritesLeaveNothingBehind) {
 
     // Mismatched layers fail before anything is written.
     Image small(2, 4, 3, 0.5f);
-    expect_one_line_naming(
-        error_of([&] {
-            write_exr(dir.file("layers.exr"), {{"", &img}, {"x", &small}});
-        }),
-        dir.file("layers.exr"));
+    expect_one_line_naming(error_of([&] {
+                               write_exr(dir.file("layers.exr"), {{"", &img}, {"x", &small}});
+                           }),
+                           dir.file("layers.exr"));
 
-    EXPECT_EQ(dir.entries(),
-              (std::set<std::string>{"file.txt", "taken.png", "taken.exr"}));
+    EXPECT_EQ(dir.entries(), (std::set<std::string>{"file.txt", "taken.png", "taken.exr"}));
 }
 
 TEST(ImageIo, UnwritableDirectory) {
@@ -776,8 +755,7 @@ TEST(ImageIo, TruncatedAndCorruptPngsGiveOneMessageAndNothingOnStderr) {
     const std::string full = dir.file("full.png");
     write_ldr(full, img, {0.f, false, 8});
     std::ifstream in(full, std::ios::binary);
-    std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
-                            std::istreambuf_iterator<char>());
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ASSERT_GT(bytes.size(), 80u);
     auto write = [&](const std::string &name, const std::vector<char> &b) {
         std::ofstream(dir.file(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));
@@ -809,8 +787,7 @@ TEST(ImageIo, TruncatedJpegsAreErrors) {
     const std::string full = dir.file("full.jpg");
     write_ldr(full, img, {0.f, false, 8});
     std::ifstream in(full, std::ios::binary);
-    std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
-                            std::istreambuf_iterator<char>());
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ASSERT_GT(bytes.size(), 400u);
     auto write = [&](const std::string &name, const std::vector<char> &b) {
         std::ofstream(dir.file(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));

@@ -10,14 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "util/budget.h"
 #include "scene/camera.h"
 #include "scene/envmap.h"
+#include "stats/test_support.h"
+#include "util/budget.h"
 #include "util/error.h"
 #include "util/image.h"
 #include "util/image_io.h"
 #include "util/sampling.h"
-#include "stats/test_support.h"
 
 using namespace microsculpt;
 using microsculpt::test::TempDir;
@@ -39,8 +39,7 @@ TEST(InputLimits, EnvironmentTexelOfFltMaxIsAClearError) {
     // Was an internal check failure (abort) in Distribution1D: the filter sum overflowed.
     Image img(8, 4, 3);
     img.set_rgb(3, 1, Color3f(FLT_MAX));
-    std::string msg =
-        error_of([&] { EnvironmentMap(img, 0, 1, false, "sky.exr"); });
+    std::string msg = error_of([&] { EnvironmentMap(img, 0, 1, false, "sky.exr"); });
     EXPECT_NE(msg.find("sky.exr: texel (3, 1) exceeds 1e20"), std::string::npos) << msg;
     // 1e20 itself is accepted, and so are sun-like values.
     img.set_rgb(3, 1, Color3f(1e20f));
@@ -50,8 +49,9 @@ TEST(InputLimits, EnvironmentTexelOfFltMaxIsAClearError) {
 TEST(InputLimits, NonFiniteDistributionWeightsThrowInsteadOfAborting) {
     // The mean of finite floats is finite: FLT_MAX weights are fine, an infinite one is not.
     EXPECT_NO_THROW(Distribution1D({FLT_MAX, FLT_MAX, FLT_MAX}));
-    std::string msg =
-        error_of([] { Distribution1D d({1.f, std::numeric_limits<float>::infinity()}); });
+    std::string msg = error_of([] {
+        Distribution1D d({1.f, std::numeric_limits<float>::infinity()});
+    });
     EXPECT_NE(msg.find("weight 1 is not finite"), std::string::npos) << msg;
     msg = error_of([] { Distribution1D d({1.f, std::nanf("")}); });
     EXPECT_NE(msg.find("weight 1"), std::string::npos) << msg;

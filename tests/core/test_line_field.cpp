@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "render/bsdf.h"
 #include "field/line_field.h"
+#include "render/bsdf.h"
 #include "scene/mesh_topology.h"
 #include "scene/procedural.h"
 #include "util/rng.h"
@@ -57,8 +57,8 @@ TEST(LineField, BlendTakesTheShorterWayOnTheDoubledAngle) {
 TEST(LineField, IdealDirectionIsOrthogonalToHalfVectorAndNormal) {
     PCG32 rng(3);
     for (int i = 0; i < 100; ++i) {
-        Vec3f h = glm::normalize(Vec3f(rng.next_float() - 0.5f, rng.next_float() + 0.1f,
-                                       rng.next_float() - 0.5f));
+        Vec3f h = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, rng.next_float() + 0.1f, rng.next_float() - 0.5f));
         Vec3f u;
         ASSERT_TRUE(ideal_direction(kUp, h, &u));
         EXPECT_NEAR(glm::dot(u, h), 0.0, 1e-6);
@@ -83,10 +83,10 @@ TEST(LineField, IdealDirectionMaximisesTheAnisotropicHighlight) {
     GltfBxDF bxdf(Color3f(0.9f), 1.f, 0.4f, 0.9f);
     PCG32 rng(11);
     for (int trial = 0; trial < 20; ++trial) {
-        Vec3f wo = glm::normalize(Vec3f(rng.next_float() - 0.5f, 0.6f + rng.next_float(),
-                                        rng.next_float() - 0.5f));
-        Vec3f wi = glm::normalize(Vec3f(rng.next_float() - 0.5f, 0.6f + rng.next_float(),
-                                        rng.next_float() - 0.5f));
+        Vec3f wo = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, 0.6f + rng.next_float(), rng.next_float() - 0.5f));
+        Vec3f wi = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, 0.6f + rng.next_float(), rng.next_float() - 0.5f));
         Vec3f h = glm::normalize(wo + wi);
         Vec3f ustar;
         ASSERT_TRUE(ideal_direction(kUp, h, &ustar));
@@ -168,7 +168,7 @@ TEST(LineField, WeldToleranceIsRelativeToTheBoundingBox) {
     for (Float scale : {1e-3f, 1.f, 1e4f}) {
         for (auto [jitter, welds] : {std::pair{1e-7f, true}, std::pair{1e-3f, false}}) {
             Mesh m;
-            m.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0),
+            m.positions = {Vec3f(0, 0, 0),          Vec3f(1, 0, 0),          Vec3f(0, 1, 0),
                            Vec3f(1 + jitter, 0, 0), Vec3f(0, 1 + jitter, 0), Vec3f(1, 1, 0)};
             for (Vec3f &p : m.positions) p *= scale;
             m.indices = {0, 1, 2, 3, 5, 4};

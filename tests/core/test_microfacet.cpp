@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "util/frame.h"
 #include "render/microfacet.h"
-#include "util/rng.h"
 #include "stats/chi2.h"
+#include "util/frame.h"
+#include "util/rng.h"
 
 namespace microsculpt {
 namespace {
@@ -54,16 +54,15 @@ double integrate_stretched(double ax, double ay, int n_psi, int n_phi,
 }
 
 /// ∫ f(m) dω over the upper hemisphere on a plain uniform θ × φ grid (dω = sinθ dθ dφ).
-double integrate_theta_phi(int n_theta, int n_phi,
-                           const std::function<double(const Vec3f &)> &f) {
+double integrate_theta_phi(int n_theta, int n_phi, const std::function<double(const Vec3f &)> &f) {
     double sum = 0;
     double dtheta = 0.5 * kPiD / n_theta, dphi = 2.0 * kPiD / n_phi;
     for (int i = 0; i < n_theta; ++i) {
         double theta = (i + 0.5) * dtheta;
         for (int j = 0; j < n_phi; ++j) {
             double phi = (j + 0.5) * dphi;
-            Vec3f m(Float(std::sin(theta) * std::cos(phi)),
-                    Float(std::sin(theta) * std::sin(phi)), Float(std::cos(theta)));
+            Vec3f m(Float(std::sin(theta) * std::cos(phi)), Float(std::sin(theta) * std::sin(phi)),
+                    Float(std::cos(theta)));
             sum += f(m) * std::sin(theta) * dtheta * dphi;
         }
     }
@@ -71,32 +70,29 @@ double integrate_theta_phi(int n_theta, int n_phi,
 }
 
 const std::vector<std::pair<Float, Float>> kAlphaPairs = {
-    {0.02f, 0.5f}, {0.5f, 0.02f}, {0.3f, 0.3f}, {1.f, 1.f},
+    {0.02f, 0.5f},  {0.5f, 0.02f}, {0.3f, 0.3f},  {1.f, 1.f},
     {0.05f, 0.05f}, {0.1f, 0.25f}, {0.7f, 0.15f}, {GGX::kMinAlpha * 10, 0.02f}};
 
-const std::vector<Vec3f> kViewDirections = {direction_deg(0, 0), direction_deg(30, 20),
+const std::vector<Vec3f> kViewDirections = {direction_deg(0, 0),    direction_deg(30, 20),
                                             direction_deg(60, 135), direction_deg(85, 0),
-                                            direction_deg(85, 90), direction_deg(89, 250)};
+                                            direction_deg(85, 90),  direction_deg(89, 250)};
 
 TEST(Microfacet, DistributionIsNormalized) {
     // The integrand D(m) cosθm dω is sinψ cosψ dψ dφ / π in the stretched parametrization,
     // so the midpoint rule is accurate to ~1e-6 here; float evaluation adds ~1e-7.
     for (auto [ax, ay] : kAlphaPairs) {
         GGX ggx(ax, ay);
-        double integral = integrate_stretched(ax, ay, 256, 512, [&](const Vec3f &m) {
-            return double(ggx.d(m)) * m.z;
-        });
+        double integral = integrate_stretched(
+            ax, ay, 256, 512, [&](const Vec3f &m) { return double(ggx.d(m)) * m.z; });
         std::printf("  int D cos: alpha = (%g, %g): %.7f\n", ax, ay, integral);
         EXPECT_NEAR(integral, 1.0, 1e-4) << "alpha = (" << ax << ", " << ay << ")";
     }
     // An independent plain θ × φ grid for lobes wide enough to resolve with it.
     for (auto [ax, ay] : {std::pair<Float, Float>{0.3f, 0.3f}, {1.f, 1.f}, {0.5f, 0.25f}}) {
         GGX ggx(ax, ay);
-        double integral = integrate_theta_phi(2000, 1000, [&](const Vec3f &m) {
-            return double(ggx.d(m)) * m.z;
-        });
-        EXPECT_NEAR(integral, 1.0, 1e-4)
-            << "theta-phi grid, alpha = (" << ax << ", " << ay << ")";
+        double integral =
+            integrate_theta_phi(2000, 1000, [&](const Vec3f &m) { return double(ggx.d(m)) * m.z; });
+        EXPECT_NEAR(integral, 1.0, 1e-4) << "theta-phi grid, alpha = (" << ax << ", " << ay << ")";
     }
 }
 
@@ -107,22 +103,19 @@ TEST(Microfacet, VisibleDistributionIsNormalized) {
     for (auto [ax, ay] : kAlphaPairs) {
         GGX ggx(ax, ay);
         for (const Vec3f &w : kViewDirections) {
-            double integral = integrate_stretched(ax, ay, 256, 512, [&](const Vec3f &m) {
-                return double(ggx.d_visible(w, m));
-            });
+            double integral = integrate_stretched(
+                ax, ay, 256, 512, [&](const Vec3f &m) { return double(ggx.d_visible(w, m)); });
             worst = std::max(worst, std::abs(integral - 1.0));
-            EXPECT_NEAR(integral, 1.0, 5e-4)
-                << "alpha = (" << ax << ", " << ay << "), w = (" << w.x << ", " << w.y
-                << ", " << w.z << ")";
+            EXPECT_NEAR(integral, 1.0, 5e-4) << "alpha = (" << ax << ", " << ay << "), w = (" << w.x
+                                             << ", " << w.y << ", " << w.z << ")";
         }
     }
     std::printf("  int d_visible: worst |integral - 1| = %.2e\n", worst);
     // w below the surface is mirrored: the integral stays 1.
     GGX ggx(0.2f, 0.6f);
     Vec3f below = -direction_deg(50, 30);
-    double integral = integrate_stretched(0.2, 0.6, 256, 512, [&](const Vec3f &m) {
-        return double(ggx.d_visible(below, m));
-    });
+    double integral = integrate_stretched(
+        0.2, 0.6, 256, 512, [&](const Vec3f &m) { return double(ggx.d_visible(below, m)); });
     EXPECT_NEAR(integral, 1.0, 5e-4);
 }
 
@@ -162,8 +155,8 @@ TEST(Microfacet, LambdaIsSymmetricInTheSignOfW) {
     PCG32 rng(7);
     for (int i = 0; i < 10000; ++i) {
         GGX ggx(0.001f + rng.next_float(), 0.001f + rng.next_float());
-        Vec3f w = glm::normalize(Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1,
-                                       2 * rng.next_float() - 1));
+        Vec3f w = glm::normalize(
+            Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1, 2 * rng.next_float() - 1));
         ASSERT_EQ(ggx.lambda(w), ggx.lambda(-w));
         ASSERT_EQ(ggx.lambda(w), ggx.lambda(Vec3f(w.x, w.y, -w.z)));
         ASSERT_EQ(ggx.lambda(w), ggx.lambda(Vec3f(-w.x, -w.y, w.z)));
@@ -176,10 +169,10 @@ TEST(Microfacet, MaskingIsBounded) {
         Float ax = i % 10 == 0 ? GGX::kMinAlpha : rng.next_float();
         Float ay = i % 7 == 0 ? GGX::kMinAlpha : rng.next_float();
         GGX ggx(ax, ay);
-        Vec3f wo = glm::normalize(Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1,
-                                        rng.next_float()));
-        Vec3f wi = glm::normalize(Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1,
-                                        rng.next_float()));
+        Vec3f wo = glm::normalize(
+            Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1, rng.next_float()));
+        Vec3f wi = glm::normalize(
+            Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1, rng.next_float()));
         Float g1o = ggx.g1(wo), g1i = ggx.g1(wi), g = ggx.g(wo, wi);
         ASSERT_TRUE(g1o >= 0 && g1o <= 1) << g1o;
         ASSERT_TRUE(g1i >= 0 && g1i <= 1) << g1i;
@@ -209,8 +202,8 @@ TEST(Microfacet, SampleVisibleReturnsVisibleUnitNormals) {
     PCG32 rng(3);
     for (int i = 0; i < 100000; ++i) {
         GGX ggx(i % 5 == 0 ? GGX::kMinAlpha : rng.next_float(), rng.next_float());
-        Vec3f w = glm::normalize(Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1,
-                                       2 * rng.next_float() - 1));
+        Vec3f w = glm::normalize(
+            Vec3f(2 * rng.next_float() - 1, 2 * rng.next_float() - 1, 2 * rng.next_float() - 1));
         Vec2f u = rng.next_2d();
         Vec3f wm = ggx.sample_visible(w, u);
         ASSERT_TRUE(is_finite(wm));
@@ -228,14 +221,20 @@ struct VndfConfig {
     int res_theta = 40, ires = 12;
 };
 
-const std::vector<VndfConfig> kVndfIsotropic = {
-    {0.3f, 0.3f, 0, 0},       {0.3f, 0.3f, 45, 30},      {1.f, 1.f, 60, 0},
-    {0.05f, 0.05f, 30, 0, false, 80, 16},  {0.02f, 0.02f, 70, 300, false, 100, 16},
-    {0.5f, 0.5f, 85, 45},     {0.8f, 0.8f, 89, 170}};
-const std::vector<VndfConfig> kVndfAnisotropic = {
-    {0.02f, 0.5f, 0, 0, false, 60, 16},   {0.02f, 0.5f, 60, 30, false, 60, 16},
-    {0.5f, 0.02f, 85, 0, false, 60, 16},  {0.5f, 0.02f, 45, 90, false, 60, 16},
-    {0.1f, 0.25f, 85, 135},  {0.8f, 0.2f, 75, 200},  {0.3f, 0.6f, 50, 30, true}};
+const std::vector<VndfConfig> kVndfIsotropic = {{0.3f, 0.3f, 0, 0},
+                                                {0.3f, 0.3f, 45, 30},
+                                                {1.f, 1.f, 60, 0},
+                                                {0.05f, 0.05f, 30, 0, false, 80, 16},
+                                                {0.02f, 0.02f, 70, 300, false, 100, 16},
+                                                {0.5f, 0.5f, 85, 45},
+                                                {0.8f, 0.8f, 89, 170}};
+const std::vector<VndfConfig> kVndfAnisotropic = {{0.02f, 0.5f, 0, 0, false, 60, 16},
+                                                  {0.02f, 0.5f, 60, 30, false, 60, 16},
+                                                  {0.5f, 0.02f, 85, 0, false, 60, 16},
+                                                  {0.5f, 0.02f, 45, 90, false, 60, 16},
+                                                  {0.1f, 0.25f, 85, 135},
+                                                  {0.8f, 0.2f, 75, 200},
+                                                  {0.3f, 0.6f, 50, 30, true}};
 const int kVndfTests = int(kVndfIsotropic.size() + kVndfAnisotropic.size());
 
 /// A frame that puts `center` on the equator of the chi² grid, where its cells are the
@@ -269,9 +268,11 @@ void check_vndf_configs(const std::vector<VndfConfig> &configs, int offset) {
     for (size_t i = 0; i < configs.size(); ++i) {
         const VndfConfig &c = configs[i];
         stats::Chi2Result r = run_vndf_chi2(c, offset + int(i), kVndfTests);
-        std::printf("  VNDF alpha = (%g, %g), wo = (%g deg, %g deg)%s: p = %.4f, dof = %d, "
-                    "integral = %.5f\n", c.ax, c.ay, c.theta_deg, c.phi_deg,
-                    c.below ? " below" : "", r.p_value, r.dof, r.pdf_integral);
+        std::printf(
+            "  VNDF alpha = (%g, %g), wo = (%g deg, %g deg)%s: p = %.4f, dof = %d, "
+            "integral = %.5f\n",
+            c.ax, c.ay, c.theta_deg, c.phi_deg, c.below ? " below" : "", r.p_value, r.dof,
+            r.pdf_integral);
         EXPECT_TRUE(r.passed) << r.message;
     }
 }
@@ -295,13 +296,12 @@ TEST(Microfacet, Chi2RejectsAWrongDensity) {
         return view.to_local(ggx.sample_visible(w, rng.next_2d()));
     };
     stats::Chi2Result shape = stats::chi2_sphere(
-        sampler,
-        [&](const Vec3f &v) { return double(wrong.d_visible(w, view.to_world(v))); }, opts);
+        sampler, [&](const Vec3f &v) { return double(wrong.d_visible(w, view.to_world(v))); },
+        opts);
     EXPECT_FALSE(shape.passed);
     EXPECT_LT(shape.p_value, 1e-6);
     stats::Chi2Result scale = stats::chi2_sphere(
-        sampler, [&](const Vec3f &v) { return 0.9 * ggx.d_visible(w, view.to_world(v)); },
-        opts);
+        sampler, [&](const Vec3f &v) { return 0.9 * ggx.d_visible(w, view.to_world(v)); }, opts);
     EXPECT_FALSE(scale.passed);
     EXPECT_NEAR(scale.pdf_integral, 0.9, 2e-3);
 }

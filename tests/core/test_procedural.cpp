@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "scene/procedural.h"
 #include "field/tangent.h"
+#include "scene/procedural.h"
 
 namespace microsculpt {
 namespace {
@@ -52,15 +52,14 @@ void check_vertex_data(const Mesh &m, const char *name) {
         const Vec3f nrm = m.normals[i], t(m.tangents[i]);
         const Float w = m.tangents[i].w;
         bool ok = std::abs(glm::length(nrm) - 1.f) < 1e-5f &&
-                  std::abs(glm::length(t) - 1.f) < 1e-5f &&
-                  std::abs(glm::dot(t, nrm)) < 1e-5f && (w == 1.f || w == -1.f) &&
-                  glm::length(m.direction[i] - t) < 1e-5f && m.strength[i] == 1.f &&
-                  m.uv0[i].x >= 0.f && m.uv0[i].x <= 1.f && m.uv0[i].y >= 0.f &&
-                  m.uv0[i].y <= 1.f && is_finite(m.positions[i]);
+                  std::abs(glm::length(t) - 1.f) < 1e-5f && std::abs(glm::dot(t, nrm)) < 1e-5f &&
+                  (w == 1.f || w == -1.f) && glm::length(m.direction[i] - t) < 1e-5f &&
+                  m.strength[i] == 1.f && m.uv0[i].x >= 0.f && m.uv0[i].x <= 1.f &&
+                  m.uv0[i].y >= 0.f && m.uv0[i].y <= 1.f && is_finite(m.positions[i]);
         if (!ok && bad++ < 5)
             ADD_FAILURE() << "vertex " << i << ": |n| " << glm::length(nrm) << " |t| "
-                          << glm::length(t) << " t.n " << glm::dot(t, nrm) << " w " << w
-                          << " uv (" << m.uv0[i].x << ", " << m.uv0[i].y << ")";
+                          << glm::length(t) << " t.n " << glm::dot(t, nrm) << " w " << w << " uv ("
+                          << m.uv0[i].x << ", " << m.uv0[i].y << ")";
     }
     EXPECT_EQ(bad, 0);
 }
@@ -97,9 +96,8 @@ std::vector<uint32_t> weld_by_position(const Mesh &m) {
     const Float tol = 1e-5f * scale;
     std::vector<uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-        return m.positions[a].x < m.positions[b].x;
-    });
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return m.positions[a].x < m.positions[b].x; });
     // Union-find whose roots are the smallest index of each cluster.
     std::vector<uint32_t> rep(n);
     std::iota(rep.begin(), rep.end(), 0u);
@@ -121,10 +119,10 @@ std::vector<uint32_t> weld_by_position(const Mesh &m) {
 }
 
 struct EdgeCounts {
-    int boundary = 0;      ///< edges used by one triangle
-    int manifold = 0;      ///< edges used by two triangles with opposite orientation
-    int other = 0;         ///< anything else (non-manifold or inconsistent winding)
-    int collapsed = 0;     ///< triangles with two corners welded together
+    int boundary = 0;   ///< edges used by one triangle
+    int manifold = 0;   ///< edges used by two triangles with opposite orientation
+    int other = 0;      ///< anything else (non-manifold or inconsistent winding)
+    int collapsed = 0;  ///< triangles with two corners welded together
 };
 
 EdgeCounts count_welded_edges(const Mesh &m) {

@@ -10,9 +10,9 @@
 #include <set>
 #include <vector>
 
+#include "stats/chi2.h"
 #include "util/rng.h"
 #include "util/sampler.h"
-#include "stats/chi2.h"
 
 namespace microsculpt {
 namespace {
@@ -27,8 +27,7 @@ uint32_t elementary_cell(uint32_t x, uint32_t y, int a, int b) {
 
 /// True when the 2^k points form a (0, k, 2)-net in base 2: every elementary interval of
 /// every shape 2^a × 2^(k−a) holds exactly one point.
-::testing::AssertionResult is_02_net(const std::vector<std::pair<uint32_t, uint32_t>> &pts,
-                                     int k) {
+::testing::AssertionResult is_02_net(const std::vector<std::pair<uint32_t, uint32_t>> &pts, int k) {
     const size_t n = size_t(1) << k;
     if (pts.size() != n) return ::testing::AssertionFailure() << "wrong point count";
     for (int a = 0; a <= k; ++a) {
@@ -37,8 +36,8 @@ uint32_t elementary_cell(uint32_t x, uint32_t y, int a, int b) {
         for (size_t c = 0; c < n; ++c)
             if (count[c] != 1)
                 return ::testing::AssertionFailure()
-                       << "k = " << k << ", shape 2^" << a << " x 2^" << (k - a)
-                       << ": cell " << c << " holds " << count[c] << " points";
+                       << "k = " << k << ", shape 2^" << a << " x 2^" << (k - a) << ": cell " << c
+                       << " holds " << count[c] << " points";
     }
     return ::testing::AssertionSuccess();
 }
@@ -48,7 +47,10 @@ uint32_t to_fraction(Float x) { return uint32_t(double(x) * 4294967296.0); }
 
 double correlation(const std::vector<double> &a, const std::vector<double> &b) {
     double ma = 0, mb = 0;
-    for (size_t i = 0; i < a.size(); ++i) { ma += a[i]; mb += b[i]; }
+    for (size_t i = 0; i < a.size(); ++i) {
+        ma += a[i];
+        mb += b[i];
+    }
     ma /= a.size();
     mb /= b.size();
     double sab = 0, saa = 0, sbb = 0;
@@ -78,8 +80,7 @@ TEST(Sampler, SobolFirstDimensions) {
 TEST(Sampler, SobolIsA02Net) {
     for (int k = 1; k <= 14; ++k) {
         std::vector<std::pair<uint32_t, uint32_t>> pts;
-        for (uint32_t i = 0; i < (1u << k); ++i)
-            pts.emplace_back(sobol_u32(i, 0), sobol_u32(i, 1));
+        for (uint32_t i = 0; i < (1u << k); ++i) pts.emplace_back(sobol_u32(i, 0), sobol_u32(i, 1));
         EXPECT_TRUE(is_02_net(pts, k));
     }
     // Every aligned block of 2^k consecutive indices is a net too (what the index shuffle
@@ -142,8 +143,8 @@ TEST(Sampler, ScrambledPixelStreamsAreNets) {
                     Float w = sampler.get_1d();  // the next dimension, 1D
                     ++strata[to_fraction(w) >> (32 - k)];
                 }
-                EXPECT_TRUE(is_02_net(pts, k)) << "pixel " << pixel.x << "," << pixel.y
-                                               << " dim " << dim;
+                EXPECT_TRUE(is_02_net(pts, k))
+                    << "pixel " << pixel.x << "," << pixel.y << " dim " << dim;
                 for (int c : strata) ASSERT_EQ(c, 1) << "1D stratification, k = " << k;
             }
         }
@@ -231,8 +232,7 @@ TEST(Sampler, ValuesArePureFunctionsOfPosition) {
         const Vec2i pixels[3] = {Vec2i(10, 20), Vec2i(11, 20), Vec2i(0, 0)};
         std::vector<std::vector<Float>> reference;
         for (Vec2i p : pixels)
-            for (uint32_t i = 0; i < 16; ++i)
-                reference.push_back(sequential_values(a, p, i));
+            for (uint32_t i = 0; i < 16; ++i) reference.push_back(sequential_values(a, p, i));
         // Random access in reverse order, interleaving pixels, on another sampler object.
         // Entry d of a reference row is dimension d; 2D requests sat at dims 3, 6, 9, and
         // a 1D request at the first dimension of a 2D one reads the same value.
@@ -305,10 +305,11 @@ TEST(Sampler, PixelsAndDimensionsAreDecorrelated) {
         const double bound = 5.0 / std::sqrt(double(n));
         double c_pix = correlation(a, b), c_dim = correlation(d0, d2);
         double c_across = correlation(row, next);
-        std::printf("[sampler] %s: corr(pixel, pixel+1) = %.4f, corr(dim0, dim2) = %.4f, "
-                    "corr across pixels = %.4f, uniformity across pixels p = %.4g\n",
-                    kind == SamplerKind::Sobol ? "sobol" : "independent", c_pix, c_dim,
-                    c_across, p_uniform);
+        std::printf(
+            "[sampler] %s: corr(pixel, pixel+1) = %.4f, corr(dim0, dim2) = %.4f, "
+            "corr across pixels = %.4f, uniformity across pixels p = %.4g\n",
+            kind == SamplerKind::Sobol ? "sobol" : "independent", c_pix, c_dim, c_across,
+            p_uniform);
         EXPECT_LT(std::abs(c_pix), bound);
         EXPECT_LT(std::abs(c_dim), bound);
         EXPECT_LT(std::abs(c_across), bound);
@@ -346,9 +347,10 @@ double gaussian_rms_error(SamplerKind kind) {
 TEST(Sampler, SobolBeatsIndependentOnASmoothIntegrand) {
     double sobol = gaussian_rms_error(SamplerKind::Sobol);
     double independent = gaussian_rms_error(SamplerKind::Independent);
-    std::printf("[sampler] Gaussian bump, 64 spp x 256 pixels: rms error sobol = %.3e, "
-                "independent = %.3e, ratio = %.1f\n",
-                sobol, independent, independent / sobol);
+    std::printf(
+        "[sampler] Gaussian bump, 64 spp x 256 pixels: rms error sobol = %.3e, "
+        "independent = %.3e, ratio = %.1f\n",
+        sobol, independent, independent / sobol);
     // Measured 9.5 (σ = 0.25); the design asks for "several times": keep a margin.
     EXPECT_GT(independent / sobol, 6.0);
 }

@@ -6,13 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
 
+#include "stats/chi2.h"
 #include "util/rng.h"
 #include "util/sampling.h"
-#include "stats/chi2.h"
 
 namespace microsculpt {
 namespace {
@@ -34,8 +34,7 @@ void expect_passed(const stats::Chi2Result &r, const char *what) {
 
 /// Pearson chi² p-value of observed counts against expected counts, pooling cells that
 /// expect fewer than 5. Cells expecting exactly 0 must observe 0 (checked by the caller).
-double pearson_p_value(const std::vector<double> &observed,
-                       const std::vector<double> &expected) {
+double pearson_p_value(const std::vector<double> &observed, const std::vector<double> &expected) {
     double stat = 0, pooled_obs = 0, pooled_exp = 0;
     int cells = 0;
     for (size_t i = 0; i < observed.size(); ++i) {
@@ -57,8 +56,7 @@ double pearson_p_value(const std::vector<double> &observed,
 
 std::vector<Float> random_table(PCG32 &rng, int n, Float zero_fraction) {
     std::vector<Float> w(n);
-    for (Float &x : w)
-        x = rng.next_float() < zero_fraction ? 0.f : 0.05f + 9.f * rng.next_float();
+    for (Float &x : w) x = rng.next_float() < zero_fraction ? 0.f : 0.05f + 9.f * rng.next_float();
     return w;
 }
 
@@ -67,8 +65,7 @@ TEST(Sampling, UniformSphereChi2) {
     PCG32 rng(1);
     auto r = stats::chi2_sphere(
         [&](int) { return std::optional<Vec3f>(sample_uniform_sphere(rng.next_2d())); },
-        [](const Vec3f &) { return double(uniform_sphere_pdf()); },
-        with_samples(kChi2Samples));
+        [](const Vec3f &) { return double(uniform_sphere_pdf()); }, with_samples(kChi2Samples));
     expect_passed(r, "uniform sphere");
     EXPECT_NEAR(r.pdf_integral, 1.0, 1e-3);
 }
@@ -103,9 +100,7 @@ TEST(Sampling, UniformConeChi2) {
             EXPECT_GE(w.z, cos_max - 1e-6f);
             return std::optional<Vec3f>(w);
         },
-        [&](const Vec3f &w) {
-            return w.z >= cos_max ? double(uniform_cone_pdf(cos_max)) : 0.0;
-        },
+        [&](const Vec3f &w) { return w.z >= cos_max ? double(uniform_cone_pdf(cos_max)) : 0.0; },
         with_samples(kChi2Samples));
     expect_passed(r, "uniform cone");
     EXPECT_NEAR(r.pdf_integral, 1.0, 2e-3);
@@ -124,8 +119,8 @@ TEST(Sampling, ConcentricDiskIsUniformByArea) {
             EXPECT_LE(r2, 1.f + 1e-6f);
             Float phi = std::atan2(p.y, p.x) * kInv2Pi;
             if (phi < 0) phi += 1.f;
-            return std::optional<Vec2f>(Vec2f(std::min(r2, kOneMinusEpsilon),
-                                              std::min(phi, kOneMinusEpsilon)));
+            return std::optional<Vec2f>(
+                Vec2f(std::min(r2, kOneMinusEpsilon), std::min(phi, kOneMinusEpsilon)));
         },
         [](const Vec2f &) { return 1.0; }, with_samples(kChi2Samples));
     expect_passed(r, "concentric disk (r², φ)");
@@ -143,8 +138,8 @@ TEST(Sampling, TriangleIsUniform) {
             EXPECT_LE(b.x + b.y, 1.f + 1e-6f);
             Float s = b.x + b.y;
             if (s == 0) return std::optional<Vec2f>();
-            return std::optional<Vec2f>(Vec2f(std::min(s * s, kOneMinusEpsilon),
-                                              std::min(b.y / s, kOneMinusEpsilon)));
+            return std::optional<Vec2f>(
+                Vec2f(std::min(s * s, kOneMinusEpsilon), std::min(b.y / s, kOneMinusEpsilon)));
         },
         [](const Vec2f &) { return 1.0; }, with_samples(kChi2Samples));
     expect_passed(r, "triangle (s², b1/s)");
@@ -156,9 +151,7 @@ TEST(Sampling, WarpInverseRoundTrip) {
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             Vec2f u((i + 0.5f) / n, (j + 0.5f) / n);
-            auto err = [&](Vec2f v) {
-                return std::max(std::abs(v.x - u.x), std::abs(v.y - u.y));
-            };
+            auto err = [&](Vec2f v) { return std::max(std::abs(v.x - u.x), std::abs(v.y - u.y)); };
             Vec2f disk = invert_uniform_disk_concentric(sample_uniform_disk_concentric(u));
             Vec2f sphere = invert_uniform_sphere(sample_uniform_sphere(u));
             Vec2f hemi = invert_uniform_hemisphere(sample_uniform_hemisphere(u));
@@ -359,9 +352,8 @@ TEST(Sampling, Distribution2DChi2AndPdf) {
     opts.res_u = 4 * nu;
     opts.res_v = 4 * nv;
     opts.sample_count = 400000;
-    auto r = stats::chi2_square(
-        [&](int) { return std::optional<Vec2f>(d.sample(us2.next_2d())); },
-        [&](const Vec2f &q) { return double(d.pdf(q)); }, opts);
+    auto r = stats::chi2_square([&](int) { return std::optional<Vec2f>(d.sample(us2.next_2d())); },
+                                [&](const Vec2f &q) { return double(d.pdf(q)); }, opts);
     expect_passed(r, "Distribution2D (harness)");
 }
 
@@ -424,7 +416,8 @@ TEST(Sampling, Distribution2DBatchSampleEqualsScalar) {
     for (size_t k = 0; k < u.size(); ++k) {
         Float p;
         const Vec2f s = d.sample(u[k], &p);
-        differing += std::memcmp(&s, &out[k], sizeof s) != 0 || std::memcmp(&p, &pdf[k], sizeof p) != 0;
+        differing +=
+            std::memcmp(&s, &out[k], sizeof s) != 0 || std::memcmp(&p, &pdf[k], sizeof p) != 0;
     }
     EXPECT_EQ(differing, 0);
     EXPECT_EQ(pdf[u.size()], -1.f);  // nothing written past n
@@ -455,8 +448,8 @@ TEST(Sampling, Distribution1DGuideTableMatchesFullSearch) {
             Float u = rng.next_float();
             int offset = -1;
             d.sample(u, nullptr, &offset);
-            int expected = int(std::upper_bound(cdf.begin(), cdf.end(), double(u)) -
-                               cdf.begin()) - 1;
+            int expected =
+                int(std::upper_bound(cdf.begin(), cdf.end(), double(u)) - cdf.begin()) - 1;
             expected = std::clamp(expected, 0, n - 1);
             ASSERT_EQ(offset, expected) << "table " << table << " n " << n << " u " << u;
         }

@@ -3,15 +3,15 @@
 // resolution (camera names, light indices), stamp layout and the brush falloff.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
+#include "edit/stroke.h"
+#include "scene/scene.h"
 #include "util/error.h"
 #include "util/image_io.h"
-#include "scene/scene.h"
-#include "edit/stroke.h"
 
 namespace microsculpt {
 namespace {
@@ -38,8 +38,9 @@ void write_grey_png(const fs::path &p, int w, int h, Float value) {
 }
 
 /// A one-view file around the given stroke objects.
-std::string one_view(const std::string &strokes, const std::string &camera =
-                         R"({"eye": [0, 0.4, 3], "target": [0, 0, 0], "yfov_deg": 35})") {
+std::string one_view(
+    const std::string &strokes,
+    const std::string &camera = R"({"eye": [0, 0.4, 3], "target": [0, 0, 0], "yfov_deg": 35})") {
     return R"({"microsculpt_strokes": 1, "views": [{"name": "front", "camera": )" + camera +
            R"(, "width": 64, "height": 48, "strokes": [)" + strokes + "]}]}";
 }
@@ -104,13 +105,13 @@ TEST(Stroke, ParsesTheDesignExample) {
 }
 
 TEST(Stroke, DefaultsAutoEachAndBrightest) {
-    StrokeFile f = parse_strokes(
-        one_view(R"({"tool": "suppress", "light": "auto_each", "points": [[1, 2]]},
+    StrokeFile f =
+        parse_strokes(one_view(R"({"tool": "suppress", "light": "auto_each", "points": [[1, 2]]},
                     {"tool": "strength", "value": 0.25, "points": [[1, 2]]},
                     {"tool": "smooth", "points": [[-50, 2], [500, 9000]]},
                     {"tool": "align_all", "light": "brightest"},
                     {"tool": "highlight", "light": "brightest", "points": [[1, 2]]})"),
-        "s.json");
+                      "s.json");
     const Stroke &s = f.views[0].strokes[0];
     EXPECT_EQ(s.light.kind, StrokeLight::Kind::AutoEach);
     EXPECT_EQ(f.views[0].strokes[3].light.kind, StrokeLight::Kind::Brightest);
@@ -127,8 +128,8 @@ TEST(Stroke, DefaultsAutoEachAndBrightest) {
     // Points outside the image are allowed (clipped at replay).
     EXPECT_EQ(f.views[0].strokes[2].points[1].position, Vec2f(500, 9000));
     // A glTF camera by name is kept for resolve_strokes.
-    StrokeFile g = parse_strokes(one_view(R"({"tool": "erase", "points": [[1, 2]]})", "\"cam\""),
-                                 "s.json");
+    StrokeFile g =
+        parse_strokes(one_view(R"({"tool": "erase", "points": [[1, 2]]})", "\"cam\""), "s.json");
     EXPECT_EQ(g.views[0].camera_name, "cam");
 }
 
@@ -232,9 +233,9 @@ TEST(Stroke, FileSizeBudget) {
         load_strokes(path);
         ADD_FAILURE() << "a 64 MiB + 1 byte stroke file was read";
     } catch (const Error &e) {
-        EXPECT_EQ(std::string(e.what()),
-                  path + ": stroke file of " + std::to_string(std::filesystem::file_size(path)) +
-                      " bytes is larger than the 64 MiB limit");
+        EXPECT_EQ(std::string(e.what()), path + ": stroke file of " +
+                                             std::to_string(std::filesystem::file_size(path)) +
+                                             " bytes is larger than the 64 MiB limit");
     }
 }
 
@@ -283,8 +284,8 @@ TEST(Stroke, MaskMustMatchTheViewSize) {
     TempDir dir;
     write_grey_png(dir.path / "small.png", 32, 48, 1.f);
     write_grey_png(dir.path / "good.png", 64, 48, 1.f);
-    std::string msg = error_of(one_view(R"({"tool": "erase", "mask": "small.png"})"),
-                               dir.path.string());
+    std::string msg =
+        error_of(one_view(R"({"tool": "erase", "mask": "small.png"})"), dir.path.string());
     EXPECT_NE(msg.find("strokes.json: views[0].strokes[0].mask: "), std::string::npos) << msg;
     EXPECT_NE(msg.find("small.png is 32x48 but the view is 64x48"), std::string::npos) << msg;
     StrokeFile f = parse_strokes(one_view(R"({"tool": "erase", "mask": "good.png"})"), "s.json",
@@ -323,10 +324,10 @@ TEST(Stroke, ResolveAgainstTheScene) {
         }
         return "(no error)";
     };
-    EXPECT_EQ(resolve_error(one_view(R"({"tool": "erase", "points": [[1, 1]]})", "\"side\""),
-                            scene),
-              "strokes.json: views[0].camera: no camera named 'side' in scene.gltf (cameras: "
-              "'front')");
+    EXPECT_EQ(
+        resolve_error(one_view(R"({"tool": "erase", "points": [[1, 1]]})", "\"side\""), scene),
+        "strokes.json: views[0].camera: no camera named 'side' in scene.gltf (cameras: "
+        "'front')");
     EXPECT_EQ(resolve_error(one_view(R"({"tool": "erase", "points": [[1, 1]]},
                                         {"tool": "highlight", "light": 1, "points": [[1, 1]]})"),
                             scene),
@@ -352,8 +353,8 @@ TEST(Stroke, StampsAlongThePolyline) {
     Stroke s;
     s.radius = 20;
     s.spacing = 0.25f;  // Δ = 5 px
-    s.points = {{Vec2f(10, 10), 1.f}, {Vec2f(60, 10), 0.f}, {Vec2f(60, 10), 0.f},
-                {Vec2f(60, 40), 1.f}};
+    s.points = {
+        {Vec2f(10, 10), 1.f}, {Vec2f(60, 10), 0.f}, {Vec2f(60, 10), 0.f}, {Vec2f(60, 40), 1.f}};
     std::vector<Stamp> st = lay_stamps(s);
     // Length 50 + 30 = 80 → stamps at 0, 5, …, 80.
     ASSERT_EQ(st.size(), 17u);

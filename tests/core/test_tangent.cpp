@@ -18,8 +18,7 @@ struct Grid {
     std::vector<uint32_t> indices;
 };
 
-Grid make_grid(int n, Vec3f origin, Vec3f ex, Vec3f ey, glm::mat2 uv_map,
-               Vec2f uv_offset) {
+Grid make_grid(int n, Vec3f origin, Vec3f ex, Vec3f ey, glm::mat2 uv_map, Vec2f uv_offset) {
     Grid g;
     Vec3f normal = glm::normalize(glm::cross(ex, ey));
     for (int j = 0; j <= n; ++j)
@@ -31,8 +30,8 @@ Grid make_grid(int n, Vec3f origin, Vec3f ex, Vec3f ey, glm::mat2 uv_map,
         }
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
-            uint32_t v0 = uint32_t(j * (n + 1) + i), v1 = v0 + 1,
-                     v2 = v0 + uint32_t(n + 1), v3 = v2 + 1;
+            uint32_t v0 = uint32_t(j * (n + 1) + i), v1 = v0 + 1, v2 = v0 + uint32_t(n + 1),
+                     v3 = v2 + 1;
             g.indices.insert(g.indices.end(), {v0, v1, v3, v0, v3, v2});
         }
     return g;
@@ -63,8 +62,7 @@ TEST(Tangent, AffineUvsGiveExactDpduAndHandedness) {
     // The same map on the mirrored grid (u → −u) flips T and the handedness.
     glm::mat2 mirror(Vec2f(-1, 0), Vec2f(0, 1));
     Grid gm = make_grid(6, Vec3f(0.5f, -1, 2), ex, ey, mirror * m, Vec2f(0.1f, -0.4f));
-    std::vector<Vec4f> tm =
-        generate_tangents(gm.positions, gm.normals, gm.uvs, gm.indices);
+    std::vector<Vec4f> tm = generate_tangents(gm.positions, gm.normals, gm.uvs, gm.indices);
     for (const Vec4f &tv : tm) {
         EXPECT_NEAR(glm::length(Vec3f(tv) + t_expected), 0.f, 1e-5f);
         EXPECT_EQ(tv.w, -w_expected);
@@ -86,8 +84,7 @@ TEST(Tangent, AxisAlignedGridHandedness) {
     // +X, B = cross(N, T) = +Y points toward decreasing v, so w = +1.
     glm::mat2 vflip(Vec2f(1, 0), Vec2f(0, -1));
     Grid gv = make_grid(3, Vec3f(0), Vec3f(1, 0, 0), Vec3f(0, 1, 0), vflip, Vec2f(0, 1));
-    for (const Vec4f &t :
-         generate_tangents(gv.positions, gv.normals, gv.uvs, gv.indices)) {
+    for (const Vec4f &t : generate_tangents(gv.positions, gv.normals, gv.uvs, gv.indices)) {
         EXPECT_NEAR(t.x, 1.f, 1e-6f);
         EXPECT_EQ(t.w, 1.f);
         Vec3f b = glm::cross(Vec3f(0, 0, 1), Vec3f(t)) * t.w;
@@ -110,8 +107,7 @@ TEST(Tangent, GramSchmidtAgainstBentNormals) {
         Vec3f expected = glm::normalize(Vec3f(1, 0, 0) - g.normals[i].x * g.normals[i]);
         EXPECT_NEAR(glm::length(tv - expected), 0.f, 1e-5f);
     }
-    std::vector<Vec3f> d =
-        uv_tangent_directions(g.positions, g.normals, g.uvs, g.indices);
+    std::vector<Vec3f> d = uv_tangent_directions(g.positions, g.normals, g.uvs, g.indices);
     ASSERT_EQ(d.size(), t.size());
     for (size_t i = 0; i < d.size(); ++i) EXPECT_EQ(d[i], Vec3f(t[i]));
 }
@@ -131,8 +127,7 @@ TEST(Tangent, DegenerateUvsFallBackToOrthogonalUnitTangent) {
     // Collinear UVs (u = v along a line) are degenerate too.
     glm::mat2 line(Vec2f(1, 1), Vec2f(2, 2));
     Grid gl = make_grid(2, Vec3f(0), ex, ey, line, Vec2f(0));
-    for (const Vec4f &tv :
-         generate_tangents(gl.positions, gl.normals, gl.uvs, gl.indices))
+    for (const Vec4f &tv : generate_tangents(gl.positions, gl.normals, gl.uvs, gl.indices))
         EXPECT_EQ(Vec3f(tv), arbitrary_tangent(gl.normals[0]));
 }
 
@@ -147,8 +142,7 @@ TEST(Tangent, DegenerateTriangleDoesNotDisturbNeighbours) {
     g.indices.insert(g.indices.end(), {0, 1, extra});
     std::vector<Vec4f> t = generate_tangents(g.positions, g.normals, g.uvs, g.indices);
     // Vertices 0 and 1 keep the exact +X tangent.
-    for (int v : {0, 1})
-        EXPECT_NEAR(glm::length(Vec3f(t[size_t(v)]) - Vec3f(1, 0, 0)), 0, 1e-6);
+    for (int v : {0, 1}) EXPECT_NEAR(glm::length(Vec3f(t[size_t(v)]) - Vec3f(1, 0, 0)), 0, 1e-6);
 }
 
 TEST(Tangent, ArbitraryTangentIsUnitAndOrthogonal) {

@@ -4,13 +4,13 @@
 // texture field), the baker's decoder and the loader's rule.
 #include <gtest/gtest.h>
 
+#include "edit/tangent_map.h"
 #include "field/line_field.h"
+#include "field/tangent_frame.h"
+#include "field/texture_field.h"
 #include "render/interaction.h"
 #include "scene/procedural.h"
 #include "util/rng.h"
-#include "field/tangent_frame.h"
-#include "edit/tangent_map.h"
-#include "field/texture_field.h"
 
 namespace microsculpt {
 namespace {
@@ -18,8 +18,8 @@ namespace {
 TEST(TangentFrame, OrthonormalWithHandedness) {
     PCG32 rng(3);
     for (int i = 0; i < 500; ++i) {
-        Vec3f n = glm::normalize(Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                                       rng.next_float() - 0.5f));
+        Vec3f n = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f));
         Vec3f t(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f);
         Float w = rng.next_float() < 0.5f ? -1.f : 1.f;
         TangentFrame f;
@@ -65,11 +65,11 @@ TEST(TangentFrame, NormalMap) {
 TEST(TangentFrame, KhrDirectionPairIsInverse) {
     PCG32 rng(11);
     for (int i = 0; i < 500; ++i) {
-        Vec3f n = glm::normalize(Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                                       rng.next_float() + 0.2f));
+        Vec3f n = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() + 0.2f));
         TangentFrame f;
-        if (!make_tangent_frame(n, Vec3f(1, rng.next_float(), 0), rng.next_float() < 0.5f ? -1.f : 1.f,
-                                &f))
+        if (!make_tangent_frame(n, Vec3f(1, rng.next_float(), 0),
+                                rng.next_float() < 0.5f ? -1.f : 1.f, &f))
             continue;
         KhrRotation r(6.f * rng.next_float() - 3.f);
         Float a = 2.f * kPi * rng.next_float();

@@ -15,16 +15,16 @@
 #include <string>
 #include <vector>
 
-#include "stats/test_support.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
+#include "edit/tangent_map.h"
 #include "field/line_field.h"
 #include "gltf/gltf_import.h"
-#include "util/image_io.h"
 #include "render/interaction.h"
+#include "scene/demo_scene.h"
 #include "scene/procedural.h"
+#include "stats/test_support.h"
+#include "util/error.h"
+#include "util/image_io.h"
 #include "util/rng.h"
-#include "edit/tangent_map.h"
 
 using namespace microsculpt;
 using microsculpt::test::shared_data_path;
@@ -33,7 +33,6 @@ using microsculpt::test::WarningCapture;
 namespace fs = std::filesystem;
 
 namespace {
-
 
 /// Line-field angle in degrees (atan2 form: accurate near 0, unlike acos).
 Float line_angle_deg(const Vec3f &a, const Vec3f &b) {
@@ -51,8 +50,7 @@ template <typename F>
 void set_field(Mesh *m, F &&angle) {
     for (size_t i = 0; i < m->vertex_count(); ++i) {
         Vec3f t(m->tangents[i]);
-        m->direction[i] =
-            glm::normalize(rotate_about(t, m->normals[i], angle(m->positions[i])));
+        m->direction[i] = glm::normalize(rotate_about(t, m->normals[i], angle(m->positions[i])));
         m->strength[i] = 0.25f + 0.5f * std::abs(std::sin(3.f * m->positions[i].x));
     }
     m->field_edited = true;
@@ -80,8 +78,8 @@ Vec4f texel(const Image &img, int x, int y) {
 /// Decodes the baked image at uv for the frame f: the four texels around uv (texel
 /// centres, clamped) are decoded separately and blended as a line field with bilinear
 /// weights — sign-independent, so it also works across the 0/360° wrap of `rotation`.
-bool decode_at(const Image &img, TangentEncoding e, const Vec2f &uv,
-               const TangentFrame &f, bool grooves, Vec3f *groove) {
+bool decode_at(const Image &img, TangentEncoding e, const Vec2f &uv, const TangentFrame &f,
+               bool grooves, Vec3f *groove) {
     const int S = img.width();
     Float fx = uv.x * S - 0.5f, fy = uv.y * S - 0.5f;
     int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
@@ -118,8 +116,7 @@ double opposite_fraction(const BakedTile &t, TangentEncoding e) {
             if (t.mask[size_t(y) * S + x] != kTexelCovered) continue;
             const int nb[2][2] = {{x + 1, y}, {x, y + 1}};
             for (auto &q : nb) {
-                if (q[0] >= S || q[1] >= S ||
-                    t.mask[size_t(q[1]) * S + q[0]] != kTexelCovered)
+                if (q[0] >= S || q[1] >= S || t.mask[size_t(q[1]) * S + q[0]] != kTexelCovered)
                     continue;
                 ++pairs;
                 opposite += glm::dot(dir(x, y), dir(q[0], q[1])) < 0;
@@ -136,19 +133,16 @@ TEST(TangentMap, EncodeDecodePairsAreInverse) {
                                      TangentEncoding::Object};
     Float worst = 0;
     for (int trial = 0; trial < 2000; ++trial) {
-        Vec3f n = glm::normalize(Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                                       rng.next_float() - 0.5f) +
-                                 Vec3f(0, 0, 1e-3f));
-        Vec3f t0 = Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                         rng.next_float() - 0.5f);
+        Vec3f n = glm::normalize(
+            Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f) +
+            Vec3f(0, 0, 1e-3f));
+        Vec3f t0 = Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f);
         TangentFrame f;
-        if (!make_tangent_frame(n, t0, rng.next_float() < 0.5f ? -1.f : 1.f, &f))
-            continue;
+        if (!make_tangent_frame(n, t0, rng.next_float() < 0.5f ? -1.f : 1.f, &f)) continue;
         Vec3f u;
         ASSERT_TRUE(project_to_tangent_plane(
-            Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
-                  rng.next_float() - 0.5f),
-            f.n, &u));
+            Vec3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f), f.n,
+            &u));
         Float strength = rng.next_float();
         Float rot = 2 * kPi * rng.next_float();
         for (TangentEncoding e : encs)
@@ -162,9 +156,8 @@ TEST(TangentMap, EncodeDecodePairsAreInverse) {
                 Float s;
                 ASSERT_TRUE(decode_texel(e, tex, f, grooves, &back, &s, rot));
                 // Signs survive a round trip exactly (no line-field ambiguity here).
-                worst =
-                    std::max(worst, degrees(std::atan2(glm::length(glm::cross(back, u)),
-                                                       glm::dot(back, u))));
+                worst = std::max(worst, degrees(std::atan2(glm::length(glm::cross(back, u)),
+                                                           glm::dot(back, u))));
                 if (e == TangentEncoding::Khr) EXPECT_NEAR(s, strength, 1e-6f);
             }
     }
@@ -233,23 +226,20 @@ TEST(TangentMap, RoundTripAtVerticesAllEncodings) {
                     const Vec2f &uv = m.uv0[i];
                     // Chart interior: 2 texels from the chart border (u, v seams, poles).
                     const Float margin = 2.f / S;
-                    if (uv.x < margin || uv.x > 1 - margin || uv.y < margin ||
-                        uv.y > 1 - margin)
+                    if (uv.x < margin || uv.x > 1 - margin || uv.y < margin || uv.y > 1 - margin)
                         continue;
                     Vec3f g;
-                    ASSERT_TRUE(decode_at(r.tiles[0].image, e, uv, vertex_frame(m, i),
-                                          grooves, &g));
+                    ASSERT_TRUE(
+                        decode_at(r.tiles[0].image, e, uv, vertex_frame(m, i), grooves, &g));
                     worst = std::max(worst, line_angle_deg(g, m.direction[i]));
                     ++tested;
                 }
                 EXPECT_GT(tested, 100);
-                EXPECT_LT(worst, 1.f)
-                    << to_string(e) << (grooves ? " grooves" : "") << " on " << m.name
-                    << ": worst " << worst << " deg";
-                std::printf(
-                    "[ round trip ] %-8s %-7s %-8s %4d vertices, worst %.4f deg\n",
-                    to_string(e), grooves ? "grooves" : "stretch",
-                    mesh == &sphere ? "sphere" : "plane", tested, worst);
+                EXPECT_LT(worst, 1.f) << to_string(e) << (grooves ? " grooves" : "") << " on "
+                                      << m.name << ": worst " << worst << " deg";
+                std::printf("[ round trip ] %-8s %-7s %-8s %4d vertices, worst %.4f deg\n",
+                            to_string(e), grooves ? "grooves" : "stretch",
+                            mesh == &sphere ? "sphere" : "plane", tested, worst);
             }
     }
 }
@@ -276,8 +266,8 @@ TEST(TangentMap, RoundTripThroughFiles) {
             if (std::min(uv.x, uv.y) < 2.f / 96 || std::max(uv.x, uv.y) > 1 - 2.f / 96)
                 continue;  // chart interior only
             Vec3f g;
-            ASSERT_TRUE(decode_at(back, TangentEncoding::Khr, m.uv0[i],
-                                  vertex_frame(m, i), false, &g));
+            ASSERT_TRUE(
+                decode_at(back, TangentEncoding::Khr, m.uv0[i], vertex_frame(m, i), false, &g));
             worst = std::max(worst, line_angle_deg(g, m.direction[i]));
         }
         EXPECT_LT(worst, 1.f) << name;
@@ -291,8 +281,7 @@ namespace {
 /// texel whose centre lies inside a triangle with what the renderer shades there
 /// (compute_interaction: groove and normal; the tangent frame built as interaction.cpp
 /// builds it). Returns the worst line-field angle (degrees) and counts the texels.
-Float worst_against_renderer(const Scene &scene, int mi, TangentEncoding e, int S,
-                             int *checked) {
+Float worst_against_renderer(const Scene &scene, int mi, TangentEncoding e, int S, int *checked) {
     BakeOptions o;
     o.size = S;
     o.supersample = 1;
@@ -306,10 +295,8 @@ Float worst_against_renderer(const Scene &scene, int mi, TangentEncoding e, int 
     Float worst = 0;
     *checked = 0;
     for (size_t tri = 0; tri < m.triangle_count(); tri += 3) {
-        uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1],
-                 i2 = m.indices[3 * tri + 2];
-        Vec2f a = m.uv0[i0] * Float(S), b = m.uv0[i1] * Float(S),
-              c = m.uv0[i2] * Float(S);
+        uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1], i2 = m.indices[3 * tri + 2];
+        Vec2f a = m.uv0[i0] * Float(S), b = m.uv0[i1] * Float(S), c = m.uv0[i2] * Float(S);
         Float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
         if (std::abs(area) < 1e-6f) continue;
         int x0 = int(std::floor(std::min({a.x, b.x, c.x}))),
@@ -324,14 +311,13 @@ Float worst_against_renderer(const Scene &scene, int mi, TangentEncoding e, int 
                 Float w0 = 1 - w1 - w2;
                 // Strictly inside (away from edges shared with other triangles).
                 if (w0 < 1e-3f || w1 < 1e-3f || w2 < 1e-3f) continue;
-                Vec3f nb = glm::normalize(w0 * m.normals[i0] + w1 * m.normals[i1] +
-                                          w2 * m.normals[i2]);
+                Vec3f nb =
+                    glm::normalize(w0 * m.normals[i0] + w1 * m.normals[i1] + w2 * m.normals[i2]);
                 SurfaceInteraction si;
                 compute_interaction(one, geom[0], int(tri), w1, w2, -nb, &si);
                 TangentFrame f;
                 make_tangent_frame(si.ns,
-                                   w0 * Vec3f(m.tangents[i0]) +
-                                       w1 * Vec3f(m.tangents[i1]) +
+                                   w0 * Vec3f(m.tangents[i0]) + w1 * Vec3f(m.tangents[i1]) +
                                        w2 * Vec3f(m.tangents[i2]),
                                    m.tangents[i0].w, &f);
                 Vec3f g;
@@ -355,8 +341,8 @@ TEST(TangentMap, MatchesRendererInteraction) {
     for (TangentEncoding e : {TangentEncoding::Khr, TangentEncoding::Object}) {
         int n = 0;
         Float worst = worst_against_renderer(s, 0, e, 128, &n);
-        std::printf("[ renderer   ] edited sphere, %-6s %d texels, worst %.4f deg\n",
-                    to_string(e), n, worst);
+        std::printf("[ renderer   ] edited sphere, %-6s %d texels, worst %.4f deg\n", to_string(e),
+                    n, worst);
         EXPECT_GT(n, 1000);
         EXPECT_LT(worst, 0.01f);
     }
@@ -367,8 +353,8 @@ TEST(TangentMap, MatchesRendererInteraction) {
     ASSERT_EQ(demo.meshes[size_t(disc)].field_source, FieldSource::KhrAnisotropy);
     int n = 0;
     Float worst = worst_against_renderer(demo, disc, TangentEncoding::Khr, 128, &n);
-    std::printf("[ renderer   ] demo disc (KHR, no texture), %d texels, worst %.4f deg\n",
-                n, worst);
+    std::printf("[ renderer   ] demo disc (KHR, no texture), %d texels, worst %.4f deg\n", n,
+                worst);
     EXPECT_GT(n, 1000);
     EXPECT_LT(worst, 0.01f);
 }
@@ -388,9 +374,8 @@ TEST(TangentMap, SignConsistency) {
         double good = opposite_fraction(bake_tangent_map(scene, 0, o).tiles[0], e);
         o.consistent_signs = false;
         double naive = opposite_fraction(bake_tangent_map(scene, 0, o).tiles[0], e);
-        std::printf(
-            "[ signs      ] %-8s opposite pairs %.4f%% (without the pass %.2f%%)\n",
-            to_string(e), 100 * good, 100 * naive);
+        std::printf("[ signs      ] %-8s opposite pairs %.4f%% (without the pass %.2f%%)\n",
+                    to_string(e), 100 * good, 100 * naive);
         EXPECT_LT(good, 0.01) << to_string(e);
         if (e != TangentEncoding::Object) EXPECT_GT(naive, 0.01) << to_string(e);
     }
@@ -448,8 +433,7 @@ TEST(TangentMap, PaddingFillsNRingsAroundEveryChart) {
             for (int yy = 0; yy < S; ++yy)
                 for (int xx = 0; xx < S; ++xx)
                     if (t.mask[size_t(yy) * S + xx] == kTexelCovered)
-                        best =
-                            std::min(best, std::max(std::abs(xx - x), std::abs(yy - y)));
+                        best = std::min(best, std::max(std::abs(xx - x), std::abs(yy - y)));
             uint8_t m = t.mask[size_t(y) * S + x];
             int expect = best == 0 ? kTexelCovered : best <= N ? kTexelCovered + best : 0;
             wrong += m != expect;
@@ -465,8 +449,7 @@ TEST(TangentMap, PaddingFillsNRingsAroundEveryChart) {
         }
     EXPECT_EQ(wrong, 0);
     EXPECT_EQ(uint64_t(padded), r.padded_texels);
-    std::printf("[ padding    ] %d rings: %d padded texels, %d mismatches\n", N, padded,
-                wrong);
+    std::printf("[ padding    ] %d rings: %d padded texels, %d mismatches\n", N, padded, wrong);
 }
 
 TEST(TangentMap, ConservativeCoverageOfSlivers) {
@@ -606,8 +589,7 @@ TEST(TangentMap, Errors) {
         bake_tangent_map(no_uv, 0, o);
         FAIL() << "no UVs must throw";
     } catch (const Error &e) {
-        EXPECT_NE(std::string(e.what()).find("TEXCOORD_0"), std::string::npos)
-            << e.what();
+        EXPECT_NE(std::string(e.what()).find("TEXCOORD_0"), std::string::npos) << e.what();
     }
     try {
         find_mesh(scene, "nope");
@@ -642,8 +624,8 @@ Comparison compare_with_reference(const Image &baked, const Image &ref) {
                 err.push_back(90);
                 continue;
             }
-            err.push_back(degrees(
-                safe_acos(std::abs(glm::dot(glm::normalize(a), glm::normalize(b))))));
+            err.push_back(
+                degrees(safe_acos(std::abs(glm::dot(glm::normalize(a), glm::normalize(b))))));
         }
     Comparison c;
     c.texels = err.size();
@@ -667,10 +649,9 @@ Comparison compare_with_reference(const Image &baked, const Image &ref) {
 // per-vertex field cannot hold the disc pattern — that figure is printed, not asserted.
 TEST(TangentMap, KhronosAnisotropyDiscTest) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
-    Scene scene =
-        load_gltf(shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb"));
-    Image ref = read_image(shared_data_path(
-        "gltf/AnisotropyDiscTest/textures_extracted/AnisotropyDiscs.png"));
+    Scene scene = load_gltf(shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb"));
+    Image ref = read_image(
+        shared_data_path("gltf/AnisotropyDiscTest/textures_extracted/AnisotropyDiscs.png"));
     ASSERT_EQ(ref.width(), 1024);
     int baked = 0;
     for (const std::string name : {"Box000/0"}) {
@@ -696,8 +677,7 @@ TEST(TangentMap, KhronosAnisotropyDiscTest) {
                 for (int x = 0; x < 256; ++x)
                     for (int ch = 0; ch < 3; ++ch)
                         ref_small.at(x, y, ch) = ref.at(4 * x + 2, 4 * y + 2, ch);
-            Comparison v =
-                compare_with_reference(bake_mesh_to_image(scene, mi, o), ref_small);
+            Comparison v = compare_with_reference(bake_mesh_to_image(scene, mi, o), ref_small);
             std::printf(
                 "[ khronos    ] DiscTest %s from its 9 vertices (not asserted): "
                 "median %.2f deg\n",
@@ -709,8 +689,8 @@ TEST(TangentMap, KhronosAnisotropyDiscTest) {
 
 TEST(TangentMap, KhronosAnisotropyRotationTest) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
-    Scene scene = load_gltf(
-        shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
+    Scene scene =
+        load_gltf(shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
     const struct {
         const char *mesh, *texture;
     } cases[] = {{"Aniso Mesh Tan + Texture/0", "AnisoRotation30_Linear.png"},
@@ -719,8 +699,7 @@ TEST(TangentMap, KhronosAnisotropyRotationTest) {
         Image ref = read_image(shared_data_path(
             std::string("gltf/AnisotropyRotationTest/textures_extracted/") + c.texture));
         int mi = find_mesh(scene, c.mesh);
-        for (BakeFieldSource src :
-             {BakeFieldSource::AsRendered, BakeFieldSource::Vertices}) {
+        for (BakeFieldSource src : {BakeFieldSource::AsRendered, BakeFieldSource::Vertices}) {
             BakeOptions o;
             o.size = ref.width();
             o.relative_to_material_rotation = true;
@@ -730,8 +709,8 @@ TEST(TangentMap, KhronosAnisotropyRotationTest) {
             std::printf(
                 "[ khronos    ] RotationTest %s (%s) vs %s: median %.4f deg over "
                 "%zu texels\n",
-                c.mesh, src == BakeFieldSource::Vertices ? "per-vertex" : "as rendered",
-                c.texture, cmp.median, cmp.texels);
+                c.mesh, src == BakeFieldSource::Vertices ? "per-vertex" : "as rendered", c.texture,
+                cmp.median, cmp.texels);
             EXPECT_EQ(cmp.texels, size_t(ref.width() * ref.height()));
             EXPECT_LT(cmp.median, 2.0) << c.mesh;
         }

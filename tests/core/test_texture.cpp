@@ -34,9 +34,7 @@ Texture make_texture(std::shared_ptr<const Image> img, WrapMode s, WrapMode t,
     return tex;
 }
 
-Float sample_r(const Texture &tex, Float u, Float v = 0.5f) {
-    return tex.sample({u, v}).x;
-}
+Float sample_r(const Texture &tex, Float u, Float v = 0.5f) { return tex.sample({u, v}).x; }
 
 TEST(Texture, BilinearIsExactAtTexelCentres) {
     const int w = 8, h = 4;
@@ -53,18 +51,16 @@ TEST(Texture, BilinearIsExactAtTexelCentres) {
 
 TEST(Texture, BilinearNonPowerOfTwoCentres) {
     // (x + 0.5)/W is inexact for W = 3, 5: allow a few ulps of the largest value (42).
-    Texture tex =
-        make_texture(ramp_image(3, 5), WrapMode::ClampToEdge, WrapMode::ClampToEdge);
+    Texture tex = make_texture(ramp_image(3, 5), WrapMode::ClampToEdge, WrapMode::ClampToEdge);
     for (int y = 0; y < 5; ++y)
         for (int x = 0; x < 3; ++x)
-            EXPECT_NEAR(sample_r(tex, (x + 0.5f) / 3.f, (y + 0.5f) / 5.f),
-                        Float(x + 10 * y), 1e-5f);
+            EXPECT_NEAR(sample_r(tex, (x + 0.5f) / 3.f, (y + 0.5f) / 5.f), Float(x + 10 * y),
+                        1e-5f);
 }
 
 TEST(Texture, BilinearHalfwayAndInterior) {
     const int w = 8, h = 4;
-    Texture tex =
-        make_texture(ramp_image(w, h), WrapMode::ClampToEdge, WrapMode::ClampToEdge);
+    Texture tex = make_texture(ramp_image(w, h), WrapMode::ClampToEdge, WrapMode::ClampToEdge);
     // Halfway between horizontal neighbours: u = (x + 1)/W.
     for (int x = 0; x + 1 < w; ++x)
         EXPECT_EQ(sample_r(tex, Float(x + 1) / w, 1.5f / h), x + 0.5f + 10.f);
@@ -78,8 +74,7 @@ TEST(Texture, BilinearHalfwayAndInterior) {
                      0.75f * ((1 - 0.25f) * 24.f + 0.25f * 25.f);
     EXPECT_NEAR(sample_r(tex, (4.5f + 0.25f) / w, (1.5f + 0.75f) / h), expected, 1e-5f);
     // The ramp is linear, so bilinear reproduces it anywhere between centres.
-    EXPECT_NEAR(sample_r(tex, 0.3f, 0.6f), (0.3f * w - 0.5f) + 10.f * (0.6f * h - 0.5f),
-                2e-5f);
+    EXPECT_NEAR(sample_r(tex, 0.3f, 0.6f), (0.3f * w - 0.5f) + 10.f * (0.6f * h - 0.5f), 2e-5f);
 }
 
 TEST(Texture, RepeatWrap) {
@@ -113,8 +108,7 @@ TEST(Texture, ClampToEdgeWrap) {
 }
 
 TEST(Texture, MirroredRepeatWrap) {
-    Texture tex =
-        make_texture(row_image(), WrapMode::MirroredRepeat, WrapMode::MirroredRepeat);
+    Texture tex = make_texture(row_image(), WrapMode::MirroredRepeat, WrapMode::MirroredRepeat);
     // At u = 0 and u = 1 the mirror image of the edge texel meets the edge texel.
     EXPECT_EQ(sample_r(tex, 0.f), 0.f);
     EXPECT_EQ(sample_r(tex, 1.f), 3.f);
@@ -143,14 +137,12 @@ TEST(Texture, WrapModesArePerAxis) {
 }
 
 TEST(Texture, NearestPicksTheContainingTexel) {
-    Texture tex =
-        make_texture(ramp_image(4, 4), WrapMode::Repeat, WrapMode::Repeat, true);
+    Texture tex = make_texture(ramp_image(4, 4), WrapMode::Repeat, WrapMode::Repeat, true);
     for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 4; ++x) {
             // Anywhere inside the texel, not only at its centre.
             for (Float fx : {0.01f, 0.5f, 0.99f})
-                EXPECT_EQ(sample_r(tex, (x + fx) / 4.f, (y + 1.f - fx) / 4.f),
-                          Float(x + 10 * y));
+                EXPECT_EQ(sample_r(tex, (x + fx) / 4.f, (y + 1.f - fx) / 4.f), Float(x + 10 * y));
         }
     EXPECT_EQ(sample_r(tex, 1.1f, 0.1f), 0.f);
     EXPECT_EQ(sample_r(tex, -0.1f, 0.1f), 3.f);

@@ -5,6 +5,7 @@ PYTHONPATH=<build>/bindings) or an installed wheel (scripts/test_python_install.
 CLI-parity tests run the `microsculpt` executable given by --microsculpt; without the
 option they look for build/cli/microsculpt and skip when it is absent.
 """
+
 import os
 import pathlib
 import re
@@ -19,8 +20,11 @@ sys.path.append(str(ROOT / "tests" / "cli"))  # gltf_fixtures: small glTF writer
 
 def pytest_addoption(parser):
     try:
-        parser.addoption("--microsculpt", default=None,
-                         help="path to the microsculpt executable (CLI-parity tests)")
+        parser.addoption(
+            "--microsculpt",
+            default=None,
+            help="path to the microsculpt executable (CLI-parity tests)",
+        )
     except ValueError:
         pass  # tests/cli's conftest registered it already (pytest run on both folders)
 
@@ -28,6 +32,7 @@ def pytest_addoption(parser):
 @pytest.fixture(scope="session")
 def ms():
     import microsculpt
+
     return microsculpt
 
 
@@ -57,6 +62,7 @@ def run_cli(exe):
         proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True)
         assert proc.returncode == 0, f"microsculpt {' '.join(map(str, args))}: {proc.stderr}"
         return proc
+
     return run
 
 
@@ -79,13 +85,26 @@ def demo(ms, demo_dir):
 def quad_path(tmp_path):
     """A 2x2 quad facing +Z at the origin with UVs and a camera at z = 4."""
     import gltf_fixtures
+
     p, n, uv, idx = gltf_fixtures.quad_arrays()
-    material = {"name": "metal", "pbrMetallicRoughness": {
-        "baseColorFactor": [0.9, 0.9, 0.9, 1], "metallicFactor": 1.0,
-        "roughnessFactor": 0.3},
-        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}}}
-    return gltf_fixtures.write_gltf(tmp_path / "quad.gltf", p, n, uv, idx, material=material,
-                                    extensions_used=["KHR_materials_anisotropy"])
+    material = {
+        "name": "metal",
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [0.9, 0.9, 0.9, 1],
+            "metallicFactor": 1.0,
+            "roughnessFactor": 0.3,
+        },
+        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}},
+    }
+    return gltf_fixtures.write_gltf(
+        tmp_path / "quad.gltf",
+        p,
+        n,
+        uv,
+        idx,
+        material=material,
+        extensions_used=["KHR_materials_anisotropy"],
+    )
 
 
 @pytest.fixture
@@ -102,13 +121,28 @@ SPHERE_CENTRE = (-1.25, 0.5, 0.0)  # the demo sphere's world centre (its node tr
 @pytest.fixture(scope="session")
 def stroke_doc():
     """Makes a stroke dict: two highlight strokes over the demo sphere in the 'front' view."""
+
     def make(scene):
         x, y, _ = scene.cameras["front"].project(SPHERE_CENTRE, STROKE_W, STROKE_H)
-        return {"microsculpt_strokes": 1, "views": [{
-            "name": "front", "camera": "front", "width": STROKE_W, "height": STROKE_H,
-            "strokes": [
-                {"tool": "highlight", "light": 0, "radius": 6,
-                 "points": [[x - 4, y], [x + 4, y + 2, 0.5]]},
-                {"tool": "highlight", "light": "auto", "radius": 5, "points": [[x, y - 5]]},
-            ]}]}
+        return {
+            "microsculpt_strokes": 1,
+            "views": [
+                {
+                    "name": "front",
+                    "camera": "front",
+                    "width": STROKE_W,
+                    "height": STROKE_H,
+                    "strokes": [
+                        {
+                            "tool": "highlight",
+                            "light": 0,
+                            "radius": 6,
+                            "points": [[x - 4, y], [x + 4, y + 2, 0.5]],
+                        },
+                        {"tool": "highlight", "light": "auto", "radius": 5, "points": [[x, y - 5]]},
+                    ],
+                }
+            ],
+        }
+
     return make

@@ -3,6 +3,7 @@ under different names, one variant, one broken file — on 2 worker processes: t
 files equal what `microsculpt sculpt` + `microsculpt bake` write for them byte for byte, the
 broken one is reported with its one-line error and the others complete; killing a worker in
 the middle of the batch still completes every good asset (its task runs again)."""
+
 import json
 import os
 import pathlib
@@ -15,7 +16,6 @@ import threading
 import time
 
 import pytest
-
 from dask_cluster import local_cluster, require_distributed
 
 require_distributed()
@@ -45,27 +45,64 @@ def assets(ms, tmp_path_factory):
     (d / "d.gltf").write_text(json.dumps(doc))
     scene = ms.Scene.load(demo["gltf"])
     x, y, _ = scene.cameras["front"].project((-1.25, 0.5, 0.0), 64, 48)
-    strokes = {"microsculpt_strokes": 1, "views": [{
-        "name": "front", "camera": "front", "width": 64, "height": 48,
-        "strokes": [
-            {"tool": "highlight", "light": 0, "radius": 6,
-             "points": [[x - 4, y], [x + 4, y + 2, 0.5]]},
-            {"tool": "highlight", "light": "auto", "radius": 5, "points": [[x, y - 5]]}]}]}
+    strokes = {
+        "microsculpt_strokes": 1,
+        "views": [
+            {
+                "name": "front",
+                "camera": "front",
+                "width": 64,
+                "height": 48,
+                "strokes": [
+                    {
+                        "tool": "highlight",
+                        "light": 0,
+                        "radius": 6,
+                        "points": [[x - 4, y], [x + 4, y + 2, 0.5]],
+                    },
+                    {"tool": "highlight", "light": "auto", "radius": 5, "points": [[x, y - 5]]},
+                ],
+            }
+        ],
+    }
     (d / "strokes.json").write_text(json.dumps(strokes))
-    return {"dir": d, "env": demo["environment"], "strokes": d / "strokes.json",
-            "paths": [d / f"{n}.gltf" for n in "abcd"]}
+    return {
+        "dir": d,
+        "env": demo["environment"],
+        "strokes": d / "strokes.json",
+        "paths": [d / f"{n}.gltf" for n in "abcd"],
+    }
 
 
 def batch_args(assets, out, scheduler):
-    return ["--scheduler", scheduler, "--strokes", str(assets["strokes"]), "--env",
-            str(assets["env"]), "--light", LIGHT, "--field", FIELD, "--bake", str(BAKE),
-            "-o", str(out), *map(str, assets["paths"])]
+    return [
+        "--scheduler",
+        scheduler,
+        "--strokes",
+        str(assets["strokes"]),
+        "--env",
+        str(assets["env"]),
+        "--light",
+        LIGHT,
+        "--field",
+        FIELD,
+        "--bake",
+        str(BAKE),
+        "-o",
+        str(out),
+        *map(str, assets["paths"]),
+    ]
 
 
 def run_batch(args):
     env = dict(os.environ)
-    return subprocess.Popen([sys.executable, "-m", "microsculpt.batch", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    return subprocess.Popen(
+        [sys.executable, "-m", "microsculpt.batch", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -78,18 +115,43 @@ def cli_outputs(assets, exe, tmp_path_factory):
     autos = {}
     for name in GOOD:
         proc = subprocess.run(
-            [exe, "sculpt", str(assets["dir"] / f"{name}.gltf"), "--strokes",
-             str(assets["strokes"]), "--env", str(assets["env"]), "--light", LIGHT,
-             "--field", FIELD, "-o", str(out / f"{name}.gltf")],
-            capture_output=True, text=True)
+            [
+                exe,
+                "sculpt",
+                str(assets["dir"] / f"{name}.gltf"),
+                "--strokes",
+                str(assets["strokes"]),
+                "--env",
+                str(assets["env"]),
+                "--light",
+                LIGHT,
+                "--field",
+                FIELD,
+                "-o",
+                str(out / f"{name}.gltf"),
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert proc.returncode == 0, proc.stderr
         autos[name] = [int(m) for m in re.findall(r"light auto -> light (\d+)", proc.stdout)]
         for mesh in ("plane/0", "sphere/0", "disc/0"):
             label = mesh.replace("/", "_")
             proc = subprocess.run(
-                [exe, "bake", str(out / f"{name}.gltf"), "--mesh", mesh, "--size", str(BAKE),
-                 "-o", str(out / f"{name}.{label}.tangent.png")],
-                capture_output=True, text=True)
+                [
+                    exe,
+                    "bake",
+                    str(out / f"{name}.gltf"),
+                    "--mesh",
+                    mesh,
+                    "--size",
+                    str(BAKE),
+                    "-o",
+                    str(out / f"{name}.{label}.tangent.png"),
+                ],
+                capture_output=True,
+                text=True,
+            )
             assert proc.returncode == 0, proc.stderr
     return {"dir": out, "autos": autos}
 
@@ -153,11 +215,16 @@ def test_killed_worker_is_retried(assets, cli_outputs, client, tmp_path):
         first_seen = None
         while time.monotonic() < deadline and proc.poll() is None:
             # The environment's key: its task's, or a scattered value's (named by type).
-            holders = {w for k, ws in client.who_has().items()
-                       if str(k).startswith(("microsculpt-batch-env-", "Environment-"))
-                       for w in ws}
-            running = {w: [k for k in keys if re.match(r"microsculpt-batch-[abd]-", str(k))]
-                       for w, keys in client.processing().items()}
+            holders = {
+                w
+                for k, ws in client.who_has().items()
+                if str(k).startswith(("microsculpt-batch-env-", "Environment-"))
+                for w in ws
+            }
+            running = {
+                w: [k for k in keys if re.match(r"microsculpt-batch-[abd]-", str(k))]
+                for w, keys in client.processing().items()
+            }
             running = {w: good for w, good in running.items() if good}
             if running and first_seen is None:
                 first_seen = time.monotonic()
@@ -171,8 +238,10 @@ def test_killed_worker_is_retried(assets, cli_outputs, client, tmp_path):
                 pid = client.run(os.getpid, workers=[worker])[worker]
                 os.kill(pid, signal.SIGKILL)
                 killed["key"] = str(running[worker][0])
-                print(f"killed {worker} running {killed['key']}; it held the environment "
-                      f"alone: {holders == {worker}}")
+                print(
+                    f"killed {worker} running {killed['key']}; it held the environment "
+                    f"alone: {holders == {worker}}"
+                )
                 return
             time.sleep(0.02)
 
@@ -198,8 +267,18 @@ def test_bad_shared_inputs_fail_before_any_task(assets, tmp_path):
     proc = run_batch(args)
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 1 and "missing.json" in stderr and not out.exists()
-    proc = run_batch(["--scheduler", "local:1", "--strokes", str(assets["strokes"]), "-o",
-                      str(out), str(assets["paths"][0]), str(assets["dir"] / "x" / "a.gltf")])
+    proc = run_batch(
+        [
+            "--scheduler",
+            "local:1",
+            "--strokes",
+            str(assets["strokes"]),
+            "-o",
+            str(out),
+            str(assets["paths"][0]),
+            str(assets["dir"] / "x" / "a.gltf"),
+        ]
+    )
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "would both write a.gltf" in stderr
 
@@ -209,23 +288,69 @@ def test_udim_bake_equals_the_cli(ms, client, exe, tmp_path):
     (microsculpt.batch.run on this module's cluster): the tiles equal bake --udim's."""
     from gltf_fixtures import write_gltf
     from test_sculpt import grid_arrays
+
     positions, normals, uvs, indices = grid_arrays(8)
-    asset = write_gltf(tmp_path / "grid.gltf", positions, normals,
-                       [(2.0 * u, v) for u, v in uvs], indices)
+    asset = write_gltf(
+        tmp_path / "grid.gltf", positions, normals, [(2.0 * u, v) for u, v in uvs], indices
+    )
     strokes = tmp_path / "strokes.json"
-    strokes.write_text(json.dumps({"microsculpt_strokes": 1, "views": [{
-        "name": "front", "camera": "cam", "width": 64, "height": 48,
-        "strokes": [{"tool": "highlight", "light": 0, "radius": 4,
-                     "points": [[40, 18], [50, 30]]}]}]}))
+    strokes.write_text(
+        json.dumps(
+            {
+                "microsculpt_strokes": 1,
+                "views": [
+                    {
+                        "name": "front",
+                        "camera": "cam",
+                        "width": 64,
+                        "height": 48,
+                        "strokes": [
+                            {
+                                "tool": "highlight",
+                                "light": 0,
+                                "radius": 4,
+                                "points": [[40, 18], [50, 30]],
+                            }
+                        ],
+                    }
+                ],
+            }
+        )
+    )
     common = ["--light", "point:0,1,3", "--field", "texture:32"]
     out, cli = tmp_path / "out", tmp_path / "cli"
     cli.mkdir()
-    status = ms.batch.run(["--scheduler", "given", "--strokes", str(strokes), *common,
-                           "--bake", "16", "--udim", "-o", str(out), str(asset)], client=client)
+    status = ms.batch.run(
+        [
+            "--scheduler",
+            "given",
+            "--strokes",
+            str(strokes),
+            *common,
+            "--bake",
+            "16",
+            "--udim",
+            "-o",
+            str(out),
+            str(asset),
+        ],
+        client=client,
+    )
     assert status == 0
-    for args in (["sculpt", asset, "--strokes", strokes, *common, "-o", cli / "grid.gltf"],
-                 ["bake", cli / "grid.gltf", "--mesh", "quad/0", "--size", "16", "--udim",
-                  "-o", cli / "grid.quad_0.tangent.png"]):
+    for args in (
+        ["sculpt", asset, "--strokes", strokes, *common, "-o", cli / "grid.gltf"],
+        [
+            "bake",
+            cli / "grid.gltf",
+            "--mesh",
+            "quad/0",
+            "--size",
+            "16",
+            "--udim",
+            "-o",
+            cli / "grid.quad_0.tangent.png",
+        ],
+    ):
         proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr
     files = sorted(p.name for p in cli.iterdir())

@@ -1,12 +1,12 @@
 """microsculpt.dask.render (DESIGN §9, issue 12): crop tiles rendered on a LocalCluster of 2
 worker processes and assembled equal ms.render bit for bit — beauty and every AOV, tile sizes
 that do not divide the image, a crop window, an edited texture field, a named camera."""
+
 import inspect
 import re
 
 import numpy as np
 import pytest
-
 from dask_cluster import local_cluster, require_distributed
 
 require_distributed()
@@ -25,14 +25,30 @@ def scene(ms, demo_dir):
     """The demo scene, sculpted (a 64² texture field on the sphere), rotated environment,
     an added light: everything the workers must get exactly."""
     import json
+
     s = ms.Scene.load(demo_dir["gltf"])
     s.environment = ms.Environment(demo_dir["environment"], rotation_deg=25, intensity=0.9)
     s.lights.append(ms.parse_light_spec("dir:1,1,0.5:0.5,0.5,0.5"))
     x, y, _ = s.cameras["front"].project((-1.25, 0.5, 0.0), 64, 48)
-    doc = {"microsculpt_strokes": 1, "views": [{
-        "name": "front", "camera": "front", "width": 64, "height": 48,
-        "strokes": [{"tool": "highlight", "light": 0, "radius": 6,
-                     "points": [[x - 4, y], [x + 4, y + 2, 0.5]]}]}]}
+    doc = {
+        "microsculpt_strokes": 1,
+        "views": [
+            {
+                "name": "front",
+                "camera": "front",
+                "width": 64,
+                "height": 48,
+                "strokes": [
+                    {
+                        "tool": "highlight",
+                        "light": 0,
+                        "radius": 6,
+                        "points": [[x - 4, y], [x + 4, y + 2, 0.5]],
+                    }
+                ],
+            }
+        ],
+    }
     ms.apply_strokes(s, json.loads(json.dumps(doc)), field="texture", field_size=64)
     assert s.meshes["sphere/0"].field_edited
     return s
@@ -67,8 +83,12 @@ def test_beauty_only_crop_and_named_camera(ms, client, scene):
     assert_equal_results(ref, ms.dask.render(scene, client, tile=17, progress=True, **opts))
     cam = ms.Camera(eye=(1.5, 2.0, 4.0), target=(0, 0.4, 0), yfov_deg=35)
     ref = ms.render(scene, camera=cam, width=33, height=21, spp=2)
-    assert_equal_results(ref, ms.dask.render(scene, client, tile=10, camera=cam, width=33,
-                                             height=21, spp=2, progress=False))
+    assert_equal_results(
+        ref,
+        ms.dask.render(
+            scene, client, tile=10, camera=cam, width=33, height=21, spp=2, progress=False
+        ),
+    )
 
 
 def test_bad_arguments(ms, client, scene):
@@ -88,9 +108,9 @@ def test_default_size_is_ms_render_s(ms):
 
 
 def test_tiles_cover_the_window_once(ms):
-    for (x0, y0, x1, y1, t) in [(0, 0, 70, 45, 16), (5, 3, 61, 40, 17), (0, 0, 1, 1, 64)]:
+    for x0, y0, x1, y1, t in [(0, 0, 70, 45, 16), (5, 3, 61, 40, 17), (0, 0, 1, 1, 64)]:
         cover = np.zeros((y1, x1), int)
-        for (a, b, c, d) in ms.dask.tiles(x0, y0, x1, y1, t):
+        for a, b, c, d in ms.dask.tiles(x0, y0, x1, y1, t):
             assert c - a <= t and d - b <= t
             cover[b:d, a:c] += 1
         assert (cover[y0:, x0:] == 1).all() and cover.sum() == (x1 - x0) * (y1 - y0)
@@ -100,13 +120,16 @@ def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
     """The README's Scale-out example runs as written (on the demo, at a small size, with
     this module's cluster) and gives ms.render's result."""
     import pathlib
+
     text = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
     section = text.split("\n### Scale-out on Dask\n", 1)[1]
     code = re.search(r"```python\n(.*?)```", section, re.DOTALL).group(1)
-    for big, small in [("Client(LocalCluster(n_workers=2, threads_per_worker=1))", "CLIENT"),
-                       ('"model.gltf"', repr(demo_dir["gltf"])),
-                       ('"studio.exr"', repr(demo_dir["environment"])),
-                       ("width=1920, height=1080, spp=64", "width=50, height=30, spp=2")]:
+    for big, small in [
+        ("Client(LocalCluster(n_workers=2, threads_per_worker=1))", "CLIENT"),
+        ('"model.gltf"', repr(demo_dir["gltf"])),
+        ('"studio.exr"', repr(demo_dir["environment"])),
+        ("width=1920, height=1080, spp=64", "width=50, height=30, spp=2"),
+    ]:
         assert big in code
         code = code.replace(big, small)
     env = {"__name__": "readme", "CLIENT": client}
@@ -118,6 +141,7 @@ def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
 def _worker_cache(dask_worker=None):
     """(PreparedScenes built so far, PreparedScenes held) in one worker process."""
     import microsculpt.dask as md
+
     return md.prepared_builds, len(md._prepared)
 
 
@@ -136,6 +160,7 @@ def test_each_worker_builds_the_scene_once(ms, client, scene):
     assert np.array_equal(got, ms.render(scene, **opts))
     # The scattered scene is released after the render; its PreparedScene goes with it.
     import time
+
     deadline = time.monotonic() + 20
     while any(held for _, held in client.run(_worker_cache).values()):
         assert time.monotonic() < deadline, client.run(_worker_cache)

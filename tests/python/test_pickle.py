@@ -3,6 +3,7 @@ the in-memory state the files do not hold exactly, so the unpickled scene render
 every AOV), bakes and sculpts bit-identically — unedited, with an edited vertex field and with
 an edited texture field; environment (rotation, intensity, MIS flag), added lights and cameras
 included."""
+
 import pickle
 
 import numpy as np
@@ -28,12 +29,14 @@ def assert_same_render(ms, a, b, camera=None):
 def rich(ms, demo_dir):
     """The demo scene with an environment rotated and scaled, an added light and camera."""
     scene = ms.Scene.load(demo_dir["gltf"])
-    scene.environment = ms.Environment(demo_dir["environment"], rotation_deg=37.5,
-                                       intensity=0.8, mis_compensation=True)
+    scene.environment = ms.Environment(
+        demo_dir["environment"], rotation_deg=37.5, intensity=0.8, mis_compensation=True
+    )
     scene.lights.append(ms.parse_light_spec("point:1,2.5,3:6,5,4"))
     scene.lights.append(ms.parse_light_spec("spot:0,3,2:0,-1,-0.5:10,25:9,9,9"))
-    scene.cameras.append(ms.Camera(eye=(2.0, 1.5, 4.0), target=(0, 0.3, 0), yfov_deg=33,
-                                   name="extra"))
+    scene.cameras.append(
+        ms.Camera(eye=(2.0, 1.5, 4.0), target=(0, 0.3, 0), yfov_deg=33, name="extra")
+    )
     scene.materials[0].roughness_factor = 0.41
     return scene
 
@@ -115,20 +118,34 @@ def test_unpickled_scene_sculpts_and_saves_like_the_original(ms, demo, stroke_do
 def test_values_pickle(ms, demo_dir):
     env = ms.Environment(demo_dir["environment"], rotation_deg=-20, intensity=2)
     e = pickle.loads(pickle.dumps(env))
-    assert (e.width, e.height, e.rotation, e.intensity) == (env.width, env.height,
-                                                              env.rotation, env.intensity)
+    assert (e.width, e.height, e.rotation, e.intensity) == (
+        env.width,
+        env.height,
+        env.rotation,
+        env.intensity,
+    )
     assert np.array_equal(e.image, env.image)
     d = (0.3, 0.5, -0.8)
     assert e.eval(d) == env.eval(d) and e.pdf(d) == env.pdf(d)
     cam = ms.Camera(eye=(1, 2, 3), target=(0, 0.5, 0), yfov_deg=50, name="c")
     c = pickle.loads(pickle.dumps(cam))
-    assert (c.eye, c.target, c.up, c.yfov, c.name) == (cam.eye, cam.target, cam.up, cam.yfov,
-                                                      cam.name)
+    assert (c.eye, c.target, c.up, c.yfov, c.name) == (
+        cam.eye,
+        cam.target,
+        cam.up,
+        cam.yfov,
+        cam.name,
+    )
     light = ms.parse_light_spec("spot:0,3,2:0,-1,0:10,25:9,8,7")
     lb = pickle.loads(pickle.dumps(light))
     assert (lb.type, lb.position, lb.direction, lb.intensity, lb.cos_inner, lb.cos_outer) == (
-        light.type, light.position, light.direction, light.intensity, light.cos_inner,
-        light.cos_outer)
+        light.type,
+        light.position,
+        light.direction,
+        light.intensity,
+        light.cos_inner,
+        light.cos_outer,
+    )
 
 
 def test_damaged_pickle_is_refused(ms, demo):
@@ -147,10 +164,18 @@ def test_pickling_repeats_no_load_warning(ms, tmp_path):
     import warnings
 
     import gltf_fixtures
+
     p, _, uv, idx = gltf_fixtures.quad_arrays()
     material = {"name": "m", "extensions": {"KHR_materials_sheen": {}}}
-    path = gltf_fixtures.write_gltf(tmp_path / "warns.gltf", p, None, uv, idx,
-                                    material=material, extensions_used=["KHR_materials_sheen"])
+    path = gltf_fixtures.write_gltf(
+        tmp_path / "warns.gltf",
+        p,
+        None,
+        uv,
+        idx,
+        material=material,
+        extensions_used=["KHR_materials_sheen"],
+    )
     with pytest.warns(ms.MicrosculptWarning):
         scene = ms.Scene.load(path)
     with warnings.catch_warnings():
@@ -165,15 +190,27 @@ def test_udim_texture_field_travels_with_every_tile(ms, tmp_path):
     come back (render from its camera and bake --udim equal, tile by tile)."""
     from gltf_fixtures import write_gltf
     from test_sculpt import grid_arrays
+
     positions, normals, uvs, indices = grid_arrays(8)
-    path = write_gltf(tmp_path / "udim.gltf", positions, normals,
-                      [(2.0 * u, v) for u, v in uvs], indices)
+    path = write_gltf(
+        tmp_path / "udim.gltf", positions, normals, [(2.0 * u, v) for u, v in uvs], indices
+    )
     scene = ms.Scene.load(path)
     scene.lights.append(ms.parse_light_spec("point:0,1,3"))
-    doc = {"microsculpt_strokes": 1, "views": [{
-        "name": "front", "camera": "cam", "width": 64, "height": 48,
-        "strokes": [{"tool": "highlight", "light": 0, "radius": 4,
-                     "points": [[40, 18], [50, 30]]}]}]}
+    doc = {
+        "microsculpt_strokes": 1,
+        "views": [
+            {
+                "name": "front",
+                "camera": "cam",
+                "width": 64,
+                "height": 48,
+                "strokes": [
+                    {"tool": "highlight", "light": 0, "radius": 4, "points": [[40, 18], [50, 30]]}
+                ],
+            }
+        ],
+    }
     ms.apply_strokes(scene, doc, field="texture", field_size=32)
     assert scene.meshes[0].field_edited and scene.meshes[0].field_kind == "texture"
     back = roundtrip(scene)

@@ -1,6 +1,7 @@
 """ms.PreparedScene: a scene's BVH built once and reused by render() — the same images bit
 for bit as rendering the Scene, a snapshot that later edits of the Scene do not reach, clear
 errors for what it is not."""
+
 import json
 import pickle
 
@@ -18,9 +19,11 @@ def scene(ms, demo_dir):
 def test_renders_equal_those_of_the_scene(ms, scene):
     prepared = ms.PreparedScene(scene)
     assert prepared.build_seconds > 0
-    for opts in (dict(width=48, height=32, spp=4, seed=5),
-                 dict(width=48, height=32, spp=2, aovs="all", crop=(8, 4, 40, 30)),
-                 dict(width=40, height=40, spp=2, camera="front", env_strategy="light")):
+    for opts in (
+        dict(width=48, height=32, spp=4, seed=5),
+        dict(width=48, height=32, spp=2, aovs="all", crop=(8, 4, 40, 30)),
+        dict(width=40, height=40, spp=2, camera="front", env_strategy="light"),
+    ):
         ref = ms.render(scene, **opts)
         for _ in range(2):  # the second render reuses the same build
             got = ms.render(prepared, **opts)
@@ -40,10 +43,25 @@ def test_is_a_snapshot_of_the_scene(ms, scene):
     before = ms.render(s, **opts)
     # Sculpt the copy: the Scene's render changes, the prepared one does not.
     x, y, _ = s.cameras["front"].project((-1.25, 0.5, 0.0), 32, 24)
-    doc = {"microsculpt_strokes": 1, "views": [{
-        "name": "front", "camera": "front", "width": 32, "height": 24,
-        "strokes": [{"tool": "highlight", "light": 0, "radius": 8,
-                     "points": [[x - 6, y], [x + 6, y + 2]]}]}]}
+    doc = {
+        "microsculpt_strokes": 1,
+        "views": [
+            {
+                "name": "front",
+                "camera": "front",
+                "width": 32,
+                "height": 24,
+                "strokes": [
+                    {
+                        "tool": "highlight",
+                        "light": 0,
+                        "radius": 8,
+                        "points": [[x - 6, y], [x + 6, y + 2]],
+                    }
+                ],
+            }
+        ],
+    }
     ms.apply_strokes(s, json.loads(json.dumps(doc)))
     assert not np.array_equal(ms.render(s, **opts), before)
     assert np.array_equal(ms.render(prepared, **opts), before)

@@ -1,6 +1,7 @@
 """bake() and Scene.save() from Python: the tangent map equals `microsculpt bake`'s, the
 saved glTF reloads to the same field, and bad arguments raise the right exception
 (DESIGN §6, §8)."""
+
 import numpy as np
 import pytest
 
@@ -19,8 +20,20 @@ def bake_cli(cli_commands):
 @pytest.mark.parametrize("encoding, channels", [("khr", 3), ("rotation", 1), ("object", 3)])
 def test_bake_equals_cli(ms, bake_cli, run_cli, demo_dir, tmp_path, encoding, channels):
     out = tmp_path / f"disc_{encoding}.exr"
-    run_cli("bake", demo_dir["gltf"], "--mesh", "disc", "--size", SIZE, "--encoding", encoding,
-            "--exr-type", "float", "-o", out)
+    run_cli(
+        "bake",
+        demo_dir["gltf"],
+        "--mesh",
+        "disc",
+        "--size",
+        SIZE,
+        "--encoding",
+        encoding,
+        "--exr-type",
+        "float",
+        "-o",
+        out,
+    )
     scene = ms.Scene.load(demo_dir["gltf"])
     img = ms.bake(scene, scene.meshes["disc/0"], size=SIZE, encoding=encoding)
     assert img.shape == (SIZE, SIZE, channels) and img.dtype == np.float32
@@ -60,14 +73,17 @@ def test_udim_returns_tiles(ms, demo):
     assert list(tiles) == [1001] and tiles[1001].shape == (16, 16, 3)
 
 
-@pytest.mark.parametrize("kwargs, exc, needle", [
-    ({"mesh": "nope"}, "Error", "nope"),
-    ({"mesh": 17}, IndexError, "mesh index out of range"),
-    ({"mesh": 1.5}, TypeError, "mesh must be a Mesh"),
-    ({"size": 0}, ValueError, "size must be in 1..32768"),
-    ({"encoding": "polar"}, "Error", "polar"),
-    ({"field_source": "x"}, ValueError, "field_source must be"),
-])
+@pytest.mark.parametrize(
+    "kwargs, exc, needle",
+    [
+        ({"mesh": "nope"}, "Error", "nope"),
+        ({"mesh": 17}, IndexError, "mesh index out of range"),
+        ({"mesh": 1.5}, TypeError, "mesh must be a Mesh"),
+        ({"size": 0}, ValueError, "size must be in 1..32768"),
+        ({"encoding": "polar"}, "Error", "polar"),
+        ({"field_source": "x"}, ValueError, "field_source must be"),
+    ],
+)
 def test_bad_bake_arguments(ms, demo, kwargs, exc, needle):
     args = {"mesh": "disc", "size": 16, **kwargs}
     with pytest.raises(ms.Error if exc == "Error" else exc, match=needle):
@@ -76,6 +92,7 @@ def test_bad_bake_arguments(ms, demo, kwargs, exc, needle):
 
 def test_bake_needs_uvs(ms, tmp_path):
     import gltf_fixtures
+
     p, n, _, idx = gltf_fixtures.quad_arrays()
     scene = ms.Scene.load(gltf_fixtures.write_gltf(tmp_path / "nouv.gltf", p, n, None, idx))
     with pytest.raises(ms.Error, match="TEXCOORD_0|UV"):

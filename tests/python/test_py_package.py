@@ -1,5 +1,6 @@
 """The package itself: what it exports, its stubs and version, where it was imported from
 (the installed wheel under scripts/test_python_install.sh), and the exception types."""
+
 import ast
 import os
 import pathlib
@@ -18,9 +19,13 @@ def test_exports_and_stubs_agree(ms):
     assert (pkg / "py.typed").exists()
     stub = ast.parse((pkg / "__init__.pyi").read_text())
     stubbed = {n.name for n in stub.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
-    stubbed |= {t.id for n in stub.body if isinstance(n, (ast.AnnAssign, ast.Assign))
-                for t in ([n.target] if isinstance(n, ast.AnnAssign) else n.targets)
-                if isinstance(t, ast.Name)}
+    stubbed |= {
+        t.id
+        for n in stub.body
+        if isinstance(n, (ast.AnnAssign, ast.Assign))
+        for t in ([n.target] if isinstance(n, ast.AnnAssign) else n.targets)
+        if isinstance(t, ast.Name)
+    }
     for name in ms.__all__:
         assert hasattr(ms, name), name
         assert name in stubbed, f"{name} is exported but not in __init__.pyi"
@@ -35,8 +40,13 @@ def test_stub_methods_exist(ms):
     for cls in (n for n in stub.body if isinstance(n, ast.ClassDef)):
         real = getattr(ms, cls.name)
         for item in cls.body:
-            name = (item.name if isinstance(item, ast.FunctionDef) else
-                    item.target.id if isinstance(item, ast.AnnAssign) else None)
+            name = (
+                item.name
+                if isinstance(item, ast.FunctionDef)
+                else item.target.id
+                if isinstance(item, ast.AnnAssign)
+                else None
+            )
             if name and (not name.startswith("__") or name in ("__len__", "__getitem__")):
                 assert hasattr(real, name), f"{cls.name}.{name}"
 

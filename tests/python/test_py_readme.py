@@ -1,5 +1,6 @@
 """The README's Python pipeline runs as written (at a smaller image size): on a folder with
 two glTF scenes it writes the saved scenes, the tangent maps and the contact sheet."""
+
 import json
 import os
 import pathlib
@@ -25,8 +26,10 @@ def test_readme_pipeline(ms, demo_dir, demo, stroke_doc, tmp_path, monkeypatch):
     code = readme_pipeline()
     assert "SIZE, SPP = " in code
     code = re.sub(r"SIZE, SPP = .*", "SIZE, SPP = 48, 2", code, count=1)
-    for big, small in [("size=1024", "size=64"),
-                       ("scene.save(out / path.name)", "scene.save(out / path.name, texture_size=64)")]:
+    for big, small in [
+        ("size=1024", "size=64"),
+        ("scene.save(out / path.name)", "scene.save(out / path.name, texture_size=64)"),
+    ]:
         assert big in code
         code = code.replace(big, small)
     models = tmp_path / "models"

@@ -1,6 +1,7 @@
 """render() from Python: bit-identical to `microsculpt render`, the field round trip
 numpy → render → numpy, AOVs, progress callbacks, argument errors, and the GIL released
 while rendering (DESIGN §7, §8)."""
+
 import os
 import signal
 import sys
@@ -18,9 +19,26 @@ W, H, SPP = 48, 32, 4
 
 def test_render_equals_cli_bit_for_bit(ms, demo_dir, run_cli, tmp_path):
     out = tmp_path / "cli.exr"
-    run_cli("render", demo_dir["gltf"], "--env", demo_dir["environment"], "--env-rotate", 30,
-            "--light", "point:1,2,3:4,5,6", "--res", f"{W}x{H}", "--spp", SPP, "--seed", 7,
-            "--max-depth", 4, "-o", out)
+    run_cli(
+        "render",
+        demo_dir["gltf"],
+        "--env",
+        demo_dir["environment"],
+        "--env-rotate",
+        30,
+        "--light",
+        "point:1,2,3:4,5,6",
+        "--res",
+        f"{W}x{H}",
+        "--spp",
+        SPP,
+        "--seed",
+        7,
+        "--max-depth",
+        4,
+        "-o",
+        out,
+    )
     scene = ms.Scene.load(demo_dir["gltf"])
     scene.environment = ms.Environment(demo_dir["environment"], rotation_deg=30)
     scene.lights.append(ms.Light.point((1, 2, 3), (4, 5, 6)))
@@ -33,8 +51,22 @@ def test_render_equals_cli_bit_for_bit(ms, demo_dir, run_cli, tmp_path):
 
 def test_look_at_camera_and_aovs_equal_cli(ms, demo_dir, run_cli, tmp_path):
     out = tmp_path / "cli.exr"
-    run_cli("render", demo_dir["gltf"], "--lookat", "0.5,1.5,6:0,0.5,0", "--fov", 30,
-            "--res", f"{W}x{H}", "--spp", 2, "--aov", "albedo,depth", "-o", out)
+    run_cli(
+        "render",
+        demo_dir["gltf"],
+        "--lookat",
+        "0.5,1.5,6:0,0.5,0",
+        "--fov",
+        30,
+        "--res",
+        f"{W}x{H}",
+        "--spp",
+        2,
+        "--aov",
+        "albedo,depth",
+        "-o",
+        out,
+    )
     scene = ms.Scene.load(demo_dir["gltf"])
     cam = ms.Camera.look_at((0.5, 1.5, 6), (0, 0.5, 0), yfov_deg=30)
     r = ms.render(scene, cam, width=W, height=H, spp=2, aovs=["albedo", "depth"])
@@ -76,8 +108,14 @@ def test_field_round_trip_numpy_render_numpy(ms, quad):
 
 def test_progress_callback(ms, quad):
     calls = []
-    ms.render(quad, width=64, height=32, spp=1, tile_size=16,
-              progress=lambda done, total: calls.append((done, total)))
+    ms.render(
+        quad,
+        width=64,
+        height=32,
+        spp=1,
+        tile_size=16,
+        progress=lambda done, total: calls.append((done, total)),
+    )
     assert len(calls) == 8 and all(t == 8 for _, t in calls)
     assert sorted(d for d, _ in calls) == list(range(1, 9))
 
@@ -85,21 +123,25 @@ def test_progress_callback(ms, quad):
 def test_progress_exception_stops_the_render(ms, quad):
     def fail(done, total):
         raise KeyError("stop here")
+
     with pytest.raises(KeyError, match="stop here"):
         ms.render(quad, width=64, height=64, spp=1, progress=fail)
     with pytest.raises(TypeError, match="progress must be callable"):
         ms.render(quad, width=8, height=8, progress=3)
 
 
-@pytest.mark.parametrize("kwargs, needle", [
-    ({"width": 0}, "width must be in 1..32768"),
-    ({"spp": 0}, "spp must be in"),
-    ({"max_depth": 0}, "max_depth must be in"),
-    ({"aovs": ["albedo", "glow"]}, "glow"),
-    ({"sampler": "halton"}, "sampler must be"),
-    ({"env_strategy": "x"}, "env_strategy must be"),
-    ({"camera": "nope"}, "no camera named 'nope'"),
-])
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        ({"width": 0}, "width must be in 1..32768"),
+        ({"spp": 0}, "spp must be in"),
+        ({"max_depth": 0}, "max_depth must be in"),
+        ({"aovs": ["albedo", "glow"]}, "glow"),
+        ({"sampler": "halton"}, "sampler must be"),
+        ({"env_strategy": "x"}, "env_strategy must be"),
+        ({"camera": "nope"}, "no camera named 'nope'"),
+    ],
+)
 def test_bad_render_arguments_are_value_errors(ms, quad, kwargs, needle):
     with pytest.raises(ValueError, match=needle):
         ms.render(quad, **{"width": 8, "height": 8, **kwargs})
@@ -150,6 +192,7 @@ def test_render_releases_the_gil(ms, demo):
 
 def test_a_signal_stops_a_render_in_the_main_thread(ms, demo):
     """SIGINT (Ctrl-C) during a long render raises promptly instead of waiting for it."""
+
     class Stop(Exception):
         pass
 

@@ -2,9 +2,9 @@
 the field_lines AOV of render() — its RGBA overlay equals the CLI's EXR layer bit for bit,
 and `microsculpt render --aov field_lines` with a PNG writes the beauty with the overlay
 composited over it."""
+
 import numpy as np
 import pytest
-
 from test_py_strokes import assert_same_fields
 
 # Warnings are errors here: an expected one is asserted with pytest.warns.
@@ -63,16 +63,44 @@ def test_field_lines_aov_equals_cli(ms, brushed_quad, run_cli, tmp_path):
     assert np.all(fl[..., :3] <= fl[..., 3:] + 1e-6)  # premultiplied
 
     exr = tmp_path / "fl.exr"
-    run_cli("render", scene_path, "--light", "point:1,1,2:20,20,20", "--res", f"{W}x{H}",
-            "--spp", 2, "--aov", "field_lines",
-            "--field-spacing", 8, "-o", exr)
+    run_cli(
+        "render",
+        scene_path,
+        "--light",
+        "point:1,1,2:20,20,20",
+        "--res",
+        f"{W}x{H}",
+        "--spp",
+        2,
+        "--aov",
+        "field_lines",
+        "--field-spacing",
+        8,
+        "-o",
+        exr,
+    )
     assert np.array_equal(ms.read_image(exr, layer="field_lines"), fl)
     assert np.array_equal(ms.read_image(exr), r["beauty"])
 
     png = tmp_path / "fl.png"
-    run_cli("render", scene_path, "--light", "point:1,1,2:20,20,20", "--res", f"{W}x{H}",
-            "--spp", 2, "--aov", "field_lines",
-            "--field-spacing", 8, "--exposure", -1, "-o", png)
+    run_cli(
+        "render",
+        scene_path,
+        "--light",
+        "point:1,1,2:20,20,20",
+        "--res",
+        f"{W}x{H}",
+        "--spp",
+        2,
+        "--aov",
+        "field_lines",
+        "--field-spacing",
+        8,
+        "--exposure",
+        -1,
+        "-o",
+        png,
+    )
     beauty = np.clip(r["beauty"] * 0.5, 0, 1)
     want = fl[..., :3] + (1 - fl[..., 3:]) * beauty
     got = np.round(ms.read_image(png)[..., :3] * 255).astype(int)  # the 8-bit sRGB codes
@@ -89,8 +117,9 @@ def test_field_spacing_changes_the_grid_and_bad_values_raise(ms, brushed_quad):
     # four times the segments.
     segments = []
     for spacing in (6, 12):
-        fl = ms.render(brushed_quad, width=96, height=72, spp=1, aovs=["field_lines"],
-                       field_spacing=spacing)["field_lines"]
+        fl = ms.render(
+            brushed_quad, width=96, height=72, spp=1, aovs=["field_lines"], field_spacing=spacing
+        )["field_lines"]
         segments.append(float(fl[..., 0].sum()) / (0.8 * spacing))
     assert segments[0] > 2.5 * segments[1] > 0, segments
     assert "field_lines" in ms.aov_names()

@@ -1,13 +1,12 @@
 """Scene, meshes, materials, lights, cameras and environment from Python: loading, the
 numpy views of vertex data and the field, editing, and errors that leave the scene as it
 was (DESIGN §8)."""
-import math
-import pathlib
 
-import numpy as np
-import pytest
+import math
 
 import gltf_fixtures
+import numpy as np
+import pytest
 
 # Warnings are errors here: an expected one is asserted with pytest.warns.
 pytestmark = pytest.mark.filterwarnings("error")
@@ -28,8 +27,14 @@ def test_load_lists_everything(ms, demo):
 def test_mesh_arrays_are_float32_copies(ms, demo):
     m = demo.meshes["sphere/0"]
     n = m.vertex_count
-    for name, shape in [("positions", (n, 3)), ("normals", (n, 3)), ("uvs", (n, 2)),
-                        ("direction", (n, 3)), ("strength", (n,)), ("tangents", (n, 4))]:
+    for name, shape in [
+        ("positions", (n, 3)),
+        ("normals", (n, 3)),
+        ("uvs", (n, 2)),
+        ("direction", (n, 3)),
+        ("strength", (n,)),
+        ("tangents", (n, 4)),
+    ]:
         a = getattr(m, name)
         assert a.dtype == np.float32 and a.shape == shape, name
         assert not a.flags.writeable, name
@@ -64,14 +69,20 @@ def test_direction_assignment_projects_and_marks_edited(ms, quad):
     np.testing.assert_array_equal(m.strength, np.full(4, 0.5, np.float32))
 
 
-@pytest.mark.parametrize("value, exc, needle", [
-    (np.zeros((4, 3), np.float64), TypeError, "expected dtype float32, got float64"),
-    ([[1.0, 0.0, 0.0]] * 4, TypeError, "expected a numpy.ndarray"),
-    (np.zeros((3, 3), np.float32), ValueError, "expected shape (4, 3), got float32 array of "
-                                               "shape (3, 3)"),
-    (np.zeros((4, 2), np.float32), ValueError, "expected shape (4, 3)"),
-    (np.zeros(12, np.float32), ValueError, "expected shape (4, 3)"),
-])
+@pytest.mark.parametrize(
+    "value, exc, needle",
+    [
+        (np.zeros((4, 3), np.float64), TypeError, "expected dtype float32, got float64"),
+        ([[1.0, 0.0, 0.0]] * 4, TypeError, "expected a numpy.ndarray"),
+        (
+            np.zeros((3, 3), np.float32),
+            ValueError,
+            "expected shape (4, 3), got float32 array of shape (3, 3)",
+        ),
+        (np.zeros((4, 2), np.float32), ValueError, "expected shape (4, 3)"),
+        (np.zeros(12, np.float32), ValueError, "expected shape (4, 3)"),
+    ],
+)
 def test_bad_arrays_raise_and_leave_the_mesh(ms, quad, value, exc, needle):
     m = quad.meshes[0]
     before = m.direction.copy()
@@ -212,8 +223,9 @@ def test_image_round_trip(ms, tmp_path):
     np.testing.assert_array_equal(ms.read_image(tmp_path / "a.exr"), img)
     ms.write_exr(tmp_path / "b.exr", {"beauty": img, "albedo": img[:, :, ::-1].copy()})
     np.testing.assert_array_equal(ms.read_image(tmp_path / "b.exr"), img)  # the beauty
-    np.testing.assert_array_equal(ms.read_image(tmp_path / "b.exr", layer="albedo"),
-                                  img[:, :, ::-1])
+    np.testing.assert_array_equal(
+        ms.read_image(tmp_path / "b.exr", layer="albedo"), img[:, :, ::-1]
+    )
     with pytest.raises(ms.Error, match="no layer 'normal'"):
         ms.read_image(tmp_path / "b.exr", layer="normal")
     with pytest.raises(ms.Error, match="nothing.png"):

@@ -1,6 +1,7 @@
 """apply_strokes() from Python: a stroke dict edits the field exactly as the same strokes
 in a file (and as `microsculpt sculpt`), the report, and bad strokes that raise the right
 exception and leave the scene unchanged (DESIGN §5, §8)."""
+
 import json
 
 import numpy as np
@@ -22,8 +23,9 @@ def assert_same_fields(a, b):
 
 
 def without_times(report):
-    strokes = [{k: v for k, v in s.items() if k != "seconds" and k != "summary"}
-               for s in report["strokes"]]
+    strokes = [
+        {k: v for k, v in s.items() if k != "seconds" and k != "summary"} for s in report["strokes"]
+    ]
     return strokes, report["candidates"]
 
 
@@ -64,14 +66,25 @@ def test_numpy_values_in_a_dict(ms, demo, stroke_doc):
     assert_same_fields(demo, other)
 
 
-@pytest.mark.parametrize("edit, exc, needle", [
-    (lambda s: s.update(radius=-1), "Error", "strokes: views[0].strokes[1].radius: must be > 0"),
-    (lambda s: s.update(tool="paint"), "Error", "views[0].strokes[1].tool: unknown tool 'paint'"),
-    (lambda s: s.update(colour=1), "Error", "views[0].strokes[1]"),
-    (lambda s: s.update(light=7), "Error", "light"),
-    (lambda s: s.update(points={1, 2}), ValueError, "not valid JSON data"),
-    (lambda s: s.update(radius=float("nan")), ValueError, "not valid JSON data"),
-])
+@pytest.mark.parametrize(
+    "edit, exc, needle",
+    [
+        (
+            lambda s: s.update(radius=-1),
+            "Error",
+            "strokes: views[0].strokes[1].radius: must be > 0",
+        ),
+        (
+            lambda s: s.update(tool="paint"),
+            "Error",
+            "views[0].strokes[1].tool: unknown tool 'paint'",
+        ),
+        (lambda s: s.update(colour=1), "Error", "views[0].strokes[1]"),
+        (lambda s: s.update(light=7), "Error", "light"),
+        (lambda s: s.update(points={1, 2}), ValueError, "not valid JSON data"),
+        (lambda s: s.update(radius=float("nan")), ValueError, "not valid JSON data"),
+    ],
+)
 def test_bad_stroke_dict_leaves_the_scene_unchanged(ms, demo, stroke_doc, edit, exc, needle):
     doc = stroke_doc(demo)
     edit(doc["views"][0]["strokes"][1])  # the second stroke: the first must not stick
@@ -120,13 +133,16 @@ def test_texture_field_by_default(ms, demo, stroke_doc):
     assert np.all((np.abs(norm - 1) < 1e-5) | (norm == 0))
 
 
-@pytest.mark.parametrize("kwargs, exc, needle", [
-    (dict(field="pixels"), ValueError, "field must be"),
-    (dict(field=3), TypeError, "field must be"),
-    (dict(field="vertex", field_size=64), ValueError, "field_size needs"),
-    (dict(field="texture", field_size=0), ValueError, "field_size must be"),
-    (dict(field="texture", field_size=65536), ValueError, "field_size must be"),
-])
+@pytest.mark.parametrize(
+    "kwargs, exc, needle",
+    [
+        (dict(field="pixels"), ValueError, "field must be"),
+        (dict(field=3), TypeError, "field must be"),
+        (dict(field="vertex", field_size=64), ValueError, "field_size needs"),
+        (dict(field="texture", field_size=0), ValueError, "field_size must be"),
+        (dict(field="texture", field_size=65536), ValueError, "field_size must be"),
+    ],
+)
 def test_bad_field_options(ms, demo, stroke_doc, kwargs, exc, needle):
     with pytest.raises(exc, match=needle):
         ms.apply_strokes(demo, stroke_doc(demo), **kwargs)
@@ -149,8 +165,16 @@ def test_dict_equals_cli_sculpt(ms, cli_commands, run_cli, demo_dir, tmp_path, s
     (tmp_path / "strokes.json").write_text(json.dumps(doc))
     cli_out = tmp_path / "cli" / "out.gltf"
     cli_out.parent.mkdir()
-    run_cli("sculpt", demo_dir["gltf"], "--env", demo_dir["environment"], "--strokes",
-            tmp_path / "strokes.json", "-o", cli_out)
+    run_cli(
+        "sculpt",
+        demo_dir["gltf"],
+        "--env",
+        demo_dir["environment"],
+        "--strokes",
+        tmp_path / "strokes.json",
+        "-o",
+        cli_out,
+    )
     ms.apply_strokes(scene, doc)
     py_out = tmp_path / "py" / "out.gltf"
     py_out.parent.mkdir()
@@ -163,24 +187,41 @@ def test_udim_texture_field_tiles(ms, tmp_path):
     tile 1002's texels only; every tile is readable from Python."""
     from gltf_fixtures import write_gltf
     from test_sculpt import grid_arrays
+
     positions, normals, uvs, indices = grid_arrays(8)
-    path = write_gltf(tmp_path / "udim.gltf", positions, normals,
-                      [(2.0 * u, v) for u, v in uvs], indices)
+    path = write_gltf(
+        tmp_path / "udim.gltf", positions, normals, [(2.0 * u, v) for u, v in uvs], indices
+    )
     scene = ms.Scene.load(path)
     assert scene.meshes[0].texture_field_tiles is None  # a vertex field until a texture one
     scene.lights.append(ms.parse_light_spec("point:0,1,3"))
 
     def doc(*strokes):
-        return {"microsculpt_strokes": 1, "views": [{
-            "name": "front", "camera": "cam", "width": 64, "height": 48,
-            "strokes": list(strokes)}]}
+        return {
+            "microsculpt_strokes": 1,
+            "views": [
+                {
+                    "name": "front",
+                    "camera": "cam",
+                    "width": 64,
+                    "height": 48,
+                    "strokes": list(strokes),
+                }
+            ],
+        }
+
     # The same field placed in texels, once without an edit (a stamp outside the image).
     outside = {"tool": "strength", "value": 1, "points": [[-50, -50]]}
     before = scene.copy()
     ms.apply_strokes(before, doc(outside), field="texture", field_size=32)
-    ms.apply_strokes(scene, doc(outside, {"tool": "highlight", "light": 0, "radius": 4,
-                                          "points": [[40, 18], [50, 30]]}),
-                     field="texture", field_size=32)
+    ms.apply_strokes(
+        scene,
+        doc(
+            outside, {"tool": "highlight", "light": 0, "radius": 4, "points": [[40, 18], [50, 30]]}
+        ),
+        field="texture",
+        field_size=32,
+    )
     tiles, base = scene.meshes[0].texture_field_tiles, before.meshes[0].texture_field_tiles
     assert list(tiles) == [1001, 1002] and list(base) == [1001, 1002]
     assert all(t.shape == (32, 32, 3) and t.dtype == np.float32 for t in tiles.values())

@@ -12,6 +12,7 @@ demo's studio environment. Figures (wall clock, as the page sees them over HTTP)
   stroke          POST /api/strokes → its response (the brush applied)
   stroke→frame    POST start → first frame of the new field (the 1-spp pass)
 and the server's own figure for the same span (ms_after_edit of that frame)."""
+
 import argparse
 import json
 import math
@@ -20,7 +21,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 import urllib.request
 
@@ -55,17 +55,43 @@ def main():
     a = ap.parse_args()
     w, h = map(int, a.res.split("x"))
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="serve_bench_"))
-    subprocess.run([a.microsculpt, "demo", "-o", str(tmp / "demo"), "--res", "16x9", "--spp", "1"],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [a.microsculpt, "demo", "-o", str(tmp / "demo"), "--res", "16x9", "--spp", "1"],
+        check=True,
+        capture_output=True,
+    )
     env = tmp / "demo/scene/studio.exr"
     pos, nrm, uv, idx = sphere(250, 200)
-    material = {"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.9, 0.9, 1],
-                                         "metallicFactor": 1, "roughnessFactor": 0.35},
-                "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}}}
-    gltf = write_gltf(tmp / "sphere.gltf", pos, nrm, uv, idx, material=material,
-                      extensions_used=["KHR_materials_anisotropy"])
-    cmd = [a.microsculpt, "serve", str(gltf), "--env", str(env), "--res", a.res, "--port", "0",
-           "-o", str(tmp / "out")] + (["--field", a.field] if a.field else [])
+    material = {
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [0.9, 0.9, 0.9, 1],
+            "metallicFactor": 1,
+            "roughnessFactor": 0.35,
+        },
+        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}},
+    }
+    gltf = write_gltf(
+        tmp / "sphere.gltf",
+        pos,
+        nrm,
+        uv,
+        idx,
+        material=material,
+        extensions_used=["KHR_materials_anisotropy"],
+    )
+    cmd = [
+        a.microsculpt,
+        "serve",
+        str(gltf),
+        "--env",
+        str(env),
+        "--res",
+        a.res,
+        "--port",
+        "0",
+        "-o",
+        str(tmp / "out"),
+    ] + (["--field", a.field] if a.field else [])
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     url = proc.stdout.readline().strip()
@@ -74,9 +100,12 @@ def main():
     base = f"http://127.0.0.1:{port}"
 
     def call(path, body=None):
-        req = urllib.request.Request(base + path, method="POST" if body is not None else "GET",
-                                     data=None if body is None else json.dumps(body).encode(),
-                                     headers={"X-Microsculpt-Token": token, "Origin": base})
+        req = urllib.request.Request(
+            base + path,
+            method="POST" if body is not None else "GET",
+            data=None if body is None else json.dumps(body).encode(),
+            headers={"X-Microsculpt-Token": token, "Origin": base},
+        )
         with urllib.request.urlopen(req, timeout=120) as r:
             return json.loads(r.read())
 
@@ -91,13 +120,18 @@ def main():
     t_first, f0 = wait_generation(0)
     print(f"scene: 100000-triangle sphere, {a.res}, field {a.field or 'default'}")
     print(f"start-up      {1e3 * (t_url - t0):8.1f} ms")
-    print(f"first frame   {1e3 * (t_first - t_url):8.1f} ms after the URL "
-          f"(server: {f0['ms_after_edit']:.1f} ms, {f0['spp']} spp)")
+    print(
+        f"first frame   {1e3 * (t_first - t_url):8.1f} ms after the URL "
+        f"(server: {f0['ms_after_edit']:.1f} ms, {f0['spp']} spp)"
+    )
     applied, to_frame, server_side = [], [], []
     for k in range(a.strokes):
         y = h * (0.35 + 0.06 * k)
-        stroke = {"tool": "highlight", "radius": 0.04 * w,
-                  "points": [[w * 0.3, y], [w * 0.45, y + 0.05 * h], [w * 0.6, y]]}
+        stroke = {
+            "tool": "highlight",
+            "radius": 0.04 * w,
+            "points": [[w * 0.3, y], [w * 0.45, y + 0.05 * h], [w * 0.6, y]],
+        }
         ts = time.perf_counter()
         rep = call("/api/strokes", stroke)
         tr = time.perf_counter()
@@ -106,11 +140,16 @@ def main():
         to_frame.append(1e3 * (tf - ts))
         server_side.append(f["ms_after_edit"])
         time.sleep(0.3)  # let it refine a little, as a painter pauses
-    print("per stroke (POST→response, POST→frame, server):", [f"{x:.0f}/{y:.0f}/{z:.0f}" for x, y, z in zip(applied, to_frame, server_side)])
+    print(
+        "per stroke (POST→response, POST→frame, server):",
+        [f"{x:.0f}/{y:.0f}/{z:.0f}" for x, y, z in zip(applied, to_frame, server_side)],
+    )
     med = statistics.median
     print(f"stroke        {med(applied):8.1f} ms median of {a.strokes} (POST → response)")
-    print(f"stroke→frame  {med(to_frame):8.1f} ms median (POST → first frame of the new field; "
-          f"server: {med(server_side):.1f} ms); max {max(to_frame):.1f} ms")
+    print(
+        f"stroke→frame  {med(to_frame):8.1f} ms median (POST → first frame of the new field; "
+        f"server: {med(server_side):.1f} ms); max {max(to_frame):.1f} ms"
+    )
     proc.terminate()
     proc.wait()
 

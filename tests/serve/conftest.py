@@ -2,6 +2,7 @@
 
 The server fixture starts `microsculpt serve` on a free port (--port 0), reads the URL it
 prints, and stops it with SIGTERM at the end (it must exit 0: a crash fails the test)."""
+
 import json
 import pathlib
 import re
@@ -20,8 +21,11 @@ from exe_fixture import ROOT, add_microsculpt_option, exe  # noqa: E402,F401 (fi
 
 def pytest_addoption(parser):
     add_microsculpt_option(parser)
-    parser.addoption("--artefacts", default=str(ROOT / "build" / "tests" / "serve_artefacts"),
-                     help="folder for the test artefacts (page screenshots)")
+    parser.addoption(
+        "--artefacts",
+        default=str(ROOT / "build" / "tests" / "serve_artefacts"),
+        help="folder for the test artefacts (page screenshots)",
+    )
 
 
 @pytest.fixture(scope="session")
@@ -35,8 +39,12 @@ def artefacts(request):
 def demo_scene(exe, tmp_path_factory):
     """The built-in demo scene (sphere, disc, torus, studio environment), generated once."""
     out = tmp_path_factory.mktemp("demo")
-    subprocess.run([exe, "demo", "-o", str(out), "--res", "32x18", "--spp", "1"], check=True,
-                   capture_output=True, timeout=300)
+    subprocess.run(
+        [exe, "demo", "-o", str(out), "--res", "32x18", "--spp", "1"],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     scene = out / "scene"
     return {"gltf": scene / "demo.gltf", "env": scene / "studio.exr"}
 
@@ -60,8 +68,11 @@ class Server:
         if token:
             h["X-Microsculpt-Token"] = self.token
         h.update(headers or {})
-        data = None if body is None else (body if isinstance(body, bytes) else
-                                          json.dumps(body).encode())
+        data = (
+            None
+            if body is None
+            else (body if isinstance(body, bytes) else json.dumps(body).encode())
+        )
         req = urllib.request.Request(self.base + path, data=data, method=method, headers=h)
         try:
             with urllib.request.urlopen(req, timeout=60) as r:
@@ -97,8 +108,18 @@ def start_server(exe, tmp_path):
 
     def start(scene, *args, out_dir=None):
         out_dir = pathlib.Path(out_dir or tmp_path / "out")
-        cmd = [exe, "serve", str(scene["gltf"]), "--env", str(scene["env"]), "--port", "0",
-               "-o", str(out_dir), *args]
+        cmd = [
+            exe,
+            "serve",
+            str(scene["gltf"]),
+            "--env",
+            str(scene["env"]),
+            "--port",
+            "0",
+            "-o",
+            str(out_dir),
+            *args,
+        ]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         line = []
         reader = threading.Thread(target=lambda: line.append(proc.stdout.readline()))
@@ -110,8 +131,9 @@ def start_server(exe, tmp_path):
             pytest.fail(f"serve printed no URL; stderr: {err}")
         server = Server(proc, line[0].strip(), out_dir)
         # Drain stderr so the server never blocks on a full pipe.
-        threading.Thread(target=lambda: server.stderr_lines.extend(proc.stderr),
-                         daemon=True).start()
+        threading.Thread(
+            target=lambda: server.stderr_lines.extend(proc.stderr), daemon=True
+        ).start()
         servers.append(server)
         return server
 

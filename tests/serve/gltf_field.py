@@ -2,6 +2,7 @@
 the bytes of every _MICROSCULPT_DIRECTION / _MICROSCULPT_STRENGTH accessor and of every
 KHR_materials_anisotropy texture image. Two exports with equal payloads hold the same
 field bits."""
+
 import base64
 import json
 import pathlib
@@ -21,8 +22,9 @@ def _accessor_bytes(doc, folder, index):
     size = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}[acc["type"]] * 4  # float
     start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
     stride = view.get("byteStride", size)
-    return b"".join(data[start + i * stride:start + i * stride + size]
-                    for i in range(acc["count"]))
+    return b"".join(
+        data[start + i * stride : start + i * stride + size] for i in range(acc["count"])
+    )
 
 
 def _image_bytes(doc, folder, index):
@@ -32,7 +34,7 @@ def _image_bytes(doc, folder, index):
     view = doc["bufferViews"][image["bufferView"]]
     data = _buffer(doc, folder, view["buffer"])
     start = view.get("byteOffset", 0)
-    return data[start:start + view["byteLength"]]
+    return data[start : start + view["byteLength"]]
 
 
 def field_payload(gltf_path):
@@ -44,8 +46,9 @@ def field_payload(gltf_path):
         for pi, prim in enumerate(mesh["primitives"]):
             for attr in ("_MICROSCULPT_DIRECTION", "_MICROSCULPT_STRENGTH"):
                 if attr in prim["attributes"]:
-                    out[f"mesh{mi}.{pi}.{attr}"] = _accessor_bytes(doc, path.parent,
-                                                                   prim["attributes"][attr])
+                    out[f"mesh{mi}.{pi}.{attr}"] = _accessor_bytes(
+                        doc, path.parent, prim["attributes"][attr]
+                    )
     for mi, mat in enumerate(doc.get("materials", [])):
         aniso = mat.get("extensions", {}).get("KHR_materials_anisotropy", {})
         if "anisotropyTexture" in aniso:

@@ -2,6 +2,7 @@
 body size, paths outside DIR), malformed requests (4xx with a message, the session goes
 on), the API's values (undo bit for bit, frames equal to `microsculpt render`) and bad
 scenes (exit 1, one line)."""
+
 import http.client
 import json
 import pathlib
@@ -9,15 +10,17 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from png_reader import read_png  # tests/support: the suites' own PNG decoder
 
 W, H = 96, 54
 # A small texture field keeps start-up short (the default 1024² one is exercised by the
 # browser test); sculpt is given the same choice when it replays.
 FIELD = ["--field", "texture:256"]
-STROKE = {"tool": "highlight", "radius": 3,
-          "points": [[29.7, 23.7], [31.2, 25.65], [33.3, 26.85], [35.7, 26.4], [37.2, 24.75]]}
+STROKE = {
+    "tool": "highlight",
+    "radius": 3,
+    "points": [[29.7, 23.7], [31.2, 25.65], [33.3, 26.85], [35.7, 26.4], [37.2, 24.75]],
+}
 
 
 @pytest.fixture
@@ -59,8 +62,12 @@ def still_serving(server, strokes=0):
 
 def test_foreign_host_is_refused(server):
     tok = server.token
-    for host in ("evil.example:%d" % server.port, "127.0.0.1:1", "localhost",
-                 "127.0.0.1.evil.example:%d" % server.port):
+    for host in (
+        "evil.example:%d" % server.port,
+        "127.0.0.1:1",
+        "localhost",
+        "127.0.0.1.evil.example:%d" % server.port,
+    ):
         status, data, _ = raw(server, "GET", f"/api/state?token={tok}", headers={"Host": host})
         assert status == 403, host
         assert "is not this server" in error_of(data)
@@ -71,8 +78,14 @@ def test_foreign_host_is_refused(server):
 
 
 def test_token_is_required(server):
-    for path in ("/", "/api/state", "/api/frame.png", "/api/state?token=0123",
-                 "/api/state?token=" + "0" * 32, "/?token=" + server.token[::-1]):
+    for path in (
+        "/",
+        "/api/state",
+        "/api/frame.png",
+        "/api/state?token=0123",
+        "/api/state?token=" + "0" * 32,
+        "/?token=" + server.token[::-1],
+    ):
         status, data, _ = raw(server, "GET", path)
         assert status == 403, path
         assert "token" in error_of(data)
@@ -84,19 +97,24 @@ def test_token_is_required(server):
     cookie = r.getheader("Set-Cookie")
     assert cookie.startswith(f"microsculpt_token_{server.port}={server.token};")
     assert "HttpOnly" in cookie and "SameSite=Strict" in cookie
-    status, data, _ = raw(server, "GET", "/api/state",
-                          headers={"Cookie": cookie.split(";")[0]})
+    status, data, _ = raw(server, "GET", "/api/state", headers={"Cookie": cookie.split(";")[0]})
     assert status == 200 and json.loads(data)["width"] == W
-    status, _, _ = raw(server, "GET", "/api/state",
-                       headers={"Cookie": f"microsculpt_token_{server.port}=nope"})
+    status, _, _ = raw(
+        server, "GET", "/api/state", headers={"Cookie": f"microsculpt_token_{server.port}=nope"}
+    )
     assert status == 403
     still_serving(server)
 
 
 def test_cross_origin_writes_are_refused(server):
     body = json.dumps(STROKE).encode()
-    for origin in ("http://evil.example", f"http://localhost:{server.port + 1}", "null",
-                   f"https://127.0.0.1:{server.port}", None):
+    for origin in (
+        "http://evil.example",
+        f"http://localhost:{server.port + 1}",
+        "null",
+        f"https://127.0.0.1:{server.port}",
+        None,
+    ):
         headers = {"X-Microsculpt-Token": server.token}
         if origin:
             headers["Origin"] = origin
@@ -115,8 +133,13 @@ def test_cross_origin_writes_are_refused(server):
 def test_oversized_body_is_refused(server):
     big = json.dumps(dict(STROKE, points=[[10.0, 10.0]] * 200000)).encode()
     assert len(big) > (1 << 20)
-    status, _, _ = raw(server, "POST", "/api/strokes", big,
-                       {"X-Microsculpt-Token": server.token, "Origin": server.origin})
+    status, _, _ = raw(
+        server,
+        "POST",
+        "/api/strokes",
+        big,
+        {"X-Microsculpt-Token": server.token, "Origin": server.origin},
+    )
     assert status == 413
     still_serving(server, 0)
 
@@ -131,15 +154,17 @@ def test_paths_outside_dir_are_refused(server, tmp_path):
         assert "dir" in data["error"]
     assert not outside.exists() and not (tmp_path / "strokes.json").exists()
     # A stroke's mask would read a file: refused.
-    status, data, _ = server.request("POST", "/api/strokes",
-                                     {"tool": "highlight", "mask": "../../etc/passwd"})
+    status, data, _ = server.request(
+        "POST", "/api/strokes", {"tool": "highlight", "mask": "../../etc/passwd"}
+    )
     assert status == 400 and "mask" in data["error"]
     # Inside DIR is fine.
     status, data, _ = server.request("POST", "/api/save", {"dir": "sub/take1"})
     assert status == 200, data
     assert pathlib.Path(data["gltf"]) == server.out_dir / "sub" / "take1" / "edited.gltf"
     assert json.loads((server.out_dir / "sub/take1/strokes.json").read_text())["views"][0][
-        "strokes"] == [STROKE]
+        "strokes"
+    ] == [STROKE]
     still_serving(server, 1)
 
 
@@ -151,11 +176,19 @@ def test_malformed_requests_get_4xx_and_the_session_goes_on(server):
         ("/api/strokes", json.dumps(dict(STROKE, radius=-1)).encode(), "radius: must be > 0"),
         ("/api/strokes", json.dumps(dict(STROKE, radius=float("nan"))).encode(), ""),
         ("/api/strokes", json.dumps(dict(STROKE, light=7)).encode(), "light"),
-        ("/api/strokes", json.dumps({"tool": "comb", "light": 0, "points": [[1, 2]]}).encode(),
-         "does not apply"),
+        (
+            "/api/strokes",
+            json.dumps({"tool": "comb", "light": 0, "points": [[1, 2]]}).encode(),
+            "does not apply",
+        ),
         ("/api/view", json.dumps({"camera": "no such camera"}).encode(), "no such camera"),
-        ("/api/view", json.dumps({"camera": {"eye": [0, 0, 1], "target": [0, 0, 1],
-                                             "up": [0, 1, 0], "yfov_deg": 40}}).encode(), ""),
+        (
+            "/api/view",
+            json.dumps(
+                {"camera": {"eye": [0, 0, 1], "target": [0, 0, 1], "up": [0, 1, 0], "yfov_deg": 40}}
+            ).encode(),
+            "",
+        ),
         ("/api/view", json.dumps({"zoom": 2}).encode(), "unknown key"),
         ("/api/save", json.dumps({"dir": 3}).encode(), "string"),
         ("/api/save", b"{}", "no strokes"),
@@ -211,8 +244,14 @@ def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
     same strokes from the same view (DESIGN §7: samples depend on the pixel and the sample
     index only), before any stroke and after one."""
     empty = tmp_path / "empty.json"
-    empty.write_text(json.dumps({"microsculpt_strokes": 1, "views": [
-        {"camera": "front", "width": W, "height": H, "strokes": []}]}))
+    empty.write_text(
+        json.dumps(
+            {
+                "microsculpt_strokes": 1,
+                "views": [{"camera": "front", "width": W, "height": H, "strokes": []}],
+            }
+        )
+    )
     for strokes in (empty, None):
         if strokes is None:
             assert server.request("POST", "/api/strokes", STROKE)[0] == 200
@@ -222,18 +261,36 @@ def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
         status, png, h = server.request("GET", "/api/frame.png")
         assert status == 200 and h["X-Frame-Spp"] == "4"
         out = tmp_path / "sculpted.png"
-        subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
-                        "--strokes", str(strokes), "-o", str(tmp_path / "sculpted.gltf"),
-                        "--render", str(out), "--spp", "4", *FIELD],
-                       check=True, capture_output=True, timeout=300)
+        subprocess.run(
+            [
+                exe,
+                "sculpt",
+                str(demo_scene["gltf"]),
+                "--env",
+                str(demo_scene["env"]),
+                "--strokes",
+                str(strokes),
+                "-o",
+                str(tmp_path / "sculpted.gltf"),
+                "--render",
+                str(out),
+                "--spp",
+                "4",
+                *FIELD,
+            ],
+            check=True,
+            capture_output=True,
+            timeout=300,
+        )
         mine, theirs = read_png(png), read_png(out.read_bytes())
         assert mine.shape == (H, W, 3)
         assert np.array_equal(mine, theirs)
 
 
 def test_overlay_and_views(start_server, demo_scene):
-    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4", "--field-spacing", "3",
-                          *FIELD)
+    server = start_server(
+        demo_scene, "--res", f"{W}x{H}", "--spp", "4", "--field-spacing", "3", *FIELD
+    )
     status, _, _ = server.request("GET", "/api/overlay.png")
     assert status == 404
     assert server.request("POST", "/api/view", {"overlay": True})[0] == 200
@@ -249,8 +306,12 @@ def test_overlay_and_views(start_server, demo_scene):
     # A stroke in the glTF camera, then one from an orbited look-at: two views, in order.
     assert server.request("POST", "/api/strokes", STROKE)[0] == 200
     look = st["views"][0]["lookat"]
-    cam = {"eye": [look["eye"][0] + 1.0, look["eye"][1], look["eye"][2]],
-           "target": look["target"], "up": [0, 1, 0], "yfov_deg": 35}
+    cam = {
+        "eye": [look["eye"][0] + 1.0, look["eye"][1], look["eye"][2]],
+        "target": look["target"],
+        "up": [0, 1, 0],
+        "yfov_deg": 35,
+    }
     assert server.request("POST", "/api/view", {"camera": cam})[0] == 200
     assert server.request("POST", "/api/strokes", STROKE)[0] == 200
     _, f, _ = server.request("GET", "/api/strokes.json")
@@ -267,8 +328,12 @@ def test_bad_input_exits_1_with_one_line(exe, demo_scene, tmp_path, case):
         "bad_res": [scene, "--env", env, "--res", "0x10"],
         "bad_light": [scene, "--env", env, "--light", "point:1,2"],
     }[case]
-    r = subprocess.run([exe, "serve", *args, "--port", "0", "-o", str(tmp_path / "out")],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [exe, "serve", *args, "--port", "0", "-o", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 1, r
     assert r.stdout == ""
     lines = r.stderr.strip().splitlines()

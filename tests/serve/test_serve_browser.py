@@ -2,6 +2,7 @@
 paint a highlight stroke on the canvas, see the highlight appear in the re-rendered frame,
 save, and check that `microsculpt sculpt` replaying the saved strokes.json gives the same
 field bits as the saved edited.gltf. A screenshot is kept in the artefacts folder."""
+
 import math
 import os
 import subprocess
@@ -9,7 +10,6 @@ import time
 
 import numpy as np
 import pytest
-
 from gltf_field import field_payload
 
 CHROMIUM = "/usr/bin/chromium"
@@ -44,7 +44,9 @@ def wait_canvas(page, server, spp):
     page.wait_for_function(
         "([g, s]) => { const v = document.getElementById('view');"
         " return v.dataset.generation === String(g) && v.dataset.spp === String(s); }",
-        arg=[st["generation"], spp], timeout=60000)
+        arg=[st["generation"], spp],
+        timeout=60000,
+    )
     return st
 
 
@@ -53,17 +55,17 @@ def browser():
     if not os.path.exists(CHROMIUM):
         pytest.fail(f"{CHROMIUM} is not installed (scripts/setup.sh installs it)")
     from playwright.sync_api import sync_playwright
+
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True,
-                              args=["--no-sandbox", "--disable-gpu"])
+        b = p.chromium.launch(
+            executable_path=CHROMIUM, headless=True, args=["--no-sandbox", "--disable-gpu"]
+        )
         yield b
         b.close()
 
 
-def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp_path,
-                                     artefacts):
-    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4",
-                          "--exposure", "-1.5")
+def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp_path, artefacts):
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4", "--exposure", "-1.5")
     page = browser.new_page(viewport={"width": 900, "height": 400})
     page.goto(server.url)
     st0 = wait_canvas(page, server, 4)
@@ -82,8 +84,9 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
             t = k / 4
             page.mouse.move(box["x"] + xa + t * (xb - xa), box["y"] + ya + t * (yb - ya))
     page.mouse.up()
-    page.wait_for_function("() => document.getElementById('light-used').textContent !== ''",
-                           timeout=60000)
+    page.wait_for_function(
+        "() => document.getElementById('light-used').textContent !== ''", timeout=60000
+    )
 
     # The stroke arrived as drawn: default tool and light, the radius typed in.
     st1 = server.state()
@@ -118,8 +121,9 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
 
     # Save from the page.
     page.click("#save")
-    page.wait_for_function("() => document.getElementById('status').textContent"
-                           ".startsWith('saved')", timeout=60000)
+    page.wait_for_function(
+        "() => document.getElementById('status').textContent.startsWith('saved')", timeout=60000
+    )
     out = server.out_dir
     status_text = page.text_content("#status")
     assert str(out / "strokes.json") in status_text and str(out / "edited.gltf") in status_text
@@ -127,35 +131,63 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
     # `sculpt` replaying DIR/strokes.json gives the field bits of DIR/edited.gltf.
     replay = tmp_path / "replay"
     replay.mkdir()
-    subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
-                    "--strokes", str(out / "strokes.json"), "-o", str(replay / "edited.gltf")],
-                   check=True, capture_output=True, timeout=300)
+    subprocess.run(
+        [
+            exe,
+            "sculpt",
+            str(demo_scene["gltf"]),
+            "--env",
+            str(demo_scene["env"]),
+            "--strokes",
+            str(out / "strokes.json"),
+            "-o",
+            str(replay / "edited.gltf"),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     saved, replayed = field_payload(out / "edited.gltf"), field_payload(replay / "edited.gltf")
     assert saved, "the saved glTF carries no field data"
     assert sorted(saved) == sorted(replayed)
     for key in saved:
         assert saved[key] == replayed[key], f"{key} differs between serve and sculpt"
     # And the field is not the unedited one: sculpt with an empty stroke list differs.
-    (tmp_path / "none.json").write_text('{"microsculpt_strokes": 1, "views": [{"camera": '
-                                        '"front", "width": 160, "height": 90, "strokes": []}]}')
-    subprocess.run([exe, "sculpt", str(demo_scene["gltf"]), "--env", str(demo_scene["env"]),
-                    "--strokes", str(tmp_path / "none.json"), "-o",
-                    str(tmp_path / "none.gltf")], check=True, capture_output=True, timeout=300)
+    (tmp_path / "none.json").write_text(
+        '{"microsculpt_strokes": 1, "views": [{"camera": '
+        '"front", "width": 160, "height": 90, "strokes": []}]}'
+    )
+    subprocess.run(
+        [
+            exe,
+            "sculpt",
+            str(demo_scene["gltf"]),
+            "--env",
+            str(demo_scene["env"]),
+            "--strokes",
+            str(tmp_path / "none.json"),
+            "-o",
+            str(tmp_path / "none.gltf"),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     unedited = field_payload(tmp_path / "none.gltf")
     assert any(unedited.get(k) != saved[k] for k in saved)
 
     # Ctrl+Z returns the field as it was, bit for bit; Ctrl+Shift+Z brings the stroke back.
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.keyboard.press("Control+z")
-    page.wait_for_function("() => document.getElementById('redo').disabled === false",
-                           timeout=60000)
+    page.wait_for_function(
+        "() => document.getElementById('redo').disabled === false", timeout=60000
+    )
     st2 = wait_canvas(page, server, 4)
     assert st2["strokes"] == [] and st2["redo"] == 1
     assert st2["field_hash"] == hash0
     assert np.array_equal(canvas_pixels(page), before)
     page.keyboard.press("Control+Shift+Z")
-    page.wait_for_function("() => document.getElementById('redo').disabled === true",
-                           timeout=60000)
+    page.wait_for_function("() => document.getElementById('redo').disabled === true", timeout=60000)
     st3 = wait_canvas(page, server, 4)
     assert st3["field_hash"] == hash1
     assert np.array_equal(canvas_pixels(page), after)
@@ -164,8 +196,7 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
 def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     """Right drag orbits about the pivot (distance kept), the wheel dollies, a stroke then
     belongs to the orbited view, and the field-lines toggle shows the overlay."""
-    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1",
-                          "--field", "texture:256")
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1", "--field", "texture:256")
     page = browser.new_page(viewport={"width": 900, "height": 400})
     page.goto(server.url)
     st0 = wait_canvas(page, server, 1)
@@ -213,13 +244,16 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     page.mouse.down()
     page.mouse.move(box["x"] + 75, box["y"] + 45)
     page.mouse.up()
-    page.wait_for_function("() => document.getElementById('light-used').textContent !== ''",
-                           timeout=60000)
+    page.wait_for_function(
+        "() => document.getElementById('light-used').textContent !== ''", timeout=60000
+    )
     _, f, _ = server.request("GET", "/api/strokes.json")
     assert [v["camera"] for v in f["views"]] == [cam2]
 
     page.check("#overlay-toggle")
-    page.wait_for_function("() => { const o = document.getElementById('overlay');"
-                           " return o.style.display === 'block' && o.naturalWidth > 0; }",
-                           timeout=60000)
+    page.wait_for_function(
+        "() => { const o = document.getElementById('overlay');"
+        " return o.style.display === 'block' && o.naturalWidth > 0; }",
+        timeout=60000,
+    )
     assert server.state()["overlay"] is True

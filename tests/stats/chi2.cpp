@@ -76,10 +76,10 @@ struct Tables {
     int rows = 0, cols = 0;
     std::vector<double> observed, expected;  // row-major
     long long sample_count = 0, failed = 0;
-    long long bad_samples = 0;   // non-finite, non-unit or out-of-domain samples
-    long long bad_pdf = 0;       // pdf evaluations that were negative or not finite
-    long long zero_hits = 0;     // samples where the pdf itself is 0
-    long long sliver_hits = 0;   // samples in cells integrating to 0 where the pdf is > 0
+    long long bad_samples = 0;  // non-finite, non-unit or out-of-domain samples
+    long long bad_pdf = 0;      // pdf evaluations that were negative or not finite
+    long long zero_hits = 0;    // samples where the pdf itself is 0
+    long long sliver_hits = 0;  // samples in cells integrating to 0 where the pdf is > 0
     std::string row_label, col_label;
 };
 
@@ -87,8 +87,8 @@ void dump_tables(const Tables &t, const Chi2Result &r, const std::string &path) 
     std::FILE *f = std::fopen(path.c_str(), "w");
     if (!f) return;
     std::fprintf(f, "# chi2 test: %s\n", r.message.c_str());
-    std::fprintf(f, "# rows: %d %s bins, columns: %d %s bins\n", t.rows,
-                 t.row_label.c_str(), t.cols, t.col_label.c_str());
+    std::fprintf(f, "# rows: %d %s bins, columns: %d %s bins\n", t.rows, t.row_label.c_str(),
+                 t.cols, t.col_label.c_str());
     const char *names[2] = {"observed", "expected"};
     const std::vector<double> *tables[2] = {&t.observed, &t.expected};
     for (int k = 0; k < 2; ++k) {
@@ -147,8 +147,8 @@ Chi2Result evaluate(const Tables &t, const Chi2Options &opts) {
 
     std::ostringstream msg;
     msg.precision(6);
-    msg << "chi2 = " << stat << ", dof = " << r.dof << ", p = " << r.p_value
-        << " (threshold " << alpha_corrected << " = Sidak(" << alpha << ", " << tests
+    msg << "chi2 = " << stat << ", dof = " << r.dof << ", p = " << r.p_value << " (threshold "
+        << alpha_corrected << " = Sidak(" << alpha << ", " << tests
         << ")), pdf integral = " << integral << ", failed samples = " << t.failed << "/"
         << t.sample_count;
 
@@ -208,8 +208,9 @@ void bin_sample(Tables &t, size_t cell, const PdfAtSample &pdf_at_sample) {
 bool options_valid(const Chi2Options &opts, int rows, int cols, Chi2Result *r) {
     if (rows < 1 || cols < 1 || opts.sample_count < 1 || opts.integration_res < 1) {
         r->passed = false;
-        r->message = "invalid chi2 options (resolutions, sample_count and integration_res "
-                     "must be positive)";
+        r->message =
+            "invalid chi2 options (resolutions, sample_count and integration_res "
+            "must be positive)";
         return false;
     }
     return true;
@@ -224,8 +225,7 @@ double chi2_survival(double statistic, int dof) {
 }
 
 Chi2Result chi2_sphere(const std::function<std::optional<Vec3f>(int)> &sample,
-                       const std::function<double(const Vec3f &)> &pdf,
-                       const Chi2Options &opts) {
+                       const std::function<double(const Vec3f &)> &pdf, const Chi2Options &opts) {
     Tables t;
     t.rows = opts.res_theta;
     t.cols = 2 * opts.res_theta;
@@ -254,8 +254,7 @@ Chi2Result chi2_sphere(const std::function<std::optional<Vec3f>(int)> &sample,
             double z = -1.0 + (row + (k + 0.5) / ires) * dz;
             double sin_theta = std::sqrt(std::max(0.0, 1.0 - z * z));
             for (int c = 0; c < cols * ires; ++c) {
-                Vec3f w(Float(sin_theta * cos_phi[c]), Float(sin_theta * sin_phi[c]),
-                        Float(z));
+                Vec3f w(Float(sin_theta * cos_phi[c]), Float(sin_theta * sin_phi[c]), Float(z));
                 double p = pdf(w);
                 if (!std::isfinite(p) || p < 0) {
                     ++t.bad_pdf;
@@ -293,8 +292,7 @@ Chi2Result chi2_sphere(const std::function<std::optional<Vec3f>(int)> &sample,
 }
 
 Chi2Result chi2_square(const std::function<std::optional<Vec2f>(int)> &sample,
-                       const std::function<double(const Vec2f &)> &pdf,
-                       const Chi2Options &opts) {
+                       const std::function<double(const Vec2f &)> &pdf, const Chi2Options &opts) {
     Tables t;
     t.rows = opts.res_v;
     t.cols = opts.res_u;

@@ -26,12 +26,12 @@
 namespace microsculpt::stats {
 
 struct Chi2Options {
-    int res_theta = 40;        ///< θ (or v) cells; φ (or u) gets 2× for spheres
+    int res_theta = 40;          ///< θ (or v) cells; φ (or u) gets 2× for spheres
     int res_u = 40, res_v = 40;  ///< planar grids
     int sample_count = 1000000;
-    int integration_res = 6;   ///< pdf evaluations per axis per cell
+    int integration_res = 6;  ///< pdf evaluations per axis per cell
     Float significance = 0.01f;
-    int test_count = 1;        ///< for the Šidák correction
+    int test_count = 1;  ///< for the Šidák correction
     Float min_expected = 5.f;
     Float integral_tolerance = 1e-2f;  ///< |∫pdf − 1|; negative disables the check
     std::string dump_path;

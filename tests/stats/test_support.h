@@ -46,8 +46,7 @@ inline std::string shared_data_path(const std::string &relative) {
     return std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data/" + relative;
 }
 inline bool shared_data_available() {
-    return std::filesystem::is_directory(std::string(MICROSCULPT_SOURCE_DIR) +
-                                         "/../shared/data");
+    return std::filesystem::is_directory(std::string(MICROSCULPT_SOURCE_DIR) + "/../shared/data");
 }
 inline bool shared_data_required() {
     const char *v = std::getenv("MICROSCULPT_REQUIRE_SHARED");
@@ -112,11 +111,11 @@ class TwoThreads {
 
 /// Skips the calling test when ../shared/data is absent (fails under
 /// MICROSCULPT_REQUIRE_SHARED=1).
-#define MICROSCULPT_REQUIRE_SHARED_DATA()                                                 \
-    do {                                                                                  \
+#define MICROSCULPT_REQUIRE_SHARED_DATA()                                              \
+    do {                                                                               \
         if (!::microsculpt::test::shared_data_available()) {                           \
             if (::microsculpt::test::shared_data_required())                           \
-                FAIL() << "../shared/data is required (MICROSCULPT_REQUIRE_SHARED=1)";    \
-            GTEST_SKIP() << "../shared/data not found";                                   \
-        }                                                                                 \
+                FAIL() << "../shared/data is required (MICROSCULPT_REQUIRE_SHARED=1)"; \
+            GTEST_SKIP() << "../shared/data not found";                                \
+        }                                                                              \
     } while (0)

@@ -5,6 +5,7 @@ session `exe` fixture that returns its path (failing when it does not exist).
 Each conftest puts tests/support on sys.path, calls add_microsculpt_option from its own
 pytest_addoption and re-exports `exe` by name so that pytest finds the fixture there.
 (tests/python has its own, different --microsculpt/exe: optional, skipping when absent.)"""
+
 import os
 import pathlib
 
@@ -14,8 +15,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def add_microsculpt_option(parser):
-    parser.addoption("--microsculpt", default=str(ROOT / "build" / "cli" / "microsculpt"),
-                     help="path to the microsculpt executable")
+    parser.addoption(
+        "--microsculpt",
+        default=str(ROOT / "build" / "cli" / "microsculpt"),
+        help="path to the microsculpt executable",
+    )
 
 
 @pytest.fixture(scope="session")

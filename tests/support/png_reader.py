@@ -9,6 +9,7 @@ with an AssertionError that says what was found.
     read_png(source)   -> the (H, W, C) uint8 pixels of an 8-bit PNG
 
 `source` is the file's bytes or a path to it."""
+
 import collections
 import pathlib
 import struct
@@ -30,15 +31,16 @@ class Png(collections.namedtuple("Png", "width height depth channels pixels")):
 
 def _unfilter(raw, height, stride, bpp, name):
     """The scanlines of `raw` (one filter-type byte + `stride` bytes each) unfiltered."""
-    assert len(raw) == height * (stride + 1), \
+    assert len(raw) == height * (stride + 1), (
         f"{name}: {len(raw)} bytes of image data, expected {height} x {stride + 1}"
+    )
     out = bytearray()
     prev = bytearray(stride)
     for y in range(height):
         start = y * (stride + 1)
         f = raw[start]
         assert f <= 4, f"{name}: row {y} has filter type {f} (0-4 are defined)"
-        line = bytearray(raw[start + 1:start + 1 + stride])
+        line = bytearray(raw[start + 1 : start + 1 + stride])
         for i in range(stride):
             a = line[i - bpp] if i >= bpp else 0
             b = prev[i]
@@ -71,9 +73,9 @@ def decode_png(source):
     pos, idat, header = 8, b"", None
     while pos < len(data):
         assert pos + 12 <= len(data), f"{name}: truncated chunk header at byte {pos}"
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        n, kind = struct.unpack(">I4s", data[pos : pos + 8])
         assert pos + 12 + n <= len(data), f"{name}: chunk {kind!r} runs past the end"
-        body = data[pos + 8:pos + 8 + n]
+        body = data[pos + 8 : pos + 8 + n]
         if kind == b"IHDR":
             assert n == 13, f"{name}: IHDR of {n} bytes"
             header = struct.unpack(">IIBBBBB", body)
@@ -84,10 +86,10 @@ def decode_png(source):
     assert idat, f"{name}: no IDAT chunk"
     w, h, depth, ctype, compression, filtering, interlace = header
     assert depth in (8, 16), f"{name}: bit depth {depth} unsupported (8 or 16)"
-    assert ctype in CHANNELS, \
-        f"{name}: colour type {ctype} unsupported (0 grey, 2 RGB, 6 RGBA)"
-    assert compression == 0 and filtering == 0, \
+    assert ctype in CHANNELS, f"{name}: colour type {ctype} unsupported (0 grey, 2 RGB, 6 RGBA)"
+    assert compression == 0 and filtering == 0, (
         f"{name}: compression method {compression} / filter method {filtering} (0 / 0)"
+    )
     assert interlace == 0, f"{name}: interlace method {interlace} unsupported (0 only)"
     channels = CHANNELS[ctype]
     bpp = channels * depth // 8

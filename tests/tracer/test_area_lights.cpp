@@ -142,8 +142,7 @@ TEST(AreaLights, StrategiesAgree) {
     // [0] MIS, [1] light sampling only, [2] BSDF sampling only.
     const std::array<test::SeedMean, 3> e = test::beauty_means_by_strategy(s, front_camera());
     for (int k = 1; k < 3; ++k) {
-        double tol =
-            4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
+        double tol = 4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
         EXPECT_NEAR(e[k].mean, e[0].mean, tol) << "strategy " << k << " se " << e[k].se;
     }
     EXPECT_GT(e[0].mean, 0.01);

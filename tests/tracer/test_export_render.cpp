@@ -16,12 +16,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stats/test_support.h"
-#include "scene/demo_scene.h"
+#include "edit/tangent_map.h"
 #include "field/line_field.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
-#include "edit/tangent_map.h"
+#include "scene/demo_scene.h"
+#include "stats/test_support.h"
 #include "tracer/render.h"
 
 namespace microsculpt {
@@ -31,7 +31,6 @@ using test::shared_data_path;
 using test::TempDir;
 
 namespace fs = std::filesystem;
-
 
 void rotate_field(Mesh *m, Float angle) {
     for (size_t i = 0; i < m->vertex_count(); ++i) {
@@ -91,8 +90,7 @@ TEST(ExportRender, EditedDemoSceneRendersTheSame) {
     TempDir dir("exprender");
     DemoScenePaths paths = write_demo_scene(dir.file("demo"));
     Scene scene = load_gltf(paths.gltf);
-    scene.environment =
-        std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
     rotate_field(&scene.meshes[find_mesh(scene, "disc")], 0.6f);
     rotate_field(&scene.meshes[find_mesh(scene, "sphere")], -0.8f);
     ASSERT_FALSE(scene.cameras.empty());
@@ -109,13 +107,11 @@ TEST(ExportRender, KhronosRotationTestRendersTheSame) {
     }
     TempDir dir("exprender");
     DemoScenePaths paths = write_demo_scene(dir.file("demo"));
-    Scene scene = load_gltf(
-        shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
-    scene.environment =
-        std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
+    Scene scene =
+        load_gltf(shared_data_path("gltf/AnisotropyRotationTest/AnisotropyRotationTest.glb"));
+    scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
     rotate_field(&scene.meshes[find_mesh(scene, "Aniso Mesh Tan + Rotation")], 0.4f);
-    Camera cam =
-        Camera::look_at(Vec3f(0, 0, 9), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
+    Camera cam = Camera::look_at(Vec3f(0, 0, 9), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
     expect_same_render(scene, dir.file("rotation.gltf"), cam);
 }
 
@@ -160,8 +156,8 @@ TEST(ExportRender, EditedDemoSceneRendersTheSameThroughTheKhrTexture) {
     GltfExportOptions eo;
     eo.texture_size = 512;
     save_gltf(edited, dir.file("edited.gltf"), eo);
-    Scene khr = load_gltf(strip_private_attributes(dir.file("edited.gltf"),
-                                                   dir.file("edited_khr.gltf")));
+    Scene khr =
+        load_gltf(strip_private_attributes(dir.file("edited.gltf"), dir.file("edited_khr.gltf")));
     khr.environment = env;
     int khr_meshes = 0;
     for (const Mesh &m : khr.meshes) {
@@ -176,8 +172,10 @@ TEST(ExportRender, EditedDemoSceneRendersTheSameThroughTheKhrTexture) {
     RenderResult before = render(original, cam, o);
     double err = mean_relative_difference(want.beauty, got.beauty);
     double edit = mean_relative_difference(want.beauty, before.beauty);
-    std::printf("[ export render ] KHR texture path: mean relative difference %.4f "
-                "(the edit itself changes the image by %.4f)\n", err, edit);
+    std::printf(
+        "[ export render ] KHR texture path: mean relative difference %.4f "
+        "(the edit itself changes the image by %.4f)\n",
+        err, edit);
     EXPECT_LT(err, 0.02);
     EXPECT_LT(err, 0.25 * edit);
 }

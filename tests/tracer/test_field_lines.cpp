@@ -10,10 +10,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "util/error.h"
 #include "scene/procedural.h"
 #include "tracer/field_lines.h"
 #include "tracer/render.h"
+#include "util/error.h"
 
 namespace microsculpt {
 namespace {
@@ -75,8 +75,7 @@ struct Pinhole {
     }
     /// The point of y = 0 seen through film position f (false: a miss of the square).
     bool plane_point(Vec2f f, Vec3f *p) const {
-        Vec3f d = forward + ((f.x - 0.5f * kW) / focal) * right -
-                  ((f.y - 0.5f * kH) / focal) * up;
+        Vec3f d = forward + ((f.x - 0.5f * kW) / focal) * right - ((f.y - 0.5f * kH) / focal) * up;
         if (!(d.y < 0)) return false;
         *p = eye + (-eye.y / d.y) * d;
         return std::abs(p->x) < 1.f && std::abs(p->z) < 1.f;
@@ -85,8 +84,8 @@ struct Pinhole {
 
 struct CellFit {
     int cell_x, cell_y;
-    double weight;      ///< Σ core coverage
-    double angle_deg;   ///< principal axis, screen (y down), in [0, 180)
+    double weight;     ///< Σ core coverage
+    double angle_deg;  ///< principal axis, screen (y down), in [0, 180)
     Vec2f centroid;
     double half_extent;  ///< largest |projection| of a core pixel (> 0.25) on the axis
 };
@@ -127,8 +126,8 @@ std::vector<CellFit> fit_cells(const Image &img, int x_offset = 0, int y_offset 
                     int ix = x - x_offset, iy = y - y_offset;
                     if (ix < 0 || iy < 0 || ix >= img.width() || iy >= img.height()) continue;
                     if (img.at(ix, iy, 0) <= 0.25f) continue;
-                    ext = std::max(ext, std::abs((x + 0.5 - mx) * std::cos(a) +
-                                                 (y + 0.5 - my) * std::sin(a)));
+                    ext = std::max(
+                        ext, std::abs((x + 0.5 - mx) * std::cos(a) + (y + 0.5 - my) * std::sin(a)));
                 }
             double deg = a * 180.0 / kPi;
             if (deg < 0) deg += 180.0;
@@ -178,10 +177,11 @@ TEST(FieldLines, SegmentsFollowAUniformFieldSeenFromAbove) {
             Vec3f p;
             EXPECT_TRUE(ph.plane_point(centre, &p)) << c.cell_x << "," << c.cell_y;
         }
-        std::printf("[ field lines, top view ] groove at %5.1f deg: %zu segments (expected "
-                    "%d), worst angle error %.3f deg, centroid off by <= %.3f px, half "
-                    "extent %.2f..%.2f px\n",
-                    a_deg, cells.size(), expected, worst, worst_centre, min_ext, max_ext);
+        std::printf(
+            "[ field lines, top view ] groove at %5.1f deg: %zu segments (expected "
+            "%d), worst angle error %.3f deg, centroid off by <= %.3f px, half "
+            "extent %.2f..%.2f px\n",
+            a_deg, cells.size(), expected, worst, worst_centre, min_ext, max_ext);
         EXPECT_EQ(int(cells.size()), expected);
         EXPECT_LT(worst, 1.0);
         EXPECT_LT(worst_centre, 0.05);
@@ -214,9 +214,10 @@ TEST(FieldLines, SegmentsFollowThePerspectiveProjectionOfAnObliqueView) {
         spread_hi = std::max(spread_hi, expect);
     }
     const int expected = covered_cells(ph);
-    std::printf("[ field lines, oblique view ] %zu segments (expected %d), expected angles "
-                "%.1f..%.1f deg, worst angle error %.3f deg\n",
-                cells.size(), expected, spread_lo, spread_hi, worst);
+    std::printf(
+        "[ field lines, oblique view ] %zu segments (expected %d), expected angles "
+        "%.1f..%.1f deg, worst angle error %.3f deg\n",
+        cells.size(), expected, spread_lo, spread_hi, worst);
     EXPECT_EQ(int(cells.size()), expected);
     EXPECT_GT(expected, 30);
     EXPECT_GT(spread_hi - spread_lo, 10.0);  // the test is not a uniform case in disguise
@@ -224,8 +225,8 @@ TEST(FieldLines, SegmentsFollowThePerspectiveProjectionOfAnObliqueView) {
 }
 
 TEST(FieldLines, NoSegmentsOnIsotropicSurfacesAndCropsMatchTheFullFrame) {
-    Camera cam = Camera::look_at(Vec3f(0.3f, 2.5f, 1.5f), Vec3f(0.f), Vec3f(0, 1, 0),
-                                 radians(45.f));
+    Camera cam =
+        Camera::look_at(Vec3f(0.3f, 2.5f, 1.5f), Vec3f(0.f), Vec3f(0, 1, 0), radians(45.f));
     Image iso = overlay(plane_with_field(Vec3f(1, 0, 0), 0.f), cam);
     double sum = 0;
     for (int y = 0; y < kH; ++y)
@@ -245,8 +246,8 @@ TEST(FieldLines, NoSegmentsOnIsotropicSurfacesAndCropsMatchTheFullFrame) {
                                   4 * sizeof(Float)) != 0;
             drawn += full.at(x, y, 3) > 0;
         }
-    std::printf("[ field lines ] crop: %zu drawn pixels, %zu differ from the full frame\n",
-                drawn, differ);
+    std::printf("[ field lines ] crop: %zu drawn pixels, %zu differ from the full frame\n", drawn,
+                differ);
     EXPECT_EQ(differ, 0u);
     EXPECT_GT(drawn, 200u);
     // Premultiplied: colour ≤ alpha everywhere, alpha in [0, 1].

@@ -13,20 +13,20 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "scene/envmap.h"
 #include "field/line_field.h"
 #include "gltf/gltf_import.h"
-#include "util/image_io.h"
-#include "util/texture.h"
+#include "scene/envmap.h"
 #include "stats/test_support.h"
 #include "tracer/render.h"
+#include "util/image_io.h"
+#include "util/texture.h"
 
 namespace microsculpt {
 namespace {
 
 /// `var` = the absolute path of ../shared/data/<rel>; skips (or fails in CI) without it.
-#define REQUIRE_SHARED(var, rel)                  \
-    MICROSCULPT_REQUIRE_SHARED_DATA();            \
+#define REQUIRE_SHARED(var, rel)       \
+    MICROSCULPT_REQUIRE_SHARED_DATA(); \
     const std::string var = test::shared_data_path(rel)
 
 Scene load_with_studio(const std::string &gltf, const std::string &env) {
@@ -39,8 +39,7 @@ Scene load_with_studio(const std::string &gltf, const std::string &env) {
 /// measured in each pixel's tangent plane from the projection of world +Y (the bands'
 /// axis), and averaged as a line field (doubled angles).
 double mean_groove_angle(const RenderResult &r, int mesh, int *count) {
-    const Image &dir = r.aovs.at("direction"), &id = r.aovs.at("id"),
-                &nrm = r.aovs.at("normal");
+    const Image &dir = r.aovs.at("direction"), &id = r.aovs.at("id"), &nrm = r.aovs.at("normal");
     double c = 0, s = 0;
     int n = 0;
     for (int y = 0; y < dir.height(); ++y)
@@ -151,10 +150,12 @@ TEST(Khronos, StrengthTestHighlightsStretchWithStrength) {
             if (mj.roughness_factor != m.roughness_factor || mj.anisotropy_strength != 1.f)
                 continue;
             double c0 = specular_coherence(r, int(i)), c1 = specular_coherence(r, int(j));
-            std::printf("strength test: roughness %.3f coherence %.3f (strength 0) -> %.3f "
-                        "(strength 1)\n", m.roughness_factor, c0, c1);
-            EXPECT_GT(c1, c0 + 0.15) << "roughness " << m.roughness_factor << ": coherence "
-                                     << c0 << " at strength 0, " << c1 << " at 1";
+            std::printf(
+                "strength test: roughness %.3f coherence %.3f (strength 0) -> %.3f "
+                "(strength 1)\n",
+                m.roughness_factor, c0, c1);
+            EXPECT_GT(c1, c0 + 0.15) << "roughness " << m.roughness_factor << ": coherence " << c0
+                                     << " at strength 0, " << c1 << " at 1";
             ++compared;
         }
     }
@@ -167,8 +168,8 @@ TEST(Khronos, DiscTestRendersTheTextureDirection) {
     REQUIRE_SHARED(tex, "gltf/AnisotropyDiscTest/textures_extracted/AnisotropyDiscs.png");
     Scene s = load_with_studio(gltf, env);
     Bounds3f b = s.bounds();
-    Camera cam = Camera::look_at(Vec3f(b.center().x, b.center().y, 8.f), b.center(),
-                                 Vec3f(0, 1, 0), radians(45));
+    Camera cam = Camera::look_at(Vec3f(b.center().x, b.center().y, 8.f), b.center(), Vec3f(0, 1, 0),
+                                 radians(45));
     RenderOptions o;
     o.width = 256;
     o.height = 128;

@@ -48,9 +48,8 @@ Scene two_light_scene() {
     Mesh &m = s.meshes[0];
     m.material = 0;
     for (size_t v = 0; v < m.vertex_count(); ++v)
-        m.direction[v] = glm::length(m.positions[v] - kPatchCentre) < kPatchRadius
-                             ? Vec3f(0, 0, 1)
-                             : kNeutral;
+        m.direction[v] =
+            glm::length(m.positions[v] - kPatchCentre) < kPatchRadius ? Vec3f(0, 0, 1) : kNeutral;
     m.loaded_direction = m.direction;
     m.field_source = FieldSource::MicrosculptAttribute;
     s.materials.push_back(brushed_metal(0.3f));
@@ -207,9 +206,10 @@ TEST(LightChoice, TheWeakLightsHighlightIsVisibleOnlyOnThePatch) {
     double weak_patch = footprint_sum(weak) / weights;
     double strong_patch = footprint_sum(strong) / weights;
     double weak_along = along_stroke(weak), strong_along = along_stroke(strong);
-    std::printf("[ light choice ] before: light 0 alone, footprint mean %.5f, along the stroke "
-                "%.5f; light 1 alone, footprint %.5f, along %.5f\n",
-                weak_patch, weak_along, strong_patch, strong_along);
+    std::printf(
+        "[ light choice ] before: light 0 alone, footprint mean %.5f, along the stroke "
+        "%.5f; light 1 alone, footprint %.5f, along %.5f\n",
+        weak_patch, weak_along, strong_patch, strong_along);
     // The patch shows light 0's highlight; the neutral field shows neither light's.
     EXPECT_GT(weak_patch, 10.0 * weak_along);
     EXPECT_GT(weak_patch, 4.0 * strong_patch);
@@ -250,9 +250,10 @@ TEST(LightChoice, AutoSpreadsTheVisibleHighlightOfTheWeakerLight) {
     double w1 = along_stroke(specular(with_only_light(t, 0)));
     double s0 = along_stroke(strong_before);
     double s1 = along_stroke(specular(with_only_light(t, 1)));
-    std::printf("[ light choice ] auto stroke, specular along the stroke: light 0 alone %.5f -> "
-                "%.5f (x%.1f); light 1 alone %.5f -> %.5f (x%.2f)\n",
-                w0, w1, w1 / w0, s0, s1, s1 / s0);
+    std::printf(
+        "[ light choice ] auto stroke, specular along the stroke: light 0 alone %.5f -> "
+        "%.5f (x%.1f); light 1 alone %.5f -> %.5f (x%.2f)\n",
+        w0, w1, w1 / w0, s0, s1, s1 / s0);
     EXPECT_GT(w1, 10.0 * w0);
     EXPECT_LT(s1, 2.0 * s0);
     EXPECT_GT(w1, 2.0 * s1);  // with both lights on, the spread highlight is light 0's
@@ -295,8 +296,10 @@ TEST(LightChoice, BrightestPicksTheLightWithTheStrongestAlignedHighlight) {
     // Aligned, the 8× light gives roughly an 8× brighter highlight (same geometry turned
     // by 90°); the engine and the render agree on that ratio.
     double ratio_engine = c.scores[1] / c.scores[0], ratio_render = rendered[1] / rendered[0];
-    std::printf("[ light choice ] brightest: aligned ratio light 1 / light 0: engine %.3f, "
-                "rendered %.3f\n", ratio_engine, ratio_render);
+    std::printf(
+        "[ light choice ] brightest: aligned ratio light 1 / light 0: engine %.3f, "
+        "rendered %.3f\n",
+        ratio_engine, ratio_render);
     EXPECT_GT(ratio_engine, 5.0);
     EXPECT_LT(ratio_engine, 11.0);
     EXPECT_NEAR(ratio_render, ratio_engine, 0.15 * ratio_engine);
@@ -304,8 +307,10 @@ TEST(LightChoice, BrightestPicksTheLightWithTheStrongestAlignedHighlight) {
     // The stroke spreads light 1's highlight.
     double s0 = along_stroke(specular(with_only_light(s, 1)));
     double s1 = along_stroke(specular(with_only_light(t, 1)));
-    std::printf("[ light choice ] brightest stroke, light 1 alone along the stroke %.5f -> %.5f "
-                "(x%.1f)\n", s0, s1, s1 / s0);
+    std::printf(
+        "[ light choice ] brightest stroke, light 1 alone along the stroke %.5f -> %.5f "
+        "(x%.1f)\n",
+        s0, s1, s1 / s0);
     EXPECT_GT(s1, 10.0 * s0);
     std::printf("[ light choice ] %s\n", line.c_str());
     EXPECT_NE(line.find("light brightest -> light 1"), std::string::npos) << line;
@@ -313,10 +318,11 @@ TEST(LightChoice, BrightestPicksTheLightWithTheStrongestAlignedHighlight) {
 
 TEST(LightChoice, AutoEachKeepsSpreadingTheHighlightItStartedOn) {
     Scene t = two_light_scene();
-    std::vector<StrokeReport> rep =
-        sculpt(t, file_of({stroke_with(StrokeLight::Kind::AutoEach)}));
-    std::printf("[ light choice ] auto_each: first choice %d, %zu of %zu stamps chose another "
-                "light\n", rep[0].light, rep[0].light_switches, rep[0].stamps);
+    std::vector<StrokeReport> rep = sculpt(t, file_of({stroke_with(StrokeLight::Kind::AutoEach)}));
+    std::printf(
+        "[ light choice ] auto_each: first choice %d, %zu of %zu stamps chose another "
+        "light\n",
+        rep[0].light, rep[0].light_switches, rep[0].stamps);
     EXPECT_EQ(rep[0].light, 0);
     EXPECT_EQ(rep[0].light_switches, 0u);
     EXPECT_GT(rep[0].stamps, 30u);

@@ -32,10 +32,10 @@ std::shared_ptr<Scene> lit_sphere() {
     emitter.emissive_strength = 4.f;
     s->materials.push_back(emitter);
     s->instances.push_back(Instance{0, Mat4f(1.f), -1});
-    s->instances.push_back(Instance{1,
-                                    glm::translate(Mat4f(1.f), Vec3f(0, 2, 0)) *
-                                        glm::rotate(Mat4f(1.f), kPi, Vec3f(1, 0, 0)),
-                                    -1});
+    s->instances.push_back(Instance{
+        1,
+        glm::translate(Mat4f(1.f), Vec3f(0, 2, 0)) * glm::rotate(Mat4f(1.f), kPi, Vec3f(1, 0, 0)),
+        -1});
     Image sky(32, 16, 3);
     for (int y = 0; y < 16; ++y)
         for (int x = 0; x < 32; ++x)
@@ -49,8 +49,7 @@ Camera front() {
 }
 
 bool same_bits(const Image &a, const Image &b) {
-    return a.width() == b.width() && a.height() == b.height() &&
-           a.channels() == b.channels() &&
+    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
            std::memcmp(a.data().data(), b.data().data(), a.data().size() * sizeof(Float)) == 0;
 }
 

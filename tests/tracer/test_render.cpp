@@ -8,18 +8,17 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "stats/test_support.h"
-#include "util/error.h"
 #include "scene/procedural.h"
+#include "stats/test_support.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
+#include "util/error.h"
 
 namespace microsculpt {
 namespace {
 
-Scene sphere_scene(const Material &m, std::shared_ptr<const EnvironmentMap> env,
-                   int rings = 64) {
+Scene sphere_scene(const Material &m, std::shared_ptr<const EnvironmentMap> env, int rings = 64) {
     Scene s;
     s.meshes.push_back(make_uv_sphere(1.f, rings, 2 * rings));
     s.meshes[0].material = 0;
@@ -124,7 +123,8 @@ TEST(Render, LambertFurnaceGivesAlbedo) {
     m.metallic_factor = 0.f;
     m.roughness_factor = 1.f;
     m.specular_factor = 0.f;
-    Scene s = sphere_scene(m, std::make_shared<EnvironmentMap>(EnvironmentMap::constant(Color3f(1.f))));
+    Scene s =
+        sphere_scene(m, std::make_shared<EnvironmentMap>(EnvironmentMap::constant(Color3f(1.f))));
     RenderOptions o;
     o.width = o.height = 48;
     o.spp = 64;
@@ -175,8 +175,7 @@ TEST(Render, EnvironmentStrategiesAgree) {
     // [0] MIS, [1] environment sampling only, [2] BSDF sampling only.
     const std::array<test::SeedMean, 3> e = test::beauty_means_by_strategy(s, front_camera());
     for (int k = 1; k < 3; ++k) {
-        double tol =
-            4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
+        double tol = 4.0 * std::sqrt(e[0].se * e[0].se + e[k].se * e[k].se) + 1e-4 * e[0].mean;
         EXPECT_NEAR(e[k].mean, e[0].mean, tol) << "strategy " << k << " se " << e[k].se;
     }
     // MIS must not be noisier than either single strategy by much.
@@ -199,7 +198,8 @@ TEST(Render, IdenticalForAnyThreadCount) {
     o.tile_size = 7;  // a different tiling too
     RenderResult b = render(s, front_camera(), o);
     EXPECT_TRUE(same_bits(a.beauty, b.beauty));
-    for (const auto &kv : a.aovs) EXPECT_TRUE(same_bits(kv.second, b.aovs.at(kv.first))) << kv.first;
+    for (const auto &kv : a.aovs)
+        EXPECT_TRUE(same_bits(kv.second, b.aovs.at(kv.first))) << kv.first;
 }
 
 TEST(Render, CropEqualsWindowOfFullFrame) {
@@ -299,8 +299,8 @@ TEST(Render, PunctualLightsMatchAnalyticIrradiance) {
     Vec3f dir(std::sin(radians(60.f)), std::cos(radians(60.f)), 0.f);
     EXPECT_NEAR(centre(Light::directional(dir, Color3f(3.f))).x, rho_pi * 1.5f, 1e-3f);
     // A spot pointing down: the centre is inside the inner cone; pointing sideways, dark.
-    Light spot = Light::spot(Vec3f(0, 2, 0), Vec3f(0, -1, 0), radians(10.f), radians(20.f),
-                             Color3f(8.f));
+    Light spot =
+        Light::spot(Vec3f(0, 2, 0), Vec3f(0, -1, 0), radians(10.f), radians(20.f), Color3f(8.f));
     EXPECT_NEAR(centre(spot).x, rho_pi * 2.f, 1e-3f);
     spot.direction = glm::normalize(Vec3f(1, -0.2f, 0));
     EXPECT_EQ(centre(spot).x, 0.f);

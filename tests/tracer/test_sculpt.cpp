@@ -6,27 +6,27 @@
 // independence, the glTF round trip and bad input.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "edit/brush.h"
-#include "scene/demo_scene.h"
-#include "util/error.h"
 #include "field/line_field.h"
-#include "scene/mesh_topology.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
+#include "scene/demo_scene.h"
+#include "scene/mesh_topology.h"
 #include "scene/procedural.h"
-#include "util/rng.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
+#include "util/error.h"
+#include "util/rng.h"
 
 namespace microsculpt {
 namespace {
@@ -65,8 +65,7 @@ Camera front_camera() {
     return Camera::look_at(Vec3f(0, 0, 4), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
 }
 
-StrokeView make_view(const Camera &cam, std::vector<Stroke> strokes, int w = kRes,
-                     int h = kRes) {
+StrokeView make_view(const Camera &cam, std::vector<Stroke> strokes, int w = kRes, int h = kRes) {
     StrokeView v;
     v.name = "test";
     v.camera = cam;
@@ -200,7 +199,8 @@ TEST(Sculpt, LocalBrushRaisesTheFootprintAndLeavesTheRestBitIdentical) {
     int far = 0, differ = 0, changed_near = 0;
     for (int y = 0; y < kRes; ++y)
         for (int x = 0; x < kRes; ++x) {
-            bool same = std::memcmp(&before.at(x, y, 0), &after.at(x, y, 0), 3 * sizeof(Float)) == 0;
+            bool same =
+                std::memcmp(&before.at(x, y, 0), &after.at(x, y, 0), 3 * sizeof(Float)) == 0;
             if (distance_to(pts, x, y) > radius + 2.f) {
                 ++far;
                 differ += !same;
@@ -223,8 +223,8 @@ TEST(Sculpt, RedAndBlueLightsGiveRedAndBlueHighlights) {
         Scene s = sphere_scene(96);
         s.lights.push_back(Light::point(Vec3f(-3.f, 2.f, 3.f), Color3f(20.f, 0.f, 0.f)));
         s.lights.push_back(Light::point(Vec3f(3.f, 2.f, 3.f), Color3f(0.f, 0.f, 20.f)));
-        sculpt(s, make_file({make_view(cam, {with_light(line_stroke(Tool::Highlight, pts, 10.f),
-                                                        which)})}));
+        sculpt(s, make_file({make_view(
+                      cam, {with_light(line_stroke(Tool::Highlight, pts, 10.f), which)})}));
         region[which] = mean_near(specular(s, cam), pts, 6.f);
     }
     std::printf("[ coloured lights ] light 0: R/B = %.2f; light 1: B/R = %.2f\n",
@@ -290,8 +290,7 @@ Scene two_sphere_scene() {
     Scene s = sphere_scene(96);
     s.meshes.push_back(make_uv_sphere(0.35f, 32, 64));
     s.meshes[1].material = 0;
-    s.instances.push_back(
-        Instance{1, glm::translate(Mat4f(1.f), Vec3f(0.9f, 0.9f, 1.1f)), -1});
+    s.instances.push_back(Instance{1, glm::translate(Mat4f(1.f), Vec3f(0.9f, 0.9f, 1.1f)), -1});
     return s;
 }
 
@@ -313,7 +312,8 @@ TEST(Sculpt, BrightestAgreesWithBruteForceForPunctualLights) {
     BrushEngine engine(auto_scene, queries);
     std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
     const LightChoice &c = rep[0].choice;
-    std::vector<double> brute = brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f);
+    std::vector<double> brute =
+        brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f);
     std::printf("[ brightest, punctual ] engine scores:");
     for (double v : c.scores) std::printf(" %.5g", v);
     std::printf("\n[ brightest, punctual ] brute-force:  ");
@@ -366,8 +366,7 @@ TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
         ASSERT_EQ(brute.size(), c.scores.size());
         EXPECT_EQ(size_t(c.best), argmax(brute));
         for (size_t k = 0; k < brute.size(); ++k)
-            EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * std::max(brute[argmax(brute)], 1e-12))
-                << k;
+            EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * std::max(brute[argmax(brute)], 1e-12)) << k;
     }
 }
 
@@ -380,30 +379,30 @@ TEST(Sculpt, AutoAndBrightestAgreeWithBruteForceWithTheStudioEnvironment) {
     Camera cam = front_camera();
     const Float radius = 9.f;
     for (StrokeLight::Kind kind : {StrokeLight::Kind::Brightest, StrokeLight::Kind::Auto})
-    for (Vec2f centre : {Vec2f(70, 58), Vec2f(45, 80), Vec2f(64, 40)}) {
-        Scene t = s;
-        BrushView queries(t);
-        BrushEngine engine(t, queries);
-        Stroke st = line_stroke(Tool::Highlight, {centre}, radius);
-        st.light.kind = kind;
-        std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
-        const LightChoice &c = rep[0].choice;
-        std::vector<double> brute = brute_force_scores(s, engine.candidates(), cam, centre,
-                                                       radius, 0.5f,
-                                                       kind == StrokeLight::Kind::Brightest);
-        std::printf("[ %s, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
-                    "(%.4g), runner-up #%d (%.4g); brute force picks #%zu (%.4g)\n",
-                    to_string(kind), double(centre.x), double(centre.y),
-                    engine.candidates().size(), c.best,
-                    describe_candidate(s, engine.candidates()[size_t(c.best)]).c_str(), c.score,
-                    c.runner_up, c.runner_up_score, argmax(brute), brute[argmax(brute)]);
-        EXPECT_GT(engine.candidates().size(), 3u);
-        EXPECT_EQ(engine.candidates()[0].kind, LightCandidate::Kind::Punctual);
-        EXPECT_EQ(engine.candidates()[1].kind, LightCandidate::Kind::Environment);
-        EXPECT_EQ(size_t(c.best), argmax(brute));
-        for (size_t k = 0; k < brute.size(); ++k)
-            EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * brute[argmax(brute)]) << k;
-    }
+        for (Vec2f centre : {Vec2f(70, 58), Vec2f(45, 80), Vec2f(64, 40)}) {
+            Scene t = s;
+            BrushView queries(t);
+            BrushEngine engine(t, queries);
+            Stroke st = line_stroke(Tool::Highlight, {centre}, radius);
+            st.light.kind = kind;
+            std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
+            const LightChoice &c = rep[0].choice;
+            std::vector<double> brute =
+                brute_force_scores(s, engine.candidates(), cam, centre, radius, 0.5f,
+                                   kind == StrokeLight::Kind::Brightest);
+            std::printf(
+                "[ %s, studio env ] at (%.0f, %.0f): %zu candidates, chose #%d %s "
+                "(%.4g), runner-up #%d (%.4g); brute force picks #%zu (%.4g)\n",
+                to_string(kind), double(centre.x), double(centre.y), engine.candidates().size(),
+                c.best, describe_candidate(s, engine.candidates()[size_t(c.best)]).c_str(), c.score,
+                c.runner_up, c.runner_up_score, argmax(brute), brute[argmax(brute)]);
+            EXPECT_GT(engine.candidates().size(), 3u);
+            EXPECT_EQ(engine.candidates()[0].kind, LightCandidate::Kind::Punctual);
+            EXPECT_EQ(engine.candidates()[1].kind, LightCandidate::Kind::Environment);
+            EXPECT_EQ(size_t(c.best), argmax(brute));
+            for (size_t k = 0; k < brute.size(); ++k)
+                EXPECT_NEAR(c.scores[k], brute[k], 2e-3 * brute[argmax(brute)]) << k;
+        }
 }
 
 TEST(Sculpt, EraseRestoresTheLoadedFieldExactly) {
@@ -443,8 +442,7 @@ Scene facing_plane(int n = 96) {
     s.meshes.push_back(make_plane(2.f, n));
     s.meshes[0].material = 0;
     s.materials.push_back(brushed_metal());
-    s.instances.push_back(
-        Instance{0, glm::rotate(Mat4f(1.f), radians(90.f), Vec3f(1, 0, 0)), -1});
+    s.instances.push_back(Instance{0, glm::rotate(Mat4f(1.f), radians(90.f), Vec3f(1, 0, 0)), -1});
     return s;
 }
 
@@ -477,7 +475,8 @@ TEST(Sculpt, CombAlignsGroovesWithTheStroke) {
             ++checked;
         }
     }
-    std::printf("[ comb ] %zu vertices, worst screen angle to the stroke %.4f deg\n", checked, worst);
+    std::printf("[ comb ] %zu vertices, worst screen angle to the stroke %.4f deg\n", checked,
+                worst);
     EXPECT_GT(checked, 200u);
     EXPECT_LT(worst, 2.0);
 }
@@ -524,10 +523,11 @@ TEST(Sculpt, SecondViewEditsOnlyWhatItSees) {
     s.lights.push_back(Light::point(Vec3f(0.f, 4.f, 4.f), Color3f(20.f)));
     Camera front = front_camera();
     // From the right and above: the small sphere hides part of the big one.
-    Camera side = Camera::look_at(Vec3f(3.2f, 2.4f, 2.8f), Vec3f(0.f), Vec3f(0, 1, 0),
-                                  radians(35.f));
+    Camera side =
+        Camera::look_at(Vec3f(3.2f, 2.4f, 2.8f), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
     Stroke a = with_light(line_stroke(Tool::Highlight, {Vec2f(40, 70), Vec2f(60, 80)}, 10.f), 0);
-    Stroke b = with_light(line_stroke(Tool::Highlight, {Vec2f(50, 50), Vec2f(80, 75)}, 22.f, 0.9f), 0);
+    Stroke b =
+        with_light(line_stroke(Tool::Highlight, {Vec2f(50, 50), Vec2f(80, 75)}, 22.f, 0.9f), 0);
     StrokeView v0 = make_view(front, {a}), v1 = make_view(side, {b});
     v1.name = "side";
     v1.where = "test.json: views[1]";
@@ -563,8 +563,10 @@ TEST(Sculpt, SecondViewEditsOnlyWhatItSees) {
             }
         }
     }
-    std::printf("[ multi-view ] second view changed %zu vertices; %zu hidden ones in its "
-                "footprint left alone\n", changed, hidden_in_footprint);
+    std::printf(
+        "[ multi-view ] second view changed %zu vertices; %zu hidden ones in its "
+        "footprint left alone\n",
+        changed, hidden_in_footprint);
     EXPECT_GT(changed, 200u);
     EXPECT_GT(hidden_in_footprint, 50u);
 }
@@ -601,9 +603,9 @@ TEST(Sculpt, SameFieldBitsWithOneAndTwoThreads) {
                               ma.direction.size() * sizeof(Vec3f)),
                   0)
             << ma.name;
-        EXPECT_EQ(std::memcmp(ma.strength.data(), mb.strength.data(),
-                              ma.strength.size() * sizeof(Float)),
-                  0)
+        EXPECT_EQ(
+            std::memcmp(ma.strength.data(), mb.strength.data(), ma.strength.size() * sizeof(Float)),
+            0)
             << ma.name;
     }
     for (size_t i = 0; i < ra.size(); ++i) {
@@ -667,12 +669,14 @@ TEST(Sculpt, BadInputFailsBeforeAnyEdit) {
           {"tool": "smear", "points": [[1, 1]]}]}]})",
           "bad.json: views[0].strokes[0].tool: unknown tool 'smear'");
     fails(head + R"({"camera": "front", "width": 64, "height": 36, "strokes": [
-          {"tool": "highlight", "points": [[1, NaN]]}]}]})", "bad.json: malformed JSON at line 2");
+          {"tool": "highlight", "points": [[1, NaN]]}]}]})",
+          "bad.json: malformed JSON at line 2");
     // Points outside the image are clipped, not an error.
     Scene s = demo.scene;
     std::vector<StrokeReport> rep = sculpt(s, parse_strokes(head + R"({"camera": "front",
         "width": 64, "height": 36, "strokes": [{"tool": "highlight", "light": 0,
-        "points": [[-500, -500], [-400, -300], [25, 19]]}]}]})", "ok.json"));
+        "points": [[-500, -500], [-400, -300], [25, 19]]}]}]})",
+                                                            "ok.json"));
     EXPECT_GT(rep[0].stamps, 100u);
     EXPECT_GT(rep[0].vertices_touched, 0u);
 }

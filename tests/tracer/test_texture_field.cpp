@@ -10,13 +10,13 @@
 #include <cstring>
 
 #include "edit/brush.h"
-#include "field/line_field.h"
 #include "edit/field_setup.h"
+#include "edit/tangent_map.h"
+#include "field/line_field.h"
+#include "field/tangent_frame.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "scene/procedural.h"
-#include "field/tangent_frame.h"
-#include "edit/tangent_map.h"
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
 #include "tracer/render.h"
@@ -50,7 +50,7 @@ Image specular(const Scene &s, const Camera &cam, int w, int h) {
 }
 
 struct StrokeEffect {
-    double core_before = 0, core_after = 0;  ///< mean specular within radius/2 of the stroke
+    double core_before = 0, core_after = 0;      ///< mean specular within radius/2 of the stroke
     double increase_near = 0, increase_all = 0;  ///< Σ max(0, after − before)
     double ratio() const { return core_after / std::max(core_before, 1e-12); }
     double share_near() const { return increase_all > 0 ? increase_near / increase_all : 0; }
@@ -91,8 +91,7 @@ TEST(TextureField, ThinStrokeOnACoarseMesh) {
     const std::vector<Vec2f> pts = {Vec2f(150, 120), Vec2f(200, 132)};
     const Float radius = 2.5f;  // a 5-pixel-wide highlight stroke
     const Camera cam = plane_camera();
-    const StrokeFile file =
-        one_view(cam, kW, kH, {stroke_along(Tool::Highlight, pts, radius)});
+    const StrokeFile file = one_view(cam, kW, kH, {stroke_along(Tool::Highlight, pts, radius)});
     auto run = [&](int quads, const FieldChoice &choice) {
         Scene s = plane_scene(quads);
         apply_field_choice(s, choice);
@@ -100,11 +99,12 @@ TEST(TextureField, ThinStrokeOnACoarseMesh) {
         std::vector<StrokeReport> rep = sculpt(s, file);
         Image after = specular(s, cam, kW, kH);
         StrokeEffect e = measure(before, after, pts, radius);
-        std::printf("[ thin stroke ] %d quads, %s field: %zu vertices, %zu texels touched; core "
-                    "specular %.5f -> %.5f (x%.1f), %.1f %% of the increase within r + 2 px\n",
-                    quads * quads, choice.mode == FieldChoice::Mode::Texture ? "texture" : "vertex",
-                    rep[0].vertices_touched, rep[0].texels_touched, e.core_before, e.core_after,
-                    e.ratio(), 100 * e.share_near());
+        std::printf(
+            "[ thin stroke ] %d quads, %s field: %zu vertices, %zu texels touched; core "
+            "specular %.5f -> %.5f (x%.1f), %.1f %% of the increase within r + 2 px\n",
+            quads * quads, choice.mode == FieldChoice::Mode::Texture ? "texture" : "vertex",
+            rep[0].vertices_touched, rep[0].texels_touched, e.core_before, e.core_after, e.ratio(),
+            100 * e.share_near());
         return e;
     };
     FieldChoice vertex, texture;
@@ -153,7 +153,8 @@ TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
 
 TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
-    const std::string glb = test::shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb");
+    const std::string glb =
+        test::shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb");
     Scene s = load_gltf(glb);
     s.lights.push_back(Light::directional(glm::normalize(Vec3f(0.3f, 0.4f, 1.f)), Color3f(3.f)));
     int mi = -1;
@@ -201,12 +202,15 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
             differ_outside += std::memcmp(&rf.texels[i], &original.texels[i], sizeof(Vec3f)) != 0;
             continue;
         }
-        Vec2f d0 = field_texel_direction(edited.texels[i]), d1 = field_texel_direction(rf.texels[i]);
+        Vec2f d0 = field_texel_direction(edited.texels[i]),
+              d1 = field_texel_direction(rf.texels[i]);
         worst_inside = std::max(worst_inside, line_angle(Vec3f(d0, 0), Vec3f(d1, 0)));
         EXPECT_NEAR(rf.texels[i].z, edited.texels[i].z, 1e-4f);
     }
-    std::printf("[ khronos local ] reloaded: %zu texels outside the stroke differ; edited "
-                "texels within %.4f deg\n", differ_outside, worst_inside);
+    std::printf(
+        "[ khronos local ] reloaded: %zu texels outside the stroke differ; edited "
+        "texels within %.4f deg\n",
+        differ_outside, worst_inside);
     EXPECT_EQ(differ_outside, 0u);
     EXPECT_LT(worst_inside, 0.02);  // 16-bit PNG precision (8-bit texels would be ~0.2°)
 
@@ -236,8 +240,9 @@ TEST(TextureField, AgreesWithTheVertexFieldOnTheBevySphere) {
     ASSERT_EQ(t.meshes[0].field_kind(), FieldKind::Texture);
     ASSERT_EQ(v.meshes[0].field_kind(), FieldKind::Vertex);
     Bounds3f b = v.bounds();
-    const Camera cam = Camera::look_at(b.center() + Vec3f(0, 0, 3.5f * glm::length(b.diagonal()) / 2),
-                                       b.center(), Vec3f(0, 1, 0), radians(35));
+    const Camera cam =
+        Camera::look_at(b.center() + Vec3f(0, 0, 3.5f * glm::length(b.diagonal()) / 2), b.center(),
+                        Vec3f(0, 1, 0), radians(35));
     Stroke all;
     all.tool = Tool::AlignAll;
     all.light.kind = StrokeLight::Kind::Index;
@@ -274,8 +279,7 @@ TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
         return s;
     };
     Scene v = scene(FieldChoice::Mode::Vertex), t = scene(FieldChoice::Mode::Texture);
-    const Camera cam =
-        Camera::look_at(Vec3f(0, 0, 4), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
+    const Camera cam = Camera::look_at(Vec3f(0, 0, 4), Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
     Stroke all;
     all.tool = Tool::AlignAll;
     all.light.kind = StrokeLight::Kind::Index;
@@ -295,8 +299,8 @@ TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
             size_t i = size_t(y) * 512 + size_t(x);
             if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
             Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
-            errors.push_back(line_angle(Vec3f(2 * a.x - 1, 2 * a.y - 1, 0),
-                                        Vec3f(2 * c.x - 1, 2 * c.y - 1, 0)));
+            errors.push_back(
+                line_angle(Vec3f(2 * a.x - 1, 2 * a.y - 1, 0), Vec3f(2 * c.x - 1, 2 * c.y - 1, 0)));
         }
     ASSERT_GT(errors.size(), 100000u);
     std::sort(errors.begin(), errors.end());

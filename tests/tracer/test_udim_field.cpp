@@ -11,16 +11,16 @@
 #include <filesystem>
 
 #include "edit/brush.h"
-#include "util/error.h"
 #include "edit/field_setup.h"
+#include "edit/tangent_map.h"
+#include "field/tangent_frame.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "scene/procedural.h"
-#include "field/tangent_frame.h"
-#include "edit/tangent_map.h"
 #include "stats/test_support.h"
 #include "tracer/brush_view.h"
 #include "tracer_support.h"
+#include "util/error.h"
 
 namespace microsculpt {
 namespace {
@@ -195,8 +195,8 @@ TEST(UdimField, StraddlingTrianglesAreCountedAndWarnedOnce) {
 /// A highlight on the x > 0 half of the plane (tile 1002), away from the tile border.
 StrokeFile tile_1002_stroke() {
     return one_view({stroke_along(
-        Tool::Highlight,
-        {on_screen(Vec3f(0.35f, 0.f, -0.1f)), on_screen(Vec3f(0.7f, 0.f, 0.2f))}, 6.f)});
+        Tool::Highlight, {on_screen(Vec3f(0.35f, 0.f, -0.1f)), on_screen(Vec3f(0.7f, 0.f, 0.2f))},
+        6.f)});
 }
 
 TEST(UdimField, StrokeInTile1002ChangesOnlyTile1002AndEraseRestoresIt) {
@@ -217,10 +217,10 @@ TEST(UdimField, StrokeInTile1002ChangesOnlyTile1002AndEraseRestoresIt) {
     // The same stroke mirrored to x < 0 edits tile 1001 only.
     Scene m = udim_plane(4);
     apply_field_choice(m, texture_of(256));
-    sculpt(m, one_view({stroke_along(
-                  Tool::Highlight,
-                  {on_screen(Vec3f(-0.7f, 0.f, -0.1f)), on_screen(Vec3f(-0.35f, 0.f, 0.2f))},
-                  6.f)}));
+    sculpt(m,
+           one_view({stroke_along(
+               Tool::Highlight,
+               {on_screen(Vec3f(-0.7f, 0.f, -0.1f)), on_screen(Vec3f(-0.35f, 0.f, 0.2f))}, 6.f)}));
     EXPECT_GT(count_changed(m.meshes[0].texture_field.tile_texels(0), before.tile_texels(0)), 100u);
     EXPECT_EQ(count_changed(m.meshes[0].texture_field.tile_texels(1), before.tile_texels(1)), 0u);
 
@@ -259,11 +259,14 @@ TEST(UdimField, SaveAndReloadGiveBackEveryTile) {
         for (size_t i = 0; i < f.texel_count(); ++i) {
             const Vec3f &a = f.tile_texels(k)[i], &b = r.tile_texels(k)[i];
             worst = std::max(worst, line_angle(field_texel_direction(a), field_texel_direction(b)));
-            worst_strength = std::max(worst_strength, double(std::abs(std::clamp(a.z, 0.f, 1.f) - b.z)));
+            worst_strength =
+                std::max(worst_strength, double(std::abs(std::clamp(a.z, 0.f, 1.f) - b.z)));
             if (k == 1) distinct += std::memcmp(&a, &f.tile_texels(0)[i], sizeof(Vec3f)) != 0;
         }
-    std::printf("[ udim reload ] worst direction %.5f deg, strength %.2e; %zu texels of 1002 "
-                "differ from 1001\n", worst, worst_strength, distinct);
+    std::printf(
+        "[ udim reload ] worst direction %.5f deg, strength %.2e; %zu texels of 1002 "
+        "differ from 1001\n",
+        worst, worst_strength, distinct);
     EXPECT_LT(worst, 0.01);
     EXPECT_LE(worst_strength, 1.0 / 65535 + 1e-7);
     EXPECT_GT(distinct, 100u) << "the tiles were written apart, not one twice";
@@ -293,12 +296,12 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     Scene v = scene(FieldChoice::Mode::Vertex), t = scene(FieldChoice::Mode::Texture);
     ASSERT_EQ(t.meshes[0].texture_field.tile_count(), 2);
     const StrokeFile file = one_view(
-        {stroke_along(
-             Tool::Comb,
-             {on_screen(Vec3f(-0.8f, 0.f, 0.3f)), on_screen(Vec3f(0.8f, 0.f, -0.2f))}, 30.f),
-         stroke_along(
-             Tool::Highlight,
-             {on_screen(Vec3f(0.2f, 0.f, 0.5f)), on_screen(Vec3f(0.6f, 0.f, -0.5f))}, 20.f)});
+        {stroke_along(Tool::Comb,
+                      {on_screen(Vec3f(-0.8f, 0.f, 0.3f)), on_screen(Vec3f(0.8f, 0.f, -0.2f))},
+                      30.f),
+         stroke_along(Tool::Highlight,
+                      {on_screen(Vec3f(0.2f, 0.f, 0.5f)), on_screen(Vec3f(0.6f, 0.f, -0.5f))},
+                      20.f)});
     sculpt(v, file);
     sculpt(t, file);
     BakeOptions o;
@@ -306,29 +309,31 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     o.udim = true;
     // Smaller than the 512² field (box-filtered tiles) and larger (bilinear in each tile).
     for (int size : {256, 1024}) {
-    o.size = size;
-    BakeResult bv = bake_tangent_map(v, 0, o), bt = bake_tangent_map(t, 0, o);
-    ASSERT_EQ(bv.tiles.size(), 2u);
-    ASSERT_EQ(bt.tiles.size(), 2u);
-    for (size_t k = 0; k < 2; ++k) {
-        ASSERT_EQ(bv.tiles[k].udim, bt.tiles[k].udim);
-        std::vector<double> errors;
-        const BakedTile &tv = bv.tiles[k], &tt = bt.tiles[k];
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x) {
-                size_t i = size_t(y) * size_t(size) + size_t(x);
-                if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
-                Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
-                errors.push_back(line_angle(Vec2f(2 * a.x - 1, 2 * a.y - 1),
-                                            Vec2f(2 * c.x - 1, 2 * c.y - 1)));
-            }
-        ASSERT_GT(errors.size(), size_t(size) * size_t(size) * 3 / 4);
-        std::sort(errors.begin(), errors.end());
-        std::printf("[ udim bake ] %d^2 tile %d: texture vs vertex field, %zu texels, median "
-                    "%.3f deg, p90 %.3f deg\n", size, tt.udim, errors.size(),
-                    errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
-        EXPECT_LT(errors[errors.size() / 2], 1.0);
-    }
+        o.size = size;
+        BakeResult bv = bake_tangent_map(v, 0, o), bt = bake_tangent_map(t, 0, o);
+        ASSERT_EQ(bv.tiles.size(), 2u);
+        ASSERT_EQ(bt.tiles.size(), 2u);
+        for (size_t k = 0; k < 2; ++k) {
+            ASSERT_EQ(bv.tiles[k].udim, bt.tiles[k].udim);
+            std::vector<double> errors;
+            const BakedTile &tv = bv.tiles[k], &tt = bt.tiles[k];
+            for (int y = 0; y < size; ++y)
+                for (int x = 0; x < size; ++x) {
+                    size_t i = size_t(y) * size_t(size) + size_t(x);
+                    if (tv.mask[i] != kTexelCovered || tt.mask[i] != kTexelCovered) continue;
+                    Vec3f a = tv.image.rgb(x, y), c = tt.image.rgb(x, y);
+                    errors.push_back(line_angle(Vec2f(2 * a.x - 1, 2 * a.y - 1),
+                                                Vec2f(2 * c.x - 1, 2 * c.y - 1)));
+                }
+            ASSERT_GT(errors.size(), size_t(size) * size_t(size) * 3 / 4);
+            std::sort(errors.begin(), errors.end());
+            std::printf(
+                "[ udim bake ] %d^2 tile %d: texture vs vertex field, %zu texels, median "
+                "%.3f deg, p90 %.3f deg\n",
+                size, tt.udim, errors.size(), errors[errors.size() / 2],
+                errors[errors.size() * 9 / 10]);
+            EXPECT_LT(errors[errors.size() / 2], 1.0);
+        }
     }
     // Without --udim a UDIM texture field is an error, not a wrapped mix of tiles.
     o.udim = false;
@@ -338,12 +343,11 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
 TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
     // Strokes across the tile border with every tool.
     const Vec2f a = on_screen(Vec3f(-0.5f, 0.f, 0.f)), b = on_screen(Vec3f(0.5f, 0.f, 0.1f));
-    std::vector<Stroke> strokes = {
-        stroke_along(Tool::Highlight, {a, b}, 12.f),
-        stroke_along(Tool::Comb, {b, a}, 10.f),
-        stroke_along(Tool::Smooth, {a, b}, 14.f),
-        stroke_along(Tool::Suppress, {a + Vec2f(0, 10), b}, 6.f),
-        stroke_along(Tool::Erase, {on_screen(Vec3f(0.f))}, 8.f, 0.3f)};
+    std::vector<Stroke> strokes = {stroke_along(Tool::Highlight, {a, b}, 12.f),
+                                   stroke_along(Tool::Comb, {b, a}, 10.f),
+                                   stroke_along(Tool::Smooth, {a, b}, 14.f),
+                                   stroke_along(Tool::Suppress, {a + Vec2f(0, 10), b}, 6.f),
+                                   stroke_along(Tool::Erase, {on_screen(Vec3f(0.f))}, 8.f, 0.3f)};
     Stroke st = stroke_along(Tool::Strength, {a, b}, 9.f);
     st.value = 0.3f;
     strokes.push_back(st);

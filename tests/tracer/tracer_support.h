@@ -37,15 +37,14 @@ inline Material brushed_metal(Float roughness = 0.3f, Float strength = 0.9f,
 /// (0, 2.2, 2.2) at the origin, 40° vertical field of view, so the 2-unit plane y = 0
 /// (scene/procedural.h make_plane) is seen obliquely from +Z.
 inline Camera plane_camera() {
-    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0),
-                           radians(40.f));
+    return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
 }
 
 /// A stroke of `tool` through the film points `pts` (pressure 1 at each) with the given
 /// radius (pixels) and hardness; a tool that uses a light (tool_uses_light) gets the
 /// scene's light number `light`.
-inline Stroke stroke_along(Tool tool, std::vector<Vec2f> pts, Float radius,
-                           Float hardness = 0.5f, int light = 0) {
+inline Stroke stroke_along(Tool tool, std::vector<Vec2f> pts, Float radius, Float hardness = 0.5f,
+                           int light = 0) {
     Stroke s;
     s.tool = tool;
     s.radius = radius;
@@ -79,8 +78,7 @@ inline StrokeFile one_view(const Camera &cam, int w, int h, std::vector<Stroke> 
 
 /// Replays `file` on `scene` with Embree visibility (tracer/brush_view.h) on `threads`
 /// threads (0: the default) and returns the engine's report of each stroke.
-inline std::vector<StrokeReport> sculpt(Scene &scene, const StrokeFile &file,
-                                        int threads = 0) {
+inline std::vector<StrokeReport> sculpt(Scene &scene, const StrokeFile &file, int threads = 0) {
     BrushView queries(scene);
     BrushOptions o;
     o.threads = threads;
@@ -131,8 +129,7 @@ struct SeedMean {
 /// estimators agree: `scene` from `cam` at 24 × 24 pixels, 32 spp, max depth 3, rendered
 /// with seeds 0 to 5 by each strategy. [0] MIS, [1] light (or environment) sampling only,
 /// [2] BSDF sampling only.
-inline std::array<SeedMean, 3> beauty_means_by_strategy(const Scene &scene,
-                                                        const Camera &cam) {
+inline std::array<SeedMean, 3> beauty_means_by_strategy(const Scene &scene, const Camera &cam) {
     constexpr EnvStrategy kStrategies[3] = {EnvStrategy::Mis, EnvStrategy::LightOnly,
                                             EnvStrategy::BsdfOnly};
     constexpr int kSeeds = 6;

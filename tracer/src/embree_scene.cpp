@@ -18,7 +18,6 @@ namespace microsculpt {
 
 namespace {
 
-
 /// Embree's ray.valid(): origin and direction components within ±1.844e18 (its
 /// FLT_LARGE), tnear ≥ 0. Anything else (NaN/Inf from a degenerate transform) is dropped:
 /// made inactive (tnear > tfar), so it misses and counts as occluded.
@@ -107,9 +106,9 @@ EmbreeScene::EmbreeScene(const Scene &scene, const std::vector<InstanceGeometry>
         std::memcpy(verts, g.positions.data(), nv * 3 * sizeof(float));
         verts[3 * nv] = verts[3 * nv + 1] = verts[3 * nv + 2] = 0.f;
         const std::vector<uint32_t> &idx = scene.meshes[g.mesh].indices;
-        uint32_t *tris = static_cast<uint32_t *>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
-            idx.size() / 3));
+        uint32_t *tris = static_cast<uint32_t *>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(uint32_t), idx.size() / 3));
         if (!idx.empty()) std::memcpy(tris, idx.data(), idx.size() * sizeof(uint32_t));
         rtcCommitGeometry(geom);
         rtcAttachGeometryByID(m_impl->scene, geom, unsigned(i));
@@ -130,8 +129,8 @@ void intersect_chunks(RTCScene scene, RayQuery *queries, size_t n, bool coherent
     RTCRayHit buffer[kChunk];
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                         : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    ctx.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     for (size_t start = 0; start < n; start += kChunk) {
         size_t m = std::min(kChunk, n - start);
         for (size_t i = 0; i < m; ++i) {

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "util/error.h"
 #include "render/interaction.h"
 #include "tracer/embree_scene.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
@@ -26,9 +26,11 @@ Float distance_to_segment(Vec2f q, Vec2f c, Vec2f d, Float h) {
 
 }  // namespace
 
-std::vector<FieldLineSegment> field_line_segments(
-    const Scene &scene, const std::vector<InstanceGeometry> &geometry, const EmbreeScene &bvh,
-    const Camera &camera, int width, int height, int spacing, const CropWindow &crop_in) {
+std::vector<FieldLineSegment> field_line_segments(const Scene &scene,
+                                                  const std::vector<InstanceGeometry> &geometry,
+                                                  const EmbreeScene &bvh, const Camera &camera,
+                                                  int width, int height, int spacing,
+                                                  const CropWindow &crop_in) {
     if (spacing < 2)
         throw Error("field spacing must be >= 2 pixels, got " + std::to_string(spacing));
     CropWindow crop = crop_in.x1 < 0 ? CropWindow{0, 0, width, height} : crop_in;
@@ -44,8 +46,8 @@ std::vector<FieldLineSegment> field_line_segments(
         for (int i = 0; i < cells_x; ++i) {
             Vec2f c((Float(i) + 0.5f) * s, (Float(j) + 0.5f) * s);
             if (!(c.x < Float(width) && c.y < Float(height))) continue;
-            if (c.x + r < Float(crop.x0) || c.x - r > Float(crop.x1) ||
-                c.y + r < Float(crop.y0) || c.y - r > Float(crop.y1))
+            if (c.x + r < Float(crop.x0) || c.x - r > Float(crop.x1) || c.y + r < Float(crop.y0) ||
+                c.y - r > Float(crop.y1))
                 continue;
             Ray ray = frame.generate_ray(c);
             RayQuery q;
@@ -61,8 +63,7 @@ std::vector<FieldLineSegment> field_line_segments(
         const RayQuery &q = rays[k];
         if (!q.hit()) continue;
         SurfaceInteraction si;
-        compute_interaction(scene, geometry[size_t(q.instance)], q.primitive, q.b1, q.b2,
-                            q.d, &si);
+        compute_interaction(scene, geometry[size_t(q.instance)], q.primitive, q.b1, q.b2, q.d, &si);
         if (!(si.anisotropy_strength > 0)) continue;
         // The groove's screen direction: central difference of the projection.
         Vec2f f0, fa, fb;
@@ -99,8 +100,8 @@ Image draw_field_lines(const std::vector<FieldLineSegment> &segments, int spacin
         int y1 = std::min(crop.y1 - 1, int(std::floor(seg.centre.y + r)));
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
-                Float d = distance_to_segment(Vec2f(Float(x) + 0.5f, Float(y) + 0.5f),
-                                              seg.centre, seg.direction, half);
+                Float d = distance_to_segment(Vec2f(Float(x) + 0.5f, Float(y) + 0.5f), seg.centre,
+                                              seg.direction, half);
                 Float core = std::clamp(1.f - d, 0.f, 1.f);
                 Float halo = kFieldLineHaloOpacity * std::clamp(2.f - d, 0.f, 1.f);
                 Float a = core + (1.f - core) * halo;  // core over halo
@@ -125,8 +126,7 @@ Image composite_field_lines(const Image &image, const Image &overlay, Float expo
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             Color3f base = image.rgb(x, y) * scale;
-            base = is_finite(base) ? glm::clamp(base, Color3f(0.f), Color3f(1.f))
-                                   : Color3f(0.f);
+            base = is_finite(base) ? glm::clamp(base, Color3f(0.f), Color3f(1.f)) : Color3f(0.f);
             Float a = overlay.at(x, y, 3);
             Color3f line(overlay.at(x, y, 0), overlay.at(x, y, 1), overlay.at(x, y, 2));
             out.set_rgb(x, y, line + (1.f - a) * base);

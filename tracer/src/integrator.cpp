@@ -11,13 +11,13 @@ constexpr uint32_t kDimsPerVertex = 7;
 constexpr int kRouletteDepth = 3;
 
 struct PathState {
-    int pixel = 0;             ///< index into the tile
+    int pixel = 0;  ///< index into the tile
     Color3f throughput{1.f};
     Color3f spec_weight{0.f};  ///< share of throughput that left vertex 0 specularly
     Color3f L{0.f}, L_spec{0.f};
-    Float prev_pdf = 0;        ///< BSDF pdf of the ray that reached this vertex
-    Vec3f prev_p{0.f};         ///< the vertex that ray left (for area-light pdfs)
-    Sampler sampler;           ///< positioned at this path's (pixel, sample index)
+    Float prev_pdf = 0;  ///< BSDF pdf of the ray that reached this vertex
+    Vec3f prev_p{0.f};   ///< the vertex that ray left (for area-light pdfs)
+    Sampler sampler;     ///< positioned at this path's (pixel, sample index)
 };
 
 struct ShadowRay {
@@ -81,16 +81,15 @@ struct TileBuffers {
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
-    return Color3f(b.x > 0 ? a.x / b.x : 0.f, b.y > 0 ? a.y / b.y : 0.f,
-                   b.z > 0 ? a.z / b.z : 0.f);
+    return Color3f(b.x > 0 ? a.x / b.x : 0.f, b.y > 0 ? a.y / b.y : 0.f, b.z > 0 ? a.z / b.z : 0.f);
 }
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
 
 /// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of hit vertex h for
 /// the batch evaluation, unless wi is below the geometric surface.
-void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi,
-                 const Color3f &Li, Float dist, Float light_pdf, Float delta_scale,
+void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi, const Color3f &Li,
+                 Float dist, Float light_pdf, Float delta_scale,
                  std::vector<PendingLight> *pending) {
     if (glm::dot(wi, hits[h].ng) <= 0) return;
     pending->push_back(PendingLight{h, wi, Li, dist, light_pdf, delta_scale});
@@ -98,9 +97,9 @@ void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi
 
 /// Adds the shadow ray of a pending light sample given f(wo, wi), its specular part and
 /// the BSDF's pdf of wi, MIS-weighted against BSDF sampling unless a delta light.
-void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy,
-               const Color3f &f, const Color3f &f_spec, Float bsdf_pdf,
-               std::vector<RayQuery> *shadow_queries, std::vector<ShadowRay> *shadows) {
+void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy, const Color3f &f,
+               const Color3f &f_spec, Float bsdf_pdf, std::vector<RayQuery> *shadow_queries,
+               std::vector<ShadowRay> *shadows) {
     // The BSDF's pdf is needed only for the MIS weight.
     const bool mis = l.light_pdf > 0 && strategy == EnvStrategy::Mis;
     Float scale = l.delta_scale;
@@ -115,8 +114,8 @@ void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy,
     sr.path = v.path;
     sr.contrib = v.throughput * f * l.Li * (cos_i * scale);
     if (!usable(sr.contrib)) return;
-    sr.contrib_spec = v.first ? f_spec * l.Li * (cos_i * scale)
-                              : v.spec_weight * f * l.Li * (cos_i * scale);
+    sr.contrib_spec =
+        v.first ? f_spec * l.Li * (cos_i * scale) : v.spec_weight * f * l.Li * (cos_i * scale);
     RayQuery sq;
     sq.o = offset_ray_origin(v.p, v.ng, l.wi);
     sq.d = l.wi;
@@ -127,8 +126,8 @@ void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy,
 
 }  // namespace
 
-void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
-                 TileAccumulator *acc, RenderStats *stats) {
+void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileAccumulator *acc,
+                 RenderStats *stats) {
     const RenderOptions &opts = ctx.opts;
     const EnvironmentMap *env = ctx.scene.environment.get();
     const AreaLights &area = ctx.area_lights;
@@ -278,8 +277,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
                 }
 
                 SurfaceInteraction si;
-                compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1,
-                                    q.b2, q.d, &si);
+                compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1, q.b2,
+                                    q.d, &si);
                 if (depth == 0 && want_aovs) {
                     int k = path.pixel;
                     acc->albedo[k] += si.bxdf().albedo();
@@ -393,8 +392,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
             // radiance lookup.
             env_samples.resize(env_requests.size());
             if (!env_requests.empty())
-                env->sample(env_u.data(), env_upper.data(), env_requests.size(),
-                            env_samples.data(), &buffers.env_scratch);
+                env->sample(env_u.data(), env_upper.data(), env_requests.size(), env_samples.data(),
+                            &buffers.env_scratch);
             for (size_t k = 0; k < env_requests.size(); ++k)
                 if (const auto &es = env_samples[k])
                     queue_light(hits, env_requests[k].hit, es->wi, es->L, kInfinity,

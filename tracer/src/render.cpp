@@ -10,9 +10,9 @@
 #include <mutex>
 #include <sstream>
 
-#include "util/error.h"
 #include "tracer/field_lines.h"
 #include "tracer/integrator.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
@@ -78,9 +78,7 @@ void check_options(const RenderOptions &o, CropWindow *crop) {
                     std::to_string(o.height) + " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
 }
 
-int thread_count(int threads) {
-    return threads > 0 ? threads : tbb::info::default_concurrency();
-}
+int thread_count(int threads) { return threads > 0 ? threads : tbb::info::default_concurrency(); }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -224,10 +222,10 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
     if (has(Aov::Specular)) result.aovs["specular"] = std::move(specular);
     if (has(Aov::Id)) result.aovs["id"] = std::move(id);
     if (has(Aov::FieldLines))
-        result.aovs["field_lines"] = draw_field_lines(
-            field_line_segments(scene, geometry, *bvh, camera, opts.width, opts.height,
-                                opts.field_line_spacing, crop),
-            opts.field_line_spacing, crop);
+        result.aovs["field_lines"] =
+            draw_field_lines(field_line_segments(scene, geometry, *bvh, camera, opts.width,
+                                                 opts.height, opts.field_line_spacing, crop),
+                             opts.field_line_spacing, crop);
     result.stats.seconds = seconds_since(start);
     result.stats.build_seconds = 0;
     return result;

@@ -18,21 +18,21 @@
 namespace microsculpt::bench {
 
 struct RenderBenchOptions {
-    int res = 256;           ///< image side for throughput
+    int res = 256;  ///< image side for throughput
     int spp = 64;
-    int ref_spp = 1024;      ///< reference for the efficiency figures
-    int eff_res = 96;        ///< image side for the efficiency figures
+    int ref_spp = 1024;  ///< reference for the efficiency figures
+    int eff_res = 96;    ///< image side for the efficiency figures
     int threads = 0;
-    int sphere_rings = 500;  ///< 4·rings² triangles: 500 ≈ 1M
-    std::string env_path;    ///< environment of the big sphere ("" = the shared studio map)
-    bool scaling = true;     ///< also print the scaling section
+    int sphere_rings = 500;      ///< 4·rings² triangles: 500 ≈ 1M
+    std::string env_path;        ///< environment of the big sphere ("" = the shared studio map)
+    bool scaling = true;         ///< also print the scaling section
     std::string scene = "both";  ///< "demo", "sphere" or "both" (profiling one scene)
 };
 int run_render_bench(const RenderBenchOptions &o);
 
 struct BrushBenchOptions {
     int threads = 0;
-    std::string env_path;    ///< environment for the auto choice ("" = shared studio map)
+    std::string env_path;  ///< environment for the auto choice ("" = shared studio map)
 };
 int run_brush_bench(const BrushBenchOptions &o);
 

@@ -15,11 +15,11 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "util/error.h"
 #include "field/line_field.h"
-#include "scene/mesh_topology.h"
 #include "field/tangent_frame.h"
 #include "field/uv_raster.h"
+#include "scene/mesh_topology.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
@@ -117,45 +117,47 @@ TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
     ts.uv0.resize(n);
     ts.uv1.resize(n);
     ts.of_texel.assign(tf.texel_count() * size_t(tf.tile_count()), -1);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024),
-                      [&](const tbb::blocked_range<size_t> &range) {
-        for (size_t k = range.begin(); k != range.end(); ++k) {
-            const TexelPoint &tp = points[k];
-            const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
-            const Vec3f &b = tp.bary;
-            auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
-            ts.texel[k] = tp.texel;
-            ts.chart[k] = charts[tp.triangle];
-            ts.p[k] = lerp3(mesh.positions);
-            Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
-                                  mesh.positions[i[2]] - mesh.positions[i[0]]);
-            Float ngl = glm::length(ng);
-            ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
-            Vec3f ns = lerp3(mesh.normals);
-            Float nsl = glm::length(ns);
-            ns = nsl > 0 ? ns / nsl : ng;
-            if (glm::dot(ng, ns) < 0) ng = -ng;
-            if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
-            if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
-            TangentFrame &f = ts.frame[k];
-            bool has_frame = false;
-            Float w = 1.f;
-            if (has_tangents) {
-                Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
-                          b.z * Vec3f(mesh.tangents[i[2]]);
-                w = mesh.tangents[i[0]].w;
-                has_frame = make_tangent_frame(ns, t, w, &f);
-            } else {
-                make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t> &range) {
+            for (size_t k = range.begin(); k != range.end(); ++k) {
+                const TexelPoint &tp = points[k];
+                const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+                const Vec3f &b = tp.bary;
+                auto lerp3 = [&](const auto &v) {
+                    return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]];
+                };
+                ts.texel[k] = tp.texel;
+                ts.chart[k] = charts[tp.triangle];
+                ts.p[k] = lerp3(mesh.positions);
+                Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
+                                      mesh.positions[i[2]] - mesh.positions[i[0]]);
+                Float ngl = glm::length(ng);
+                ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
+                Vec3f ns = lerp3(mesh.normals);
+                Float nsl = glm::length(ns);
+                ns = nsl > 0 ? ns / nsl : ng;
+                if (glm::dot(ng, ns) < 0) ng = -ng;
+                if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
+                if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
+                TangentFrame &f = ts.frame[k];
+                bool has_frame = false;
+                Float w = 1.f;
+                if (has_tangents) {
+                    Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
+                              b.z * Vec3f(mesh.tangents[i[2]]);
+                    w = mesh.tangents[i[0]].w;
+                    has_frame = make_tangent_frame(ns, t, w, &f);
+                } else {
+                    make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
+                }
+                if (has_frame && mat.normal_texture.valid()) {
+                    const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
+                    Vec4f rgb = nt.sample(mat.normal_texture.transform(
+                        mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
+                    apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
+                }
             }
-            if (has_frame && mat.normal_texture.valid()) {
-                const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
-                Vec4f rgb = nt.sample(mat.normal_texture.transform(
-                    mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
-                apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
-            }
-        }
-    });
+        });
     for (size_t k = 0; k < n; ++k)
         ts.of_texel[size_t(ts.tile[k]) * tf.texel_count() + ts.texel[k]] = int32_t(k);
     return ts;
@@ -179,9 +181,9 @@ struct BrushEngine::Impl {
     const SceneQueries &queries;
     BrushOptions opts;
     std::vector<InstanceGeometry> world;
-    std::vector<Mat3f> lin, inv_lin;  // per instance
-    std::vector<MeshTopology> topo;   // per mesh
-    std::vector<TexelSamples> texels;  // per mesh (empty for vertex fields)
+    std::vector<Mat3f> lin, inv_lin;    // per instance
+    std::vector<MeshTopology> topo;     // per mesh
+    std::vector<TexelSamples> texels;   // per mesh (empty for vertex fields)
     std::vector<KhrRotation> rotation;  // per mesh: its material's anisotropyRotation
     /// World position and normal of every texel sample, per instance (texture fields).
     std::vector<std::vector<Vec3f>> texel_p, texel_n;
@@ -201,8 +203,7 @@ struct BrushEngine::Impl {
     std::vector<Selected> selection;
     std::vector<std::pair<uint32_t, Float>> footprint;  // (entry, d² or weight)
 
-    Impl(Scene &s, const SceneQueries &q, const BrushOptions &o)
-        : scene(s), queries(q), opts(o) {
+    Impl(Scene &s, const SceneQueries &q, const BrushOptions &o) : scene(s), queries(q), opts(o) {
         if (opts.grid_cell < 1) throw Error("brush: grid_cell must be >= 1");
         for (const Mesh &m : scene.meshes) {
             if (m.direction.size() != m.vertex_count() || m.normals.size() != m.vertex_count())
@@ -303,24 +304,25 @@ struct BrushEngine::Impl {
             const size_t n_samples = sample_count(i);
             cell_of[i].assign(n_samples, -1);
             film_of[i].resize(n_samples);
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, n_samples, 4096),
-                              [&](const tbb::blocked_range<size_t> &range) {
-                for (size_t k = range.begin(); k != range.end(); ++k) {
-                    uint32_t v = sample_id(i, k);
-                    const Vec3f &p = sample_p(i, v);
-                    Vec2f film;
-                    Float depth;
-                    if (!projection.project(p, &film, &depth)) continue;
-                    if (!(film.x >= 0 && film.x < Float(width) && film.y >= 0 &&
-                          film.y < Float(height)))
-                        continue;
-                    if (!(glm::dot(sample_n(i, v), projection.eye_point(p) - p) > 0)) continue;
-                    int cx = std::min(int(film.x) / cell, grid_w - 1);
-                    int cy = std::min(int(film.y) / cell, grid_h - 1);
-                    cell_of[i][k] = cy * grid_w + cx;
-                    film_of[i][k] = film;
-                }
-            });
+            tbb::parallel_for(
+                tbb::blocked_range<size_t>(0, n_samples, 4096),
+                [&](const tbb::blocked_range<size_t> &range) {
+                    for (size_t k = range.begin(); k != range.end(); ++k) {
+                        uint32_t v = sample_id(i, k);
+                        const Vec3f &p = sample_p(i, v);
+                        Vec2f film;
+                        Float depth;
+                        if (!projection.project(p, &film, &depth)) continue;
+                        if (!(film.x >= 0 && film.x < Float(width) && film.y >= 0 &&
+                              film.y < Float(height)))
+                            continue;
+                        if (!(glm::dot(sample_n(i, v), projection.eye_point(p) - p) > 0)) continue;
+                        int cx = std::min(int(film.x) / cell, grid_w - 1);
+                        int cy = std::min(int(film.y) / cell, grid_h - 1);
+                        cell_of[i][k] = cy * grid_w + cx;
+                        film_of[i][k] = film;
+                    }
+                });
             for (int32_t c : cell_of[i])
                 if (c >= 0) ++count[size_t(c) + 1];
         }
@@ -332,8 +334,7 @@ struct BrushEngine::Impl {
             for (size_t k = 0; k < cell_of[i].size(); ++k) {
                 int32_t c = cell_of[i][k];
                 if (c < 0) continue;
-                entries[fill[size_t(c)]++] =
-                    GridEntry{film_of[i][k], uint32_t(i), sample_id(i, k)};
+                entries[fill[size_t(c)]++] = GridEntry{film_of[i][k], uint32_t(i), sample_id(i, k)};
             }
         }
         vis.assign(entries.size(), kVisUnknown);
@@ -349,19 +350,20 @@ struct BrushEngine::Impl {
         std::vector<uint8_t> blocked(unknown.size(), 0);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, unknown.size(), 1024),
                           [&](const tbb::blocked_range<size_t> &range) {
-            for (size_t j = range.begin(); j != range.end(); ++j) {
-                const GridEntry &e = entries[unknown[j]];
-                const Vec3f &p = sample_p(e.instance, e.sample);
-                Vec3f eye = proj->eye_point(p);
-                Vec3f d = p - eye;
-                Float dist = glm::length(d);
-                ShadowRay &r = rays[j];
-                r.o = eye;
-                r.d = dist > 0 ? d / dist : Vec3f(0, 0, 1);
-                r.tmin = 0;
-                r.tmax = std::max(0.f, dist - std::max(2e-5f * dist, 1e-5f * scene_diag));
-            }
-        });
+                              for (size_t j = range.begin(); j != range.end(); ++j) {
+                                  const GridEntry &e = entries[unknown[j]];
+                                  const Vec3f &p = sample_p(e.instance, e.sample);
+                                  Vec3f eye = proj->eye_point(p);
+                                  Vec3f d = p - eye;
+                                  Float dist = glm::length(d);
+                                  ShadowRay &r = rays[j];
+                                  r.o = eye;
+                                  r.d = dist > 0 ? d / dist : Vec3f(0, 0, 1);
+                                  r.tmin = 0;
+                                  r.tmax = std::max(
+                                      0.f, dist - std::max(2e-5f * dist, 1e-5f * scene_diag));
+                              }
+                          });
         queries.occluded(rays.data(), rays.size(), blocked.data());
         for (size_t j = 0; j < unknown.size(); ++j)
             vis[unknown[j]] = blocked[j] ? kHidden : kVisible;
@@ -506,10 +508,10 @@ struct BrushEngine::Impl {
     /// tangent plane when its normal differs), so an edit never opens a seam.
     void write_group(Mesh &mesh, const MeshTopology &t, uint32_t r, const Vec3f &u) {
         for (const uint32_t *c = t.copies_begin(r); c != t.copies_end(r); ++c)
-            mesh.direction[*c] = mesh.normals[*c] == mesh.normals[r]
-                                     ? u
-                                     : blend_direction(mesh.direction[*c], u, mesh.normals[*c],
-                                                       1.f);
+            mesh.direction[*c] =
+                mesh.normals[*c] == mesh.normals[r]
+                    ? u
+                    : blend_direction(mesh.direction[*c], u, mesh.normals[*c], 1.f);
     }
 
     /// Blends sample s of an instance toward the world-space target line by w: a vertex
@@ -593,7 +595,8 @@ struct BrushEngine::Impl {
         }
         const TexelSamples &ts = texels[mi];
         const TextureField &tf = mesh.texture_field;
-        const int x = int(ts.texel[s] % uint32_t(tf.width)), y = int(ts.texel[s] / uint32_t(tf.width));
+        const int x = int(ts.texel[s] % uint32_t(tf.width)),
+                  y = int(ts.texel[s] / uint32_t(tf.width));
         // Neighbours within the sample's own UDIM tile (and chart).
         const std::vector<Vec3f> &tile = tf.tile_texels(ts.tile[s]);
         const size_t tile_base = size_t(ts.tile[s]) * tf.texel_count();
@@ -679,9 +682,9 @@ struct BrushEngine::Impl {
         } else {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, selection.size(), 64),
                               [&](const tbb::blocked_range<size_t> &range) {
-                for (size_t i = range.begin(); i != range.end(); ++i)
-                    apply_sample(s, stamp, light, selection[i]);
-            });
+                                  for (size_t i = range.begin(); i != range.end(); ++i)
+                                      apply_sample(s, stamp, light, selection[i]);
+                              });
         }
         for (const Selected &sel : selection) {
             const GridEntry &e = entries[sel.entry];
@@ -718,9 +721,8 @@ struct BrushEngine::Impl {
         LightCandidate fixed;
         const LightCandidate *light = nullptr;
         const bool is_auto = rep.uses_light && is_chosen(s.light.kind);
-        const LightScore mode = s.light.kind == StrokeLight::Kind::Brightest
-                                    ? LightScore::Aligned
-                                    : LightScore::Current;
+        const LightScore mode = s.light.kind == StrokeLight::Kind::Brightest ? LightScore::Aligned
+                                                                             : LightScore::Current;
         const bool each = rep.uses_light && s.light.kind == StrokeLight::Kind::AutoEach;
         if (rep.uses_light && s.light.kind == StrokeLight::Kind::Index) {
             fixed = candidates[size_t(s.light.index)];
@@ -824,9 +826,7 @@ std::vector<StrokeReport> BrushEngine::apply_view(const StrokeView &view,
     return m_impl->run_view(view, projection, view_index);
 }
 
-const std::vector<LightCandidate> &BrushEngine::candidates() const {
-    return m_impl->candidates;
-}
+const std::vector<LightCandidate> &BrushEngine::candidates() const { return m_impl->candidates; }
 
 const std::vector<InstanceGeometry> &BrushEngine::world() const { return m_impl->world; }
 
@@ -868,8 +868,8 @@ std::string format_report(const Scene &scene, const std::vector<LightCandidate> 
                 out += ", no runner-up";
             }
             if (r.light_kind == StrokeLight::Kind::AutoEach) {
-                std::snprintf(buf, sizeof buf, ", another light at %zu stamp%s",
-                              r.light_switches, r.light_switches == 1 ? "" : "s");
+                std::snprintf(buf, sizeof buf, ", another light at %zu stamp%s", r.light_switches,
+                              r.light_switches == 1 ? "" : "s");
                 out += buf;
             }
         }

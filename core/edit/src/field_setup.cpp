@@ -5,10 +5,10 @@
 
 #include <cstdio>
 
-#include "util/error.h"
+#include "edit/tangent_map.h"
 #include "field/tangent.h"
 #include "field/tangent_frame.h"
-#include "edit/tangent_map.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
@@ -18,9 +18,7 @@ constexpr double kOverlapTolerance = 1e-3;
 
 std::string mesh_label(const Mesh &m) { return "mesh '" + m.name + "'"; }
 
-bool has_uvs(const Mesh &m) {
-    return m.uv0.size() == m.vertex_count() && m.vertex_count() > 0;
-}
+bool has_uvs(const Mesh &m) { return m.uv0.size() == m.vertex_count() && m.vertex_count() > 0; }
 
 /// The UDIM tiles of a mesh's triangles (tile of each uv centroid, field/texture_field.h),
 /// ascending; *outside is set when some centroid lies in no UDIM tile.
@@ -50,7 +48,8 @@ UvOverlap measure_tiled_overlap(const Mesh &m, const std::vector<int> &tiles) {
     for (int udim : tiles) {
         std::vector<uint32_t> idx;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
+            Vec2f c =
+                (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
             if (udim_of_uv(c) == udim) idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
         }
         const Vec2f origin = udim_origin(udim);
@@ -102,8 +101,8 @@ FieldChoice parse_field_choice(const std::string &text, const std::string &optio
     const std::string prefix = "texture:";
     if (text.compare(0, prefix.size(), prefix) == 0) {
         std::string n = text.substr(prefix.size());
-        bool digits = !n.empty() && n.size() <= 9 &&
-                      n.find_first_not_of("0123456789") == std::string::npos;
+        bool digits =
+            !n.empty() && n.size() <= 9 && n.find_first_not_of("0123456789") == std::string::npos;
         long size = digits ? std::stol(n) : -1;
         if (size < 1 || size > kMaxFieldSize)
             throw Error(option + ": texture size '" + n + "' must be an integer in 1.." +
@@ -137,12 +136,10 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     if (!tiles.empty() && m.texture_field.empty())
         p.udim_straddling = count_udim_straddling(m.uv0, m.indices);
     if (has_uvs(m))
-        p.overlap = tiles.empty() ? measure_uv_overlap(m.uv0, m.indices)
-                                  : measure_tiled_overlap(m, tiles);
+        p.overlap =
+            tiles.empty() ? measure_uv_overlap(m.uv0, m.indices) : measure_tiled_overlap(m, tiles);
     switch (choice.mode) {
-    case FieldChoice::Mode::Vertex:
-        p.reason = "asked for";
-        return p;
+    case FieldChoice::Mode::Vertex: p.reason = "asked for"; return p;
     case FieldChoice::Mode::Texture:
         if (spread_outside)
             throw Error(mesh_label(m) +
@@ -178,7 +175,7 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     p.kind = FieldKind::Texture;
     p.size = size;
     p.udim_tiles = tiles;
-    p.reason = khr > 0 ? "KHR anisotropy texture"
+    p.reason = khr > 0         ? "KHR anisotropy texture"
                : tiles.empty() ? "non-overlapping uvs"
                                : "non-overlapping uvs in each UDIM tile";
     return p;
@@ -189,8 +186,7 @@ void apply_field_choice(Scene &scene, const FieldChoice &choice) {
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         plans.push_back(plan_field(scene, int(i), choice));
         const Mesh &m = scene.meshes[i];
-        if (plans.back().kind == FieldKind::Texture && !has_uvs(m) &&
-            m.texture_field.empty())
+        if (plans.back().kind == FieldKind::Texture && !has_uvs(m) && m.texture_field.empty())
             throw Error(mesh_label(m) +
                         " has no TEXCOORD_0 (UVs); a texture field needs them (use --field "
                         "vertex)");
@@ -268,8 +264,10 @@ std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f>
             Vec3f v(0.f);
             if (sx > 1 || sy > 1) {
                 // Box filter over the old texels whose centres fall in this texel.
-                int x0 = int(std::floor(x * sx)), x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
-                int y0 = int(std::floor(y * sy)), y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
+                int x0 = int(std::floor(x * sx)),
+                    x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
+                int y0 = int(std::floor(y * sy)),
+                    y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
                 x1 = std::min(x1, f.width);
                 y1 = std::min(y1, f.height);
                 for (int j = y0; j < y1; ++j)
@@ -278,10 +276,10 @@ std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f>
             } else {
                 Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
                 TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
-                Vec3f top = (1.f - l.fx) * src[f.index(l.x0, l.y0)] +
-                            l.fx * src[f.index(l.x1, l.y0)];
-                Vec3f bottom = (1.f - l.fx) * src[f.index(l.x0, l.y1)] +
-                               l.fx * src[f.index(l.x1, l.y1)];
+                Vec3f top =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y0)] + l.fx * src[f.index(l.x1, l.y0)];
+                Vec3f bottom =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y1)] + l.fx * src[f.index(l.x1, l.y1)];
                 v = (1.f - l.fy) * top + l.fy * bottom;
             }
             Vec2f d;

@@ -14,8 +14,7 @@
 
 namespace microsculpt {
 
-std::vector<LightCandidate> light_candidates(const Scene &scene,
-                                             const LightSelectOptions &opts) {
+std::vector<LightCandidate> light_candidates(const Scene &scene, const LightSelectOptions &opts) {
     std::vector<LightCandidate> out;
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         LightCandidate c;
@@ -91,8 +90,7 @@ LightCandidate direction_candidate(const Vec3f &toward) {
     return c;
 }
 
-bool candidate_direction(const Scene &scene, const LightCandidate &c, const Vec3f &p,
-                         Vec3f *wi) {
+bool candidate_direction(const Scene &scene, const LightCandidate &c, const Vec3f &p, Vec3f *wi) {
     if (c.kind != LightCandidate::Kind::Punctual) {
         *wi = c.direction;
         return true;
@@ -165,35 +163,36 @@ LightChoice choose_light(const Scene &scene, const std::vector<LightCandidate> &
     const size_t total = k_count * n;
     std::vector<double> contrib(total, 0.0);
     std::vector<ShadowRay> rays(total);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, total, 256),
-                      [&](const tbb::blocked_range<size_t> &range) {
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-            const LightCandidate &c = candidates[i / n];
-            const RegionVertex &rv = region[i % n];
-            std::optional<LightSample> ls = candidate_incident(scene, c, rv.p);
-            if (!ls) continue;
-            Float cos_i = glm::dot(rv.n, ls->wi), cos_o = glm::dot(rv.n, rv.wo);
-            if (!(cos_i > 0) || !(cos_o > 0) || !(rv.weight > 0)) continue;
-            Vec3f groove = rv.u;
-            if (mode == LightScore::Aligned) {
-                Vec3f h = ls->wi + rv.wo;
-                if (!(glm::dot(h, h) > 0)) continue;
-                groove = ideal_direction(rv.n, glm::normalize(h), rv.u);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, total, 256), [&](const tbb::blocked_range<size_t> &range) {
+            for (size_t i = range.begin(); i != range.end(); ++i) {
+                const LightCandidate &c = candidates[i / n];
+                const RegionVertex &rv = region[i % n];
+                std::optional<LightSample> ls = candidate_incident(scene, c, rv.p);
+                if (!ls) continue;
+                Float cos_i = glm::dot(rv.n, ls->wi), cos_o = glm::dot(rv.n, rv.wo);
+                if (!(cos_i > 0) || !(cos_o > 0) || !(rv.weight > 0)) continue;
+                Vec3f groove = rv.u;
+                if (mode == LightScore::Aligned) {
+                    Vec3f h = ls->wi + rv.wo;
+                    if (!(glm::dot(h, h) > 0)) continue;
+                    groove = ideal_direction(rv.n, glm::normalize(h), rv.u);
+                }
+                Frame frame = Frame::from_xz(groove, rv.n);
+                Color3f f =
+                    bxdfs[i % n].eval_specular(frame.to_local(rv.wo), frame.to_local(ls->wi));
+                double value = double(rv.weight) * double(luminance(ls->Li * f)) * double(cos_i);
+                if (!(value > 0) || !std::isfinite(value)) continue;
+                contrib[i] = value;
+                ShadowRay &r = rays[i];
+                r.o = rv.p + ray_epsilon * rv.n;
+                r.d = ls->wi;
+                r.tmin = 0;
+                r.tmax = std::isfinite(ls->dist)
+                             ? std::max(0.f, ls->dist * (1.f - 1e-4f) - ray_epsilon)
+                             : kInfinity;
             }
-            Frame frame = Frame::from_xz(groove, rv.n);
-            Color3f f = bxdfs[i % n].eval_specular(frame.to_local(rv.wo), frame.to_local(ls->wi));
-            double value = double(rv.weight) * double(luminance(ls->Li * f)) * double(cos_i);
-            if (!(value > 0) || !std::isfinite(value)) continue;
-            contrib[i] = value;
-            ShadowRay &r = rays[i];
-            r.o = rv.p + ray_epsilon * rv.n;
-            r.d = ls->wi;
-            r.tmin = 0;
-            r.tmax = std::isfinite(ls->dist)
-                         ? std::max(0.f, ls->dist * (1.f - 1e-4f) - ray_epsilon)
-                         : kInfinity;
-        }
-    });
+        });
 
     // Visibility of the contributing slots, in one batch (compacted in index order).
     std::vector<size_t> slots;
@@ -231,18 +230,16 @@ std::string describe_candidate(const Scene &scene, const LightCandidate &c) {
     switch (c.kind) {
     case LightCandidate::Kind::Punctual: {
         const Light &l = scene.lights[size_t(c.index)];
-        const char *type = l.type == LightType::Point         ? "point"
-                           : l.type == LightType::Spot        ? "spot"
-                                                              : "directional";
-        std::snprintf(buf, sizeof buf, "light %d%s%s%s (%s)", c.index,
-                      l.name.empty() ? "" : " '", l.name.c_str(), l.name.empty() ? "" : "'",
-                      type);
+        const char *type = l.type == LightType::Point  ? "point"
+                           : l.type == LightType::Spot ? "spot"
+                                                       : "directional";
+        std::snprintf(buf, sizeof buf, "light %d%s%s%s (%s)", c.index, l.name.empty() ? "" : " '",
+                      l.name.c_str(), l.name.empty() ? "" : "'", type);
         return buf;
     }
     case LightCandidate::Kind::Environment:
-        std::snprintf(buf, sizeof buf,
-                      "environment %d (toward %.3f, %.3f, %.3f; %d of %d samples)", c.index,
-                      double(c.direction.x), double(c.direction.y), double(c.direction.z),
+        std::snprintf(buf, sizeof buf, "environment %d (toward %.3f, %.3f, %.3f; %d of %d samples)",
+                      c.index, double(c.direction.x), double(c.direction.y), double(c.direction.z),
                       c.samples, c.total_samples);
         return buf;
     case LightCandidate::Kind::Direction:

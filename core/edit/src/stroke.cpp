@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene/scene.h"
 #include "util/error.h"
 #include "util/image_io.h"
-#include "scene/scene.h"
 
 namespace microsculpt {
 
@@ -121,11 +121,12 @@ class Reader {
     }
     int integer(const json &j, const std::string &path, int lo, int hi) const {
         if (!j.is_number_integer())
-            fail(path, "must be an integer, got " + type_name(j) + (j.is_number() ? " " + j.dump() : ""));
+            fail(path,
+                 "must be an integer, got " + type_name(j) + (j.is_number() ? " " + j.dump() : ""));
         long long v = j.get<long long>();
         if (v < lo || v > hi)
-            fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) +
-                           ", got " + std::to_string(v));
+            fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                           std::to_string(v));
         return int(v);
     }
     std::string string(const json &j, const std::string &path) const {
@@ -170,7 +171,7 @@ class Reader {
 Tool parse_tool(const Reader &r, const json &j, const std::string &path) {
     std::string s = r.string(j, path);
     static const Tool tools[] = {Tool::Highlight, Tool::AlignAll, Tool::Suppress, Tool::Comb,
-                                 Tool::Smooth, Tool::Erase, Tool::Strength};
+                                 Tool::Smooth,    Tool::Erase,    Tool::Strength};
     for (Tool t : tools)
         if (s == to_string(t)) return t;
     r.fail(path, "unknown tool '" + s +
@@ -180,8 +181,9 @@ Tool parse_tool(const Reader &r, const json &j, const std::string &path) {
 
 StrokeLight parse_light(const Reader &r, const json &j, const std::string &path) {
     StrokeLight l;
-    const char *expected = "must be a light index, {\"direction\": [x, y, z]}, \"auto\", "
-                           "\"auto_each\" or \"brightest\"";
+    const char *expected =
+        "must be a light index, {\"direction\": [x, y, z]}, \"auto\", "
+        "\"auto_each\" or \"brightest\"";
     if (j.is_string()) {
         std::string s = j.get<std::string>();
         if (s == "auto")
@@ -254,8 +256,9 @@ Image load_mask(const Reader &r, const std::string &file, const std::string &pat
 Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int width,
                     int height) {
     r.require_object(j, path);
-    r.check_keys(j, path, {"tool", "light", "radius", "hardness", "strength", "spacing",
-                           "points", "mask", "value"});
+    r.check_keys(
+        j, path,
+        {"tool", "light", "radius", "hardness", "strength", "spacing", "points", "mask", "value"});
     if (!j.contains("tool")) r.fail(path, "missing \"tool\"");
     Stroke s;
     s.where = r.file() + ": " + path;
@@ -268,8 +271,7 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
     if (!tool_uses_light(s.tool)) not_for_tool("light");
     if (s.tool != Tool::Strength) not_for_tool("value");
     if (s.tool == Tool::AlignAll)
-        for (const char *k : {"radius", "hardness", "spacing", "points", "mask"})
-            not_for_tool(k);
+        for (const char *k : {"radius", "hardness", "spacing", "points", "mask"}) not_for_tool(k);
     if (s.tool == Tool::Comb) not_for_tool("mask");
 
     if (j.contains("light")) s.light = parse_light(r, j["light"], Reader::member(path, "light"));
@@ -285,12 +287,11 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
     const bool has_points = j.contains("points"), has_mask = j.contains("mask");
     if (has_points && has_mask) r.fail(path, "give either \"points\" or \"mask\", not both");
     if (!has_points && !has_mask)
-        r.fail(path, s.tool == Tool::Comb ? "missing \"points\""
-                                          : "missing \"points\" (or \"mask\")");
+        r.fail(path,
+               s.tool == Tool::Comb ? "missing \"points\"" : "missing \"points\" (or \"mask\")");
     if (has_mask) {
         for (const char *k : {"radius", "hardness", "spacing"})
-            if (j.contains(k))
-                r.fail(Reader::member(path, k), "does not apply to a mask stroke");
+            if (j.contains(k)) r.fail(Reader::member(path, k), "does not apply to a mask stroke");
         std::string mpath = Reader::member(path, "mask");
         s.mask_path = r.string(j["mask"], mpath);
         if (s.mask_path.empty()) r.fail(mpath, "must not be empty");
@@ -328,12 +329,13 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
     for (size_t i = 1; i < s.points.size(); ++i)
         length += glm::length(Vec2f(s.points[i].position - s.points[i - 1].position));
     if (s.tool == Tool::Comb && !(length > 0))
-        r.fail(ppath, "comb needs at least two distinct points (its target is the stroke's "
-                      "direction)");
+        r.fail(ppath,
+               "comb needs at least two distinct points (its target is the stroke's "
+               "direction)");
     double stamps = length / (double(s.spacing) * s.radius);
     if (!(stamps < kMaxStampsPerStroke))
-        r.fail(ppath, "the stroke would lay more than " + std::to_string(kMaxStampsPerStroke) +
-                          " stamps");
+        r.fail(ppath,
+               "the stroke would lay more than " + std::to_string(kMaxStampsPerStroke) + " stamps");
     return s;
 }
 
@@ -356,8 +358,10 @@ StrokeView parse_view(const Reader &r, const json &j, const std::string &path, s
     } else if (cam.is_object()) {
         v.camera = parse_camera(r, cam, cpath);
     } else {
-        r.fail(cpath, "must be a look-at object {\"eye\", \"target\", \"up\", \"yfov_deg\"} or "
-                      "the name of a glTF camera, got " + Reader::type_name(cam));
+        r.fail(cpath,
+               "must be a look-at object {\"eye\", \"target\", \"up\", \"yfov_deg\"} or "
+               "the name of a glTF camera, got " +
+                   Reader::type_name(cam));
     }
     const json &strokes = j["strokes"];
     std::string spath = Reader::member(path, "strokes");
@@ -409,8 +413,8 @@ StrokeFile parse_strokes(const std::string &text, const std::string &name,
         throw Error(name + ": missing \"microsculpt_strokes\": 1 (not a stroke file?)");
     const json &version = doc["microsculpt_strokes"];
     if (!version.is_number_integer() || version.get<long long>() != 1)
-        r.fail("microsculpt_strokes", "unsupported version " + version.dump() +
-                                          " (this build reads version 1)");
+        r.fail("microsculpt_strokes",
+               "unsupported version " + version.dump() + " (this build reads version 1)");
     if (!doc.contains("views")) throw Error(name + ": missing \"views\"");
     const json &views = doc["views"];
     if (!views.is_array()) r.fail("views", "must be an array, got " + Reader::type_name(views));
@@ -422,9 +426,9 @@ StrokeFile parse_strokes(const std::string &text, const std::string &name,
         file.views.push_back(parse_view(r, views[i], Reader::element("views", i), i));
         for (const Stroke &s : file.views.back().strokes) total_points += s.points.size();
         if (total_points > kMaxPointsPerFile)
-            r.fail(Reader::element("views", i),
-                   "the file has more than " + std::to_string(kMaxPointsPerFile) +
-                       " stroke points in all");
+            r.fail(Reader::element("views", i), "the file has more than " +
+                                                    std::to_string(kMaxPointsPerFile) +
+                                                    " stroke points in all");
     }
     return file;
 }

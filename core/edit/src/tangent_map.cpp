@@ -14,22 +14,19 @@
 #include <chrono>
 #include <map>
 
-#include "util/error.h"
+#include "edit/field_setup.h"
 #include "field/line_field.h"
 #include "field/tangent.h"
-#include "edit/field_setup.h"
 #include "field/uv_raster.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
 const char *to_string(TangentEncoding e) {
     switch (e) {
-        case TangentEncoding::Khr:
-            return "khr";
-        case TangentEncoding::Rotation:
-            return "rotation";
-        case TangentEncoding::Object:
-            return "object";
+    case TangentEncoding::Khr: return "khr";
+    case TangentEncoding::Rotation: return "rotation";
+    case TangentEncoding::Object: return "object";
     }
     return "?";
 }
@@ -38,13 +35,10 @@ TangentEncoding parse_tangent_encoding(const std::string &name) {
     if (name == "khr") return TangentEncoding::Khr;
     if (name == "rotation") return TangentEncoding::Rotation;
     if (name == "object") return TangentEncoding::Object;
-    throw Error("unknown tangent-map encoding '" + name +
-                "' (expected khr, rotation or object)");
+    throw Error("unknown tangent-map encoding '" + name + "' (expected khr, rotation or object)");
 }
 
-int encoding_channels(TangentEncoding e) {
-    return e == TangentEncoding::Rotation ? 1 : 3;
-}
+int encoding_channels(TangentEncoding e) { return e == TangentEncoding::Rotation ? 1 : 3; }
 
 Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves) {
     Vec3f s = grooves ? groove : groove_to_stretch(groove, f.n);
@@ -53,8 +47,7 @@ Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool g
     return l2 > 1e-20f ? d * (1.f / std::sqrt(l2)) : Vec2f(1, 0);
 }
 
-bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves,
-                             Vec3f *groove) {
+bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves, Vec3f *groove) {
     Vec3f s = d.x * f.t + d.y * f.b;
     return project_to_tangent_plane(grooves ? s : stretch_to_groove(s, f.n), f.n, groove);
 }
@@ -81,9 +74,7 @@ Vec2f decode_rotation(Float value) {
     return Vec2f(std::cos(a), std::sin(a));
 }
 
-Vec3f encode_object(const Vec3f &s) {
-    return s * 0.5f + Vec3f(0.5f);
-}
+Vec3f encode_object(const Vec3f &s) { return s * 0.5f + Vec3f(0.5f); }
 
 bool decode_object(const Vec3f &rgb, Vec3f *s) {
     Vec3f v = rgb * 2.f - Vec3f(1.f);
@@ -93,27 +84,25 @@ bool decode_object(const Vec3f &rgb, Vec3f *s) {
     return true;
 }
 
-
-Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
-                   const TangentFrame &f, bool grooves, Float rotation) {
+Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength, const TangentFrame &f,
+                   bool grooves, Float rotation) {
     if (e == TangentEncoding::Object) {
         Vec3f s = grooves ? groove : groove_to_stretch(groove, f.n);
         return Vec4f(encode_object(s), 0.f);
     }
     Vec2f d = rotate_2d(groove_to_tangent_space(groove, f, grooves), std::cos(rotation),
-                      -std::sin(rotation));
+                        -std::sin(rotation));
     if (e == TangentEncoding::Rotation) return Vec4f(encode_rotation(d), 0.f, 0.f, 0.f);
     return Vec4f(encode_khr(d, strength), 0.f);
 }
 
-bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f,
-                  bool grooves, Vec3f *groove, Float *strength, Float rotation) {
+bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f, bool grooves,
+                  Vec3f *groove, Float *strength, Float rotation) {
     *strength = 1.f;
     if (e == TangentEncoding::Object) {
         Vec3f s;
         if (!decode_object(Vec3f(texel), &s)) return false;
-        return project_to_tangent_plane(grooves ? s : stretch_to_groove(s, f.n), f.n,
-                                        groove);
+        return project_to_tangent_plane(grooves ? s : stretch_to_groove(s, f.n), f.n, groove);
     }
     Vec2f d;
     bool has_direction = true;
@@ -187,8 +176,8 @@ TriangleData gather(const Evaluator &ev, uint32_t tri) {
 /// change a direction (the tangent, the interpolated groove and the stretch are only
 /// used through ratios). Returns false when a vector degenerates; evaluate() then takes
 /// the reference path, which handles every fallback as interaction.cpp does.
-inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3f &b,
-                          Vec3f *out, Float *strength) {
+inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f *out,
+                          Float *strength) {
     Vec3f ns = b.x * d.n[0] + b.y * d.n[1] + b.z * d.n[2];
     Float n2 = glm::dot(ns, ns);
     if (!(n2 > 1e-20f)) return false;
@@ -212,8 +201,7 @@ inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3
         Vec2f r = rotate_2d(dir, ev.mat_rot.c, ev.mat_rot.s);
         groove = stretch_to_groove(r.x * T + r.y * B, ns);
     } else {
-        groove = b.x * d.u[0] + b.y * align_sign(d.u[1], d.u[0]) +
-                 b.z * align_sign(d.u[2], d.u[0]);
+        groove = b.x * d.u[0] + b.y * align_sign(d.u[1], d.u[0]) + b.z * align_sign(d.u[2], d.u[0]);
         s = b.x * d.s[0] + b.y * d.s[1] + b.z * d.s[2];
     }
     Vec3f v = ev.grooves ? groove : groove_to_stretch(groove, ns);
@@ -258,8 +246,7 @@ void evaluate(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f 
     if (ev.object) {
         *out = ev.grooves ? groove : groove_to_stretch(groove, ns);
     } else {
-        Vec2f t2 =
-            rotate_2d(groove_to_tangent_space(groove, f, ev.grooves), ev.out_c, ev.out_s);
+        Vec2f t2 = rotate_2d(groove_to_tangent_space(groove, f, ev.grooves), ev.out_c, ev.out_s);
         *out = Vec3f(t2, 0.f);
     }
 }
@@ -331,29 +318,22 @@ class Baker {
         cv.mask.assign(size_t(S) * size_t(S), kTexelEmpty);
         // Bin placements to tiles (counting sort keeps triangle order within a tile).
         std::vector<uint32_t> start(ntiles + 1, 0);
-        auto tile_range = [&](const Placement &pl, int *tx0, int *ty0, int *tx1,
-                              int *ty1) {
+        auto tile_range = [&](const Placement &pl, int *tx0, int *ty0, int *tx1, int *ty1) {
             Vec2f p[3];
             texel_coords(pl, p);
-            Float x0 = std::min({p[0].x, p[1].x, p[2].x}),
-                  x1 = std::max({p[0].x, p[1].x, p[2].x});
-            Float y0 = std::min({p[0].y, p[1].y, p[2].y}),
-                  y1 = std::max({p[0].y, p[1].y, p[2].y});
-            int ix0 = std::max(0, int(std::floor(x0))),
-                ix1 = std::min(S - 1, int(std::floor(x1)));
-            int iy0 = std::max(0, int(std::floor(y0))),
-                iy1 = std::min(S - 1, int(std::floor(y1)));
+            Float x0 = std::min({p[0].x, p[1].x, p[2].x}), x1 = std::max({p[0].x, p[1].x, p[2].x});
+            Float y0 = std::min({p[0].y, p[1].y, p[2].y}), y1 = std::max({p[0].y, p[1].y, p[2].y});
+            int ix0 = std::max(0, int(std::floor(x0))), ix1 = std::min(S - 1, int(std::floor(x1)));
+            int iy0 = std::max(0, int(std::floor(y0))), iy1 = std::min(S - 1, int(std::floor(y1)));
             if (ix0 > ix1 || iy0 > iy1) return false;
-            *tx0 = ix0 / kTile, *tx1 = ix1 / kTile, *ty0 = iy0 / kTile,
-            *ty1 = iy1 / kTile;
+            *tx0 = ix0 / kTile, *tx1 = ix1 / kTile, *ty0 = iy0 / kTile, *ty1 = iy1 / kTile;
             return true;
         };
         for (const Placement &pl : cv.placements) {
             int tx0, ty0, tx1, ty1;
             if (!tile_range(pl, &tx0, &ty0, &tx1, &ty1)) continue;
             for (int ty = ty0; ty <= ty1; ++ty)
-                for (int tx = tx0; tx <= tx1; ++tx)
-                    ++start[size_t(ty) * nt + size_t(tx) + 1];
+                for (int tx = tx0; tx <= tx1; ++tx) ++start[size_t(ty) * nt + size_t(tx) + 1];
         }
         for (size_t i = 0; i < ntiles; ++i) start[i + 1] += start[i];
         std::vector<uint32_t> bins(start[ntiles]);
@@ -368,17 +348,16 @@ class Baker {
             }
         }
         std::vector<uint64_t> tile_samples(ntiles, 0);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, ntiles, 1),
-                          [&](const tbb::blocked_range<size_t> &r) {
-                              std::vector<Accum> prim, fb;
-                              for (size_t t = r.begin(); t != r.end(); ++t) {
-                                  if (start[t] == start[t + 1]) continue;
-                                  tile_samples[t] = bake_tile(
-                                      cv, int(t % size_t(nt)) * kTile,
-                                      int(t / size_t(nt)) * kTile, &bins[start[t]],
-                                      start[t + 1] - start[t], prim, fb);
-                              }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, ntiles, 1), [&](const tbb::blocked_range<size_t> &r) {
+                std::vector<Accum> prim, fb;
+                for (size_t t = r.begin(); t != r.end(); ++t) {
+                    if (start[t] == start[t + 1]) continue;
+                    tile_samples[t] =
+                        bake_tile(cv, int(t % size_t(nt)) * kTile, int(t / size_t(nt)) * kTile,
+                                  &bins[start[t]], start[t + 1] - start[t], prim, fb);
+                }
+            });
         for (uint64_t s : tile_samples) samples += s;
     }
 
@@ -400,8 +379,7 @@ class Baker {
 
     static void make_planes(const TriangleData &td, const Float A[3], const Float B[3],
                             const Float C[3], Float inv_area, Planes *p) {
-        const Vec3f g[3] = {td.u[0], align_sign(td.u[1], td.u[0]),
-                            align_sign(td.u[2], td.u[0])};
+        const Vec3f g[3] = {td.u[0], align_sign(td.u[1], td.u[0]), align_sign(td.u[2], td.u[0])};
         for (int j = 0; j < 10; ++j) {
             p->c[j] = p->dx[j] = p->dy[j] = 0;
             for (int e = 0; e < 3; ++e) {
@@ -422,9 +400,9 @@ class Baker {
     /// Lanes whose vectors degenerate take evaluate(). Samples are accumulated in sample
     /// order, as the scalar path does. Returns the number of samples inside.
     template <bool kKhr, bool kGrooves>
-    int sample_texel4(const TriangleData &td, const Planes &p, const Float A[3],
-                      const Float B[3], const Float C[3], const bool top_left[3],
-                      Float inv_area, int x, int y, Accum &acc) const {
+    int sample_texel4(const TriangleData &td, const Planes &p, const Float A[3], const Float B[3],
+                      const Float C[3], const bool top_left[3], Float inv_area, int x, int y,
+                      Accum &acc) const {
         typedef float F4 __attribute__((vector_size(16)));
         typedef int I4 __attribute__((vector_size(16)));
         const int k = m_o.supersample, K = k * k;
@@ -454,8 +432,7 @@ class Baker {
             F4 nx = P(0), ny = P(1), nz = P(2), tx = P(3), ty = P(4), tz = P(5);
             F4 n2 = nx * nx + ny * ny + nz * nz;
             F4 inv_n = F4{1, 1, 1, 1};
-            for (int l = 0; l < 4; ++l)
-                inv_n[l] = 1.f / std::sqrt(std::max(n2[l], 1e-30f));
+            for (int l = 0; l < 4; ++l) inv_n[l] = 1.f / std::sqrt(std::max(n2[l], 1e-30f));
             F4 hx = nx * inv_n, hy = ny * inv_n, hz = nz * inv_n;
             F4 td_ = tx * hx + ty * hy + tz * hz;
             F4 Tx = tx - td_ * hx, Ty = ty - td_ * hy, Tz = tz - td_ * hz;
@@ -477,8 +454,8 @@ class Baker {
             F4 vx = gx, vy = gy, vz = gz;
             if constexpr (!kGrooves) {
                 for (int l = 0; l < 4; ++l) {
-                    Vec3f v = groove_to_stretch(Vec3f(gx[l], gy[l], gz[l]),
-                                                Vec3f(hx[l], hy[l], hz[l]));
+                    Vec3f v =
+                        groove_to_stretch(Vec3f(gx[l], gy[l], gz[l]), Vec3f(hx[l], hy[l], hz[l]));
                     vx[l] = v.x, vy[l] = v.y, vz[l] = v.z;
                 }
             }
@@ -517,18 +494,16 @@ class Baker {
         return count;
     }
 
-    int sample_texel(const TriangleData &td, const Planes &p, const Float A[3],
-                     const Float B[3], const Float C[3], const bool top_left[3],
-                     Float inv_area, int x, int y, Accum &acc) const {
+    int sample_texel(const TriangleData &td, const Planes &p, const Float A[3], const Float B[3],
+                     const Float C[3], const bool top_left[3], Float inv_area, int x, int y,
+                     Accum &acc) const {
         if (m_ev.khr)
-            return m_ev.grooves ? sample_texel4<true, true>(td, p, A, B, C, top_left,
-                                                            inv_area, x, y, acc)
-                                : sample_texel4<true, false>(td, p, A, B, C, top_left,
-                                                             inv_area, x, y, acc);
-        return m_ev.grooves ? sample_texel4<false, true>(td, p, A, B, C, top_left,
-                                                         inv_area, x, y, acc)
-                            : sample_texel4<false, false>(td, p, A, B, C, top_left,
-                                                          inv_area, x, y, acc);
+            return m_ev.grooves
+                       ? sample_texel4<true, true>(td, p, A, B, C, top_left, inv_area, x, y, acc)
+                       : sample_texel4<true, false>(td, p, A, B, C, top_left, inv_area, x, y, acc);
+        return m_ev.grooves
+                   ? sample_texel4<false, true>(td, p, A, B, C, top_left, inv_area, x, y, acc)
+                   : sample_texel4<false, false>(td, p, A, B, C, top_left, inv_area, x, y, acc);
     }
 
     uint64_t bake_tile(Canvas &cv, int ox, int oy, const uint32_t *list, uint32_t count,
@@ -581,8 +556,7 @@ class Baker {
                     Accum &acc = prim[size_t(y) * kTile + size_t(x)];
                     bool any = false;
                     if (vector_path) {
-                        int n = sample_texel(td, planes, A, B, C, top_left, inv_area, x,
-                                             y, acc);
+                        int n = sample_texel(td, planes, A, B, C, top_left, inv_area, x, y, acc);
                         nsamples += uint64_t(n);
                         any = n > 0;
                     }
@@ -665,8 +639,7 @@ void choose_signs(Canvas &cv, int S) {
                 for (size_t head = 0; head < queue.size(); ++head) {
                     const size_t p = queue[head];
                     const int px = int(p % size_t(S)), py = int(p / size_t(S));
-                    const int nb[4][2] = {
-                        {px - 1, py}, {px + 1, py}, {px, py - 1}, {px, py + 1}};
+                    const int nb[4][2] = {{px - 1, py}, {px + 1, py}, {px, py - 1}, {px, py + 1}};
                     for (const auto &c : nb) {
                         if (c[0] < x0 || c[0] >= x1 || c[1] < y0 || c[1] >= y1) continue;
                         size_t q = size_t(c[1]) * size_t(S) + size_t(c[0]);
@@ -677,8 +650,7 @@ void choose_signs(Canvas &cv, int S) {
                         const int vb[4][2] = {
                             {qx - 1, qy}, {qx + 1, qy}, {qx, qy - 1}, {qx, qy + 1}};
                         for (const auto &r : vb) {
-                            if (r[0] < x0 || r[0] >= x1 || r[1] < y0 || r[1] >= y1)
-                                continue;
+                            if (r[0] < x0 || r[0] >= x1 || r[1] < y0 || r[1] >= y1) continue;
                             size_t ri = size_t(r[1]) * size_t(S) + size_t(r[0]);
                             if (piece[ri] >= 0) sum += glm::dot(cv.dir[q], cv.dir[ri]);
                         }
@@ -694,8 +666,7 @@ void choose_signs(Canvas &cv, int S) {
     const int32_t total = first[ntiles];
     if (total == 0) return;
     auto gid = [&](size_t i) {
-        return first[(size_t(i / size_t(S)) / kTile) * size_t(nt) +
-                     (i % size_t(S)) / kTile] +
+        return first[(size_t(i / size_t(S)) / kTile) * size_t(nt) + (i % size_t(S)) / kTile] +
                piece[i];
     };
     // Cross-border weights per tile (right and bottom borders), summed per piece pair.
@@ -714,12 +685,10 @@ void choose_signs(Canvas &cv, int S) {
         };
         if (x1 < S)
             for (int y = y0; y < y1; ++y)
-                link(size_t(y) * size_t(S) + size_t(x1 - 1),
-                     size_t(y) * size_t(S) + size_t(x1));
+                link(size_t(y) * size_t(S) + size_t(x1 - 1), size_t(y) * size_t(S) + size_t(x1));
         if (y1 < S)
             for (int x = x0; x < x1; ++x)
-                link(size_t(y1 - 1) * size_t(S) + size_t(x),
-                     size_t(y1) * size_t(S) + size_t(x));
+                link(size_t(y1 - 1) * size_t(S) + size_t(x), size_t(y1) * size_t(S) + size_t(x));
         std::stable_sort(out.begin(), out.end(), [](const Edge &l, const Edge &r) {
             return l.a != r.a ? l.a < r.a : l.b < r.b;
         });
@@ -737,8 +706,7 @@ void choose_signs(Canvas &cv, int S) {
     for (const auto &list : tile_edges)
         for (const Edge &e : list) ++degree[size_t(e.a) + 1], ++degree[size_t(e.b) + 1];
     for (size_t i = 0; i < size_t(total); ++i) degree[i + 1] += degree[i];
-    std::vector<std::pair<int32_t, Float>> adj(
-        static_cast<size_t>(degree[size_t(total)]));
+    std::vector<std::pair<int32_t, Float>> adj(static_cast<size_t>(degree[size_t(total)]));
     {
         std::vector<int32_t> fill(degree.begin(), degree.end() - 1);
         for (const auto &list : tile_edges)
@@ -760,8 +728,7 @@ void choose_signs(Canvas &cv, int S) {
                 if (flip[size_t(d)]) continue;
                 Float vote = 0;
                 for (int32_t j = degree[size_t(d)]; j < degree[size_t(d) + 1]; ++j)
-                    vote +=
-                        adj[size_t(j)].second * Float(flip[size_t(adj[size_t(j)].first)]);
+                    vote += adj[size_t(j)].second * Float(flip[size_t(adj[size_t(j)].first)]);
                 flip[size_t(d)] = vote < 0 ? -1 : 1;
                 queue.push_back(d);
             }
@@ -856,27 +823,24 @@ Image encode_canvas(const Canvas &cv, int S, TangentEncoding enc) {
             bool has = cv.mask[i] != kTexelEmpty;
             const Vec3f &v = cv.dir[i];
             switch (enc) {
-                case TangentEncoding::Khr: {
-                    Vec3f c = has ? encode_khr(Vec2f(v), cv.strength[i])
-                                  : Vec3f(0.5f, 0.5f, 0.f);
-                    img.set_rgb(x, y, c);
-                    break;
-                }
-                case TangentEncoding::Rotation:
-                    img.at(x, y, 0) = has ? encode_rotation(Vec2f(v)) : 0.f;
-                    break;
-                case TangentEncoding::Object:
-                    img.set_rgb(x, y, has ? encode_object(v) : Vec3f(0.5f));
-                    break;
+            case TangentEncoding::Khr: {
+                Vec3f c = has ? encode_khr(Vec2f(v), cv.strength[i]) : Vec3f(0.5f, 0.5f, 0.f);
+                img.set_rgb(x, y, c);
+                break;
+            }
+            case TangentEncoding::Rotation:
+                img.at(x, y, 0) = has ? encode_rotation(Vec2f(v)) : 0.f;
+                break;
+            case TangentEncoding::Object:
+                img.set_rgb(x, y, has ? encode_object(v) : Vec3f(0.5f));
+                break;
             }
         }
     });
     return img;
 }
 
-std::string mesh_label(const Mesh &m) {
-    return "mesh '" + m.name + "'";
-}
+std::string mesh_label(const Mesh &m) { return "mesh '" + m.name + "'"; }
 
 /// Runs f on `threads` TBB workers (0: all cores).
 template <typename F>
@@ -898,10 +862,10 @@ void bake_texture_field(const Scene &scene, const Mesh &mesh, const BakeOptions 
                         BakeResult *result) {
     const int S = opts.size;
     const TextureField &src = mesh.texture_field;
-    const TextureField resampled = S < std::max(src.width, src.height)
-                                       ? resample_texture_field(src, std::min(S, src.width),
-                                                                std::min(S, src.height))
-                                       : TextureField();
+    const TextureField resampled =
+        S < std::max(src.width, src.height)
+            ? resample_texture_field(src, std::min(S, src.width), std::min(S, src.height))
+            : TextureField();
     const TextureField &field = resampled.empty() ? src : resampled;
     std::vector<Vec4f> generated;
     const std::vector<Vec4f> *tangents = &mesh.tangents;
@@ -931,39 +895,45 @@ void bake_texture_field(const Scene &scene, const Mesh &mesh, const BakeOptions 
         cv.mask.assign(size_t(S) * size_t(S), kTexelEmpty);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
                           [&](const tbb::blocked_range<size_t> &range) {
-            for (size_t q = range.begin(); q != range.end(); ++q) {
-                const TexelPoint &tp = points[q];
-                const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
-                const Vec3f &b = tp.bary;
-                auto lerp3 = [&](const auto &v) { return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]]; };
-                Vec3f ns = lerp3(mesh.normals);
-                Float nl = glm::length(ns);
-                ns = nl > 0 ? ns / nl : Vec3f(0, 0, 1);
-                TangentFrame f;
-                Vec3f t = b.x * Vec3f((*tangents)[i[0]]) + b.y * Vec3f((*tangents)[i[1]]) +
-                          b.z * Vec3f((*tangents)[i[2]]);
-                make_tangent_frame(ns, t, (*tangents)[i[0]].w, &f);
-                Vec2f d;
-                Float strength;
-                if (field.udim)
-                    field.sample_tile(k, lerp3(uvs), &d, &strength);
-                else
-                    field.sample(lerp3(mesh.uv0), mesh.uv1.empty() ? Vec2f(0.f) : lerp3(mesh.uv1),
-                                 &d, &strength);
-                Vec3f groove;
-                if (!khr_direction_to_groove(d, mat_rot, f, &groove)) groove = f.t;
-                Vec3f out;
-                if (object) {
-                    out = opts.grooves ? groove : groove_to_stretch(groove, f.n);
-                } else {
-                    Vec2f t2 = rotate_2d(groove_to_tangent_space(groove, f, opts.grooves), oc, os);
-                    out = Vec3f(t2, 0.f);
-                }
-                cv.dir[tp.texel] = out;
-                cv.strength[tp.texel] = std::clamp(strength, 0.f, 1.f);
-                cv.mask[tp.texel] = kTexelCovered;
-            }
-        });
+                              for (size_t q = range.begin(); q != range.end(); ++q) {
+                                  const TexelPoint &tp = points[q];
+                                  const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
+                                  const Vec3f &b = tp.bary;
+                                  auto lerp3 = [&](const auto &v) {
+                                      return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]];
+                                  };
+                                  Vec3f ns = lerp3(mesh.normals);
+                                  Float nl = glm::length(ns);
+                                  ns = nl > 0 ? ns / nl : Vec3f(0, 0, 1);
+                                  TangentFrame f;
+                                  Vec3f t = b.x * Vec3f((*tangents)[i[0]]) +
+                                            b.y * Vec3f((*tangents)[i[1]]) +
+                                            b.z * Vec3f((*tangents)[i[2]]);
+                                  make_tangent_frame(ns, t, (*tangents)[i[0]].w, &f);
+                                  Vec2f d;
+                                  Float strength;
+                                  if (field.udim)
+                                      field.sample_tile(k, lerp3(uvs), &d, &strength);
+                                  else
+                                      field.sample(lerp3(mesh.uv0),
+                                                   mesh.uv1.empty() ? Vec2f(0.f) : lerp3(mesh.uv1),
+                                                   &d, &strength);
+                                  Vec3f groove;
+                                  if (!khr_direction_to_groove(d, mat_rot, f, &groove))
+                                      groove = f.t;
+                                  Vec3f out;
+                                  if (object) {
+                                      out = opts.grooves ? groove : groove_to_stretch(groove, f.n);
+                                  } else {
+                                      Vec2f t2 = rotate_2d(
+                                          groove_to_tangent_space(groove, f, opts.grooves), oc, os);
+                                      out = Vec3f(t2, 0.f);
+                                  }
+                                  cv.dir[tp.texel] = out;
+                                  cv.strength[tp.texel] = std::clamp(strength, 0.f, 1.f);
+                                  cv.mask[tp.texel] = kTexelCovered;
+                              }
+                          });
         result->samples += points.size();
         for (uint8_t m : cv.mask) result->covered_texels += m == kTexelCovered;
         if (opts.consistent_signs) choose_signs(cv, S);
@@ -987,11 +957,9 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (opts.size < 1 || opts.size > 32768)
         throw Error("bake: size " + std::to_string(opts.size) + " must be in 1..32768");
     if (opts.supersample < 1 || opts.supersample > 16)
-        throw Error("bake: supersample " + std::to_string(opts.supersample) +
-                    " must be in 1..16");
+        throw Error("bake: supersample " + std::to_string(opts.supersample) + " must be in 1..16");
     if (opts.padding < 0 || opts.padding > 250)
-        throw Error("bake: padding " + std::to_string(opts.padding) +
-                    " must be in 0..250");
+        throw Error("bake: padding " + std::to_string(opts.padding) + " must be in 0..250");
     if (mesh.uv0.empty() || mesh.uv0.size() != mesh.vertex_count())
         throw Error(mesh_label(mesh) + " has no TEXCOORD_0 (UVs); baking needs them");
     MICROSCULPT_CHECK(mesh.normals.size() == mesh.vertex_count());
@@ -1017,15 +985,13 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (mesh.tangents.size() == mesh.vertex_count()) {
         ev.tangents = &mesh.tangents;
     } else {
-        generated =
-            generate_tangents(mesh.positions, mesh.normals, mesh.uv0, mesh.indices);
+        generated = generate_tangents(mesh.positions, mesh.normals, mesh.uv0, mesh.indices);
         ev.tangents = &generated;
     }
     ev.object = opts.encoding == TangentEncoding::Object;
     ev.grooves = opts.grooves;
     const Material &mat = scene.material_of(mesh);
-    Float rot =
-        opts.relative_to_material_rotation ? mat.anisotropy_rotation : opts.rotation;
+    Float rot = opts.relative_to_material_rotation ? mat.anisotropy_rotation : opts.rotation;
     ev.out_c = std::cos(rot);
     ev.out_s = -std::sin(rot);
     if (opts.field_source == BakeFieldSource::AsRendered && mat.has_anisotropy &&
@@ -1047,8 +1013,7 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     std::map<int, Canvas> canvases;
     bool skipped_wide = false;
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-        const Vec2f &a = mesh.uv0[mesh.indices[3 * t]],
-                    &b = mesh.uv0[mesh.indices[3 * t + 1]],
+        const Vec2f &a = mesh.uv0[mesh.indices[3 * t]], &b = mesh.uv0[mesh.indices[3 * t + 1]],
                     &c = mesh.uv0[mesh.indices[3 * t + 2]];
         if (opts.udim) {
             Vec2f cen = (a + b + c) / 3.f;
@@ -1108,8 +1073,7 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
         }
     };
     run_with_threads(opts.threads, run);
-    result.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
 }
 
@@ -1127,8 +1091,7 @@ int find_mesh(const Scene &scene, const std::string &name) {
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const std::string &n = scene.meshes[i].name;
         size_t slash = n.rfind('/');
-        if (slash != std::string::npos && n.compare(0, slash, name) == 0 &&
-            slash == name.size()) {
+        if (slash != std::string::npos && n.compare(0, slash, name) == 0 && slash == name.size()) {
             match = int(i);
             ++count;
         }
@@ -1136,10 +1099,9 @@ int find_mesh(const Scene &scene, const std::string &name) {
     if (count == 1) return match;
     std::string names;
     for (const Mesh &m : scene.meshes) names += (names.empty() ? "" : ", ") + m.name;
-    throw Error(
-        (scene.path.empty() ? std::string("scene") : scene.path) + ": no mesh named '" +
-        name + "'" + (count > 1 ? " (ambiguous: give the primitive, NAME/INDEX)" : "") +
-        (names.empty() ? " (the scene has no meshes)" : " (meshes: " + names + ")"));
+    throw Error((scene.path.empty() ? std::string("scene") : scene.path) + ": no mesh named '" +
+                name + "'" + (count > 1 ? " (ambiguous: give the primitive, NAME/INDEX)" : "") +
+                (names.empty() ? " (the scene has no meshes)" : " (meshes: " + names + ")"));
 }
 
 std::string udim_path(const std::string &path, int udim) {
@@ -1149,8 +1111,7 @@ std::string udim_path(const std::string &path, int udim) {
 }
 
 std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
-    const std::string &path, const BakeResult &r, bool udim,
-    const TangentMapWriteOptions &opts) {
+    const std::string &path, const BakeResult &r, bool udim, const TangentMapWriteOptions &opts) {
     std::string ext = file_extension(path);
     if (ext != ".exr" && ext != ".png")
         throw Error(path + ": tangent maps are written as .exr or .png");
@@ -1181,8 +1142,7 @@ std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
         std::string msg = e.what();
         if (!temps.empty()) {
             size_t at = msg.find(temps.back());
-            if (at != std::string::npos)
-                msg.replace(at, temps.back().size(), paths.back());
+            if (at != std::string::npos) msg.replace(at, temps.back().size(), paths.back());
         }
         throw Error(msg);
     }
@@ -1191,8 +1151,7 @@ std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
     return out;
 }
 
-std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
-                                           bool udim,
+std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r, bool udim,
                                            const TangentMapWriteOptions &opts) {
     std::vector<std::pair<std::string, std::string>> files =
         write_tangent_map_uncommitted(path, r, udim, opts);

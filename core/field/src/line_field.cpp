@@ -57,8 +57,8 @@ bool DoubledAngleSum::result(Vec3f *out) const {
     return true;
 }
 
-bool line_field_average(const Vec3f *dirs, const Float *weights, size_t count,
-                        const Vec3f &n, const Vec3f &ref, Vec3f *out) {
+bool line_field_average(const Vec3f *dirs, const Float *weights, size_t count, const Vec3f &n,
+                        const Vec3f &ref, Vec3f *out) {
     DoubledAngleSum sum(n, ref);
     for (size_t j = 0; j < count; ++j) sum.add(dirs[j], weights ? weights[j] : 1.0);
     return sum.result(out);

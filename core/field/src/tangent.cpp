@@ -21,10 +21,9 @@ Vec3f normalize_or_zero(const Vec3d &v) {
 }
 
 /// Area-weighted sums of the unit ∂p/∂u and ∂p/∂v directions around each vertex.
-void accumulate_uv_gradients(const std::vector<Vec3f> &positions,
-                             const std::vector<Vec2f> &uvs,
-                             const std::vector<uint32_t> &indices,
-                             std::vector<Vec3f> *dpdu, std::vector<Vec3f> *dpdv) {
+void accumulate_uv_gradients(const std::vector<Vec3f> &positions, const std::vector<Vec2f> &uvs,
+                             const std::vector<uint32_t> &indices, std::vector<Vec3f> *dpdu,
+                             std::vector<Vec3f> *dpdv) {
     MICROSCULPT_CHECK(uvs.size() == positions.size());
     MICROSCULPT_CHECK(indices.size() % 3 == 0);
     dpdu->assign(positions.size(), Vec3f(0.f));

@@ -18,8 +18,7 @@ bool make_tangent_frame(const Vec3f &n, const Vec3f &tangent, Float w, TangentFr
     return false;
 }
 
-bool apply_normal_map(const Vec3f &rgb, Float scale, const Vec3f &ng, Float w,
-                      TangentFrame *f) {
+bool apply_normal_map(const Vec3f &rgb, Float scale, const Vec3f &ng, Float w, TangentFrame *f) {
     Vec3f nt(2.f * rgb.x - 1.f, 2.f * rgb.y - 1.f, 2.f * rgb.z - 1.f);
     nt.x *= scale;
     nt.y *= scale;
@@ -44,8 +43,7 @@ bool khr_direction_to_groove(const Vec2f &d, const KhrRotation &r, const Tangent
     return project_to_tangent_plane(stretch_to_groove(stretch, f.n), f.n, groove);
 }
 
-Vec2f groove_to_khr_direction(const Vec3f &groove, const KhrRotation &r,
-                              const TangentFrame &f) {
+Vec2f groove_to_khr_direction(const Vec3f &groove, const KhrRotation &r, const TangentFrame &f) {
     Vec3f s = groove_to_stretch(groove, f.n);
     Vec2f d(glm::dot(s, f.t), glm::dot(s, f.b));
     Float l2 = glm::dot(d, d);

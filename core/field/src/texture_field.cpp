@@ -1,18 +1,17 @@
-// core/field/src/texture_field.cpp — texture-space direction fields (texture_field.h): doubled-angle
-// lookups with glTF sampler semantics, the conversion from and to KHR anisotropy texels.
+// core/field/src/texture_field.cpp — texture-space direction fields (texture_field.h):
+// doubled-angle lookups with glTF sampler semantics, the conversion from and to KHR anisotropy
+// texels.
 #include "field/texture_field.h"
 
 #include <cmath>
 #include <cstring>
 
-#include "util/error.h"
 #include "field/tangent_frame.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
-const char *to_string(FieldKind k) {
-    return k == FieldKind::Texture ? "texture" : "vertex";
-}
+const char *to_string(FieldKind k) { return k == FieldKind::Texture ? "texture" : "vertex"; }
 
 int udim_of_uv(const Vec2f &uv) {
     double u = std::floor(double(uv.x)), v = std::floor(1.0 - double(uv.y));
@@ -68,8 +67,7 @@ void TextureField::add_tile(int udim_number, std::vector<Vec3f> tile_texels_,
 
 std::string TextureField::tile_list() const {
     std::string s;
-    for (int k = 0; k < tile_count(); ++k)
-        s += (k ? "," : "") + std::to_string(tile_udim(k));
+    for (int k = 0; k < tile_count(); ++k) s += (k ? "," : "") + std::to_string(tile_udim(k));
     return s;
 }
 
@@ -173,8 +171,7 @@ Image texture_field_to_khr_image(const TextureField &field, int tile) {
     const std::vector<Vec3f> &texels = field.tile_texels(tile), &loaded = field.tile_loaded(tile);
     const std::shared_ptr<const Image> &source = field.tile_source(tile);
     const bool have_source = source && source->width() == field.width &&
-                             source->height() == field.height &&
-                             loaded.size() == texels.size();
+                             source->height() == field.height && loaded.size() == texels.size();
     for (int y = 0; y < field.height; ++y)
         for (int x = 0; x < field.width; ++x) {
             size_t i = field.index(x, y);
@@ -198,8 +195,8 @@ Image texture_field_to_khr_image(const TextureField &field, int tile) {
                 ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
             }
             Vec2f d = field_texel_direction(t, ref);
-            img.set_rgb(x, y, Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f,
-                                    std::clamp(t.z, 0.f, 1.f)));
+            img.set_rgb(x, y,
+                        Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(t.z, 0.f, 1.f)));
         }
     return img;
 }

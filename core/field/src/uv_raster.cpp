@@ -11,8 +11,8 @@
 namespace microsculpt {
 
 bool triangle_edges(const Vec2f q[3], TriangleEdges *edges) {
-    const Float area = (q[1].x - q[0].x) * (q[2].y - q[0].y) -
-                       (q[2].x - q[0].x) * (q[1].y - q[0].y);
+    const Float area =
+        (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[2].x - q[0].x) * (q[1].y - q[0].y);
     if (!(std::abs(area) > 1e-12f)) return false;
     const Float sg = area > 0 ? 1.f : -1.f;
     TriangleEdges &t = *edges;
@@ -58,8 +58,8 @@ constexpr uint32_t kNone = ~0u;
 /// to the placement's origin, to find its nearest point),
 /// triangles in index order (see uv_raster.h for the rules).
 template <typename F>
-void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
-                    int width, int height, bool repeat, F &&f) {
+void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices, int width,
+                    int height, bool repeat, F &&f) {
     const Float W = Float(width), H = Float(height);
     for (size_t t = 0; t < indices.size() / 3; ++t) {
         Vec2f uv[3];
@@ -115,8 +115,8 @@ void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &
                         Vec3f b(ec[0], ec[1], ec[2]);
                         Float sum = b.x + b.y + b.z;
                         b = sum > 0 ? b / sum : b * inv_area;
-                        f(i, uint32_t(t), inside, b, q, Vec2f(Float(x - ox) + 0.5f,
-                                                              Float(y - oy) + 0.5f));
+                        f(i, uint32_t(t), inside, b, q,
+                          Vec2f(Float(x - ox) + 0.5f, Float(y - oy) + 0.5f));
                     }
             }
     }
@@ -135,16 +135,16 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
     for_each_texel(uvs, indices, width, height, repeat,
                    [&](size_t i, uint32_t t, bool inside, const Vec3f &b, const Vec2f *q,
                        const Vec2f &centre) {
-        if (covered[i]) return;
-        if (inside) {
-            tri[i] = t;
-            covered[i] = 1;
-            bary[i] = b;
-        } else if (tri[i] == kNone) {
-            tri[i] = t;
-            bary[i] = nearest_point_barycentrics(q, centre);
-        }
-    });
+                       if (covered[i]) return;
+                       if (inside) {
+                           tri[i] = t;
+                           covered[i] = 1;
+                           bary[i] = b;
+                       } else if (tri[i] == kNone) {
+                           tri[i] = t;
+                           bary[i] = nearest_point_barycentrics(q, centre);
+                       }
+                   });
     std::vector<TexelPoint> out;
     for (size_t i = 0; i < n; ++i) {
         if (tri[i] == kNone) continue;
@@ -158,25 +158,23 @@ std::vector<TexelPoint> map_texel_centres(const std::vector<Vec2f> &uvs,
     return out;
 }
 
-UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
-                             const std::vector<uint32_t> &indices, int resolution,
-                             bool repeat) {
+UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
+                             int resolution, bool repeat) {
     MICROSCULPT_CHECK(resolution > 0 && indices.size() % 3 == 0);
     std::vector<uint8_t> count(size_t(resolution) * size_t(resolution), 0);
     UvOverlap r;
-    for_each_texel(uvs, indices, resolution, resolution, repeat,
-                   [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *,
-                       const Vec2f &) {
-        if (!inside) return;
-        if (count[i] == 0) ++r.covered;
-        if (count[i] == 1) ++r.overlapping;
-        if (count[i] < 2) ++count[i];
-    });
+    for_each_texel(
+        uvs, indices, resolution, resolution, repeat,
+        [&](size_t i, uint32_t, bool inside, const Vec3f &, const Vec2f *, const Vec2f &) {
+            if (!inside) return;
+            if (count[i] == 0) ++r.covered;
+            if (count[i] == 1) ++r.overlapping;
+            if (count[i] < 2) ++count[i];
+        });
     return r;
 }
 
-std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,
-                                      size_t vertex_count) {
+std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices, size_t vertex_count) {
     std::vector<uint32_t> parent(vertex_count);
     std::iota(parent.begin(), parent.end(), 0u);
     auto find = [&](uint32_t v) {

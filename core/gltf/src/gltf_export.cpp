@@ -19,12 +19,12 @@
 #include <set>
 #include <sstream>
 
-#include "util/budget.h"
-#include "util/error.h"
+#include "edit/tangent_map.h"
 #include "field/line_field.h"
 #include "gltf_source.h"
+#include "util/budget.h"
+#include "util/error.h"
 #include "util/image_io.h"
-#include "edit/tangent_map.h"
 
 namespace microsculpt {
 
@@ -173,8 +173,7 @@ class Exporter {
             }
         } else {
             build_new_document();
-            for (size_t i = 0; i < m_scene.meshes.size(); ++i)
-                m_export_field.push_back(int(i));
+            for (size_t i = 0; i < m_scene.meshes.size(); ++i) m_export_field.push_back(int(i));
         }
         for (int mi : m_export_field) add_field_attributes(mi);
         assign_materials();
@@ -205,11 +204,9 @@ class Exporter {
     }
 
     /// A tightly packed float accessor of `count` elements of `nc` components.
-    int add_float_accessor(const float *data, size_t count, int type, int nc,
-                           bool minmax = false) {
+    int add_float_accessor(const float *data, size_t count, int type, int nc, bool minmax = false) {
         tinygltf::Accessor a;
-        a.bufferView =
-            add_view(data, count * size_t(nc) * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+        a.bufferView = add_view(data, count * size_t(nc) * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
         a.componentType = kFloatType;
         a.count = count;
         a.type = type;
@@ -263,8 +260,8 @@ class Exporter {
         if (ok && count > 0)
             ok = stride >= elem && offset <= v.byteLength && elem <= v.byteLength - offset &&
                  count - 1 <= (v.byteLength - offset - elem) / stride;
-        if (!ok) throw Error(what + ": data lies past the end of bufferView " +
-                             std::to_string(view));
+        if (!ok)
+            throw Error(what + ": data lies past the end of bufferView " + std::to_string(view));
     }
 
     /// Sparse accessors written dense, every index and byte range checked first (the
@@ -274,14 +271,12 @@ class Exporter {
             if (!a.sparse.isSparse) continue;
             int cs = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
             int nc = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-            if (cs <= 0 || nc <= 0)
-                throw Error(m_path + ": sparse accessor of unknown type");
+            if (cs <= 0 || nc <= 0) throw Error(m_path + ": sparse accessor of unknown type");
             size_t elem = size_t(cs) * size_t(nc);
             const std::string what = m_path + ": sparse accessor '" + a.name + "'";
             check_memory_budget(a.count, elem, what);
             const auto &sp = a.sparse;
-            int ics =
-                tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
+            int ics = tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
             if (ics != 1 && ics != 2 && ics != 4)
                 throw Error(what + ": sparse indices of unknown component type");
             if (sp.count < 0 || size_t(sp.count) > a.count || sp.indices.byteOffset < 0 ||
@@ -293,21 +288,18 @@ class Exporter {
                 check_span(a.bufferView, a.byteOffset, a.count, elem, stride, what);
                 const tinygltf::BufferView &v = m_model.bufferViews[size_t(a.bufferView)];
                 for (size_t i = 0; i < a.count; ++i)
-                    std::memcpy(&dense[i * elem],
-                                &m_bin[v.byteOffset + a.byteOffset + i * stride], elem);
+                    std::memcpy(&dense[i * elem], &m_bin[v.byteOffset + a.byteOffset + i * stride],
+                                elem);
             }
-            check_span(sp.indices.bufferView, size_t(sp.indices.byteOffset),
-                       size_t(sp.count), size_t(ics), size_t(ics), what + " indices");
-            check_span(sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count),
-                       elem, elem, what + " values");
-            const tinygltf::BufferView &iv =
-                m_model.bufferViews[size_t(sp.indices.bufferView)];
-            const tinygltf::BufferView &vv =
-                m_model.bufferViews[size_t(sp.values.bufferView)];
+            check_span(sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count),
+                       size_t(ics), size_t(ics), what + " indices");
+            check_span(sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count), elem,
+                       elem, what + " values");
+            const tinygltf::BufferView &iv = m_model.bufferViews[size_t(sp.indices.bufferView)];
+            const tinygltf::BufferView &vv = m_model.bufferViews[size_t(sp.values.bufferView)];
             for (int k = 0; k < sp.count; ++k) {
                 const unsigned char *ip =
-                    &m_bin[iv.byteOffset + size_t(sp.indices.byteOffset) +
-                           size_t(k) * size_t(ics)];
+                    &m_bin[iv.byteOffset + size_t(sp.indices.byteOffset) + size_t(k) * size_t(ics)];
                 uint32_t idx = 0;
                 if (ics == 1)
                     idx = *ip;
@@ -318,11 +310,10 @@ class Exporter {
                 } else
                     std::memcpy(&idx, ip, 4);
                 if (idx >= a.count)
-                    throw Error(what + ": sparse index " + std::to_string(idx) +
-                                " out of range (" + std::to_string(a.count) + " elements)");
+                    throw Error(what + ": sparse index " + std::to_string(idx) + " out of range (" +
+                                std::to_string(a.count) + " elements)");
                 std::memcpy(&dense[size_t(idx) * elem],
-                            &m_bin[vv.byteOffset + size_t(sp.values.byteOffset) +
-                                   size_t(k) * elem],
+                            &m_bin[vv.byteOffset + size_t(sp.values.byteOffset) + size_t(k) * elem],
                             elem);
             }
             a.bufferView = add_view(dense.data(), dense.size(), -1);
@@ -349,19 +340,16 @@ class Exporter {
         };
         if (!m.had_normals || !prim.attributes.count("NORMAL")) {
             std::vector<Vec3f> normals(n);
-            for (size_t i = 0; i < n; ++i)
-                normals[i] = load_stable(m.normals[i], normalise);
-            prim.attributes["NORMAL"] =
-                add_float_accessor(&normals[0].x, n, TINYGLTF_TYPE_VEC3, 3);
+            for (size_t i = 0; i < n; ++i) normals[i] = load_stable(m.normals[i], normalise);
+            prim.attributes["NORMAL"] = add_float_accessor(&normals[0].x, n, TINYGLTF_TYPE_VEC3, 3);
         }
         if (m.tangents.size() == n) {
             std::vector<Vec4f> tangents(n);
             for (size_t i = 0; i < n; ++i) {
                 const Vec3f &nv = m.normals[i];
-                Vec3f t =
-                    load_stable(Vec3f(m.tangents[i]), [&](const Vec3f &w, Vec3f *out) {
-                        return project_to_tangent_plane(w, nv, out);
-                    });
+                Vec3f t = load_stable(Vec3f(m.tangents[i]), [&](const Vec3f &w, Vec3f *out) {
+                    return project_to_tangent_plane(w, nv, out);
+                });
                 tangents[i] = Vec4f(t, m.tangents[i].w < 0 ? -1.f : 1.f);
             }
             prim.attributes["TANGENT"] =
@@ -380,8 +368,7 @@ class Exporter {
         prim.attributes["_MICROSCULPT_DIRECTION"] =
             add_float_accessor(&direction[0].x, n, TINYGLTF_TYPE_VEC3, 3);
         std::vector<float> strength(n, 1.f);
-        for (size_t i = 0; i < n && i < m.strength.size(); ++i)
-            strength[i] = m.strength[i];
+        for (size_t i = 0; i < n && i < m.strength.size(); ++i) strength[i] = m.strength[i];
         prim.attributes["_MICROSCULPT_STRENGTH"] =
             add_float_accessor(strength.data(), n, TINYGLTF_TYPE_SCALAR, 1);
     }
@@ -458,9 +445,8 @@ class Exporter {
                         primary = ti;
                     }
                 }
-                set_anisotropy(&m_model.materials[size_t(target)], m_scene.material_of(m),
-                               primary, texture_field ? &m.texture_field.mapping : nullptr,
-                               udim_textures);
+                set_anisotropy(&m_model.materials[size_t(target)], m_scene.material_of(m), primary,
+                               texture_field ? &m.texture_field.mapping : nullptr, udim_textures);
             }
         }
         if (!baked.empty() &&
@@ -577,8 +563,7 @@ class Exporter {
 
     /// A PNG of `img` (8 bit, linear codes, or sRGB-encoded) at a temporary path for
     /// `target`; returns the temporary path (committed with the rest).
-    std::string write_png(const std::string &target, const Image &img, bool srgb,
-                          int bits) {
+    std::string write_png(const std::string &target, const Image &img, bool srgb, int bits) {
         std::string tmp = m_files.add(target);
         LdrOptions lo;
         lo.srgb = srgb;
@@ -633,8 +618,7 @@ class Exporter {
     std::string unique_name(std::string name) {
         std::string stem = fs::path(name).stem().string(),
                     ext = fs::path(name).extension().string();
-        for (int k = 1; m_used_names.count(name); ++k)
-            name = stem + "_" + std::to_string(k) + ext;
+        for (int k = 1; m_used_names.count(name); ++k) name = stem + "_" + std::to_string(k) + ext;
         m_used_names.insert(name);
         return name;
     }
@@ -646,8 +630,7 @@ class Exporter {
         size_t next_new = 0;
         for (size_t i = 0; i < m_model.images.size(); ++i) {
             const tinygltf::Image &gi = m_model.images[i];
-            if (next_new < m_new_image_index.size() &&
-                int(i) == m_new_image_index[next_new]) {
+            if (next_new < m_new_image_index.size() && int(i) == m_new_image_index[next_new]) {
                 const NewImage &ni = m_new_images[next_new++];
                 if (m_binary) {
                     images.push_back(embedded_image(png_bytes(*ni.image, ni.srgb, ni.bits),
@@ -662,11 +645,10 @@ class Exporter {
             json j;
             if (gi.bufferView >= 0) {
                 j["bufferView"] = gi.bufferView;
-                j["mimeType"] =
-                    gi.mimeType.empty() ? std::string("image/png") : gi.mimeType;
+                j["mimeType"] = gi.mimeType.empty() ? std::string("image/png") : gi.mimeType;
             } else if (!gi.uri.empty()) {
-                fs::path src = fs::path(m_scene.source ? m_scene.source->base_dir : ".") /
-                               url_decode(gi.uri);
+                fs::path src =
+                    fs::path(m_scene.source ? m_scene.source->base_dir : ".") / url_decode(gi.uri);
                 std::string mime = gi.mimeType;
                 if (mime.empty())
                     mime = file_extension(gi.uri) == ".png" ? "image/png" : "image/jpeg";
@@ -674,15 +656,13 @@ class Exporter {
                     j = embedded_image(read_file_bytes(src.string()), mime, "");
                 } else {
                     std::error_code ec;
-                    fs::path dst =
-                        fs::path(m_dir.empty() ? "." : m_dir) / url_decode(gi.uri);
+                    fs::path dst = fs::path(m_dir.empty() ? "." : m_dir) / url_decode(gi.uri);
                     if (fs::exists(dst, ec) && fs::equivalent(src, dst, ec)) {
                         j["uri"] = gi.uri;  // already beside the output
                     } else {
                         std::string name = unique_name(src.filename().string());
                         std::vector<unsigned char> bytes = read_file_bytes(src.string());
-                        write_bytes(m_files.add(out_file(name)), bytes.data(),
-                                    bytes.size());
+                        write_bytes(m_files.add(out_file(name)), bytes.data(), bytes.size());
                         j["uri"] = name;
                     }
                 }
@@ -693,8 +673,7 @@ class Exporter {
                 if (m_binary) {
                     j = embedded_image(png_bytes(px, false, bits), "image/png", "");
                 } else {
-                    std::string name =
-                        unique_name(m_stem + "_image" + std::to_string(i) + ".png");
+                    std::string name = unique_name(m_stem + "_image" + std::to_string(i) + ".png");
                     write_png(out_file(name), px, false, bits);
                     j["uri"] = name;
                 }
@@ -749,8 +728,8 @@ class Exporter {
         auto put32 = [&](uint32_t v) {
             for (int k = 0; k < 4; ++k) glb.push_back(uint8_t(v >> (8 * k)));
         };
-        const uint32_t total = 12 + 8 + uint32_t(text.size()) +
-                               (m_bin.empty() ? 0 : 8 + uint32_t(m_bin.size()));
+        const uint32_t total =
+            12 + 8 + uint32_t(text.size()) + (m_bin.empty() ? 0 : 8 + uint32_t(m_bin.size()));
         put32(0x46546C67u);  // "glTF"
         put32(2);
         put32(total);
@@ -785,8 +764,7 @@ class Exporter {
         return m;
     }
 
-    int texture_info(const TextureRef &ref, bool srgb,
-                     std::map<std::pair<int, bool>, int> *done) {
+    int texture_info(const TextureRef &ref, bool srgb, std::map<std::pair<int, bool>, int> *done) {
         if (!ref.valid()) return -1;
         auto key = std::make_pair(ref.index, srgb);
         auto it = done->find(key);
@@ -797,8 +775,7 @@ class Exporter {
         gi.mimeType = "image/png";
         m_model.images.push_back(gi);
         NewImage ni;
-        ni.name = m_stem + "_texture" + std::to_string(ref.index) +
-                  (srgb ? "_srgb" : "") + ".png";
+        ni.name = m_stem + "_texture" + std::to_string(ref.index) + (srgb ? "_srgb" : "") + ".png";
         ni.image = std::const_pointer_cast<Image>(t.image);
         ni.srgb = srgb;
         m_new_images.push_back(ni);
@@ -806,8 +783,7 @@ class Exporter {
         tinygltf::Sampler s;
         s.wrapS = wrap_mode(t.wrap_s);
         s.wrapT = wrap_mode(t.wrap_t);
-        s.magFilter =
-            t.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST : TINYGLTF_TEXTURE_FILTER_LINEAR;
+        s.magFilter = t.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST : TINYGLTF_TEXTURE_FILTER_LINEAR;
         m_model.samplers.push_back(s);
         tinygltf::Texture tex;
         tex.sampler = int(m_model.samplers.size()) - 1;
@@ -823,12 +799,10 @@ class Exporter {
         info->texCoord = ref.texcoord;
         if (ref.offset != Vec2f(0.f) || ref.rotation != 0 || ref.scale != Vec2f(1.f)) {
             tinygltf::Value::Object t;
-            t["offset"] = tinygltf::Value(
-                tinygltf::Value::Array{tinygltf::Value(double(ref.offset.x)),
-                                       tinygltf::Value(double(ref.offset.y))});
-            t["scale"] = tinygltf::Value(
-                tinygltf::Value::Array{tinygltf::Value(double(ref.scale.x)),
-                                       tinygltf::Value(double(ref.scale.y))});
+            t["offset"] = tinygltf::Value(tinygltf::Value::Array{
+                tinygltf::Value(double(ref.offset.x)), tinygltf::Value(double(ref.offset.y))});
+            t["scale"] = tinygltf::Value(tinygltf::Value::Array{
+                tinygltf::Value(double(ref.scale.x)), tinygltf::Value(double(ref.scale.y))});
             t["rotation"] = tinygltf::Value(double(ref.rotation));
             info->extensions["KHR_texture_transform"] = tinygltf::Value(t);
             m_uses_transform = true;
@@ -846,11 +820,10 @@ class Exporter {
             pbr.metallicFactor = mat.metallic_factor;
             pbr.roughnessFactor = mat.roughness_factor;
             if (mat.base_color_texture.valid())
-                set_texture(&pbr.baseColorTexture, mat.base_color_texture, true,
-                            &textures);
+                set_texture(&pbr.baseColorTexture, mat.base_color_texture, true, &textures);
             if (mat.metallic_roughness_texture.valid())
-                set_texture(&pbr.metallicRoughnessTexture, mat.metallic_roughness_texture,
-                            false, &textures);
+                set_texture(&pbr.metallicRoughnessTexture, mat.metallic_roughness_texture, false,
+                            &textures);
             if (mat.normal_texture.valid()) {
                 set_texture(&gm.normalTexture, mat.normal_texture, false, &textures);
                 gm.normalTexture.scale = mat.normal_scale;
@@ -867,10 +840,8 @@ class Exporter {
             }
             if (mat.has_anisotropy) {
                 tinygltf::Value::Object ext;
-                ext["anisotropyStrength"] =
-                    tinygltf::Value(double(mat.anisotropy_strength));
-                ext["anisotropyRotation"] =
-                    tinygltf::Value(double(mat.anisotropy_rotation));
+                ext["anisotropyStrength"] = tinygltf::Value(double(mat.anisotropy_strength));
+                ext["anisotropyRotation"] = tinygltf::Value(double(mat.anisotropy_rotation));
                 gm.extensions["KHR_materials_anisotropy"] = tinygltf::Value(ext);
                 add_used("KHR_materials_anisotropy");
             }
@@ -959,9 +930,8 @@ class Exporter {
             tinygltf::Node node;
             node.name = l.name;
             node.matrix = matrix_of(m);
-            node.extensions["KHR_lights_punctual"] =
-                tinygltf::Value(tinygltf::Value::Object{
-                    {"light", tinygltf::Value(int(m_model.lights.size()) - 1)}});
+            node.extensions["KHR_lights_punctual"] = tinygltf::Value(tinygltf::Value::Object{
+                {"light", tinygltf::Value(int(m_model.lights.size()) - 1)}});
             m_model.nodes.push_back(node);
             gs.nodes.push_back(int(m_model.nodes.size()) - 1);
         }
@@ -974,7 +944,6 @@ class Exporter {
             m_model.extensionsUsed.end())
             m_model.extensionsUsed.push_back(e);
     }
-
 
     const Scene &m_scene;
     std::string m_path, m_dir, m_stem;
@@ -993,11 +962,9 @@ class Exporter {
 
 }  // namespace
 
-void save_gltf(const Scene &scene, const std::string &path,
-               const GltfExportOptions &opts) {
+void save_gltf(const Scene &scene, const std::string &path, const GltfExportOptions &opts) {
     std::string ext = file_extension(path);
-    if (ext != ".gltf" && ext != ".glb")
-        throw Error(path + ": glTF export writes .gltf or .glb");
+    if (ext != ".gltf" && ext != ".glb") throw Error(path + ": glTF export writes .gltf or .glb");
     if (opts.texture_size < 1 || opts.texture_size > 32768)
         throw Error(path + ": texture size " + std::to_string(opts.texture_size) +
                     " must be in 1..32768");

@@ -19,13 +19,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "util/budget.h"
-#include "util/error.h"
 #include "field/line_field.h"
-#include "gltf_source.h"
-#include "util/image_io.h"
 #include "field/tangent.h"
 #include "field/tangent_frame.h"
+#include "gltf_source.h"
+#include "util/budget.h"
+#include "util/error.h"
+#include "util/image_io.h"
 
 namespace microsculpt {
 
@@ -42,10 +42,9 @@ constexpr int kMaxNodeDepth = 1024;
 
 /// Extensions whose content the loader turns into scene data.
 const std::set<std::string> &supported_extensions() {
-    static const std::set<std::string> s = {
-        "KHR_materials_anisotropy", "KHR_lights_punctual",
-        "KHR_materials_emissive_strength", "KHR_texture_transform",
-        "KHR_mesh_quantization"};
+    static const std::set<std::string> s = {"KHR_materials_anisotropy", "KHR_lights_punctual",
+                                            "KHR_materials_emissive_strength",
+                                            "KHR_texture_transform", "KHR_mesh_quantization"};
     return s;
 }
 
@@ -58,8 +57,8 @@ std::string one_line(const std::string &s) {
         if (c == '\r') continue;
         // Bytes of a malformed file quoted by tinygltf: printable ASCII only, so the
         // message stays one valid UTF-8 line.
-        if (c != '\n' && (static_cast<unsigned char>(c) < 0x20 ||
-                          static_cast<unsigned char>(c) >= 0x7f)) {
+        if (c != '\n' &&
+            (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)) {
             out += '?';
             continue;
         }
@@ -82,8 +81,7 @@ std::string directory_of(const std::string &path) {
 bool ends_with_ci(const std::string &s, const std::string &suffix) {
     if (s.size() < suffix.size()) return false;
     for (size_t i = 0; i < suffix.size(); ++i)
-        if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) !=
-            suffix[i])
+        if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i])
             return false;
     return true;
 }
@@ -195,8 +193,7 @@ const tinygltf::Value *member(const tinygltf::Value &obj, const std::string &key
     if (!obj.IsObject() || !obj.Has(key)) return nullptr;
     return &obj.Get(key);
 }
-const tinygltf::Value *extension(const tinygltf::ExtensionMap &ext,
-                                 const std::string &name) {
+const tinygltf::Value *extension(const tinygltf::ExtensionMap &ext, const std::string &name) {
     auto it = ext.find(name);
     return it == ext.end() ? nullptr : &it->second;
 }
@@ -208,8 +205,7 @@ bool vec2_member(const tinygltf::Value &obj, const std::string &key, Vec2f *out)
     const tinygltf::Value *v = member(obj, key);
     if (!v || !v->IsArray() || v->ArrayLen() != 2) return false;
     if (!v->Get(0).IsNumber() || !v->Get(1).IsNumber()) return false;
-    *out = Vec2f(to_float(v->Get(0).GetNumberAsDouble()),
-                 to_float(v->Get(1).GetNumberAsDouble()));
+    *out = Vec2f(to_float(v->Get(0).GetNumberAsDouble()), to_float(v->Get(1).GetNumberAsDouble()));
     return true;
 }
 
@@ -236,8 +232,7 @@ Mat4f local_transform(const tinygltf::Node &node) {
     if (node.matrix.size() == 16) {
         Mat4f m;
         for (int c = 0; c < 4; ++c)
-            for (int r = 0; r < 4; ++r)
-                m[c][r] = to_float(node.matrix[size_t(c * 4 + r)]);
+            for (int r = 0; r < 4; ++r) m[c][r] = to_float(node.matrix[size_t(c * 4 + r)]);
         return m;
     }
     Mat4f t(1.f), r(1.f), s(1.f);
@@ -300,9 +295,7 @@ class Loader {
     }
 
   private:
-    [[noreturn]] void fail(const std::string &msg) const {
-        throw Error(m_path + ": " + msg);
-    }
+    [[noreturn]] void fail(const std::string &msg) const { throw Error(m_path + ": " + msg); }
 
     /// An integer member of an extension object (`fallback` when absent); anything but a
     /// whole number ≥ −1 in int range is an error.
@@ -311,8 +304,7 @@ class Loader {
         const tinygltf::Value *v = member(obj, key);
         if (!v) return fallback;
         double d = v->IsNumber() ? v->GetNumberAsDouble() : 0.5;
-        if (!(d >= -1 && d <= double(std::numeric_limits<int>::max()) &&
-              d == std::floor(d)))
+        if (!(d >= -1 && d <= double(std::numeric_limits<int>::max()) && d == std::floor(d)))
             fail(what + " is not a valid index");
         return int(d);
     }
@@ -323,8 +315,7 @@ class Loader {
         for (const std::string &e : m_model.extensionsRequired)
             if (!supported_extensions().count(e))
                 unsupported += (unsupported.empty() ? "" : ", ") + e;
-        if (!unsupported.empty())
-            fail("required extensions not supported: " + unsupported);
+        if (!unsupported.empty()) fail("required extensions not supported: " + unsupported);
         std::string unrendered;
         std::set<std::string> seen;
         for (const std::string &e : m_model.extensionsUsed) {
@@ -332,8 +323,8 @@ class Loader {
             unrendered += (unrendered.empty() ? "" : ", ") + e;
         }
         if (!unrendered.empty())
-            warning(m_path + ": extensions not rendered (the base material is used): " +
-                    unrendered);
+            warning(m_path +
+                    ": extensions not rendered (the base material is used): " + unrendered);
     }
 
     // ---- images and textures ----
@@ -349,9 +340,8 @@ class Loader {
             const tinygltf::Image &img = m_model.images[i];
             if (!img.image.empty() && img.width > 0 && img.height > 0) continue;
             auto w = m_image_warnings.find(int(i));
-            fail(
-                image_label(int(i)) + " could not be loaded: " +
-                (w != m_image_warnings.end() ? w->second : std::string("no pixel data")));
+            fail(image_label(int(i)) + " could not be loaded: " +
+                 (w != m_image_warnings.end() ? w->second : std::string("no pixel data")));
         }
     }
 
@@ -419,8 +409,8 @@ class Loader {
                     " has no image source; ignored");
         } else {
             if (size_t(tex.source) >= m_model.images.size())
-                fail("texture " + std::to_string(index) + ": image " +
-                     std::to_string(tex.source) + " out of range");
+                fail("texture " + std::to_string(index) + ": image " + std::to_string(tex.source) +
+                     " out of range");
             Texture t;
             t.image = image(tex.source, srgb);
             if (tex.sampler >= 0) {
@@ -441,8 +431,7 @@ class Loader {
     }
 
     /// A material's texture reference with KHR_texture_transform applied.
-    TextureRef texture_ref(int index, int texcoord, const tinygltf::Value *transform,
-                           bool srgb) {
+    TextureRef texture_ref(int index, int texcoord, const tinygltf::Value *transform, bool srgb) {
         TextureRef ref;
         if (index < 0) return ref;
         ref.index = texture(index, srgb);
@@ -451,8 +440,8 @@ class Loader {
             vec2_member(*transform, "offset", &ref.offset);
             vec2_member(*transform, "scale", &ref.scale);
             ref.rotation = to_float(number_or(*transform, "rotation", 0.0));
-            ref.texcoord = index_member(*transform, "texCoord", texcoord,
-                                        "KHR_texture_transform texCoord");
+            ref.texcoord =
+                index_member(*transform, "texCoord", texcoord, "KHR_texture_transform texCoord");
         }
         return ref;
     }
@@ -492,10 +481,9 @@ class Loader {
         for (const auto &[udim, ti] : tiles) {
             const Texture *tex = ti >= 0 ? &m_scene.textures[size_t(ti)] : nullptr;
             if (!tex || !tex->image || tex->image->empty() ||
-                (!f.empty() && (tex->image->width() != f.width ||
-                                tex->image->height() != f.height))) {
-                warning(m_path + ": mesh '" + m.name + "': UDIM tile " +
-                        std::to_string(udim) +
+                (!f.empty() &&
+                 (tex->image->width() != f.width || tex->image->height() != f.height))) {
+                warning(m_path + ": mesh '" + m.name + "': UDIM tile " + std::to_string(udim) +
                         " has no image or another size than the first; the anisotropy "
                         "texture is read as a single tile");
                 return false;
@@ -529,20 +517,17 @@ class Loader {
         m.roughness_factor = to_float(pbr.roughnessFactor);
         m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false);
         const tinygltf::NormalTextureInfo &nt = gm.normalTexture;
-        m.normal_texture =
-            texture_ref(nt.index, nt.texCoord,
-                        extension(nt.extensions, "KHR_texture_transform"), false);
+        m.normal_texture = texture_ref(nt.index, nt.texCoord,
+                                       extension(nt.extensions, "KHR_texture_transform"), false);
         m.normal_scale = to_float(nt.scale);
         if (gm.emissiveFactor.size() == 3)
             m.emissive_factor =
                 Color3f(to_float(gm.emissiveFactor[0]), to_float(gm.emissiveFactor[1]),
                         to_float(gm.emissiveFactor[2]));
         m.emissive_texture = texture_ref(gm.emissiveTexture, true);
-        if (const tinygltf::Value *es =
-                extension(gm.extensions, "KHR_materials_emissive_strength"))
+        if (const tinygltf::Value *es = extension(gm.extensions, "KHR_materials_emissive_strength"))
             m.emissive_strength = to_float(number_or(*es, "emissiveStrength", 1.0));
-        if (const tinygltf::Value *an =
-                extension(gm.extensions, "KHR_materials_anisotropy")) {
+        if (const tinygltf::Value *an = extension(gm.extensions, "KHR_materials_anisotropy")) {
             m.has_anisotropy = true;
             m.anisotropy_strength = to_float(number_or(*an, "anisotropyStrength", 0.0));
             m.anisotropy_rotation = to_float(number_or(*an, "anisotropyRotation", 0.0));
@@ -550,8 +535,7 @@ class Loader {
                 int ti = index_member(*tex, "index", -1, "anisotropyTexture index");
                 int tc = index_member(*tex, "texCoord", 0, "anisotropyTexture texCoord");
                 const tinygltf::Value *ext = member(*tex, "extensions");
-                const tinygltf::Value *tt =
-                    ext ? member(*ext, "KHR_texture_transform") : nullptr;
+                const tinygltf::Value *tt = ext ? member(*ext, "KHR_texture_transform") : nullptr;
                 m.anisotropy_texture = texture_ref(ti, tc, tt, false);
                 if (const tinygltf::Value *ex = member(*tex, "extras"))
                     if (const tinygltf::Value *tiles = member(*ex, kUdimExtrasKey))
@@ -565,9 +549,8 @@ class Loader {
     // ---- accessors ----
     /// Start and stride of `count` elements of `elem_size` bytes at `offset` in buffer
     /// view `view`; every byte read later lies inside the view and its buffer.
-    void element_span(int view, size_t offset, size_t count, size_t elem_size,
-                      bool allow_stride, const std::string &what,
-                      const unsigned char **base, size_t *stride) const {
+    void element_span(int view, size_t offset, size_t count, size_t elem_size, bool allow_stride,
+                      const std::string &what, const unsigned char **base, size_t *stride) const {
         if (view < 0 || size_t(view) >= m_model.bufferViews.size())
             fail(what + ": bufferView " + std::to_string(view) + " out of range (" +
                  std::to_string(m_model.bufferViews.size()) + " bufferViews)");
@@ -578,16 +561,15 @@ class Loader {
         const std::vector<unsigned char> &data = m_model.buffers[size_t(bv.buffer)].data;
         if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
             fail(what + ": bufferView " + std::to_string(view) + " (offset " +
-                 std::to_string(bv.byteOffset) + ", length " +
-                 std::to_string(bv.byteLength) + ") lies past the end of buffer " +
-                 std::to_string(bv.buffer) + " (" + std::to_string(data.size()) +
-                 " bytes)");
+                 std::to_string(bv.byteOffset) + ", length " + std::to_string(bv.byteLength) +
+                 ") lies past the end of buffer " + std::to_string(bv.buffer) + " (" +
+                 std::to_string(data.size()) + " bytes)");
         size_t s = elem_size;
         if (allow_stride && bv.byteStride != 0) {
             if (bv.byteStride < elem_size)
                 fail(what + ": bufferView " + std::to_string(view) + " byteStride " +
-                     std::to_string(bv.byteStride) +
-                     " is smaller than the element size " + std::to_string(elem_size));
+                     std::to_string(bv.byteStride) + " is smaller than the element size " +
+                     std::to_string(elem_size));
             s = bv.byteStride;
         }
         if (count > 0) {
@@ -600,9 +582,8 @@ class Loader {
             if (!ok)
                 fail(what + ": " + std::to_string(count) + " elements of " +
                      std::to_string(elem_size) + " bytes (stride " + std::to_string(s) +
-                     ") at offset " + std::to_string(offset) +
-                     " read past the end of bufferView " + std::to_string(view) + " (" +
-                     std::to_string(bv.byteLength) + " bytes)");
+                     ") at offset " + std::to_string(offset) + " read past the end of bufferView " +
+                     std::to_string(view) + " (" + std::to_string(bv.byteLength) + " bytes)");
         }
         *base = data.data() + bv.byteOffset + offset;
         *stride = s;
@@ -616,8 +597,7 @@ class Loader {
     }
 
     /// The sparse substitutions of an accessor: element index and source pointer.
-    void read_sparse(const tinygltf::Accessor &acc, size_t elem_size,
-                     const std::string &what,
+    void read_sparse(const tinygltf::Accessor &acc, size_t elem_size, const std::string &what,
                      std::vector<std::pair<size_t, const unsigned char *>> *out) const {
         const auto &sp = acc.sparse;
         if (sp.count <= 0) return;
@@ -632,10 +612,9 @@ class Loader {
         size_t is, vs;
         size_t n = size_t(sp.count);
         element_span(sp.indices.bufferView, size_t(sp.indices.byteOffset), n,
-                     size_t(component_size(ict)), false, what + " (sparse indices)", &ib,
-                     &is);
-        element_span(sp.values.bufferView, size_t(sp.values.byteOffset), n, elem_size,
-                     false, what + " (sparse values)", &vb, &vs);
+                     size_t(component_size(ict)), false, what + " (sparse indices)", &ib, &is);
+        element_span(sp.values.bufferView, size_t(sp.values.byteOffset), n, elem_size, false,
+                     what + " (sparse values)", &vb, &vs);
         for (size_t k = 0; k < n; ++k) {
             uint32_t i = component_to_index(ib + k * is, ict);
             if (i >= acc.count)
@@ -650,32 +629,32 @@ class Loader {
     std::vector<float> read_floats(int index, int type, const std::string &what) const {
         const tinygltf::Accessor &acc = accessor(index, what);
         if (acc.type != type)
-            fail(what + ": accessor " + std::to_string(index) + " is " +
-                 type_name(acc.type) + ", expected " + type_name(type));
+            fail(what + ": accessor " + std::to_string(index) + " is " + type_name(acc.type) +
+                 ", expected " + type_name(type));
         int csize = component_size(acc.componentType);
         if (csize < 0)
-            fail(what + ": accessor " + std::to_string(index) +
-                 " has unsupported component type " + std::to_string(acc.componentType));
+            fail(what + ": accessor " + std::to_string(index) + " has unsupported component type " +
+                 std::to_string(acc.componentType));
         size_t nc = size_t(component_count(type));
         size_t elem = nc * size_t(csize);
         std::vector<float> out;
         auto decode = [&](const unsigned char *src, size_t i) {
             for (size_t c = 0; c < nc; ++c)
-                out[i * nc + c] = component_to_float(src + c * size_t(csize),
-                                                     acc.componentType, acc.normalized);
+                out[i * nc + c] =
+                    component_to_float(src + c * size_t(csize), acc.componentType, acc.normalized);
         };
         if (acc.bufferView >= 0) {
             const unsigned char *base;
             size_t stride;
-            element_span(acc.bufferView, acc.byteOffset, acc.count, elem, true, what,
-                         &base, &stride);
+            element_span(acc.bufferView, acc.byteOffset, acc.count, elem, true, what, &base,
+                         &stride);
             out.resize(acc.count * nc);
             for (size_t i = 0; i < acc.count; ++i) decode(base + i * stride, i);
         } else {
             if (acc.count > kMaxUnbackedCount)
                 fail(what + ": accessor " + std::to_string(index) +
-                     " without bufferView has too many elements (" +
-                     std::to_string(acc.count) + ")");
+                     " without bufferView has too many elements (" + std::to_string(acc.count) +
+                     ")");
             out.assign(acc.count * nc, 0.f);
         }
         if (acc.sparse.isSparse) {
@@ -690,10 +669,9 @@ class Loader {
     std::vector<uint32_t> read_indices(int index, const std::string &what) const {
         const tinygltf::Accessor &acc = accessor(index, what);
         int ct = acc.componentType;
-        if (acc.type != TINYGLTF_TYPE_SCALAR ||
-            (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-             ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-             ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+        if (acc.type != TINYGLTF_TYPE_SCALAR || (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                                                 ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                                                 ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
             fail(what + ": accessor " + std::to_string(index) +
                  " must be SCALAR unsigned byte/short/int");
         size_t csize = size_t(component_size(ct));
@@ -701,16 +679,16 @@ class Loader {
         if (acc.bufferView >= 0) {
             const unsigned char *base;
             size_t stride;
-            element_span(acc.bufferView, acc.byteOffset, acc.count, csize, true, what,
-                         &base, &stride);
+            element_span(acc.bufferView, acc.byteOffset, acc.count, csize, true, what, &base,
+                         &stride);
             out.resize(acc.count);
             for (size_t i = 0; i < acc.count; ++i)
                 out[i] = component_to_index(base + i * stride, ct);
         } else {
             if (acc.count > kMaxUnbackedCount)
                 fail(what + ": accessor " + std::to_string(index) +
-                     " without bufferView has too many elements (" +
-                     std::to_string(acc.count) + ")");
+                     " without bufferView has too many elements (" + std::to_string(acc.count) +
+                     ")");
             out.assign(acc.count, 0u);
         }
         if (acc.sparse.isSparse) {
@@ -724,9 +702,8 @@ class Loader {
     /// Reads attribute `name` of a primitive as `nc`-vectors, checking its count against
     /// the vertex count (0: this is POSITION) and that every value is finite.
     template <typename V>
-    bool read_attribute(const tinygltf::Primitive &prim, const std::string &name,
-                        int type, const std::string &label, size_t vertex_count,
-                        std::vector<V> *out) const {
+    bool read_attribute(const tinygltf::Primitive &prim, const std::string &name, int type,
+                        const std::string &label, size_t vertex_count, std::vector<V> *out) const {
         auto it = prim.attributes.find(name);
         if (it == prim.attributes.end()) return false;
         std::string what = label + ": attribute " + name;
@@ -759,8 +736,7 @@ class Loader {
         const tinygltf::Primitive &prim = gmesh.primitives[size_t(prim_index)];
         std::string mesh_name =
             gmesh.name.empty() ? "mesh" + std::to_string(mesh_index) : gmesh.name;
-        std::string label =
-            "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
+        std::string label = "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
         int mode = prim.mode < 0 ? kModeTriangles : prim.mode;
         if (mode != kModeTriangles && mode != kModeStrip && mode != kModeFan) {
             warning(m_path + ": " + label + ": mode " + std::to_string(mode) +
@@ -772,14 +748,12 @@ class Loader {
         m.gltf_mesh = mesh_index;
         m.gltf_primitive = prim_index;
         if (prim.material >= 0 && size_t(prim.material) >= m_model.materials.size())
-            fail(label + ": material " + std::to_string(prim.material) +
-                 " out of range (" + std::to_string(m_model.materials.size()) +
-                 " materials)");
+            fail(label + ": material " + std::to_string(prim.material) + " out of range (" +
+                 std::to_string(m_model.materials.size()) + " materials)");
         m.material = prim.material;
 
         // Attributes.
-        if (!read_attribute(prim, "POSITION", TINYGLTF_TYPE_VEC3, label, 0,
-                            &m.positions)) {
+        if (!read_attribute(prim, "POSITION", TINYGLTF_TYPE_VEC3, label, 0, &m.positions)) {
             warning(m_path + ": " + label + " has no POSITION; skipped");
             return false;
         }
@@ -788,19 +762,18 @@ class Loader {
             warning(m_path + ": " + label + " has no vertices; skipped");
             return false;
         }
-        m.had_normals =
-            read_attribute(prim, "NORMAL", TINYGLTF_TYPE_VEC3, label, nv, &m.normals);
+        m.had_normals = read_attribute(prim, "NORMAL", TINYGLTF_TYPE_VEC3, label, nv, &m.normals);
         read_attribute(prim, "TEXCOORD_0", TINYGLTF_TYPE_VEC2, label, nv, &m.uv0);
         read_attribute(prim, "TEXCOORD_1", TINYGLTF_TYPE_VEC2, label, nv, &m.uv1);
         std::vector<Vec4f> file_tangents;
-        bool has_tangents = read_attribute(prim, "TANGENT", TINYGLTF_TYPE_VEC4, label, nv,
-                                           &file_tangents);
+        bool has_tangents =
+            read_attribute(prim, "TANGENT", TINYGLTF_TYPE_VEC4, label, nv, &file_tangents);
         std::vector<Vec3f> ms_direction;
-        bool has_ms_direction = read_attribute(
-            prim, "_MICROSCULPT_DIRECTION", TINYGLTF_TYPE_VEC3, label, nv, &ms_direction);
+        bool has_ms_direction = read_attribute(prim, "_MICROSCULPT_DIRECTION", TINYGLTF_TYPE_VEC3,
+                                               label, nv, &ms_direction);
         std::vector<glm::vec1> ms_strength;
-        bool has_ms_strength = read_attribute(
-            prim, "_MICROSCULPT_STRENGTH", TINYGLTF_TYPE_SCALAR, label, nv, &ms_strength);
+        bool has_ms_strength = read_attribute(prim, "_MICROSCULPT_STRENGTH", TINYGLTF_TYPE_SCALAR,
+                                              label, nv, &ms_strength);
 
         // Indices: read or generated, then strips and fans become triangle lists.
         std::vector<uint32_t> idx;
@@ -842,10 +815,8 @@ class Loader {
         // Zero-area triangles (repeated indices or an exactly zero cross product).
         size_t kept = 0;
         for (size_t t = 0; t < m.indices.size() / 3; ++t) {
-            uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1],
-                     c = m.indices[3 * t + 2];
-            Vec3f n = glm::cross(m.positions[b] - m.positions[a],
-                                 m.positions[c] - m.positions[a]);
+            uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
+            Vec3f n = glm::cross(m.positions[b] - m.positions[a], m.positions[c] - m.positions[a]);
             if (a == b || b == c || a == c || (n.x == 0 && n.y == 0 && n.z == 0)) {
                 ++degenerate;
                 continue;
@@ -882,8 +853,7 @@ class Loader {
                     n *= 1.f / std::sqrt(len2);
                     continue;
                 }
-                if (computed.empty())
-                    computed = compute_vertex_normals(m.positions, m.indices);
+                if (computed.empty()) computed = compute_vertex_normals(m.positions, m.indices);
                 n = computed[i];
             }
         }
@@ -894,8 +864,7 @@ class Loader {
             for (size_t i = 0; i < nv; ++i) {
                 Vec3f t;
                 Float w = file_tangents[i].w < 0 ? -1.f : 1.f;
-                if (!project_to_tangent_plane(Vec3f(file_tangents[i]), m.normals[i],
-                                              &t)) {
+                if (!project_to_tangent_plane(Vec3f(file_tangents[i]), m.normals[i], &t)) {
                     t = arbitrary_tangent(m.normals[i]);
                     w = 1.f;
                 }
@@ -920,14 +889,12 @@ class Loader {
         size_t nv = m.vertex_count();
         m.direction.assign(nv, Vec3f(0.f));
         m.strength.assign(nv, 1.f);
-        const Material *mat =
-            m.material >= 0 ? &m_scene.materials[size_t(m.material)] : nullptr;
+        const Material *mat = m.material >= 0 ? &m_scene.materials[size_t(m.material)] : nullptr;
         if (ms_direction) {
             // (1) microsculpt's own attribute: groove directions as written.
             m.field_source = FieldSource::MicrosculptAttribute;
             for (size_t i = 0; i < nv; ++i)
-                if (!project_to_tangent_plane((*ms_direction)[i], m.normals[i],
-                                              &m.direction[i]))
+                if (!project_to_tangent_plane((*ms_direction)[i], m.normals[i], &m.direction[i]))
                     m.direction[i] = arbitrary_tangent(m.normals[i]);
         } else if (mat && mat->has_anisotropy && !m.tangents.empty()) {
             // (2) KHR_materials_anisotropy: the stretch direction in (T, B), converted to
@@ -977,8 +944,7 @@ class Loader {
         } else {
             // (4) a stable arbitrary tangent.
             m.field_source = FieldSource::Arbitrary;
-            for (size_t i = 0; i < nv; ++i)
-                m.direction[i] = arbitrary_tangent(m.normals[i]);
+            for (size_t i = 0; i < nv; ++i) m.direction[i] = arbitrary_tangent(m.normals[i]);
         }
         if (ms_strength)
             for (size_t i = 0; i < nv; ++i) m.strength[i] = (*ms_strength)[i].x;
@@ -1061,9 +1027,8 @@ class Loader {
     void visit_node(int index, const tinygltf::Node &node, const Mat4f &world) {
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= m_model.meshes.size())
-                fail("node " + std::to_string(index) + ": mesh " +
-                     std::to_string(node.mesh) + " out of range (" +
-                     std::to_string(m_model.meshes.size()) + " meshes)");
+                fail("node " + std::to_string(index) + ": mesh " + std::to_string(node.mesh) +
+                     " out of range (" + std::to_string(m_model.meshes.size()) + " meshes)");
             for (int sm : m_src.scene_mesh[size_t(node.mesh)]) {
                 if (sm < 0) continue;
                 Instance inst;
@@ -1075,17 +1040,15 @@ class Loader {
         }
         if (node.camera >= 0) {
             if (size_t(node.camera) >= m_model.cameras.size())
-                fail("node " + std::to_string(index) + ": camera " +
-                     std::to_string(node.camera) + " out of range");
+                fail("node " + std::to_string(index) + ": camera " + std::to_string(node.camera) +
+                     " out of range");
             const tinygltf::Camera &cam = m_model.cameras[size_t(node.camera)];
-            std::string name = !cam.name.empty() ? cam.name
-                               : !node.name.empty()
-                                   ? node.name
-                                   : "camera" + std::to_string(node.camera);
+            std::string name = !cam.name.empty()    ? cam.name
+                               : !node.name.empty() ? node.name
+                                                    : "camera" + std::to_string(node.camera);
             if (cam.type == "perspective") {
                 Camera c = Camera::from_matrix(world, to_float(cam.perspective.yfov), name);
-                c.validate(m_path + ": camera '" + name + "' (node " +
-                           std::to_string(index) + ")");
+                c.validate(m_path + ": camera '" + name + "' (node " + std::to_string(index) + ")");
                 m_scene.cameras.push_back(c);
             } else {
                 warning(m_path + ": camera '" + name + "' is " +
@@ -1095,13 +1058,11 @@ class Loader {
         }
         const tinygltf::Value *lp = extension(node.extensions, "KHR_lights_punctual");
         if (lp && member(*lp, "light")) {
-            int li = index_member(
-                *lp, "light", -1,
-                "node " + std::to_string(index) + " KHR_lights_punctual light");
+            int li = index_member(*lp, "light", -1,
+                                  "node " + std::to_string(index) + " KHR_lights_punctual light");
             if (li < 0 || size_t(li) >= m_model.lights.size())
                 fail("node " + std::to_string(index) + ": light " + std::to_string(li) +
-                     " out of range (" + std::to_string(m_model.lights.size()) +
-                     " lights)");
+                     " out of range (" + std::to_string(m_model.lights.size()) + " lights)");
             convert_light(m_model.lights[size_t(li)], world, li);
         }
     }
@@ -1109,19 +1070,18 @@ class Loader {
     void convert_light(const tinygltf::Light &gl, const Mat4f &world, int index) {
         constexpr double kMax = std::numeric_limits<float>::max();
         std::vector<double> numbers = gl.color;
-        numbers.insert(numbers.end(), {gl.intensity, gl.range, gl.spot.innerConeAngle,
-                                       gl.spot.outerConeAngle});
+        numbers.insert(numbers.end(),
+                       {gl.intensity, gl.range, gl.spot.innerConeAngle, gl.spot.outerConeAngle});
         for (double v : numbers)
             if (!(std::fabs(v) <= kMax))
                 fail("light " + std::to_string(index) + ": value " + format_number(v) +
                      " is not a finite float");
         if (gl.intensity < 0)
-            fail("light " + std::to_string(index) + ": intensity " +
-                 format_number(gl.intensity) + " is negative");
+            fail("light " + std::to_string(index) + ": intensity " + format_number(gl.intensity) +
+                 " is negative");
         Color3f colour(1.f);
         if (gl.color.size() == 3)
-            colour = Color3f(to_float(gl.color[0]), to_float(gl.color[1]),
-                             to_float(gl.color[2]));
+            colour = Color3f(to_float(gl.color[0]), to_float(gl.color[1]), to_float(gl.color[2]));
         Color3f intensity = colour * to_float(gl.intensity);
         Vec3f pos = Vec3f(world[3]);
         Mat3f lin(world);
@@ -1140,8 +1100,8 @@ class Loader {
             Vec3f toward = unit(lin * Vec3f(0, 0, 1), Vec3f(0, 0, 1));
             light = Light::directional(toward, intensity);
         } else {
-            warning(m_path + ": light " + std::to_string(index) + " has unknown type '" +
-                    gl.type + "'; skipped");
+            warning(m_path + ": light " + std::to_string(index) + " has unknown type '" + gl.type +
+                    "'; skipped");
             return;
         }
         light.name = gl.name.empty() ? "light" + std::to_string(index) : gl.name;
@@ -1203,16 +1163,18 @@ void check_json_depth(const std::string &path, const unsigned char *p, size_t n)
     for (size_t i = 0; i < n; ++i) {
         unsigned char c = p[i];
         if (in_string) {
-            if (escaped) escaped = false;
-            else if (c == '\\') escaped = true;
-            else if (c == '"') in_string = false;
+            if (escaped)
+                escaped = false;
+            else if (c == '\\')
+                escaped = true;
+            else if (c == '"')
+                in_string = false;
         } else if (c == '"') {
             in_string = true;
         } else if (c == '{' || c == '[') {
             if (++depth > kMaxJsonDepth)
-                throw Error(path + ": JSON nested deeper than " +
-                            std::to_string(kMaxJsonDepth) + " levels (at byte " +
-                            std::to_string(i) + ")");
+                throw Error(path + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                            " levels (at byte " + std::to_string(i) + ")");
         } else if (c == '}' || c == ']') {
             --depth;
         }
@@ -1228,16 +1190,14 @@ void check_glb_container(const std::string &path, const std::vector<unsigned cha
     uint32_t version = le32(&b[4]), length = le32(&b[8]);
     if (version == 1)
         throw Error(path + ": GLB version 1 (glTF 1.0) is not supported; only glTF 2.0");
-    if (version != 2)
-        throw Error(path + ": unsupported GLB version " + std::to_string(version));
+    if (version != 2) throw Error(path + ": unsupported GLB version " + std::to_string(version));
     if (length > b.size())
         throw Error(path + ": GLB header declares " + std::to_string(length) +
                     " bytes but the file has " + std::to_string(b.size()));
-    if (length < 20) throw Error(path + ": GLB header length " + std::to_string(length) +
-                                 " is too small");
+    if (length < 20)
+        throw Error(path + ": GLB header length " + std::to_string(length) + " is too small");
     uint64_t json_length = le32(&b[12]);
-    if (le32(&b[16]) != 0x4E4F534Au)
-        throw Error(path + ": GLB first chunk is not JSON");
+    if (le32(&b[16]) != 0x4E4F534Au) throw Error(path + ": GLB first chunk is not JSON");
     if (20 + json_length > length)
         throw Error(path + ": GLB JSON chunk length " + std::to_string(json_length) +
                     " runs past the end of the file (" + std::to_string(length) + " bytes)");
@@ -1272,14 +1232,14 @@ void check_image_buffer_views(const std::string &path, const unsigned char *text
     };
     auto number = [](const nlohmann::json &o, const char *key, double fallback) {
         return o.is_object() && o.contains(key) && o[key].is_number() ? o[key].get<double>()
-                                                                        : fallback;
+                                                                      : fallback;
     };
     const nlohmann::json &images = doc["images"];
     for (size_t i = 0; i < images.size(); ++i) {
         double v = number(images[i], "bufferView", -1);
         if (v < 0) continue;
-        std::string what = path + ": image " + std::to_string(i) + ": bufferView " +
-                           format_number(v);
+        std::string what =
+            path + ": image " + std::to_string(i) + ": bufferView " + format_number(v);
         if (!(v < double(count("bufferViews")) && v == std::floor(v)))
             throw Error(what + " out of range");
         const nlohmann::json &view = doc["bufferViews"][size_t(v)];
@@ -1302,8 +1262,7 @@ void check_asset_version(const std::string &path, const tinygltf::Asset &asset) 
     std::string major = v.substr(0, dot);
     if (major == "2") return;
     throw Error(path + ": glTF asset.version '" + v + "' is not supported; only glTF 2.0" +
-                (major == "1" ? " (convert glTF 1.0 files with a glTF 1.0 → 2.0 converter)"
-                              : ""));
+                (major == "1" ? " (convert glTF 1.0 files with a glTF 1.0 → 2.0 converter)" : ""));
 }
 
 // File access for tinygltf (external buffers and images): regular files only, at most
@@ -1313,8 +1272,8 @@ bool fs_file_exists(const std::string &path, void *) {
     return std::filesystem::exists(path, ec);  // the reader says why a path is unusable
 }
 std::string fs_expand_path(const std::string &path, void *) { return path; }
-bool fs_read_whole_file(std::vector<unsigned char> *out, std::string *err,
-                        const std::string &path, void *) {
+bool fs_read_whole_file(std::vector<unsigned char> *out, std::string *err, const std::string &path,
+                        void *) {
     try {
         *out = read_file_bytes(path);
         return true;
@@ -1375,9 +1334,8 @@ bool load_image_checked(tinygltf::Image *image, const int index, std::string *er
     if (size > 0 && declared_image_size(bytes, size_t(size), &w, &h)) {
         try {
             check_memory_budget(w * h, 24,
-                                "image[" + std::to_string(index) + "] of " +
-                                    std::to_string(w) + "x" + std::to_string(h) +
-                                    " texels");
+                                "image[" + std::to_string(index) + "] of " + std::to_string(w) +
+                                    "x" + std::to_string(h) + " texels");
         } catch (const Error &e) {
             if (err) *err += std::string(e.what()) + "\n";
             return false;
@@ -1390,8 +1348,8 @@ bool load_image_checked(tinygltf::Image *image, const int index, std::string *er
         if (err) *err += std::string(e.what()) + "\n";
         return false;
     }
-    return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes,
-                                   size, user);
+    return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size,
+                                   user);
 }
 
 /// " (image URI 'x.png')" when tinygltf's error is about image[N] and the document
@@ -1447,16 +1405,15 @@ Scene load_gltf(const std::string &path) {
         // The default decoder reads its user data as tinygltf's private
         // LoadImageDataOption { bool preserve_channels; } (not in the public header).
         static const struct { bool preserve_channels; } keep_channels{true};
-        ctx.SetImageLoader(&load_image_checked, const_cast<void *>(
-                                                    static_cast<const void *>(&keep_channels)));
+        ctx.SetImageLoader(&load_image_checked,
+                           const_cast<void *>(static_cast<const void *>(&keep_channels)));
         if (src->binary)
             ok = ctx.LoadBinaryFromMemory(&src->model, &err, &warn, bytes.data(),
-                                          static_cast<unsigned int>(bytes.size()),
-                                          src->base_dir);
+                                          static_cast<unsigned int>(bytes.size()), src->base_dir);
         else
-            ok = ctx.LoadASCIIFromString(
-                &src->model, &err, &warn, reinterpret_cast<const char *>(bytes.data()),
-                static_cast<unsigned int>(bytes.size()), src->base_dir);
+            ok = ctx.LoadASCIIFromString(&src->model, &err, &warn,
+                                         reinterpret_cast<const char *>(bytes.data()),
+                                         static_cast<unsigned int>(bytes.size()), src->base_dir);
     } catch (const std::exception &e) {
         throw Error(path + ": " + one_line(e.what()));
     }

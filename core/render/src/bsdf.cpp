@@ -76,9 +76,8 @@ Float mixture_pdf(const GGX &ggx, Float p_spec, const Vec3f &wo, const Vec3f &wi
 
 /// f's two parts and, when pdf is given, the mixture pdf of wi for p_spec (see
 /// mixture_pdf); the half vector and D(wm) are computed once for both.
-Lobes eval_lobes(const Color3f &base_color, Float metallic, Float specular_weight,
-                 const GGX &ggx, const Vec3f &wo, const Vec3f &wi, Float p_spec = 0,
-                 Float *pdf = nullptr) {
+Lobes eval_lobes(const Color3f &base_color, Float metallic, Float specular_weight, const GGX &ggx,
+                 const Vec3f &wo, const Vec3f &wi, Float p_spec = 0, Float *pdf = nullptr) {
     Lobes l;
     if (pdf) *pdf = 0.f;
     if (!upper(wo) || !upper(wi)) return l;
@@ -170,8 +169,7 @@ std::optional<BSDFSample> GltfBxDF::sample(const Vec3f &wo, Float u_lobe, Vec2f 
     }
     if (!upper(s.wi)) return std::nullopt;
     s.wi = glm::normalize(s.wi);
-    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, s.wi, p,
-                         &s.pdf);
+    Lobes l = eval_lobes(m_base_color, m_metallic, m_specular_weight, m_ggx, wo, s.wi, p, &s.pdf);
     if (!(s.pdf > 0) || !is_finite(s.pdf)) return std::nullopt;
     s.f = finite_or_black(l.specular + l.diffuse);
     s.f_specular = l.specular;
@@ -212,13 +210,11 @@ std::optional<BSDFSample> BSDF::sample(const Vec3f &wo, Float u_lobe, Vec2f u) c
     std::optional<BSDFSample> s = m_bxdf.sample(lo, u_lobe, u);
     if (!s) return std::nullopt;
     s->wi = m_frame.to_world(s->wi);
-    if (!is_finite(s->wi) || !is_finite(s->f) || !is_finite(s->f_specular))
-        return std::nullopt;
+    if (!is_finite(s->wi) || !is_finite(s->f) || !is_finite(s->f_specular)) return std::nullopt;
     return s;
 }
 
-Color3f BSDF::eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular,
-                       Float *pdf) const {
+Color3f BSDF::eval_pdf(const Vec3f &wo, const Vec3f &wi, Color3f *f_specular, Float *pdf) const {
     Vec3f lo = m_frame.to_local(wo), li = m_frame.to_local(wi);
     *f_specular = Color3f(0.f);
     *pdf = 0.f;

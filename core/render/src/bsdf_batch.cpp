@@ -1,14 +1,14 @@
-// core/render/src/bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs of render/bsdf.h: BSDF::sample and
-// BSDF::eval_pdf over arrays of queries, four at a time in SSE2 lanes. Each lane computes exactly what the scalar path
-// computes (core/render/src/bsdf.cpp, core/render/src/microfacet.cpp, core/util/src/sampling.cpp: world → local, the
-// lobe probability, the visible-normal and the cosine-hemisphere samples with the
-// polynomial sine/cosine of util/poly_fit.h, f and the mixture pdf, local → world),
-// operation for operation and in the same order, so the results are the same bits.
-// Branches become lane selects: both lobes are sampled and the one the scalar code would
-// take is kept, every early return of the scalar code is a lane of the `ok` mask.
-// std::min/max/clamp are mirrored by the operand order of minps/maxps or by explicit
-// selects where NaN or signed zeros would tell them apart. The last n mod 4 queries, and
-// every query on targets without SSE2, take the scalar calls themselves.
+// core/render/src/bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs of render/bsdf.h: BSDF::sample
+// and BSDF::eval_pdf over arrays of queries, four at a time in SSE2 lanes. Each lane computes
+// exactly what the scalar path computes (core/render/src/bsdf.cpp, core/render/src/microfacet.cpp,
+// core/util/src/sampling.cpp: world → local, the lobe probability, the visible-normal and the
+// cosine-hemisphere samples with the polynomial sine/cosine of util/poly_fit.h, f and the mixture
+// pdf, local → world), operation for operation and in the same order, so the results are the same
+// bits. Branches become lane selects: both lobes are sampled and the one the scalar code would take
+// is kept, every early return of the scalar code is a lane of the `ok` mask. std::min/max/clamp are
+// mirrored by the operand order of minps/maxps or by explicit selects where NaN or signed zeros
+// would tell them apart. The last n mod 4 queries, and every query on targets without SSE2, take
+// the scalar calls themselves.
 #include "render/bsdf.h"
 
 #include <limits>
@@ -112,8 +112,8 @@ inline void sincos_turn4(F4 u, F4 *s, F4 *c) {
     const F4 swap = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(q, one), one));
     const F4 cs = select(swap, s0, c0), sn = select(swap, c0, s0);
     // Quadrant k = q & 3: cos negated for k ∈ {1, 2} ((k + 1) & 2), sin for k ∈ {2, 3}.
-    const F4 neg_c = _mm_castsi128_ps(
-        _mm_cmpeq_epi32(_mm_and_si128(_mm_add_epi32(q, one), two), two));
+    const F4 neg_c =
+        _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_add_epi32(q, one), two), two));
     const F4 neg_s = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(q, two), two));
     *c = select(neg_c, negate(cs), cs);
     *s = select(neg_s, negate(sn), sn);
@@ -151,10 +151,9 @@ V3 sample_visible4(const Lanes &b, const V3 &w, F4 ux, F4 uy) {
     const F4 len = _mm_sqrt_ps(len2);
     const F4 has_t1 = _mm_cmpgt_ps(len2, _mm_setzero_ps());
     const F4 zero = _mm_setzero_ps();
-    const V3 t1 = select(has_t1, V3{negate(wh.y) / len, wh.x / len, zero / len},
-                         V3{splat(1.f), zero, zero});
-    const V3 t2{wh.y * t1.z - t1.y * wh.z, wh.z * t1.x - t1.z * wh.x,
-                wh.x * t1.y - t1.x * wh.y};
+    const V3 t1 =
+        select(has_t1, V3{negate(wh.y) / len, wh.x / len, zero / len}, V3{splat(1.f), zero, zero});
+    const V3 t2{wh.y * t1.z - t1.y * wh.z, wh.z * t1.x - t1.z * wh.x, wh.x * t1.y - t1.x * wh.y};
 
     const F4 r = _mm_sqrt_ps(ux);
     F4 sin_phi, cos_phi;
@@ -184,10 +183,10 @@ V3 sample_cosine4(F4 ux, F4 uy) {
     return {dx, dy, safe_sqrt4(one - dx * dx - dy * dy)};
 }
 
-/// eval_lobes of core/render/src/bsdf.cpp with the mixture pdf for p_spec: lobes and pdf are zero in
-/// the lanes where its early return (wo or wi not upper) is taken.
-void eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specular,
-               V3 *diffuse, F4 *pdf) {
+/// eval_lobes of core/render/src/bsdf.cpp with the mixture pdf for p_spec: lobes and pdf are zero
+/// in the lanes where its early return (wo or wi not upper) is taken.
+void eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *specular, V3 *diffuse,
+                 F4 *pdf) {
     const F4 zero = _mm_setzero_ps(), one = splat(1.f);
     const F4 valid = band(upper4(wo), upper4(wi));
     // Half vector.
@@ -205,20 +204,20 @@ void eval_lobes4(const Lanes &b, const V3 &wo, const V3 &wi, F4 p_spec, V3 *spec
     dm = band(has_h, dm);
     // Mixture pdf (mixture_pdf, GGX::d_visible with wo upper).
     const F4 cos_wm = dot(wo, wm);
-    const F4 so = _mm_sqrt_ps(wo.z * wo.z + (b.ax * wo.x) * (b.ax * wo.x) +
-                              (b.ay * wo.y) * (b.ay * wo.y));
+    const F4 so =
+        _mm_sqrt_ps(wo.z * wo.z + (b.ax * wo.x) * (b.ax * wo.x) + (b.ay * wo.y) * (b.ay * wo.y));
     const F4 vis_denom = wo.z + so;
     F4 dvis = splat(2.f) / vis_denom * cos_wm * dm;
-    dvis = band(_mm_cmpgt_ps(cos_wm, zero), _mm_cmpneq_ps(dm, zero),
-                _mm_cmpgt_ps(vis_denom, zero), finite4(dvis), dvis);
+    dvis = band(_mm_cmpgt_ps(cos_wm, zero), _mm_cmpneq_ps(dm, zero), _mm_cmpgt_ps(vis_denom, zero),
+                finite4(dvis), dvis);
     const F4 use_spec = band(_mm_cmpgt_ps(p_spec, zero), has_h, _mm_cmpgt_ps(cos_half, zero));
     const F4 pdf_spec = band(use_spec, dvis / (splat(4.f) * cos_half));
     const F4 pdf_diffuse = band(_mm_cmplt_ps(p_spec, one), wi.z * splat(kInvPi));
     F4 value = p_spec * pdf_spec + (one - p_spec) * pdf_diffuse;
     *pdf = band(valid, finite4(value), value);
     // The specular term (ggx_specular) and the two lobes.
-    const F4 si = _mm_sqrt_ps(wi.z * wi.z + (b.ax * wi.x) * (b.ax * wi.x) +
-                              (b.ay * wi.y) * (b.ay * wi.y));
+    const F4 si =
+        _mm_sqrt_ps(wi.z * wi.z + (b.ax * wi.x) * (b.ax * wi.x) + (b.ay * wi.y) * (b.ay * wi.y));
     const F4 denom = splat(2.f) * (wi.z * so + wo.z * si);
     F4 spec = dm / denom;
     spec = band(_mm_cmpgt_ps(denom, zero), finite4(spec), spec);
@@ -247,9 +246,12 @@ inline const BSDF &bsdf_of(const BSDFEvalQuery &q) { return *q.bsdf; }
 template <typename Query>
 Lanes load_bsdfs(const Query *q) {
     Lanes b;
-    b.fx = {MS_LANE(bsdf_of(e).frame().x.x), MS_LANE(bsdf_of(e).frame().x.y), MS_LANE(bsdf_of(e).frame().x.z)};
-    b.fy = {MS_LANE(bsdf_of(e).frame().y.x), MS_LANE(bsdf_of(e).frame().y.y), MS_LANE(bsdf_of(e).frame().y.z)};
-    b.fz = {MS_LANE(bsdf_of(e).frame().z.x), MS_LANE(bsdf_of(e).frame().z.y), MS_LANE(bsdf_of(e).frame().z.z)};
+    b.fx = {MS_LANE(bsdf_of(e).frame().x.x), MS_LANE(bsdf_of(e).frame().x.y),
+            MS_LANE(bsdf_of(e).frame().x.z)};
+    b.fy = {MS_LANE(bsdf_of(e).frame().y.x), MS_LANE(bsdf_of(e).frame().y.y),
+            MS_LANE(bsdf_of(e).frame().y.z)};
+    b.fz = {MS_LANE(bsdf_of(e).frame().z.x), MS_LANE(bsdf_of(e).frame().z.y),
+            MS_LANE(bsdf_of(e).frame().z.z)};
     b.base = {MS_LANE(bsdf_of(e).bxdf().base_color().x), MS_LANE(bsdf_of(e).bxdf().base_color().y),
               MS_LANE(bsdf_of(e).bxdf().base_color().z)};
     b.metallic = MS_LANE(bsdf_of(e).bxdf().metallic());
@@ -277,8 +279,7 @@ void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
     const F4 glossy = _mm_cmplt_ps(u_lobe, p);
     const V3 wm = sample_visible4(b, wo, ux, uy);
     const F4 k = splat(2.f) * dot(wo, wm);
-    const V3 reflected{negate(wo.x) + k * wm.x, negate(wo.y) + k * wm.y,
-                       negate(wo.z) + k * wm.z};
+    const V3 reflected{negate(wo.x) + k * wm.x, negate(wo.y) + k * wm.y, negate(wo.z) + k * wm.z};
     V3 wi = select(glossy, reflected, sample_cosine4(ux, uy));
     ok = band(ok, upper4(wi));
     wi = normalize(wi);
@@ -292,8 +293,8 @@ void sample4(const BSDFSampleQuery *q, std::optional<BSDFSample> *out) {
     ok = band(ok, finite4(wi_world), finite4(f), finite4(specular));
 
     alignas(16) Float v[13][4];
-    const F4 parts[13] = {wi_world.x, wi_world.y, wi_world.z, f.x,   f.y,
-                          f.z,        specular.x, specular.y, specular.z, pdf,
+    const F4 parts[13] = {wi_world.x, wi_world.y, wi_world.z,      f.x,        f.y,
+                          f.z,        specular.x, specular.y,      specular.z, pdf,
                           ok,         glossy,     _mm_setzero_ps()};
     for (int j = 0; j < 13; ++j) _mm_store_ps(v[j], parts[j]);
     const int ok_bits = _mm_movemask_ps(ok), glossy_bits = _mm_movemask_ps(glossy);
@@ -344,8 +345,7 @@ void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> 
     for (; k < n; ++k) out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u);
 }
 
-void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
-                    Float *pdf) {
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular, Float *pdf) {
     size_t k = 0;
     for (; k + 4 <= n; k += 4) eval_pdf4(q + k, f + k, f_specular + k, pdf + k);
     for (; k < n; ++k) f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
@@ -357,8 +357,7 @@ void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> 
     for (size_t k = 0; k < n; ++k) out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u);
 }
 
-void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
-                    Float *pdf) {
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular, Float *pdf) {
     for (size_t k = 0; k < n; ++k)
         f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]);
 }

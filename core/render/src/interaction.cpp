@@ -45,10 +45,8 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
     if (glm::dot(ns, ng) < 0) ns = -ns;
 
     Vec2f uv0(0.f), uv1(0.f);
-    if (!mesh.uv0.empty())
-        uv0 = b.x * mesh.uv0[i0] + b.y * mesh.uv0[i1] + b.z * mesh.uv0[i2];
-    if (!mesh.uv1.empty())
-        uv1 = b.x * mesh.uv1[i0] + b.y * mesh.uv1[i1] + b.z * mesh.uv1[i2];
+    if (!mesh.uv0.empty()) uv0 = b.x * mesh.uv0[i0] + b.y * mesh.uv0[i1] + b.z * mesh.uv0[i2];
+    if (!mesh.uv1.empty()) uv1 = b.x * mesh.uv1[i0] + b.y * mesh.uv1[i1] + b.z * mesh.uv1[i2];
     si->uv = uv0;
 
     // Tangent frame (T, B = cross(N, T)·w) at the hit, then the normal map
@@ -98,10 +96,10 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
         Float s;
         mesh.texture_field.sample(uv0, uv1, &dir, &s);
         strength *= s;
-        have_groove = khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation),
-                                              frame, &groove);
-    } else if (mat.has_anisotropy && has_frame &&
-               mesh.field_source == FieldSource::KhrAnisotropy && !mesh.field_edited) {
+        have_groove =
+            khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation), frame, &groove);
+    } else if (mat.has_anisotropy && has_frame && mesh.field_source == FieldSource::KhrAnisotropy &&
+               !mesh.field_edited) {
         // Unedited KHR field: evaluate the anisotropy texture at the hit (DESIGN §4).
         Vec2f dir(1.f, 0.f);
         if (mat.anisotropy_texture.valid()) {
@@ -109,14 +107,13 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
             dir = decode_khr_direction(Vec2f(a.x, a.y));
             strength *= a.z;
         }
-        have_groove = khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation),
-                                              frame, &groove);
+        have_groove =
+            khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation), frame, &groove);
     } else {
         have_groove = interpolate_line_field(geom.direction[i0], geom.direction[i1],
                                              geom.direction[i2], b, ns, &groove);
         if (!mesh.strength.empty())
-            strength *= b.x * mesh.strength[i0] + b.y * mesh.strength[i1] +
-                        b.z * mesh.strength[i2];
+            strength *= b.x * mesh.strength[i0] + b.y * mesh.strength[i1] + b.z * mesh.strength[i2];
     }
     if (!have_groove) groove = has_frame ? frame.t : arbitrary_tangent(ns);
     si->groove = groove;

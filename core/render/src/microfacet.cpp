@@ -1,5 +1,5 @@
-// core/render/src/microfacet.cpp — the anisotropic GGX distribution of render/microfacet.h: the normal
-// distribution D, the Smith Λ, the distribution of visible normals and its sampler after
+// core/render/src/microfacet.cpp — the anisotropic GGX distribution of render/microfacet.h: the
+// normal distribution D, the Smith Λ, the distribution of visible normals and its sampler after
 // Heitz 2018 ("Sampling the GGX distribution of visible normals", JCGT 7(4)). Everything
 // is in the local shading frame (z = n, x = groove u with roughness alpha_x). The
 // formulas are written in forms that stay finite at grazing angles and at kMinAlpha:
@@ -40,9 +40,7 @@ Float GGX::lambda(const Vec3f &w) const {
     return value;
 }
 
-Float GGX::d_visible(const Vec3f &w, const Vec3f &wm) const {
-    return d_visible(w, wm, d(wm));
-}
+Float GGX::d_visible(const Vec3f &w, const Vec3f &wm) const { return d_visible(w, wm, d(wm)); }
 
 Float GGX::d_visible(const Vec3f &w, const Vec3f &wm, Float dm) const {
     // w below the surface is mirrored to the upper hemisphere, as in sample_visible().

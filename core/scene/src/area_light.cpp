@@ -11,8 +11,8 @@ namespace {
 
 /// emissiveFactor × strength × emissive texture at barycentrics (b1, b2) of `prim`, the
 /// same product compute_interaction() forms for a hit.
-Color3f emission_at(const Scene &scene, const Mesh &mesh, const Material &mat, int prim,
-                    Float b1, Float b2) {
+Color3f emission_at(const Scene &scene, const Mesh &mesh, const Material &mat, int prim, Float b1,
+                    Float b2) {
     Color3f le = mat.emissive_factor * mat.emissive_strength;
     if (!mat.emissive_texture.valid() || is_black(le)) return le;
     const uint32_t i0 = mesh.indices[3 * size_t(prim)], i1 = mesh.indices[3 * size_t(prim) + 1],
@@ -81,8 +81,8 @@ AreaLights::AreaLights(const Scene &scene, const std::vector<InstanceGeometry> &
                     for (int b = 0; b < 4; ++b) {
                         Vec2f bary = sample_uniform_triangle(
                             Vec2f((Float(a) + 0.5f) / 4.f, (Float(b) + 0.5f) / 4.f));
-                        mean += emission_at(scene, mesh, mat, int(t), bary.y,
-                                            1.f - bary.x - bary.y);
+                        mean +=
+                            emission_at(scene, mesh, mat, int(t), bary.y, 1.f - bary.x - bary.y);
                     }
                 mean /= 16.f;
             } else {

@@ -49,8 +49,7 @@ std::string Camera::problem() const {
     if (!is_finite(eye) || !is_finite(target) || !is_finite(up))
         return "eye, target and up must be finite";
     if (!within(eye) || !within(target)) {
-        why << "eye and target must lie within +-" << kMaxCameraCoordinate
-            << " of the origin";
+        why << "eye and target must lie within +-" << kMaxCameraCoordinate << " of the origin";
         return why.str();
     }
     Vec3f d = target - eye;

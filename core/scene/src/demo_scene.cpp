@@ -16,9 +16,9 @@
 #include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
 
+#include "scene/procedural.h"
 #include "util/error.h"
 #include "util/image_io.h"
-#include "scene/procedural.h"
 
 namespace microsculpt {
 
@@ -68,8 +68,8 @@ class BufferBuilder {
 
     /// An unsigned-int index accessor (SCALAR).
     int add_indices(const std::vector<uint32_t> &indices) {
-        int view = add_view(indices.data(), indices.size() * sizeof(uint32_t),
-                            kTargetElementArrayBuffer);
+        int view =
+            add_view(indices.data(), indices.size() * sizeof(uint32_t), kTargetElementArrayBuffer);
         m_accessors.push_back({{"bufferView", view},
                                {"componentType", kComponentUint},
                                {"count", indices.size()},
@@ -87,10 +87,8 @@ class BufferBuilder {
         size_t offset = m_bytes.size();
         m_bytes.resize(offset + size);
         std::memcpy(m_bytes.data() + offset, data, size);
-        m_views.push_back({{"buffer", 0},
-                           {"byteOffset", offset},
-                           {"byteLength", size},
-                           {"target", target}});
+        m_views.push_back(
+            {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}, {"target", target}});
         return int(m_views.size()) - 1;
     }
 
@@ -124,9 +122,8 @@ json material_json(const char *name, const Color3f &base, double metallic, doubl
                 {"roughnessFactor", roughness}}},
               {"doubleSided", false}};
     if (anisotropy_strength > 0)
-        m["extensions"]["KHR_materials_anisotropy"] = {
-            {"anisotropyStrength", anisotropy_strength},
-            {"anisotropyRotation", anisotropy_rotation}};
+        m["extensions"]["KHR_materials_anisotropy"] = {{"anisotropyStrength", anisotropy_strength},
+                                                       {"anisotropyRotation", anisotropy_rotation}};
     return m;
 }
 
@@ -297,12 +294,10 @@ DemoScenePaths write_demo_scene(const std::string &dir) {
          {"translation", {-2.0, 3.0, 2.5}},
          {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}},
     });
-    json cameras = json::array({{{"name", "front"},
-                                 {"type", "perspective"},
-                                 {"perspective",
-                                  {{"yfov", 35.0 * kPiD / 180.0},
-                                   {"znear", 0.05},
-                                   {"zfar", 100.0}}}}});
+    json cameras = json::array(
+        {{{"name", "front"},
+          {"type", "perspective"},
+          {"perspective", {{"yfov", 35.0 * kPiD / 180.0}, {"znear", 0.05}, {"zfar", 100.0}}}}});
     json lights = json::array({{{"name", "key_light"},
                                 {"type", "point"},
                                 {"color", {1.0, 0.9, 0.78}},

@@ -32,8 +32,7 @@ std::string texel_message(const std::string &name, int x, int y, const char *wha
     return s.str();
 }
 
-void validate(const Image &image, Float rotation, Float intensity,
-              const std::string &name) {
+void validate(const Image &image, Float rotation, Float intensity, const std::string &name) {
     if (image.empty() || image.width() <= 0 || image.height() <= 0)
         throw Error(name + ": environment image is empty");
     const int used = image.channels() >= 3 ? 3 : 1;
@@ -41,12 +40,12 @@ void validate(const Image &image, Float rotation, Float intensity,
         for (int x = 0; x < image.width(); ++x)
             for (int c = 0; c < used; ++c) {
                 Float v = image.at(x, y, c);
-                if (!std::isfinite(v))
-                    throw Error(texel_message(name, x, y, "is not finite"));
+                if (!std::isfinite(v)) throw Error(texel_message(name, x, y, "is not finite"));
                 if (v < 0) throw Error(texel_message(name, x, y, "is negative"));
                 if (v > kMaxRadiance)
-                    throw Error(texel_message(name, x, y, "exceeds 1e20, the largest "
-                                                          "radiance accepted"));
+                    throw Error(texel_message(name, x, y,
+                                              "exceeds 1e20, the largest "
+                                              "radiance accepted"));
             }
     if (!std::isfinite(rotation)) throw Error(name + ": rotation is not finite");
     if (!std::isfinite(intensity) || intensity < 0)
@@ -55,9 +54,11 @@ void validate(const Image &image, Float rotation, Float intensity,
 
 }  // namespace
 
-EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
-                               bool mis_compensation, const std::string &name)
-    : m_image(std::move(image)), m_rotation(rotation), m_intensity(intensity),
+EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity, bool mis_compensation,
+                               const std::string &name)
+    : m_image(std::move(image)),
+      m_rotation(rotation),
+      m_intensity(intensity),
       m_mis_compensation(mis_compensation) {
     validate(m_image, rotation, intensity, name);
     m_cos_rot = std::cos(rotation);
@@ -73,8 +74,8 @@ EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
     for (int y = 0; y < h; ++y) {
         double row = 0;
         for (int x = 0; x < w; ++x) row += lum[size_t(y) * w + x];
-        double solid_angle = 2.0 * M_PI / w *
-                             (std::cos(M_PI * y / h) - std::cos(M_PI * (y + 1) / h));
+        double solid_angle =
+            2.0 * M_PI / w * (std::cos(M_PI * y / h) - std::cos(M_PI * (y + 1) / h));
         power += row * solid_angle;
     }
     m_power = Float(power * intensity);
@@ -95,8 +96,7 @@ EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
         const Float *mid = &horizontal[size_t(y) * w];
         const Float *down = &horizontal[size_t(std::min(y + 1, h - 1)) * w];
         for (int x = 0; x < w; ++x)
-            average[size_t(y) * w + x] =
-                kCentreWeight * mid[x] + kSideWeight * (up[x] + down[x]);
+            average[size_t(y) * w + x] = kCentreWeight * mid[x] + kSideWeight * (up[x] + down[x]);
     }
 
     std::vector<Float> weights(lum.size());
@@ -129,9 +129,9 @@ EnvironmentMap::EnvironmentMap(Image image, Float rotation, Float intensity,
     m_texels.resize(size_t(w) * h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            m_texels[size_t(y) * w + x] = Vec4f(
-                m_image.rgb(x, y), m_distribution.pdf(Vec2f((Float(x) + 0.5f) / Float(w),
-                                                            (Float(y) + 0.5f) / Float(h))));
+            m_texels[size_t(y) * w + x] =
+                Vec4f(m_image.rgb(x, y), m_distribution.pdf(Vec2f((Float(x) + 0.5f) / Float(w),
+                                                                  (Float(y) + 0.5f) / Float(h))));
 }
 
 EnvironmentMap EnvironmentMap::constant(const Color3f &radiance) {
@@ -140,8 +140,8 @@ EnvironmentMap EnvironmentMap::constant(const Color3f &radiance) {
     return EnvironmentMap(std::move(image), 0, 1, false, "constant environment");
 }
 
-EnvironmentMap EnvironmentMap::load(const std::string &path, Float rotation,
-                                    Float intensity, bool mis_compensation) {
+EnvironmentMap EnvironmentMap::load(const std::string &path, Float rotation, Float intensity,
+                                    bool mis_compensation) {
     return EnvironmentMap(read_image(path), rotation, intensity, mis_compensation, path);
 }
 
@@ -160,8 +160,7 @@ Vec3f EnvironmentMap::uv_to_direction(Vec2f uv) const {
     Float sin_theta = std::sin(theta), cos_theta = std::cos(theta);
     Vec3f l(sin_theta * std::sin(phi), cos_theta, -sin_theta * std::cos(phi));
     // Apply the rotation: R(rotation)·l.
-    return Vec3f(m_cos_rot * l.x + m_sin_rot * l.z, l.y,
-                 -m_sin_rot * l.x + m_cos_rot * l.z);
+    return Vec3f(m_cos_rot * l.x + m_sin_rot * l.z, l.y, -m_sin_rot * l.x + m_cos_rot * l.z);
 }
 
 Color3f EnvironmentMap::eval(const Vec3f &d) const { return eval_uv(direction_to_uv(d)); }
@@ -218,8 +217,7 @@ std::optional<EnvironmentSample> EnvironmentMap::sample(Vec2f u, const Vec3f &up
 }
 
 void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
-                            std::optional<EnvironmentSample> *out,
-                            SampleScratch *scratch) const {
+                            std::optional<EnvironmentSample> *out, SampleScratch *scratch) const {
     // The steps of sample_impl: the table samples of all (staged with prefetches), uv →
     // direction per sample, then the lookups of every kept direction at once, then
     // sample_impl's final checks.
@@ -230,8 +228,7 @@ void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
     scratch->uv.resize(n);
     scratch->map_pdf.resize(n);
     scratch->rows.resize(n);
-    m_distribution.sample(u, n, scratch->uv.data(), scratch->map_pdf.data(),
-                          scratch->rows.data());
+    m_distribution.sample(u, n, scratch->uv.data(), scratch->map_pdf.data(), scratch->rows.data());
     for (size_t k = 0; k < n; ++k) {
         if (scratch->map_pdf[k] == 0) continue;
         const Vec3f wi = uv_to_direction(scratch->uv[k]);
@@ -250,8 +247,7 @@ void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
     }
 }
 
-std::optional<EnvironmentSample> EnvironmentMap::sample_impl(Vec2f u,
-                                                             const Vec3f *upper) const {
+std::optional<EnvironmentSample> EnvironmentMap::sample_impl(Vec2f u, const Vec3f *upper) const {
     if (m_distribution.integral() == 0) return std::nullopt;
     Float map_pdf;
     Vec2f uv = m_distribution.sample(u, &map_pdf);

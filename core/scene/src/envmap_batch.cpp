@@ -1,12 +1,12 @@
 // core/scene/src/envmap_batch.cpp — EnvironmentMap::eval_pdf over an array of directions, four at a
 // time in SSE2 lanes. Each lane computes exactly what the scalar path computes
-// (core/scene/src/envmap.cpp: direction_to_uv with the fits of core/scene/src/envmap_fit.h, the bilinear
-// eval_uv, pdf_uv), operation for operation and in the same order, so the results are the
+// (core/scene/src/envmap.cpp: direction_to_uv with the fits of core/scene/src/envmap_fit.h, the
+// bilinear eval_uv, pdf_uv), operation for operation and in the same order, so the results are the
 // same bits; branches become lane selects. The texel addresses are formed per lane in
 // scalar code (SSE2 has no 32-bit multiply or gather). Directions go in chunks of 64: all
-// texel addresses of a chunk first, with prefetches, then all the loads. Groups that would take the scalar
-// fallbacks (a zero or non-finite direction) and the last n mod 4 directions use
-// eval_pdf(). Other targets use eval_pdf() for everything.
+// texel addresses of a chunk first, with prefetches, then all the loads. Groups that would take the
+// scalar fallbacks (a zero or non-finite direction) and the last n mod 4 directions use eval_pdf().
+// Other targets use eval_pdf() for everything.
 #include "scene/envmap.h"
 
 #include <algorithm>
@@ -43,9 +43,7 @@ inline __m128 floor4(__m128 x) {
     return _mm_sub_ps(t, _mm_and_ps(_mm_cmplt_ps(x, t), splat(1.f)));
 }
 
-inline __m128 horner4(__m128 x, const Float (&c)[8]) {
-    return envmap_fit::horner(x, c, splat);
-}
+inline __m128 horner4(__m128 x, const Float (&c)[8]) { return envmap_fit::horner(x, c, splat); }
 
 /// envmap_fit::fast_atan2 in lanes for finite (y, x) with max(|x|, |y|) > 0; *ok is false
 /// in lanes where the scalar version takes its std::atan2 fallback.
@@ -123,9 +121,9 @@ void EnvironmentMap::eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) 
             __m128 ok;
             __m128 u = atan2_4(lx, _mm_xor_ps(lz, splat(-0.f)), &ok) * splat(kInv2Pi);
             const __m128 inf = splat(std::numeric_limits<Float>::infinity());
-            const __m128 finite = _mm_and_ps(_mm_cmplt_ps(abs4(dx), inf),
-                                             _mm_and_ps(_mm_cmplt_ps(abs4(dy), inf),
-                                                        _mm_cmplt_ps(abs4(dz), inf)));
+            const __m128 finite =
+                _mm_and_ps(_mm_cmplt_ps(abs4(dx), inf),
+                           _mm_and_ps(_mm_cmplt_ps(abs4(dy), inf), _mm_cmplt_ps(abs4(dz), inf)));
             g->scalar = _mm_movemask_ps(_mm_and_ps(ok, finite)) != 0xf;
             if (g->scalar) {
                 for (size_t j = k; j < k + 4; ++j) L[j] = eval_pdf(d[j], &pdf[j]);
@@ -205,8 +203,7 @@ void EnvironmentMap::eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) 
             _mm_store_ps(den, g->denominator);
             for (int j = 0; j < 4; ++j) {
                 Float p = 0;
-                if (!no_pdf && st[j] != 0 && us[j] >= 0 && us[j] < 1 && vs[j] >= 0 &&
-                    vs[j] < 1) {
+                if (!no_pdf && st[j] != 0 && us[j] >= 0 && us[j] < 1 && vs[j] >= 0 && vs[j] < 1) {
                     const int cx = std::min(int(double(us[j]) * double(w)), w - 1);
                     const int cy = std::min(int(double(vs[j]) * double(h)), h - 1);
                     p = m_texels[size_t(cy) * w + cx].w / den[j];

@@ -1,7 +1,7 @@
 // core/scene/src/envmap_fit.h — the polynomial atan2 and acos of the environment's direction → uv
-// mapping (core/scene/src/envmap.cpp), shared with its four-wide batch form (core/scene/src/envmap_batch.cpp),
-// which evaluates the same coefficients in the same order so that both give the same bits.
-// Internal to the environment map: not a general math library.
+// mapping (core/scene/src/envmap.cpp), shared with its four-wide batch form
+// (core/scene/src/envmap_batch.cpp), which evaluates the same coefficients in the same order so
+// that both give the same bits. Internal to the environment map: not a general math library.
 #pragma once
 
 #include <cmath>
@@ -13,16 +13,14 @@ namespace microsculpt::envmap_fit {
 
 /// Coefficients of atan(t) ≈ t·P(t²) on [0, 1], highest power first: least squares on
 /// Chebyshev nodes (this project's fit), within 2e-7 rad of std::atan.
-inline constexpr Float kAtan[] = {-0.004073309246450663f, 0.021946610882878304f,
-                                  -0.056063175201416016f, 0.09656256437301636f,
-                                  -0.13915802538394928f,  0.19948509335517883f,
-                                  -0.3333010673522949f,   0.999999463558197f};
+inline constexpr Float kAtan[] = {
+    -0.004073309246450663f, 0.021946610882878304f, -0.056063175201416016f, 0.09656256437301636f,
+    -0.13915802538394928f,  0.19948509335517883f,  -0.3333010673522949f,   0.999999463558197f};
 /// Coefficients of acos(a) ≈ sqrt(1 − a)·Q(a) on [0, 1], highest power first (as above),
 /// within 3e-7 rad of std::acos.
-inline constexpr Float kAcos[] = {-0.0014118539402261376f, 0.007149144541472197f,
-                                  -0.01768672466278076f,   0.03125903755426407f,
-                                  -0.05028845742344856f,   0.08899561315774918f,
-                                  -0.21459968388080597f,   1.5707963705062866f};
+inline constexpr Float kAcos[] = {
+    -0.0014118539402261376f, 0.007149144541472197f, -0.01768672466278076f, 0.03125903755426407f,
+    -0.05028845742344856f,   0.08899561315774918f,  -0.21459968388080597f, 1.5707963705062866f};
 
 using poly_fit::horner;
 

@@ -32,11 +32,9 @@ std::vector<Vec3f> compute_vertex_normals(const std::vector<Vec3f> &positions,
     std::vector<Vec3f> acc(positions.size(), Vec3f(0.f));
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         uint32_t i0 = indices[t], i1 = indices[t + 1], i2 = indices[t + 2];
-        MICROSCULPT_CHECK(i0 < positions.size() && i1 < positions.size() &&
-                          i2 < positions.size());
+        MICROSCULPT_CHECK(i0 < positions.size() && i1 < positions.size() && i2 < positions.size());
         // The cross product's length is twice the triangle area: area weighting for free.
-        Vec3f n =
-            glm::cross(positions[i1] - positions[i0], positions[i2] - positions[i0]);
+        Vec3f n = glm::cross(positions[i1] - positions[i0], positions[i2] - positions[i0]);
         acc[i0] += n;
         acc[i1] += n;
         acc[i2] += n;

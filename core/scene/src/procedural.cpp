@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "util/error.h"
 #include "field/line_field.h"
+#include "util/error.h"
 
 namespace microsculpt {
 
@@ -129,8 +129,8 @@ Mesh make_uv_sphere(Float radius, int rings, int segments) {
     for (int i = 1; i < rings; ++i) {
         double theta = pi * double(i) / rings;
         for (int j = 0; j <= segments; ++j)
-            at(i, j) = add_vertex(mesh, point(theta, unit_circle(j, segments),
-                                              Float(j) / segments, Float(i) / rings));
+            at(i, j) = add_vertex(mesh, point(theta, unit_circle(j, segments), Float(j) / segments,
+                                              Float(i) / rings));
     }
     for (int j = 0; j < segments; ++j) {
         double uc = (j + 0.5) / segments;
@@ -174,8 +174,8 @@ Mesh make_disc(Float radius, int rings, int segments) {
     for (int i = 1; i <= rings; ++i) {
         Float v = Float(i) / rings;
         for (int j = 0; j <= segments; ++j)
-            at(i, j) = add_vertex(mesh, point(radius * v, unit_circle(j, segments),
-                                              Float(j) / segments, v));
+            at(i, j) = add_vertex(
+                mesh, point(radius * v, unit_circle(j, segments), Float(j) / segments, v));
     }
     for (int j = 0; j < segments; ++j) add_triangle(mesh, centre[j], at(1, j), at(1, j + 1));
     for (int i = 1; i < rings; ++i)
@@ -188,10 +188,9 @@ Mesh make_disc(Float radius, int rings, int segments) {
 // Torus: φ = 2π u about +Y, ψ = 2π v around the tube starting at the outer equator and
 // going down first (so v runs downwards on the outside, like the sphere):
 // p = ((R + r cosψ) cosφ, −r sinψ, −(R + r cosψ) sinφ).
-Mesh make_torus(Float major_radius, Float minor_radius, int major_segments,
-                int minor_segments) {
-    MICROSCULPT_CHECK(major_radius > minor_radius && minor_radius > 0 &&
-                      major_segments >= 3 && minor_segments >= 3);
+Mesh make_torus(Float major_radius, Float minor_radius, int major_segments, int minor_segments) {
+    MICROSCULPT_CHECK(major_radius > minor_radius && minor_radius > 0 && major_segments >= 3 &&
+                      minor_segments >= 3);
     Mesh mesh;
     const int nu = major_segments, nv = minor_segments;
     std::vector<uint32_t> grid(size_t(nu + 1) * (nv + 1));

@@ -45,8 +45,7 @@ constexpr int64_t kMaxImagePixels = int64_t(1) << 31;
 
 /// Library messages can span several lines and name our temporary file: make them one
 /// line (lines joined by "; ") that names the target instead.
-std::string one_line(std::string msg, const std::string &tmp = {},
-                     const std::string &path = {}) {
+std::string one_line(std::string msg, const std::string &tmp = {}, const std::string &path = {}) {
     if (!tmp.empty()) {
         for (size_t pos = msg.find(tmp); pos != std::string::npos;
              pos = msg.find(tmp, pos + path.size()))
@@ -70,29 +69,24 @@ std::string one_line(std::string msg, const std::string &tmp = {},
     return out.empty() ? std::string("unknown error") : out;
 }
 
-[[noreturn]] void throw_unsupported_format(const std::string &path,
-                                           const std::string &ext) {
-    if (ext.empty())
-        throw Error(path + ": no image file extension (use .exr, .png, .jpg)");
+[[noreturn]] void throw_unsupported_format(const std::string &path, const std::string &ext) {
+    if (ext.empty()) throw Error(path + ": no image file extension (use .exr, .png, .jpg)");
     throw Error(path + ": unsupported image format '" + ext + "' (use .exr, .png, .jpg)");
 }
 
-std::string size_string(int w, int h) {
-    return std::to_string(w) + "x" + std::to_string(h);
-}
+std::string size_string(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 /// EXR channel suffixes for a layer of n channels (see image_io.h).
 std::vector<std::string> exr_channel_suffixes(int n) {
     switch (n) {
-        case 1: return {"Y"};
-        case 2: return {"U", "V"};
-        case 3: return {"R", "G", "B"};
-        default: return {"R", "G", "B", "A"};
+    case 1: return {"Y"};
+    case 2: return {"U", "V"};
+    case 3: return {"R", "G", "B"};
+    default: return {"R", "G", "B", "A"};
     }
 }
 
-void check_writable_image(const std::string &path, const Image &img,
-                          const std::string &what) {
+void check_writable_image(const std::string &path, const Image &img, const std::string &what) {
     if (img.empty() || img.width() <= 0 || img.height() <= 0)
         throw Error(path + ": " + what + " has no pixels");
     if (img.channels() < 1 || img.channels() > 4)
@@ -175,18 +169,18 @@ void check_jpeg_bytes(const unsigned char *p, size_t n, const std::string &path)
             return;
         }
         if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // markers without a length
-        if (i + 2 > n) continue;  // reported as truncated above
+        if (i + 2 > n) continue;                              // reported as truncated above
         const size_t len = size_t(p[i]) << 8 | p[i + 1];
-        if (len < 2) throw Error(path + ": corrupt JPEG (a segment of length " +
-                                 std::to_string(len) + ")");
+        if (len < 2)
+            throw Error(path + ": corrupt JPEG (a segment of length " + std::to_string(len) + ")");
         if (i + len > n)
             throw Error(path + ": truncated JPEG (a segment of " + std::to_string(len) +
                         " bytes runs past the end of the file)");
         i += len;
         if (m != 0xDA) continue;
         scanned = true;
-        while (i + 1 < n && !(p[i] == 0xFF && p[i + 1] != 0x00 &&
-                              !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7)))
+        while (i + 1 < n &&
+               !(p[i] == 0xFF && p[i + 1] != 0x00 && !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7)))
             ++i;
         if (i + 1 >= n) i = n;
     }
@@ -240,8 +234,7 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
 
     // Size checks before any allocation.
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw Error(path + ": image has zero size (" +
-                    size_string(spec.width, spec.height) + ", " +
+        throw Error(path + ": image has zero size (" + size_string(spec.width, spec.height) + ", " +
                     std::to_string(spec.nchannels) + " channels)");
     if (spec.width > kMaxImageSide || spec.height > kMaxImageSide ||
         int64_t(spec.width) * int64_t(spec.height) > kMaxImagePixels)
@@ -309,8 +302,8 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
         for (int x = 0; x < img.width(); ++x)
             for (int c = 0; c < channels; ++c)
                 if (!std::isfinite(img.at(x, y, c)))
-                    throw Error(path + ": pixel (" + std::to_string(x) + ", " +
-                                std::to_string(y) + ") is not finite");
+                    throw Error(path + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                ") is not finite");
 
     // sRGB decoding applies to integer (8/16-bit) data only: float data in a file is
     // linear already. Alpha (channel 1 of grey+alpha, channel 3 of RGBA) stays linear.
@@ -328,8 +321,7 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
 // ---------------------------------------------------------------------------------------
 // Writing
 
-void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
-               ExrPixelType type) {
+void write_exr(const std::string &path, const std::vector<ExrLayer> &layers, ExrPixelType type) {
     if (layers.empty()) throw Error(path + ": no layers to write");
 
     // Validate everything before the file is created.
@@ -337,8 +329,8 @@ void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
     const Image *first = nullptr;
     std::string first_name;
     for (const ExrLayer &layer : layers) {
-        const std::string what = layer.name.empty() ? std::string("beauty layer")
-                                                    : "layer '" + layer.name + "'";
+        const std::string what =
+            layer.name.empty() ? std::string("beauty layer") : "layer '" + layer.name + "'";
         if (!layer.image) throw Error(path + ": " + what + " has no image");
         check_writable_image(path, *layer.image, what);
         if (!names.insert(layer.name).second) throw Error(path + ": duplicate " + what);
@@ -348,9 +340,8 @@ void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
         } else if (layer.image->width() != first->width() ||
                    layer.image->height() != first->height()) {
             throw Error(path + ": " + what + " is " +
-                        size_string(layer.image->width(), layer.image->height()) +
-                        " but " + first_name + " is " +
-                        size_string(first->width(), first->height()) +
+                        size_string(layer.image->width(), layer.image->height()) + " but " +
+                        first_name + " is " + size_string(first->width(), first->height()) +
                         " (all layers must have the same size)");
         }
     }
@@ -377,27 +368,24 @@ void write_exr(const std::string &path, const std::vector<ExrLayer> &layers,
                     elem = sizeof(Imath::half);
                 } else {
                     // OpenEXR only reads through the slice pointer when writing.
-                    base = const_cast<char *>(
-                        reinterpret_cast<const char *>(img.data().data()));
+                    base = const_cast<char *>(reinterpret_cast<const char *>(img.data().data()));
                     elem = sizeof(float);
                 }
-                const std::string prefix =
-                    layers[i].name.empty() ? "" : layers[i].name + ".";
+                const std::string prefix = layers[i].name.empty() ? "" : layers[i].name + ".";
                 const std::vector<std::string> suffixes = exr_channel_suffixes(n);
                 for (int c = 0; c < n; ++c) {
                     const std::string name = prefix + suffixes[size_t(c)];
                     header.channels().insert(name, Imf::Channel(pixel_type));
                     frame_buffer.insert(
-                        name, Imf::Slice(pixel_type, base + size_t(c) * elem,
-                                         elem * size_t(n), elem * size_t(n) * size_t(w)));
+                        name, Imf::Slice(pixel_type, base + size_t(c) * elem, elem * size_t(n),
+                                         elem * size_t(n) * size_t(w)));
                 }
             }
             Imf::OutputFile file(tmp.c_str(), header);
             file.setFrameBuffer(frame_buffer);
             file.writePixels(h);
         } catch (const std::exception &e) {
-            throw Error(path +
-                        ": cannot write OpenEXR file: " + one_line(e.what(), tmp, path));
+            throw Error(path + ": cannot write OpenEXR file: " + one_line(e.what(), tmp, path));
         }
     });
 }
@@ -408,8 +396,8 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
     if (ext != ".png" && !jpeg) throw_unsupported_format(path, ext);
     check_writable_image(path, image, "image");
     if (!jpeg && opts.bits != 8 && opts.bits != 16)
-        throw Error(path + ": PNG bit depth must be 8 or 16 (got " +
-                    std::to_string(opts.bits) + ")");
+        throw Error(path + ": PNG bit depth must be 8 or 16 (got " + std::to_string(opts.bits) +
+                    ")");
     if (!std::isfinite(opts.exposure))
         throw Error(path + ": exposure must be a finite number of stops");
 
@@ -430,8 +418,7 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
     for (size_t p = 0; p < npixels; ++p) {
         for (int c = 0; c < out_channels; ++c) {
             const bool is_alpha = write_alpha && c == out_channels - 1;
-            Float v =
-                src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
+            Float v = src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
             if (!is_alpha) {
                 v *= scale;
                 if (opts.srgb) v = linear_to_srgb(v);
@@ -446,8 +433,7 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
     }
     std::vector<uint8_t> codes8;
     if (bits == 8) codes8.assign(codes.begin(), codes.end());
-    const OIIO::TypeDesc format =
-        bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+    const OIIO::TypeDesc format = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
     const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
                                    : static_cast<const void *>(codes.data());
 
@@ -459,10 +445,10 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
         if (!out) fail(OIIO::geterror());
         OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
         switch (out_channels) {
-            case 1: spec.channelnames = {"Y"}; break;
-            case 2: spec.channelnames = {"Y", "A"}; break;
-            case 3: spec.channelnames = {"R", "G", "B"}; break;
-            default: spec.channelnames = {"R", "G", "B", "A"}; break;
+        case 1: spec.channelnames = {"Y"}; break;
+        case 2: spec.channelnames = {"Y", "A"}; break;
+        case 3: spec.channelnames = {"R", "G", "B"}; break;
+        default: spec.channelnames = {"R", "G", "B", "A"}; break;
         }
         spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
         // Our alpha is straight: stop OIIO from un-premultiplying it.
@@ -496,16 +482,14 @@ std::string make_temp_path(const std::string &path) {
         std::error_code ec;
         fs::file_status st = fs::status(dir, ec);
         if (!fs::exists(st))
-            throw Error(path + ": cannot write: directory '" + dir.string() +
-                        "' does not exist");
+            throw Error(path + ": cannot write: directory '" + dir.string() + "' does not exist");
         if (!fs::is_directory(st))
-            throw Error(path + ": cannot write: '" + dir.string() +
-                        "' is not a directory");
+            throw Error(path + ": cannot write: '" + dir.string() + "' is not a directory");
     }
     static std::atomic<unsigned long> counter{0};
-    const std::string name =
-        "." + target.stem().string() + ".tmp-" + std::to_string(long(::getpid())) + "-" +
-        std::to_string(counter.fetch_add(1)) + target.extension().string();
+    const std::string name = "." + target.stem().string() + ".tmp-" +
+                             std::to_string(long(::getpid())) + "-" +
+                             std::to_string(counter.fetch_add(1)) + target.extension().string();
     return (dir / name).string();
 }
 

@@ -93,9 +93,7 @@ uint32_t sobol_u32(uint32_t a, int dimension) {
     return apply_byte_tables(kSobolDimension1Bytes, a);
 }
 
-uint32_t owen_scramble(uint32_t v, uint32_t seed) {
-    return nested_uniform_scramble(v, seed);
-}
+uint32_t owen_scramble(uint32_t v, uint32_t seed) { return nested_uniform_scramble(v, seed); }
 
 uint32_t nested_uniform_scramble_index(uint32_t index, uint32_t seed) {
     return nested_uniform_scramble(index, seed);
@@ -125,9 +123,7 @@ inline void sobol_values(uint64_t seed, uint32_t shuffle, uint32_t index_reverse
 }
 
 /// The index-shuffle seed of a request's seed.
-inline uint32_t shuffle_seed(uint64_t seed) {
-    return uint32_t(mix_bits(seed ^ kIndexShuffleTag));
-}
+inline uint32_t shuffle_seed(uint64_t seed) { return uint32_t(mix_bits(seed ^ kIndexShuffleTag)); }
 
 /// The value(s) of one request at dimension `dim` for either kind.
 inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,

@@ -253,8 +253,7 @@ Vec2f Distribution2D::sample(Vec2f u, Float *pdf) const {
     return Vec2f(x, v);
 }
 
-void Distribution2D::sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf,
-                            int *rows) const {
+void Distribution2D::sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf, int *rows) const {
     // The steps of sample(u) in three passes: the marginal (small, cached) for every
     // sample, with a hint for its row's guide entry; the hints for the row's CDF and
     // weights; then the row samples, whose loads have had the other samples' work to

@@ -1,5 +1,5 @@
-// core/util/src/sampling_spherical.cpp — Arvo's spherical-triangle sampling and the solid angle of a
-// triangle, in double precision (see sampling_spherical.h).
+// core/util/src/sampling_spherical.cpp — Arvo's spherical-triangle sampling and the solid angle of
+// a triangle, in double precision (see sampling_spherical.h).
 #include "util/sampling_spherical.h"
 
 namespace microsculpt {
@@ -89,8 +89,8 @@ Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Ve
     return t ? t->solid_angle() : 0.f;
 }
 
-std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0,
-                                               const Vec3f &p1, const Vec3f &p2, Vec2f u) {
+std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
+                                               const Vec3f &p2, Vec2f u) {
     const std::optional<SphericalTriangle> t = SphericalTriangle::from(ref, p0, p1, p2);
     return t ? t->sample(u) : std::nullopt;
 }

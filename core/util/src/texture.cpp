@@ -21,9 +21,9 @@ namespace {
 Float reduce_coordinate(Float u, WrapMode mode) {
     if (!std::isfinite(u)) return 0.f;
     switch (mode) {
-        case WrapMode::Repeat: return u - std::floor(u);
-        case WrapMode::MirroredRepeat: return u - 2.f * std::floor(0.5f * u);
-        case WrapMode::ClampToEdge: break;
+    case WrapMode::Repeat: return u - std::floor(u);
+    case WrapMode::MirroredRepeat: return u - 2.f * std::floor(0.5f * u);
+    case WrapMode::ClampToEdge: break;
     }
     return std::clamp(u, Float(-1), Float(2));
 }
@@ -31,17 +31,17 @@ Float reduce_coordinate(Float u, WrapMode mode) {
 /// Maps an integer texel index (possibly outside [0, n)) into the image.
 int wrap_index(int i, int n, WrapMode mode) {
     switch (mode) {
-        case WrapMode::Repeat: {
-            int m = i % n;
-            return m < 0 ? m + n : m;
-        }
-        case WrapMode::MirroredRepeat: {
-            int period = 2 * n;
-            int m = i % period;
-            if (m < 0) m += period;
-            return m < n ? m : period - 1 - m;
-        }
-        case WrapMode::ClampToEdge: break;
+    case WrapMode::Repeat: {
+        int m = i % n;
+        return m < 0 ? m + n : m;
+    }
+    case WrapMode::MirroredRepeat: {
+        int period = 2 * n;
+        int m = i % period;
+        if (m < 0) m += period;
+        return m < n ? m : period - 1 - m;
+    }
+    case WrapMode::ClampToEdge: break;
     }
     return std::clamp(i, 0, n - 1);
 }
@@ -49,25 +49,22 @@ int wrap_index(int i, int n, WrapMode mode) {
 /// RGBA of one texel: grey replicated to RGB, missing alpha = 1.
 Vec4f texel(const Image &img, int x, int y) {
     switch (img.channels()) {
-        case 1: {
-            Float v = img.at(x, y, 0);
-            return Vec4f(v, v, v, 1.f);
-        }
-        case 2: {
-            Float v = img.at(x, y, 0);
-            return Vec4f(v, v, v, img.at(x, y, 1));
-        }
-        case 3: return Vec4f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2), 1.f);
-        default:
-            return Vec4f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2),
-                         img.at(x, y, 3));
+    case 1: {
+        Float v = img.at(x, y, 0);
+        return Vec4f(v, v, v, 1.f);
+    }
+    case 2: {
+        Float v = img.at(x, y, 0);
+        return Vec4f(v, v, v, img.at(x, y, 1));
+    }
+    case 3: return Vec4f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2), 1.f);
+    default: return Vec4f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2), img.at(x, y, 3));
     }
 }
 
 }  // namespace
 
-TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t,
-                         bool nearest) {
+TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t, bool nearest) {
     Float u = reduce_coordinate(uv.x, wrap_s);
     Float v = reduce_coordinate(uv.y, wrap_t);
     TexelLookup l;

@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "scene/camera.h"
-#include "util/image.h"
 #include "tracer/render.h"
+#include "util/image.h"
 
 namespace microsculpt {
 
@@ -44,9 +44,11 @@ struct FieldLineSegment {
 
 /// The segments of the cells of a width × height frame that overlap `crop` (x1 < 0: the
 /// whole frame), in row-major cell order. Throws Error when spacing < 2.
-std::vector<FieldLineSegment> field_line_segments(
-    const Scene &scene, const std::vector<InstanceGeometry> &geometry, const EmbreeScene &bvh,
-    const Camera &camera, int width, int height, int spacing, const CropWindow &crop = {});
+std::vector<FieldLineSegment> field_line_segments(const Scene &scene,
+                                                  const std::vector<InstanceGeometry> &geometry,
+                                                  const EmbreeScene &bvh, const Camera &camera,
+                                                  int width, int height, int spacing,
+                                                  const CropWindow &crop = {});
 
 /// Rasterises segments of length kFieldLineLength·spacing into the crop (the image is
 /// the crop's size): RGBA, premultiplied.

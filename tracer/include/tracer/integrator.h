@@ -26,13 +26,13 @@
 
 #include <vector>
 
-#include "scene/area_light.h"
-#include "scene/camera.h"
-#include "util/image.h"
 #include "render/interaction.h"
 #include "render/light_sampler.h"
+#include "scene/area_light.h"
+#include "scene/camera.h"
 #include "tracer/embree_scene.h"
 #include "tracer/render.h"
+#include "util/image.h"
 
 namespace microsculpt {
 
@@ -57,7 +57,7 @@ struct TileAccumulator {
 
 /// Renders the pixels [x0, x1) × [y0, y1) of the full frame into *acc; adds ray counts to
 /// *stats.
-void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1,
-                 TileAccumulator *acc, RenderStats *stats);
+void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileAccumulator *acc,
+                 RenderStats *stats);
 
 }  // namespace microsculpt

@@ -29,9 +29,9 @@
 #include <vector>
 
 #include "scene/camera.h"
+#include "scene/scene.h"
 #include "util/image.h"
 #include "util/sampler.h"
-#include "scene/scene.h"
 
 namespace microsculpt {
 
@@ -55,7 +55,7 @@ struct RenderOptions {
     int spp = 16;
     int max_depth = 8;  ///< path vertices after the camera; 1 = direct lighting only
     uint32_t seed = 0;
-    int threads = 0;    ///< 0: all cores
+    int threads = 0;  ///< 0: all cores
     SamplerKind sampler = SamplerKind::Sobol;
     EnvStrategy env_strategy = EnvStrategy::Mis;
     std::vector<Aov> aovs;
@@ -76,8 +76,8 @@ struct RenderStats {
 };
 
 struct RenderResult {
-    Image beauty;                      ///< RGB, linear
-    std::map<std::string, Image> aovs; ///< by aov_name()
+    Image beauty;                       ///< RGB, linear
+    std::map<std::string, Image> aovs;  ///< by aov_name()
     RenderStats stats;
 };
 
@@ -110,7 +110,6 @@ class PreparedScene {
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts);
 /// Renders a prepared scene; the same images, bit for bit, as render() of its scene
 /// (stats.build_seconds is 0: nothing is built).
-RenderResult render(const PreparedScene &scene, const Camera &camera,
-                    const RenderOptions &opts);
+RenderResult render(const PreparedScene &scene, const Camera &camera, const RenderOptions &opts);
 
 }  // namespace microsculpt

@@ -48,12 +48,12 @@
 #include <string>
 #include <vector>
 
-#include "scene/camera.h"
-#include "render/interaction.h"
 #include "edit/light_select.h"
-#include "scene/scene_queries.h"
-#include "scene/scene.h"
 #include "edit/stroke.h"
+#include "render/interaction.h"
+#include "scene/camera.h"
+#include "scene/scene.h"
+#include "scene/scene_queries.h"
 
 namespace microsculpt {
 
@@ -104,15 +104,15 @@ struct StrokeReport {
     std::string view_name;
     Tool tool = Tool::Highlight;
     size_t stamps = 0;
-    size_t vertices_touched = 0;  ///< distinct mesh vertices edited (seam copies counted)
-    size_t texels_touched = 0;    ///< distinct texture-field texels edited
+    size_t vertices_touched = 0;    ///< distinct mesh vertices edited (seam copies counted)
+    size_t texels_touched = 0;      ///< distinct texture-field texels edited
     size_t footprint_vertices = 0;  ///< Σ over stamps of the samples (weld groups or texels)
                                     ///< each stamp selected
     bool uses_light = false;
     StrokeLight::Kind light_kind = StrokeLight::Kind::Auto;
-    int light = -1;          ///< candidate index used (first stamp for auto_each); −1: none
+    int light = -1;             ///< candidate index used (first stamp for auto_each); −1: none
     LightCandidate light_used;  ///< the light itself (also for index / direction lights)
-    LightChoice choice;      ///< auto / auto_each / brightest: the scores of the first choice
+    LightChoice choice;         ///< auto / auto_each / brightest: the scores of the first choice
     size_t light_switches = 0;  ///< auto_each: stamps whose choice differed from the first
     double seconds = 0;
 };
@@ -150,7 +150,6 @@ class BrushEngine {
 
 /// Convenience: BrushEngine(scene, queries, opts).apply(file).
 std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
-                                        const SceneQueries &queries,
-                                        const BrushOptions &opts = {});
+                                        const SceneQueries &queries, const BrushOptions &opts = {});
 
 }  // namespace microsculpt

@@ -31,8 +31,8 @@
 
 #include <string>
 
-#include "scene/scene.h"
 #include "field/uv_raster.h"
+#include "scene/scene.h"
 
 namespace microsculpt {
 
@@ -52,12 +52,12 @@ FieldChoice parse_field_choice(const std::string &text, const std::string &optio
 /// Where mesh `mi` would live under `choice` and why (for `info` and warnings).
 struct FieldPlan {
     FieldKind kind = FieldKind::Vertex;
-    int size = 0;           ///< texture side (Texture only)
+    int size = 0;                 ///< texture side (Texture only)
     std::vector<int> udim_tiles;  ///< Texture: its UDIM tiles; empty for a single tile
-    UvOverlap overlap;      ///< measured on TEXCOORD_0 (per UDIM tile; empty without uvs)
+    UvOverlap overlap;            ///< measured on TEXCOORD_0 (per UDIM tile; empty without uvs)
     bool overlap_forced_vertex = false;
     size_t udim_straddling = 0;  ///< UDIM: triangles crossing their centroid tile's border
-    std::string reason;     ///< "no TEXCOORD_0", "overlapping uvs (3.2 %)", "KHR texture", ...
+    std::string reason;          ///< "no TEXCOORD_0", "overlapping uvs (3.2 %)", "KHR texture", ...
 };
 FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice);
 

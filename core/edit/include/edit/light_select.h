@@ -39,21 +39,20 @@
 
 namespace microsculpt {
 
-
 struct LightSelectOptions {
-    int env_samples = 256;          ///< M
+    int env_samples = 256;  ///< M
     Float cluster_angle_deg = 10.f;
-    uint64_t seed = 0x6d73636c;     ///< PCG32 stream of the environment samples
+    uint64_t seed = 0x6d73636c;  ///< PCG32 stream of the environment samples
 };
 
 struct LightCandidate {
     enum class Kind { Punctual, Environment, Direction };
     Kind kind = Kind::Punctual;
-    int index = -1;           ///< Punctual: scene light index; Environment: cluster index
-    Vec3f direction{0, 1, 0}; ///< Environment / Direction: unit, toward the light
-    Color3f irradiance{0.f};  ///< Environment: the cluster's power; Direction: 1
-    int samples = 0;          ///< Environment: samples in the cluster
-    int total_samples = 0;    ///< Environment: M
+    int index = -1;            ///< Punctual: scene light index; Environment: cluster index
+    Vec3f direction{0, 1, 0};  ///< Environment / Direction: unit, toward the light
+    Color3f irradiance{0.f};   ///< Environment: the cluster's power; Direction: 1
+    int samples = 0;           ///< Environment: samples in the cluster
+    int total_samples = 0;     ///< Environment: M
 };
 
 /// The candidates of a scene (punctual lights, then environment clusters).
@@ -64,8 +63,7 @@ LightCandidate direction_candidate(const Vec3f &toward);
 
 /// Direction from p toward the candidate (unit). For point and spot lights it is toward
 /// the position; false when p is at the light's position.
-bool candidate_direction(const Scene &scene, const LightCandidate &c, const Vec3f &p,
-                         Vec3f *wi);
+bool candidate_direction(const Scene &scene, const LightCandidate &c, const Vec3f &p, Vec3f *wi);
 /// Direction, irradiance and distance of the candidate at p (nullopt: no light arrives,
 /// e.g. outside a spot's cone).
 std::optional<LightSample> candidate_incident(const Scene &scene, const LightCandidate &c,
@@ -88,7 +86,7 @@ struct RegionVertex {
                         ///< where u* is undefined)
     Float weight = 1;
     int mesh = -1;
-    uint32_t vertex = 0;  ///< the vertex, or the texel sample, of `mesh`
+    uint32_t vertex = 0;       ///< the vertex, or the texel sample, of `mesh`
     Vec2f uv0{0.f}, uv1{0.f};  ///< the sample's uvs (its material is read there)
     Float strength = 1;        ///< the field's strength multiplier at the sample
 };

@@ -53,7 +53,7 @@ bool tool_uses_light(Tool t);
 struct StrokeLight {
     enum class Kind { Index, Direction, Auto, AutoEach, Brightest };
     Kind kind = Kind::Auto;
-    int index = -1;                ///< Kind::Index
+    int index = -1;                  ///< Kind::Index
     Vec3f direction{0.f, 1.f, 0.f};  ///< Kind::Direction: unit, world, toward the light
 };
 
@@ -78,7 +78,7 @@ struct Stroke {
     Float spacing = 0.25f;
     Float value = 1.f;  ///< the strength tool's target
     std::vector<StrokePoint> points;
-    Image mask;         ///< one channel, the view's size; empty when the stroke has points
+    Image mask;  ///< one channel, the view's size; empty when the stroke has points
     std::string mask_path;
     std::string where;  ///< "<file>: views[i].strokes[j]", the prefix of replay errors
 };
@@ -89,7 +89,7 @@ struct StrokeView {
     Camera camera;            ///< the look-at camera, or the resolved glTF camera
     int width = 0, height = 0;
     std::vector<Stroke> strokes;
-    std::string where;        ///< "<file>: views[i]"
+    std::string where;  ///< "<file>: views[i]"
 };
 
 struct StrokeFile {

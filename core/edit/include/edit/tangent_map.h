@@ -46,10 +46,10 @@
 #include <utility>
 #include <vector>
 
+#include "field/tangent_frame.h"
+#include "scene/scene.h"
 #include "util/image.h"
 #include "util/image_io.h"
-#include "scene/scene.h"
-#include "field/tangent_frame.h"
 
 namespace microsculpt {
 
@@ -65,8 +65,7 @@ int encoding_channels(TangentEncoding e);
 Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves);
 /// Inverse of groove_to_tangent_space: the unit groove ⟂ f.n. False (and *groove
 /// untouched) when d is zero.
-bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves,
-                             Vec3f *groove);
+bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves, Vec3f *groove);
 
 /// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode gives
 /// decode_khr_direction(RG) (field/tangent_frame.h: the zero direction is (1, 0)) and B as
@@ -85,14 +84,14 @@ bool decode_object(const Vec3f &rgb, Vec3f *s);
 /// (channels as encoding_channels; unused ones 0). `rotation` (radians) is the
 /// anisotropyRotation the texture is meant for: khr and rotation store d rotated by
 /// −rotation (object ignores it).
-Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength,
-                   const TangentFrame &f, bool grooves, Float rotation = 0);
+Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength, const TangentFrame &f,
+                   bool grooves, Float rotation = 0);
 /// Decodes a texel of `e` back to the groove (unit, ⟂ f.n) and strength (khr only; 1
 /// otherwise). False when the texel holds no direction (khr: the zero direction, which
 /// still decodes to the default direction as everywhere else; object: the zero vector,
 /// *groove untouched).
-bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f,
-                  bool grooves, Vec3f *groove, Float *strength, Float rotation = 0);
+bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f, bool grooves,
+                  Vec3f *groove, Float *strength, Float rotation = 0);
 
 /// Where the baker reads the field of a mesh whose field is unedited
 /// KHR_materials_anisotropy data.
@@ -139,8 +138,7 @@ struct BakeResult {
 BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts);
 
 /// The demo's entry point: bakes one mesh (no UDIM) and returns the image.
-Image bake_mesh_to_image(const Scene &scene, int mesh_index,
-                         const BakeOptions &opts = {});
+Image bake_mesh_to_image(const Scene &scene, int mesh_index, const BakeOptions &opts = {});
 
 /// Index of the mesh named `name` ("<gltf mesh>/<primitive>", or the glTF mesh name alone
 /// when that mesh has one baked primitive); throws Error listing the mesh names.
@@ -155,8 +153,7 @@ std::string udim_path(const std::string &path, int udim);
 /// Writes the tiles (.exr or .png, always linear): `path` itself without UDIM, else one
 /// udim_path() per tile. All files are written to temporaries first and renamed only when
 /// every one succeeded, so a failure leaves none. Returns the paths written.
-std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r,
-                                           bool udim,
+std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r, bool udim,
                                            const TangentMapWriteOptions &opts = {});
 /// write_tangent_map's files written to temporaries and not committed: (target,
 /// temporary) per tile, for a caller that commits them together with other files

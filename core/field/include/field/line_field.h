@@ -34,9 +34,7 @@ inline Vec3f groove_to_stretch(const Vec3f &u, const Vec3f &n) { return glm::cro
 inline Vec3f stretch_to_groove(const Vec3f &t, const Vec3f &n) { return glm::cross(t, n); }
 
 /// v or −v, whichever agrees with ref (dot ≥ 0).
-inline Vec3f align_sign(const Vec3f &v, const Vec3f &ref) {
-    return glm::dot(v, ref) < 0 ? -v : v;
-}
+inline Vec3f align_sign(const Vec3f &v, const Vec3f &ref) { return glm::dot(v, ref) < 0 ? -v : v; }
 
 /// Projects v onto the plane orthogonal to unit n and normalises. Returns false (and
 /// leaves *out untouched) when v is (nearly) parallel to n.
@@ -73,8 +71,8 @@ inline Vec3f rotate_90(const Vec3f &u, const Vec3f &n) { return glm::cross(n, u)
 /// Doubled-angle weighted mean of `count` directions in the tangent plane of unit n; the
 /// result's sign is chosen to agree with `ref`. Returns false when the mean is undefined
 /// (no weight, or directions that cancel, e.g. two perpendicular lines of equal weight).
-bool line_field_average(const Vec3f *dirs, const Float *weights, size_t count,
-                        const Vec3f &n, const Vec3f &ref, Vec3f *out);
+bool line_field_average(const Vec3f *dirs, const Float *weights, size_t count, const Vec3f &n,
+                        const Vec3f &ref, Vec3f *out);
 
 /// Accumulates the doubled-angle vector (Σ w (x² − y²), Σ w 2xy) of directions expressed
 /// in a tangent basis (e1, e2) of n (e1 the projection of `ref`), and the total weight

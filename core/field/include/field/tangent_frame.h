@@ -1,8 +1,8 @@
 // field/tangent_frame.h — the one owner of the tangent frame at a surface point and of the
 // KHR_materials_anisotropy texel ↔ groove conversion (DESIGN §3, §6).
 //
-// The renderer (core/render/src/interaction.cpp), the loader (core/gltf/src/gltf_import.cpp), the brush's scorer
-// and texel samples, the texture field (field/texture_field.h) and the baker
+// The renderer (core/render/src/interaction.cpp), the loader (core/gltf/src/gltf_import.cpp), the
+// brush's scorer and texel samples, the texture field (field/texture_field.h) and the baker
 // (core/edit/src/tangent_map.cpp) all build frames and decode KHR directions through these
 // functions, so "bake = inverse(render)" holds by construction (MikkTSpace contract).
 //
@@ -41,8 +41,7 @@ bool make_tangent_frame(const Vec3f &n, const Vec3f &tangent, Float w, TangentFr
 /// Applies a glTF normal-map texel (RGB in [0, 1]) with normalTexture.scale to frame f
 /// built with handedness w. `ng` is the geometric normal on the viewer's side: a
 /// perturbed normal below it is refused (f unchanged, false).
-bool apply_normal_map(const Vec3f &rgb, Float scale, const Vec3f &ng, Float w,
-                      TangentFrame *f);
+bool apply_normal_map(const Vec3f &rgb, Float scale, const Vec3f &ng, Float w, TangentFrame *f);
 
 /// The unit texture-space stretch direction of a KHR texel's RG (in [0, 1]); the zero
 /// direction gives (1, 0), the extension's default.
@@ -67,13 +66,10 @@ bool khr_direction_to_groove(const Vec2f &d, const KhrRotation &r, const Tangent
 
 /// Inverse of khr_direction_to_groove: the unit texture-space stretch direction (rotation
 /// undone) of groove u (⟂ f.n). (1, 0) for a degenerate input.
-Vec2f groove_to_khr_direction(const Vec3f &groove, const KhrRotation &r,
-                              const TangentFrame &f);
+Vec2f groove_to_khr_direction(const Vec3f &groove, const KhrRotation &r, const TangentFrame &f);
 
 /// Doubled-angle form of a unit 2D direction: (cos 2θ, sin 2θ) of d = (cos θ, sin θ).
-inline Vec2f doubled_angle(const Vec2f &d) {
-    return Vec2f(d.x * d.x - d.y * d.y, 2.f * d.x * d.y);
-}
+inline Vec2f doubled_angle(const Vec2f &d) { return Vec2f(d.x * d.x - d.y * d.y, 2.f * d.x * d.y); }
 /// The unit direction (cos θ, sin θ), θ ∈ (−π/2, π/2], of a doubled-angle vector
 /// (any length); false (and *d untouched) when it is zero.
 bool half_angle(const Vec2f &doubled, Vec2f *d);

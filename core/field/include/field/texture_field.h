@@ -24,10 +24,10 @@
 // next tile holds other charts, so nothing wraps); a uv exactly on the right or top edge
 // of a tile (u or 1 − v a whole number, e.g. vertices of a chart that touches the tile
 // border) reads the tile it borders when its own tile has no image; a uv in a tile the
-// field has no image for reads the empty texel (0, 0, 0). Tile 0 lives in `texels` / `loaded` / `source`
-// (so a single-tile field — the common case, and every KHR-loaded field — is exactly
-// what it was before UDIM, and code that only knows one tile sees the first), the others
-// in `more_tiles`, in ascending tile number; address them through the tile_*() accessors.
+// field has no image for reads the empty texel (0, 0, 0). Tile 0 lives in `texels` / `loaded` /
+// `source` (so a single-tile field — the common case, and every KHR-loaded field — is exactly what
+// it was before UDIM, and code that only knows one tile sees the first), the others in
+// `more_tiles`, in ascending tile number; address them through the tile_*() accessors.
 #pragma once
 
 #include <memory>
@@ -69,12 +69,12 @@ Vec2f udim_origin(int udim);
 size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices);
 
 struct TextureField {
-    int width = 0, height = 0;  ///< of every tile
-    std::vector<Vec3f> texels;  ///< (cos 2θ, sin 2θ, strength), row-major (tile 0)
-    std::vector<Vec3f> loaded;  ///< the texels as loaded (tile 0)
-    std::shared_ptr<const Image> source;  ///< RGB of the KHR texture it came from, or null
-    bool udim = false;           ///< tiles addressed by UDIM number (see above)
-    int first_udim = kUdimFirst; ///< tile 0's number (udim only)
+    int width = 0, height = 0;                 ///< of every tile
+    std::vector<Vec3f> texels;                 ///< (cos 2θ, sin 2θ, strength), row-major (tile 0)
+    std::vector<Vec3f> loaded;                 ///< the texels as loaded (tile 0)
+    std::shared_ptr<const Image> source;       ///< RGB of the KHR texture it came from, or null
+    bool udim = false;                         ///< tiles addressed by UDIM number (see above)
+    int first_udim = kUdimFirst;               ///< tile 0's number (udim only)
     std::vector<TextureFieldTile> more_tiles;  ///< tiles 1.. (udim only), ascending
     /// The texcoord set and KHR_texture_transform the field is addressed through (index
     /// unused).
@@ -89,12 +89,24 @@ struct TextureField {
 
     int tile_count() const { return empty() ? 0 : 1 + int(more_tiles.size()); }
     /// Tile k's UDIM number (1001 for a single-tile field).
-    int tile_udim(int k) const { return k == 0 ? (udim ? first_udim : kUdimFirst) : more_tiles[size_t(k - 1)].udim; }
-    std::vector<Vec3f> &tile_texels(int k) { return k == 0 ? texels : more_tiles[size_t(k - 1)].texels; }
-    const std::vector<Vec3f> &tile_texels(int k) const { return k == 0 ? texels : more_tiles[size_t(k - 1)].texels; }
-    std::vector<Vec3f> &tile_loaded(int k) { return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded; }
-    const std::vector<Vec3f> &tile_loaded(int k) const { return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded; }
-    const std::shared_ptr<const Image> &tile_source(int k) const { return k == 0 ? source : more_tiles[size_t(k - 1)].source; }
+    int tile_udim(int k) const {
+        return k == 0 ? (udim ? first_udim : kUdimFirst) : more_tiles[size_t(k - 1)].udim;
+    }
+    std::vector<Vec3f> &tile_texels(int k) {
+        return k == 0 ? texels : more_tiles[size_t(k - 1)].texels;
+    }
+    const std::vector<Vec3f> &tile_texels(int k) const {
+        return k == 0 ? texels : more_tiles[size_t(k - 1)].texels;
+    }
+    std::vector<Vec3f> &tile_loaded(int k) {
+        return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded;
+    }
+    const std::vector<Vec3f> &tile_loaded(int k) const {
+        return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded;
+    }
+    const std::shared_ptr<const Image> &tile_source(int k) const {
+        return k == 0 ? source : more_tiles[size_t(k - 1)].source;
+    }
     /// Index of the tile numbered `udim_number`, or −1 (a single-tile field has only 1001).
     int find_tile(int udim_number) const;
     /// Appends a tile (udim fields; tile numbers must ascend).
@@ -125,10 +137,10 @@ Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref = Vec2f(0.
 /// and the material's texcoord / transform kept). `tex.image` must be non-empty.
 TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref);
 
-/// The KHR texture of tile `tile` of a field: RGB = (d × 0.5 + 0.5, strength), texel for texel. Texels
-/// equal to their loaded value are written as their `source` value (when there is one),
-/// bit for bit; the others take the sign that agrees with the source texel, else with
-/// their left or upper neighbour, so bilinear filtering in other viewers does not cancel.
+/// The KHR texture of tile `tile` of a field: RGB = (d × 0.5 + 0.5, strength), texel for texel.
+/// Texels equal to their loaded value are written as their `source` value (when there is one), bit
+/// for bit; the others take the sign that agrees with the source texel, else with their left or
+/// upper neighbour, so bilinear filtering in other viewers does not cancel.
 Image texture_field_to_khr_image(const TextureField &field, int tile = 0);
 
 }  // namespace microsculpt

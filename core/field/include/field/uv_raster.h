@@ -43,9 +43,8 @@ struct UvOverlap {
     size_t overlapping = 0;  ///< grid centres covered by two or more
     double fraction() const { return covered ? double(overlapping) / double(covered) : 0.0; }
 };
-UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs,
-                             const std::vector<uint32_t> &indices, int resolution = 256,
-                             bool repeat = true);
+UvOverlap measure_uv_overlap(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
+                             int resolution = 256, bool repeat = true);
 
 /// The edge functions of a 2D triangle q[0..2] in texel units (coordinates relative to an
 /// origin near the triangle keep them precise), shared by this rasteriser and the baker's:
@@ -66,7 +65,6 @@ bool triangle_edges(const Vec2f q[3], TriangleEdges *edges);
 Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q);
 
 /// Chart id of every triangle (triangles sharing a vertex index share a chart).
-std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices,
-                                      size_t vertex_count);
+std::vector<uint32_t> triangle_charts(const std::vector<uint32_t> &indices, size_t vertex_count);
 
 }  // namespace microsculpt

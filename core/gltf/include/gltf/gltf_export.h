@@ -12,11 +12,11 @@
 // attributes, so loading the export gives back the same texture field. A UDIM texture
 // field writes one such PNG per tile (`<stem>_anisotropy_<mesh>.<UDIM>.png`), the KHR
 // texture referencing tile 1001 and its textureInfo's extras listing every tile
-// (field/texture_field.h kUdimExtrasKey; docs/conventions.md). Meshes whose field is unedited KHR data are written as they were, so the
-// export renders exactly like the scene it came from. extensionsUsed lists what is used.
-// A scene without a source (generated in memory) is written as a new document.
-// .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are written
-// atomically; errors throw microsculpt::Error naming the path.
+// (field/texture_field.h kUdimExtrasKey; docs/conventions.md). Meshes whose field is unedited KHR
+// data are written as they were, so the export renders exactly like the scene it came from.
+// extensionsUsed lists what is used. A scene without a source (generated in memory) is written as a
+// new document. .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are
+// written atomically; errors throw microsculpt::Error naming the path.
 #pragma once
 
 #include <string>
@@ -37,7 +37,6 @@ struct GltfExportOptions {
     std::vector<std::pair<std::string, std::string>> with_files;
 };
 
-void save_gltf(const Scene &scene, const std::string &path,
-               const GltfExportOptions &opts = {});
+void save_gltf(const Scene &scene, const std::string &path, const GltfExportOptions &opts = {});
 
 }  // namespace microsculpt

@@ -29,27 +29,27 @@
 
 #include <optional>
 
+#include "render/microfacet.h"
 #include "util/frame.h"
 #include "util/math.h"
-#include "render/microfacet.h"
 
 namespace microsculpt {
 
 enum class LobeFlags : uint32_t { None = 0, Diffuse = 1, Glossy = 2 };
 
 struct BSDFSample {
-    Vec3f wi;       ///< sampled direction (world space when returned by BSDF)
-    Color3f f;      ///< f(wo, wi) without the cosine
-    Color3f f_specular;  ///< the specular lobe's part of f
-    Float pdf = 0;  ///< density of wi (solid angle); > 0 for a valid sample
+    Vec3f wi;                          ///< sampled direction (world space when returned by BSDF)
+    Color3f f;                         ///< f(wo, wi) without the cosine
+    Color3f f_specular;                ///< the specular lobe's part of f
+    Float pdf = 0;                     ///< density of wi (solid angle); > 0 for a valid sample
     LobeFlags lobe = LobeFlags::None;  ///< the lobe that was sampled
 };
 
 /// Local-frame glTF metallic-roughness BxDF.
 class GltfBxDF {
   public:
-    GltfBxDF(const Color3f &base_color, Float metallic, Float roughness,
-             Float anisotropy_strength, Float specular_weight = 1.f);
+    GltfBxDF(const Color3f &base_color, Float metallic, Float roughness, Float anisotropy_strength,
+             Float specular_weight = 1.f);
 
     /// f(wo, wi) without cosine; both in the local frame, upper hemisphere expected.
     Color3f eval(const Vec3f &wo, const Vec3f &wi) const;
@@ -123,7 +123,6 @@ struct BSDFEvalQuery {
 
 /// f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]) for k < n, the
 /// same bits, four at a time in SIMD lanes where the target has SSE2.
-void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
-                    Float *pdf);
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular, Float *pdf);
 
 }  // namespace microsculpt

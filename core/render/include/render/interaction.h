@@ -24,7 +24,7 @@ struct SurfaceInteraction {
     Vec3f ns{0, 0, 1};  ///< shading normal (normal map applied), same side as ng
     Vec3f wo{0, 0, 1};
     Vec2f uv{0.f};
-    Vec3f groove{1, 0, 0};      ///< world groove direction, unit, ⟂ ns
+    Vec3f groove{1, 0, 0};  ///< world groove direction, unit, ⟂ ns
     Float anisotropy_strength = 0;
     Color3f base_color{1.f};
     Float metallic = 1, roughness = 1;
@@ -33,8 +33,7 @@ struct SurfaceInteraction {
     int instance = -1, mesh = -1, primitive = -1;
 
     GltfBxDF bxdf() const {
-        return GltfBxDF(base_color, metallic, roughness, anisotropy_strength,
-                        specular_weight);
+        return GltfBxDF(base_color, metallic, roughness, anisotropy_strength, specular_weight);
     }
     BSDF bsdf() const { return BSDF(Frame::from_xz(groove, ns), bxdf()); }
 };

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "scene/area_light.h"
-#include "util/sampling.h"
 #include "scene/scene.h"
+#include "util/sampling.h"
 
 namespace microsculpt {
 

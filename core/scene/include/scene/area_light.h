@@ -21,8 +21,8 @@
 #include <optional>
 #include <vector>
 
-#include "scene/world_geometry.h"
 #include "scene/scene.h"
+#include "scene/world_geometry.h"
 
 namespace microsculpt {
 
@@ -31,21 +31,21 @@ constexpr Float kMaxSphericalSolidAngle = 6.22f;
 
 struct AreaLight {
     Vec3f p0{0.f}, p1{0.f}, p2{0.f};  ///< world space
-    Vec3f n{0, 1, 0};  ///< unit front-face normal
+    Vec3f n{0, 1, 0};                 ///< unit front-face normal
     Float area = 0;
     int instance = -1, mesh = -1, primitive = -1;
     bool two_sided = false;
-    bool textured = false;      ///< radiance varies over the triangle
-    Color3f radiance{0.f};      ///< emissiveFactor × strength (× texture when textured)
-    Float power = 0;            ///< π · area · luminance of the mean radiance, per side
+    bool textured = false;  ///< radiance varies over the triangle
+    Color3f radiance{0.f};  ///< emissiveFactor × strength (× texture when textured)
+    Float power = 0;        ///< π · area · luminance of the mean radiance, per side
 };
 
 struct AreaLightSample {
-    Vec3f wi;       ///< unit, from ref toward the point
-    Vec3f p;        ///< the point on the light
-    Float dist = 0; ///< |p − ref|
-    Color3f Le;     ///< radiance leaving p toward ref
-    Float pdf = 0;  ///< solid-angle density at ref, given this light
+    Vec3f wi;        ///< unit, from ref toward the point
+    Vec3f p;         ///< the point on the light
+    Float dist = 0;  ///< |p − ref|
+    Color3f Le;      ///< radiance leaving p toward ref
+    Float pdf = 0;   ///< solid-angle density at ref, given this light
 };
 
 class AreaLights {

@@ -28,9 +28,9 @@
 namespace microsculpt {
 
 struct EnvironmentSample {
-    Vec3f wi;      ///< world direction toward the environment
-    Color3f L;     ///< radiance arriving along −wi (scaled by intensity)
-    Float pdf = 0; ///< solid-angle density
+    Vec3f wi;       ///< world direction toward the environment
+    Color3f L;      ///< radiance arriving along −wi (scaled by intensity)
+    Float pdf = 0;  ///< solid-angle density
 };
 
 class EnvironmentMap {
@@ -42,8 +42,8 @@ class EnvironmentMap {
     /// Constant radiance everywhere (a 1×1 map).
     static EnvironmentMap constant(const Color3f &radiance);
     /// Loads through read_image (.hdr, .exr, ...). Errors name the file.
-    static EnvironmentMap load(const std::string &path, Float rotation = 0,
-                               Float intensity = 1, bool mis_compensation = false);
+    static EnvironmentMap load(const std::string &path, Float rotation = 0, Float intensity = 1,
+                               bool mis_compensation = false);
 
     Color3f eval(const Vec3f &d) const;
     std::optional<EnvironmentSample> sample(Vec2f u) const;
@@ -71,8 +71,8 @@ class EnvironmentMap {
         std::vector<Float> map_pdf;
         std::vector<int> rows;
     };
-    void sample(const Vec2f *u, const Vec3f *upper, size_t n,
-                std::optional<EnvironmentSample> *out, SampleScratch *scratch) const;
+    void sample(const Vec2f *u, const Vec3f *upper, size_t n, std::optional<EnvironmentSample> *out,
+                SampleScratch *scratch) const;
 
     /// Map coordinates ↔ world directions (rotation included).
     Vec2f direction_to_uv(const Vec3f &d) const;

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "field/texture_field.h"
 #include "util/math.h"
 #include "util/ray.h"
-#include "field/texture_field.h"
 
 namespace microsculpt {
 
@@ -29,16 +29,16 @@ enum class FieldSource {
 const char *to_string(FieldSource s);
 
 struct Mesh {
-    std::string name;         ///< "<gltf mesh name>/<primitive index>"
-    int gltf_mesh = -1;       ///< index in the source glTF, −1 for generated meshes
+    std::string name;    ///< "<gltf mesh name>/<primitive index>"
+    int gltf_mesh = -1;  ///< index in the source glTF, −1 for generated meshes
     int gltf_primitive = -1;
-    int material = -1;        ///< index in Scene::materials, −1 → default material
+    int material = -1;  ///< index in Scene::materials, −1 → default material
 
     std::vector<Vec3f> positions;
     std::vector<Vec3f> normals;
-    std::vector<Vec2f> uv0;       ///< TEXCOORD_0, empty when absent
-    std::vector<Vec2f> uv1;       ///< TEXCOORD_1, empty when absent
-    std::vector<Vec4f> tangents;  ///< see above
+    std::vector<Vec2f> uv0;         ///< TEXCOORD_0, empty when absent
+    std::vector<Vec2f> uv1;         ///< TEXCOORD_1, empty when absent
+    std::vector<Vec4f> tangents;    ///< see above
     std::vector<uint32_t> indices;  ///< 3 per triangle, always present (generated if the
                                     ///< primitive was not indexed)
 

@@ -16,8 +16,7 @@ constexpr uint64_t kMemoryBudgetBytes = uint64_t(4) << 30;
 
 /// Throws Error("<what> needs N MiB, more than the 4096 MiB memory budget") when
 /// `count` elements of `element_bytes` bytes exceed the budget (overflow-safe).
-inline void check_memory_budget(uint64_t count, uint64_t element_bytes,
-                                const std::string &what) {
+inline void check_memory_budget(uint64_t count, uint64_t element_bytes, const std::string &what) {
     bool over = element_bytes != 0 && count > kMemoryBudgetBytes / element_bytes;
     if (!over) return;
     double mib = double(count) * double(element_bytes) / double(1 << 20);

@@ -28,8 +28,7 @@ void warning(const std::string &msg);
 
 }  // namespace microsculpt
 
-#define MICROSCULPT_CHECK(x) \
-    ((x) ? (void)0 : ::microsculpt::check_failed(#x, __FILE__, __LINE__))
+#define MICROSCULPT_CHECK(x) ((x) ? (void)0 : ::microsculpt::check_failed(#x, __FILE__, __LINE__))
 #ifdef NDEBUG
 #define MICROSCULPT_DCHECK(x) ((void)0)
 #else

@@ -18,7 +18,9 @@ class Image {
   public:
     Image() = default;
     Image(int width, int height, int channels, Float fill = 0.f)
-        : m_width(width), m_height(height), m_channels(channels),
+        : m_width(width),
+          m_height(height),
+          m_channels(channels),
           m_data(size_t(width) * size_t(height) * size_t(channels), fill) {}
 
     int width() const { return m_width; }
@@ -26,9 +28,7 @@ class Image {
     int channels() const { return m_channels; }
     bool empty() const { return m_data.empty(); }
 
-    Float &at(int x, int y, int c) {
-        return m_data[(size_t(y) * m_width + x) * m_channels + c];
-    }
+    Float &at(int x, int y, int c) { return m_data[(size_t(y) * m_width + x) * m_channels + c]; }
     Float at(int x, int y, int c) const {
         return m_data[(size_t(y) * m_width + x) * m_channels + c];
     }
@@ -40,7 +40,10 @@ class Image {
     void set_rgb(int x, int y, const Color3f &c) {
         Float *p = &m_data[(size_t(y) * m_width + x) * m_channels];
         p[0] = c.x;
-        if (m_channels >= 3) { p[1] = c.y; p[2] = c.z; }
+        if (m_channels >= 3) {
+            p[1] = c.y;
+            p[2] = c.z;
+        }
     }
 
     std::vector<Float> &data() { return m_data; }

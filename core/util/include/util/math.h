@@ -35,7 +35,9 @@ constexpr Float kInfinity = std::numeric_limits<Float>::infinity();
 constexpr Float kOneMinusEpsilon = 0x1.fffffep-1f;
 
 template <typename T>
-constexpr T sqr(T x) { return x * x; }
+constexpr T sqr(T x) {
+    return x * x;
+}
 
 inline Float safe_sqrt(Float x) { return std::sqrt(std::max(x, Float(0))); }
 inline Float safe_acos(Float x) { return std::acos(std::clamp(x, Float(-1), Float(1))); }
@@ -44,12 +46,12 @@ inline Float radians(Float deg) { return deg * (kPi / 180.f); }
 inline Float degrees(Float rad) { return rad * (180.f / kPi); }
 
 template <typename T, typename U>
-constexpr T lerp(U t, T a, T b) { return (1 - t) * a + t * b; }
+constexpr T lerp(U t, T a, T b) {
+    return (1 - t) * a + t * b;
+}
 
 /// Rec. 709 luminance of a linear RGB colour.
-inline Float luminance(const Color3f &c) {
-    return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
-}
+inline Float luminance(const Color3f &c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
 inline bool is_finite(Float x) { return std::isfinite(x); }
 inline bool is_finite(const Vec2f &v) { return std::isfinite(v.x) && std::isfinite(v.y); }

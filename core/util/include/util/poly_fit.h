@@ -1,9 +1,9 @@
 // util/poly_fit.h — polynomial evaluation shared by scalar code and its SSE2 batch forms,
 // and the sine/cosine of the sampling warps.
 //
-// The batch forms (core/scene/src/envmap_batch.cpp, core/render/src/bsdf_batch.cpp) evaluate the same
-// coefficients in the same order as the scalar functions here, so both give the same
-// bits; that is why these are polynomials and not libm calls.
+// The batch forms (core/scene/src/envmap_batch.cpp, core/render/src/bsdf_batch.cpp) evaluate the
+// same coefficients in the same order as the scalar functions here, so both give the same bits;
+// that is why these are polynomials and not libm calls.
 //   sincos_eighth(x)   sin and cos of x ∈ [−π/4, π/4] (Taylor polynomials of degree 9 and
 //                      10: truncation below 2e-9, the rest is float rounding)
 //   sincos_turn(u)     sin and cos of 2πu for u ∈ [0, 1]: the quadrant is split off
@@ -32,10 +32,9 @@ inline Float horner(Float x, const Float (&c)[N]) {
 }
 
 /// sin(x) = x + x³·S(x²), cos(x) = 1 + x²·C(x²): Taylor coefficients, highest power first.
-inline constexpr Float kSin[] = {2.7557319e-6f, -1.9841270e-4f, 8.3333333e-3f,
-                                 -1.6666667e-1f};
-inline constexpr Float kCos[] = {-2.7557319e-7f, 2.4801587e-5f, -1.3888889e-3f,
-                                 4.1666667e-2f, -0.5f};
+inline constexpr Float kSin[] = {2.7557319e-6f, -1.9841270e-4f, 8.3333333e-3f, -1.6666667e-1f};
+inline constexpr Float kCos[] = {-2.7557319e-7f, 2.4801587e-5f, -1.3888889e-3f, 4.1666667e-2f,
+                                 -0.5f};
 
 /// sin and cos of x for |x| ≤ π/4.
 inline void sincos_eighth(Float x, Float *s, Float *c) {

@@ -13,8 +13,14 @@ struct Ray {
 
 struct Bounds3f {
     Vec3f min{kInfinity}, max{-kInfinity};
-    void expand(const Vec3f &p) { min = glm::min(min, p); max = glm::max(max, p); }
-    void expand(const Bounds3f &b) { min = glm::min(min, b.min); max = glm::max(max, b.max); }
+    void expand(const Vec3f &p) {
+        min = glm::min(min, p);
+        max = glm::max(max, p);
+    }
+    void expand(const Bounds3f &b) {
+        min = glm::min(min, b.min);
+        max = glm::max(max, b.max);
+    }
     bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
     Vec3f center() const { return 0.5f * (min + max); }
     Vec3f diagonal() const { return max - min; }

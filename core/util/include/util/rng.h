@@ -66,10 +66,11 @@ class PCG32 {
         }
     }
     /// Uniform float in [0, 1).
-    Float next_float() {
-        return std::min(kOneMinusEpsilon, Float(next_u32()) * 0x1p-32f);
+    Float next_float() { return std::min(kOneMinusEpsilon, Float(next_u32()) * 0x1p-32f); }
+    Vec2f next_2d() {
+        Float a = next_float();
+        return Vec2f(a, next_float());
     }
-    Vec2f next_2d() { Float a = next_float(); return Vec2f(a, next_float()); }
 
   private:
     uint64_t m_state = 0, m_inc = 0;

@@ -35,8 +35,8 @@ class Sampler {
     /// renderer computes it once per pixel instead of once per sample.
     struct PixelSeeds {
         uint64_t pixel_hash = 0;
-        uint64_t film_seed = 0;        ///< hash_combine(pixel_hash, 0)
-        uint32_t film_shuffle = 0;     ///< the index-shuffle seed of dimension 0
+        uint64_t film_seed = 0;     ///< hash_combine(pixel_hash, 0)
+        uint32_t film_shuffle = 0;  ///< the index-shuffle seed of dimension 0
     };
     PixelSeeds pixel_seeds(Vec2i pixel) const;
 

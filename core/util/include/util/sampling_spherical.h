@@ -25,8 +25,8 @@ namespace microsculpt {
 class SphericalTriangle {
   public:
     /// nullopt when ref coincides with a vertex.
-    static std::optional<SphericalTriangle> from(const Vec3f &ref, const Vec3f &p0,
-                                                 const Vec3f &p1, const Vec3f &p2);
+    static std::optional<SphericalTriangle> from(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
+                                                 const Vec3f &p2);
     /// Ω in steradians, [0, 2π]; 0 when ref is in the triangle's plane outside it.
     Float solid_angle() const { return Float(m_area); }
     /// A unit direction uniform over Ω (density 1 / solid_angle()); nullopt when Ω is 0.
@@ -44,7 +44,7 @@ Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Ve
 
 /// A unit direction from ref, uniform over the solid angle of the triangle (density
 /// 1 / spherical_triangle_solid_angle). nullopt when that solid angle is 0. `u` in [0,1)².
-std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0,
-                                               const Vec3f &p1, const Vec3f &p2, Vec2f u);
+std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
+                                               const Vec3f &p2, Vec2f u);
 
 }  // namespace microsculpt

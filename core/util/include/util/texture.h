@@ -35,8 +35,7 @@ struct TexelLookup {
     int x0, y0, x1, y1;
     Float fx, fy;
 };
-TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t,
-                         bool nearest);
+TexelLookup texel_lookup(Vec2f uv, int w, int h, WrapMode wrap_s, WrapMode wrap_t, bool nearest);
 
 /// A material's reference to a texture: index into Scene::textures (−1: none), the
 /// TEXCOORD set it reads, and the KHR_texture_transform, if any (offset, rotation, scale).
