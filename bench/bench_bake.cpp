@@ -11,6 +11,7 @@
 #include "scene/demo_scene.h"
 #include "scene/procedural.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace microsculpt::bench {
 
@@ -41,7 +42,8 @@ void bake_one(const char *label, const Scene &scene, int mesh, const BakeBenchOp
 }  // namespace
 
 int run_bake_bench(const BakeBenchOptions &a) {
-    if (a.size < 1 || a.size > 32768) throw Error("bench bake: --bake-size must be in 1..32768");
+    if (a.size < 1 || a.size > kMaxImageSide)
+        throw Error("bench bake: --bake-size must be in 1.." + std::to_string(kMaxImageSide));
     const int threads = effective_threads(a.threads);
     std::printf("bake benchmark: %d thread%s\n", threads, threads == 1 ? "" : "s");
     Scene big = make_anisotropic_sphere_scene(a.rings);

@@ -7,6 +7,7 @@
 #include "edit/tangent_map.h"
 #include "gltf/gltf_export.h"
 #include "py_common.h"
+#include "util/limits.h"
 
 namespace microsculpt::python {
 
@@ -52,7 +53,7 @@ void declare_bake(py::module_ &m) {
            Float rotation, bool relative_to_material_rotation, const std::string &field_source,
            int threads) -> py::object {
             BakeOptions o;
-            check_int(size, 1, 32768, "bake: size");
+            check_int(size, 1, kMaxImageSide, "bake: size");
             check_int(padding, 0, 250, "bake: padding");
             check_int(supersample, 1, 16, "bake: supersample");
             check_int(threads, 0, 4096, "bake: threads");
@@ -126,7 +127,7 @@ void declare_bake(py::module_ &m) {
         "save",
         [](const Scene &scene, py::object path, int texture_size, int supersample, int padding) {
             std::string p = path_string(path, "Scene.save: path");
-            check_int(texture_size, 1, 32768, "Scene.save: texture_size");
+            check_int(texture_size, 1, kMaxImageSide, "Scene.save: texture_size");
             check_int(supersample, 1, 16, "Scene.save: supersample");
             check_int(padding, 0, 250, "Scene.save: padding");
             GltfExportOptions o;

@@ -17,6 +17,7 @@
 #include "py_common.h"
 #include "tracer/render.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace microsculpt::python {
 
@@ -146,8 +147,8 @@ void declare_render(py::module_ &m) {
            const std::string &sampler, const std::string &env_strategy, py::object crop,
            int tile_size, int field_spacing) -> py::object {
             RenderOptions opts;
-            check_int(width, 1, 32768, "width");
-            check_int(height, 1, 32768, "height");
+            check_int(width, 1, kMaxImageSide, "width");
+            check_int(height, 1, kMaxImageSide, "height");
             check_int(spp, 1, 1 << 20, "spp");
             check_int(max_depth, 1, 1024, "max_depth");
             check_int(threads, 0, 4096, "threads");

@@ -2,7 +2,7 @@
 // texture (edit/tangent_map.h), optionally the whole scene as glTF with the baked
 // anisotropy textures (gltf/gltf_export.h). Its benchmark is `microsculpt bench bake`
 // (bench/bench_bake.cpp).
-// Bad input (no UVs, an unknown mesh, a size outside 1..32768, an unwritable output)
+// Bad input (no UVs, an unknown mesh, a size outside 1..kMaxImageSide, an unwritable output)
 // throws microsculpt::Error before anything is written: exit 1, one line, no file.
 #include <unistd.h>
 
@@ -19,6 +19,7 @@
 #include "scene/procedural.h"
 #include "util/error.h"
 #include "util/image_io.h"
+#include "util/limits.h"
 
 namespace microsculpt::cli {
 
@@ -60,8 +61,9 @@ int choose_mesh(const Scene &scene, const std::string &name) {
 }
 
 int run_bake(const BakeArgs &a) {
-    if (a.size < 1 || a.size > 32768)
-        throw Error("--size " + std::to_string(a.size) + ": must be in 1..32768");
+    if (a.size < 1 || a.size > kMaxImageSide)
+        throw Error("--size " + std::to_string(a.size) + ": must be in 1.." +
+                    std::to_string(kMaxImageSide));
     // The map (4 floats a texel) and its coverage/accumulation buffers, before the load.
     check_image_budget(a.size, a.size, 8, "--size " + std::to_string(a.size));
     if (a.padding < 0 || a.padding > 250)

@@ -51,7 +51,7 @@ void refuse_overwriting_inputs(const std::string &output, const std::vector<std:
 /// exceeds the memory budget (util/budget.h); `what` names the option.
 void check_image_budget(int width, int height, int channels, const std::string &what);
 
-/// Parses "WxH" (each 1..32768).
+/// Parses "WxH" (each 1..kMaxImageSide).
 void parse_resolution(const std::string &s, int *w, int *h);
 /// Parses "x0,y0,x1,y1".
 CropWindow parse_crop(const std::string &s);

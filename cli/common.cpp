@@ -12,6 +12,7 @@
 #include "util/budget.h"
 #include "util/error.h"
 #include "util/image_io.h"
+#include "util/limits.h"
 
 namespace microsculpt::cli {
 
@@ -139,8 +140,8 @@ void parse_resolution(const std::string &s, int *w, int *h) {
     } catch (const std::exception &) {
         throw Error("--res: expected WxH (e.g. 640x480), got '" + s + "'");
     }
-    if (*w < 1 || *h < 1 || *w > 32768 || *h > 32768)
-        throw Error("--res " + s + ": each side must be in 1..32768");
+    if (*w < 1 || *h < 1 || *w > kMaxImageSide || *h > kMaxImageSide)
+        throw Error("--res " + s + ": each side must be in 1.." + std::to_string(kMaxImageSide));
 }
 
 CropWindow parse_crop(const std::string &s) {

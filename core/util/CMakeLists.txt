@@ -7,6 +7,7 @@ microsculpt_add_family(util
   include/util/frame.h
   include/util/image.h
   include/util/image_io.h
+  include/util/limits.h
   include/util/math.h
   include/util/poly_fit.h
   include/util/ray.h

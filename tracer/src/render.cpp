@@ -13,6 +13,7 @@
 #include "tracer/field_lines.h"
 #include "tracer/integrator.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace microsculpt {
 
@@ -56,9 +57,9 @@ std::vector<Aov> parse_aov_list(const std::string &list) {
 namespace {
 
 void check_options(const RenderOptions &o, CropWindow *crop) {
-    if (o.width <= 0 || o.height <= 0 || o.width > 32768 || o.height > 32768)
+    if (o.width <= 0 || o.height <= 0 || o.width > kMaxImageSide || o.height > kMaxImageSide)
         throw Error("resolution " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                    " is out of range (1..32768 per side)");
+                    " is out of range (1.." + std::to_string(kMaxImageSide) + " per side)");
     if (o.spp <= 0 || o.spp > (1 << 20))
         throw Error("spp " + std::to_string(o.spp) + " is out of range (1..1048576)");
     if (o.max_depth < 1 || o.max_depth > 1024)

@@ -15,6 +15,7 @@
 #include "scene/scene.h"
 #include "util/error.h"
 #include "util/image_io.h"
+#include "util/limits.h"
 
 namespace microsculpt {
 
@@ -348,8 +349,8 @@ StrokeView parse_view(const Reader &r, const json &j, const std::string &path, s
                                 : "view" + std::to_string(index);
     for (const char *k : {"camera", "width", "height", "strokes"})
         if (!j.contains(k)) r.fail(path, std::string("missing \"") + k + "\"");
-    v.width = r.integer(j["width"], Reader::member(path, "width"), 1, 32768);
-    v.height = r.integer(j["height"], Reader::member(path, "height"), 1, 32768);
+    v.width = r.integer(j["width"], Reader::member(path, "width"), 1, kMaxImageSide);
+    v.height = r.integer(j["height"], Reader::member(path, "height"), 1, kMaxImageSide);
     const json &cam = j["camera"];
     std::string cpath = Reader::member(path, "camera");
     if (cam.is_string()) {

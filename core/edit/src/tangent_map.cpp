@@ -19,6 +19,7 @@
 #include "field/tangent.h"
 #include "field/uv_raster.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace microsculpt {
 
@@ -954,8 +955,9 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
         throw Error("bake: mesh index " + std::to_string(mesh_index) + " out of range (" +
                     std::to_string(scene.meshes.size()) + " meshes)");
     const Mesh &mesh = scene.meshes[size_t(mesh_index)];
-    if (opts.size < 1 || opts.size > 32768)
-        throw Error("bake: size " + std::to_string(opts.size) + " must be in 1..32768");
+    if (opts.size < 1 || opts.size > kMaxImageSide)
+        throw Error("bake: size " + std::to_string(opts.size) + " must be in 1.." +
+                    std::to_string(kMaxImageSide));
     if (opts.supersample < 1 || opts.supersample > 16)
         throw Error("bake: supersample " + std::to_string(opts.supersample) + " must be in 1..16");
     if (opts.padding < 0 || opts.padding > 250)

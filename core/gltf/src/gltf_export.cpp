@@ -25,6 +25,7 @@
 #include "util/budget.h"
 #include "util/error.h"
 #include "util/image_io.h"
+#include "util/limits.h"
 
 namespace microsculpt {
 
@@ -965,9 +966,9 @@ class Exporter {
 void save_gltf(const Scene &scene, const std::string &path, const GltfExportOptions &opts) {
     std::string ext = file_extension(path);
     if (ext != ".gltf" && ext != ".glb") throw Error(path + ": glTF export writes .gltf or .glb");
-    if (opts.texture_size < 1 || opts.texture_size > 32768)
+    if (opts.texture_size < 1 || opts.texture_size > kMaxImageSide)
         throw Error(path + ": texture size " + std::to_string(opts.texture_size) +
-                    " must be in 1..32768");
+                    " must be in 1.." + std::to_string(kMaxImageSide));
     make_temp_path(path);  // fails early when the directory does not exist
     Exporter(scene, path, opts).run();
 }

@@ -101,7 +101,7 @@ enum class BakeFieldSource {
 };
 
 struct BakeOptions {
-    int size = 1024;  ///< width = height of each tile, 1..32768
+    int size = 1024;  ///< width = height of each tile, 1..kMaxImageSide (util/limits.h)
     TangentEncoding encoding = TangentEncoding::Khr;
     bool grooves = false;  ///< store groove directions instead of stretch directions
     int padding = 16;      ///< chart dilation in texels (≥ 0)

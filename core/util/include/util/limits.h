@@ -1,0 +1,14 @@
+// util/limits.h — the limits that every interface checks its input against (the CLI, the
+// Python API, the stroke-file reader, the baker), named once so that a message, a help
+// text or a stub cannot disagree with the check.
+// Sizes are in pixels or texels per side; a render, a stroke view, a tangent map and a
+// texture field are all images of at most kMaxImageSide × kMaxImageSide.
+#pragma once
+
+namespace microsculpt {
+
+/// Largest image side: renders (--res, width/height), stroke views, tangent maps (bake
+/// --size, Scene.save texture_size).
+constexpr int kMaxImageSide = 32768;
+
+}  // namespace microsculpt
