@@ -18,11 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void fnv(uint64_t *h, const void *data, size_t n) {
-    const auto *p = static_cast<const unsigned char *>(data);
-    for (size_t i = 0; i < n; ++i) *h = (*h ^ p[i]) * 1099511628211ull;
-}
-
 json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
 
 /// A stroke file as people read it: one line per stroke.
@@ -46,59 +41,6 @@ std::string format_stroke_file(const json &file) {
 
 }  // namespace
 
-std::string field_hash(const Scene &scene) {
-    uint64_t h = 1469598103934665603ull;
-    for (const Mesh &m : scene.meshes) {
-        fnv(&h, m.direction.data(), m.direction.size() * sizeof(Vec3f));
-        fnv(&h, m.strength.data(), m.strength.size() * sizeof(Float));
-        for (int k = 0; k < m.texture_field.tile_count(); ++k) {
-            const std::vector<Vec3f> &t = m.texture_field.tile_texels(k);
-            fnv(&h, t.data(), t.size() * sizeof(Vec3f));
-        }
-    }
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
-    return buf;
-}
-
-/// The field of every mesh, as the brush reads and writes it.
-struct Session::Snapshot {
-    struct MeshField {
-        std::vector<Vec3f> direction;
-        std::vector<Float> strength;
-        std::vector<std::vector<Vec3f>> tiles;  ///< texture-field texels per UDIM tile
-        bool edited = false;
-    };
-    std::vector<MeshField> meshes;
-
-    explicit Snapshot(const Scene &s) {
-        for (const Mesh &m : s.meshes) {
-            MeshField f{m.direction, m.strength, {}, m.field_edited};
-            for (int k = 0; k < m.texture_field.tile_count(); ++k)
-                f.tiles.push_back(m.texture_field.tile_texels(k));
-            meshes.push_back(std::move(f));
-        }
-    }
-    void restore(Scene &s) const {
-        for (size_t i = 0; i < meshes.size(); ++i) {
-            Mesh &m = s.meshes[i];
-            m.direction = meshes[i].direction;
-            m.strength = meshes[i].strength;
-            for (int k = 0; k < m.texture_field.tile_count(); ++k)
-                m.texture_field.tile_texels(k) = meshes[i].tiles[size_t(k)];
-            m.field_edited = meshes[i].edited;
-        }
-    }
-    size_t bytes() const {
-        size_t n = 0;
-        for (const MeshField &m : meshes) {
-            n += m.direction.size() * sizeof(Vec3f) + m.strength.size() * sizeof(Float);
-            for (const std::vector<Vec3f> &t : m.tiles) n += t.size() * sizeof(Vec3f);
-        }
-        return n;
-    }
-};
-
 Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
     : m_scene(std::move(scene)), m_opts(opts) {
     m_views.push_back({"view0", camera, resolve_camera(camera)});
@@ -111,7 +53,7 @@ Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
     BrushOptions bo;
     bo.threads = opts.threads;
     m_engine = std::make_unique<BrushEngine>(m_scene, *m_queries, bo);
-    m_snapshots.push_back(std::make_unique<Snapshot>(m_scene));
+    m_snapshots.push_back(std::make_unique<FieldState>(FieldState::capture(m_scene)));
     m_hash = field_hash(m_scene);
     m_renderer = std::make_unique<ProgressiveRenderer>(m_scene, m_views[0].resolved, opts.render);
 }
@@ -164,7 +106,7 @@ json Session::apply_locked(const Applied &a) {
 
 void Session::take_snapshot(size_t k) {
     if (m_snapshots.size() <= k) m_snapshots.resize(k + 1);
-    m_snapshots[k] = std::make_unique<Snapshot>(m_scene);
+    m_snapshots[k] = std::make_unique<FieldState>(FieldState::capture(m_scene));
     // Keep within the budget: drop the oldest (never the initial field, never k).
     size_t total = 0;
     for (const auto &s : m_snapshots) total += s ? s->bytes() : 0;

@@ -31,6 +31,7 @@
 #include "edit/brush.h"
 #include "edit/field_setup.h"
 #include "edit/stroke.h"
+#include "scene/field_state.h"
 #include "scene/scene.h"
 #include "serve/progressive.h"
 
@@ -46,10 +47,6 @@ struct SessionOptions {
     int threads = 0;
     size_t snapshot_budget_bytes = size_t(1) << 30;
 };
-
-/// FNV-1a 64 of every mesh's field (vertex directions and strengths, texture-field
-/// texels of every UDIM tile), as 16 hex digits: equal hashes ⇔ (practically) equal field bits.
-std::string field_hash(const Scene &scene);
 
 class Session {
   public:
@@ -85,7 +82,6 @@ class Session {
         nlohmann::json stroke;
         nlohmann::json report;
     };
-    struct Snapshot;
 
     Camera resolve_camera(const nlohmann::json &camera) const;
     nlohmann::json view_json(const View &v, const nlohmann::json &strokes) const;
@@ -105,7 +101,7 @@ class Session {
     int m_view = 0;
     std::vector<Applied> m_strokes;  ///< applied ones first, then the redo stack
     size_t m_applied = 0;
-    std::vector<std::unique_ptr<Snapshot>> m_snapshots;  ///< [k]: after k strokes, or null
+    std::vector<std::unique_ptr<FieldState>> m_snapshots;  ///< [k]: after k strokes, or null
     std::string m_hash;
     bool m_overlay = false;
     Vec3f m_center{0.f};  ///< of the scene's bounds: the orbit pivot's depth

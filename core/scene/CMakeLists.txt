@@ -7,6 +7,7 @@ microsculpt_add_family(scene
   include/scene/camera.h
   include/scene/demo_scene.h
   include/scene/envmap.h
+  include/scene/field_state.h
   include/scene/lights.h
   include/scene/material.h
   include/scene/mesh.h
@@ -23,6 +24,7 @@ microsculpt_add_family(scene
   src/demo_scene.cpp
   src/envmap.cpp
   src/envmap_batch.cpp
+  src/field_state.cpp
   src/lights.cpp
   src/mesh.cpp
   src/mesh_topology.cpp
