@@ -5,8 +5,9 @@
 // UV sphere under the studio map of ../shared/data/env (or the procedural one when that
 // file is absent). For each it prints
 //   - samples/s and Mrays/s of the path tracer (all rays: camera, bounce, shadow),
-//   - raw Embree Mrays/s: plain single-ray intersect1 calls on the same BVH for the same
-//     kind of rays (the camera rays and one cosine-sampled bounce of each), on the same
+//   - raw Embree Mrays/s (tracer/ray_benchmark.h): plain single-ray intersect1 calls on the
+//     same BVH for the same kind of rays (the camera rays and one cosine-sampled bounce of
+//     each), on the same
 //     number of threads, measured in the same run (best of three trials of >= 0.3 s, each
 //     right after one of the tracer's three runs), and the ratio tracer / raw (the
 //     tracer's rate counts tracing time only, not the BVH build, and is its best run),
@@ -19,84 +20,17 @@
 // ideally 2× faster).
 #include <cstdio>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "bench/bench.h"
 #include "bench_common.h"
 #include "gltf/gltf_import.h"
 #include "scene/demo_scene.h"
 #include "scene/procedural.h"
-#include "tracer/embree_scene.h"
+#include "tracer/ray_benchmark.h"
 #include "tracer/render.h"
-#include "util/rng.h"
-#include "util/sampling.h"
 
 namespace microsculpt::bench {
 
 namespace {
-
-/// Raw Embree on the scene: camera rays, then one cosine bounce per hit, traced with plain
-/// intersect1 calls, `threads` at a time (TBB over blocks of rays, as the tracer). The
-/// rays are made once; each trial() passes over them until it has run for >= 0.3 s and
-/// returns its Mrays/s, so that the caller can interleave trials with the tracer's runs.
-class RawEmbree {
-  public:
-    RawEmbree(const Scene &scene, const Camera &cam, int res, int threads)
-        : m_geom(build_world_geometry(scene)), m_bvh(scene, m_geom), m_arena(threads) {
-        m_rays.reserve(size_t(res) * res * 2);
-        PCG32 rng(7);
-        for (int y = 0; y < res; ++y)
-            for (int x = 0; x < res; ++x) {
-                Ray r = cam.generate_ray(Vec2f(x + 0.5f, y + 0.5f), res, res);
-                RayQuery q;
-                q.o = r.o;
-                q.d = r.d;
-                m_rays.push_back(q);
-            }
-        // Make the bounce rays with the scene itself so they are realistic.
-        const size_t n_cam = m_rays.size();
-        for (size_t i = 0; i < n_cam; ++i) {
-            RayQuery q = m_rays[i];
-            m_bvh.intersect1(q);
-            if (!q.hit()) continue;
-            SurfaceInteraction si;
-            compute_interaction(scene, m_geom[q.instance], q.primitive, q.b1, q.b2, q.d, &si);
-            Frame f = Frame::from_z(si.ng);
-            RayQuery b;
-            b.d = f.to_world(sample_cosine_hemisphere(rng.next_2d()));
-            b.o = offset_ray_origin(si.p, si.ng, b.d);
-            m_rays.push_back(b);
-        }
-    }
-
-    double trial() {
-        auto t0 = Clock::now();
-        size_t traced = 0;
-        double secs = 0;
-        do {
-            m_arena.execute([&] {
-                tbb::parallel_for(tbb::blocked_range<size_t>(0, m_rays.size(), 4096),
-                                  [&](const tbb::blocked_range<size_t> &r) {
-                                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                                          RayQuery q = m_rays[i];
-                                          m_bvh.intersect1(q);
-                                      }
-                                  });
-            });
-            traced += m_rays.size();
-            secs = seconds_since(t0);
-        } while (secs < 0.3);
-        return double(traced) / secs * 1e-6;
-    }
-
-  private:
-    std::vector<InstanceGeometry> m_geom;
-    EmbreeScene m_bvh;
-    tbb::task_arena m_arena;
-    std::vector<RayQuery> m_rays;
-};
 
 double rel_mse(const Image &img, const Image &ref) {
     double sum = 0;
@@ -133,7 +67,8 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     // run against the best trial (the least disturbed of each; the images are identical),
     // and the spread of the per-pair ratios is printed beside it.
     const int threads = effective_threads(a.threads);
-    RawEmbree raw_embree(scene, cam, a.res, threads);
+    const PreparedScene prepared(scene, a.threads);
+    RawRayBaseline raw_embree(prepared, cam, a.res, threads);
     RenderResult r;
     double raw = 0, pair_min = 1e30, pair_max = 0;
     for (int run = 0; run < 3; ++run) {

@@ -1,11 +1,11 @@
 // cli/cmd_render.cpp — `microsculpt render`: path-trace a glTF scene to EXR/PNG.
-// `--aov field_lines` adds the field overlay (tracer/field_lines.h): an RGBA layer of an
-// EXR, or, as the only AOV of a PNG/JPEG, the beauty with the segments drawn over it.
+// `--aov field_lines` adds the field overlay (tracer/render.h render_field_lines): an RGBA
+// layer of an EXR, or, as the only AOV of a PNG/JPEG, the beauty with the segments drawn
+// over it.
 #include <cstdio>
 #include <filesystem>
 
 #include "commands.h"
-#include "tracer/field_lines.h"
 #include "util/error.h"
 #include "util/image_io.h"
 

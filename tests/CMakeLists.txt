@@ -19,8 +19,8 @@ gtest_discover_tests(microsculpt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABE
 file(GLOB MICROSCULPT_TRACER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracer/*.cpp)
 if(MICROSCULPT_TRACER_TESTS AND TARGET microsculpt_tracer)
   add_executable(microsculpt_tracer_tests ${MICROSCULPT_TRACER_TESTS})
-  target_link_libraries(microsculpt_tracer_tests PRIVATE microsculpt_tracer microsculpt_stats
-                        GTest::gtest_main)
+  target_link_libraries(microsculpt_tracer_tests PRIVATE microsculpt_tracer_internals
+                        microsculpt_stats GTest::gtest_main)
   target_compile_definitions(microsculpt_tracer_tests PRIVATE
     MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(microsculpt_tracer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tracer)

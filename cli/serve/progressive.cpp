@@ -1,20 +1,12 @@
 // cli/serve/progressive.cpp — passes of growing sample counts on a background thread.
 #include "serve/progressive.h"
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "render/interaction.h"
-#include "render/light_sampler.h"
-#include "scene/area_light.h"
 #include "serve/frame_png.h"
-#include "tracer/embree_scene.h"
-#include "tracer/field_lines.h"
-#include "tracer/integrator.h"
+#include "tracer/render.h"
 
 namespace microsculpt::serve {
 
@@ -26,26 +18,21 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-struct ProgressiveRenderer::World {
-    std::vector<InstanceGeometry> geometry;
-    std::unique_ptr<EmbreeScene> bvh;
-    std::unique_ptr<AreaLights> area;
-    std::unique_ptr<LightSampler> lights;
-    std::unique_ptr<tbb::task_arena> arena;
-};
+ProgressiveRenderer::ProgressiveRenderer(PreparedScene &scene, const Camera &camera,
+                                         const ProgressiveOptions &o)
+    : m_prepared(scene), m_opts(o) {
+    for (int spp = 1; spp < o.max_spp; spp *= 4) m_schedule.push_back(spp);
+    m_schedule.push_back(o.max_spp);
+    m_job.camera = camera;
+    m_job.started = std::chrono::steady_clock::now();
+    m_thread = std::thread([this] { run(); });
+}
 
 ProgressiveRenderer::ProgressiveRenderer(const Scene &scene, const Camera &camera,
                                          const ProgressiveOptions &o)
-    : m_scene(scene), m_opts(o), m_world(std::make_unique<World>()) {
+    : m_owned(std::make_unique<PreparedScene>(scene, o.threads)), m_prepared(*m_owned), m_opts(o) {
     for (int spp = 1; spp < o.max_spp; spp *= 4) m_schedule.push_back(spp);
     m_schedule.push_back(o.max_spp);
-    World &w = *m_world;
-    w.arena = std::make_unique<tbb::task_arena>(o.threads > 0 ? o.threads
-                                                              : tbb::info::default_concurrency());
-    w.geometry = build_world_geometry(scene);
-    w.arena->execute([&] { w.bvh = std::make_unique<EmbreeScene>(scene, w.geometry); });
-    w.area = std::make_unique<AreaLights>(scene, w.geometry);
-    w.lights = std::make_unique<LightSampler>(scene, *w.area, scene_radius(w.geometry));
     m_job.camera = camera;
     m_job.started = std::chrono::steady_clock::now();
     m_thread = std::thread([this] { run(); });
@@ -102,7 +89,7 @@ uint64_t ProgressiveRenderer::set_overlay(bool on) {
     return edit(nullptr, nullptr, false);
 }
 
-std::shared_ptr<const Frame> ProgressiveRenderer::frame() const {
+std::shared_ptr<const PreviewFrame> ProgressiveRenderer::frame() const {
     std::lock_guard<std::mutex> lock(m_state_mutex);
     return m_frame;
 }
@@ -113,8 +100,6 @@ uint64_t ProgressiveRenderer::generation() const {
 }
 
 void ProgressiveRenderer::run() {
-    World &w = *m_world;
-    const int width = m_opts.width, height = m_opts.height;
     std::string overlay;  // of the current job
     for (;;) {
         {
@@ -136,58 +121,31 @@ void ProgressiveRenderer::run() {
             serial = m_serial.load();
             m_job.field_dirty = false;
         }
-        if (job.field_dirty) {
-            // Only the field changed: refresh the world-space directions, keep the BVH.
-            std::vector<InstanceGeometry> fresh = build_world_geometry(m_scene);
-            for (size_t i = 0; i < fresh.size() && i < w.geometry.size(); ++i)
-                w.geometry[i].direction.swap(fresh[i].direction);
-        }
+        // Only the field changed: refresh the world-space directions, keep the BVH.
+        if (job.field_dirty) m_prepared.refresh_field();
         auto t0 = std::chrono::steady_clock::now();
-        if (job.level == 0)
-            overlay = job.overlay
-                          ? overlay_png(draw_field_lines(
-                                field_line_segments(m_scene, w.geometry, *w.bvh, job.camera, width,
-                                                    height, m_opts.field_line_spacing),
-                                m_opts.field_line_spacing, CropWindow{0, 0, width, height}))
-                          : std::string();
 
         RenderOptions ro;
-        ro.width = width;
-        ro.height = height;
+        ro.width = m_opts.width;
+        ro.height = m_opts.height;
         ro.spp = m_schedule[job.level];
         ro.max_depth = m_opts.max_depth;
+        ro.threads = m_opts.threads;
+        ro.field_line_spacing = m_opts.field_line_spacing;
+        if (job.level == 0)
+            overlay = job.overlay ? overlay_png(render_field_lines(m_prepared, job.camera, ro))
+                                  : std::string();
         // Tiles of at most ~4096 path samples (16² at 16 spp, 8² at 64, 4² from 256 on):
         // a pass is cancelled between tiles, so a tile's duration bounds how long an edit
         // waits for the renderer; the pixels do not depend on the tile size.
-        const int ts = std::clamp(int(std::lround(std::sqrt(4096.0 / ro.spp))), 4, 16);
-        const int tiles_x = (width + ts - 1) / ts, tiles_y = (height + ts - 1) / ts;
-        TracerContext ctx{m_scene, w.geometry, *w.bvh, job.camera, ro, *w.area, *w.lights};
-        Image beauty(width, height, 3);
-        std::atomic<bool> cancelled{false};
-        const Float inv_spp = 1.f / Float(ro.spp);
-        w.arena->execute([&] {
-            tbb::parallel_for(0, tiles_x * tiles_y, [&](int t) {
-                if (cancelled.load(std::memory_order_relaxed) || m_pending.load() > 0 ||
-                    m_serial.load() != serial) {
-                    cancelled = true;
-                    return;
-                }
-                int x0 = (t % tiles_x) * ts, y0 = (t / tiles_x) * ts;
-                int x1 = std::min(x0 + ts, width), y1 = std::min(y0 + ts, height);
-                thread_local TileAccumulator acc;
-                RenderStats stats;
-                render_tile(ctx, x0, y0, x1, y1, &acc, &stats);
-                for (int y = 0; y < acc.height; ++y)
-                    for (int x = 0; x < acc.width; ++x)
-                        beauty.set_rgb(x0 + x, y0 + y,
-                                       acc.beauty[size_t(y * acc.width + x)] * inv_spp);
-            });
-        });
+        ro.tile_size = std::clamp(int(std::lround(std::sqrt(4096.0 / ro.spp))), 4, 16);
+        ro.cancel = [&] { return m_pending.load() > 0 || m_serial.load() != serial; };
+        const RenderResult pass = render(m_prepared, job.camera, ro);
         scene_lock.unlock();
-        if (cancelled || m_serial.load() != serial) continue;
+        if (pass.cancelled || m_serial.load() != serial) continue;
 
-        auto frame = std::make_shared<Frame>();
-        frame->png = to_display_png(beauty, m_opts.exposure);
+        auto frame = std::make_shared<PreviewFrame>();
+        frame->png = to_display_png(pass.beauty, m_opts.exposure);
         frame->overlay_png = overlay;
         frame->spp = ro.spp;
         frame->generation = job.generation;

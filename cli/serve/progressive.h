@@ -1,20 +1,25 @@
 // cli/serve/progressive.h — the editor's progressive render on a background thread.
 //
-// The renderer owns the world geometry, the Embree BVH and the light samplers of the
-// session's scene, built once (a stroke changes only the field: after one the per-vertex
-// world directions are refreshed, the BVH is kept). A JOB is (camera, field generation);
-// it is rendered in PASSES of growing sample counts, 1, 4, 16, … ×4, ending exactly at
-// max_spp, each pass a complete frame from sample 0 with the tracer's render_tile, so the
-// frame of a pass of N samples is bit for bit the image `render --spp N` makes of the
-// same scene, camera and seed (DESIGN §7: samples are a pure function of the pixel and the
-// sample index). The overhead over rendering max_spp once is at most a third.
+// The renderer renders a PreparedScene (tracer/prepared_scene.h) of the session's scene,
+// which the session shares with the brush engine's visibility queries: one world geometry,
+// one BVH, built once. A stroke changes only the field: after one the prepared scene's
+// world-space directions are refreshed (PreparedScene::refresh_field), the BVH is kept. A
+// JOB is (camera, field generation); it is rendered in PASSES of growing sample counts, 1,
+// 4, 16, … ×4, ending exactly at max_spp, each pass a complete frame from sample 0 made by
+// the tracer's render() (its one tile loop), so the frame of a pass of N samples is bit for
+// bit the image `render --spp N` makes of the same scene, camera and seed (DESIGN §7:
+// samples are a pure function of the pixel and the sample index, whatever the tile size).
+// The overhead over rendering max_spp once is at most a third.
 // Cancellation: edit() marks itself pending (no new pass starts, so the edit cannot be
 // overtaken) and bumps the job serial; a running pass checks both before every tile
-// and stops, so an edit waits for at most one tile per thread; tiles shrink as the sample
-// count grows (at most ~4096 path samples each) to keep that wait short.
-// Locking: the scene is read by the render thread only while it holds scene_mutex();
-// every change to the scene goes through edit(), which takes that mutex, so the session
-// (HTTP threads) and the renderer never race on the field.
+// (RenderOptions::cancel) and stops, so an edit waits for at most one tile per thread;
+// tiles shrink as the sample count grows (at most ~4096 path samples each) to keep that
+// wait short.
+// Locking: the scene (and its prepared scene) is read by the render thread only while it
+// holds the scene mutex; every change to the scene goes through edit(), which takes that
+// mutex, so the session (HTTP threads) and the renderer never race on the field. The
+// brush engine's queries, run inside edit(), read the prepared scene's BVH, which no
+// refresh changes.
 // Frames are published as PNG bytes (frame_png.h) with their pass's sample count, the job
 // generation, and how long after the edit that started the job they appeared.
 #pragma once
@@ -31,6 +36,7 @@
 
 #include "scene/camera.h"
 #include "scene/scene.h"
+#include "tracer/prepared_scene.h"
 
 namespace microsculpt::serve {
 
@@ -45,7 +51,8 @@ struct ProgressiveOptions {
     std::function<void(const std::string &)> log;
 };
 
-struct Frame {
+/// One published frame of the editor's preview.
+struct PreviewFrame {
     std::string png;          ///< the beauty, display-encoded
     std::string overlay_png;  ///< field lines (RGBA); empty when the overlay is off
     int spp = 0;
@@ -55,10 +62,15 @@ struct Frame {
     double pass_ms = 0;        ///< the pass alone
 };
 
+using Frame = PreviewFrame;  // removed at merge (session.h still names it)
+
 class ProgressiveRenderer {
   public:
-    /// Builds the geometry and BVH of `scene` (which must outlive the renderer) and
-    /// starts rendering `camera`.
+    /// Starts rendering `camera` from `scene`, a prepared scene that borrows the session's
+    /// scene (both must outlive the renderer); edit() refreshes its field.
+    ProgressiveRenderer(PreparedScene &scene, const Camera &camera, const ProgressiveOptions &o);
+    /// Removed at merge (the session then passes its PreparedScene): prepares `scene`
+    /// itself, for a renderer that shares its BVH with nobody.
     ProgressiveRenderer(const Scene &scene, const Camera &camera, const ProgressiveOptions &o);
     ~ProgressiveRenderer();
     ProgressiveRenderer(const ProgressiveRenderer &) = delete;
@@ -71,20 +83,19 @@ class ProgressiveRenderer {
     /// Turns the field-lines overlay on or off (restarts the job when it changes).
     uint64_t set_overlay(bool on);
 
-    std::shared_ptr<const Frame> frame() const;
+    std::shared_ptr<const PreviewFrame> frame() const;
     uint64_t generation() const;
     /// The sample counts of the passes of a job, in order.
     const std::vector<int> &schedule() const { return m_schedule; }
     const ProgressiveOptions &options() const { return m_opts; }
 
   private:
-    struct World;
     void run();
 
-    const Scene &m_scene;
+    std::unique_ptr<PreparedScene> m_owned;  ///< the Scene constructor's (removed at merge)
+    PreparedScene &m_prepared;
     ProgressiveOptions m_opts;
     std::vector<int> m_schedule;
-    std::unique_ptr<World> m_world;
 
     std::mutex m_scene_mutex;  ///< held while the scene is read (render) or changed (edit)
     mutable std::mutex m_state_mutex;
@@ -99,7 +110,7 @@ class ProgressiveRenderer {
         bool overlay = false;
         std::chrono::steady_clock::time_point started;
     } m_job;
-    std::shared_ptr<const Frame> m_frame;
+    std::shared_ptr<const PreviewFrame> m_frame;
     uint64_t m_frames = 0;
     bool m_stop = false;
     std::thread m_thread;

@@ -7,9 +7,9 @@
 #include <limits>
 #include <vector>
 
+#include "embree_scene.h"  // private: the tracer's own tests see src/
 #include "render/interaction.h"
 #include "scene/procedural.h"
-#include "tracer/embree_scene.h"
 
 using namespace microsculpt;
 

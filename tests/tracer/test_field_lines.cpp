@@ -1,5 +1,5 @@
-// tests/tracer/test_field_lines.cpp — the field_lines overlay (tracer/field_lines.h; issue 8
-// deliverable 7): on a plane with a known uniform field, the drawn pixels of every grid
+// tests/tracer/test_field_lines.cpp — the field_lines overlay (tracer/render.h render_field_lines;
+// issue 8 deliverable 7): on a plane with a known uniform field, the drawn pixels of every grid
 // cell lie along the expected screen direction (the angle of their principal axis, fitted
 // per cell, against a pinhole projection written out here), one segment per grid cell
 // whose centre sees the anisotropic surface, none on isotropic ones; crops give the
@@ -11,7 +11,6 @@
 #include <cstring>
 
 #include "scene/procedural.h"
-#include "tracer/field_lines.h"
 #include "tracer/render.h"
 #include "util/error.h"
 

@@ -13,7 +13,7 @@
 
 #include "edit/brush.h"
 #include "scene/procedural.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
 
@@ -115,7 +115,7 @@ StrokeFile file_of(std::vector<Stroke> strokes) {
 /// Replays `file` on `scene`; *summary receives the first stroke's report line.
 std::vector<StrokeReport> sculpt(Scene &scene, const StrokeFile &file,
                                  std::string *summary = nullptr) {
-    BrushView queries(scene);
+    PreparedScene queries(scene);
     BrushEngine engine(scene, queries);
     std::vector<StrokeReport> rep = engine.apply(file);
     if (summary && !rep.empty()) *summary = format_report(scene, engine.candidates(), rep[0]);

@@ -8,9 +8,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "embree_scene.h"  // private: the tracer's own tests see src/
 #include "scene/procedural.h"
 #include "stats/test_support.h"
-#include "tracer/embree_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
 #include "util/error.h"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "edit/brush.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 
 namespace microsculpt::test {
@@ -76,10 +76,10 @@ inline StrokeFile one_view(const Camera &cam, int w, int h, std::vector<Stroke> 
     return f;
 }
 
-/// Replays `file` on `scene` with Embree visibility (tracer/brush_view.h) on `threads`
+/// Replays `file` on `scene` with Embree visibility (tracer/prepared_scene.h) on `threads`
 /// threads (0: the default) and returns the engine's report of each stroke.
 inline std::vector<StrokeReport> sculpt(Scene &scene, const StrokeFile &file, int threads = 0) {
-    BrushView queries(scene);
+    PreparedScene queries(scene);
     BrushOptions o;
     o.threads = threads;
     BrushEngine engine(scene, queries, o);

@@ -3,7 +3,7 @@
 // Embree 3 vs 4: rtcIntersect1/rtcOccluded1 take an RTCIntersectContext in Embree 3 and
 // optional RTCIntersectArguments in Embree 4; the stream calls rtcIntersect1M are
 // Embree 3 only. Everything version-specific is in this file.
-#include "tracer/embree_scene.h"
+#include "embree_scene.h"
 
 #include <embree3/rtcore.h>
 

@@ -1,13 +1,14 @@
 // tracer/src/field_lines.cpp — the field overlay: one primary ray per grid cell centre, the
 // groove at the hit projected to the screen, and antialiased segments with a dark halo
-// rasterised into a premultiplied RGBA image.
-#include "tracer/field_lines.h"
+// rasterised into a premultiplied RGBA image; render_field_lines() and
+// composite_field_lines() of tracer/render.h.
+#include "field_lines.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "prepared_scene_impl.h"
 #include "render/interaction.h"
-#include "tracer/embree_scene.h"
 #include "util/error.h"
 
 namespace microsculpt {
@@ -26,11 +27,13 @@ Float distance_to_segment(Vec2f q, Vec2f c, Vec2f d, Float h) {
 
 }  // namespace
 
-std::vector<FieldLineSegment> field_line_segments(const Scene &scene,
-                                                  const std::vector<InstanceGeometry> &geometry,
-                                                  const EmbreeScene &bvh, const Camera &camera,
-                                                  int width, int height, int spacing,
-                                                  const CropWindow &crop_in) {
+std::vector<FieldLineSegment> field_line_segments(const PreparedScene &prepared,
+                                                  const Camera &camera, int width, int height,
+                                                  int spacing, const CropWindow &crop_in) {
+    const PreparedScene::Impl &p = prepared.impl();
+    const Scene &scene = *p.scene;
+    const std::vector<InstanceGeometry> &geometry = p.geometry;
+    const EmbreeScene &bvh = *p.bvh;
     if (spacing < 2)
         throw Error("field spacing must be >= 2 pixels, got " + std::to_string(spacing));
     CropWindow crop = crop_in.x1 < 0 ? CropWindow{0, 0, width, height} : crop_in;
@@ -115,6 +118,15 @@ Image draw_field_lines(const std::vector<FieldLineSegment> &segments, int spacin
             }
     }
     return img;
+}
+
+Image render_field_lines(const PreparedScene &scene, const Camera &camera,
+                         const RenderOptions &opts) {
+    const CropWindow window =
+        tile_grid(opts, opts.tile_size).window;  // checks opts as render() does
+    return draw_field_lines(field_line_segments(scene, camera, opts.width, opts.height,
+                                                opts.field_line_spacing, window),
+                            opts.field_line_spacing, window);
 }
 
 Image composite_field_lines(const Image &image, const Image &overlay, Float exposure) {

@@ -1,5 +1,5 @@
 // tracer/src/integrator.cpp — the wavefront-per-tile path tracer (see integrator.h).
-#include "tracer/integrator.h"
+#include "integrator.h"
 
 #include "util/sampling.h"
 
@@ -20,7 +20,8 @@ struct PathState {
     Sampler sampler;     ///< positioned at this path's (pixel, sample index)
 };
 
-struct ShadowRay {
+/// A shadow ray's payload: the path it belongs to and what it adds when unoccluded.
+struct PendingShadow {
     int path = 0;
     Color3f contrib{0.f}, contrib_spec{0.f};
 };
@@ -59,7 +60,7 @@ struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
     std::vector<int> active, next_active;
-    std::vector<ShadowRay> shadows;
+    std::vector<PendingShadow> shadows;
     std::vector<uint8_t> blocked;
     std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
     std::vector<Color3f> escaped_L;
@@ -99,7 +100,7 @@ void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi
 /// the BSDF's pdf of wi, MIS-weighted against BSDF sampling unless a delta light.
 void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy, const Color3f &f,
                const Color3f &f_spec, Float bsdf_pdf, std::vector<RayQuery> *shadow_queries,
-               std::vector<ShadowRay> *shadows) {
+               std::vector<PendingShadow> *shadows) {
     // The BSDF's pdf is needed only for the MIS weight.
     const bool mis = l.light_pdf > 0 && strategy == EnvStrategy::Mis;
     Float scale = l.delta_scale;
@@ -110,7 +111,7 @@ void add_light(const PendingLight &l, const HitVertex &v, EnvStrategy strategy, 
     }
     if (is_black(f)) return;
     Float cos_i = std::abs(glm::dot(l.wi, v.ns));
-    ShadowRay sr;
+    PendingShadow sr;
     sr.path = v.path;
     sr.contrib = v.throughput * f * l.Li * (cos_i * scale);
     if (!usable(sr.contrib)) return;
@@ -156,7 +157,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<RayQuery> &rays = buffers.rays;
     std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
     std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
-    std::vector<ShadowRay> &shadows = buffers.shadows;
+    std::vector<PendingShadow> &shadows = buffers.shadows;
     std::vector<uint8_t> &blocked = buffers.blocked;
     std::vector<Vec3f> &escaped_dirs = buffers.escaped_dirs;
     std::vector<Color3f> &escaped_L = buffers.escaped_L;

@@ -1,5 +1,5 @@
-// tracer/src/render.cpp — option checks, the prepared scene (geometry, BVH, emissive
-// triangles), the TBB tile scheduler and image assembly.
+// tracer/src/render.cpp — option checks, the tile grid and the one tile loop (TBB over the
+// tiles of a crop window, cancellable between tiles) with image assembly.
 #include "tracer/render.h"
 
 #include <tbb/global_control.h>
@@ -10,8 +10,8 @@
 #include <mutex>
 #include <sstream>
 
-#include "tracer/field_lines.h"
-#include "tracer/integrator.h"
+#include "integrator.h"
+#include "prepared_scene_impl.h"
 #include "util/error.h"
 #include "util/limits.h"
 
@@ -56,27 +56,24 @@ std::vector<Aov> parse_aov_list(const std::string &list) {
 
 namespace {
 
-void check_options(const RenderOptions &o, CropWindow *crop) {
+void check_options(const RenderOptions &o) {
     if (o.width <= 0 || o.height <= 0 || o.width > kMaxImageSide || o.height > kMaxImageSide)
         throw Error("resolution " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                     " is out of range (1.." + std::to_string(kMaxImageSide) + " per side)");
-    if (o.spp <= 0 || o.spp > (1 << 20))
-        throw Error("spp " + std::to_string(o.spp) + " is out of range (1..1048576)");
-    if (o.max_depth < 1 || o.max_depth > 1024)
-        throw Error("max depth " + std::to_string(o.max_depth) + " is out of range (1..1024)");
+    if (o.spp <= 0 || o.spp > kMaxSpp)
+        throw Error("spp " + std::to_string(o.spp) + " is out of range (1.." +
+                    std::to_string(kMaxSpp) + ")");
+    if (o.max_depth < 1 || o.max_depth > kMaxDepth)
+        throw Error("max depth " + std::to_string(o.max_depth) + " is out of range (1.." +
+                    std::to_string(kMaxDepth) + ")");
     if (o.threads < 0) throw Error("threads must be >= 0");
-    if (o.tile_size < 1) throw Error("tile size must be >= 1");
-    if (o.field_line_spacing < 2 || o.field_line_spacing > 4096)
-        throw Error("field spacing " + std::to_string(o.field_line_spacing) +
-                    " is out of range (2..4096 pixels)");
-    *crop = o.crop;
-    if (crop->x1 < 0) *crop = CropWindow{0, 0, o.width, o.height};
-    if (crop->x0 < 0 || crop->y0 < 0 || crop->x1 > o.width || crop->y1 > o.height ||
-        crop->x0 >= crop->x1 || crop->y0 >= crop->y1)
-        throw Error("crop window " + std::to_string(crop->x0) + "," + std::to_string(crop->y0) +
-                    "," + std::to_string(crop->x1) + "," + std::to_string(crop->y1) +
-                    " is not inside the " + std::to_string(o.width) + "x" +
-                    std::to_string(o.height) + " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
+    if (o.tile_size < 1 || o.tile_size > kMaxTileSize)
+        throw Error("tile size " + std::to_string(o.tile_size) + " is out of range (1.." +
+                    std::to_string(kMaxTileSize) + ")");
+    if (o.field_line_spacing < kMinFieldLineSpacing || o.field_line_spacing > kMaxFieldLineSpacing)
+        throw Error("field spacing " + std::to_string(o.field_line_spacing) + " is out of range (" +
+                    std::to_string(kMinFieldLineSpacing) + ".." +
+                    std::to_string(kMaxFieldLineSpacing) + " pixels)");
 }
 
 int thread_count(int threads) { return threads > 0 ? threads : tbb::info::default_concurrency(); }
@@ -87,46 +84,35 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-struct PreparedScene::Impl {
-    std::shared_ptr<const Scene> scene;
-    std::vector<InstanceGeometry> geometry;
-    std::unique_ptr<EmbreeScene> bvh;
-    std::unique_ptr<AreaLights> area_lights;  ///< points into *scene and geometry
-    Float radius = 0;
-    double build_seconds = 0;
-};
-
-PreparedScene::PreparedScene(std::shared_ptr<const Scene> scene, int threads)
-    : m_impl(std::make_unique<Impl>()) {
-    MICROSCULPT_CHECK(scene != nullptr);
-    const auto start = std::chrono::steady_clock::now();
-    const int n = thread_count(threads);
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(n));
-    tbb::task_arena arena(n);
-    Impl &p = *m_impl;
-    p.scene = std::move(scene);
-    p.geometry = build_world_geometry(*p.scene);
-    arena.execute([&] { p.bvh = std::make_unique<EmbreeScene>(*p.scene, p.geometry); });
-    p.area_lights = std::make_unique<AreaLights>(*p.scene, p.geometry);
-    p.radius = scene_radius(p.geometry);
-    p.build_seconds = seconds_since(start);
+CropWindow TileGrid::operator[](int t) const {
+    const int x0 = window.x0 + (t % columns) * tile, y0 = window.y0 + (t / columns) * tile;
+    return CropWindow{x0, y0, std::min(x0 + tile, window.x1), std::min(y0 + tile, window.y1)};
 }
 
-PreparedScene::~PreparedScene() = default;
-PreparedScene::PreparedScene(PreparedScene &&) noexcept = default;
-PreparedScene &PreparedScene::operator=(PreparedScene &&) noexcept = default;
-
-const Scene &PreparedScene::scene() const { return *m_impl->scene; }
-
-double PreparedScene::build_seconds() const { return m_impl->build_seconds; }
+TileGrid tile_grid(const RenderOptions &opts, int tile) {
+    check_options(opts);
+    if (tile < 1) throw Error("tile size " + std::to_string(tile) + " must be >= 1");
+    TileGrid grid;
+    grid.window = opts.crop;
+    CropWindow &w = grid.window;
+    if (w.x1 < 0) w = CropWindow{0, 0, opts.width, opts.height};
+    if (w.x0 < 0 || w.y0 < 0 || w.x1 > opts.width || w.y1 > opts.height || w.x0 >= w.x1 ||
+        w.y0 >= w.y1)
+        throw Error("crop window " + std::to_string(w.x0) + "," + std::to_string(w.y0) + "," +
+                    std::to_string(w.x1) + "," + std::to_string(w.y1) + " is not inside the " +
+                    std::to_string(opts.width) + "x" + std::to_string(opts.height) +
+                    " frame (x0,y0,x1,y1 with x0 < x1, y0 < y1)");
+    grid.tile = tile;
+    // In 64 bits: a window of kMaxImageSide² pixels cut into 1-pixel tiles has 2^30 tiles.
+    grid.columns = int((int64_t(w.x1 - w.x0) + tile - 1) / tile);
+    grid.rows = int((int64_t(w.y1 - w.y0) + tile - 1) / tile);
+    return grid;
+}
 
 RenderResult render(const Scene &scene, const Camera &camera, const RenderOptions &opts) {
-    CropWindow crop;
-    check_options(opts, &crop);  // before the build: bad options fail fast
+    tile_grid(opts, opts.tile_size);  // before the build: bad options fail fast
     const auto start = std::chrono::steady_clock::now();
-    // Borrowed, not copied: the PreparedScene does not outlive this call.
-    const PreparedScene prepared(std::shared_ptr<const Scene>(&scene, [](const Scene *) {}),
-                                 opts.threads);
+    const PreparedScene prepared(scene, opts.threads);  // borrowed: it does not outlive the call
     RenderResult r = render(prepared, camera, opts);
     r.stats.build_seconds = prepared.build_seconds();
     r.stats.seconds = seconds_since(start);
@@ -135,8 +121,8 @@ RenderResult render(const Scene &scene, const Camera &camera, const RenderOption
 
 RenderResult render(const PreparedScene &prepared, const Camera &camera,
                     const RenderOptions &opts) {
-    CropWindow crop;
-    check_options(opts, &crop);
+    const TileGrid grid = tile_grid(opts, opts.tile_size);
+    const CropWindow &crop = grid.window;
     const auto start = std::chrono::steady_clock::now();
 
     const int threads = thread_count(opts.threads);
@@ -145,19 +131,16 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
 
     const PreparedScene::Impl &p = prepared.impl();
     const Scene &scene = *p.scene;
-    const std::vector<InstanceGeometry> &geometry = p.geometry;
-    const EmbreeScene *bvh = p.bvh.get();
-    const AreaLights &area_lights = *p.area_lights;
-    // Which lights NEE draws depends on the options: built per render (a pass over the
-    // lights).
-    const LightSampler light_sampler(scene, area_lights, p.radius,
-                                     opts.env_strategy != EnvStrategy::BsdfOnly,
-                                     opts.env_strategy != EnvStrategy::BsdfOnly);
-    TracerContext ctx{scene, geometry, *bvh, camera, opts, area_lights, light_sampler};
+    TracerContext ctx{scene,
+                      p.geometry,
+                      *p.bvh,
+                      camera,
+                      opts,
+                      p.area_lights,
+                      p.light_sampler(opts.env_strategy != EnvStrategy::BsdfOnly)};
 
-    const int cw = crop.x1 - crop.x0, ch = crop.y1 - crop.y0, ts = opts.tile_size;
-    const int tiles_x = (cw + ts - 1) / ts, tiles_y = (ch + ts - 1) / ts;
-    const int tile_count = tiles_x * tiles_y;
+    const int cw = crop.x1 - crop.x0, ch = crop.y1 - crop.y0;
+    const int tile_count = grid.count();
     const bool want = !opts.aovs.empty();
     auto has = [&](Aov a) {
         return std::find(opts.aovs.begin(), opts.aovs.end(), a) != opts.aovs.end();
@@ -177,20 +160,24 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
 
     std::mutex stats_mutex;
     std::atomic<int> done{0};
+    std::atomic<bool> cancelled{false};
     const Float inv_spp = 1.f / Float(opts.spp);
     arena.execute([&] {
         tbb::parallel_for(0, tile_count, [&](int t) {
-            int tx = t % tiles_x, ty = t / tiles_x;
-            int x0 = crop.x0 + tx * ts, y0 = crop.y0 + ty * ts;
-            int x1 = std::min(x0 + ts, crop.x1), y1 = std::min(y0 + ts, crop.y1);
+            // Cancellation is checked between tiles: a running tile always finishes.
+            if (cancelled.load(std::memory_order_relaxed) || (opts.cancel && opts.cancel())) {
+                cancelled = true;
+                return;
+            }
+            const CropWindow tw = grid[t];
             thread_local TileAccumulator acc;  // reused: render_tile resets every field
             RenderStats tile_stats;
-            render_tile(ctx, x0, y0, x1, y1, &acc, &tile_stats);
+            render_tile(ctx, tw.x0, tw.y0, tw.x1, tw.y1, &acc, &tile_stats);
             // Tiles own disjoint pixels: writing without a lock is safe.
             for (int y = 0; y < acc.height; ++y)
                 for (int x = 0; x < acc.width; ++x) {
                     int k = y * acc.width + x;
-                    int ix = x0 - crop.x0 + x, iy = y0 - crop.y0 + y;
+                    int ix = tw.x0 - crop.x0 + x, iy = tw.y0 - crop.y0 + y;
                     result.beauty.set_rgb(ix, iy, acc.beauty[k] * inv_spp);
                     specular.set_rgb(ix, iy, acc.specular[k] * inv_spp);
                     if (!want) continue;
@@ -214,6 +201,7 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
             if (opts.progress) opts.progress(d, tile_count);
         });
     });
+    result.cancelled = cancelled.load();
 
     if (has(Aov::Albedo)) result.aovs["albedo"] = std::move(albedo);
     if (has(Aov::Normal)) result.aovs["normal"] = std::move(normal);
@@ -222,11 +210,8 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
     if (has(Aov::Depth)) result.aovs["depth"] = std::move(depth);
     if (has(Aov::Specular)) result.aovs["specular"] = std::move(specular);
     if (has(Aov::Id)) result.aovs["id"] = std::move(id);
-    if (has(Aov::FieldLines))
-        result.aovs["field_lines"] =
-            draw_field_lines(field_line_segments(scene, geometry, *bvh, camera, opts.width,
-                                                 opts.height, opts.field_line_spacing, crop),
-                             opts.field_line_spacing, crop);
+    if (has(Aov::FieldLines) && !result.cancelled)
+        result.aovs["field_lines"] = render_field_lines(prepared, camera, opts);
     result.stats.seconds = seconds_since(start);
     result.stats.build_seconds = 0;
     return result;

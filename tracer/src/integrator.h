@@ -1,4 +1,5 @@
-// tracer/integrator.h — the path tracer, one tile at a time (wavefront within a tile).
+// tracer/src/integrator.h — the path tracer, one tile at a time (wavefront within a tile;
+// private to tracer/: render() in tracer/render.h drives it over the tiles of a frame).
 //
 // For each sample index the tile's paths advance together: generate all camera rays,
 // intersect them as one array, shade every hit (next-event estimation toward the
@@ -26,11 +27,11 @@
 
 #include <vector>
 
+#include "embree_scene.h"
 #include "render/interaction.h"
 #include "render/light_sampler.h"
 #include "scene/area_light.h"
 #include "scene/camera.h"
-#include "tracer/embree_scene.h"
 #include "tracer/render.h"
 #include "util/image.h"
 

@@ -1,9 +1,10 @@
-// tracer/embree_scene.h — ray queries against the scene (the Embree wrapper's interface).
+// tracer/src/embree_scene.h — ray queries against the scene (the Embree wrapper's
+// interface; private to tracer/: other targets trace through tracer/prepared_scene.h).
 //
 // This header does not include Embree: embree_scene.cpp is the ONLY file of the project
 // that does (DESIGN §1), so moving to Embree 4 touches one file. Queries work on arrays
 // (a tile's rays at once), which lets the implementation use Embree's stream/packet
-// calls; single-ray helpers exist for the brush engine and the benchmark baseline.
+// calls; single-ray calls exist for the benchmark baseline (tracer/ray_benchmark.h).
 // Geometry: one triangle geometry per scene instance, in world space (InstanceGeometry);
 // hit.instance is the instance index, hit.primitive the triangle index in the mesh, and
 // (b1, b2) Embree's barycentrics: p = (1 − b1 − b2)·p0 + b1·p1 + b2·p2.
