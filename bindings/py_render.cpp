@@ -3,10 +3,14 @@
 // while the GIL is held and rendered without it, so other Python threads run meanwhile and
 // may even edit the scene. The optional progress callback is called with (tiles done,
 // tiles total) from the worker threads, each call holding the GIL; an exception it raises
-// (or a signal such as Ctrl-C, when render() runs in the main thread) stops the render and
-// is re-raised by render().
-// PreparedScene(scene) builds the scene's BVH once from a copy of it; render() of a
-// PreparedScene reuses that build (the same images, bit for bit).
+// (or a signal such as Ctrl-C, when render() runs in the main thread) cancels the render
+// (RenderOptions::cancel: no further tile starts) and is re-raised by render().
+// PreparedScene(scene) builds the scene's BVH once from a copy of it (tracer/prepared_scene.h,
+// shared ownership: later edits of the Scene do not reach it); render() of a PreparedScene
+// reuses that build (the same images, bit for bit).
+// _render_tiles() is the tracer's tile_grid() for microsculpt.dask: the validated crop
+// windows of a frame, its errors (render()'s messages) as ValueError.
+// Defaults and limits are RenderOptions' and tracer/render.h's (kMaxSpp, ...).
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -15,6 +19,7 @@
 #include <thread>
 
 #include "py_common.h"
+#include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 #include "util/error.h"
 #include "util/limits.h"
@@ -23,12 +28,11 @@ namespace microsculpt::python {
 
 namespace {
 
-/// Thrown inside a worker to stop the TBB loop; the real exception is kept in the relay.
-struct RenderInterrupted {};
-
 /// Carries progress calls from the workers into Python. Signals (Ctrl-C) are only
 /// delivered to the thread that called render(), which also works on tiles, so that thread
-/// polls PyErr_CheckSignals: after each callback, or at most every 0.2 s without one.
+/// polls PyErr_CheckSignals: after each callback, or at most every 0.2 s without one. The
+/// first Python exception is kept and cancels the render (`failed` is its cancel
+/// predicate).
 struct ProgressRelay {
     py::object callback;  ///< None: only poll for signals
     std::thread::id caller = std::this_thread::get_id();
@@ -38,7 +42,7 @@ struct ProgressRelay {
     std::chrono::steady_clock::time_point next_poll = std::chrono::steady_clock::now();
 
     void operator()(int done, int total) {
-        if (failed) throw RenderInterrupted();
+        if (failed) return;
         const bool on_caller = std::this_thread::get_id() == caller;
         if (callback.is_none()) {
             // Only the caller reads next_poll: no lock needed.
@@ -53,7 +57,6 @@ struct ProgressRelay {
             std::lock_guard<std::mutex> lock(mutex);
             if (!error) error = std::current_exception();
             failed = true;
-            throw RenderInterrupted();
         }
     }
 };
@@ -122,9 +125,17 @@ void check_int(int v, int lo, int hi, const char *what) {
                               ".." + std::to_string(hi) + ", got " + std::to_string(v));
 }
 
+/// (x0, y0, x1, y1) from a Python sequence of four ints.
+CropWindow crop_from(py::handle crop) {
+    auto c = crop.cast<std::vector<int>>();
+    if (c.size() != 4) throw py::value_error("render: crop must be (x0, y0, x1, y1)");
+    return CropWindow{c[0], c[1], c[2], c[3]};
+}
+
 }  // namespace
 
 void declare_render(py::module_ &m) {
+    static const RenderOptions kDefaults;
     py::class_<PreparedScene, std::shared_ptr<PreparedScene>>(
         m, "PreparedScene",
         "A scene made ready for render(): a copy of the scene with its BVH and emissive "
@@ -138,7 +149,10 @@ void declare_render(py::module_ &m) {
              }),
              py::arg("scene"), py::arg("threads") = 0)
         .def_property_readonly("build_seconds", &PreparedScene::build_seconds,
-                               "Wall time the build took (s).");
+                               "Wall time the build took (s).")
+        .def_static("build_count", &PreparedScene::build_count,
+                    "A statistic: how many prepared scenes (each one BVH build) this process "
+                    "has built so far, render(Scene) calls and Dask tiles included.");
 
     m.def(
         "render",
@@ -149,11 +163,11 @@ void declare_render(py::module_ &m) {
             RenderOptions opts;
             check_int(width, 1, kMaxImageSide, "width");
             check_int(height, 1, kMaxImageSide, "height");
-            check_int(spp, 1, 1 << 20, "spp");
-            check_int(max_depth, 1, 1024, "max_depth");
+            check_int(spp, 1, kMaxSpp, "spp");
+            check_int(max_depth, 1, kMaxDepth, "max_depth");
             check_int(threads, 0, 4096, "threads");
-            check_int(tile_size, 1, 4096, "tile_size");
-            check_int(field_spacing, 2, 4096, "field_spacing");
+            check_int(tile_size, 1, kMaxTileSize, "tile_size");
+            check_int(field_spacing, kMinFieldLineSpacing, kMaxFieldLineSpacing, "field_spacing");
             opts.width = width;
             opts.height = height;
             opts.spp = spp;
@@ -165,11 +179,7 @@ void declare_render(py::module_ &m) {
             opts.aovs = aovs_from(aovs);
             opts.sampler = sampler_from(sampler);
             opts.env_strategy = strategy_from(env_strategy);
-            if (!crop.is_none()) {
-                auto c = crop.cast<std::vector<int>>();
-                if (c.size() != 4) throw py::value_error("render: crop must be (x0, y0, x1, y1)");
-                opts.crop = CropWindow{c[0], c[1], c[2], c[3]};
-            }
+            if (!crop.is_none()) opts.crop = crop_from(crop);
             if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
                 throw py::type_error("render: progress must be callable(done, total) or None");
             std::shared_ptr<PreparedScene> prepared;
@@ -197,32 +207,33 @@ void declare_render(py::module_ &m) {
             auto relay = std::make_shared<ProgressRelay>();
             relay->callback = progress;
             opts.progress = [relay](int done, int total) { (*relay)(done, total); };
+            opts.cancel = [relay] { return relay->failed.load(); };
 
             RenderResult r;
-            try {
-                if (prepared) {
-                    r = without_gil([&] { return render(*prepared, cam, opts); });
-                } else {
-                    // A private copy: other threads may edit the scene while this one
-                    // renders.
-                    Scene copy = *scene;
-                    r = without_gil([&] { return render(copy, cam, opts); });
-                }
-            } catch (const RenderInterrupted &) {
-                std::rethrow_exception(relay->error);
+            if (prepared) {
+                r = without_gil([&] { return render(*prepared, cam, opts); });
+            } else {
+                // A private copy: other threads may edit the scene while this one renders.
+                Scene copy = *scene;
+                r = without_gil([&] { return render(copy, cam, opts); });
             }
             opts.progress = nullptr;
+            opts.cancel = nullptr;
+            if (relay->error) std::rethrow_exception(relay->error);
             if (opts.aovs.empty()) return image_to_array(r.beauty);
             py::dict out;
             out["beauty"] = image_to_array(r.beauty);
             for (Aov a : opts.aovs) out[aov_name(a)] = image_to_array(r.aovs.at(aov_name(a)));
             return std::move(out);
         },
-        py::arg("scene"), py::arg("camera") = py::none(), py::arg("width") = 512,
-        py::arg("height") = 512, py::arg("spp") = 16, py::arg("max_depth") = 8, py::arg("seed") = 0,
-        py::arg("aovs") = py::list(), py::arg("threads") = 0, py::arg("progress") = py::none(),
-        py::arg("sampler") = "sobol", py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
-        py::arg("tile_size") = 16, py::arg("field_spacing") = 16,
+        py::arg("scene"), py::arg("camera") = py::none(), py::arg("width") = kDefaults.width,
+        py::arg("height") = kDefaults.height, py::arg("spp") = kDefaults.spp,
+        py::arg("max_depth") = kDefaults.max_depth, py::arg("seed") = kDefaults.seed,
+        py::arg("aovs") = py::list(), py::arg("threads") = kDefaults.threads,
+        py::arg("progress") = py::none(), py::arg("sampler") = "sobol",
+        py::arg("env_strategy") = "mis", py::arg("crop") = py::none(),
+        py::arg("tile_size") = kDefaults.tile_size,
+        py::arg("field_spacing") = kDefaults.field_line_spacing,
         "Path-traces the scene (a Scene, or a PreparedScene to reuse its build). camera: a Camera, "
         "the name of one of the scene's cameras, or "
         "None for the scene's first camera (else a view framing the scene). Returns the beauty as "
@@ -232,6 +243,33 @@ void declare_render(py::module_ &m) {
         "segments every field_spacing pixels, RGBA premultiplied: beauty with the overlay = "
         "fl[..., :3] + (1 - fl[..., 3:]) * beauty. The result is bit-identical to `microsculpt "
         "render` with the same settings, for any thread count.");
+
+    m.def(
+        "_render_tiles",
+        [](int tile, int width, int height, py::object crop) {
+            RenderOptions opts;
+            opts.width = width;
+            opts.height = height;
+            if (!crop.is_none()) opts.crop = crop_from(crop);
+            TileGrid grid;
+            try {
+                grid = tile_grid(opts, tile);
+            } catch (const Error &e) {
+                throw py::value_error(e.what());
+            }
+            py::list out;
+            for (int t = 0; t < grid.count(); ++t) {
+                const CropWindow w = grid[t];
+                out.append(py::make_tuple(w.x0, w.y0, w.x1, w.y1));
+            }
+            return out;
+        },
+        py::arg("tile"), py::arg("width") = kDefaults.width, py::arg("height") = kDefaults.height,
+        py::arg("crop") = py::none(),
+        "For microsculpt.dask: the crop windows (x0, y0, x1, y1) that cover render()'s window "
+        "(crop, or the whole width x height frame) with tile x tile squares in row-major "
+        "order, the last column and row cut at the window's edges (the tracer's tile_grid). "
+        "Raises ValueError with render()'s message for a bad size, crop or tile.");
 
     m.def(
         "aov_names",

@@ -8,6 +8,8 @@ from typing import Callable, Iterator, Mapping, Optional, Sequence, Union, overl
 import numpy as np
 import numpy.typing as npt
 
+from . import dask as dask
+
 __version__: str
 
 Vec2 = Sequence[float]
@@ -285,6 +287,9 @@ class PreparedScene:
     def __init__(self, scene: Scene, threads: int = 0) -> None: ...
     @property
     def build_seconds(self) -> float: ...
+    @staticmethod
+    def build_count() -> int:
+        """How many prepared scenes (each one BVH build) this process has built so far."""
 
 def write_demo_scene(dir: PathLike) -> dict[str, str]: ...
 def render(

@@ -15,8 +15,8 @@
 (glTF bytes plus state, bindings/py_pickle.cpp), the result of a task of its own that the
 scheduler computes again if its holder dies (scattered data would be lost), never through
 a shared file system; each task renders one crop window (`tile` × `tile` pixels, the last
-row and column smaller when `tile` does not divide the image) with `ms.render(...,
-crop=...)`.
+row and column smaller when `tile` does not divide the image: `tiles()`, the renderer's own
+tile grid with its own checks) with `ms.render(..., crop=...)`.
 Each worker prepares the scene once (`ms.PreparedScene`: its BVH and emissive triangles)
 and renders all its tiles from that build; the prepared scene lives as long as the
 worker holds the scene (one `render` call). `threads` (per task, 0 = all the
@@ -25,44 +25,46 @@ worker's cores) is passed on.
 Needs `pip install microsculpt[dask]` (dask[distributed]); the core package does not.
 """
 
+from __future__ import annotations
+
 import sys
 import threading
 import weakref
+from collections.abc import Sequence
+from typing import IO, Any, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _core
 
-# ms.render's defaults for the image size (bindings/py_render.cpp); the test suite checks
-# that they still agree with its signature.
-DEFAULT_WIDTH = 512
-DEFAULT_HEIGHT = 512
+#: A crop window (x0, y0, x1, y1): the pixels [x0, x1) × [y0, y1) of the frame.
+Window = Tuple[int, int, int, int]
 
 
-def tiles(x0, y0, x1, y1, tile):
-    """The crop windows (x0, y0, x1, y1) covering [x0, x1) × [y0, y1) in row-major order:
-    tile × tile, cut at the right and bottom edges."""
-    if tile < 1:
-        raise ValueError(f"dask.render: tile must be >= 1, got {tile}")
-    return [
-        (x, y, min(x + tile, x1), min(y + tile, y1))
-        for y in range(y0, y1, tile)
-        for x in range(x0, x1, tile)
-    ]
+def tiles(
+    tile: int,
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    crop: Optional[Sequence[int]] = None,
+) -> list[Window]:
+    """The crop windows (x0, y0, x1, y1) a render of `tile` splits into: ms.render's window
+    (crop, else the whole width × height frame, ms.render's size by default) covered by
+    tile × tile squares in row-major order, the last column and row cut at its edges.
+    Raises ValueError (the renderer's own checks and messages) for a bad size, crop or
+    tile."""
+    size = {k: v for k, v in (("width", width), ("height", height)) if v is not None}
+    return _core._render_tiles(tile, crop=crop, **size)
 
 
 # Per worker process: the PreparedScene of each scene object it holds, keyed by id() and
-# dropped when the scene object is (a weak reference's callback), and how many were built
-# (read by the tests through client.run).
-_prepared = {}
+# dropped when the scene object is (a weak reference's callback).
+_prepared: dict[int, tuple[weakref.ref, _core.PreparedScene]] = {}
 _prepared_lock = threading.Lock()
-prepared_builds = 0
 
 
-def _prepared_scene(scene, threads):
+def _prepared_scene(scene: _core.Scene, threads: int) -> _core.PreparedScene:
     """The worker's PreparedScene of `scene`, built on first use. Tasks run in several
     threads of a worker: the lock makes them wait for one build instead of each building."""
-    global prepared_builds
     key = id(scene)
     with _prepared_lock:
         entry = _prepared.get(key)
@@ -70,24 +72,23 @@ def _prepared_scene(scene, threads):
             ref = weakref.ref(scene, lambda _, key=key: _prepared.pop(key, None))
             entry = (ref, _core.PreparedScene(scene, threads=threads))
             _prepared[key] = entry
-            prepared_builds += 1
         return entry[1]
 
 
-def _shared(value):
+def _shared(value: Any) -> Any:
     """Returns value. Submitted as a task, it makes value a result the scheduler can compute
     again from the task when the worker holding it dies, which scattered data is not (also
     used by microsculpt.batch for its environment)."""
     return value
 
 
-def _render_tile(scene, crop, options):
+def _render_tile(scene: _core.Scene, crop: Window, options: dict[str, Any]) -> Any:
     """One task: the crop window of the frame (runs on a worker)."""
     prepared = _prepared_scene(scene, options.get("threads", 0))
     return _core.render(prepared, crop=crop, **options)
 
 
-def show_progress(futures, label, stream=None):
+def show_progress(futures: Sequence[Any], label: str, stream: Optional[IO[str]] = None) -> None:
     """Waits for the futures, drawing a one-line bar on `stream` (stderr) as they finish."""
     from distributed import as_completed
 
@@ -103,14 +104,21 @@ def show_progress(futures, label, stream=None):
     stream.flush()
 
 
-def _interactive():
+def _interactive() -> bool:
     try:
         return sys.stderr.isatty()
     except (AttributeError, ValueError):
         return False
 
 
-def render(scene, client, tile=64, *, progress=None, **render_options):
+def render(
+    scene: _core.Scene,
+    client: Any,
+    tile: int = 64,
+    *,
+    progress: Optional[bool] = None,
+    **render_options: Any,
+) -> Union[np.ndarray, dict[str, np.ndarray]]:
     """Renders `scene` on the Dask cluster of `client` as crop tiles and assembles them.
 
     tile: side of the square crop tiles in pixels. progress: draw a bar on stderr while the
@@ -120,23 +128,10 @@ def render(scene, client, tile=64, *, progress=None, **render_options):
     and is refused. The result equals ms.render(scene, **render_options) bit for bit:
     float32 arrays of the same shapes, read-only like ms.render's.
     """
-    width = render_options.get("width", DEFAULT_WIDTH)
-    height = render_options.get("height", DEFAULT_HEIGHT)
-    for name, v in (("width", width), ("height", height)):
-        if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 32768:
-            raise ValueError(f"dask.render: {name} must be an int in 1..32768, got {v!r}")
-    if not isinstance(tile, int) or isinstance(tile, bool) or tile < 1:
-        raise ValueError(f"dask.render: tile must be an int >= 1, got {tile!r}")
     crop = render_options.pop("crop", None)
-    if crop is None:
-        x0, y0, x1, y1 = 0, 0, width, height
-    else:
-        x0, y0, x1, y1 = (int(c) for c in crop)
-        if not (0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height):
-            raise ValueError(
-                f"dask.render: crop {tuple(crop)} is not inside the {width}x{height} frame"
-            )
-    windows = tiles(x0, y0, x1, y1, tile)
+    windows = tiles(tile, render_options.get("width"), render_options.get("height"), crop)
+    x0, y0 = windows[0][:2]
+    x1, y1 = windows[-1][2:]
 
     # The scene as the result of a task of its own, not scattered data: if the worker
     # holding it dies, the scheduler computes it again from the task (Dask's active memory

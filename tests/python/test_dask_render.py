@@ -100,20 +100,40 @@ def test_bad_arguments(ms, client, scene):
         ms.dask.render(scene, client, width=8, height=8, aovs=["albedo"], camera="nope")
 
 
+def test_checks_are_the_renderer_s(ms, quad):
+    """The size, crop and tile checks are the C++ ones, with render()'s own messages."""
+    with pytest.raises(ms.Error) as info:
+        ms.render(quad, width=8, height=8, crop=(0, 0, 9, 8))
+    with pytest.raises(ValueError) as same:
+        ms.dask.tiles(4, width=8, height=8, crop=(0, 0, 9, 8))
+    assert str(same.value) == str(info.value)
+    assert str(info.value).startswith("crop window 0,0,9,8 is not inside the 8x8 frame")
+    with pytest.raises(ValueError, match=r"^tile size 0 must be >= 1$"):
+        ms.dask.tiles(0, width=8, height=8)
+    with pytest.raises(ValueError, match=r"^resolution 0x8 is out of range \(1\.\.32768 "):
+        ms.dask.tiles(4, width=0, height=8)
+
+
 def test_default_size_is_ms_render_s(ms):
+    """Without a size, the tiles cover ms.render's default frame (both from C++'s
+    RenderOptions: nothing in Python repeats it)."""
     sig = ms.render.__doc__.splitlines()[0]
-    assert re.search(rf"width: [^=,]* = {ms.dask.DEFAULT_WIDTH}\b", sig), sig
-    assert re.search(rf"height: [^=,]* = {ms.dask.DEFAULT_HEIGHT}\b", sig), sig
+    width = int(re.search(r"width: [^=,]* = (\d+)", sig).group(1))
+    height = int(re.search(r"height: [^=,]* = (\d+)", sig).group(1))
+    windows = ms.dask.tiles(64)
+    assert (windows[0][:2], windows[-1][2:]) == ((0, 0), (width, height))
     assert "progress" in inspect.signature(ms.dask.render).parameters
+    assert not hasattr(ms.dask, "DEFAULT_WIDTH")
 
 
 def test_tiles_cover_the_window_once(ms):
-    for x0, y0, x1, y1, t in [(0, 0, 70, 45, 16), (5, 3, 61, 40, 17), (0, 0, 1, 1, 64)]:
-        cover = np.zeros((y1, x1), int)
-        for a, b, c, d in ms.dask.tiles(x0, y0, x1, y1, t):
+    for w, h, crop, t in [(70, 45, None, 16), (70, 45, (5, 3, 61, 40), 17), (1, 1, None, 64)]:
+        x0, y0, x1, y1 = crop or (0, 0, w, h)
+        cover = np.zeros((h, w), int)
+        for a, b, c, d in ms.dask.tiles(t, width=w, height=h, crop=crop):
             assert c - a <= t and d - b <= t
             cover[b:d, a:c] += 1
-        assert (cover[y0:, x0:] == 1).all() and cover.sum() == (x1 - x0) * (y1 - y0)
+        assert (cover[y0:y1, x0:x1] == 1).all() and cover.sum() == (x1 - x0) * (y1 - y0)
 
 
 def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
@@ -139,10 +159,12 @@ def test_readme_example(ms, client, demo_dir, tmp_path, monkeypatch):
 
 
 def _worker_cache(dask_worker=None):
-    """(PreparedScenes built so far, PreparedScenes held) in one worker process."""
+    """(PreparedScenes built so far by the process: the tracer's own statistic,
+    PreparedScenes held by microsculpt.dask) in one worker process."""
+    import microsculpt as ms
     import microsculpt.dask as md
 
-    return md.prepared_builds, len(md._prepared)
+    return ms.PreparedScene.build_count(), len(md._prepared)
 
 
 def test_each_worker_builds_the_scene_once(ms, client, scene):
@@ -151,7 +173,7 @@ def test_each_worker_builds_the_scene_once(ms, client, scene):
     before = client.run(_worker_cache)
     opts = dict(width=W, height=H, spp=1, seed=3)
     got = ms.dask.render(scene, client, tile=12, progress=False, **opts)
-    tiles = len(ms.dask.tiles(0, 0, W, H, 12))
+    tiles = len(ms.dask.tiles(12, width=W, height=H))
     after = client.run(_worker_cache)
     built = {w: after[w][0] - before[w][0] for w in after}
     assert tiles == 24

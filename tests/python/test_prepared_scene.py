@@ -67,6 +67,19 @@ def test_is_a_snapshot_of_the_scene(ms, scene):
     assert np.array_equal(ms.render(prepared, **opts), before)
 
 
+def test_build_count_counts_builds(ms, scene):
+    """The build statistic: one per PreparedScene (and per render of a Scene, which
+    prepares it for the call), none per render of a PreparedScene."""
+    before = ms.PreparedScene.build_count()
+    prepared = ms.PreparedScene(scene)
+    assert ms.PreparedScene.build_count() == before + 1
+    for _ in range(3):
+        ms.render(prepared, width=8, height=8, spp=1)
+    assert ms.PreparedScene.build_count() == before + 1
+    ms.render(scene, width=8, height=8, spp=1)
+    assert ms.PreparedScene.build_count() == before + 2
+
+
 def test_bad_arguments(ms, scene):
     with pytest.raises(TypeError, match="render: scene must be a Scene or a PreparedScene"):
         ms.render("scene.gltf", width=8, height=8)
