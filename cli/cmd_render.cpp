@@ -1,7 +1,8 @@
 // cli/cmd_render.cpp — `microsculpt render`: path-trace a glTF scene to EXR/PNG.
 // `--aov field_lines` adds the field overlay (tracer/render.h render_field_lines): an RGBA
 // layer of an EXR, or, as the only AOV of a PNG/JPEG, the beauty with the segments drawn
-// over it.
+// over it. The command's own defaults (image size, spp) are RenderArgs'; the others are
+// RenderOptions'; --help prints them from there.
 #include <cstdio>
 #include <filesystem>
 
@@ -18,14 +19,14 @@ struct RenderArgs {
     CameraOptions camera;
     std::string res = "640x480";
     int spp = 64;
-    int max_depth = 8;
-    uint32_t seed = 0;
+    int max_depth = RenderOptions{}.max_depth;
+    uint32_t seed = RenderOptions{}.seed;
     int threads = 0;
     std::string aovs;
     std::string crop;
     std::string sampler = "sobol";
     std::string env_strategy = "mis";
-    int field_spacing = 16;
+    int field_spacing = RenderOptions{}.field_line_spacing;
     float exposure = 0;
     bool stats = false;
     std::string output;
@@ -96,17 +97,18 @@ void register_render(CLI::App &app, std::function<int()> *run) {
     CLI::App *sub = app.add_subcommand("render", "path-trace a glTF scene to EXR or PNG");
     add_scene_options(sub, &args->scene);
     add_camera_options(sub, &args->camera);
-    sub->add_option("--res", args->res, "resolution WxH (default 640x480)");
-    sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
-    sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
-    sub->add_option("--seed", args->seed, "sampler seed (default 0)");
+    sub->add_option("--res", args->res, "resolution WxH")->capture_default_str();
+    sub->add_option("--spp", args->spp, "samples per pixel")->capture_default_str();
+    sub->add_option("--max-depth", args->max_depth, "maximum path vertices")->capture_default_str();
+    sub->add_option("--seed", args->seed, "sampler seed")->capture_default_str();
     add_threads_option(sub, &args->threads);
     sub->add_option("--aov", args->aovs,
                     "AOV layers: albedo,normal,direction,uv,depth,specular,id,field_lines or "
                     "all (field_lines alone with a PNG/JPEG: the beauty with the field drawn "
                     "over it)");
     sub->add_option("--field-spacing", args->field_spacing,
-                    "pixels between the field_lines segments (default 16)");
+                    "pixels between the field_lines segments")
+        ->capture_default_str();
     sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");
     sub->add_option("--sampler", args->sampler, "sobol (default) or independent");
     sub->add_option("--env-strategy", args->env_strategy,
