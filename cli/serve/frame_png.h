@@ -3,7 +3,7 @@
 // to_display_png: the linear RGB render scaled by 2^exposure, sRGB-encoded, clamped to
 // [0, 1] and rounded to the nearest 8-bit code — the rule of util/image_io.h write_ldr, so
 // a frame's pixels are the pixels `microsculpt render -o x.png --exposure E` writes.
-// overlay_png: the premultiplied RGBA field-lines overlay (tracer/field_lines.h) as a
+// overlay_png: the premultiplied RGBA field-lines overlay (tracer/render.h) as a
 // straight-alpha 8-bit RGBA PNG for the page to draw over the canvas.
 // The PNG is written with zlib (one IDAT, filter type 0 on every row).
 #pragma once
