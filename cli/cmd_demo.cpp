@@ -10,7 +10,6 @@
 // disc_tangent_map.png (the sculpted disc's field, KHR encoding, 512²).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "commands.h"
 #include "edit/brush.h"
@@ -71,16 +70,6 @@ Image side_by_side(const Image &a, const Image &b) {
     return out;
 }
 
-void write_text(const std::string &path, const std::string &text) {
-    write_atomically(path, [&](const std::string &tmp) {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path + ": cannot open for writing");
-        out << text;
-        out.close();
-        if (!out) throw Error(path + ": write failed");
-    });
-}
-
 int run_demo(const DemoArgs &a) {
     namespace fs = std::filesystem;
     fs::create_directories(a.out_dir);
@@ -106,7 +95,7 @@ int run_demo(const DemoArgs &a) {
 
     // Sculpt with the built-in strokes.
     const std::string strokes_path = out("strokes.json");
-    write_text(strokes_path, kDemoStrokes);
+    write_stroke_text(strokes_path, kDemoStrokes);
     StrokeFile strokes = parse_strokes(kDemoStrokes, strokes_path, a.out_dir);
     resolve_strokes(&strokes, scene);
     // Where the fields live, as `sculpt` chooses by default (DESIGN §3): the demo meshes

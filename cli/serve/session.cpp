@@ -2,14 +2,12 @@
 #include "serve/session.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "edit/light_select.h"
 #include "edit/stroke.h"
 #include "gltf/gltf_export.h"
 #include "tracer/brush_view.h"
 #include "util/error.h"
-#include "util/image_io.h"
 
 namespace microsculpt::serve {
 
@@ -19,25 +17,6 @@ namespace fs = std::filesystem;
 namespace {
 
 json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
-
-/// A stroke file as people read it: one line per stroke.
-std::string format_stroke_file(const json &file) {
-    std::string out = "{\n  \"microsculpt_strokes\": 1,\n  \"views\": [";
-    const json &views = file["views"];
-    for (size_t v = 0; v < views.size(); ++v) {
-        const json &view = views[v];
-        out += v ? ",\n    {" : "\n    {";
-        out += "\"name\": " + view["name"].dump() + ", \"camera\": " + view["camera"].dump() +
-               ", \"width\": " + view["width"].dump() + ", \"height\": " + view["height"].dump() +
-               ",\n     \"strokes\": [";
-        const json &strokes = view["strokes"];
-        for (size_t i = 0; i < strokes.size(); ++i)
-            out += (i ? ",\n       " : "\n       ") + strokes[i].dump();
-        out += "\n     ]}";
-    }
-    out += "\n  ]\n}\n";
-    return out;
-}
 
 }  // namespace
 
@@ -245,16 +224,10 @@ json Session::save(const std::string &subdir) {
 
     const std::string gltf = (dir / "edited.gltf").string();
     const std::string strokes = (dir / "strokes.json").string();
-    json file = stroke_file();
+    StrokeFile file = parse_strokes(stroke_file().dump(), strokes);
     // The scene is only read here; the renderer reads it too, which is safe.
     save_gltf(m_scene, gltf);
-    write_atomically(strokes, [&](const std::string &tmp) {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(strokes + ": cannot open for writing");
-        out << format_stroke_file(file);
-        out.close();
-        if (!out) throw Error(strokes + ": write failed");
-    });
+    write_strokes(strokes, file);
     return json{
         {"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()}, {"field_hash", m_hash}};
 }

@@ -1,5 +1,5 @@
-# microsculpt_edit: stroke files, the brush engine, the dominant-light choice, field placement, the
-# tangent-map baker.
+# microsculpt_edit: stroke files (read and written), the brush engine, the dominant-light choice,
+# field placement, the tangent-map baker.
 microsculpt_add_family(edit
   PUBLIC_HEADERS
   include/edit/brush.h
@@ -12,6 +12,7 @@ microsculpt_add_family(edit
   src/field_setup.cpp
   src/light_select.cpp
   src/stroke.cpp
+  src/stroke_writer.cpp
   src/tangent_map.cpp
   DEPENDS microsculpt_render
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json

@@ -1,6 +1,7 @@
 // tests/core/test_stroke.cpp — the microsculpt_strokes v1 reader: the DESIGN §5 example,
 // defaults, every kind of bad input with the file + JSON path it must name, scene-level
-// resolution (camera names, light indices), stamp layout and the brush falloff.
+// resolution (camera names, light indices), stamp layout and the brush falloff; the writer:
+// its layout, parse(format(x)) == x for every tool and key, the atomic write.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -347,6 +348,145 @@ TEST(Stroke, ResolveAgainstTheScene) {
     // Tools without a light do not need one.
     EXPECT_EQ(resolve_error(one_view(R"({"tool": "smooth", "points": [[1, 1]]})"), dark),
               "(no error)");
+}
+
+/// Every field parse_strokes fills, compared exactly.
+void expect_same_file(const StrokeFile &a, const StrokeFile &b) {
+    EXPECT_EQ(a.path, b.path);
+    ASSERT_EQ(a.views.size(), b.views.size());
+    for (size_t i = 0; i < a.views.size(); ++i) {
+        const StrokeView &u = a.views[i], &v = b.views[i];
+        SCOPED_TRACE(u.where);
+        EXPECT_EQ(u.name, v.name);
+        EXPECT_EQ(u.camera_name, v.camera_name);
+        EXPECT_EQ(u.camera_source, v.camera_source);
+        EXPECT_EQ(u.camera.eye, v.camera.eye);
+        EXPECT_EQ(u.camera.target, v.camera.target);
+        EXPECT_EQ(u.camera.up, v.camera.up);
+        EXPECT_EQ(u.camera.yfov, v.camera.yfov);
+        EXPECT_EQ(u.width, v.width);
+        EXPECT_EQ(u.height, v.height);
+        EXPECT_EQ(u.where, v.where);
+        ASSERT_EQ(u.strokes.size(), v.strokes.size());
+        for (size_t j = 0; j < u.strokes.size(); ++j) {
+            const Stroke &s = u.strokes[j], &t = v.strokes[j];
+            SCOPED_TRACE(s.where);
+            EXPECT_EQ(s.tool, t.tool);
+            EXPECT_EQ(s.light.kind, t.light.kind);
+            EXPECT_EQ(s.light.index, t.light.index);
+            EXPECT_EQ(s.light.direction, t.light.direction);
+            EXPECT_EQ(s.radius, t.radius);
+            EXPECT_EQ(s.hardness, t.hardness);
+            EXPECT_EQ(s.strength, t.strength);
+            EXPECT_EQ(s.spacing, t.spacing);
+            EXPECT_EQ(s.value, t.value);
+            ASSERT_EQ(s.points.size(), t.points.size());
+            for (size_t k = 0; k < s.points.size(); ++k) {
+                EXPECT_EQ(s.points[k].position, t.points[k].position);
+                EXPECT_EQ(s.points[k].pressure, t.points[k].pressure);
+            }
+            EXPECT_EQ(s.mask_path, t.mask_path);
+            EXPECT_EQ(s.mask.data(), t.mask.data());
+            EXPECT_EQ(s.where, t.where);
+            EXPECT_EQ(s.source, t.source);
+        }
+    }
+}
+
+TEST(Stroke, WriterLayoutIsOneLinePerStroke) {
+    // What `serve` saves: keys sorted, numbers as written, one stroke per line.
+    const std::string text = R"({"microsculpt_strokes": 1, "views": [
+        {"name": "front", "camera": "cam", "width": 64, "height": 48, "strokes": [
+          {"tool": "smooth", "radius": 3, "points": [[1, 2.5]]},
+          {"tool": "align_all", "light": 0}]},
+        {"camera": {"eye": [0, 0.4, 3], "target": [0, 0, 0], "yfov_deg": 35},
+         "width": 8, "height": 6, "strokes": [
+          {"tool": "highlight", "light": {"direction": [0.3, 1, 0.2]}, "points": [[4, 3]]}]}]})";
+    EXPECT_EQ(format_strokes(parse_strokes(text, "s.json")),
+              "{\n"
+              "  \"microsculpt_strokes\": 1,\n"
+              "  \"views\": [\n"
+              "    {\"name\": \"front\", \"camera\": \"cam\", \"width\": 64, \"height\": 48,\n"
+              "     \"strokes\": [\n"
+              "       {\"points\":[[1,2.5]],\"radius\":3,\"tool\":\"smooth\"},\n"
+              "       {\"light\":0,\"tool\":\"align_all\"}\n"
+              "     ]},\n"
+              "    {\"name\": \"view1\", \"camera\": "
+              "{\"eye\":[0,0.4,3],\"target\":[0,0,0],\"yfov_deg\":35}, \"width\": 8, "
+              "\"height\": 6,\n"
+              "     \"strokes\": [\n"
+              "       {\"light\":{\"direction\":[0.3,1,0.2]},\"points\":[[4,3]],\"tool\":"
+              "\"highlight\"}\n"
+              "     ]}\n"
+              "  ]\n"
+              "}\n");
+}
+
+TEST(Stroke, WrittenFilesParseBackToTheSameStrokes) {
+    TempDir dir;
+    write_grey_png(dir.path / "paint.png", 64, 48, 0.25f);
+    // Every tool, every key, every light kind, both camera kinds, a view without a name.
+    const std::string text = R"({"microsculpt_strokes": 1, "views": [
+      {"name": "front \"1\"", "camera": {"eye": [0.1, 0.4, 3.3], "target": [0, 0.05, 0],
+        "up": [0, 1, 0.1], "yfov_deg": 35.5}, "width": 64, "height": 48, "strokes": [
+        {"tool": "highlight", "light": "auto", "radius": 18.25, "hardness": 0.3,
+         "strength": 0.9, "spacing": 0.2, "points": [[12.5, 20], [14, 21.75, 0.8]]},
+        {"tool": "highlight", "light": "auto_each", "points": [[1, 1], [9, 9]]},
+        {"tool": "highlight", "light": {"direction": [0.3, 1, 0.2]}, "mask": "paint.png"},
+        {"tool": "align_all", "light": 2, "strength": 0.5},
+        {"tool": "suppress", "light": "brightest", "radius": 7, "points": [[30, 10]]},
+        {"tool": "comb", "radius": 10, "hardness": 0.6, "points": [[30, 10], [32, 18, 0.1]]},
+        {"tool": "smooth", "radius": 1e-3, "points": [[-5, 70]]},
+        {"tool": "erase", "strength": 0, "mask": "paint.png"},
+        {"tool": "strength", "value": 0.4, "points": [[3, 4]]}]},
+      {"camera": "cam", "width": 64, "height": 48, "strokes": []},
+      {"name": "side", "camera": "cam", "width": 64, "height": 48, "strokes": [
+        {"tool": "strength", "value": 123456.5, "mask": "paint.png"}]}]})";
+    const StrokeFile first = parse_strokes(text, "strokes.json", dir.path.string());
+    const std::string written = format_strokes(first);
+    const StrokeFile again = parse_strokes(written, "strokes.json", dir.path.string());
+    expect_same_file(first, again);
+    EXPECT_EQ(format_strokes(again), written);
+    // What the author wrote survives: integers, the direction as given, no added defaults.
+    EXPECT_NE(written.find(R"({"light":{"direction":[0.3,1,0.2]},"mask":"paint.png",)"),
+              std::string::npos)
+        << written;
+    EXPECT_NE(written.find(R"({"points":[[3,4]],"tool":"strength","value":0.4})"),
+              std::string::npos)
+        << written;
+
+    // write_strokes: the same bytes, atomically (no temporary left), the folder must exist.
+    const fs::path out = dir.path / "out.json";
+    write_strokes(out.string(), first);
+    std::ifstream in(out, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(bytes, written);
+    size_t files = 0;
+    for (const auto &e : fs::directory_iterator(dir.path)) files += e.is_regular_file();
+    EXPECT_EQ(files, 2u);  // paint.png and out.json
+    const fs::path nowhere = dir.path / "missing" / "out.json";
+    try {
+        write_strokes(nowhere.string(), first);
+        ADD_FAILURE() << "no error";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find(nowhere.string()), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(nowhere));
+}
+
+TEST(Stroke, OnlyParsedStrokesCanBeWritten) {
+    StrokeFile f = parse_strokes(one_view(R"({"tool": "smooth", "points": [[1, 1]]})"), "s.json");
+    Stroke made;
+    made.tool = Tool::Erase;
+    made.points = {{Vec2f(1, 2), 1.f}};
+    f.views[0].strokes.push_back(made);
+    try {
+        format_strokes(f);
+        ADD_FAILURE() << "no error";
+    } catch (const Error &e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "s.json: views[0].strokes[1]: the stroke has no JSON source to write");
+    }
 }
 
 TEST(Stroke, StampsAlongThePolyline) {

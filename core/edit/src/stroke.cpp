@@ -1,7 +1,8 @@
 // core/edit/src/stroke.cpp — the `microsculpt_strokes` v1 reader (nlohmann::json) with strict
 // validation: every value is checked for type, finiteness and range, unknown keys and keys
 // that do not apply to a tool are refused, masks are loaded and their size checked, and
-// every message names the file and the JSON path of the bad value. Also the scene-level
+// every message names the file and the JSON path of the bad value; each stroke and camera
+// keeps its JSON (the writer, stroke_writer.cpp, writes it back). Also the scene-level
 // checks (camera names, light indices) and the stamp layout along a stroke's polyline.
 #include "edit/stroke.h"
 
@@ -263,6 +264,7 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
     if (!j.contains("tool")) r.fail(path, "missing \"tool\"");
     Stroke s;
     s.where = r.file() + ": " + path;
+    s.source = j.dump();
     s.tool = parse_tool(r, j["tool"], Reader::member(path, "tool"));
     const std::string tool = to_string(s.tool);
     auto not_for_tool = [&](const char *key) {
@@ -353,6 +355,7 @@ StrokeView parse_view(const Reader &r, const json &j, const std::string &path, s
     v.height = r.integer(j["height"], Reader::member(path, "height"), 1, kMaxImageSide);
     const json &cam = j["camera"];
     std::string cpath = Reader::member(path, "camera");
+    v.camera_source = cam.dump();
     if (cam.is_string()) {
         v.camera_name = cam.get<std::string>();
         if (v.camera_name.empty()) r.fail(cpath, "must not be empty");

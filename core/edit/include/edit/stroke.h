@@ -1,4 +1,5 @@
-// edit/stroke.h — stroke files, format `microsculpt_strokes` version 1 (DESIGN §5).
+// edit/stroke.h — stroke files, format `microsculpt_strokes` version 1 (DESIGN §5): read,
+// checked against a scene, written back, and the stamps laid along a stroke.
 //
 // A stroke file is JSON: {"microsculpt_strokes": 1, "views": [...]}. Each view has a
 // camera (a look-at object {"eye", "target", "up", "yfov_deg"} or the name of a glTF
@@ -32,6 +33,12 @@
 // resolve_strokes() checks what needs the scene (camera names, light indices, whether
 // "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails
 // half-way.
+// Writing: every view's camera and every stroke keep the JSON they were read from (compact,
+// keys sorted, numbers in their shortest round-trip form), and format_strokes() writes them
+// back as they were read — one line per stroke, the layout `serve` saves — so a written file
+// parses back to the same strokes bit for bit and keeps what its author wrote (integers,
+// omitted defaults, directions not normalised). Mask paths are written as given: relative
+// to the folder of the file they were read from.
 #pragma once
 
 #include <string>
@@ -80,7 +87,8 @@ struct Stroke {
     std::vector<StrokePoint> points;
     Image mask;  ///< one channel, the view's size; empty when the stroke has points
     std::string mask_path;
-    std::string where;  ///< "<file>: views[i].strokes[j]", the prefix of replay errors
+    std::string where;   ///< "<file>: views[i].strokes[j]", the prefix of replay errors
+    std::string source;  ///< the stroke's JSON object as read (what format_strokes writes)
 };
 
 struct StrokeView {
@@ -89,7 +97,8 @@ struct StrokeView {
     Camera camera;            ///< the look-at camera, or the resolved glTF camera
     int width = 0, height = 0;
     std::vector<Stroke> strokes;
-    std::string where;  ///< "<file>: views[i]"
+    std::string where;          ///< "<file>: views[i]"
+    std::string camera_source;  ///< the camera's JSON as read: a name string or a look-at object
 };
 
 struct StrokeFile {
@@ -110,6 +119,16 @@ StrokeFile parse_strokes(const std::string &text, const std::string &name,
 void resolve_strokes(StrokeFile *file, const Scene &scene);
 /// The light checks of resolve_strokes for one view.
 void check_view_lights(const StrokeView &view, const Scene &scene);
+
+/// The file as stroke-file text (see the top of this file): views in order, each with its
+/// name, camera, width, height and strokes, one stroke per line. Throws Error for a view or
+/// stroke that parse_strokes did not make (it has no JSON source to write).
+std::string format_strokes(const StrokeFile &file);
+/// format_strokes(file) written to `path` (write_stroke_text).
+void write_strokes(const std::string &path, const StrokeFile &file);
+/// Stroke-file text written to `path` as it is, atomically (a temporary file renamed into
+/// place: a failure leaves no file). Throws Error naming the path.
+void write_stroke_text(const std::string &path, const std::string &text);
 
 /// Brush falloff: 1 for x ≤ hardness, 1 − smoothstep from hardness to 1, 0 for x ≥ 1
 /// (x = distance / radius). hardness = 1 gives a hard disc.
