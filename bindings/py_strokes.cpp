@@ -1,12 +1,9 @@
-// bindings/py_strokes.cpp — microsculpt.apply_strokes() (edit/stroke.h, edit/brush.h,
-// tracer/brush_view.h): replays a stroke file, or the same document given as a Python dict,
-// on a scene's direction field and returns what each stroke did. The replay runs on a copy
-// of the scene without the GIL; only when every stroke succeeded are the edited meshes
-// moved back, so a bad stroke leaves the scene unchanged.
-#include <chrono>
-
-#include "edit/brush.h"
-#include "edit/field_setup.h"
+// bindings/py_strokes.cpp — microsculpt.apply_strokes() (edit/replay.h, with Embree queries
+// from tracer/brush_view.h): replays a stroke file, or the same document given as a Python
+// dict, on a scene's direction field and returns what each stroke did. The replay runs on
+// a copy of the scene without the GIL; only when every stroke succeeded are the edited
+// meshes moved back, so a bad stroke leaves the scene unchanged.
+#include "edit/replay.h"
 #include "edit/stroke.h"
 #include "py_common.h"
 #include "tracer/brush_view.h"
@@ -35,17 +32,14 @@ std::string dict_to_json(py::handle doc) {
     }
 }
 
-struct Replay {
-    std::vector<StrokeReport> reports;
-    std::vector<std::string> summaries;
-    std::vector<std::string> light_descriptions;
-    std::vector<std::string> candidates;
-    double seconds = 0;
-};
-
 py::object or_none(int v) { return v < 0 ? py::object(py::none()) : py::object(py::int_(v)); }
 
-py::dict report_dict(const Replay &r, size_t i) {
+py::object str_or_none(const std::string &s) {
+    return s.empty() ? py::object(py::none()) : py::object(py::str(s));
+}
+
+/// What stroke i of a replay did, as a dict (apply_strokes' "strokes").
+py::dict report_dict(const ReplayResult &r, size_t i) {
     const StrokeReport &s = r.reports[i];
     py::dict d;
     d["view"] = s.view;
@@ -59,8 +53,7 @@ py::dict report_dict(const Replay &r, size_t i) {
     d["light_kind"] =
         s.uses_light ? py::object(py::str(to_string(s.light_kind))) : py::object(py::none());
     d["light"] = or_none(s.light);
-    d["light_description"] =
-        s.uses_light ? py::object(py::str(r.light_descriptions[i])) : py::object(py::none());
+    d["light_description"] = str_or_none(r.light_descriptions[i]);
     const bool chose = s.uses_light && is_chosen(s.light_kind);
     d["score"] = chose ? py::object(py::float_(s.choice.score)) : py::object(py::none());
     d["runner_up"] = chose ? or_none(s.choice.runner_up) : py::object(py::none());
@@ -74,6 +67,39 @@ py::dict report_dict(const Replay &r, size_t i) {
     return d;
 }
 
+py::list report_dicts(const ReplayResult &r) {
+    py::list list;
+    for (size_t i = 0; i < r.reports.size(); ++i) list.append(report_dict(r, i));
+    return list;
+}
+
+/// The `threads`, `field` and `field_size` arguments (`who` starts the messages).
+ReplayOptions replay_options(int threads, py::handle field, py::handle field_size,
+                             const std::string &who) {
+    if (threads < 0) throw py::value_error(who + ": threads must be >= 0");
+    ReplayOptions o;
+    o.brush.threads = threads;
+    if (!field.is_none()) {
+        if (!py::isinstance<py::str>(field))
+            throw py::type_error(who + ": field must be 'vertex', 'texture' or None");
+        std::string kind = field.cast<std::string>();
+        if (kind != "vertex" && kind != "texture")
+            throw py::value_error(who + ": field must be 'vertex', 'texture' or None, got '" +
+                                  kind + "'");
+        o.field.mode = kind == "vertex" ? FieldChoice::Mode::Vertex : FieldChoice::Mode::Texture;
+    }
+    if (!field_size.is_none()) {
+        if (o.field.mode != FieldChoice::Mode::Texture)
+            throw py::value_error(who + ": field_size needs field='texture'");
+        int size = field_size.cast<int>();
+        if (size < 1 || size > kMaxFieldSize)
+            throw py::value_error(who + ": field_size must be in 1.." +
+                                  std::to_string(kMaxFieldSize));
+        o.field.size = size;
+    }
+    return o;
+}
+
 }  // namespace
 
 void declare_strokes(py::module_ &m) {
@@ -81,31 +107,7 @@ void declare_strokes(py::module_ &m) {
         "apply_strokes",
         [](const std::shared_ptr<Scene> &scene, py::object strokes, int threads,
            py::object base_dir, py::object field, py::object field_size) {
-            if (threads < 0) throw py::value_error("apply_strokes: threads must be >= 0");
-            FieldChoice choice;
-            if (!field.is_none()) {
-                if (!py::isinstance<py::str>(field))
-                    throw py::type_error(
-                        "apply_strokes: field must be 'vertex', 'texture' "
-                        "or None");
-                std::string kind = field.cast<std::string>();
-                if (kind != "vertex" && kind != "texture")
-                    throw py::value_error(
-                        "apply_strokes: field must be 'vertex', 'texture' "
-                        "or None, got '" +
-                        kind + "'");
-                choice.mode =
-                    kind == "vertex" ? FieldChoice::Mode::Vertex : FieldChoice::Mode::Texture;
-            }
-            if (!field_size.is_none()) {
-                if (choice.mode != FieldChoice::Mode::Texture)
-                    throw py::value_error("apply_strokes: field_size needs field='texture'");
-                int size = field_size.cast<int>();
-                if (size < 1 || size > kMaxFieldSize)
-                    throw py::value_error("apply_strokes: field_size must be in 1.." +
-                                          std::to_string(kMaxFieldSize));
-                choice.size = size;
-            }
+            ReplayOptions opts = replay_options(threads, field, field_size, "apply_strokes");
             StrokeFile file;
             if (py::isinstance<py::dict>(strokes)) {
                 std::string text = dict_to_json(strokes);
@@ -125,38 +127,20 @@ void declare_strokes(py::module_ &m) {
                     "dict in the microsculpt_strokes format, got " +
                     std::string(Py_TYPE(strokes.ptr())->tp_name));
             }
-
-            BrushOptions opts;
-            opts.threads = threads;
+            // The replay edits a copy made and moved back with the GIL held: a bad stroke
+            // leaves the scene unchanged, and Python never sees a half-edited scene.
             Scene copy = *scene;
-            Replay r = without_gil([&] {
-                auto start = std::chrono::steady_clock::now();
-                Replay out;
-                resolve_strokes(&file, copy);
-                apply_field_choice(copy, choice);
-                BrushView view(copy);
-                BrushEngine engine(copy, view, opts);
-                out.reports = engine.apply(file);
-                for (const StrokeReport &s : out.reports) {
-                    out.summaries.push_back(format_report(copy, engine.candidates(), s));
-                    out.light_descriptions.push_back(
-                        s.uses_light ? describe_candidate(copy, s.light_used) : "");
-                }
-                for (const LightCandidate &c : engine.candidates())
-                    out.candidates.push_back(describe_candidate(copy, c));
-                out.seconds =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                return out;
+            ReplayResult r = without_gil([&] {
+                BrushView queries(copy);
+                return replay_strokes(copy, file, opts, queries);
             });
             // Success: move the edited meshes back in place (Mesh handles stay valid).
             for (size_t i = 0; i < scene->meshes.size() && i < copy.meshes.size(); ++i)
                 scene->meshes[i] = std::move(copy.meshes[i]);
 
-            py::list list;
-            for (size_t i = 0; i < r.reports.size(); ++i) list.append(report_dict(r, i));
             py::dict report;
-            report["strokes"] = list;
-            report["candidates"] = r.candidates;
+            report["strokes"] = report_dicts(r);
+            report["candidates"] = r.candidate_descriptions;
             report["seconds"] = r.seconds;
             return report;
         },

@@ -12,8 +12,7 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "edit/brush.h"
-#include "edit/field_setup.h"
+#include "edit/replay.h"
 #include "edit/tangent_map.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
@@ -93,20 +92,17 @@ int run_demo(const DemoArgs &a) {
     png.exposure = a.exposure;
     write_image(out("before.png"), before.beauty, png);
 
-    // Sculpt with the built-in strokes.
+    // Sculpt with the built-in strokes, the fields placed as `sculpt` places them by default
+    // (DESIGN §3): the demo meshes have non-overlapping UVs, so they are edited as 1024²
+    // texture fields.
     const std::string strokes_path = out("strokes.json");
     write_stroke_text(strokes_path, kDemoStrokes);
-    StrokeFile strokes = parse_strokes(kDemoStrokes, strokes_path, a.out_dir);
-    resolve_strokes(&strokes, scene);
-    // Where the fields live, as `sculpt` chooses by default (DESIGN §3): the demo meshes
-    // have non-overlapping UVs, so they are edited as 1024² texture fields.
-    apply_field_choice(scene, FieldChoice());
+    ReplayOptions replay;
+    replay.brush.threads = a.threads;
     BrushView queries(scene);
-    BrushOptions bo;
-    bo.threads = a.threads;
-    BrushEngine engine(scene, queries, bo);
-    for (const StrokeReport &r : engine.apply(strokes))
-        std::printf("%s\n", format_report(scene, engine.candidates(), r).c_str());
+    ReplayResult sculpted = replay_strokes(
+        scene, parse_strokes(kDemoStrokes, strokes_path, a.out_dir), replay, queries);
+    for (const std::string &line : sculpted.summaries) std::printf("%s\n", line.c_str());
     save_gltf(scene, out("sculpted.gltf"));
 
     // The combed disc's field as a KHR_materials_anisotropy tangent map.

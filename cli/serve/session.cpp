@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "edit/light_select.h"
+#include "edit/replay.h"
 #include "edit/stroke.h"
 #include "gltf/gltf_export.h"
 #include "tracer/brush_view.h"
@@ -66,19 +66,17 @@ StrokeFile Session::one_stroke_file(int view, const json &stroke) const {
 }
 
 json Session::apply_locked(const Applied &a) {
-    StrokeFile f = one_stroke_file(a.view, a.stroke);
-    std::vector<StrokeReport> reports = m_engine->apply(f);
-    const StrokeReport &r = reports.at(0);
-    json rep{{"summary", format_report(m_scene, m_engine->candidates(), r)},
+    ReplayResult replay = replay_strokes(m_scene, *m_engine, one_stroke_file(a.view, a.stroke));
+    const StrokeReport &r = replay.reports.at(0);
+    json rep{{"summary", replay.summaries.at(0)},
              {"stamps", r.stamps},
              {"vertices_touched", r.vertices_touched},
              {"texels_touched", r.texels_touched},
              {"seconds", r.seconds}};
     if (r.uses_light) {
+        const std::string &light = replay.light_descriptions.at(0);
         rep["light_index"] = r.light;
-        rep["light"] = r.light >= 0 || r.light_kind == StrokeLight::Kind::Direction
-                           ? describe_candidate(m_scene, r.light_used)
-                           : "none";
+        rep["light"] = light.empty() ? "none" : light;
     }
     return rep;
 }

@@ -6,10 +6,10 @@
 // scene itself is only changed inside ProgressiveRenderer::edit).
 // Strokes arrive as §5 stroke objects and are applied exactly as `microsculpt sculpt`
 // replays them: each is wrapped in a one-stroke stroke file of the current view, parsed
-// and resolved by edit/stroke.h and applied by the BrushEngine, so the saved
-// DIR/strokes.json (consecutive strokes of one view grouped into one view entry, in
-// order) replays to the very same field bits. "mask" strokes are refused (they would
-// read files).
+// and resolved by edit/stroke.h and replayed by edit/replay.h through the session's one
+// BrushEngine, so the saved DIR/strokes.json (written by edit/stroke.h write_strokes:
+// consecutive strokes of one view grouped into one view entry, in order) replays to the
+// very same field bits. "mask" strokes are refused (they would read files).
 // Views: a camera is a §5 camera (a glTF camera's name or a look-at object); the camera
 // the session renders and paints through is the one edit/stroke.h builds from that JSON,
 // so the saved file describes exactly the view that was painted. A new camera moves the

@@ -1,16 +1,18 @@
 # microsculpt_edit: stroke files (read and written), the brush engine, the dominant-light choice,
-# field placement, the tangent-map baker.
+# field placement, the stroke replay, the tangent-map baker.
 microsculpt_add_family(edit
   PUBLIC_HEADERS
   include/edit/brush.h
   include/edit/field_setup.h
   include/edit/light_select.h
+  include/edit/replay.h
   include/edit/stroke.h
   include/edit/tangent_map.h
   SOURCES
   src/brush.cpp
   src/field_setup.cpp
   src/light_select.cpp
+  src/replay.cpp
   src/stroke.cpp
   src/stroke_writer.cpp
   src/tangent_map.cpp

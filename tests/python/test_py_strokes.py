@@ -229,3 +229,17 @@ def test_udim_texture_field_tiles(ms, tmp_path):
     changed = np.any(tiles[1002] != base[1002], axis=2).sum()
     assert changed > 10, changed
     assert np.array_equal(scene.meshes[0].texture_field, tiles[1001])
+
+
+def test_a_chosen_light_with_nothing_to_choose_is_none(ms, demo, stroke_doc):
+    """ "auto" over no field sample (outside the image) chooses nothing: no light, no
+    description, and the summary says so."""
+    doc = stroke_doc(demo)
+    doc["views"][0]["strokes"] = [
+        {"tool": "highlight", "light": "auto", "radius": 4, "points": [[-500, -500]]}
+    ]
+    s = ms.apply_strokes(demo, doc, field="vertex")["strokes"][0]
+    assert s["light_kind"] == "auto" and s["light"] is None
+    assert s["light_description"] is None
+    assert "light auto: nothing chosen" in s["summary"]
+
