@@ -12,6 +12,7 @@
 
 #include "scene/scene.h"
 #include "tracer/render.h"
+#include "util/overwrite_guard.h"  // refuse_overwriting_inputs
 
 namespace microsculpt::cli {
 
@@ -44,9 +45,6 @@ Camera choose_camera(const Scene &scene, const CameraOptions &o);
 constexpr int kMaxThreads = 1024;
 /// Adds "--threads N" (0..kMaxThreads; anything else is a usage error, exit 2).
 CLI::Option *add_threads_option(CLI::App *app, int *threads);
-/// Throws Error when `output` is the same file as one of `inputs` (empty ones are
-/// ignored): a command never overwrites what it reads.
-void refuse_overwriting_inputs(const std::string &output, const std::vector<std::string> &inputs);
 /// Throws Error when a width × height image of `channels` floats (times `layers`)
 /// exceeds the memory budget (util/budget.h); `what` names the option.
 void check_image_budget(int width, int height, int channels, const std::string &what);

@@ -110,18 +110,6 @@ CLI::Option *add_threads_option(CLI::App *app, int *threads) {
         ->check(CLI::Range(0, kMaxThreads));
 }
 
-void refuse_overwriting_inputs(const std::string &output, const std::vector<std::string> &inputs) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (output.empty() || !fs::exists(output, ec)) return;
-    for (const std::string &in : inputs) {
-        if (in.empty()) continue;
-        if (fs::equivalent(output, in, ec) && !ec)
-            throw Error(output + ": the output is an input of this command (" + in +
-                        "); choose another output path");
-    }
-}
-
 void check_image_budget(int width, int height, int channels, const std::string &what) {
     check_memory_budget(
         uint64_t(width) * uint64_t(height), uint64_t(channels) * sizeof(float),

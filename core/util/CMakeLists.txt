@@ -9,6 +9,7 @@ microsculpt_add_family(util
   include/util/image_io.h
   include/util/limits.h
   include/util/math.h
+  include/util/overwrite_guard.h
   include/util/poly_fit.h
   include/util/ray.h
   include/util/rng.h
@@ -20,6 +21,7 @@ microsculpt_add_family(util
   src/error.cpp
   src/image.cpp
   src/image_io.cpp
+  src/overwrite_guard.cpp
   src/sampler.cpp
   src/sampling.cpp
   src/sampling_spherical.cpp
