@@ -1,11 +1,16 @@
-// bindings/py_strokes.cpp — microsculpt.apply_strokes() (edit/replay.h, with Embree queries
-// from tracer/brush_view.h): replays a stroke file, or the same document given as a Python
-// dict, on a scene's direction field and returns what each stroke did. The replay runs on
-// a copy of the scene without the GIL; only when every stroke succeeded are the edited
-// meshes moved back, so a bad stroke leaves the scene unchanged.
+// bindings/py_strokes.cpp — microsculpt.apply_strokes() and run_asset_job() (edit/replay.h,
+// gltf/asset_job.h, with Embree queries from tracer/brush_view.h). apply_strokes replays a
+// stroke file, or the same document given as a Python dict, on a scene's direction field
+// and returns what each stroke did; the replay runs on a copy of the scene without the
+// GIL, and only when every stroke succeeded are the edited meshes moved back, so a bad
+// stroke leaves the scene unchanged. run_asset_job is one asset through sculpt and bake
+// (the task of python -m microsculpt.batch).
 #include "edit/replay.h"
 #include "edit/stroke.h"
+#include "gltf/asset_job.h"
+#include "gltf/gltf_import.h"
 #include "py_common.h"
+#include "scene/lights.h"
 #include "tracer/brush_view.h"
 #include "util/error.h"
 
@@ -38,7 +43,7 @@ py::object str_or_none(const std::string &s) {
     return s.empty() ? py::object(py::none()) : py::object(py::str(s));
 }
 
-/// What stroke i of a replay did, as a dict (apply_strokes' "strokes").
+/// What stroke i of a replay did, as a dict (apply_strokes' and run_asset_job's "strokes").
 py::dict report_dict(const ReplayResult &r, size_t i) {
     const StrokeReport &s = r.reports[i];
     py::dict d;
@@ -156,6 +161,78 @@ void declare_strokes(py::module_ &m) {
         "unchanged. field: where each mesh's field lives — None (a texture for meshes with "
         "non-overlapping UVs, of their KHR texture's size or field_size or 1024; else the "
         "vertices), 'vertex' or 'texture' (like sculpt --field).");
+
+    m.def(
+        "run_asset_job",
+        [](py::object scene, py::object output, py::object strokes, py::object environment,
+           std::vector<std::string> lights, int threads, py::object field, py::object field_size,
+           int bake_size, const std::string &encoding, bool udim, const std::string &bake_format) {
+            AssetJob job;
+            job.replay = replay_options(threads, field, field_size, "run_asset_job");
+            job.scene_path = path_string(scene, "run_asset_job: scene");
+            job.output = path_string(output, "run_asset_job: output");
+            job.strokes_path = path_string(strokes, "run_asset_job: strokes");
+            job.bake.size = bake_size;
+            job.bake.encoding = parse_tangent_encoding(encoding);
+            job.bake.udim = udim;
+            job.bake.extension = "." + bake_format;
+            std::shared_ptr<EnvironmentMap> env;
+            if (!environment.is_none()) env = environment.cast<std::shared_ptr<EnvironmentMap>>();
+
+            AssetJobHooks hooks;
+            hooks.load = [&] {
+                std::vector<Light> extra;  // the cheap specs first, as `sculpt --light`
+                for (const std::string &spec : lights) extra.push_back(parse_light_spec(spec));
+                Scene s = load_gltf(job.scene_path);
+                s.environment = env;
+                for (Light &l : extra) s.lights.push_back(std::move(l));
+                return s;
+            };
+            hooks.make_queries = [](const Scene &s) { return std::make_unique<BrushView>(s); };
+            AssetJobResult r = without_gil([&] { return run_asset_job(job, hooks); });
+
+            py::dict out;
+            out["error"] = str_or_none(r.error);
+            out["failed_in"] = str_or_none(r.failed_in);
+            py::dict seconds;
+            for (const auto &[stage, secs] : r.seconds) seconds[py::str(stage)] = secs;
+            out["seconds"] = seconds;
+            out["strokes"] = report_dicts(r.replay);
+            out["candidates"] = r.replay.candidate_descriptions;
+            out["outputs"] = r.outputs;
+            py::list baked, not_baked;
+            for (const BakedMesh &b : r.baked) {
+                py::dict d;
+                d["mesh"] = b.mesh;
+                d["path"] = b.path;
+                baked.append(d);
+            }
+            for (const UnbakedMesh &b : r.not_baked) {
+                py::dict d;
+                d["mesh"] = b.mesh;
+                d["reason"] = b.reason;
+                not_baked.append(d);
+            }
+            out["baked"] = baked;
+            out["not_baked"] = not_baked;
+            return out;
+        },
+        py::arg("scene"), py::arg("output"), py::arg("strokes"),
+        py::arg("environment") = py::none(), py::arg("lights") = std::vector<std::string>(),
+        py::arg("threads") = 0, py::arg("field") = py::none(), py::arg("field_size") = py::none(),
+        py::arg("bake_size") = AssetBakeOptions().size, py::arg("encoding") = "khr",
+        py::arg("udim") = false, py::arg("bake_format") = "png",
+        "One asset through sculpt and bake, as `microsculpt sculpt SCENE --strokes STROKES -o "
+        "OUTPUT` and then, with bake_size > 0, `microsculpt bake OUTPUT --mesh MESH --size "
+        "BAKE_SIZE --encoding ENCODING [--udim] -o <OUTPUT stem>.<mesh label>.tangent.<png|exr>` "
+        "for every mesh the strokes edited write them (byte for byte the same files): "
+        "the task of python -m microsculpt.batch. environment: an Environment; lights: --light "
+        "SPECs; field, field_size: as apply_strokes. A bad input does not raise: it ends the "
+        "job, and the result says why and where. Returns {'error': message or None, "
+        "'failed_in': 'load', 'strokes', 'save', 'bake' or None, 'seconds': {stage: "
+        "seconds}, 'strokes': [apply_strokes' per-stroke dicts], 'candidates', 'outputs': "
+        "[files written, relative to OUTPUT's folder], 'baked': [{'mesh', 'path'}], "
+        "'not_baked': [{'mesh', 'reason'}]}.");
 }
 
 }  // namespace microsculpt::python

@@ -1,23 +1,15 @@
 // cli/cmd_sculpt.cpp — `microsculpt sculpt`: replay a stroke file on a scene's direction
-// field (edit/brush.h with Embree visibility from tracer/brush_view.h), print one summary
-// line per stroke, write the edited scene as glTF (gltf/gltf_export.h) and optionally render
-// it from the first view (its benchmark is `microsculpt bench brush`, bench/bench_brush.cpp).
-// Bad input (stroke file, scene, options, output paths) throws microsculpt::Error before
-// anything is written: exit 1, one line, no output file.
-#include <algorithm>
+// field and write the edited scene as glTF — the asset job of gltf/asset_job.h, with
+// Embree visibility from tracer/brush_view.h — printing one summary line per stroke, and
+// optionally render it from the first view (its benchmark is `microsculpt bench brush`,
+// bench/bench_brush.cpp). Bad input (stroke file, scene, options, output paths) throws
+// microsculpt::Error before anything is written: exit 1, one line, no output file.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
-
-#include <glm/gtc/matrix_transform.hpp>
 
 #include "commands.h"
-#include "edit/brush.h"
-#include "edit/field_setup.h"
-#include "gltf/gltf_export.h"
-#include "scene/demo_scene.h"
-#include "scene/procedural.h"
+#include "gltf/asset_job.h"
 #include "tracer/brush_view.h"
 #include "util/error.h"
 #include "util/image_io.h"
@@ -65,40 +57,35 @@ int run_sculpt(const SculptArgs &a) {
     if (a.spp < 1) throw Error("--spp must be >= 1");
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
 
-    // The stroke file first: it is cheap and its errors should not wait for a big load.
-    FieldChoice field;
-    if (!a.field.empty()) field = parse_field_choice(a.field);
-    StrokeFile strokes = load_strokes(a.strokes);
-    std::vector<std::string> inputs{a.scene.scene_path, a.scene.env_path, a.strokes};
-    for (const StrokeView &v : strokes.views)
-        for (const Stroke &s : v.strokes) inputs.push_back(s.mask_path);
-    refuse_overwriting_inputs(a.output, inputs);
-    refuse_overwriting_inputs(a.render_path, inputs);
-    Scene scene = load_scene(a.scene);
-    resolve_strokes(&strokes, scene);
-    for (const StrokeView &v : strokes.views) v.camera.validate(v.where + ": camera");
-    apply_field_choice(scene, field);
+    AssetJob job;
+    job.scene_path = a.scene.scene_path;
+    job.strokes_path = a.strokes;
+    job.output = a.output;
+    job.inputs = {a.scene.env_path};
+    job.other_outputs = {a.render_path};
+    if (!a.field.empty()) job.replay.field = parse_field_choice(a.field);
+    job.replay.brush.threads = a.threads;
+    job.replay.verbose = a.verbose;
 
-    BrushView queries(scene);
-    BrushOptions opts;
-    opts.threads = a.threads;
-    BrushEngine engine(scene, queries, opts);
-    if (a.verbose) {
-        std::printf("%zu light candidate%s:\n", engine.candidates().size(),
-                    engine.candidates().size() == 1 ? "" : "s");
-        for (size_t k = 0; k < engine.candidates().size(); ++k)
-            std::printf("  %zu: %s\n", k,
-                        describe_candidate(scene, engine.candidates()[k]).c_str());
-    }
-    std::vector<StrokeReport> reports = engine.apply(strokes);
-    for (const StrokeReport &r : reports)
-        std::printf("%s\n", format_report(scene, engine.candidates(), r, a.verbose).c_str());
-    std::fflush(stdout);
-
-    // The render is made before anything is written, so that a late failure leaves no
+    AssetJobHooks hooks;
+    hooks.load = [&] { return load_scene(a.scene); };
+    hooks.make_queries = [](const Scene &scene) { return std::make_unique<BrushView>(scene); };
+    // The reports, then the render, before anything is written: a late failure leaves no
     // glTF behind.
-    RenderResult r;
-    if (!a.render_path.empty()) {
+    RenderResult rendered;
+    std::string rendered_view;  // "'<name>', WxH" of the first view, which --render shows
+    hooks.before_save = [&](const Scene &scene, const StrokeFile &strokes,
+                            const ReplayResult &replay) {
+        if (a.verbose) {
+            const auto &candidates = replay.candidate_descriptions;
+            std::printf("%zu light candidate%s:\n", candidates.size(),
+                        candidates.size() == 1 ? "" : "s");
+            for (size_t k = 0; k < candidates.size(); ++k)
+                std::printf("  %zu: %s\n", k, candidates[k].c_str());
+        }
+        for (const std::string &line : replay.summaries) std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+        if (a.render_path.empty()) return;
         const StrokeView &view = strokes.views.front();
         RenderOptions ro;
         ro.width = view.width;
@@ -107,16 +94,18 @@ int run_sculpt(const SculptArgs &a) {
         ro.max_depth = a.max_depth;
         ro.threads = a.threads;
         ro.progress = make_progress_bar("render");
-        r = render(scene, view.camera, ro);
-    }
-    save_gltf(scene, a.output);
+        rendered = render(scene, view.camera, ro);
+        rendered_view = "'" + view.name + "', " + std::to_string(view.width) + "x" +
+                        std::to_string(view.height);
+    };
+    AssetJobResult result = run_asset_job(job, hooks);
+    if (!result.error.empty()) throw Error(result.error);
     std::printf("wrote %s\n", a.output.c_str());
 
     if (!a.render_path.empty()) {
-        const StrokeView &view = strokes.views.front();
-        write_render(a.render_path, r, a.exposure);
-        std::printf("wrote %s (view '%s', %dx%d, %d spp)\n", a.render_path.c_str(),
-                    view.name.c_str(), view.width, view.height, a.spp);
+        write_render(a.render_path, rendered, a.exposure);
+        std::printf("wrote %s (view %s, %d spp)\n", a.render_path.c_str(), rendered_view.c_str(),
+                    a.spp);
     }
     if (a.verbose)
         std::printf("total %.3f s\n",

@@ -8,6 +8,9 @@ from typing import Callable, Iterator, Mapping, Optional, Sequence, Union, overl
 import numpy as np
 import numpy.typing as npt
 
+# The Dask batch of sculpt + bake (`python -m microsculpt.batch`), imported on first access.
+from . import batch as batch
+
 __version__: str
 
 Vec2 = Sequence[float]
@@ -323,6 +326,29 @@ def apply_strokes(
     "auto" (the light contributing most to the first stamp's region now), "auto_each" or
     "brightest" (the light whose aligned highlight would be brightest there); each
     report's 'light_kind' names it and 'scores' holds the candidates' scores."""
+
+def run_asset_job(
+    scene: PathLike,
+    output: PathLike,
+    strokes: PathLike,
+    environment: Optional[Environment] = None,
+    lights: Sequence[str] = (),
+    threads: int = 0,
+    field: Optional[str] = None,
+    field_size: Optional[int] = None,
+    bake_size: int = 0,
+    encoding: str = "khr",
+    udim: bool = False,
+    bake_format: str = "png",
+) -> dict[str, object]:
+    """One asset through sculpt and bake (gltf/asset_job.h), as `microsculpt sculpt SCENE
+    --strokes STROKES -o OUTPUT` and, with bake_size > 0, `microsculpt bake OUTPUT --mesh M
+    --size BAKE_SIZE ...` of every mesh the strokes edited (the same files, byte for byte):
+    the task of `python -m microsculpt.batch`. lights: --light SPECs. A bad input does not
+    raise: {'error': message or None, 'failed_in': 'load' | 'strokes' | 'save' | 'bake' |
+    None, 'seconds': {stage: float}, 'strokes': [apply_strokes' per-stroke dicts],
+    'candidates': [...], 'outputs': [file names], 'baked': [{'mesh', 'path'}],
+    'not_baked': [{'mesh', 'reason'}]}."""
 
 def bake(
     scene: Scene,

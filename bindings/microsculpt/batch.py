@@ -3,15 +3,17 @@
     python -m microsculpt.batch --scheduler local:4 --strokes strokes.json --env studio.exr \\
         --bake 1024 -o out/ assets/*.gltf
 
-For every ASSET (named by its file stem, <name>) one task: load it (with --env and the
---light lights, as `microsculpt sculpt` does), replay the stroke file, write OUT/<name>.gltf
-(+ .bin and textures) exactly as `microsculpt sculpt ASSET --strokes FILE -o OUT/<name>.gltf`
-does, then, with --bake SIZE, bake every mesh the strokes edited from that written glTF as
-`microsculpt bake OUT/<name>.gltf --mesh MESH --size SIZE --encoding ENC -o
-OUT/<name>.<mesh>.tangent.png` does (<mesh> is the mesh name with every character outside
-[A-Za-z0-9._-] replaced by '_', e.g. sphere/0 -> sphere_0; '.exr' with --bake-format exr;
-with --udim, `bake --udim`'s OUT/<name>.<mesh>.tangent.<UDIM>.png tiles).
-The files are byte-for-byte those of the CLI.
+For every ASSET (named by its file stem, <name>) one task runs the C++ asset job
+(ms.run_asset_job, gltf/asset_job.h) — the one `microsculpt sculpt` runs: load it (with
+--env and the --light lights), replay the stroke file, write OUT/<name>.gltf (+ .bin and
+textures) as `microsculpt sculpt ASSET --strokes FILE -o OUT/<name>.gltf` does, then, with
+--bake SIZE, bake every mesh the strokes edited from that written glTF as `microsculpt bake
+OUT/<name>.gltf --mesh MESH --size SIZE --encoding ENC -o OUT/<name>.<mesh>.tangent.png`
+does (<mesh> is the mesh name with every character outside [A-Za-z0-9._-] replaced by '_',
+e.g. sphere/0 -> sphere_0; '.exr' with --bake-format exr; with --udim, `bake --udim`'s
+OUT/<name>.<mesh>.tangent.<UDIM>.png tiles). The files are byte-for-byte those of the CLI:
+the same C++ functions write them. This module is the Dask side: the command line, the
+cluster, submission, retries, progress and OUT/report.json.
 A failing asset is reported with its one-line error and does not stop the others. Tasks are
 submitted with retries=1 (an error escaping the task is retried once); a task whose worker
 died is rescheduled by the scheduler: on a local:N cluster once (allowed-failures = 1), on
@@ -30,12 +32,15 @@ active memory manager keeps one replica of broadcast data).
 --scheduler local:N starts a LocalCluster of N worker processes with one thread each.
 """
 
+from __future__ import annotations
+
 import argparse
 import json
 import os
 import re
 import sys
 import time
+from typing import Any, Optional
 
 from . import _core as ms
 from .dask import _shared
@@ -46,59 +51,40 @@ REPORT_FORMAT = 1
 # ---- one asset (runs on a worker) -------------------------------------------------------
 
 
-def _one_line(e):
-    if type(e).__name__ == "KilledWorker":
+def _is_killed_worker(e: BaseException) -> bool:
+    try:
+        from distributed import KilledWorker
+    except ImportError:  # no distributed: nothing can have killed a worker
+        return False
+    return isinstance(e, KilledWorker)
+
+
+def _first_line(text: str) -> str:
+    lines = text.strip().splitlines()
+    return lines[0] if lines else ""
+
+
+def _one_line(e: BaseException) -> str:
+    """An exception as the one line the report and the progress lines show."""
+    if _is_killed_worker(e):
         return "the workers running it died (distributed.KilledWorker)"
-    text = str(e).strip().splitlines()
-    msg = text[0] if text else ""
+    msg = _first_line(str(e))
     return msg if isinstance(e, ms.Error) else f"{type(e).__name__}: {msg}"
 
 
-def mesh_label(name):
-    """The mesh name as it appears in bake output file names."""
-    return re.sub(r"[^A-Za-z0-9._-]", "_", name)
-
-
-def _written_files(gltf_path):
-    """The files a saved .gltf refers to (buffers and images beside it), and itself."""
-    with open(gltf_path, encoding="utf-8") as f:
-        doc = json.load(f)
-    out = [os.path.basename(gltf_path)]
-    for entry in doc.get("buffers", []) + doc.get("images", []):
-        uri = entry.get("uri")
-        if uri and not uri.startswith("data:"):
-            out.append(uri)
-    return out
-
-
-def _stroke_entry(s):
-    keep = (
-        "view",
-        "stroke",
-        "view_name",
-        "tool",
-        "stamps",
-        "vertices_touched",
-        "texels_touched",
-        "uses_light",
-        "light_kind",
-        "light",
-        "light_description",
-        "score",
-        "runner_up",
-        "runner_up_score",
-        "light_switches",
-        "seconds",
-        "summary",
-    )
-    return {k: s[k] for k in keep}
-
-
-def sculpt_asset(asset, name, out_dir, job, environment=None):
-    """Loads, sculpts, saves and bakes one asset; never raises — returns its report entry."""
+def sculpt_asset(
+    asset: str,
+    name: str,
+    out_dir: str,
+    job: dict[str, Any],
+    environment: Optional[ms.Environment] = None,
+) -> dict[str, Any]:
+    """One task: the asset through ms.run_asset_job (the C++ asset job `microsculpt sculpt`
+    runs, gltf/asset_job.h) into OUT/<name>.gltf, and where it ran. Never raises: returns
+    the asset's report entry."""
     import socket
 
-    entry = {
+    entry: dict[str, Any] = {
         "asset": asset,
         "name": name,
         "status": "failed",
@@ -113,66 +99,38 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
     }
     t0 = time.perf_counter()
     cpu0 = time.process_time()
-    stage = "load"
     try:
-        out_gltf = os.path.join(out_dir, name + ".gltf")
-        if os.path.exists(out_gltf) and os.path.samefile(out_gltf, asset):
-            raise ms.Error(
-                f"{out_gltf}: the output is an input of this command ({asset}); "
-                "choose another output folder"
-            )
-        scene = ms.Scene.load(asset)
-        if environment is not None:
-            scene.environment = environment
-        for spec in job["lights"]:
-            scene.lights.append(ms.parse_light_spec(spec))
-        t1 = time.perf_counter()
-        entry["seconds"]["load"] = t1 - t0
-        stage = "strokes"
-        report = ms.apply_strokes(
-            scene,
+        result = ms.run_asset_job(
+            asset,
+            os.path.join(out_dir, name + ".gltf"),
             job["strokes"],
+            environment=environment,
+            lights=job["lights"],
             threads=job["threads"],
             field=job["field"],
             field_size=job["field_size"],
+            bake_size=job["bake"] or 0,
+            encoding=job["encoding"],
+            udim=job["udim"],
+            bake_format=job["bake_format"],
         )
-        entry["strokes"] = [_stroke_entry(s) for s in report["strokes"]]
-        entry["candidates"] = report["candidates"]
-        t2 = time.perf_counter()
-        entry["seconds"]["strokes"] = t2 - t1
-        stage = "save"
-        scene.save(out_gltf)
-        entry["outputs"] = _written_files(out_gltf)
-        t3 = time.perf_counter()
-        entry["seconds"]["save"] = t3 - t2
-        if job["bake"]:
-            stage = "bake"
-            edited = [i for i, m in enumerate(scene.meshes) if m.field_edited]
-            baked_scene = ms.Scene.load(out_gltf) if edited else None
-            labels = [mesh_label(m.name) for m in scene.meshes]
-            for i in edited:
-                mesh = scene.meshes[i].name
-                label = labels[i] if labels.count(labels[i]) == 1 else f"{labels[i]}.{i}"
-                path = os.path.join(out_dir, f"{name}.{label}.tangent.{job['bake_format']}")
-                if baked_scene.meshes[i].uvs is None:
-                    entry["not_baked"].append({"mesh": mesh, "reason": "no TEXCOORD_0 (UVs)"})
-                    continue
-                image = ms.bake(
-                    baked_scene,
-                    i,
-                    size=job["bake"],
-                    encoding=job["encoding"],
-                    udim=job["udim"],
-                    threads=job["threads"],
-                )
-                for p in ms.write_tangent_map(path, image):
-                    entry["outputs"].append(os.path.relpath(p, out_dir))
-                entry["baked"].append({"mesh": mesh, "path": os.path.basename(path)})
-            entry["seconds"]["bake"] = time.perf_counter() - t3
-        entry["status"] = "ok"
-    except Exception as e:  # the asset fails; the batch goes on
+        entry["seconds"] = dict(result["seconds"])
+        entry["outputs"] = result["outputs"]
+        # Every candidate's score stays out of the report: the chosen one's is kept.
+        entry["strokes"] = [
+            {k: v for k, v in s.items() if k != "scores"} for s in result["strokes"]
+        ]
+        entry["candidates"] = result["candidates"]
+        entry["baked"] = result["baked"]
+        entry["not_baked"] = result["not_baked"]
+        if result["error"] is None:
+            entry["status"] = "ok"
+        else:  # the asset fails; the batch goes on
+            entry["error"] = _first_line(result["error"])
+            entry["failed_in"] = result["failed_in"]
+    except Exception as e:  # not a bad input: a fault outside the job's stages
         entry["error"] = _one_line(e)
-        entry["failed_in"] = stage
+        entry["failed_in"] = None
     entry["seconds"]["total"] = time.perf_counter() - t0
     entry["cpu_seconds"] = time.process_time() - cpu0  # the worker process's, all threads
     return entry
@@ -181,7 +139,7 @@ def sculpt_asset(asset, name, out_dir, job, environment=None):
 # ---- the batch (runs on the client) --------------------------------------------------------
 
 
-def _parser():
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m microsculpt.batch",
         description="Sculpt (and bake) many assets with one stroke file on a Dask cluster, "
@@ -244,7 +202,9 @@ def _parser():
     return p
 
 
-def _parse_field(text, parser):
+def _parse_field(
+    text: Optional[str], parser: argparse.ArgumentParser
+) -> tuple[Optional[str], Optional[int]]:
     if text is None:
         return None, None
     m = re.fullmatch(r"(vertex|texture)(?::(\d+))?", text)
@@ -253,7 +213,8 @@ def _parse_field(text, parser):
     return m.group(1), int(m.group(2)) if m.group(2) else None
 
 
-def _connect(scheduler, parser):
+def _connect(scheduler: str, parser: argparse.ArgumentParser) -> tuple[Any, Any]:
+    """A distributed.Client for --scheduler, and the LocalCluster it made (or None)."""
     import dask
     from distributed import Client, LocalCluster
 
@@ -277,7 +238,7 @@ def _connect(scheduler, parser):
     return Client(scheduler), None
 
 
-def _write_json_atomically(path, data):
+def _write_json_atomically(path: str, data: Any) -> None:
     tmp = f"{path}.tmp-{os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
         json.dump(data, f, indent=2)
@@ -285,10 +246,10 @@ def _write_json_atomically(path, data):
     os.replace(tmp, path)
 
 
-def _scheduler_attempts(client, keys):
+def _scheduler_attempts(client: Any, keys: list[str]) -> dict[str, Optional[int]]:
     """How often each task's worker died under it (TaskState.suspicious) + 1, or None."""
 
-    def query(dask_scheduler, keys=keys):
+    def query(dask_scheduler: Any, keys: list[str] = keys) -> dict[str, Optional[int]]:
         return {
             k: (dask_scheduler.tasks[k].suspicious if k in dask_scheduler.tasks else None)
             for k in keys
@@ -300,7 +261,7 @@ def _scheduler_attempts(client, keys):
         return {}
 
 
-def run(argv=None, client=None):
+def run(argv: Optional[list[str]] = None, client: Any = None) -> int:
     """The command; returns its exit status. `client`: an existing dask Client (tests)."""
     parser = _parser()
     a = parser.parse_args(argv)
@@ -450,7 +411,7 @@ def run(argv=None, client=None):
     return 1 if failed else 0
 
 
-def main():
+def main() -> None:
     sys.exit(run())
 
 

@@ -243,3 +243,46 @@ def test_a_chosen_light_with_nothing_to_choose_is_none(ms, demo, stroke_doc):
     assert s["light_description"] is None
     assert "light auto: nothing chosen" in s["summary"]
 
+
+def test_run_asset_job_reports_instead_of_raising(ms, demo_dir, tmp_path, stroke_doc):
+    """The batch's task: a bad input ends the job with its message and stage (nothing
+    written); a good one lists what it wrote and why a mesh was not baked."""
+    scene = ms.Scene.load(demo_dir["gltf"])
+    strokes = tmp_path / "strokes.json"
+    strokes.write_text(json.dumps(stroke_doc(scene)))
+    env = ms.Environment(demo_dir["environment"])
+    out = tmp_path / "out"
+    out.mkdir()
+    broken = tmp_path / "broken.gltf"
+    broken.write_text('{"asset": {"version": "2.0"}, "meshes": [')
+    r = ms.run_asset_job(broken, out / "b.gltf", strokes, environment=env)
+    assert r["failed_in"] == "load" and "broken.gltf" in r["error"]
+    assert list(r["seconds"]) == ["load"] and r["outputs"] == [] and not any(out.iterdir())
+    r = ms.run_asset_job(demo_dir["gltf"], out / "b.gltf", strokes, lights=["point:1,2"])
+    assert r["failed_in"] == "load" and "point:1,2" in r["error"]
+
+    r = ms.run_asset_job(
+        demo_dir["gltf"],
+        out / "a.gltf",
+        strokes,
+        environment=env,
+        field="texture",
+        field_size=64,
+        bake_size=32,
+        bake_format="exr",
+    )
+    assert r["error"] is None and r["failed_in"] is None, r["error"]
+    assert list(r["seconds"]) == ["load", "strokes", "save", "bake"]
+    assert sorted(r["outputs"]) == sorted(p.name for p in out.iterdir())
+    assert [s["light_kind"] for s in r["strokes"]] == ["index", "auto"]
+    assert r["strokes"][0]["light_description"].startswith("light 0 ")
+    # The strokes touch the sphere, the plane under it and the disc behind.
+    baked = {b["mesh"]: b["path"] for b in r["baked"]}
+    assert baked == {m: f"a.{m.replace('/', '_')}.tangent.exr" for m in baked}
+    assert {"sphere/0", "plane/0"} <= set(baked) and r["not_baked"] == []
+    assert "torus/0" not in baked
+    assert ms.read_image(out / "a.sphere_0.tangent.exr").shape[:2] == (32, 32)
+    with pytest.raises(ValueError, match="run_asset_job: threads must be >= 0"):
+        ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, threads=-1)
+    with pytest.raises(ValueError, match="run_asset_job: field_size needs"):
+        ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, field_size=8)
