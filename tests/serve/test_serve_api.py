@@ -239,6 +239,25 @@ def test_undo_redo_are_bit_exact_and_saves_agree(server):
     assert frame == first_frame
 
 
+def test_the_saved_stroke_file_has_the_strokes_as_posted(server):
+    """strokes.json (written by core, edit/stroke.h write_strokes) holds one line per stroke,
+    each the posted JSON as it came (keys sorted, integers kept, no defaults added), the
+    strokes of one view grouped under it."""
+    second = {"tool": "comb", "hardness": 0.25, "radius": 4, "points": [[50, 30], [70, 34]]}
+    for stroke in (STROKE, second):
+        assert server.request("POST", "/api/strokes", stroke)[0] == 200
+    status, data, _ = server.request("POST", "/api/save", {})
+    assert status == 200, data
+    text = (server.out_dir / "strokes.json").read_text()
+    lines = text.splitlines()
+    assert lines[:3] == ["{", '  "microsculpt_strokes": 1,', '  "views": [']
+    assert lines[3].startswith('    {"name": "view0", "camera": "front", "width": 96, "height": 54')
+    compact = [json.dumps(s, sort_keys=True, separators=(",", ":")) for s in (STROKE, second)]
+    assert lines[5:7] == ["       " + compact[0] + ",", "       " + compact[1]]
+    assert lines[7:] == ["     ]}", "  ]", "}"] and text.endswith("}\n")
+    assert '"radius":3,' in lines[5]
+
+
 def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
     """The refined frame is, pixel for pixel, what `sculpt --render --spp N` makes of the
     same strokes from the same view (DESIGN §7: samples depend on the pixel and the sample
