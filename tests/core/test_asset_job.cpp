@@ -13,6 +13,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "edit_fixtures.h"
 #include "gltf/asset_job.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
@@ -25,25 +26,15 @@ namespace microsculpt {
 namespace {
 
 namespace fs = std::filesystem;
+using test::brushed_metal;
+using test::NoOccluders;
 using test::TempDir;
-
-class NoOccluders final : public SceneQueries {
-  public:
-    void occluded(const ShadowRay *, size_t n, uint8_t *out) const override {
-        std::fill(out, out + n, uint8_t(0));
-    }
-};
 
 /// Planes "left" (UVs) and "right" (no UVs), side 2, at x = ∓1.1, facing +Y; saved as
 /// glTF in `dir`. Returns the path.
 std::string write_asset(const fs::path &dir) {
     Scene s;
-    Material m;
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.3f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.8f;
-    s.materials.push_back(m);
+    s.materials.push_back(brushed_metal());
     for (int i = 0; i < 2; ++i) {
         Mesh plane = make_plane(2.f, 8);
         plane.name = i == 0 ? "left" : "right";

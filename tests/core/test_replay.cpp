@@ -9,6 +9,7 @@
 #include <string>
 
 #include "edit/replay.h"
+#include "edit_fixtures.h"
 #include "scene/field_state.h"
 #include "scene/procedural.h"
 #include "util/error.h"
@@ -16,13 +17,8 @@
 namespace microsculpt {
 namespace {
 
-/// Nothing is ever occluded.
-class NoOccluders final : public SceneQueries {
-  public:
-    void occluded(const ShadowRay *, size_t n, uint8_t *out) const override {
-        for (size_t i = 0; i < n; ++i) out[i] = 0;
-    }
-};
+using test::brushed_metal;
+using test::NoOccluders;
 
 const Vec3f kLight(0.6f, 2.f, 0.5f);
 const Vec3f kEye(0.f, 3.f, 0.f);
@@ -33,12 +29,7 @@ Scene plane_scene() {
     Scene s;
     s.meshes.push_back(make_plane(2.f, 32));
     s.meshes[0].name = "plane/0";
-    Material m;
-    m.metallic_factor = 1.f;
-    m.roughness_factor = 0.3f;
-    m.has_anisotropy = true;
-    m.anisotropy_strength = 0.8f;
-    s.materials.push_back(m);
+    s.materials.push_back(brushed_metal());
     s.meshes[0].material = 0;
     s.instances.push_back(Instance{0, Mat4f(1.f), -1});
     Light key = Light::point(kLight, Color3f(10.f));
