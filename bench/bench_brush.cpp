@@ -20,7 +20,7 @@
 #include "edit/field_setup.h"
 #include "scene/demo_scene.h"
 #include "scene/procedural.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "util/error.h"
 #include "util/image_io.h"
 
@@ -153,7 +153,7 @@ int run_brush_bench(const BrushBenchOptions &a) {
         if (c.prepare) c.prepare(scene);
         const double prepare_s = seconds_since(t0);
         t0 = Clock::now();
-        BrushView queries(scene);
+        PreparedScene queries(scene);
         const double bvh_s = seconds_since(t0);
         t0 = Clock::now();
         BrushOptions o;
@@ -200,7 +200,7 @@ int run_brush_bench(const BrushBenchOptions &a) {
         write_exr(env, {ExrLayer{"", &img}}, ExrPixelType::Half);
     }
     scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(env));
-    BrushView queries(scene);
+    PreparedScene queries(scene);
     BrushOptions o;
     o.threads = a.threads;
     auto t0 = Clock::now();

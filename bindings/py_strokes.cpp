@@ -1,5 +1,5 @@
 // bindings/py_strokes.cpp — microsculpt.apply_strokes() and run_asset_job() (edit/replay.h,
-// gltf/asset_job.h, with Embree queries from tracer/brush_view.h). apply_strokes replays a
+// gltf/asset_job.h, with Embree queries from tracer/prepared_scene.h). apply_strokes replays a
 // stroke file, or the same document given as a Python dict, on a scene's direction field
 // and returns what each stroke did; the replay runs on a copy of the scene without the
 // GIL, and only when every stroke succeeded are the edited meshes moved back, so a bad
@@ -11,7 +11,7 @@
 #include "gltf/gltf_import.h"
 #include "py_common.h"
 #include "scene/lights.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "util/error.h"
 
 namespace microsculpt::python {
@@ -136,7 +136,7 @@ void declare_strokes(py::module_ &m) {
             // leaves the scene unchanged, and Python never sees a half-edited scene.
             Scene copy = *scene;
             ReplayResult r = without_gil([&] {
-                BrushView queries(copy);
+                PreparedScene queries(copy, threads);
                 return replay_strokes(copy, file, opts, queries);
             });
             // Success: move the edited meshes back in place (Mesh handles stay valid).
@@ -188,7 +188,9 @@ void declare_strokes(py::module_ &m) {
                 for (Light &l : extra) s.lights.push_back(std::move(l));
                 return s;
             };
-            hooks.make_queries = [](const Scene &s) { return std::make_unique<BrushView>(s); };
+            hooks.make_queries = [threads](const Scene &s) {
+                return std::make_unique<PreparedScene>(s, threads);
+            };
             AssetJobResult r = without_gil([&] { return run_asset_job(job, hooks); });
 
             py::dict out;

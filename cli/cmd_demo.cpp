@@ -17,8 +17,8 @@
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "scene/demo_scene.h"
-#include "tracer/brush_view.h"
-#include "tracer/field_lines.h"
+#include "tracer/prepared_scene.h"
+#include "tracer/render.h"
 #include "util/error.h"
 #include "util/image_io.h"
 
@@ -99,7 +99,7 @@ int run_demo(const DemoArgs &a) {
     write_stroke_text(strokes_path, kDemoStrokes);
     ReplayOptions replay;
     replay.brush.threads = a.threads;
-    BrushView queries(scene);
+    PreparedScene queries(scene, a.threads);
     ReplayResult sculpted = replay_strokes(
         scene, parse_strokes(kDemoStrokes, strokes_path, a.out_dir), replay, queries);
     for (const std::string &line : sculpted.summaries) std::printf("%s\n", line.c_str());

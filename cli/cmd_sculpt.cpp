@@ -1,6 +1,6 @@
 // cli/cmd_sculpt.cpp — `microsculpt sculpt`: replay a stroke file on a scene's direction
 // field and write the edited scene as glTF — the asset job of gltf/asset_job.h, with
-// Embree visibility from tracer/brush_view.h — printing one summary line per stroke, and
+// Embree visibility from tracer/prepared_scene.h — printing one summary line per stroke, and
 // optionally render it from the first view (its benchmark is `microsculpt bench brush`,
 // bench/bench_brush.cpp). Bad input (stroke file, scene, options, output paths) throws
 // microsculpt::Error before anything is written: exit 1, one line, no output file.
@@ -10,7 +10,7 @@
 
 #include "commands.h"
 #include "gltf/asset_job.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "util/error.h"
 #include "util/image_io.h"
 
@@ -69,7 +69,9 @@ int run_sculpt(const SculptArgs &a) {
 
     AssetJobHooks hooks;
     hooks.load = [&] { return load_scene(a.scene); };
-    hooks.make_queries = [](const Scene &scene) { return std::make_unique<BrushView>(scene); };
+    hooks.make_queries = [&](const Scene &scene) {
+        return std::make_unique<PreparedScene>(scene, a.threads);
+    };
     // The reports, then the render, before anything is written: a late failure leaves no
     // glTF behind.
     RenderResult rendered;

@@ -5,8 +5,6 @@
 # included by bare name) is seen by the tracer's own tests alone, through
 # microsculpt_tracer_internals.
 add_library(microsculpt_tracer STATIC
-  include/tracer/brush_view.h
-  include/tracer/field_lines.h
   include/tracer/prepared_scene.h
   include/tracer/ray_benchmark.h
   include/tracer/render.h

@@ -28,16 +28,6 @@ ProgressiveRenderer::ProgressiveRenderer(PreparedScene &scene, const Camera &cam
     m_thread = std::thread([this] { run(); });
 }
 
-ProgressiveRenderer::ProgressiveRenderer(const Scene &scene, const Camera &camera,
-                                         const ProgressiveOptions &o)
-    : m_owned(std::make_unique<PreparedScene>(scene, o.threads)), m_prepared(*m_owned), m_opts(o) {
-    for (int spp = 1; spp < o.max_spp; spp *= 4) m_schedule.push_back(spp);
-    m_schedule.push_back(o.max_spp);
-    m_job.camera = camera;
-    m_job.started = std::chrono::steady_clock::now();
-    m_thread = std::thread([this] { run(); });
-}
-
 ProgressiveRenderer::~ProgressiveRenderer() {
     {
         std::lock_guard<std::mutex> lock(m_state_mutex);

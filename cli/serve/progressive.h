@@ -62,16 +62,11 @@ struct PreviewFrame {
     double pass_ms = 0;        ///< the pass alone
 };
 
-using Frame = PreviewFrame;  // removed at merge (session.h still names it)
-
 class ProgressiveRenderer {
   public:
     /// Starts rendering `camera` from `scene`, a prepared scene that borrows the session's
     /// scene (both must outlive the renderer); edit() refreshes its field.
     ProgressiveRenderer(PreparedScene &scene, const Camera &camera, const ProgressiveOptions &o);
-    /// Removed at merge (the session then passes its PreparedScene): prepares `scene`
-    /// itself, for a renderer that shares its BVH with nobody.
-    ProgressiveRenderer(const Scene &scene, const Camera &camera, const ProgressiveOptions &o);
     ~ProgressiveRenderer();
     ProgressiveRenderer(const ProgressiveRenderer &) = delete;
     ProgressiveRenderer &operator=(const ProgressiveRenderer &) = delete;
@@ -92,7 +87,6 @@ class ProgressiveRenderer {
   private:
     void run();
 
-    std::unique_ptr<PreparedScene> m_owned;  ///< the Scene constructor's (removed at merge)
     PreparedScene &m_prepared;
     ProgressiveOptions m_opts;
     std::vector<int> m_schedule;

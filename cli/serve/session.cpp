@@ -6,7 +6,7 @@
 #include "edit/replay.h"
 #include "edit/stroke.h"
 #include "gltf/gltf_export.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "util/error.h"
 
 namespace microsculpt::serve {
@@ -28,13 +28,14 @@ Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
         m_center = 0.5f * (bounds.min + bounds.max);
         m_radius = std::max(0.5f * glm::length(bounds.diagonal()), 1e-6f);
     }
-    m_queries = std::make_unique<BrushView>(m_scene);
+    m_prepared = std::make_unique<PreparedScene>(m_scene, opts.threads);
     BrushOptions bo;
     bo.threads = opts.threads;
-    m_engine = std::make_unique<BrushEngine>(m_scene, *m_queries, bo);
+    m_engine = std::make_unique<BrushEngine>(m_scene, *m_prepared, bo);
     m_snapshots.push_back(std::make_unique<FieldState>(FieldState::capture(m_scene)));
     m_hash = field_hash(m_scene);
-    m_renderer = std::make_unique<ProgressiveRenderer>(m_scene, m_views[0].resolved, opts.render);
+    m_renderer =
+        std::make_unique<ProgressiveRenderer>(*m_prepared, m_views[0].resolved, opts.render);
 }
 
 Session::~Session() = default;
@@ -232,7 +233,7 @@ json Session::save(const std::string &subdir) {
 
 uint64_t Session::generation() const { return m_renderer->generation(); }
 
-std::shared_ptr<const Frame> Session::frame() const { return m_renderer->frame(); }
+std::shared_ptr<const PreviewFrame> Session::frame() const { return m_renderer->frame(); }
 
 json Session::state() const {
     std::lock_guard<std::mutex> lock(m_mutex);

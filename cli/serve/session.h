@@ -36,7 +36,7 @@
 #include "serve/progressive.h"
 
 namespace microsculpt {
-class BrushView;
+class PreparedScene;
 }
 
 namespace microsculpt::serve {
@@ -55,7 +55,7 @@ class Session {
     ~Session();
 
     nlohmann::json state() const;
-    std::shared_ptr<const Frame> frame() const;
+    std::shared_ptr<const PreviewFrame> frame() const;
     /// Applies one §5 stroke in the current view; returns its report. Throws Error.
     nlohmann::json add_stroke(const nlohmann::json &stroke);
     /// False when there is nothing to undo / redo.
@@ -95,7 +95,7 @@ class Session {
     mutable std::mutex m_mutex;
     Scene m_scene;
     SessionOptions m_opts;
-    std::unique_ptr<BrushView> m_queries;
+    std::unique_ptr<PreparedScene> m_prepared;  ///< the one BVH: brush queries and renders
     std::unique_ptr<BrushEngine> m_engine;
     std::vector<View> m_views;
     int m_view = 0;

@@ -16,13 +16,14 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "edit/brush.h"
+#include "embree_scene.h"
 #include "field/line_field.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "scene/demo_scene.h"
 #include "scene/mesh_topology.h"
 #include "scene/procedural.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
 #include "util/error.h"
@@ -308,7 +309,7 @@ TEST(Sculpt, BrightestAgreesWithBruteForceForPunctualLights) {
     Stroke st = line_stroke(Tool::Highlight, {centre}, radius, 0.5f);
     st.light.kind = StrokeLight::Kind::Brightest;
     Scene auto_scene = s;
-    BrushView queries(auto_scene);
+    PreparedScene queries(auto_scene);
     BrushEngine engine(auto_scene, queries);
     std::vector<StrokeReport> rep = engine.apply(make_file({make_view(cam, {st})}));
     const LightChoice &c = rep[0].choice;
@@ -351,7 +352,7 @@ TEST(Sculpt, AutoAgreesWithBruteForceForPunctualLights) {
         Camera cam = front_camera();
         const Vec2f centre(70, 58);
         Scene t = s;
-        BrushView queries(t);
+        PreparedScene queries(t);
         BrushEngine engine(t, queries);
         std::vector<StrokeReport> rep = engine.apply(
             make_file({make_view(cam, {line_stroke(Tool::Highlight, {centre}, 9.f, 0.5f)})}));
@@ -381,7 +382,7 @@ TEST(Sculpt, AutoAndBrightestAgreeWithBruteForceWithTheStudioEnvironment) {
     for (StrokeLight::Kind kind : {StrokeLight::Kind::Brightest, StrokeLight::Kind::Auto})
         for (Vec2f centre : {Vec2f(70, 58), Vec2f(45, 80), Vec2f(64, 40)}) {
             Scene t = s;
-            BrushView queries(t);
+            PreparedScene queries(t);
             BrushEngine engine(t, queries);
             Stroke st = line_stroke(Tool::Highlight, {centre}, radius);
             st.light.kind = kind;
@@ -490,7 +491,7 @@ TEST(Sculpt, SmoothLowersTheDirichletEnergyEveryIteration) {
     double e = dirichlet_energy(s.meshes[0], topo);
     std::printf("[ smooth ] energy %.2f", e);
     for (int it = 0; it < 6; ++it) {
-        BrushView queries(s);
+        PreparedScene queries(s);
         BrushEngine engine(s, queries);
         engine.apply(make_file({make_view(cam, {sm})}));
         double next = dirichlet_energy(s.meshes[0], topo);

@@ -3,7 +3,7 @@
 // keeps every other texel bit for bit through save and reload, erase back to the loaded
 // texels, texture and vertex fields agreeing where both can hold the field (render and
 // bake), and thread-count independence of texel edits. Renders are the specular-only AOV
-// from the stroke's own view, with Embree visibility (tracer/brush_view.h).
+// from the stroke's own view, with Embree visibility (tracer/prepared_scene.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,7 +18,7 @@
 #include "gltf/gltf_import.h"
 #include "scene/procedural.h"
 #include "stats/test_support.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
 

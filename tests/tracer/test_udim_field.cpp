@@ -18,7 +18,7 @@
 #include "gltf/gltf_import.h"
 #include "scene/procedural.h"
 #include "stats/test_support.h"
-#include "tracer/brush_view.h"
+#include "tracer/prepared_scene.h"
 #include "tracer_support.h"
 #include "util/error.h"
 

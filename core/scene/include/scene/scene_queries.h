@@ -1,6 +1,6 @@
 // scene/scene_queries.h — the ray queries core code asks of the scene (the brush engine's
 // visibility from the eye, the light scorer's shadow rays). The tracer implements them
-// with Embree (tracer/brush_view.h); tests pass fakes. Core knows no Embree.
+// with Embree (tracer/prepared_scene.h); tests pass fakes. Core knows no Embree.
 #pragma once
 
 #include <cstddef>
