@@ -1,7 +1,8 @@
 # microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
-# samplers, images and image I/O, textures.
+# samplers, images and image I/O, atomic file writes, textures.
 microsculpt_add_family(util
   PUBLIC_HEADERS
+  include/util/atomic_file.h
   include/util/budget.h
   include/util/error.h
   include/util/frame.h
@@ -17,6 +18,7 @@ microsculpt_add_family(util
   include/util/sampling_spherical.h
   include/util/texture.h
   SOURCES
+  src/atomic_file.cpp
   src/error.cpp
   src/image.cpp
   src/image_io.cpp

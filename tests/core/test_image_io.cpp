@@ -646,42 +646,35 @@ TEST(ImageIo, UnwritableDirectory) {
     EXPECT_TRUE(dir.entries().empty());
 }
 
-TEST(ImageIo, WriteAtomicallyDiscardsOnFailure) {
+// (The generic helpers, write_atomically and the file sets, are tested in
+// test_atomic_file.cpp.)
+
+// encode_ldr gives in memory the very bytes write_ldr writes to a file.
+TEST(ImageIo, EncodeLdrGivesTheFileBytes) {
     TempDir dir;
-    const std::string target = dir.file("out.exr");
-    std::string seen_tmp;
-    EXPECT_THROW(write_atomically(target,
-                                  [&](const std::string &tmp) {
-                                      seen_tmp = tmp;
-                                      write_bytes(tmp, "half a file");
-                                      ASSERT_TRUE(fs::exists(tmp));
-                                      throw Error(target + ": simulated failure");
-                                  }),
-                 Error);
-    EXPECT_TRUE(dir.entries().empty());
-    // The temporary file is hidden, beside the target, and keeps its extension.
-    const fs::path tmp(seen_tmp);
-    EXPECT_EQ(tmp.parent_path(), dir.path());
-    EXPECT_EQ(tmp.filename().string()[0], '.');
-    EXPECT_EQ(tmp.extension(), ".exr");
-    EXPECT_NE(make_temp_path(target), make_temp_path(target));
-
-    // Success: only the target remains and it holds what was written.
-    write_atomically(target, [&](const std::string &tmp) { write_bytes(tmp, "whole"); });
-    EXPECT_EQ(dir.entries(), std::set<std::string>{"out.exr"});
-    std::ifstream in(target);
-    std::string content;
-    in >> content;
-    EXPECT_EQ(content, "whole");
-
-    // A failing commit removes the temporary file; discarding a missing file is silent.
-    const std::string tmp2 = make_temp_path(dir.file("x.png"));
-    write_bytes(tmp2, "data");
-    fs::create_directory(dir.file("x.png"));
-    expect_one_line_naming(error_of([&] { commit_temp_file(tmp2, dir.file("x.png")); }),
-                           dir.file("x.png"));
-    EXPECT_FALSE(fs::exists(tmp2));
-    discard_temp_file(dir.file("never_existed.png"));
+    const Image rgb = pattern_image(7, 5, 3, 1.f, 0.f), ga = pattern_image(6, 4, 2, 1.f, 0.f);
+    struct Case {
+        const Image *image;
+        const char *ext;
+        LdrOptions opts;
+    };
+    const Case cases[] = {{&rgb, ".png", {0.f, false, 8}},
+                          {&rgb, ".png", {0.5f, true, 16}},
+                          {&ga, ".png", {0.f, false, 16}},
+                          {&rgb, ".jpg", {0.f, true, 8}},
+                          {&ga, ".jpeg", {-1.f, true, 8}}};
+    for (const Case &c : cases) {
+        const std::string path = dir.file(std::string("x") + c.ext);
+        write_ldr(path, *c.image, c.opts);
+        std::ifstream in(path, std::ios::binary);
+        std::vector<unsigned char> file((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+        ASSERT_FALSE(file.empty()) << c.ext;
+        EXPECT_EQ(encode_ldr(*c.image, c.ext, c.opts), file) << c.ext << " " << c.opts.bits;
+    }
+    expect_one_line_naming(error_of([&] { encode_ldr(rgb, ".exr", {}, "tile"); }), "tile");
+    expect_one_line_naming(error_of([&] { encode_ldr(rgb, ".png", {0.f, false, 12}, "t"); }), "t");
+    EXPECT_EQ(dir.entries(), (std::set<std::string>{"x.png", "x.jpg", "x.jpeg"}));
 }
 
 TEST(ImageIo, OverwriteReplacesExistingFile) {

@@ -1,20 +1,17 @@
-// core/util/src/image_io.cpp — image files in and out, and the atomic-write helpers. Reading goes
-// through OpenImageIO (any format it knows), always as float, with size and finiteness
-// checks so that a bad file becomes one clear Error instead of a crash or a NaN render.
-// Multi-layer EXR output uses OpenEXR directly (ZIP compression, channel names below);
-// PNG and JPEG output goes through OpenImageIO with exposure, sRGB encoding, clamping and
-// round-to-nearest quantisation done here, so OIIO only ever sees integer pixels. Every
-// write goes to a hidden temporary file beside the target and is renamed over it at the
-// end. OpenImageIO and OpenEXR stay private to this file.
+// core/util/src/image_io.cpp — image files in and out, and PNG/JPEG encoding in memory.
+// Reading goes through OpenImageIO (any format it knows), always as float, with size and
+// finiteness checks so that a bad file becomes one clear Error instead of a crash or a NaN
+// render. Multi-layer EXR output uses OpenEXR directly (ZIP compression, channel names
+// below); PNG and JPEG output goes through OpenImageIO with exposure, sRGB encoding,
+// clamping and round-to-nearest quantisation done here, so OIIO only ever sees integer
+// pixels; the same encoder writes into memory for encode_ldr. Every file write goes
+// through util/atomic_file.h (a hidden temporary beside the target, renamed over it at
+// the end). OpenImageIO and OpenEXR stay private to this file.
 #include "util/image_io.h"
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -29,6 +26,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "util/budget.h"
@@ -390,8 +388,12 @@ void write_exr(const std::string &path, const std::vector<ExrLayer> &layers, Exr
     });
 }
 
-void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts) {
-    const std::string ext = file_extension(path);
+namespace {
+
+/// What write_ldr refuses before anything is written: the format, the image, the bit
+/// depth and the exposure.
+void check_ldr_request(const std::string &path, const std::string &ext, const Image &image,
+                       const LdrOptions &opts) {
     const bool jpeg = ext == ".jpg" || ext == ".jpeg";
     if (ext != ".png" && !jpeg) throw_unsupported_format(path, ext);
     check_writable_image(path, image, "image");
@@ -400,6 +402,15 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
                     ")");
     if (!std::isfinite(opts.exposure))
         throw Error(path + ": exposure must be a finite number of stops");
+}
+
+/// write_ldr's encoding of `image` as the format of `ext` into `file` (a path whose
+/// extension picks the format), or into `proxy` when one is given; errors name `path`.
+/// Exposure and sRGB are applied here and OIIO only ever sees integer codes.
+void encode_ldr_to(const std::string &path, const std::string &ext, const std::string &file,
+                   OIIO::Filesystem::IOProxy *proxy, const Image &image, const LdrOptions &opts) {
+    check_ldr_request(path, ext, image, opts);
+    const bool jpeg = ext == ".jpg" || ext == ".jpeg";
 
     // Channel layout: grey+alpha (2) and RGBA (4) have alpha last; JPEG drops alpha.
     const int bits = jpeg ? 8 : opts.bits;
@@ -437,28 +448,44 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
     const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
                                    : static_cast<const void *>(codes.data());
 
-    write_atomically(path, [&](const std::string &tmp) {
-        auto fail = [&](const std::string &msg) {
-            throw Error(path + ": cannot write image: " + one_line(msg, tmp, path));
-        };
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) fail(OIIO::geterror());
-        OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
-        switch (out_channels) {
-        case 1: spec.channelnames = {"Y"}; break;
-        case 2: spec.channelnames = {"Y", "A"}; break;
-        case 3: spec.channelnames = {"R", "G", "B"}; break;
-        default: spec.channelnames = {"R", "G", "B", "A"}; break;
-        }
-        spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
-        // Our alpha is straight: stop OIIO from un-premultiplying it.
-        if (write_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
-        spec.attribute("oiio:ColorSpace", opts.srgb ? "sRGB" : "Linear");
-        if (jpeg) spec.attribute("Compression", "jpeg:95");
-        if (!out->open(tmp, spec)) fail(out->geterror());
-        if (!out->write_image(format, pixels)) fail(out->geterror());
-        if (!out->close()) fail(out->geterror());
-    });
+    auto fail = [&](const std::string &msg) {
+        throw Error(path + ": cannot write image: " + one_line(msg, file, path));
+    };
+    auto out = OIIO::ImageOutput::create(file, proxy);
+    if (!out) fail(OIIO::geterror());
+    OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
+    switch (out_channels) {
+    case 1: spec.channelnames = {"Y"}; break;
+    case 2: spec.channelnames = {"Y", "A"}; break;
+    case 3: spec.channelnames = {"R", "G", "B"}; break;
+    default: spec.channelnames = {"R", "G", "B", "A"}; break;
+    }
+    spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
+    // Our alpha is straight: stop OIIO from un-premultiplying it.
+    if (write_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
+    spec.attribute("oiio:ColorSpace", opts.srgb ? "sRGB" : "Linear");
+    if (jpeg) spec.attribute("Compression", "jpeg:95");
+    if (!out->open(file, spec)) fail(out->geterror());
+    if (!out->write_image(format, pixels)) fail(out->geterror());
+    if (!out->close()) fail(out->geterror());
+}
+
+}  // namespace
+
+void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts) {
+    const std::string ext = file_extension(path);
+    // Checked before a temporary exists, so a refused image leaves nothing behind.
+    check_ldr_request(path, ext, image, opts);
+    write_atomically(
+        path, [&](const std::string &tmp) { encode_ldr_to(path, ext, tmp, nullptr, image, opts); });
+}
+
+std::vector<unsigned char> encode_ldr(const Image &image, const std::string &ext,
+                                      const LdrOptions &opts, const std::string &name) {
+    const std::string e = file_extension("x" + ext);
+    OIIO::Filesystem::IOVecOutput memory;
+    encode_ldr_to(name, e, "memory" + e, &memory, image, opts);
+    return std::move(memory.buffer());
 }
 
 void write_image(const std::string &path, const Image &image, const LdrOptions &opts) {
@@ -469,41 +496,6 @@ void write_image(const std::string &path, const Image &image, const LdrOptions &
         write_ldr(path, image, opts);
     else
         throw_unsupported_format(path, ext);
-}
-
-// ---------------------------------------------------------------------------------------
-// Atomic writes
-
-std::string make_temp_path(const std::string &path) {
-    const fs::path target(path);
-    if (target.filename().empty()) throw Error(path + ": not a file name");
-    const fs::path dir = target.parent_path();
-    if (!dir.empty()) {
-        std::error_code ec;
-        fs::file_status st = fs::status(dir, ec);
-        if (!fs::exists(st))
-            throw Error(path + ": cannot write: directory '" + dir.string() + "' does not exist");
-        if (!fs::is_directory(st))
-            throw Error(path + ": cannot write: '" + dir.string() + "' is not a directory");
-    }
-    static std::atomic<unsigned long> counter{0};
-    const std::string name = "." + target.stem().string() + ".tmp-" +
-                             std::to_string(long(::getpid())) + "-" +
-                             std::to_string(counter.fetch_add(1)) + target.extension().string();
-    return (dir / name).string();
-}
-
-void commit_temp_file(const std::string &tmp_path, const std::string &path) {
-    if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
-        const int err = errno;
-        discard_temp_file(tmp_path);
-        throw Error(path + ": cannot write: " + std::strerror(err));
-    }
-}
-
-void discard_temp_file(const std::string &tmp_path) {
-    std::error_code ec;
-    fs::remove(tmp_path, ec);
 }
 
 }  // namespace microsculpt

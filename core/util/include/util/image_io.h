@@ -5,8 +5,8 @@
 // normalised to [0,1] (the caller decides whether that data is sRGB-encoded:
 // `read_image(path, /*srgb_to_linear=*/true)` decodes).
 //
-// Writing is ATOMIC: the data goes to a temporary file beside the target, which is
-// renamed over it only when complete, so a failure never leaves half a file.
+// Writing is ATOMIC (util/atomic_file.h): the data goes to a temporary file beside the
+// target, which is renamed over it only when complete, so a failure never leaves half a file.
 //  - write_exr: one OpenEXR file with named layers. The layer named "" (beauty) is
 //    written as channels R, G, B (A); any other layer L as L.R, L.G, L.B (or L.Y for one
 //    channel; L.X L.Y L.Z are not used). Half or float pixels.
@@ -25,6 +25,9 @@
 #include <utility>
 #include <vector>
 
+// The atomic-write helpers moved to util/atomic_file.h; included here so that writers which
+// still reach write_atomically / make_temp_path through this header keep building.
+#include "util/atomic_file.h"
 #include "util/image.h"
 
 namespace microsculpt {
@@ -56,6 +59,12 @@ struct LdrOptions {
     int bits = 8;        ///< 8 or 16 (PNG); JPEG is always 8
 };
 void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts = {});
+/// The bytes write_ldr would write to a file with extension `ext` (".png", ".jpg",
+/// ".jpeg"), encoded in memory: same quantisation, same encoder, same bytes. `name` names
+/// the image in errors.
+std::vector<unsigned char> encode_ldr(const Image &image, const std::string &ext,
+                                      const LdrOptions &opts = {},
+                                      const std::string &name = "image");
 
 /// Checks the container structure of PNG and JPEG bytes before a decoder sees them (other
 /// formats pass): a PNG's chunks (lengths inside the data, CRCs, IHDR first, IEND last), a
@@ -69,26 +78,5 @@ void write_image(const std::string &path, const Image &image, const LdrOptions &
 
 /// Lower-case extension of a path including the dot (".exr"), or "".
 std::string file_extension(const std::string &path);
-
-/// Calls `write(tmp_path)` and renames tmp_path to `path` on success; removes the
-/// temporary file and rethrows on failure. tmp_path keeps the extension of path.
-template <typename F>
-void write_atomically(const std::string &path, F &&write);
-/// Non-template core of write_atomically.
-std::string make_temp_path(const std::string &path);
-void commit_temp_file(const std::string &tmp_path, const std::string &path);
-void discard_temp_file(const std::string &tmp_path);
-
-template <typename F>
-void write_atomically(const std::string &path, F &&write) {
-    std::string tmp = make_temp_path(path);
-    try {
-        write(tmp);
-    } catch (...) {
-        discard_temp_file(tmp);
-        throw;
-    }
-    commit_temp_file(tmp, path);
-}
 
 }  // namespace microsculpt
