@@ -4,10 +4,22 @@ microsculpt_add_family(gltf
   include/gltf/gltf_export.h
   include/gltf/gltf_import.h
   PRIVATE_HEADERS
+  src/gltf_accessors.h
+  src/gltf_export_document.h
+  src/gltf_field_source.h
+  src/gltf_hardening.h
+  src/gltf_primitive.h
   src/gltf_source.h
   SOURCES
+  src/gltf_accessors.cpp
+  src/gltf_document_writer.cpp
   src/gltf_export.cpp
+  src/gltf_field_source.cpp
+  src/gltf_hardening.cpp
   src/gltf_import.cpp
+  src/gltf_new_document.cpp
+  src/gltf_primitive.cpp
+  src/gltf_source_copy.cpp
   DEPENDS microsculpt_edit
   PRIVATE_DEPENDS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
 )

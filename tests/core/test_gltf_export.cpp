@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -237,6 +238,44 @@ TEST(GltfExport, GlbIsOneFile) {
     EXPECT_TRUE(back.material_of(back.meshes[disc]).anisotropy_texture.valid());
     EXPECT_EQ(back.lights.size(), f.scene.lights.size());
     EXPECT_EQ(back.cameras.size(), f.scene.cameras.size());
+}
+
+// export_glb gives in memory the bytes save_gltf writes to a .glb (embedded PNGs encoded in
+// memory too), for a scene with a source and one without; nothing is written.
+std::string file_bytes(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(GltfExport, GlbInMemoryIsTheFileBytes) {
+    DemoFixture f;
+    edit_field(&f.scene.meshes[find_mesh(f.scene, "disc")], 0.7f);
+    Scene generated;
+    generated.meshes.push_back(make_uv_sphere(1.f, 6, 12));
+    generated.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    generated.textures.push_back(Texture{std::make_shared<Image>(4, 2, 3, 0.25f)});
+    Material m;
+    m.base_color_texture.index = 0;
+    generated.materials.push_back(m);
+    generated.meshes[0].material = 0;
+    GltfExportOptions o;
+    o.texture_size = 16;
+    fs::create_directories(f.dir.file("out"));
+    for (const Scene *s : {&f.scene, &generated}) {
+        save_gltf(*s, f.dir.file("out/scene.glb"), o);
+        std::string memory = export_glb(*s, o);
+        EXPECT_EQ(memory, file_bytes(f.dir.file("out/scene.glb")));
+        EXPECT_EQ(memory.compare(0, 4, "glTF"), 0);
+        Scene back = load_gltf_from_memory(reinterpret_cast<const unsigned char *>(memory.data()),
+                                           memory.size(), "memory.glb");
+        EXPECT_EQ(back.meshes.size(), s->meshes.size());
+        EXPECT_EQ(back.textures.size() > 0, true);
+    }
+    int files = 0;
+    for (const auto &e : fs::directory_iterator(f.dir.file("out"))) (void)e, ++files;
+    EXPECT_EQ(files, 1);
+    o.with_files.push_back({f.dir.file("out/x.png"), f.dir.file("out/.x.tmp")});
+    EXPECT_THROW(export_glb(f.scene, o), Error);
 }
 
 TEST(GltfExport, KhronosGlbReexports) {

@@ -315,6 +315,61 @@ TEST(GltfIo, GlbLoadsSameAsGltf) {
     EXPECT_EQ(s.meshes[0].positions[2], Vec3f(1, 1, 0));
 }
 
+// A document in memory loads as the same bytes do from a file, and reads no file.
+TEST(GltfIo, DocumentsInMemoryLoadLikeFilesAndReadNoFile) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder();
+    const std::vector<uint8_t> glb = b.glb_bytes();
+    std::string path = dir.file("quad.glb");
+    write_bytes(path, glb);
+    Scene file = load_gltf(path);
+    Scene memory = load_gltf_from_memory(glb.data(), glb.size(), "pickled.glb");
+    EXPECT_EQ(memory.path, "pickled.glb");
+    ASSERT_EQ(memory.meshes.size(), 1u);
+    EXPECT_EQ(memory.meshes[0].positions, file.meshes[0].positions);
+    EXPECT_EQ(memory.meshes[0].normals, file.meshes[0].normals);
+    EXPECT_EQ(memory.meshes[0].uv0, file.meshes[0].uv0);
+    EXPECT_EQ(memory.meshes[0].indices, file.meshes[0].indices);
+    EXPECT_EQ(memory.meshes[0].direction, file.meshes[0].direction);
+    ASSERT_TRUE(memory.source);
+
+    // JSON text with its buffer as a data URI loads too.
+    b.embed();
+    const std::string text = b.doc.dump();
+    Scene from_text = load_gltf_from_memory(reinterpret_cast<const unsigned char *>(text.data()),
+                                            text.size(), "doc.gltf");
+    EXPECT_EQ(from_text.meshes[0].positions, file.meshes[0].positions);
+
+    // An external buffer is refused (no file is even looked for).
+    GltfBuilder e = quad_builder();
+    e.write_gltf(dir, "external", true);
+    std::string ext_text;
+    {
+        std::ifstream in(dir.file("external.gltf"));
+        ext_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    std::string msg;
+    try {
+        load_gltf_from_memory(reinterpret_cast<const unsigned char *>(ext_text.data()),
+                              ext_text.size(), "mem.gltf");
+    } catch (const Error &err) {
+        msg = err.what();
+    }
+    EXPECT_EQ(msg.compare(0, 10, "mem.gltf: "), 0) << msg;
+    EXPECT_NE(msg.find("must embed its buffers and images"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+
+    // The checks on the raw bytes apply as they do to files.
+    std::vector<uint8_t> cut(glb.begin(), glb.begin() + 40);
+    msg.clear();
+    try {
+        load_gltf_from_memory(cut.data(), cut.size(), "cut.glb");
+    } catch (const Error &err) {
+        msg = err.what();
+    }
+    EXPECT_EQ(msg.compare(0, 9, "cut.glb: "), 0) << msg;
+}
+
 TEST(GltfIo, NodeHierarchyAccumulatesTransforms) {
     TempDir dir("gltf");
     GltfBuilder b = quad_builder();

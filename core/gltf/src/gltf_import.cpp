@@ -1,40 +1,34 @@
-// core/gltf/src/gltf_import.cpp — glTF 2.0 import through tinygltf (gltf_io.h). It owns GltfSource
-// (the parsed document kept for export), every check on untrusted glTF data (indices,
-// buffer bounds, strides, non-finite values, degenerate triangles), the conversion of
-// glTF accessors, materials, textures, lights, cameras and the node hierarchy into Scene,
-// and the initialisation of each mesh's direction field in DESIGN §4's order.
+// core/gltf/src/gltf_import.cpp — the loader: a parsed tinygltf document → Scene (gltf_import.h).
+// It owns the conversion of materials, textures and images, primitives (attributes read
+// through gltf_accessors.h, indices checked, strips and fans unrolled, degenerate
+// triangles dropped, normals and tangents completed), the node hierarchy with its
+// transforms, lights and cameras, and the entry points that read a file or a document in
+// memory: the raw bytes are checked first (gltf_hardening.h), tinygltf parses them, and
+// each mesh's field is then set up in DESIGN §4's order (gltf_field_source.h).
 #include "gltf/gltf_import.h"
 
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 #include <sstream>
 #include <utility>
 
-#include <nlohmann/json.hpp>
-
-#include "field/line_field.h"
 #include "field/tangent.h"
-#include "field/tangent_frame.h"
+#include "gltf_accessors.h"
+#include "gltf_field_source.h"
+#include "gltf_hardening.h"
+#include "gltf_primitive.h"
 #include "gltf_source.h"
-#include "util/budget.h"
 #include "util/error.h"
 #include "util/image_io.h"
 
 namespace microsculpt {
 
 namespace {
-
-constexpr int kModeTriangles = 4, kModeStrip = 5, kModeFan = 6;
-/// Largest element count accepted for an accessor without a bufferView (all zeros or
-/// sparse): keeps a hostile count from allocating without bound.
-constexpr size_t kMaxUnbackedCount = size_t(1) << 26;
 
 /// Deepest node hierarchy accepted: real scenes stay below a few dozen levels; a
 /// million-level chain would cost a matrix product per level per node for nothing.
@@ -48,31 +42,6 @@ const std::set<std::string> &supported_extensions() {
     return s;
 }
 
-/// One line: newlines of tinygltf's multi-line messages become "; ", and a message that
-/// quotes a whole data URI is cut to a readable length.
-std::string one_line(const std::string &s) {
-    constexpr size_t kMaxLength = 400;
-    std::string out;
-    for (char c : s) {
-        if (c == '\r') continue;
-        // Bytes of a malformed file quoted by tinygltf: printable ASCII only, so the
-        // message stays one valid UTF-8 line.
-        if (c != '\n' &&
-            (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)) {
-            out += '?';
-            continue;
-        }
-        if (c == '\n') {
-            if (!out.empty() && out.back() != ' ') out += "; ";
-            continue;
-        }
-        out += c;
-    }
-    while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
-    if (out.size() > kMaxLength) out = out.substr(0, kMaxLength) + "...";
-    return out;
-}
-
 std::string directory_of(const std::string &path) {
     size_t slash = path.find_last_of("/\\");
     return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
@@ -84,100 +53,6 @@ bool ends_with_ci(const std::string &s, const std::string &suffix) {
         if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i])
             return false;
     return true;
-}
-
-int component_size(int component_type) {
-    switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return -1;
-    }
-}
-
-int component_count(int type) {
-    switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    default: return -1;
-    }
-}
-
-const char *type_name(int type) {
-    switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-    case TINYGLTF_TYPE_VEC2: return "VEC2";
-    case TINYGLTF_TYPE_VEC3: return "VEC3";
-    case TINYGLTF_TYPE_VEC4: return "VEC4";
-    default: return "non-vector";
-    }
-}
-
-/// One component as float: floats as they are, integers normalised (glTF §3.11) or not
-/// (KHR_mesh_quantization).
-float component_to_float(const unsigned char *p, int component_type, bool normalized) {
-    switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-        float f;
-        std::memcpy(&f, p, 4);
-        return f;
-    }
-    case TINYGLTF_COMPONENT_TYPE_BYTE: {
-        int8_t v;
-        std::memcpy(&v, p, 1);
-        return normalized ? std::max(float(v) / 127.f, -1.f) : float(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
-        uint8_t v = *p;
-        return normalized ? float(v) / 255.f : float(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-        int16_t v;
-        std::memcpy(&v, p, 2);
-        return normalized ? std::max(float(v) / 32767.f, -1.f) : float(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        uint16_t v;
-        std::memcpy(&v, p, 2);
-        return normalized ? float(v) / 65535.f : float(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-        uint32_t v;
-        std::memcpy(&v, p, 4);
-        return normalized ? float(double(v) / 4294967295.0) : float(v);
-    }
-    default: return 0.f;
-    }
-}
-
-/// One unsigned index component (u8/u16/u32).
-uint32_t component_to_index(const unsigned char *p, int component_type) {
-    switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        uint16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-        uint32_t v;
-        std::memcpy(&v, p, 4);
-        return v;
-    }
-    default: return 0;
-    }
-}
-
-/// A number for a message ("1e+308", "0.5").
-std::string format_number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
 }
 
 /// A number from the file as float, clamped to the float range (NaN becomes 0), so that
@@ -268,6 +143,7 @@ class Loader {
           m_src(src),
           m_model(src.model),
           m_scene(scene),
+          m_reader(src.model, path + ": "),
           m_image_warnings(std::move(image_warnings)) {}
 
     void run() {
@@ -281,7 +157,14 @@ class Loader {
             m_src.scene_mesh[m].assign(mesh.primitives.size(), -1);
             for (size_t p = 0; p < mesh.primitives.size(); ++p) {
                 Mesh out;
-                if (!convert_primitive(int(m), int(p), &out)) continue;
+                PrimitiveFieldAttributes attributes;
+                if (!convert_primitive(m_path, m_model, m_reader, int(m), int(p), &out,
+                                       &attributes))
+                    continue;
+                auto udim = m_udim_tiles.find(out.material);
+                init_field(m_path, m_scene, udim != m_udim_tiles.end() ? &udim->second : nullptr,
+                           attributes.has_direction ? &attributes.direction : nullptr,
+                           attributes.has_strength ? &attributes.strength : nullptr, &out);
                 m_src.scene_mesh[m][p] = int(m_scene.meshes.size());
                 m_src.primitives.push_back({int(m), int(p)});
                 m_scene.meshes.push_back(std::move(out));
@@ -453,11 +336,11 @@ class Loader {
     /// The tiles of a UDIM texture field (microsculpt's extras of a KHR anisotropyTexture,
     /// field/texture_field.h): (UDIM number, Scene::textures index), ascending; anything
     /// malformed is an error naming the material's texture.
-    std::vector<std::pair<int, int>> udim_tiles(const tinygltf::Value &list) {
+    UdimTiles udim_tiles(const tinygltf::Value &list) {
         const std::string what = std::string("anisotropyTexture extras.") + kUdimExtrasKey;
         if (!list.IsArray() || list.ArrayLen() == 0 || list.ArrayLen() > 999)
             fail(what + " must be an array of 1 to 999 tiles");
-        std::vector<std::pair<int, int>> out;
+        UdimTiles out;
         for (size_t k = 0; k < list.ArrayLen(); ++k) {
             const tinygltf::Value &t = list.Get(int(k));
             if (!t.IsObject()) fail(what + "[" + std::to_string(k) + "] is not an object");
@@ -470,36 +353,6 @@ class Loader {
             out.push_back({udim, texture(ti, false)});
         }
         return out;
-    }
-
-    /// The UDIM texture field of a material's tiles: each tile's texture value for value
-    /// (all of one size), clamped at tile borders. False (with a warning) when a tile has
-    /// no image or the sizes differ.
-    bool udim_texture_field(const Mesh &m, const std::vector<std::pair<int, int>> &tiles,
-                            const TextureRef &ref, TextureField *out) {
-        TextureField f;
-        for (const auto &[udim, ti] : tiles) {
-            const Texture *tex = ti >= 0 ? &m_scene.textures[size_t(ti)] : nullptr;
-            if (!tex || !tex->image || tex->image->empty() ||
-                (!f.empty() &&
-                 (tex->image->width() != f.width || tex->image->height() != f.height))) {
-                warning(m_path + ": mesh '" + m.name + "': UDIM tile " + std::to_string(udim) +
-                        " has no image or another size than the first; the anisotropy "
-                        "texture is read as a single tile");
-                return false;
-            }
-            TextureField t = texture_field_from_khr(*tex, ref);
-            if (f.empty()) {
-                f = std::move(t);
-                f.udim = true;
-                f.first_udim = udim;
-                f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
-            } else {
-                f.add_tile(udim, std::move(t.texels), std::move(t.source));
-            }
-        }
-        *out = std::move(f);
-        return true;
     }
 
     // ---- materials ----
@@ -544,413 +397,6 @@ class Loader {
         }
         m.double_sided = gm.doubleSided;
         return m;
-    }
-
-    // ---- accessors ----
-    /// Start and stride of `count` elements of `elem_size` bytes at `offset` in buffer
-    /// view `view`; every byte read later lies inside the view and its buffer.
-    void element_span(int view, size_t offset, size_t count, size_t elem_size, bool allow_stride,
-                      const std::string &what, const unsigned char **base, size_t *stride) const {
-        if (view < 0 || size_t(view) >= m_model.bufferViews.size())
-            fail(what + ": bufferView " + std::to_string(view) + " out of range (" +
-                 std::to_string(m_model.bufferViews.size()) + " bufferViews)");
-        const tinygltf::BufferView &bv = m_model.bufferViews[size_t(view)];
-        if (bv.buffer < 0 || size_t(bv.buffer) >= m_model.buffers.size())
-            fail(what + ": bufferView " + std::to_string(view) + ": buffer " +
-                 std::to_string(bv.buffer) + " out of range");
-        const std::vector<unsigned char> &data = m_model.buffers[size_t(bv.buffer)].data;
-        if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
-            fail(what + ": bufferView " + std::to_string(view) + " (offset " +
-                 std::to_string(bv.byteOffset) + ", length " + std::to_string(bv.byteLength) +
-                 ") lies past the end of buffer " + std::to_string(bv.buffer) + " (" +
-                 std::to_string(data.size()) + " bytes)");
-        size_t s = elem_size;
-        if (allow_stride && bv.byteStride != 0) {
-            if (bv.byteStride < elem_size)
-                fail(what + ": bufferView " + std::to_string(view) + " byteStride " +
-                     std::to_string(bv.byteStride) + " is smaller than the element size " +
-                     std::to_string(elem_size));
-            s = bv.byteStride;
-        }
-        if (count > 0) {
-            // offset + (count − 1)·stride + elem_size ≤ byteLength, without overflow.
-            bool ok = offset <= bv.byteLength && elem_size <= bv.byteLength - offset;
-            if (ok) {
-                size_t room = bv.byteLength - offset - elem_size;
-                ok = (count - 1) <= room / s;
-            }
-            if (!ok)
-                fail(what + ": " + std::to_string(count) + " elements of " +
-                     std::to_string(elem_size) + " bytes (stride " + std::to_string(s) +
-                     ") at offset " + std::to_string(offset) + " read past the end of bufferView " +
-                     std::to_string(view) + " (" + std::to_string(bv.byteLength) + " bytes)");
-        }
-        *base = data.data() + bv.byteOffset + offset;
-        *stride = s;
-    }
-
-    const tinygltf::Accessor &accessor(int index, const std::string &what) const {
-        if (index < 0 || size_t(index) >= m_model.accessors.size())
-            fail(what + ": accessor " + std::to_string(index) + " out of range (" +
-                 std::to_string(m_model.accessors.size()) + " accessors)");
-        return m_model.accessors[size_t(index)];
-    }
-
-    /// The sparse substitutions of an accessor: element index and source pointer.
-    void read_sparse(const tinygltf::Accessor &acc, size_t elem_size, const std::string &what,
-                     std::vector<std::pair<size_t, const unsigned char *>> *out) const {
-        const auto &sp = acc.sparse;
-        if (sp.count <= 0) return;
-        if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0)
-            fail(what + ": sparse accessor with a negative byteOffset");
-        int ict = sp.indices.componentType;
-        if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-            ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-            ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            fail(what + ": sparse indices have component type " + std::to_string(ict));
-        const unsigned char *ib, *vb;
-        size_t is, vs;
-        size_t n = size_t(sp.count);
-        element_span(sp.indices.bufferView, size_t(sp.indices.byteOffset), n,
-                     size_t(component_size(ict)), false, what + " (sparse indices)", &ib, &is);
-        element_span(sp.values.bufferView, size_t(sp.values.byteOffset), n, elem_size, false,
-                     what + " (sparse values)", &vb, &vs);
-        for (size_t k = 0; k < n; ++k) {
-            uint32_t i = component_to_index(ib + k * is, ict);
-            if (i >= acc.count)
-                fail(what + ": sparse index " + std::to_string(i) + " out of range (" +
-                     std::to_string(acc.count) + " elements)");
-            out->push_back({size_t(i), vb + k * vs});
-        }
-    }
-
-    /// Reads an accessor of glTF `type` as floats (count × components), with strides,
-    /// normalised integers and sparse substitution.
-    std::vector<float> read_floats(int index, int type, const std::string &what) const {
-        const tinygltf::Accessor &acc = accessor(index, what);
-        if (acc.type != type)
-            fail(what + ": accessor " + std::to_string(index) + " is " + type_name(acc.type) +
-                 ", expected " + type_name(type));
-        int csize = component_size(acc.componentType);
-        if (csize < 0)
-            fail(what + ": accessor " + std::to_string(index) + " has unsupported component type " +
-                 std::to_string(acc.componentType));
-        size_t nc = size_t(component_count(type));
-        size_t elem = nc * size_t(csize);
-        std::vector<float> out;
-        auto decode = [&](const unsigned char *src, size_t i) {
-            for (size_t c = 0; c < nc; ++c)
-                out[i * nc + c] =
-                    component_to_float(src + c * size_t(csize), acc.componentType, acc.normalized);
-        };
-        if (acc.bufferView >= 0) {
-            const unsigned char *base;
-            size_t stride;
-            element_span(acc.bufferView, acc.byteOffset, acc.count, elem, true, what, &base,
-                         &stride);
-            out.resize(acc.count * nc);
-            for (size_t i = 0; i < acc.count; ++i) decode(base + i * stride, i);
-        } else {
-            if (acc.count > kMaxUnbackedCount)
-                fail(what + ": accessor " + std::to_string(index) +
-                     " without bufferView has too many elements (" + std::to_string(acc.count) +
-                     ")");
-            out.assign(acc.count * nc, 0.f);
-        }
-        if (acc.sparse.isSparse) {
-            std::vector<std::pair<size_t, const unsigned char *>> subs;
-            read_sparse(acc, elem, what, &subs);
-            for (const auto &s : subs) decode(s.second, s.first);
-        }
-        return out;
-    }
-
-    /// Reads a SCALAR u8/u16/u32 index accessor.
-    std::vector<uint32_t> read_indices(int index, const std::string &what) const {
-        const tinygltf::Accessor &acc = accessor(index, what);
-        int ct = acc.componentType;
-        if (acc.type != TINYGLTF_TYPE_SCALAR || (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-                                                 ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-                                                 ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
-            fail(what + ": accessor " + std::to_string(index) +
-                 " must be SCALAR unsigned byte/short/int");
-        size_t csize = size_t(component_size(ct));
-        std::vector<uint32_t> out;
-        if (acc.bufferView >= 0) {
-            const unsigned char *base;
-            size_t stride;
-            element_span(acc.bufferView, acc.byteOffset, acc.count, csize, true, what, &base,
-                         &stride);
-            out.resize(acc.count);
-            for (size_t i = 0; i < acc.count; ++i)
-                out[i] = component_to_index(base + i * stride, ct);
-        } else {
-            if (acc.count > kMaxUnbackedCount)
-                fail(what + ": accessor " + std::to_string(index) +
-                     " without bufferView has too many elements (" + std::to_string(acc.count) +
-                     ")");
-            out.assign(acc.count, 0u);
-        }
-        if (acc.sparse.isSparse) {
-            std::vector<std::pair<size_t, const unsigned char *>> subs;
-            read_sparse(acc, csize, what, &subs);
-            for (const auto &s : subs) out[s.first] = component_to_index(s.second, ct);
-        }
-        return out;
-    }
-
-    /// Reads attribute `name` of a primitive as `nc`-vectors, checking its count against
-    /// the vertex count (0: this is POSITION) and that every value is finite.
-    template <typename V>
-    bool read_attribute(const tinygltf::Primitive &prim, const std::string &name, int type,
-                        const std::string &label, size_t vertex_count, std::vector<V> *out) const {
-        auto it = prim.attributes.find(name);
-        if (it == prim.attributes.end()) return false;
-        std::string what = label + ": attribute " + name;
-        std::vector<float> raw = read_floats(it->second, type, what);
-        const size_t nc = sizeof(V) / sizeof(float);
-        size_t count = raw.size() / nc;
-        if (vertex_count > 0 && count != vertex_count)
-            fail(what + " has " + std::to_string(count) + " elements but POSITION has " +
-                 std::to_string(vertex_count));
-        out->resize(count);
-        for (size_t i = 0; i < count; ++i) {
-            V v;
-            for (size_t c = 0; c < nc; ++c) {
-                float f = raw[i * nc + c];
-                if (!std::isfinite(f))
-                    fail(what + ": non-finite value (" +
-                         std::string(std::isnan(f) ? "NaN" : "Inf") + ") at vertex " +
-                         std::to_string(i));
-                v[int(c)] = f;
-            }
-            (*out)[i] = v;
-        }
-        return true;
-    }
-
-    // ---- primitives ----
-    /// Converts one primitive; false (after a warning) when it is skipped.
-    bool convert_primitive(int mesh_index, int prim_index, Mesh *out) {
-        const tinygltf::Mesh &gmesh = m_model.meshes[size_t(mesh_index)];
-        const tinygltf::Primitive &prim = gmesh.primitives[size_t(prim_index)];
-        std::string mesh_name =
-            gmesh.name.empty() ? "mesh" + std::to_string(mesh_index) : gmesh.name;
-        std::string label = "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
-        int mode = prim.mode < 0 ? kModeTriangles : prim.mode;
-        if (mode != kModeTriangles && mode != kModeStrip && mode != kModeFan) {
-            warning(m_path + ": " + label + ": mode " + std::to_string(mode) +
-                    " (points or lines) is not supported; skipped");
-            return false;
-        }
-        Mesh &m = *out;
-        m.name = mesh_name + "/" + std::to_string(prim_index);
-        m.gltf_mesh = mesh_index;
-        m.gltf_primitive = prim_index;
-        if (prim.material >= 0 && size_t(prim.material) >= m_model.materials.size())
-            fail(label + ": material " + std::to_string(prim.material) + " out of range (" +
-                 std::to_string(m_model.materials.size()) + " materials)");
-        m.material = prim.material;
-
-        // Attributes.
-        if (!read_attribute(prim, "POSITION", TINYGLTF_TYPE_VEC3, label, 0, &m.positions)) {
-            warning(m_path + ": " + label + " has no POSITION; skipped");
-            return false;
-        }
-        size_t nv = m.positions.size();
-        if (nv == 0) {
-            warning(m_path + ": " + label + " has no vertices; skipped");
-            return false;
-        }
-        m.had_normals = read_attribute(prim, "NORMAL", TINYGLTF_TYPE_VEC3, label, nv, &m.normals);
-        read_attribute(prim, "TEXCOORD_0", TINYGLTF_TYPE_VEC2, label, nv, &m.uv0);
-        read_attribute(prim, "TEXCOORD_1", TINYGLTF_TYPE_VEC2, label, nv, &m.uv1);
-        std::vector<Vec4f> file_tangents;
-        bool has_tangents =
-            read_attribute(prim, "TANGENT", TINYGLTF_TYPE_VEC4, label, nv, &file_tangents);
-        std::vector<Vec3f> ms_direction;
-        bool has_ms_direction = read_attribute(prim, "_MICROSCULPT_DIRECTION", TINYGLTF_TYPE_VEC3,
-                                               label, nv, &ms_direction);
-        std::vector<glm::vec1> ms_strength;
-        bool has_ms_strength = read_attribute(prim, "_MICROSCULPT_STRENGTH", TINYGLTF_TYPE_SCALAR,
-                                              label, nv, &ms_strength);
-
-        // Indices: read or generated, then strips and fans become triangle lists.
-        std::vector<uint32_t> idx;
-        if (prim.indices >= 0) {
-            idx = read_indices(prim.indices, label + ": indices");
-            for (uint32_t i : idx)
-                if (i >= nv)
-                    fail(label + ": index " + std::to_string(i) + " out of range (" +
-                         std::to_string(nv) + " vertices)");
-        } else {
-            idx.resize(nv);
-            for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
-        }
-        // What real exports carry is skipped and counted: one warning per primitive
-        // (DESIGN §4).
-        size_t trailing = 0, degenerate = 0;
-        if (mode == kModeTriangles) {
-            trailing = idx.size() % 3;
-            idx.resize(idx.size() - trailing);
-            m.indices = std::move(idx);
-        } else {
-            // glTF §3.7.2.1: strip triangle i = (i, i+1+i%2, i+2−i%2); fan = (i+1, i+2,
-            // 0). Triangles with repeated indices are the usual strip stitching: dropped.
-            for (size_t i = 0; i + 2 < idx.size(); ++i) {
-                uint32_t a, b, c;
-                if (mode == kModeStrip) {
-                    a = idx[i];
-                    b = idx[i + 1 + i % 2];
-                    c = idx[i + 2 - i % 2];
-                } else {
-                    a = idx[i + 1];
-                    b = idx[i + 2];
-                    c = idx[0];
-                }
-                if (a == b || b == c || a == c) continue;
-                m.indices.insert(m.indices.end(), {a, b, c});
-            }
-        }
-        // Zero-area triangles (repeated indices or an exactly zero cross product).
-        size_t kept = 0;
-        for (size_t t = 0; t < m.indices.size() / 3; ++t) {
-            uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
-            Vec3f n = glm::cross(m.positions[b] - m.positions[a], m.positions[c] - m.positions[a]);
-            if (a == b || b == c || a == c || (n.x == 0 && n.y == 0 && n.z == 0)) {
-                ++degenerate;
-                continue;
-            }
-            std::copy_n(&m.indices[3 * t], 3, &m.indices[3 * kept++]);
-        }
-        m.indices.resize(3 * kept);
-        if (trailing || degenerate) {
-            std::string what;
-            if (degenerate)
-                what = std::to_string(degenerate) + " degenerate (zero-area) triangle" +
-                       (degenerate == 1 ? "" : "s");
-            if (trailing)
-                what += (what.empty() ? "" : " and ") + std::to_string(trailing) +
-                        " trailing index" + (trailing == 1 ? "" : "es") +
-                        " (the index count is not a multiple of 3)";
-            warning(m_path + ": " + label + ": skipped " + what);
-        }
-        if (m.indices.empty()) {
-            warning(m_path + ": " + label + " has no triangles; skipped");
-            return false;
-        }
-
-        // Normals: normalised; computed when absent; zero ones take the face normal.
-        if (!m.had_normals) {
-            warning(m_path + ": " + label + " has no normals; computed from geometry");
-            m.normals = compute_vertex_normals(m.positions, m.indices);
-        } else {
-            std::vector<Vec3f> computed;
-            for (size_t i = 0; i < nv; ++i) {
-                Vec3f &n = m.normals[i];
-                Float len2 = glm::dot(n, n);
-                if (len2 > 1e-24f && std::isfinite(len2)) {
-                    n *= 1.f / std::sqrt(len2);
-                    continue;
-                }
-                if (computed.empty()) computed = compute_vertex_normals(m.positions, m.indices);
-                n = computed[i];
-            }
-        }
-
-        // Tangents: the file's (unit, Gram–Schmidt against N, w = ±1), else from UVs.
-        if (has_tangents) {
-            m.tangents.resize(nv);
-            for (size_t i = 0; i < nv; ++i) {
-                Vec3f t;
-                Float w = file_tangents[i].w < 0 ? -1.f : 1.f;
-                if (!project_to_tangent_plane(Vec3f(file_tangents[i]), m.normals[i], &t)) {
-                    t = arbitrary_tangent(m.normals[i]);
-                    w = 1.f;
-                }
-                m.tangents[i] = Vec4f(t, w);
-            }
-            m.had_tangents = true;
-        } else {
-            m.had_tangents = false;
-            if (!m.uv0.empty())
-                m.tangents = generate_tangents(m.positions, m.normals, m.uv0, m.indices);
-        }
-
-        init_field(&m, has_ms_direction ? &ms_direction : nullptr,
-                   has_ms_strength ? &ms_strength : nullptr);
-        return true;
-    }
-
-    /// The direction field per vertex, DESIGN §4 order.
-    void init_field(Mesh *mp, const std::vector<Vec3f> *ms_direction,
-                    const std::vector<glm::vec1> *ms_strength) {
-        Mesh &m = *mp;
-        size_t nv = m.vertex_count();
-        m.direction.assign(nv, Vec3f(0.f));
-        m.strength.assign(nv, 1.f);
-        const Material *mat = m.material >= 0 ? &m_scene.materials[size_t(m.material)] : nullptr;
-        if (ms_direction) {
-            // (1) microsculpt's own attribute: groove directions as written.
-            m.field_source = FieldSource::MicrosculptAttribute;
-            for (size_t i = 0; i < nv; ++i)
-                if (!project_to_tangent_plane((*ms_direction)[i], m.normals[i], &m.direction[i]))
-                    m.direction[i] = arbitrary_tangent(m.normals[i]);
-        } else if (mat && mat->has_anisotropy && !m.tangents.empty()) {
-            // (2) KHR_materials_anisotropy: the stretch direction in (T, B), converted to
-            // grooves.
-            m.field_source = FieldSource::KhrAnisotropy;
-            const TextureRef &ref = mat->anisotropy_texture;
-            const std::vector<Vec2f> &uvs = ref.texcoord == 1 ? m.uv1 : m.uv0;
-            const Texture *tex =
-                ref.valid() && (ref.texcoord == 0 || ref.texcoord == 1) && !uvs.empty()
-                    ? &m_scene.textures[size_t(ref.index)]
-                    : nullptr;
-            const KhrRotation rot(mat->anisotropy_rotation);
-            for (size_t i = 0; i < nv; ++i) {
-                Vec2f d(1.f, 0.f);
-                if (tex) {
-                    Vec4f s = tex->sample(ref.transform(uvs[i]));
-                    d = decode_khr_direction(Vec2f(s.x, s.y));
-                    m.strength[i] = s.z;
-                }
-                TangentFrame f;
-                make_tangent_frame(m.normals[i], Vec3f(m.tangents[i]), m.tangents[i].w, &f);
-                if (!khr_direction_to_groove(d, rot, f, &m.direction[i]))
-                    m.direction[i] = arbitrary_tangent(m.normals[i]);
-            }
-            // The texture is the field (DESIGN §3): it starts as a texture field of the
-            // texture's own size and values.
-            auto udim = m_udim_tiles.find(m.material);
-            if (tex && udim != m_udim_tiles.end() && ref.texcoord == 0 &&
-                ref.offset == Vec2f(0.f) && ref.scale == Vec2f(1.f) && ref.rotation == 0 &&
-                udim_texture_field(m, udim->second, ref, &m.texture_field)) {
-                // The vertex field read from the tile of each vertex's uv.
-                for (size_t i = 0; i < nv; ++i) {
-                    Vec2f d;
-                    m.texture_field.sample(m.uv0[i], Vec2f(0.f), &d, &m.strength[i]);
-                    TangentFrame f;
-                    make_tangent_frame(m.normals[i], Vec3f(m.tangents[i]), m.tangents[i].w, &f);
-                    if (!khr_direction_to_groove(d, rot, f, &m.direction[i]))
-                        m.direction[i] = arbitrary_tangent(m.normals[i]);
-                }
-            } else if (tex && tex->image && !tex->image->empty()) {
-                m.texture_field = texture_field_from_khr(*tex, ref);
-            }
-        } else if (!m.uv0.empty()) {
-            // (3) ∂p/∂u from TEXCOORD_0.
-            m.field_source = FieldSource::UvTangent;
-            m.direction = uv_tangent_directions(m.positions, m.normals, m.uv0, m.indices);
-        } else {
-            // (4) a stable arbitrary tangent.
-            m.field_source = FieldSource::Arbitrary;
-            for (size_t i = 0; i < nv; ++i) m.direction[i] = arbitrary_tangent(m.normals[i]);
-        }
-        if (ms_strength)
-            for (size_t i = 0; i < nv; ++i) m.strength[i] = (*ms_strength)[i].x;
-        m.loaded_direction = m.direction;
-        m.loaded_strength = m.strength;
-        m.field_edited = false;
     }
 
     // ---- nodes, lights, cameras ----
@@ -1113,9 +559,10 @@ class Loader {
     GltfSource &m_src;
     const tinygltf::Model &m_model;
     Scene &m_scene;
+    AccessorReader m_reader;
     std::map<std::pair<int, bool>, int> m_textures;
     /// Per material index: the UDIM tiles of its anisotropy texture (extras), if any.
-    std::map<int, std::vector<std::pair<int, int>>> m_udim_tiles;
+    std::map<int, UdimTiles> m_udim_tiles;
     std::map<std::pair<int, bool>, std::shared_ptr<const Image>> m_images;
     std::map<int, std::string> m_image_warnings;
     bool m_range_ignored = false;
@@ -1147,266 +594,23 @@ void route_tinygltf_warnings(const std::string &path, const std::string &warn,
     for (const std::string &p : pending) warning(path + ": " + one_line(p));
 }
 
-/// Deepest JSON nesting accepted ({ and [ levels): real files stay below 20; the cap keeps
-/// the recursive JSON parsers and value destructors off a stack overflow.
-constexpr int kMaxJsonDepth = 128;
-
-uint32_t le32(const unsigned char *p) {
-    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
-}
-
-/// Fails when the JSON text nests deeper than kMaxJsonDepth (brackets inside strings do
-/// not count).
-void check_json_depth(const std::string &path, const unsigned char *p, size_t n) {
-    int depth = 0;
-    bool in_string = false, escaped = false;
-    for (size_t i = 0; i < n; ++i) {
-        unsigned char c = p[i];
-        if (in_string) {
-            if (escaped)
-                escaped = false;
-            else if (c == '\\')
-                escaped = true;
-            else if (c == '"')
-                in_string = false;
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '{' || c == '[') {
-            if (++depth > kMaxJsonDepth)
-                throw Error(path + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                            " levels (at byte " + std::to_string(i) + ")");
-        } else if (c == '}' || c == ']') {
-            --depth;
-        }
-    }
-}
-
-/// The GLB container (glTF §4.4): version 2, total length and chunk lengths inside the
-/// file, a JSON chunk first; then the JSON's depth. Fails naming `path`.
-void check_image_buffer_views(const std::string &path, const unsigned char *text, size_t n);
-
-void check_glb_container(const std::string &path, const std::vector<unsigned char> &b) {
-    if (b.size() < 20) throw Error(path + ": GLB file too short for its header");
-    uint32_t version = le32(&b[4]), length = le32(&b[8]);
-    if (version == 1)
-        throw Error(path + ": GLB version 1 (glTF 1.0) is not supported; only glTF 2.0");
-    if (version != 2) throw Error(path + ": unsupported GLB version " + std::to_string(version));
-    if (length > b.size())
-        throw Error(path + ": GLB header declares " + std::to_string(length) +
-                    " bytes but the file has " + std::to_string(b.size()));
-    if (length < 20)
-        throw Error(path + ": GLB header length " + std::to_string(length) + " is too small");
-    uint64_t json_length = le32(&b[12]);
-    if (le32(&b[16]) != 0x4E4F534Au) throw Error(path + ": GLB first chunk is not JSON");
-    if (20 + json_length > length)
-        throw Error(path + ": GLB JSON chunk length " + std::to_string(json_length) +
-                    " runs past the end of the file (" + std::to_string(length) + " bytes)");
-    uint64_t at = 20 + json_length;
-    while (at < length) {
-        if (at + 8 > length)
-            throw Error(path + ": GLB chunk header at byte " + std::to_string(at) +
-                        " runs past the end of the file");
-        uint64_t chunk_length = le32(&b[at]);
-        if (at + 8 + chunk_length > length)
-            throw Error(path + ": GLB chunk at byte " + std::to_string(at) + " (length " +
-                        std::to_string(chunk_length) + ") runs past the end of the file (" +
-                        std::to_string(length) + " bytes)");
-        at += 8 + chunk_length;
-    }
-    check_json_depth(path, &b[20], size_t(json_length));
-    check_image_buffer_views(path, &b[20], size_t(json_length));
-}
-
-/// Images stored in bufferViews: the view must lie inside its buffer's declared length.
-/// tinygltf hands such an image's bytes to the decoder without that check (a heap
-/// overflow found by fuzz_export), so it is made on the JSON before tinygltf parses it.
-void check_image_buffer_views(const std::string &path, const unsigned char *text, size_t n) {
-    static const char kImages[] = "\"images\"";
-    if (std::search(text, text + n, kImages, kImages + 8) == text + n) return;
-    nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("images") ||
-        !doc["images"].is_array())
-        return;  // tinygltf reports malformed documents
-    auto count = [&](const char *key) {
-        return doc.contains(key) && doc[key].is_array() ? doc[key].size() : size_t(0);
-    };
-    auto number = [](const nlohmann::json &o, const char *key, double fallback) {
-        return o.is_object() && o.contains(key) && o[key].is_number() ? o[key].get<double>()
-                                                                      : fallback;
-    };
-    const nlohmann::json &images = doc["images"];
-    for (size_t i = 0; i < images.size(); ++i) {
-        double v = number(images[i], "bufferView", -1);
-        if (v < 0) continue;
-        std::string what =
-            path + ": image " + std::to_string(i) + ": bufferView " + format_number(v);
-        if (!(v < double(count("bufferViews")) && v == std::floor(v)))
-            throw Error(what + " out of range");
-        const nlohmann::json &view = doc["bufferViews"][size_t(v)];
-        double b = number(view, "buffer", -1);
-        if (!(b >= 0 && b < double(count("buffers")) && b == std::floor(b)))
-            throw Error(what + ": buffer " + format_number(b) + " out of range");
-        double offset = number(view, "byteOffset", 0), length = number(view, "byteLength", -1);
-        double size = number(doc["buffers"][size_t(b)], "byteLength", -1);
-        if (!(offset >= 0 && length >= 0 && offset + length <= size))
-            throw Error(what + " (offset " + format_number(offset) + ", length " +
-                        format_number(length) + ") lies past the end of buffer " +
-                        format_number(b) + " (" + format_number(size) + " bytes)");
-    }
-}
-
-/// glTF 1.x documents (asset.version "1.0") are refused: their schema differs.
-void check_asset_version(const std::string &path, const tinygltf::Asset &asset) {
-    const std::string &v = asset.version;
-    size_t dot = v.find('.');
-    std::string major = v.substr(0, dot);
-    if (major == "2") return;
-    throw Error(path + ": glTF asset.version '" + v + "' is not supported; only glTF 2.0" +
-                (major == "1" ? " (convert glTF 1.0 files with a glTF 1.0 → 2.0 converter)" : ""));
-}
-
-// File access for tinygltf (external buffers and images): regular files only, at most
-// kMaxGltfFileBytes, paths taken as written (no shell-style expansion).
-bool fs_file_exists(const std::string &path, void *) {
-    std::error_code ec;
-    return std::filesystem::exists(path, ec);  // the reader says why a path is unusable
-}
-std::string fs_expand_path(const std::string &path, void *) { return path; }
-bool fs_read_whole_file(std::vector<unsigned char> *out, std::string *err, const std::string &path,
-                        void *) {
-    try {
-        *out = read_file_bytes(path);
-        return true;
-    } catch (const std::exception &e) {
-        if (err) *err += std::string(e.what()) + "\n";
-        return false;
-    }
-}
-bool fs_write_whole_file(std::string *err, const std::string &path,
-                         const std::vector<unsigned char> &, void *) {
-    if (err) *err += path + ": the glTF loader does not write files\n";
-    return false;
-}
-
-/// Width and height declared by a PNG or JPEG header; false for other formats or a
-/// header too short to tell.
-bool declared_image_size(const unsigned char *p, size_t n, uint64_t *w, uint64_t *h) {
-    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    auto be32 = [](const unsigned char *q) {
-        return uint32_t(q[0]) << 24 | uint32_t(q[1]) << 16 | uint32_t(q[2]) << 8 | q[3];
-    };
-    if (n >= 24 && std::memcmp(p, png, 8) == 0 && std::memcmp(p + 12, "IHDR", 4) == 0) {
-        *w = be32(p + 16);
-        *h = be32(p + 20);
-        return true;
-    }
-    if (n >= 4 && p[0] == 0xFF && p[1] == 0xD8) {
-        // Walk the JPEG markers to the first start-of-frame (SOF0..SOF15 but DHT, JPG,
-        // DAC), which holds height then width.
-        size_t i = 2;
-        while (i + 9 <= n) {
-            if (p[i] != 0xFF) return false;
-            unsigned char m = p[i + 1];
-            if (m == 0xFF) {
-                ++i;
-                continue;
-            }
-            size_t len = size_t(p[i + 2]) << 8 | p[i + 3];
-            if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
-                *h = size_t(p[i + 5]) << 8 | p[i + 6];
-                *w = size_t(p[i + 7]) << 8 | p[i + 8];
-                return true;
-            }
-            if (len < 2) return false;
-            i += 2 + len;
-        }
-    }
-    return false;
-}
-
-/// tinygltf's image decoder behind a check of the declared size against the memory
-/// budget: the 8/16-bit decode plus the float RGBA texture made from it (24 bytes a
-/// texel at most).
-bool load_image_checked(tinygltf::Image *image, const int index, std::string *err,
-                        std::string *warn, int req_width, int req_height,
-                        const unsigned char *bytes, int size, void *user) {
-    uint64_t w = 0, h = 0;
-    if (size > 0 && declared_image_size(bytes, size_t(size), &w, &h)) {
-        try {
-            check_memory_budget(w * h, 24,
-                                "image[" + std::to_string(index) + "] of " + std::to_string(w) +
-                                    "x" + std::to_string(h) + " texels");
-        } catch (const Error &e) {
-            if (err) *err += std::string(e.what()) + "\n";
-            return false;
-        }
-    }
-    try {
-        // stb_image decodes a cut JPEG as grey without a word: check the structure first.
-        check_image_bytes(bytes, size_t(std::max(size, 0)), "image[" + std::to_string(index) + "]");
-    } catch (const Error &e) {
-        if (err) *err += std::string(e.what()) + "\n";
-        return false;
-    }
-    return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size,
-                                   user);
-}
-
-/// " (image URI 'x.png')" when tinygltf's error is about image[N] and the document
-/// gives that image a file URI (tinygltf's messages name only the index), else "".
-std::string image_uri_note(const std::string &err, const std::vector<unsigned char> &bytes,
-                           bool binary) {
-    size_t at = err.find("image[");
-    if (at == std::string::npos) return "";
-    int index = std::atoi(err.c_str() + at + 6);
-    try {
-        const char *text = reinterpret_cast<const char *>(bytes.data());
-        size_t n = bytes.size();
-        if (binary) {
-            text += 20;
-            n = le32(&bytes[12]);
-        }
-        nlohmann::json doc = nlohmann::json::parse(text, text + n);
-        const nlohmann::json &uri = doc.at("images").at(size_t(index)).at("uri");
-        std::string u = uri.get<std::string>();
-        if (u.compare(0, 5, "data:") == 0) return "";
-        return " (image URI '" + one_line(u) + "')";
-    } catch (const std::exception &) {
-        return "";
-    }
-}
-
-}  // namespace
-
-Scene load_gltf(const std::string &path) {
-    std::vector<unsigned char> bytes = read_file_bytes(path);
+/// The bytes of a document named `path` (a file, or a name for a document in memory) as a
+/// Scene: checked, parsed by tinygltf (external buffers and images from `base_dir`, or
+/// none when `external_files` is false), converted.
+Scene load_document(const std::string &path, std::vector<unsigned char> bytes,
+                    const std::string &base_dir, bool external_files) {
     auto src = std::make_shared<GltfSource>();
-    src->base_dir = directory_of(path);
+    src->base_dir = base_dir;
     src->binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
     if (!src->binary && ends_with_ci(path, ".glb"))
         throw Error(path + ": not a GLB file (no 'glTF' magic)");
-    if (bytes.size() > std::numeric_limits<unsigned int>::max())
-        throw Error(path + ": file too large for glTF (4 GiB or more)");
-
-    if (src->binary)
-        check_glb_container(path, bytes);
-    else {
-        check_json_depth(path, bytes.data(), bytes.size());
-        check_image_buffer_views(path, bytes.data(), bytes.size());
-    }
+    check_gltf_bytes(path, bytes, src->binary);
 
     std::string err, warn;
     bool ok = false;
     try {
         tinygltf::TinyGLTF ctx;
-        tinygltf::FsCallbacks fs{&fs_file_exists, &fs_expand_path, &fs_read_whole_file,
-                                 &fs_write_whole_file, nullptr};
-        ctx.SetFsCallbacks(fs);
-        // The default decoder reads its user data as tinygltf's private
-        // LoadImageDataOption { bool preserve_channels; } (not in the public header).
-        static const struct { bool preserve_channels; } keep_channels{true};
-        ctx.SetImageLoader(&load_image_checked,
-                           const_cast<void *>(static_cast<const void *>(&keep_channels)));
+        install_tinygltf_hooks(&ctx, external_files);
         if (src->binary)
             ok = ctx.LoadBinaryFromMemory(&src->model, &err, &warn, bytes.data(),
                                           static_cast<unsigned int>(bytes.size()), src->base_dir);
@@ -1439,6 +643,16 @@ Scene load_gltf(const std::string &path) {
     }
     scene.source = std::move(src);
     return scene;
+}
+
+}  // namespace
+
+Scene load_gltf(const std::string &path) {
+    return load_document(path, read_file_bytes(path), directory_of(path), true);
+}
+
+Scene load_gltf_from_memory(const unsigned char *data, size_t size, const std::string &name) {
+    return load_document(name, std::vector<unsigned char>(data, data + size), "", false);
 }
 
 }  // namespace microsculpt

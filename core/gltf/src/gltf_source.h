@@ -1,18 +1,12 @@
-// core/gltf/src/gltf_source.h — PRIVATE to core's glTF code (gltf_io.cpp, gltf_export.cpp): the
-// parsed document behind a loaded Scene, with the maps between glTF and Scene indices.
-// Nothing outside core includes this header (it pulls in tinygltf).
+// core/gltf/src/gltf_source.h — PRIVATE to core's glTF code (the loader fills it, the exporter
+// copies it): the parsed document behind a loaded Scene, with the maps between glTF and
+// Scene indices. Nothing outside core/gltf includes this header (it pulls in tinygltf).
 #pragma once
 
 #include <tiny_gltf.h>
 
-#include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
-
-#include "util/error.h"
 
 namespace microsculpt {
 
@@ -38,35 +32,5 @@ struct GltfSource {
     };
     std::vector<TextureKey> textures;
 };
-
-/// The largest file the glTF code reads (a .gltf, .glb, .bin or image): 2 GiB.
-constexpr uint64_t kMaxGltfFileBytes = uint64_t(1) << 31;
-
-/// Why `path` cannot be read as a file ("" when it can): missing, not a regular file
-/// (a directory, a device, a FIFO), or larger than kMaxGltfFileBytes.
-inline std::string unreadable_file_reason(const std::string &path) {
-    std::error_code ec;
-    std::filesystem::file_status st = std::filesystem::status(path, ec);
-    if (ec || !std::filesystem::exists(st)) return "no such file";
-    if (std::filesystem::is_directory(st)) return "is a directory, not a file";
-    if (!std::filesystem::is_regular_file(st)) return "is not a regular file";
-    uintmax_t size = std::filesystem::file_size(path, ec);
-    if (ec) return "cannot read its size";
-    if (size > kMaxGltfFileBytes)
-        return "file of " + std::to_string(size) + " bytes is larger than the 2 GiB limit";
-    return "";
-}
-
-/// The whole file as bytes; throws Error naming the path when it cannot be read.
-inline std::vector<unsigned char> read_file_bytes(const std::string &path) {
-    std::string why = unreadable_file_reason(path);
-    if (!why.empty()) throw Error(path + ": " + why);
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot open file");
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                     std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(path + ": read error");
-    return bytes;
-}
 
 }  // namespace microsculpt

@@ -16,7 +16,8 @@
 // data are written as they were, so the export renders exactly like the scene it came from.
 // extensionsUsed lists what is used. A scene without a source (generated in memory) is written as a
 // new document. .gltf writes a .gltf + .bin (+ textures); .glb one binary file. All files are
-// written atomically; errors throw microsculpt::Error naming the path.
+// written atomically, as one all-or-nothing set (util/atomic_file.h); errors throw
+// microsculpt::Error naming the path. export_glb gives the .glb's bytes in memory instead.
 #pragma once
 
 #include <string>
@@ -37,6 +38,12 @@ struct GltfExportOptions {
     std::vector<std::pair<std::string, std::string>> with_files;
 };
 
+/// Writes `scene` to `path` (.gltf or .glb), see above.
 void save_gltf(const Scene &scene, const std::string &path, const GltfExportOptions &opts = {});
+/// The bytes save_gltf writes for a .glb, made in memory (no file is read beyond the
+/// source's external images, none is written); `name` stands for the file in messages.
+/// opts.with_files must be empty.
+std::string export_glb(const Scene &scene, const GltfExportOptions &opts = {},
+                       const std::string &name = "scene.glb");
 
 }  // namespace microsculpt

@@ -1,4 +1,4 @@
-// gltf/gltf_import.h — glTF 2.0 scenes in and out (tinygltf).
+// gltf/gltf_import.h — reading glTF 2.0 scenes (tinygltf), from a file or from memory.
 //
 // load_gltf reads .gltf (+ .bin, images) or .glb: meshes (POSITION, NORMAL, TEXCOORD_0/1,
 // TANGENT, indexed or not, triangles only), node hierarchy transforms, metallic-roughness
@@ -15,14 +15,24 @@
 // Rejected: malformed JSON/GLB, missing buffers or images, NaN/Inf in vertex data,
 // indices out of range, zero-area triangles (repeated indices or exactly collinear
 // vertices), non-triangle primitives are skipped with a warning.
+// What is checked on the raw bytes before tinygltf parses them (sizes, GLB container,
+// JSON depth, image sizes) is listed in docs/conventions.md ("Checked before tinygltf
+// sees a file").
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "scene/scene.h"
 
 namespace microsculpt {
 
+/// Loads a .gltf (+ .bin, images) or .glb file; Scene::path is `path`.
 Scene load_gltf(const std::string &path);
+/// Loads a document held in memory — GLB bytes (by their "glTF" magic) or glTF JSON text —
+/// exactly as load_gltf loads the same bytes from a file, except that it reads no file: a
+/// buffer or image with an external URI is an error (embed them: a .glb, or data URIs).
+/// `name` stands for the file in messages and is Scene::path.
+Scene load_gltf_from_memory(const unsigned char *data, size_t size, const std::string &name);
 
 }  // namespace microsculpt
