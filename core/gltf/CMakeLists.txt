@@ -1,8 +1,10 @@
-# microsculpt_gltf: glTF import (with its pre-parse hardening) and export.
+# microsculpt_gltf: glTF import (with its pre-parse hardening) and export, and the binary
+# scene state built on them.
 microsculpt_add_family(gltf
   PUBLIC_HEADERS
   include/gltf/gltf_export.h
   include/gltf/gltf_import.h
+  include/gltf/scene_state.h
   PRIVATE_HEADERS
   src/gltf_accessors.h
   src/gltf_export_document.h
@@ -20,6 +22,7 @@ microsculpt_add_family(gltf
   src/gltf_new_document.cpp
   src/gltf_primitive.cpp
   src/gltf_source_copy.cpp
+  src/scene_state.cpp
   DEPENDS microsculpt_edit
   PRIVATE_DEPENDS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
 )

@@ -1,8 +1,8 @@
-"""Scenes that travel (DESIGN §9, issue 12): pickle.dumps(scene) carries the glTF files with
-the in-memory state the files do not hold exactly, so the unpickled scene renders (beauty and
-every AOV), bakes and sculpts bit-identically — unedited, with an edited vertex field and with
-an edited texture field; environment (rotation, intensity, MIS flag), added lights and cameras
-included."""
+"""Scenes that travel (DESIGN §9, issue 12): pickle.dumps(scene) carries the glTF document with
+the in-memory state the document does not hold exactly (core's gltf/scene_state.h), so the
+unpickled scene renders (beauty and every AOV), bakes and sculpts bit-identically — unedited,
+with an edited vertex field and with an edited texture field; environment (rotation, intensity,
+MIS flag), added lights and cameras included."""
 
 import pickle
 
@@ -149,13 +149,18 @@ def test_values_pickle(ms, demo_dir):
 
 
 def test_damaged_pickle_is_refused(ms, demo):
-    version, files, state, env = demo.__getstate__()
+    version, state = demo.__getstate__()
+    assert version == 3 and isinstance(state, bytes)
     with pytest.raises(ms.Error, match="damaged or truncated"):
-        ms.Scene.__new__(ms.Scene).__setstate__((version, files, state[:-3], env))
-    with pytest.raises(ValueError, match="bad file name"):
-        ms.Scene.__new__(ms.Scene).__setstate__((version, {"../x.gltf": b""}, state, env))
+        ms.Scene.__new__(ms.Scene).__setstate__((version, state[:-3]))
+    with pytest.raises(ms.Error, match="damaged or truncated"):
+        ms.Scene.__new__(ms.Scene).__setstate__((version, state + b"x"))
+    with pytest.raises(ms.Error, match="not a microsculpt scene state"):
+        ms.Scene.__new__(ms.Scene).__setstate__((version, b"XXXX" + state[4:]))
     with pytest.raises(ValueError, match="not a microsculpt"):
-        ms.Scene.__new__(ms.Scene).__setstate__((99, files, state, env))
+        ms.Scene.__new__(ms.Scene).__setstate__((99, state))
+    with pytest.raises(ValueError, match="not a microsculpt"):
+        ms.Scene.__new__(ms.Scene).__setstate__((version, {"scene.glb": state}))
 
 
 def test_pickling_repeats_no_load_warning(ms, tmp_path):
