@@ -24,6 +24,10 @@ PYBIND11_MODULE(_core, m) {
     declare_image(m);
     declare_camera(m);
     declare_envmap(m);
+    declare_mesh(m);
+    declare_material(m);
+    declare_light(m);
+    declare_scene_lists(m);
     declare_scene(m);
     declare_render(m);
     declare_strokes(m);

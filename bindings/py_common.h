@@ -77,6 +77,11 @@ namespace microsculpt::python {
 void declare_image(py::module_ &m);
 void declare_camera(py::module_ &m);
 void declare_envmap(py::module_ &m);
+void declare_mesh(py::module_ &m);
+void declare_material(py::module_ &m);
+void declare_light(py::module_ &m);
+/// MeshList, MaterialList, LightList, CameraList: after their element classes.
+void declare_scene_lists(py::module_ &m);
 void declare_scene(py::module_ &m);
 void declare_render(py::module_ &m);
 void declare_strokes(py::module_ &m);
