@@ -82,6 +82,15 @@ class Reader {
         m_pos += size_t(n);
         return s;
     }
+    /// A length-prefixed run of bytes, in place (valid while the input lives).
+    const unsigned char *span(size_t *size) {
+        uint64_t n = pod<uint64_t>();
+        check(n, "a byte string");
+        const auto *p = reinterpret_cast<const unsigned char *>(m_in.data()) + m_pos;
+        m_pos += size_t(n);
+        *size = size_t(n);
+        return p;
+    }
     template <typename T>
     std::vector<T> vec() {
         uint64_t n = pod<uint64_t>();
@@ -262,35 +271,16 @@ std::vector<Vec3f> read_loaded(Reader &r, const std::vector<Vec3f> &texels) {
     return loaded;
 }
 
-/// What a texture field is besides its tiles.
-struct TextureFieldLayout {
-    int width = 0, height = 0;
-    bool udim = false;
-    TextureRef mapping;
-    WrapMode wrap_s = WrapMode::Repeat, wrap_t = WrapMode::Repeat;
-    bool nearest = false;
-};
-
-/// The one place that builds a TextureField from its tiles, so the one place that knows
-/// how TextureField stores them (tile 0 inline, the others in more_tiles); everything else
-/// here goes through the tile_*() accessors. `tiles` is not empty, ascending.
-TextureField assemble_texture_field(const TextureFieldLayout &layout,
-                                    std::vector<TextureFieldTile> tiles) {
-    TextureField f;
-    f.width = layout.width;
-    f.height = layout.height;
-    f.udim = layout.udim;
-    f.mapping = layout.mapping;
-    f.wrap_s = layout.wrap_s;
-    f.wrap_t = layout.wrap_t;
-    f.nearest = layout.nearest;
-    f.first_udim = tiles[0].udim;
-    f.texels = std::move(tiles[0].texels);
-    f.loaded = std::move(tiles[0].loaded);
-    f.source = std::move(tiles[0].source);
-    f.more_tiles.assign(std::make_move_iterator(tiles.begin() + 1),
-                        std::make_move_iterator(tiles.end()));
-    return f;
+/// The one place that gives a TextureField its tiles, so the one place that knows how
+/// TextureField stores them (tile 0 inline, the others in more_tiles); everything else here
+/// goes through the tile_*() accessors. `tiles` is not empty, ascending.
+void set_tiles(TextureField *f, std::vector<TextureFieldTile> tiles) {
+    f->first_udim = tiles[0].udim;
+    f->texels = std::move(tiles[0].texels);
+    f->loaded = std::move(tiles[0].loaded);
+    f->source = std::move(tiles[0].source);
+    f->more_tiles.assign(std::make_move_iterator(tiles.begin() + 1),
+                         std::make_move_iterator(tiles.end()));
 }
 
 /// The texture field beside its FieldState part (the texels): layout, every tile's number,
@@ -313,28 +303,26 @@ void write_texture_field(Writer &w, const TextureField &f) {
 
 /// The texture field of `tiles` (the FieldState texels; none: a vertex field).
 TextureField read_texture_field(Reader &r, std::vector<std::vector<Vec3f>> tiles) {
-    if (tiles.empty()) return TextureField();
-    TextureFieldLayout layout;
-    layout.width = r.pod<int32_t>();
-    layout.height = r.pod<int32_t>();
-    if (layout.width < 1 || layout.height < 1 ||
-        uint64_t(layout.width) * uint64_t(layout.height) != tiles[0].size())
-        r.fail("a texture field of " + std::to_string(layout.width) + "x" +
-               std::to_string(layout.height) + " with " + std::to_string(tiles[0].size()) +
-               " texels");
-    layout.udim = r.flag();
-    layout.mapping = read_ref(r);
-    layout.wrap_s = read_wrap(r);
-    layout.wrap_t = read_wrap(r);
-    layout.nearest = r.flag();
-    if (!layout.udim && tiles.size() != 1)
+    TextureField f;
+    if (tiles.empty()) return f;
+    f.width = r.pod<int32_t>();
+    f.height = r.pod<int32_t>();
+    if (f.width < 1 || f.height < 1 || uint64_t(f.width) * uint64_t(f.height) != tiles[0].size())
+        r.fail("a texture field of " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+               " with " + std::to_string(tiles[0].size()) + " texels");
+    f.udim = r.flag();
+    f.mapping = read_ref(r);
+    f.wrap_s = read_wrap(r);
+    f.wrap_t = read_wrap(r);
+    f.nearest = r.flag();
+    if (!f.udim && tiles.size() != 1)
         r.fail(std::to_string(tiles.size()) + " tiles in a field without UDIM");
     const size_t texels = tiles[0].size();
     std::vector<TextureFieldTile> out(tiles.size());
     for (size_t k = 0; k < tiles.size(); ++k) {
         TextureFieldTile &t = out[k];
         t.udim = r.pod<int32_t>();
-        if (layout.udim &&
+        if (f.udim &&
             (t.udim < kUdimFirst || t.udim > kUdimLast || (k > 0 && t.udim <= out[k - 1].udim)))
             r.fail("UDIM tile " + std::to_string(t.udim));
         if (tiles[k].size() != texels) r.fail("tiles of different sizes in one texture field");
@@ -342,7 +330,8 @@ TextureField read_texture_field(Reader &r, std::vector<std::vector<Vec3f>> tiles
         t.loaded = read_loaded(r, t.texels);
         t.source = r.image(3);
     }
-    return assemble_texture_field(layout, std::move(out));
+    set_tiles(&f, std::move(out));
+    return f;
 }
 
 // ---- meshes and materials ---------------------------------------------------------------------
@@ -547,6 +536,21 @@ void read_state(Reader &r, Scene *sp) {
     s.environment = r.flag() ? read_environment(r) : nullptr;
 }
 
+/// One value alone: its record, and the record read back with nothing after it.
+template <typename T, typename Write>
+std::string value_bytes(const T &value, Write write) {
+    Writer w;
+    write(w, value);
+    return std::move(w.bytes());
+}
+template <typename Read>
+auto value_of(const std::string &bytes, Read read) {
+    Reader r(bytes);
+    auto value = read(r);
+    r.expect_end();
+    return value;
+}
+
 }  // namespace
 
 std::string serialize_scene(const Scene &scene) {
@@ -566,11 +570,9 @@ Scene deserialize_scene(const std::string &bytes) {
     if (version != kSceneStateVersion)
         throw Error("scene state: format version " + std::to_string(version) +
                     " (this build reads version " + std::to_string(kSceneStateVersion) + ")");
-    std::string glb = r.str();
-    Scene scene = load_gltf_from_memory(reinterpret_cast<const unsigned char *>(glb.data()),
-                                        glb.size(), kGlbName);
-    glb.clear();
-    glb.shrink_to_fit();
+    size_t glb_size = 0;
+    const unsigned char *glb = r.span(&glb_size);
+    Scene scene = load_gltf_from_memory(glb, glb_size, kGlbName);
     read_state(r, &scene);
     std::string hash = r.str();
     r.expect_end();
@@ -579,42 +581,14 @@ Scene deserialize_scene(const std::string &bytes) {
 }
 
 std::string serialize_environment(const EnvironmentMap &env) {
-    Writer w;
-    write_environment(w, env);
-    return std::move(w.bytes());
+    return value_bytes(env, write_environment);
 }
-
 std::shared_ptr<EnvironmentMap> deserialize_environment(const std::string &bytes) {
-    Reader r(bytes);
-    std::shared_ptr<EnvironmentMap> env = read_environment(r);
-    r.expect_end();
-    return env;
+    return value_of(bytes, read_environment);
 }
-
-std::string serialize_camera(const Camera &camera) {
-    Writer w;
-    write_camera(w, camera);
-    return std::move(w.bytes());
-}
-
-Camera deserialize_camera(const std::string &bytes) {
-    Reader r(bytes);
-    Camera c = read_camera(r);
-    r.expect_end();
-    return c;
-}
-
-std::string serialize_light(const Light &light) {
-    Writer w;
-    write_light(w, light);
-    return std::move(w.bytes());
-}
-
-Light deserialize_light(const std::string &bytes) {
-    Reader r(bytes);
-    Light l = read_light(r);
-    r.expect_end();
-    return l;
-}
+std::string serialize_camera(const Camera &camera) { return value_bytes(camera, write_camera); }
+Camera deserialize_camera(const std::string &bytes) { return value_of(bytes, read_camera); }
+std::string serialize_light(const Light &light) { return value_bytes(light, write_light); }
+Light deserialize_light(const std::string &bytes) { return value_of(bytes, read_light); }
 
 }  // namespace microsculpt
