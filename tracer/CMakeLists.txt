@@ -8,6 +8,7 @@ add_library(microsculpt_tracer STATIC
   include/tracer/prepared_scene.h
   include/tracer/ray_benchmark.h
   include/tracer/render.h
+  include/tracer/render_options.h
   src/embree_scene.cpp
   src/embree_scene.h
   src/field_lines.cpp
@@ -17,7 +18,8 @@ add_library(microsculpt_tracer STATIC
   src/prepared_scene.cpp
   src/prepared_scene_impl.h
   src/ray_benchmark.cpp
-  src/render.cpp)
+  src/render.cpp
+  src/render_options.cpp)
 target_include_directories(microsculpt_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(microsculpt_tracer
   PUBLIC microsculpt_core TBB::tbb Threads::Threads

@@ -9,6 +9,7 @@
 
 #include "prepared_scene_impl.h"
 #include "render/interaction.h"
+#include "tracer/render.h"
 #include "util/error.h"
 
 namespace microsculpt {

@@ -21,7 +21,8 @@
 #include <vector>
 
 #include "scene/camera.h"
-#include "tracer/render.h"
+#include "tracer/prepared_scene.h"
+#include "tracer/render_options.h"
 #include "util/image.h"
 
 namespace microsculpt {

@@ -32,7 +32,7 @@
 #include "render/light_sampler.h"
 #include "scene/area_light.h"
 #include "scene/camera.h"
-#include "tracer/render.h"
+#include "tracer/render_options.h"
 #include "util/image.h"
 
 namespace microsculpt {
