@@ -3,7 +3,9 @@
 // in the OpenImageIO style). The Python package `microsculpt` re-exports what is defined
 // here (bindings/microsculpt/__init__.py).
 #include "py_common.h"
+#include "tracer/render.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 #ifndef MICROSCULPT_VERSION
 #error "MICROSCULPT_VERSION must be defined by the build (bindings/CMakeLists.txt)"
@@ -15,6 +17,12 @@ PYBIND11_MODULE(_core, m) {
         "microsculpt: sculpt anisotropic highlights by editing a direction field "
         "(native core; import the `microsculpt` package instead).";
     m.attr("__version__") = MICROSCULPT_VERSION;
+    // The limits every call checks its arguments against (util/limits.h,
+    // tracer/render_options.h), for Python code that checks before it calls.
+    m.attr("MAX_IMAGE_SIDE") = microsculpt::kMaxImageSide;
+    m.attr("MAX_THREADS") = microsculpt::kMaxThreads;
+    m.attr("MAX_SPP") = microsculpt::kMaxSpp;
+    m.attr("MAX_DEPTH") = microsculpt::kMaxDepth;
 
     // microsculpt::Error (bad input: files, JSON, options) keeps its message and derives
     // from RuntimeError; bad Python arguments are ValueError / TypeError.

@@ -56,7 +56,7 @@ void declare_bake(py::module_ &m) {
             check_int(size, 1, kMaxImageSide, "bake: size");
             check_int(padding, 0, 250, "bake: padding");
             check_int(supersample, 1, 16, "bake: supersample");
-            check_int(threads, 0, 4096, "bake: threads");
+            check_int(threads, 0, kMaxThreads, "bake: threads");
             o.size = size;
             o.encoding = parse_tangent_encoding(encoding);
             o.grooves = grooves;

@@ -143,7 +143,7 @@ void declare_render(py::module_ &m) {
         "build them again. Later edits of the Scene do not reach it: prepare it again. "
         "Not picklable: send the Scene and prepare it where it renders.")
         .def(py::init([](const std::shared_ptr<Scene> &scene, int threads) {
-                 check_int(threads, 0, 4096, "threads");
+                 check_int(threads, 0, kMaxThreads, "threads");
                  auto copy = std::make_shared<const Scene>(*scene);
                  return without_gil([&] { return std::make_shared<PreparedScene>(copy, threads); });
              }),
@@ -165,7 +165,7 @@ void declare_render(py::module_ &m) {
             check_int(height, 1, kMaxImageSide, "height");
             check_int(spp, 1, kMaxSpp, "spp");
             check_int(max_depth, 1, kMaxDepth, "max_depth");
-            check_int(threads, 0, 4096, "threads");
+            check_int(threads, 0, kMaxThreads, "threads");
             check_int(tile_size, 1, kMaxTileSize, "tile_size");
             check_int(field_spacing, kMinFieldLineSpacing, kMaxFieldLineSpacing, "field_spacing");
             opts.width = width;

@@ -13,6 +13,7 @@
 #include "scene/lights.h"
 #include "tracer/prepared_scene.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace microsculpt::python {
 
@@ -81,7 +82,8 @@ py::list report_dicts(const ReplayResult &r) {
 /// The `threads`, `field` and `field_size` arguments (`who` starts the messages).
 ReplayOptions replay_options(int threads, py::handle field, py::handle field_size,
                              const std::string &who) {
-    if (threads < 0) throw py::value_error(who + ": threads must be >= 0");
+    if (threads < 0 || threads > kMaxThreads)
+        throw py::value_error(who + ": threads must be in 0.." + std::to_string(kMaxThreads));
     ReplayOptions o;
     o.brush.threads = threads;
     if (!field.is_none()) {

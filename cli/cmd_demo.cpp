@@ -139,11 +139,11 @@ void register_demo(CLI::App &app, std::function<int()> *run) {
         "demo",
         "generate the built-in scene (sphere, disc, torus, studio light), sculpt it "
         "and render before | after");
-    sub->add_option("-o,--output", args->out_dir, "output folder (default demo_out)");
-    sub->add_option("--spp", args->spp, "samples per pixel (default 64)");
-    sub->add_option("--res", args->res, "resolution WxH (default 640x360)");
+    sub->add_option("-o,--output", args->out_dir, "output folder")->capture_default_str();
+    sub->add_option("--spp", args->spp, "samples per pixel")->capture_default_str();
+    sub->add_option("--res", args->res, "resolution WxH")->capture_default_str();
     add_threads_option(sub, &args->threads);
-    sub->add_option("--exposure", args->exposure, "PNG exposure in stops (default -1.5)");
+    sub->add_option("--exposure", args->exposure, "PNG exposure in stops")->capture_default_str();
     sub->add_option("--scene-dir", args->scene_dir,
                     "where to write the generated scene (default <output>/scene)");
     sub->callback([run, args] { *run = [args] { return run_demo(*args); }; });

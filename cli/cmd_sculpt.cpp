@@ -26,8 +26,8 @@ struct SculptArgs {
     std::string field;  ///< --field: "" (DESIGN §3 default), vertex, texture[:SIZE]
     bool verbose = false;
     int threads = 0;
-    int spp = 64;
-    int max_depth = 8;
+    int spp = 64;  ///< --render's samples per pixel: `render`'s default
+    int max_depth = RenderOptions{}.max_depth;
     float exposure = 0;
 };
 
@@ -53,8 +53,7 @@ int run_sculpt(const SculptArgs &a) {
     check_output(a.output, {".gltf", ".glb"}, "scene");
     if (!a.render_path.empty())
         check_output(a.render_path, {".png", ".jpg", ".jpeg", ".exr"}, "image");
-    if (a.threads < 0) throw Error("--threads must be >= 0");
-    if (a.spp < 1) throw Error("--spp must be >= 1");
+    if (a.spp < 1 || a.spp > kMaxSpp) throw Error("--spp must be in 1.." + std::to_string(kMaxSpp));
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
 
     AssetJob job;
@@ -130,8 +129,9 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--field", args->field,
                     "where the field lives: vertex, texture or texture:SIZE (default: a "
                     "texture for meshes with non-overlapping UVs, else the vertices)");
-    sub->add_option("--spp", args->spp, "samples per pixel for --render (default 64)");
-    sub->add_option("--max-depth", args->max_depth, "path depth for --render (default 8)");
+    sub->add_option("--spp", args->spp, "samples per pixel for --render")->capture_default_str();
+    sub->add_option("--max-depth", args->max_depth, "path depth for --render")
+        ->capture_default_str();
     sub->add_option("--exposure", args->exposure, "exposure in stops for a PNG/JPEG --render");
     add_threads_option(sub, &args->threads);
     sub->add_flag("-v,--verbose", args->verbose,

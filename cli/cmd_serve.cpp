@@ -21,14 +21,15 @@ namespace {
 struct ServeArgs {
     SceneOptions scene;
     CameraOptions camera;
-    std::string res = "512x512";
+    std::string res = std::to_string(serve::ProgressiveOptions{}.width) + "x" +
+                      std::to_string(serve::ProgressiveOptions{}.height);
     std::string field;
     std::string out_dir;
     std::string host = "127.0.0.1";
     int port = 0;
-    int spp = 64;
-    int max_depth = 8;
-    int field_spacing = 16;
+    int spp = serve::ProgressiveOptions{}.max_spp;
+    int max_depth = serve::ProgressiveOptions{}.max_depth;
+    int field_spacing = serve::ProgressiveOptions{}.field_line_spacing;
     int threads = 0;
     float exposure = 0;
     bool stats = false;
@@ -53,11 +54,14 @@ int run_serve(const ServeArgs &a) {
     serve::SessionOptions so;
     parse_resolution(a.res, &so.render.width, &so.render.height);
     check_image_budget(so.render.width, so.render.height, 8, "--res " + a.res);
-    if (a.spp < 1 || a.spp > 65536) throw Error("--spp must be in 1..65536");
-    if (a.max_depth < 1 || a.max_depth > 1024) throw Error("--max-depth must be in 1..1024");
+    if (a.spp < 1 || a.spp > serve::kMaxPreviewSpp)
+        throw Error("--spp must be in 1.." + std::to_string(serve::kMaxPreviewSpp));
+    if (a.max_depth < 1 || a.max_depth > kMaxDepth)
+        throw Error("--max-depth must be in 1.." + std::to_string(kMaxDepth));
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
-    if (a.field_spacing < 2 || a.field_spacing > 4096)
-        throw Error("--field-spacing must be in 2..4096 pixels");
+    if (a.field_spacing < kMinFieldLineSpacing || a.field_spacing > kMaxFieldLineSpacing)
+        throw Error("--field-spacing must be in " + std::to_string(kMinFieldLineSpacing) + ".." +
+                    std::to_string(kMaxFieldLineSpacing) + " pixels");
     if (a.port < 0 || a.port > 65535) throw Error("--port must be in 0..65535");
     if (a.host.empty()) throw Error("--host must not be empty");
     FieldChoice field;
@@ -101,18 +105,21 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
     sub->add_option("-o,--output", args->out_dir,
                     "output folder: strokes.json, edited.gltf and its tangent maps")
         ->required();
-    sub->add_option("--res", args->res,
-                    "preview (and stroke view) resolution WxH (default 512x512)");
-    sub->add_option("--spp", args->spp, "samples per pixel of the refined frame (default 64)");
-    sub->add_option("--max-depth", args->max_depth, "maximum path vertices (default 8)");
+    sub->add_option("--res", args->res, "preview (and stroke view) resolution WxH")
+        ->capture_default_str();
+    sub->add_option("--spp", args->spp, "samples per pixel of the refined frame")
+        ->capture_default_str();
+    sub->add_option("--max-depth", args->max_depth, "maximum path vertices")->capture_default_str();
     sub->add_option("--exposure", args->exposure, "display exposure in stops");
     sub->add_option("--field-spacing", args->field_spacing,
-                    "pixels between the field-lines overlay's segments (default 16)");
+                    "pixels between the field-lines overlay's segments")
+        ->capture_default_str();
     sub->add_option("--field", args->field,
                     "where the field lives: vertex, texture or texture:SIZE (as sculpt)");
-    sub->add_option("--port", args->port, "TCP port (default 0: a free port)");
+    sub->add_option("--port", args->port, "TCP port (0: a free port)")->capture_default_str();
     sub->add_option("--host", args->host,
-                    "listen address (default 127.0.0.1; anything else exposes the editor)");
+                    "listen address (anything but 127.0.0.1 exposes the editor)")
+        ->capture_default_str();
     add_threads_option(sub, &args->threads);
     sub->add_flag("--stats", args->stats,
                   "print each frame's sample count and latency, and each request but the "

@@ -12,6 +12,7 @@
 
 #include "scene/scene.h"
 #include "tracer/render.h"
+#include "util/limits.h"
 #include "util/overwrite_guard.h"  // refuse_overwriting_inputs
 
 namespace microsculpt::cli {
@@ -41,9 +42,8 @@ void add_camera_options(CLI::App *app, CameraOptions *o);
 /// view framing the scene's bounds.
 Camera choose_camera(const Scene &scene, const CameraOptions &o);
 
-/// Largest --threads accepted by every command (0 = all cores).
-constexpr int kMaxThreads = 1024;
-/// Adds "--threads N" (0..kMaxThreads; anything else is a usage error, exit 2).
+/// Adds "--threads N" (0..kMaxThreads of util/limits.h; anything else is a usage error,
+/// exit 2).
 CLI::Option *add_threads_option(CLI::App *app, int *threads);
 /// Throws Error when a width × height image of `channels` floats (times `layers`)
 /// exceeds the memory budget (util/budget.h); `what` names the option.

@@ -19,8 +19,10 @@ namespace microsculpt::cli {
 void add_scene_options(CLI::App *app, SceneOptions *o) {
     app->add_option("scene", o->scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
     app->add_option("--env", o->env_path, "environment map, lat-long (.hdr, .exr)");
-    app->add_option("--env-rotate", o->env_rotate_deg, "environment rotation about +Y, degrees");
-    app->add_option("--env-intensity", o->env_intensity, "environment radiance scale");
+    app->add_option("--env-rotate", o->env_rotate_deg, "environment rotation about +Y, degrees")
+        ->capture_default_str();
+    app->add_option("--env-intensity", o->env_intensity, "environment radiance scale")
+        ->capture_default_str();
     app->add_flag("--env-mis-compensation", o->env_mis_compensation,
                   "MIS-compensated environment sampling (Karlík et al. 2019)");
     app->add_option("--light", o->lights,
@@ -46,8 +48,9 @@ Scene load_scene(const SceneOptions &o) {
 void add_camera_options(CLI::App *app, CameraOptions *o) {
     app->add_option("--camera", o->camera_name, "a glTF camera by name");
     app->add_option("--lookat", o->lookat, "EX,EY,EZ:TX,TY,TZ — eye and target");
-    app->add_option("--up", o->up, "up vector for --lookat (default 0,1,0)");
-    app->add_option("--fov", o->fov_deg, "vertical field of view for --lookat, degrees");
+    app->add_option("--up", o->up, "up vector for --lookat")->capture_default_str();
+    app->add_option("--fov", o->fov_deg, "vertical field of view for --lookat, degrees")
+        ->capture_default_str();
 }
 
 namespace {

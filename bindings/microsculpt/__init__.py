@@ -26,6 +26,10 @@ nothing but numpy.
 """
 
 from ._core import (
+    MAX_DEPTH,
+    MAX_IMAGE_SIDE,
+    MAX_SPP,
+    MAX_THREADS,
     Camera,
     CameraList,
     Environment,
@@ -84,6 +88,10 @@ def __getattr__(name):
 
 
 __all__ = [
+    "MAX_DEPTH",
+    "MAX_IMAGE_SIDE",
+    "MAX_SPP",
+    "MAX_THREADS",
     "Camera",
     "CameraList",
     "Environment",

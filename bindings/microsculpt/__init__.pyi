@@ -15,6 +15,12 @@ from . import dask as dask
 
 __version__: str
 
+# The limits every call checks its arguments against.
+MAX_IMAGE_SIDE: int
+MAX_THREADS: int
+MAX_SPP: int
+MAX_DEPTH: int
+
 Vec2 = Sequence[float]
 Vec3 = Sequence[float]
 Vec4 = Sequence[float]

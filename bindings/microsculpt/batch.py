@@ -266,10 +266,10 @@ def run(argv: Optional[list[str]] = None, client: Any = None) -> int:
     parser = _parser()
     a = parser.parse_args(argv)
     field, field_size = _parse_field(a.field, parser)
-    if a.bake is not None and not 1 <= a.bake <= 32768:
-        parser.error(f"--bake {a.bake}: must be in 1..32768")
-    if not 0 <= a.threads <= 1024:
-        parser.error(f"--threads {a.threads}: must be in 0..1024")
+    if a.bake is not None and not 1 <= a.bake <= ms.MAX_IMAGE_SIDE:
+        parser.error(f"--bake {a.bake}: must be in 1..{ms.MAX_IMAGE_SIDE}")
+    if not 0 <= a.threads <= ms.MAX_THREADS:
+        parser.error(f"--threads {a.threads}: must be in 0..{ms.MAX_THREADS}")
     assets = [os.path.abspath(p) for p in a.assets]
     names = {}
     for p in assets:

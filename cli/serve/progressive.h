@@ -37,16 +37,20 @@
 #include "scene/camera.h"
 #include "scene/scene.h"
 #include "tracer/prepared_scene.h"
+#include "tracer/render.h"
 
 namespace microsculpt::serve {
 
+/// Largest sample count of the refined preview frame (`serve --spp`).
+constexpr int kMaxPreviewSpp = 65536;
+
 struct ProgressiveOptions {
     int width = 512, height = 512;
-    int max_spp = 64;
-    int max_depth = 8;
+    int max_spp = 64;  ///< the last pass's samples per pixel (1..kMaxPreviewSpp)
+    int max_depth = RenderOptions{}.max_depth;
     int threads = 0;  ///< 0: all cores
     float exposure = 0;
-    int field_line_spacing = 16;
+    int field_line_spacing = RenderOptions{}.field_line_spacing;
     /// Called (render thread) after each published frame; for --stats.
     std::function<void(const std::string &)> log;
 };

@@ -119,7 +119,7 @@ for face, other in (("cli", "bindings"), ("bindings", "cli")):
     for p in sources(face):
         if p.suffix not in (".cpp", ".h"):
             continue
-        for kind, inc in includes(p):
+        for _kind, inc in includes(p):
             if inc.startswith("tracer/"):
                 tracer_headers.add(inc)
             if inc.startswith(other + "/"):

@@ -101,8 +101,9 @@ def test_missing_stroke_file_and_bad_arguments(ms, demo, tmp_path, stroke_doc):
         ms.apply_strokes(demo, tmp_path / "nope.json")
     with pytest.raises(TypeError, match="stroke-file path or a dict"):
         ms.apply_strokes(demo, 3)
-    with pytest.raises(ValueError, match="threads must be >= 0"):
-        ms.apply_strokes(demo, stroke_doc(demo), threads=-1)
+    for threads in (-1, ms.MAX_THREADS + 1):
+        with pytest.raises(ValueError, match=f"threads must be in 0..{ms.MAX_THREADS}"):
+            ms.apply_strokes(demo, stroke_doc(demo), threads=threads)
     bad = tmp_path / "bad.json"
     bad.write_text('{"microsculpt_strokes": 1, "views": [')
     with pytest.raises(ms.Error, match="bad.json"):
@@ -282,7 +283,7 @@ def test_run_asset_job_reports_instead_of_raising(ms, demo_dir, tmp_path, stroke
     assert {"sphere/0", "plane/0"} <= set(baked) and r["not_baked"] == []
     assert "torus/0" not in baked
     assert ms.read_image(out / "a.sphere_0.tangent.exr").shape[:2] == (32, 32)
-    with pytest.raises(ValueError, match="run_asset_job: threads must be >= 0"):
+    with pytest.raises(ValueError, match=r"run_asset_job: threads must be in 0\.\."):
         ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, threads=-1)
     with pytest.raises(ValueError, match="run_asset_job: field_size needs"):
         ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, field_size=8)

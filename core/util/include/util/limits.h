@@ -11,4 +11,8 @@ namespace microsculpt {
 /// --size, Scene.save texture_size).
 constexpr int kMaxImageSide = 32768;
 
+/// Largest worker-thread count any call accepts (`--threads`, Python `threads=`); 0 means
+/// all cores.
+constexpr int kMaxThreads = 1024;
+
 }  // namespace microsculpt
