@@ -209,13 +209,17 @@ void write_mesh(Writer &w, const Mesh &m) {
     const TextureField &f = m.texture_field;
     w.pod(int32_t(f.width));
     w.pod(int32_t(f.height));
-    w.vec(f.texels);
-    write_loaded(w, f.texels, f.loaded);
-    w.image(f.source.get());
+    // Tile 0 (an empty one for a vertex field), then the others.
+    const TextureFieldTile none;
+    const TextureFieldTile &first = f.empty() ? none : f.tiles.front();
+    w.vec(first.texels);
+    write_loaded(w, first.texels, first.loaded);
+    w.image(first.source.get());
     w.pod(uint8_t(f.udim));
-    w.pod(int32_t(f.first_udim));
-    w.pod(uint64_t(f.more_tiles.size()));
-    for (const TextureFieldTile &t : f.more_tiles) {
+    w.pod(int32_t(first.udim));
+    w.pod(uint64_t(f.empty() ? 0 : f.tiles.size() - 1));
+    for (size_t k = 1; k < f.tiles.size(); ++k) {
+        const TextureFieldTile &t = f.tiles[k];
         w.pod(int32_t(t.udim));
         w.vec(t.texels);
         write_loaded(w, t.texels, t.loaded);
@@ -250,17 +254,21 @@ void read_mesh(Reader &r, Mesh *mp) {
     TextureField &f = m.texture_field;
     f.width = r.pod<int32_t>();
     f.height = r.pod<int32_t>();
-    f.texels = r.vec<Vec3f>();
-    f.loaded = read_loaded(r, f.texels);
-    f.source = r.image();
+    TextureFieldTile first;
+    first.texels = r.vec<Vec3f>();
+    first.loaded = read_loaded(r, first.texels);
+    first.source = r.image();
     f.udim = r.pod<uint8_t>() != 0;
-    f.first_udim = r.pod<int32_t>();
-    f.more_tiles.resize(r.count());
-    for (TextureFieldTile &t : f.more_tiles) {
+    first.udim = r.pod<int32_t>();
+    f.tiles.clear();
+    if (!first.texels.empty()) f.tiles.push_back(std::move(first));
+    for (size_t k = r.count(); k > 0; --k) {
+        TextureFieldTile t;
         t.udim = r.pod<int32_t>();
         t.texels = r.vec<Vec3f>();
         t.loaded = read_loaded(r, t.texels);
         t.source = r.image();
+        f.tiles.push_back(std::move(t));
     }
     f.mapping = read_ref(r);
     f.wrap_s = WrapMode(r.pod<int32_t>());

@@ -263,7 +263,8 @@ void declare_mesh(py::module_ &m) {
             const TextureField &f = p.get().texture_field;
             if (f.empty()) return py::none();
             py::array_t<float> a({py::ssize_t(f.height), py::ssize_t(f.width), py::ssize_t(3)});
-            std::memcpy(a.mutable_data(), f.texels.data(), f.texels.size() * sizeof(Vec3f));
+            const std::vector<Vec3f> &t = f.tile_texels(0);
+            std::memcpy(a.mutable_data(), t.data(), t.size() * sizeof(Vec3f));
             return std::move(a);
         },
         "the texture field, (H, W, 3) float32 copy of (cos 2θ, sin 2θ, strength) of the KHR "

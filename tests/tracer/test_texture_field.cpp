@@ -142,13 +142,17 @@ TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
     sculpt(c, file, 2);
     const TextureField &fa = a.meshes[0].texture_field, &fb = b.meshes[0].texture_field,
                        &fc = c.meshes[0].texture_field;
-    ASSERT_EQ(fa.texels.size(), fb.texels.size());
+    ASSERT_EQ(fa.tile_texels(0).size(), fb.tile_texels(0).size());
     size_t changed = 0;
-    for (size_t i = 0; i < fa.texels.size(); ++i)
-        changed += std::memcmp(&fa.texels[i], &fa.loaded[i], sizeof(Vec3f)) != 0;
+    for (size_t i = 0; i < fa.tile_texels(0).size(); ++i)
+        changed += std::memcmp(&fa.tile_texels(0)[i], &fa.tile_loaded(0)[i], sizeof(Vec3f)) != 0;
     EXPECT_GT(changed, 1000u);
-    EXPECT_EQ(std::memcmp(fa.texels.data(), fb.texels.data(), fa.texels.size() * sizeof(Vec3f)), 0);
-    EXPECT_EQ(std::memcmp(fb.texels.data(), fc.texels.data(), fb.texels.size() * sizeof(Vec3f)), 0);
+    EXPECT_EQ(std::memcmp(fa.tile_texels(0).data(), fb.tile_texels(0).data(),
+                          fa.tile_texels(0).size() * sizeof(Vec3f)),
+              0);
+    EXPECT_EQ(std::memcmp(fb.tile_texels(0).data(), fc.tile_texels(0).data(),
+                          fb.tile_texels(0).size() * sizeof(Vec3f)),
+              0);
 }
 
 TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
@@ -163,12 +167,13 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
     ASSERT_GE(mi, 0) << "the disc test loads with a texture field";
     const TextureField original = s.meshes[size_t(mi)].texture_field;
     // Its texels are the KHR texture's, value for value (khr_texel_to_field of each).
-    ASSERT_TRUE(original.source);
-    EXPECT_EQ(original.width, original.source->width());
+    ASSERT_TRUE(original.tile_source(0));
+    EXPECT_EQ(original.width, original.tile_source(0)->width());
     for (int k = 0; k < 1000; ++k) {
         int x = (k * 7919) % original.width, y = (k * 104729) % original.height;
-        Vec3f want = khr_texel_to_field(original.source->rgb(x, y));
-        ASSERT_EQ(std::memcmp(&want, &original.texels[original.index(x, y)], sizeof(Vec3f)), 0);
+        Vec3f want = khr_texel_to_field(original.tile_source(0)->rgb(x, y));
+        ASSERT_EQ(std::memcmp(&want, &original.tile_texels(0)[original.index(x, y)], sizeof(Vec3f)),
+                  0);
     }
     Bounds3f b = s.bounds();
     const Camera cam = Camera::look_at(Vec3f(b.center().x, b.center().y, 8.f), b.center(),
@@ -177,16 +182,17 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
     std::vector<StrokeReport> rep =
         sculpt(s, one_view(cam, 256, 128, {stroke_along(Tool::Highlight, pts, 6.f)}));
     const TextureField &edited = s.meshes[size_t(mi)].texture_field;
-    std::vector<uint8_t> changed(edited.texels.size(), 0);
+    std::vector<uint8_t> changed(edited.tile_texels(0).size(), 0);
     size_t n_changed = 0;
-    for (size_t i = 0; i < edited.texels.size(); ++i) {
-        changed[i] = std::memcmp(&edited.texels[i], &original.texels[i], sizeof(Vec3f)) != 0;
+    for (size_t i = 0; i < edited.tile_texels(0).size(); ++i) {
+        changed[i] =
+            std::memcmp(&edited.tile_texels(0)[i], &original.tile_texels(0)[i], sizeof(Vec3f)) != 0;
         n_changed += changed[i];
     }
     size_t touched = 0;
     for (const StrokeReport &r : rep) touched += r.texels_touched;
     std::printf("[ khronos local ] %zu texels touched, %zu changed of %zu\n", touched, n_changed,
-                edited.texels.size());
+                edited.tile_texels(0).size());
     ASSERT_GT(n_changed, 50u);
     EXPECT_LE(n_changed, touched);
 
@@ -194,18 +200,19 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
     save_gltf(s, dir.file("edited.gltf"));
     Scene back = load_gltf(dir.file("edited.gltf"));
     const TextureField &rf = back.meshes[size_t(mi)].texture_field;
-    ASSERT_EQ(rf.texels.size(), edited.texels.size());
+    ASSERT_EQ(rf.tile_texels(0).size(), edited.tile_texels(0).size());
     size_t differ_outside = 0;
     double worst_inside = 0;
-    for (size_t i = 0; i < rf.texels.size(); ++i) {
+    for (size_t i = 0; i < rf.tile_texels(0).size(); ++i) {
         if (!changed[i]) {
-            differ_outside += std::memcmp(&rf.texels[i], &original.texels[i], sizeof(Vec3f)) != 0;
+            differ_outside +=
+                std::memcmp(&rf.tile_texels(0)[i], &original.tile_texels(0)[i], sizeof(Vec3f)) != 0;
             continue;
         }
-        Vec2f d0 = field_texel_direction(edited.texels[i]),
-              d1 = field_texel_direction(rf.texels[i]);
+        Vec2f d0 = field_texel_direction(edited.tile_texels(0)[i]),
+              d1 = field_texel_direction(rf.tile_texels(0)[i]);
         worst_inside = std::max(worst_inside, line_angle(Vec3f(d0, 0), Vec3f(d1, 0)));
-        EXPECT_NEAR(rf.texels[i].z, edited.texels[i].z, 1e-4f);
+        EXPECT_NEAR(rf.tile_texels(0)[i].z, edited.tile_texels(0)[i].z, 1e-4f);
     }
     std::printf(
         "[ khronos local ] reloaded: %zu texels outside the stroke differ; edited "
@@ -216,9 +223,10 @@ TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
 
     // Erase at weight 1 over the same footprint restores the loaded texels bit for bit.
     sculpt(s, one_view(cam, 256, 128, {stroke_along(Tool::Erase, pts, 6.f, 1.f)}));
-    EXPECT_EQ(std::memcmp(s.meshes[size_t(mi)].texture_field.texels.data(), original.texels.data(),
-                          original.texels.size() * sizeof(Vec3f)),
-              0);
+    EXPECT_EQ(
+        std::memcmp(s.meshes[size_t(mi)].texture_field.tile_texels(0).data(),
+                    original.tile_texels(0).data(), original.tile_texels(0).size() * sizeof(Vec3f)),
+        0);
 }
 
 TEST(TextureField, AgreesWithTheVertexFieldOnTheBevySphere) {

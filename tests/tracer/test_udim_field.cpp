@@ -95,10 +95,8 @@ TEST(UdimField, TileNumbersAndPerTileLookups) {
     TextureField f;
     f.width = f.height = 2;
     f.udim = true;
-    f.first_udim = 1001;
     f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
-    f.texels.assign(4, Vec3f(1.f, 0.f, 0.25f));
-    f.loaded = f.texels;
+    f.add_tile(1001, std::vector<Vec3f>(4, Vec3f(1.f, 0.f, 0.25f)));
     f.add_tile(1002, std::vector<Vec3f>(4, Vec3f(-1.f, 0.f, 0.75f)));
     EXPECT_EQ(f.tile_count(), 2);
     EXPECT_EQ(f.find_tile(1002), 1);

@@ -239,75 +239,9 @@ TextureField make_texture_field(const Scene &scene, int mi, int size, bool udim)
                 texels[i] = tile.mask[i] == kTexelEmpty ? Vec3f(0.f)
                                                         : khr_texel_to_field(tile.image.rgb(x, y));
             }
-        if (k == 0) {
-            f.first_udim = tile.udim;
-            f.texels = std::move(texels);
-            f.loaded = f.texels;
-        } else {
-            f.add_tile(tile.udim, std::move(texels));
-        }
+        f.add_tile(tile.udim, std::move(texels));
     }
     return f;
-}
-
-namespace {
-
-/// One tile's texels resampled from f's size to w × h.
-std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f> &src, int w,
-                                 int h) {
-    std::vector<Vec3f> out(size_t(w) * size_t(h));
-    const WrapMode ws = f.udim ? WrapMode::ClampToEdge : f.wrap_s;
-    const WrapMode wt = f.udim ? WrapMode::ClampToEdge : f.wrap_t;
-    const double sx = double(f.width) / w, sy = double(f.height) / h;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            Vec3f v(0.f);
-            if (sx > 1 || sy > 1) {
-                // Box filter over the old texels whose centres fall in this texel.
-                int x0 = int(std::floor(x * sx)),
-                    x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
-                int y0 = int(std::floor(y * sy)),
-                    y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
-                x1 = std::min(x1, f.width);
-                y1 = std::min(y1, f.height);
-                for (int j = y0; j < y1; ++j)
-                    for (int i = x0; i < x1; ++i) v += src[f.index(i, j)];
-                v /= Float((x1 - x0) * (y1 - y0));
-            } else {
-                Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
-                TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
-                Vec3f top =
-                    (1.f - l.fx) * src[f.index(l.x0, l.y0)] + l.fx * src[f.index(l.x1, l.y0)];
-                Vec3f bottom =
-                    (1.f - l.fx) * src[f.index(l.x0, l.y1)] + l.fx * src[f.index(l.x1, l.y1)];
-                v = (1.f - l.fy) * top + l.fy * bottom;
-            }
-            Vec2f d;
-            Vec2f dv(v.x, v.y);
-            out[size_t(y) * size_t(w) + size_t(x)] =
-                half_angle(dv, &d) ? Vec3f(doubled_angle(d), v.z) : Vec3f(0.f, 0.f, v.z);
-        }
-    return out;
-}
-
-}  // namespace
-
-TextureField resample_texture_field(const TextureField &f, int w, int h) {
-    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
-    TextureField out;
-    out.width = w;
-    out.height = h;
-    out.mapping = f.mapping;
-    out.wrap_s = f.wrap_s;
-    out.wrap_t = f.wrap_t;
-    out.nearest = f.nearest;
-    out.udim = f.udim;
-    out.first_udim = f.first_udim;
-    out.texels = resample_tile(f, f.texels, w, h);
-    out.loaded = out.texels;
-    for (int k = 1; k < f.tile_count(); ++k)
-        out.add_tile(f.tile_udim(k), resample_tile(f, f.tile_texels(k), w, h));
-    return out;
 }
 
 }  // namespace microsculpt

@@ -14,7 +14,6 @@
 #include <chrono>
 #include <map>
 
-#include "edit/field_setup.h"
 #include "field/line_field.h"
 #include "field/tangent.h"
 #include "field/uv_raster.h"

@@ -45,24 +45,22 @@ size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uin
 }
 
 int TextureField::find_tile(int udim_number) const {
-    if (empty()) return -1;
-    if (!udim) return udim_number == kUdimFirst ? 0 : -1;
-    if (udim_number == first_udim) return 0;
-    for (size_t k = 0; k < more_tiles.size(); ++k)
-        if (more_tiles[k].udim == udim_number) return int(k + 1);
+    if (!udim) return !empty() && udim_number == kUdimFirst ? 0 : -1;
+    for (size_t k = 0; k < tiles.size(); ++k)
+        if (tiles[k].udim == udim_number) return int(k);
     return -1;
 }
 
 void TextureField::add_tile(int udim_number, std::vector<Vec3f> tile_texels_,
                             std::shared_ptr<const Image> tile_source_) {
-    MICROSCULPT_CHECK(udim && tile_texels_.size() == size_t(width) * size_t(height));
-    MICROSCULPT_CHECK(udim_number > tile_udim(tile_count() - 1));
+    MICROSCULPT_CHECK(tile_texels_.size() == size_t(width) * size_t(height));
+    MICROSCULPT_CHECK(empty() || (udim && udim_number > tile_udim(tile_count() - 1)));
     TextureFieldTile t;
     t.udim = udim_number;
     t.loaded = tile_texels_;
     t.texels = std::move(tile_texels_);
     t.source = std::move(tile_source_);
-    more_tiles.push_back(std::move(t));
+    tiles.push_back(std::move(t));
 }
 
 std::string TextureField::tile_list() const {
@@ -90,11 +88,11 @@ void texel_to_sample(const Vec3f &v, Vec2f *direction, Float *strength) {
 
 void TextureField::sample(const Vec2f &uv0, const Vec2f &uv1, Vec2f *direction,
                           Float *strength) const {
-    MICROSCULPT_CHECK(!texels.empty());
+    MICROSCULPT_CHECK(!empty());
     const Vec2f uv = field_uv(uv0, uv1);
     if (!udim) {
         TexelLookup l = texel_lookup(uv, width, height, wrap_s, wrap_t, nearest);
-        texel_to_sample(bilinear(*this, texels, l), direction, strength);
+        texel_to_sample(bilinear(*this, tiles.front().texels, l), direction, strength);
         return;
     }
     // The tile of the uv; a uv exactly on a tile's right or top edge (u or 1 − v an
@@ -147,7 +145,7 @@ TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
     f.wrap_t = tex.wrap_t;
     f.nearest = tex.nearest;
     auto rgb = std::make_shared<Image>(f.width, f.height, 3);
-    f.texels.resize(size_t(f.width) * size_t(f.height));
+    std::vector<Vec3f> texels(size_t(f.width) * size_t(f.height));
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
             // Texture::sample's channel rules at the texel centre, without filtering.
@@ -158,10 +156,9 @@ TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
             else
                 t = Vec4f(img.at(x, y, 0), img.at(x, y, 0), img.at(x, y, 0), 1.f);
             rgb->set_rgb(x, y, Vec3f(t));
-            f.texels[f.index(x, y)] = khr_texel_to_field(Vec3f(t));
+            texels[f.index(x, y)] = khr_texel_to_field(Vec3f(t));
         }
-    f.loaded = f.texels;
-    f.source = std::move(rgb);
+    f.add_tile(kUdimFirst, std::move(texels), std::move(rgb));
     return f;
 }
 
@@ -199,6 +196,63 @@ Image texture_field_to_khr_image(const TextureField &field, int tile) {
                         Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(t.z, 0.f, 1.f)));
         }
     return img;
+}
+
+namespace {
+
+/// One tile's texels resampled from f's size to w × h.
+std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f> &src, int w,
+                                 int h) {
+    std::vector<Vec3f> out(size_t(w) * size_t(h));
+    const WrapMode ws = f.udim ? WrapMode::ClampToEdge : f.wrap_s;
+    const WrapMode wt = f.udim ? WrapMode::ClampToEdge : f.wrap_t;
+    const double sx = double(f.width) / w, sy = double(f.height) / h;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            Vec3f v(0.f);
+            if (sx > 1 || sy > 1) {
+                // Box filter over the old texels whose centres fall in this texel.
+                int x0 = int(std::floor(x * sx)),
+                    x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
+                int y0 = int(std::floor(y * sy)),
+                    y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
+                x1 = std::min(x1, f.width);
+                y1 = std::min(y1, f.height);
+                for (int j = y0; j < y1; ++j)
+                    for (int i = x0; i < x1; ++i) v += src[f.index(i, j)];
+                v /= Float((x1 - x0) * (y1 - y0));
+            } else {
+                Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
+                TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
+                Vec3f top =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y0)] + l.fx * src[f.index(l.x1, l.y0)];
+                Vec3f bottom =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y1)] + l.fx * src[f.index(l.x1, l.y1)];
+                v = (1.f - l.fy) * top + l.fy * bottom;
+            }
+            Vec2f d;
+            Vec2f dv(v.x, v.y);
+            out[size_t(y) * size_t(w) + size_t(x)] =
+                half_angle(dv, &d) ? Vec3f(doubled_angle(d), v.z) : Vec3f(0.f, 0.f, v.z);
+        }
+    return out;
+}
+
+}  // namespace
+
+TextureField resample_texture_field(const TextureField &f, int w, int h) {
+    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
+    TextureField out;
+    out.width = w;
+    out.height = h;
+    out.mapping = f.mapping;
+    out.wrap_s = f.wrap_s;
+    out.wrap_t = f.wrap_t;
+    out.nearest = f.nearest;
+    out.udim = f.udim;
+    for (int k = 0; k < f.tile_count(); ++k)
+        out.add_tile(f.tile_udim(k), resample_tile(f, f.tile_texels(k), w, h));
+    return out;
 }
 
 }  // namespace microsculpt

@@ -492,10 +492,11 @@ class Loader {
             if (f.empty()) {
                 f = std::move(t);
                 f.udim = true;
-                f.first_udim = udim;
+                f.tiles.front().udim = udim;
                 f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
             } else {
-                f.add_tile(udim, std::move(t.texels), std::move(t.source));
+                f.add_tile(udim, std::move(t.tiles.front().texels),
+                           std::move(t.tiles.front().source));
             }
         }
         *out = std::move(f);

@@ -21,8 +21,8 @@
 //    (edit/tangent_map.h, KHR encoding relative to the material's rotation, full float
 //    precision, 2×2 samples per texel, 4 texels of padding); a mesh loaded with a KHR
 //    texture of the same size keeps that texture's texels as they are;
-//  - texture of another size: the texture field resampled (doubled-angle box filter of
-//    the old texels under each new texel, bilinear when enlarging);
+//  - texture of another size: the texture field resampled (field/texture_field.h
+//    resample_texture_field);
 //  - texture → vertex: the texture field is dropped; the vertex field is what the loader
 //    made from the texture at the vertices (or the current vertex field).
 // A texture field needs TEXCOORD_0 and a tangent frame (TANGENT or generated from the
@@ -69,8 +69,5 @@ void apply_field_choice(Scene &scene, const FieldChoice &choice);
 /// A size × size texture field holding mesh mi's current field (see above); with `udim`
 /// one tile per UDIM tile the baker finds (triangles by uv centroid).
 TextureField make_texture_field(const Scene &scene, int mi, int size, bool udim = false);
-/// `f` resampled to w × h, tile by tile (doubled-angle box filter; bilinear when
-/// enlarging; UDIM tiles clamp at their borders).
-TextureField resample_texture_field(const TextureField &f, int w, int h);
 
 }  // namespace microsculpt

@@ -24,10 +24,9 @@
 // next tile holds other charts, so nothing wraps); a uv exactly on the right or top edge
 // of a tile (u or 1 − v a whole number, e.g. vertices of a chart that touches the tile
 // border) reads the tile it borders when its own tile has no image; a uv in a tile the
-// field has no image for reads the empty texel (0, 0, 0). Tile 0 lives in `texels` / `loaded` /
-// `source` (so a single-tile field — the common case, and every KHR-loaded field — is exactly what
-// it was before UDIM, and code that only knows one tile sees the first), the others in
-// `more_tiles`, in ascending tile number; address them through the tile_*() accessors.
+// field has no image for reads the empty texel (0, 0, 0). The tiles are one plain vector in
+// ascending tile number; a single-tile field (the common case, and every KHR-loaded field) has
+// exactly one, numbered 1001. Address them through the tile_*() accessors.
 #pragma once
 
 #include <memory>
@@ -44,11 +43,12 @@ namespace microsculpt {
 enum class FieldKind { Vertex, Texture };
 const char *to_string(FieldKind k);
 
-/// A UDIM tile of a texture field after its first (see TextureField).
+/// One tile of a texture field (see TextureField): width × height texels, row-major.
 struct TextureFieldTile {
-    int udim = 1001;
-    std::vector<Vec3f> texels, loaded;
-    std::shared_ptr<const Image> source;
+    int udim = 1001;                      ///< its UDIM number (1001 for a single-tile field)
+    std::vector<Vec3f> texels;            ///< (cos 2θ, sin 2θ, strength)
+    std::vector<Vec3f> loaded;            ///< the texels as loaded
+    std::shared_ptr<const Image> source;  ///< RGB of the KHR texture it came from, or null
 };
 
 /// The key, in the `extras` of a KHR anisotropyTexture textureInfo, of the list of a UDIM
@@ -69,47 +69,33 @@ Vec2f udim_origin(int udim);
 size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices);
 
 struct TextureField {
-    int width = 0, height = 0;                 ///< of every tile
-    std::vector<Vec3f> texels;                 ///< (cos 2θ, sin 2θ, strength), row-major (tile 0)
-    std::vector<Vec3f> loaded;                 ///< the texels as loaded (tile 0)
-    std::shared_ptr<const Image> source;       ///< RGB of the KHR texture it came from, or null
-    bool udim = false;                         ///< tiles addressed by UDIM number (see above)
-    int first_udim = kUdimFirst;               ///< tile 0's number (udim only)
-    std::vector<TextureFieldTile> more_tiles;  ///< tiles 1.. (udim only), ascending
+    int width = 0, height = 0;            ///< of every tile
+    bool udim = false;                    ///< tiles addressed by UDIM number (see above)
+    std::vector<TextureFieldTile> tiles;  ///< ascending tile number; empty: no texture field
     /// The texcoord set and KHR_texture_transform the field is addressed through (index
     /// unused).
     TextureRef mapping;
     WrapMode wrap_s = WrapMode::Repeat, wrap_t = WrapMode::Repeat;
     bool nearest = false;
 
-    bool empty() const { return texels.empty(); }
+    bool empty() const { return tiles.empty(); }
     /// Texels of one tile (width × height).
-    size_t texel_count() const { return texels.size(); }
+    size_t texel_count() const { return tiles.empty() ? 0 : tiles.front().texels.size(); }
     size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
 
-    int tile_count() const { return empty() ? 0 : 1 + int(more_tiles.size()); }
+    int tile_count() const { return int(tiles.size()); }
     /// Tile k's UDIM number (1001 for a single-tile field).
-    int tile_udim(int k) const {
-        return k == 0 ? (udim ? first_udim : kUdimFirst) : more_tiles[size_t(k - 1)].udim;
-    }
-    std::vector<Vec3f> &tile_texels(int k) {
-        return k == 0 ? texels : more_tiles[size_t(k - 1)].texels;
-    }
-    const std::vector<Vec3f> &tile_texels(int k) const {
-        return k == 0 ? texels : more_tiles[size_t(k - 1)].texels;
-    }
-    std::vector<Vec3f> &tile_loaded(int k) {
-        return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded;
-    }
-    const std::vector<Vec3f> &tile_loaded(int k) const {
-        return k == 0 ? loaded : more_tiles[size_t(k - 1)].loaded;
-    }
-    const std::shared_ptr<const Image> &tile_source(int k) const {
-        return k == 0 ? source : more_tiles[size_t(k - 1)].source;
-    }
+    int tile_udim(int k) const { return tiles[size_t(k)].udim; }
+    std::vector<Vec3f> &tile_texels(int k) { return tiles[size_t(k)].texels; }
+    const std::vector<Vec3f> &tile_texels(int k) const { return tiles[size_t(k)].texels; }
+    std::vector<Vec3f> &tile_loaded(int k) { return tiles[size_t(k)].loaded; }
+    const std::vector<Vec3f> &tile_loaded(int k) const { return tiles[size_t(k)].loaded; }
+    const std::shared_ptr<const Image> &tile_source(int k) const { return tiles[size_t(k)].source; }
     /// Index of the tile numbered `udim_number`, or −1 (a single-tile field has only 1001).
     int find_tile(int udim_number) const;
-    /// Appends a tile (udim fields; tile numbers must ascend).
+    /// Appends a tile of width × height texels (loaded = texels). A field's first tile may
+    /// have any number (a single-tile field's is 1001); later ones need `udim` and must
+    /// ascend.
     void add_tile(int udim_number, std::vector<Vec3f> tile_texels_,
                   std::shared_ptr<const Image> tile_source_ = nullptr);
     /// "1001,1002,1011".
@@ -136,6 +122,11 @@ Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref = Vec2f(0.
 /// The field of a KHR anisotropy texture, value for value at its own size (its sampler
 /// and the material's texcoord / transform kept). `tex.image` must be non-empty.
 TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref);
+
+/// `f` resampled to w × h, tile by tile: each new texel the doubled-angle box filter of the old
+/// texels whose centres fall in it when shrinking, the bilinear lookup at its centre when
+/// enlarging (UDIM tiles clamp at their borders); the result's loaded texels are its texels.
+TextureField resample_texture_field(const TextureField &f, int w, int h);
 
 /// The KHR texture of tile `tile` of a field: RGB = (d × 0.5 + 0.5, strength), texel for texel.
 /// Texels equal to their loaded value are written as their `source` value (when there is one), bit
