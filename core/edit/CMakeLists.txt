@@ -7,12 +7,18 @@ microsculpt_add_family(edit
   include/edit/light_select.h
   include/edit/stroke.h
   include/edit/tangent_map.h
+  PRIVATE_HEADERS
+  src/bake_canvas.h
   SOURCES
+  src/bake_eval.cpp
+  src/bake_passes.cpp
+  src/bake_raster.cpp
   src/brush.cpp
   src/field_setup.cpp
   src/light_select.cpp
   src/stroke.cpp
   src/tangent_map.cpp
+  src/tangent_map_io.cpp
   DEPENDS microsculpt_render
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json
 )

@@ -6,6 +6,7 @@
 
 #include "edit/tangent_map.h"
 #include "field/line_field.h"
+#include "field/tangent_codec.h"
 #include "field/tangent_frame.h"
 #include "field/texture_field.h"
 #include "render/interaction.h"

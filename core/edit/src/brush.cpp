@@ -1,6 +1,6 @@
 // core/edit/src/brush.cpp — the brush engine over field samples: a mesh's samples are its welded
 // vertices (vertex field) or its texel centres mapped to the surface (texture field,
-// field/uv_raster.h). One stamping path serves both: per-view projection of the samples
+// field/texel_samples.h). One stamping path serves both: per-view projection of the samples
 // into a screen-space grid, stamp selection (footprint, facing, cached batched
 // visibility, falloff), the tool targets computed in world space, light choice for
 // "auto"/"auto_each", the per-stroke reports. Only the last step — reading and writing a
@@ -16,8 +16,8 @@
 #include <tbb/task_arena.h>
 
 #include "field/line_field.h"
-#include "field/tangent_frame.h"
-#include "field/uv_raster.h"
+#include "field/tangent_codec.h"
+#include "field/texel_samples.h"
 #include "scene/mesh_topology.h"
 #include "util/error.h"
 
@@ -51,20 +51,6 @@ struct GridEntry {
     uint32_t sample;  ///< vertex field: the weld group's representative; texture: texel sample
 };
 
-/// The texel centres of a texture field on the surface, in the mesh's local space: one
-/// sample per mapped texel (field/uv_raster.h), with its shading frame (normal map
-/// applied, field/tangent_frame.h), uvs, chart and UDIM tile (index into the field's tiles;
-/// 0 for a single-tile field). Samples are ordered by tile, then texel.
-struct TexelSamples {
-    std::vector<uint32_t> texel, chart;  ///< texel: y · W + x within its tile
-    std::vector<uint16_t> tile;
-    std::vector<Vec3f> p;
-    std::vector<TangentFrame> frame;
-    std::vector<Vec2f> uv0, uv1;
-    std::vector<int32_t> of_texel;  ///< tile · W · H + texel → sample, −1 when unmapped
-    size_t size() const { return texel.size(); }
-};
-
 /// A blend of doubled-angle unit vector c toward t by the fraction w of the angle between
 /// them, the shorter way round (blend_direction's rule in texture space): w ≥ 1 gives t,
 /// w ≤ 0 gives c. A zero c counts as the KHR default direction (1, 0).
@@ -78,89 +64,16 @@ Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
     return Vec2f(std::cos(phi), std::sin(phi));
 }
 
-TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
+/// The texel samples of a texture-field mesh (field/texel_samples.h), in its local space with
+/// its material's normal map.
+TexelSamples texel_samples_of(const Scene &scene, const Mesh &mesh) {
     const TextureField &tf = mesh.texture_field;
     const std::vector<Vec2f> &raw = tf.mapping.texcoord == 1 ? mesh.uv1 : mesh.uv0;
     if (raw.size() != mesh.vertex_count())
         throw Error("brush: mesh '" + mesh.name + "' has a texture field but no TEXCOORD_" +
                     std::to_string(tf.mapping.texcoord));
-    std::vector<Vec2f> uvs(raw.size());
-    for (size_t i = 0; i < raw.size(); ++i) uvs[i] = tf.mapping.transform(raw[i]);
-    std::vector<TexelPoint> points;
-    std::vector<uint16_t> point_tile;
-    if (!tf.udim) {
-        points = map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
-                                   tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
-        point_tile.assign(points.size(), 0);
-    } else {
-        // Each UDIM tile on its own: the uvs moved to the tile's corner, no wrapping.
-        std::vector<Vec2f> shifted(uvs.size());
-        for (int k = 0; k < tf.tile_count(); ++k) {
-            const Vec2f origin = udim_origin(tf.tile_udim(k));
-            for (size_t i = 0; i < uvs.size(); ++i) shifted[i] = uvs[i] - origin;
-            std::vector<TexelPoint> tp =
-                map_texel_centres(shifted, mesh.indices, tf.width, tf.height, false);
-            points.insert(points.end(), tp.begin(), tp.end());
-            point_tile.resize(points.size(), uint16_t(k));
-        }
-    }
-    std::vector<uint32_t> charts = triangle_charts(mesh.indices, mesh.vertex_count());
-    const Material &mat = scene.material_of(mesh);
-    const bool has_tangents = mesh.tangents.size() == mesh.vertex_count();
-    TexelSamples ts;
-    const size_t n = points.size();
-    ts.texel.resize(n);
-    ts.tile = std::move(point_tile);
-    ts.chart.resize(n);
-    ts.p.resize(n);
-    ts.frame.resize(n);
-    ts.uv0.resize(n);
-    ts.uv1.resize(n);
-    ts.of_texel.assign(tf.texel_count() * size_t(tf.tile_count()), -1);
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t> &range) {
-            for (size_t k = range.begin(); k != range.end(); ++k) {
-                const TexelPoint &tp = points[k];
-                const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
-                const Vec3f &b = tp.bary;
-                auto lerp3 = [&](const auto &v) {
-                    return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]];
-                };
-                ts.texel[k] = tp.texel;
-                ts.chart[k] = charts[tp.triangle];
-                ts.p[k] = lerp3(mesh.positions);
-                Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
-                                      mesh.positions[i[2]] - mesh.positions[i[0]]);
-                Float ngl = glm::length(ng);
-                ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
-                Vec3f ns = lerp3(mesh.normals);
-                Float nsl = glm::length(ns);
-                ns = nsl > 0 ? ns / nsl : ng;
-                if (glm::dot(ng, ns) < 0) ng = -ng;
-                if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
-                if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
-                TangentFrame &f = ts.frame[k];
-                bool has_frame = false;
-                Float w = 1.f;
-                if (has_tangents) {
-                    Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
-                              b.z * Vec3f(mesh.tangents[i[2]]);
-                    w = mesh.tangents[i[0]].w;
-                    has_frame = make_tangent_frame(ns, t, w, &f);
-                } else {
-                    make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
-                }
-                if (has_frame && mat.normal_texture.valid()) {
-                    const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
-                    Vec4f rgb = nt.sample(mat.normal_texture.transform(
-                        mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
-                    apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
-                }
-            }
-        });
-    for (size_t k = 0; k < n; ++k)
-        ts.of_texel[size_t(ts.tile[k]) * tf.texel_count() + ts.texel[k]] = int32_t(k);
-    return ts;
+    const NormalMapRef normal_map = normal_map_of(scene, scene.material_of(mesh));
+    return map_texel_samples(local_surface(mesh), tf, &normal_map);
 }
 
 enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
@@ -221,7 +134,7 @@ struct BrushEngine::Impl {
             if (m.strength.size() != m.vertex_count()) m.strength.assign(m.vertex_count(), 1.f);
             if (m.loaded_direction.size() != m.vertex_count()) m.loaded_direction = m.direction;
             if (m.loaded_strength.size() != m.vertex_count()) m.loaded_strength = m.strength;
-            texels.push_back(m.field_kind() == FieldKind::Texture ? map_texel_samples(scene, m)
+            texels.push_back(m.field_kind() == FieldKind::Texture ? texel_samples_of(scene, m)
                                                                   : TexelSamples());
             for (int k = 0; k < m.texture_field.tile_count(); ++k)
                 if (m.texture_field.tile_loaded(k).size() != m.texture_field.texel_count())

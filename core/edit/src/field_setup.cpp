@@ -7,7 +7,7 @@
 
 #include "edit/tangent_map.h"
 #include "field/tangent.h"
-#include "field/tangent_frame.h"
+#include "field/tangent_codec.h"
 #include "util/error.h"
 
 namespace microsculpt {
@@ -26,8 +26,8 @@ std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
     std::vector<bool> seen(size_t(kUdimLast + 1), false);
     *outside = false;
     for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-        Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
-        int u = udim_of_uv(c);
+        int u =
+            udim_of_triangle(m.uv0[m.indices[t]], m.uv0[m.indices[t + 1]], m.uv0[m.indices[t + 2]]);
         if (u == 0)
             *outside = true;
         else
@@ -44,17 +44,14 @@ std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
 /// outside it, not stacked on the tile's other side).
 UvOverlap measure_tiled_overlap(const Mesh &m, const std::vector<int> &tiles) {
     UvOverlap sum;
-    std::vector<Vec2f> local(m.uv0.size());
     for (int udim : tiles) {
         std::vector<uint32_t> idx;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            Vec2f c =
-                (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
-            if (udim_of_uv(c) == udim) idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
+            if (udim_of_triangle(m.uv0[m.indices[t]], m.uv0[m.indices[t + 1]],
+                                 m.uv0[m.indices[t + 2]]) == udim)
+                idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
         }
-        const Vec2f origin = udim_origin(udim);
-        for (size_t v = 0; v < local.size(); ++v) local[v] = m.uv0[v] - origin;
-        UvOverlap o = measure_uv_overlap(local, idx, 256, false);
+        UvOverlap o = measure_uv_overlap(tile_local_uvs(m.uv0, udim), idx, 256, false);
         sum.covered += o.covered;
         sum.overlapping += o.overlapping;
     }

@@ -6,43 +6,11 @@
 #include <cmath>
 #include <cstring>
 
-#include "field/tangent_frame.h"
 #include "util/error.h"
 
 namespace microsculpt {
 
 const char *to_string(FieldKind k) { return k == FieldKind::Texture ? "texture" : "vertex"; }
-
-int udim_of_uv(const Vec2f &uv) {
-    double u = std::floor(double(uv.x)), v = std::floor(1.0 - double(uv.y));
-    if (!(u >= 0 && u <= 9 && v >= 0 && v <= 99)) return 0;
-    return kUdimFirst + int(u) + 10 * int(v);
-}
-
-Vec2f udim_origin(int udim) {
-    int k = udim - kUdimFirst;
-    return Vec2f(Float(k % 10), -Float(k / 10));
-}
-
-size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices) {
-    size_t n = 0;
-    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
-        const Vec2f *p[3] = {&uv[indices[t]], &uv[indices[t + 1]], &uv[indices[t + 2]]};
-        const int udim = udim_of_uv((*p[0] + *p[1] + *p[2]) / 3.f);
-        if (udim == 0) continue;
-        // The tile's square in tile-local uv: [0, 1]², borders included.
-        const Vec2f origin = udim_origin(udim);
-        for (const Vec2f *q : p) {
-            const double u = double(q->x) - double(origin.x);
-            const double v = double(q->y) - double(origin.y);
-            if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) {
-                ++n;
-                break;
-            }
-        }
-    }
-    return n;
-}
 
 int TextureField::find_tile(int udim_number) const {
     if (!udim) return !empty() && udim_number == kUdimFirst ? 0 : -1;
@@ -102,9 +70,8 @@ void TextureField::sample(const Vec2f &uv0, const Vec2f &uv1, Vec2f *direction,
     const bool on_u = fu == double(uv.x), on_v = fv == 1.0 - double(uv.y);
     for (int c = 0; c < 4; ++c) {
         if (((c & 1) && !on_u) || ((c & 2) && !on_v)) continue;
-        const double tu = fu - (c & 1), tv = fv - ((c >> 1) & 1);
-        if (!(tu >= 0 && tu <= 9 && tv >= 0 && tv <= 99)) continue;
-        const int udim_number = kUdimFirst + int(tu) + 10 * int(tv);
+        const int udim_number = udim_tile(fu - (c & 1), fv - ((c >> 1) & 1));
+        if (udim_number == 0) continue;
         const int k = find_tile(udim_number);
         if (k < 0) continue;
         sample_tile(k, uv - udim_origin(udim_number), direction, strength);
@@ -120,18 +87,6 @@ void TextureField::sample_tile(int k, const Vec2f &local_uv, Vec2f *direction,
                                         WrapMode::ClampToEdge, nearest)
                          : texel_lookup(local_uv, width, height, wrap_s, wrap_t, nearest);
     texel_to_sample(bilinear(*this, tile_texels(k), l), direction, strength);
-}
-
-Vec3f khr_texel_to_field(const Vec3f &rgb) {
-    Vec2f v(2.f * rgb.x - 1.f, 2.f * rgb.y - 1.f);
-    if (!(glm::dot(v, v) > 1e-12f)) return Vec3f(0.f, 0.f, rgb.z);
-    return Vec3f(doubled_angle(decode_khr_direction(Vec2f(rgb.x, rgb.y))), rgb.z);
-}
-
-Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref) {
-    Vec2f d;
-    if (!half_angle(Vec2f(texel.x, texel.y), &d)) d = Vec2f(1.f, 0.f);
-    return glm::dot(d, sign_ref) < 0 ? -d : d;
 }
 
 TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
@@ -179,21 +134,12 @@ Image texture_field_to_khr_image(const TextureField &field, int tile) {
             }
             // Sign: the source texel's direction, else the left, else the upper neighbour.
             Vec2f ref(0.f);
-            if (have_source) {
-                Vec3f s = source->rgb(x, y);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            if (!(glm::dot(ref, ref) > 1e-12f) && x > 0) {
-                Vec3f s = img.rgb(x - 1, y);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            if (!(glm::dot(ref, ref) > 1e-12f) && y > 0) {
-                Vec3f s = img.rgb(x, y - 1);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            Vec2f d = field_texel_direction(t, ref);
-            img.set_rgb(x, y,
-                        Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(t.z, 0.f, 1.f)));
+            if (have_source) ref = khr_rg_vector(Vec2f(source->rgb(x, y)));
+            if (!khr_vector_has_direction(ref) && x > 0)
+                ref = khr_rg_vector(Vec2f(img.rgb(x - 1, y)));
+            if (!khr_vector_has_direction(ref) && y > 0)
+                ref = khr_rg_vector(Vec2f(img.rgb(x, y - 1)));
+            img.set_rgb(x, y, encode_khr(field_texel_direction(t, ref), t.z));
         }
     return img;
 }

@@ -1,11 +1,13 @@
-// core/field/src/uv_raster.cpp — texel-centre rasterisation of a mesh in uv space (uv_raster.h):
-// edge functions with the top-left rule, whole-period placements for REPEAT, the
-// nearest-point fallback for touched texels, and chart numbering by union–find.
+// core/field/src/uv_raster.cpp — the uv-space rasteriser (uv_raster.h): edge functions with the
+// top-left rule, UDIM placements, the bins of the supersampling baker, the texel-centre mapping
+// (whole-period placements for REPEAT, the nearest-point fallback for touched texels), the
+// overlap measure, and chart numbering by union–find.
 #include "field/uv_raster.h"
 
 #include <algorithm>
 #include <numeric>
 
+#include "field/udim.h"
 #include "util/error.h"
 
 namespace microsculpt {
@@ -48,6 +50,67 @@ Vec3f nearest_point_barycentrics(const Vec2f p[3], const Vec2f &q) {
     return out;
 }
 
+int place_udim(const Vec2f uv[3], uint32_t triangle, UvPlacement *out) {
+    const int udim = udim_of_triangle(uv[0], uv[1], uv[2]);
+    if (udim == 0) return 0;
+    const Vec2f origin = udim_origin(udim);
+    out->triangle = triangle;
+    out->sx = -int32_t(origin.x);
+    out->sy = -int32_t(origin.y);
+    return udim;
+}
+
+UvBins::UvBins(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices,
+               const std::vector<UvPlacement> &placements, int width, int height)
+    : m_width(width),
+      m_height(height),
+      m_nx((width + kSize - 1) / kSize),
+      m_ny((height + kSize - 1) / kSize) {
+    const size_t nbins = bin_count();
+    // The bins of a placement: those its corners' texel bounding box (clipped) overlaps.
+    auto bin_range = [&](const UvPlacement &pl, int *bx0, int *by0, int *bx1, int *by1) {
+        Vec2f p[3];
+        placement_corners(uvs, indices, pl, width, height, p);
+        Float x0 = std::min({p[0].x, p[1].x, p[2].x}), x1 = std::max({p[0].x, p[1].x, p[2].x});
+        Float y0 = std::min({p[0].y, p[1].y, p[2].y}), y1 = std::max({p[0].y, p[1].y, p[2].y});
+        int ix0 = std::max(0, int(std::floor(x0))), ix1 = std::min(width - 1, int(std::floor(x1)));
+        int iy0 = std::max(0, int(std::floor(y0))), iy1 = std::min(height - 1, int(std::floor(y1)));
+        if (ix0 > ix1 || iy0 > iy1) return false;
+        *bx0 = ix0 / kSize, *bx1 = ix1 / kSize, *by0 = iy0 / kSize, *by1 = iy1 / kSize;
+        return true;
+    };
+    // Counting sort: a bin's placements stay in placement order.
+    m_start.assign(nbins + 1, 0);
+    for (const UvPlacement &pl : placements) {
+        int bx0, by0, bx1, by1;
+        if (!bin_range(pl, &bx0, &by0, &bx1, &by1)) continue;
+        for (int by = by0; by <= by1; ++by)
+            for (int bx = bx0; bx <= bx1; ++bx) ++m_start[size_t(by) * m_nx + size_t(bx) + 1];
+    }
+    for (size_t i = 0; i < nbins; ++i) m_start[i + 1] += m_start[i];
+    m_list.resize(m_start[nbins]);
+    std::vector<uint32_t> fill(m_start.begin(), m_start.end() - 1);
+    for (size_t k = 0; k < placements.size(); ++k) {
+        int bx0, by0, bx1, by1;
+        if (!bin_range(placements[k], &bx0, &by0, &bx1, &by1)) continue;
+        for (int by = by0; by <= by1; ++by)
+            for (int bx = bx0; bx <= bx1; ++bx)
+                m_list[fill[size_t(by) * m_nx + size_t(bx)]++] = uint32_t(k);
+    }
+}
+
+UvBin UvBins::bin(size_t b) const {
+    UvBin out;
+    out.index = b;
+    out.x0 = int(b % size_t(m_nx)) * kSize;
+    out.y0 = int(b / size_t(m_nx)) * kSize;
+    out.x1 = std::min(m_width, out.x0 + kSize);
+    out.y1 = std::min(m_height, out.y0 + kSize);
+    out.list = m_list.data() + m_start[b];
+    out.count = m_start[b + 1] - m_start[b];
+    return out;
+}
+
 namespace {
 
 constexpr uint32_t kNone = ~0u;
@@ -55,70 +118,43 @@ constexpr uint32_t kNone = ~0u;
 /// Calls f(texel, triangle, inside, barycentrics, corners, centre) for every texel whose
 /// centre a placement of a triangle covers (inside: barycentrics of the centre) or whose
 /// footprint it only touches (the placement's corners and the texel centre, both relative
-/// to the placement's origin, to find its nearest point),
-/// triangles in index order (see uv_raster.h for the rules).
+/// to the placement's origin, to find its nearest point), triangles in index order and
+/// each triangle's placements in place_repeat's order (see uv_raster.h for the rules).
 template <typename F>
 void for_each_texel(const std::vector<Vec2f> &uvs, const std::vector<uint32_t> &indices, int width,
                     int height, bool repeat, F &&f) {
-    const Float W = Float(width), H = Float(height);
     for (size_t t = 0; t < indices.size() / 3; ++t) {
         Vec2f uv[3];
         for (int k = 0; k < 3; ++k) uv[k] = uvs[indices[3 * t + size_t(k)]];
-        if (!is_finite(uv[0]) || !is_finite(uv[1]) || !is_finite(uv[2])) continue;
-        Float umin = std::min({uv[0].x, uv[1].x, uv[2].x}),
-              umax = std::max({uv[0].x, uv[1].x, uv[2].x});
-        Float vmin = std::min({uv[0].y, uv[1].y, uv[2].y}),
-              vmax = std::max({uv[0].y, uv[1].y, uv[2].y});
-        double sx0 = 0, sx1 = 0, sy0 = 0, sy1 = 0;
-        if (repeat) {
-            sx0 = std::floor(-double(umax)) + 1, sx1 = std::ceil(1.0 - umin) - 1;
-            sy0 = std::floor(-double(vmax)) + 1, sy1 = std::ceil(1.0 - vmin) - 1;
-            if (sx1 - sx0 > 16 || sy1 - sy0 > 16) continue;
-        }
-        for (double sy = sy0; sy <= sy1; ++sy)
-            for (double sx = sx0; sx <= sx1; ++sx) {
-                // Texel coordinates relative to an integer origin near the triangle keep
-                // the edge functions precise (absolute coordinates of a 4k texture would
-                // cost them ~12 bits); texel centres are then exact too.
-                Vec2f q[3];
-                for (int k = 0; k < 3; ++k)
-                    q[k] = Vec2f((uv[k].x + Float(sx)) * W, (uv[k].y + Float(sy)) * H);
-                const Vec2f origin(std::floor(std::min({q[0].x, q[1].x, q[2].x})),
-                                   std::floor(std::min({q[0].y, q[1].y, q[2].y})));
-                for (Vec2f &v : q) v -= origin;
-                const int ox = int(origin.x), oy = int(origin.y);
-                TriangleEdges te;
-                if (!triangle_edges(q, &te)) continue;
-                const Float *A = te.A, *B = te.B, *C = te.C, *R = te.R;
-                const bool *top_left = te.top_left;
-                const Float inv_area = te.inv_area;
-                int x0 = std::max(0, ox),
-                    x1 = std::min(width - 1,
-                                  ox + int(std::floor(std::max({q[0].x, q[1].x, q[2].x}))));
-                int y0 = std::max(0, oy),
-                    y1 = std::min(height - 1,
-                                  oy + int(std::floor(std::max({q[0].y, q[1].y, q[2].y}))));
-                for (int y = y0; y <= y1; ++y)
-                    for (int x = x0; x <= x1; ++x) {
-                        const Float cx = Float(x - ox) + 0.5f, cy = Float(y - oy) + 0.5f;
-                        Float ec[3];
-                        bool inside = true, touches = true;
-                        for (int e = 0; e < 3; ++e) {
-                            ec[e] = A[e] * cx + B[e] * cy + C[e];
-                            if (!(ec[e] > 0 || (ec[e] == 0 && top_left[e]))) inside = false;
-                            if (ec[e] + R[e] < 0) touches = false;
-                        }
-                        if (!touches) continue;
-                        const size_t i = size_t(y) * size_t(width) + size_t(x);
-                        // Barycentrics normalised to sum 1, so the point lies on the
-                        // triangle even where the edge functions round.
-                        Vec3f b(ec[0], ec[1], ec[2]);
-                        Float sum = b.x + b.y + b.z;
-                        b = sum > 0 ? b / sum : b * inv_area;
-                        f(i, uint32_t(t), inside, b, q,
-                          Vec2f(Float(x - ox) + 0.5f, Float(y - oy) + 0.5f));
-                    }
-            }
+        auto place = [&](int32_t sx, int32_t sy) {
+            Vec2f q[3];
+            placement_corners(uvs, indices, UvPlacement{uint32_t(t), sx, sy}, width, height, q);
+            // Texel coordinates relative to an integer origin near the triangle keep the edge
+            // functions precise (absolute coordinates of a 4k texture would cost them ~12
+            // bits); texel centres are then exact too.
+            const Vec2f origin(std::floor(std::min({q[0].x, q[1].x, q[2].x})),
+                               std::floor(std::min({q[0].y, q[1].y, q[2].y})));
+            for (Vec2f &v : q) v -= origin;
+            const int ox = int(origin.x), oy = int(origin.y);
+            TriangleEdges te;
+            if (!triangle_edges(q, &te)) return;
+            const int x0 = std::max(0, ox),
+                      x1 = std::min(width - 1,
+                                    ox + int(std::floor(std::max({q[0].x, q[1].x, q[2].x}))));
+            const int y0 = std::max(0, oy),
+                      y1 = std::min(height - 1,
+                                    oy + int(std::floor(std::max({q[0].y, q[1].y, q[2].y}))));
+            for_each_touched_texel(
+                te, x0 - ox, x1 - ox, y0 - oy, y1 - oy,
+                [&](int x, int y, const Vec2f &centre, const Float *e) {
+                    const size_t i = size_t(y + oy) * size_t(width) + size_t(x + ox);
+                    f(i, uint32_t(t), te.covers(e), te.barycentrics(e), q, centre);
+                });
+        };
+        if (repeat)
+            place_repeat(uv, place);
+        else if (is_finite(uv[0]) && is_finite(uv[1]) && is_finite(uv[2]))
+            place(0, 0);
     }
 }
 

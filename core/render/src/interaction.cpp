@@ -2,8 +2,8 @@
 #include "render/interaction.h"
 
 #include "field/line_field.h"
-#include "field/tangent.h"
-#include "field/tangent_frame.h"
+#include "field/surface_point.h"
+#include "field/tangent_codec.h"
 
 namespace microsculpt {
 
@@ -17,55 +17,47 @@ Vec4f sample_texture(const Scene &scene, const TextureRef &ref, const Vec2f &uv0
 
 }  // namespace
 
+SurfaceMesh local_surface(const Mesh &mesh, const std::vector<Vec4f> *tangents) {
+    return surface_mesh(mesh.positions, mesh.normals, tangents ? *tangents : mesh.tangents,
+                        mesh.uv0, mesh.uv1, mesh.indices);
+}
+
+NormalMapRef normal_map_of(const Scene &scene, const Material &mat) {
+    NormalMapRef nm;
+    if (mat.normal_texture.valid()) {
+        nm.texture = &scene.textures[size_t(mat.normal_texture.index)];
+        nm.ref = mat.normal_texture;
+        nm.scale = mat.normal_scale;
+    }
+    return nm;
+}
+
 void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int prim, Float b1,
                          Float b2, const Vec3f &ray_d, SurfaceInteraction *si) {
     const Mesh &mesh = scene.meshes[geom.mesh];
     const Material &mat = scene.material_of(mesh);
-    const uint32_t i0 = mesh.indices[3 * prim], i1 = mesh.indices[3 * prim + 1],
-                   i2 = mesh.indices[3 * prim + 2];
-    const Vec3f b(1.f - b1 - b2, b1, b2);
     si->instance = geom.instance;
     si->mesh = geom.mesh;
     si->primitive = prim;
     si->wo = -glm::normalize(ray_d);
 
-    // Geometry: position and geometric normal, facing the viewer.
-    const Vec3f &p0 = geom.positions[i0], &p1 = geom.positions[i1], &p2 = geom.positions[i2];
-    si->p = b.x * p0 + b.y * p1 + b.z * p2;
-    Vec3f ng = glm::cross(p1 - p0, p2 - p0);
-    Float ngl = glm::length(ng);
-    ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
-    if (glm::dot(ng, si->wo) < 0) ng = -ng;
-    si->ng = ng;
-
-    // Interpolated shading normal on the same side as ng.
-    Vec3f ns = b.x * geom.normals[i0] + b.y * geom.normals[i1] + b.z * geom.normals[i2];
-    Float nsl = glm::length(ns);
-    ns = nsl > 0 ? ns / nsl : ng;
-    if (glm::dot(ns, ng) < 0) ns = -ns;
-
-    Vec2f uv0(0.f), uv1(0.f);
-    if (!mesh.uv0.empty()) uv0 = b.x * mesh.uv0[i0] + b.y * mesh.uv0[i1] + b.z * mesh.uv0[i2];
-    if (!mesh.uv1.empty()) uv1 = b.x * mesh.uv1[i0] + b.y * mesh.uv1[i1] + b.z * mesh.uv1[i2];
-    si->uv = uv0;
-
-    // Tangent frame (T, B = cross(N, T)·w) at the hit, then the normal map
-    // (field/tangent_frame.h owns both).
-    TangentFrame frame;
-    bool has_frame = false;
-    Float w = 1.f;
-    if (!geom.tangents.empty()) {
-        Vec3f t = b.x * Vec3f(geom.tangents[i0]) + b.y * Vec3f(geom.tangents[i1]) +
-                  b.z * Vec3f(geom.tangents[i2]);
-        w = geom.tangents[i0].w;
-        has_frame = make_tangent_frame(ns, t, w, &frame);
-    }
-    if (mat.normal_texture.valid() && has_frame) {
-        Vec4f t = sample_texture(scene, mat.normal_texture, uv0, uv1);
-        apply_normal_map(Vec3f(t), mat.normal_scale, ng, w, &frame);
-        ns = frame.n;
-    }
+    // The surface point (field/surface_point.h): world-space geometry, mesh uvs, the normal
+    // map; ng faces wo and ns is on its side.
+    const SurfaceMesh sm =
+        surface_mesh(geom.positions, geom.normals, geom.tangents, mesh.uv0, mesh.uv1, mesh.indices);
+    const NormalMapRef normal_map = normal_map_of(scene, mat);
+    const SurfaceTriangle tri = surface_triangle(sm, size_t(prim));
+    const uint32_t i0 = tri.v[0], i1 = tri.v[1], i2 = tri.v[2];
+    const Vec3f b(1.f - b1 - b2, b1, b2);
+    const SurfacePoint sp = surface_point(sm, tri, b, &si->wo, &normal_map);
+    si->p = sp.p;
+    si->ng = sp.ng;
+    const TangentFrame &frame = sp.frame;
+    const Vec3f &ns = frame.n;
+    const bool has_frame = sp.has_frame;
     si->ns = ns;
+    const Vec2f &uv0 = sp.uv0, &uv1 = sp.uv1;
+    si->uv = uv0;
 
     // Material values.
     Vec4f bc = mat.base_color_factor;
@@ -115,7 +107,7 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
         if (!mesh.strength.empty())
             strength *= b.x * mesh.strength[i0] + b.y * mesh.strength[i1] + b.z * mesh.strength[i2];
     }
-    if (!have_groove) groove = has_frame ? frame.t : arbitrary_tangent(ns);
+    if (!have_groove) groove = sp.fallback_groove();
     si->groove = groove;
     si->anisotropy_strength = std::clamp(strength, 0.f, 1.f);
 }

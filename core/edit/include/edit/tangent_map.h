@@ -1,44 +1,35 @@
 // edit/tangent_map.h — baking a mesh's direction field into a tangent-map texture
-// (DESIGN §6), and the encode/decode pair of every texel encoding.
+// (DESIGN §6), and writing the baked tiles.
 //
-// Frame: at a surface point the tangent frame is (T, B = cross(N, T)·w, N) built by
-// field/tangent_frame.h, the one owner the renderer uses too: N the normalised interpolated
-// vertex normal, T the interpolated vertex tangent projected onto N's plane, w the
-// handedness of the triangle's first vertex (B points toward DECREASING v, "up in the
-// texture"). KHR texels decode through tangent_frame.h as well.
-// A tangent-space direction is d = (dot(s, T), dot(s, B)) of a 3D direction s ⟂ N.
+// Frame and encodings: at a surface point the frame is the one field/surface_point.h builds
+// (the renderer's too, without a view and without the normal map: the frame a KHR texture is
+// expressed in); a texel holds what field/tangent_codec.h encodes (khr, rotation or object;
+// the neutral texel where no triangle reaches and padding does not fill), so the codec's
+// decode_texel reads a baked map back. This header includes the codec, so bakers and their
+// callers see one API.
 //
-// Encodings (what a texel stores; s is the stretch direction t = N × u unless `grooves`
-// asks for the groove u itself; field.h converts, nowhere else):
-//  - khr: RGB = (d × 0.5 + 0.5, strength), the KHR_materials_anisotropy texture;
-//  - rotation: one channel, angle of d CCW from T (toward B), [0,1) = 0–360°;
-//  - object: RGB = s in the mesh's local (object) space × 0.5 + 0.5.
-// Texels no triangle reaches (and padding does not fill) hold the neutral value: khr
-// (0.5, 0.5, 0) (no direction, no strength), rotation 0, object (0.5, 0.5, 0.5).
-//
-// The baker: every triangle is rasterised in UV space with k×k samples per texel at the
-// sub-texel centres; a texel a triangle touches without any of its samples inside
-// (slivers, chart borders) gets that triangle's value at the point nearest to the texel
-// centre (conservative rasterisation) unless another triangle covers a sample of it. The
-// field at a sample is the line-field interpolation of the vertex field (field.h
-// interpolate_line_field), or — for a mesh whose field is unedited
-// KHR_materials_anisotropy data — the material's anisotropy texture evaluated at the
-// sample (what the renderer shades: interaction.cpp). Samples of a texel are averaged as
-// a line field (doubled angle in tangent space; sign-aligned sum for object space). Then
-// each texel's sign is chosen to agree with its already-signed neighbours — breadth-first
-// inside each 64×64 tile, then whole tile pieces flipped breadth-first over the graph of
-// their shared borders — so bilinear filtering does not cancel directions; charts are
-// dilated by `padding` texels (each ring the average of its filled 8-neighbours). With
-// `udim`, a triangle goes to the tile of its UV centroid: tile 1001 + U + 10·V with U =
-// ⌊u⌋ and V = ⌊1 − v⌋ (glTF's v runs down; UDIM rows count up), 0 ≤ U ≤ 9, 0 ≤ V ≤ 99.
-// Without it, UVs outside [0,1]² wrap (REPEAT). A mesh whose field is a texture field
-// is baked from its texels (the texture field's tiles, one output tile each; a UDIM
-// texture field needs `udim`), see bake_tangent_map. Results are deterministic: tiles run in
-// parallel (TBB) but every texel's sum is taken in triangle order, so the image does not
-// depend on the thread count. The common case (tangent-space encodings of a per-vertex
+// The baker: every triangle is rasterised in UV space by the one rasteriser
+// (field/uv_raster.h) with k×k samples per texel at the sub-texel centres; a texel a triangle
+// touches without any of its samples inside (slivers, chart borders) gets that triangle's
+// value at the point nearest to the texel centre (conservative rasterisation) unless another
+// triangle covers a sample of it. The field at a sample is the line-field interpolation of
+// the vertex field (field/line_field.h interpolate_line_field), or — for a mesh whose field
+// is unedited KHR_materials_anisotropy data — the material's anisotropy texture evaluated at
+// the sample (what the renderer shades: render/interaction.h). Samples of a texel are
+// averaged as a line field (doubled angle in tangent space; sign-aligned sum for object
+// space). Then each texel's sign is chosen to agree with its already-signed neighbours —
+// breadth-first inside each 64×64 tile, then whole tile pieces flipped breadth-first over
+// the graph of their shared borders — so bilinear filtering does not cancel directions;
+// charts are dilated by `padding` texels (each ring the average of its filled
+// 8-neighbours). With `udim`, a triangle goes to the tile of its UV centroid
+// (field/udim.h). Without it, UVs outside [0,1]² wrap (REPEAT). A mesh whose field is a
+// texture field is baked from its texels (the texture field's tiles, one output tile each;
+// a UDIM texture field needs `udim`), see bake_tangent_map. Results are deterministic: bins
+// run in parallel (TBB) but every texel's sum is taken in triangle order, so the image does
+// not depend on the thread count. The common case (tangent-space encodings of a per-vertex
 // field, or KHR data without a texture) evaluates four samples at a time with the same
 // formulas, skipping normalisations that do not change a direction; degenerate samples
-// fall back to the per-sample path.
+// fall back to the surface point.
 #pragma once
 
 #include <cstdint>
@@ -46,52 +37,12 @@
 #include <utility>
 #include <vector>
 
-#include "field/tangent_frame.h"
+#include "field/tangent_codec.h"
 #include "scene/scene.h"
 #include "util/image.h"
 #include "util/image_io.h"
 
 namespace microsculpt {
-
-enum class TangentEncoding { Khr, Rotation, Object };
-const char *to_string(TangentEncoding e);
-/// "khr" | "rotation" | "object"; throws Error otherwise.
-TangentEncoding parse_tangent_encoding(const std::string &name);
-/// Channels of a baked image: 3 (khr, object) or 1 (rotation).
-int encoding_channels(TangentEncoding e);
-
-/// The tangent-space direction (unit) of groove u (unit, ⟂ f.n): of its stretch direction
-/// N × u, or of u itself when `grooves`. Returns (1, 0) for a degenerate input.
-Vec2f groove_to_tangent_space(const Vec3f &groove, const TangentFrame &f, bool grooves);
-/// Inverse of groove_to_tangent_space: the unit groove ⟂ f.n. False (and *groove
-/// untouched) when d is zero.
-bool tangent_space_to_groove(const Vec2f &d, const TangentFrame &f, bool grooves, Vec3f *groove);
-
-/// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode gives
-/// decode_khr_direction(RG) (field/tangent_frame.h: the zero direction is (1, 0)) and B as
-/// strength, and returns false when RG held the zero direction.
-Vec3f encode_khr(const Vec2f &d, Float strength);
-bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength);
-/// rotation texel pair: value = angle(d)/(2π) in [0,1), CCW from T; decode gives unit d.
-Float encode_rotation(const Vec2f &d);
-Vec2f decode_rotation(Float value);
-/// object texel pair: RGB = s × 0.5 + 0.5 for unit object-space s; decode normalises
-/// (false for the zero vector).
-Vec3f encode_object(const Vec3f &s);
-bool decode_object(const Vec3f &rgb, Vec3f *s);
-
-/// Encodes groove u (unit, ⟂ f.n, object space) and strength into a texel of `e`
-/// (channels as encoding_channels; unused ones 0). `rotation` (radians) is the
-/// anisotropyRotation the texture is meant for: khr and rotation store d rotated by
-/// −rotation (object ignores it).
-Vec4f encode_texel(TangentEncoding e, const Vec3f &groove, Float strength, const TangentFrame &f,
-                   bool grooves, Float rotation = 0);
-/// Decodes a texel of `e` back to the groove (unit, ⟂ f.n) and strength (khr only; 1
-/// otherwise). False when the texel holds no direction (khr: the zero direction, which
-/// still decodes to the default direction as everywhere else; object: the zero vector,
-/// *groove untouched).
-bool decode_texel(TangentEncoding e, const Vec4f &texel, const TangentFrame &f, bool grooves,
-                  Vec3f *groove, Float *strength, Float rotation = 0);
 
 /// Where the baker reads the field of a mesh whose field is unedited
 /// KHR_materials_anisotropy data.

@@ -13,15 +13,14 @@
 // on the signs the texels would have in an RG texture, and the direction is its half
 // angle. A doubled angle of zero (a KHR texel whose RG is the zero direction, or a blend
 // that cancels) has no direction and decodes to the KHR default (1, 0), as
-// field/tangent_frame.h decodes a zero RG everywhere.
+// field/tangent_codec.h decodes a zero RG everywhere.
 // `loaded` keeps the texels as loaded (the erase tool restores them bit for bit) and
 // `source` the RGB texels of the KHR image the field was made from, so an export writes an
 // untouched texel back with the very value it was read with.
-// UDIM (`udim` true): one image of width × height per UDIM tile, tile number
-// 1001 + U + 10·V with U = ⌊u⌋, V = ⌊1 − v⌋ (edit/tangent_map.h; glTF's v runs down, UDIM
-// rows count up). A lookup reads the tile of its uv at the tile-local uv
-// (u − U, v + V) ∈ [0,1)², bilinear as above but CLAMP_TO_EDGE at the tile's borders (the
-// next tile holds other charts, so nothing wraps); a uv exactly on the right or top edge
+// UDIM (`udim` true): one image of width × height per UDIM tile (numbers and tile-local
+// uvs: field/udim.h). A lookup reads the tile of its uv at the tile-local uv, bilinear as
+// above but CLAMP_TO_EDGE at the tile's borders (the next tile holds other charts, so
+// nothing wraps); a uv exactly on the right or top edge
 // of a tile (u or 1 − v a whole number, e.g. vertices of a chart that touches the tile
 // border) reads the tile it borders when its own tile has no image; a uv in a tile the
 // field has no image for reads the empty texel (0, 0, 0). The tiles are one plain vector in
@@ -33,6 +32,8 @@
 #include <string>
 #include <vector>
 
+#include "field/tangent_codec.h"
+#include "field/udim.h"
 #include "util/image.h"
 #include "util/math.h"
 #include "util/texture.h"
@@ -54,19 +55,6 @@ struct TextureFieldTile {
 /// The key, in the `extras` of a KHR anisotropyTexture textureInfo, of the list of a UDIM
 /// field's tiles: [{"udim": 1001, "index": <texture>}, ...] (docs/conventions.md).
 constexpr const char *kUdimExtrasKey = "microsculpt_udim";
-
-/// The lowest and highest UDIM tile numbers (u in [0, 10), 1 − v in [0, 100)).
-constexpr int kUdimFirst = 1001, kUdimLast = 2000;
-/// The UDIM tile of uv (1001 + ⌊u⌋ + 10·⌊1 − v⌋), or 0 when u ∉ [0,10) or 1 − v ∉ [0,100)
-/// (or non-finite).
-int udim_of_uv(const Vec2f &uv);
-/// The uv of tile `udim`'s corner (U, −V): tile-local uv = uv − udim_origin(udim).
-Vec2f udim_origin(int udim);
-/// The number of triangles (indices into uv) whose uvs cross the border of the UDIM tile
-/// of their uv centroid — the tile every UDIM consumer (texture field, brush, baker) puts
-/// the whole triangle in. A vertex on the tile's border is inside it; triangles whose
-/// centroid lies in no UDIM tile are not counted.
-size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices);
 
 struct TextureField {
     int width = 0, height = 0;            ///< of every tile
@@ -111,13 +99,6 @@ struct TextureField {
         return mapping.transform(mapping.texcoord == 1 ? uv1 : uv0);
     }
 };
-
-/// A KHR texel's RGB as a field texel: (doubled angle of the unit RG direction, B); the
-/// zero direction gives (0, 0, B).
-Vec3f khr_texel_to_field(const Vec3f &rgb);
-/// The unit direction of a field texel (the KHR default (1, 0) when it has none), with its
-/// sign chosen to agree with `sign_ref` (any 2D vector; zero: θ ∈ (−π/2, π/2]).
-Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref = Vec2f(0.f));
 
 /// The field of a KHR anisotropy texture, value for value at its own size (its sampler
 /// and the material's texcoord / transform kept). `tex.image` must be non-empty.

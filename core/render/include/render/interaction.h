@@ -2,16 +2,19 @@
 //
 // compute_interaction() turns a ray hit (instance, triangle, Embree barycentrics b1, b2 with
 // p = (1 − b1 − b2)·p0 + b1·p1 + b2·p2) into a SurfaceInteraction:
-//  - ng: geometric normal, flipped to face wo (all surfaces are shaded two-sided);
-//  - ns: interpolated shading normal on ng's side, then the normal map (needs tangents);
-//  - groove: from the material's anisotropy texture per hit when the mesh's field came
-//    from KHR_materials_anisotropy and has not been edited, else the line-field
-//    interpolation of the per-vertex field (field.h); finally projected ⟂ ns;
+//  - p, ng, ns, uv and the tangent frame: the surface point of field/surface_point.h (its one
+//    fallback rule) with the view wo — ng faces wo (all surfaces are shaded two-sided), ns is
+//    on ng's side with the material's normal map applied (needs tangents);
+//  - groove: from the mesh's texture field, else from the material's anisotropy texture per
+//    hit when the mesh's field came from KHR_materials_anisotropy and has not been edited
+//    (both in the frame, field/tangent_codec.h), else the line-field interpolation of the
+//    per-vertex field (field/line_field.h), ⟂ ns; the point's fallback groove otherwise;
 //  - material values with textures applied (material.h).
 #pragma once
 
 #include <vector>
 
+#include "field/surface_point.h"
 #include "render/bsdf.h"
 #include "scene/scene.h"
 #include "scene/world_geometry.h"
@@ -37,6 +40,12 @@ struct SurfaceInteraction {
     }
     BSDF bsdf() const { return BSDF(Frame::from_xz(groove, ns), bxdf()); }
 };
+
+/// The surface-point inputs (field/surface_point.h) of a mesh in its own space: its arrays,
+/// with `tangents` instead of the mesh's own when given.
+SurfaceMesh local_surface(const Mesh &mesh, const std::vector<Vec4f> *tangents = nullptr);
+/// The normal map of a material (none when it has no normalTexture).
+NormalMapRef normal_map_of(const Scene &scene, const Material &mat);
 
 /// Fills *si for a hit on `prim` of `instance` seen along ray direction `ray_d`.
 void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int prim, Float b1,
