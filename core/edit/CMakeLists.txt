@@ -10,6 +10,7 @@ microsculpt_add_family(edit
   PRIVATE_HEADERS
   src/bake_canvas.h
   SOURCES
+  src/bake_driver.cpp
   src/bake_eval.cpp
   src/bake_passes.cpp
   src/bake_raster.cpp
@@ -17,7 +18,6 @@ microsculpt_add_family(edit
   src/field_setup.cpp
   src/light_select.cpp
   src/stroke.cpp
-  src/tangent_map.cpp
   src/tangent_map_io.cpp
   DEPENDS microsculpt_render
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json

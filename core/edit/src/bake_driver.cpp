@@ -1,4 +1,4 @@
-// core/edit/src/tangent_map.cpp — the tangent-map bake driver (tangent_map.h): option checks,
+// core/edit/src/bake_driver.cpp — the tangent-map bake driver (edit/tangent_map.h): option checks,
 // the field source of the mesh (vertex field, unedited KHR data, or a texture field), the
 // placement of its triangles on canvases (one wrapped texture, or UDIM tiles by uv centroid:
 // field/uv_raster.h), then per canvas the coverage (bake_raster.cpp), the sign and padding
