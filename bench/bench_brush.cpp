@@ -186,7 +186,7 @@ int run_brush_bench(const BrushBenchOptions &a) {
             "texel-to-surface mapping) %.3f s, view grid %.3f s\n",
             c.label.c_str(), vertices, r[0].stamps, r[0].seconds,
             double(r[0].stamps) / r[0].seconds, 1e6 * per_stamp.back(),
-            double(r[0].footprint_vertices) / double(r[0].stamps), c.samples,
+            double(r[0].footprint_samples) / double(r[0].stamps), c.samples,
             per_stamp.back() / per_stamp.front(), prepared.c_str(), bvh_s, setup_s, view_s);
     }
 

@@ -6,6 +6,7 @@ microsculpt_add_family(edit
   include/edit/field_setup.h
   include/edit/light_select.h
   include/edit/stroke.h
+  include/edit/stroke_report.h
   include/edit/tangent_map.h
   PRIVATE_HEADERS
   src/bake_canvas.h
@@ -18,6 +19,7 @@ microsculpt_add_family(edit
   src/field_setup.cpp
   src/light_select.cpp
   src/stroke.cpp
+  src/stroke_report.cpp
   src/tangent_map_io.cpp
   DEPENDS microsculpt_render
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json

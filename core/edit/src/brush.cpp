@@ -1,16 +1,15 @@
 // core/edit/src/brush.cpp — the brush engine over field samples: a mesh's samples are its welded
 // vertices (vertex field) or its texel centres mapped to the surface (texture field,
 // field/texel_samples.h). One stamping path serves both: per-view projection of the samples
-// into a screen-space grid, stamp selection (footprint, facing, cached batched
-// visibility, falloff), the tool targets computed in world space, light choice for
-// "auto"/"auto_each", the per-stroke reports. Only the last step — reading and writing a
-// sample's field — depends on where the field lives (FieldAccess below). Parallel loops
-// touch disjoint samples and read only pre-stamp state, so results are the same for any
-// thread count.
+// into a screen-space grid (through a ViewProjection, scene/camera.h), stamp selection
+// (footprint, facing, cached batched visibility, falloff), the tool targets computed in world
+// space, light choice for "auto"/"auto_each", the per-stroke reports (edit/stroke_report.h).
+// Only the last step — reading and writing a sample's field — depends on where the field
+// lives. Parallel loops touch disjoint samples and read only pre-stamp state, so results are
+// the same for any thread count.
 #include "edit/brush.h"
 
 #include <chrono>
-#include <cstdio>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -22,25 +21,6 @@
 #include "util/error.h"
 
 namespace microsculpt {
-
-CameraProjection::CameraProjection(const Camera &camera, int width, int height)
-    : m_eye(camera.eye), m_width(width), m_height(height) {
-    camera.basis(&m_right, &m_up, &m_forward);
-    m_tan_half = std::tan(0.5f * camera.yfov);
-    m_aspect = Float(width) / Float(height);
-}
-
-bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const {
-    // The arithmetic of Camera::project, with the basis computed once.
-    Vec3f d = p - m_eye;
-    Float z = glm::dot(d, m_forward);
-    if (!(z > 0)) return false;
-    Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
-    Float sy = glm::dot(d, m_up) / (z * m_tan_half);
-    *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
-    if (depth) *depth = z;
-    return true;
-}
 
 namespace {
 
@@ -667,7 +647,7 @@ struct BrushEngine::Impl {
 
         if (s.tool == Tool::AlignAll || !s.mask.empty()) {
             select_all(s.strength, s.mask.empty() ? nullptr : &s.mask);
-            rep.footprint_vertices += selection.size();
+            rep.footprint_samples += selection.size();
             pick();
             apply_selection(s, nullptr, light, &rep.vertices_touched, &rep.texels_touched);
             rep.stamps = 1;
@@ -675,7 +655,7 @@ struct BrushEngine::Impl {
             std::vector<Stamp> stamps = lay_stamps(s);
             for (const Stamp &st : stamps) {
                 select_disc(st.center, s.radius, s.hardness, s.strength * st.pressure);
-                rep.footprint_vertices += selection.size();
+                rep.footprint_samples += selection.size();
                 pick();
                 apply_selection(s, &st, light, &rep.vertices_touched, &rep.texels_touched);
             }
@@ -747,61 +727,6 @@ std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
                                         const SceneQueries &queries, const BrushOptions &opts) {
     BrushEngine engine(scene, queries, opts);
     return engine.apply(file);
-}
-
-std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
-                          const StrokeReport &r, bool verbose) {
-    char buf[512];
-    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s", r.view,
-                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
-                  r.stamps == 1 ? "" : "s");
-    std::string out = buf;
-    // The samples it edited: vertices, texels (texture fields), or both.
-    if (r.vertices_touched > 0 || r.texels_touched == 0)
-        out += ", " + std::to_string(r.vertices_touched) + " vertices touched";
-    if (r.texels_touched > 0) out += ", " + std::to_string(r.texels_touched) + " texels touched";
-    if (r.uses_light) {
-        const bool is_auto = is_chosen(r.light_kind);
-        const char *mode = to_string(r.light_kind);
-        if (!is_auto) {
-            out += ", " + describe_candidate(scene, r.light_used);
-        } else if (r.light < 0) {
-            out += std::string(", light ") + mode + ": nothing chosen (no vertex touched)";
-        } else {
-            std::snprintf(buf, sizeof buf, ", light %s -> %s score %.4g", mode,
-                          describe_candidate(scene, r.light_used).c_str(), r.choice.score);
-            out += buf;
-            if (r.choice.runner_up >= 0) {
-                std::snprintf(
-                    buf, sizeof buf, ", runner-up %s score %.4g",
-                    describe_candidate(scene, candidates[size_t(r.choice.runner_up)]).c_str(),
-                    r.choice.runner_up_score);
-                out += buf;
-            } else {
-                out += ", no runner-up";
-            }
-            if (r.light_kind == StrokeLight::Kind::AutoEach) {
-                std::snprintf(buf, sizeof buf, ", another light at %zu stamp%s", r.light_switches,
-                              r.light_switches == 1 ? "" : "s");
-                out += buf;
-            }
-        }
-    }
-    std::snprintf(buf, sizeof buf, " (%.3f s)", r.seconds);
-    out += buf;
-    if (verbose && r.uses_light && !r.choice.scores.empty()) {
-        out += r.light_kind == StrokeLight::Kind::Brightest
-                   ? "\n    scores: the highlight of each candidate with the region aligned "
-                     "to it"
-                   : "\n    scores: what each candidate contributes to the region with the "
-                     "field as it is now";
-        for (size_t k = 0; k < r.choice.scores.size() && k < candidates.size(); ++k) {
-            std::snprintf(buf, sizeof buf, "\n    candidate %zu: %s score %.6g", k,
-                          describe_candidate(scene, candidates[k]).c_str(), r.choice.scores[k]);
-            out += buf;
-        }
-    }
-    return out;
 }
 
 }  // namespace microsculpt

@@ -1,4 +1,5 @@
-// core/scene/src/camera.cpp — pinhole projection and unprojection (pixel (0,0) top-left).
+// core/scene/src/camera.cpp — the pinhole camera: its basis, rays (unprojection) and its one
+// projection, CameraProjection (pixel (0,0) top-left).
 #include "scene/camera.h"
 
 #include <sstream>
@@ -91,16 +92,23 @@ Ray Camera::generate_ray(Vec2f film, int width, int height) const {
 }
 
 bool Camera::project(const Vec3f &p, int width, int height, Vec2f *film, Float *depth) const {
-    Vec3f r, u, f;
-    basis(&r, &u, &f);
-    Vec3f d = p - eye;
-    Float z = glm::dot(d, f);
+    return CameraProjection(*this, width, height).project(p, film, depth);
+}
+
+CameraProjection::CameraProjection(const Camera &camera, int width, int height)
+    : m_eye(camera.eye), m_width(width), m_height(height) {
+    camera.basis(&m_right, &m_up, &m_forward);
+    m_tan_half = std::tan(0.5f * camera.yfov);
+    m_aspect = Float(width) / Float(height);
+}
+
+bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const {
+    Vec3f d = p - m_eye;
+    Float z = glm::dot(d, m_forward);
     if (!(z > 0)) return false;
-    Float tan_half = std::tan(0.5f * yfov);
-    Float aspect = Float(width) / Float(height);
-    Float sx = glm::dot(d, r) / (z * tan_half * aspect);
-    Float sy = glm::dot(d, u) / (z * tan_half);
-    *film = Vec2f((sx + 1.f) * 0.5f * Float(width), (1.f - sy) * 0.5f * Float(height));
+    Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
+    Float sy = glm::dot(d, m_up) / (z * m_tan_half);
+    *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
     if (depth) *depth = z;
     return true;
 }

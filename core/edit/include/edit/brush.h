@@ -4,10 +4,11 @@
 // The engine works per view over FIELD SAMPLES (DESIGN §5): a vertex-field mesh's samples
 // are its welded vertices (seam copies are edited as one point, see field/line_field.h), a
 // texture-field mesh's are its texel centres mapped once to surface points
-// (field/uv_raster.h, each with its own point, normal — normal map included — and frame).
-// A ViewProjection maps world points to the view's pixels (origin top-left, y down) and
-// gives the eye each point is seen from; CameraProjection is the pinhole camera of a
-// stroke view, tests may pass an orthographic one. When a view starts, every sample of
+// (field/texel_samples.h, each with its own point, normal — normal map included — and frame).
+// A ViewProjection (scene/camera.h) maps world points to the view's pixels (origin top-left,
+// y down) and gives the eye each point is seen from; a stroke view's is the CameraProjection
+// of its camera, tests may pass an orthographic one. What each stroke did is a StrokeReport
+// (edit/stroke_report.h). When a view starts, every sample of
 // every instance is projected once; those that land inside the image and FACE the eye
 // (normal · (eye − p) > 0) are bucketed into a screen-space grid. A stamp then visits only
 // the grid cells under its footprint, so its cost follows the samples under the
@@ -50,41 +51,13 @@
 
 #include "edit/light_select.h"
 #include "edit/stroke.h"
+#include "edit/stroke_report.h"
 #include "render/interaction.h"
 #include "scene/camera.h"
 #include "scene/scene.h"
 #include "scene/scene_queries.h"
 
 namespace microsculpt {
-
-/// How a view sees the world.
-class ViewProjection {
-  public:
-    virtual ~ViewProjection() = default;
-    virtual int width() const = 0;
-    virtual int height() const = 0;
-    /// Film position (pixels, top-left origin) and depth of p; false when p is behind.
-    virtual bool project(const Vec3f &p, Vec2f *film, Float *depth) const = 0;
-    /// The eye p is seen from: visibility is tested on the segment eye_point(p) → p and
-    /// wo = normalize(eye_point(p) − p). A pinhole returns its eye.
-    virtual Vec3f eye_point(const Vec3f &p) const = 0;
-};
-
-/// The pinhole Camera of a stroke view at width × height (the same mapping as
-/// Camera::project and the renderer's primary rays).
-class CameraProjection final : public ViewProjection {
-  public:
-    CameraProjection(const Camera &camera, int width, int height);
-    int width() const override { return m_width; }
-    int height() const override { return m_height; }
-    bool project(const Vec3f &p, Vec2f *film, Float *depth) const override;
-    Vec3f eye_point(const Vec3f &) const override { return m_eye; }
-
-  private:
-    Vec3f m_eye, m_right, m_up, m_forward;
-    Float m_tan_half, m_aspect;
-    int m_width, m_height;
-};
 
 struct BrushOptions {
     int threads = 0;  ///< 0: all cores
@@ -97,30 +70,6 @@ struct BrushOptions {
     /// size.
     int max_score_vertices = 16384;
 };
-
-/// What one stroke did.
-struct StrokeReport {
-    int view = 0, stroke = 0;
-    std::string view_name;
-    Tool tool = Tool::Highlight;
-    size_t stamps = 0;
-    size_t vertices_touched = 0;    ///< distinct mesh vertices edited (seam copies counted)
-    size_t texels_touched = 0;      ///< distinct texture-field texels edited
-    size_t footprint_vertices = 0;  ///< Σ over stamps of the samples (weld groups or texels)
-                                    ///< each stamp selected
-    bool uses_light = false;
-    StrokeLight::Kind light_kind = StrokeLight::Kind::Auto;
-    int light = -1;             ///< candidate index used (first stamp for auto_each); −1: none
-    LightCandidate light_used;  ///< the light itself (also for index / direction lights)
-    LightChoice choice;         ///< auto / auto_each / brightest: the scores of the first choice
-    size_t light_switches = 0;  ///< auto_each: stamps whose choice differed from the first
-    double seconds = 0;
-};
-
-/// One line per stroke: stamps, vertices, the light with its score and runner-up; with
-/// `verbose`, every candidate's score on further lines.
-std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
-                          const StrokeReport &report, bool verbose = false);
 
 class BrushEngine {
   public:

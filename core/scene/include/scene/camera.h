@@ -46,6 +46,7 @@ struct Camera {
     Ray generate_ray(Vec2f film, int width, int height) const;
     /// Projects a world point to film coordinates (pixels). Returns false when the point
     /// is behind the eye. *depth receives the distance along the viewing axis.
+    /// (CameraProjection(*this, width, height).project: one mapping.)
     bool project(const Vec3f &p, int width, int height, Vec2f *film, Float *depth) const;
 
     /// The camera basis: right, up and forward (unit, right-handed: right × up = −forward).
@@ -57,6 +58,37 @@ struct Camera {
     std::string problem() const;
     /// Throws Error("<what>: <problem>") when problem() is not empty.
     void validate(const std::string &what) const;
+};
+
+/// How a view sees the world (the brush's views, DESIGN §5): the film position of a world
+/// point, in pixels with the top-left origin and y down, and the eye it is seen from. The
+/// pinhole camera is CameraProjection; tests may pass an orthographic one.
+class ViewProjection {
+  public:
+    virtual ~ViewProjection() = default;
+    virtual int width() const = 0;
+    virtual int height() const = 0;
+    /// Film position (pixels, top-left origin) and depth of p; false when p is behind.
+    virtual bool project(const Vec3f &p, Vec2f *film, Float *depth) const = 0;
+    /// The eye p is seen from: visibility is tested on the segment eye_point(p) → p and
+    /// wo = normalize(eye_point(p) − p). A pinhole returns its eye.
+    virtual Vec3f eye_point(const Vec3f &p) const = 0;
+};
+
+/// The pinhole projection of a Camera at width × height, its basis computed once: the one
+/// owner of the mapping Camera::project gives (the inverse of the renderer's primary rays).
+class CameraProjection final : public ViewProjection {
+  public:
+    CameraProjection(const Camera &camera, int width, int height);
+    int width() const override { return m_width; }
+    int height() const override { return m_height; }
+    bool project(const Vec3f &p, Vec2f *film, Float *depth) const override;
+    Vec3f eye_point(const Vec3f &) const override { return m_eye; }
+
+  private:
+    Vec3f m_eye, m_right, m_up, m_forward;
+    Float m_tan_half, m_aspect;
+    int m_width, m_height;
 };
 
 /// Largest |coordinate| of a camera's eye or target: Embree refuses ray origins beyond

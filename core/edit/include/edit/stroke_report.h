@@ -1,0 +1,46 @@
+// edit/stroke_report.h — what one replayed stroke did (edit/brush.h), and its one-line summary
+// (the line `sculpt`, `demo`, Python and `serve` print).
+//
+// A stroke's samples are field samples (DESIGN §5): welded vertex groups of a vertex field or
+// mapped texels of a texture field. `footprint_samples` sums, over the stroke's stamps, the
+// samples each stamp selected (a sample counts once per stamp that selects it);
+// `vertices_touched` and `texels_touched` count the distinct vertices (seam copies included)
+// and texels the stroke edited. The light fields say which light the highlight tools used and,
+// for "auto", "auto_each" and "brightest", the scores that chose it (edit/light_select.h).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "edit/light_select.h"
+#include "edit/stroke.h"
+#include "scene/scene.h"
+
+namespace microsculpt {
+
+/// What one stroke did.
+struct StrokeReport {
+    int view = 0, stroke = 0;
+    std::string view_name;
+    Tool tool = Tool::Highlight;
+    size_t stamps = 0;
+    size_t vertices_touched = 0;   ///< distinct mesh vertices edited (seam copies counted)
+    size_t texels_touched = 0;     ///< distinct texture-field texels edited
+    size_t footprint_samples = 0;  ///< Σ over stamps of the samples (weld groups or texels)
+                                   ///< each stamp selected
+    bool uses_light = false;
+    StrokeLight::Kind light_kind = StrokeLight::Kind::Auto;
+    int light = -1;             ///< candidate index used (first stamp for auto_each); −1: none
+    LightCandidate light_used;  ///< the light itself (also for index / direction lights)
+    LightChoice choice;         ///< auto / auto_each / brightest: the scores of the first choice
+    size_t light_switches = 0;  ///< auto_each: stamps whose choice differed from the first
+    double seconds = 0;
+};
+
+/// One line per stroke: stamps, vertices, the light with its score and runner-up; with
+/// `verbose`, every candidate's score on further lines.
+std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
+                          const StrokeReport &report, bool verbose = false);
+
+}  // namespace microsculpt
