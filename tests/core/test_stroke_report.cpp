@@ -26,11 +26,13 @@ TEST(StrokeReport, VerticesTexelsAndFixedLights) {
     r.stamps = 1;
     r.vertices_touched = 12;
     r.footprint_samples = 40;
-    EXPECT_EQ(format_report(s, {}, r), "view 1 'front' stroke 2 comb: 1 stamp, 12 vertices touched (0.000 s)");
+    EXPECT_EQ(format_report(s, {}, r),
+              "view 1 'front' stroke 2 comb: 1 stamp, 12 vertices touched (0.000 s)");
     r.vertices_touched = 0;
     r.texels_touched = 7;
     r.stamps = 3;
-    EXPECT_EQ(format_report(s, {}, r), "view 1 'front' stroke 2 comb: 3 stamps, 7 texels touched (0.000 s)");
+    EXPECT_EQ(format_report(s, {}, r),
+              "view 1 'front' stroke 2 comb: 3 stamps, 7 texels touched (0.000 s)");
     // A highlight with a fixed light names it.
     r.tool = Tool::Highlight;
     r.uses_light = true;

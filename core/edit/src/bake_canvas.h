@@ -53,7 +53,24 @@ struct TriangleData {
     Float w;
     Vec2f tuv[3];  ///< uvs of the anisotropy texture's texcoord set (khr with a texture)
 };
-TriangleData gather(const Evaluator &ev, uint32_t triangle);
+/// The triangle's data for the evaluation (per triangle and bin, so inline).
+inline TriangleData gather(const Evaluator &ev, uint32_t triangle) {
+    const Mesh &m = *ev.mesh;
+    const SurfaceMesh &sm = ev.surface;
+    TriangleData d;
+    d.tri = surface_triangle(sm, triangle);
+    const Vec2f *tex_uvs = ev.texture ? (ev.ref.texcoord == 1 ? sm.uv1 : sm.uv0) : nullptr;
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t v = d.tri.v[k];
+        d.n[k] = sm.normals[v];
+        d.t[k] = Vec3f(sm.tangents[v]);
+        d.u[k] = m.direction[v];
+        d.s[k] = m.strength.empty() ? 1.f : m.strength[v];
+        d.tuv[k] = tex_uvs ? tex_uvs[v] : Vec2f(0.f);
+    }
+    d.w = sm.tangents[d.tri.v[0]].w;
+    return d;
+}
 
 /// The value written for barycentrics b of triangle d: tangent-space direction (x, y, 0)
 /// or object-space direction, and the strength multiplier. The field at the surface point of

@@ -8,24 +8,6 @@
 
 namespace microsculpt {
 
-TriangleData gather(const Evaluator &ev, uint32_t triangle) {
-    const Mesh &m = *ev.mesh;
-    const SurfaceMesh &sm = ev.surface;
-    TriangleData d;
-    d.tri = surface_triangle(sm, triangle);
-    const Vec2f *tex_uvs = ev.texture ? (ev.ref.texcoord == 1 ? sm.uv1 : sm.uv0) : nullptr;
-    for (int k = 0; k < 3; ++k) {
-        const uint32_t v = d.tri.v[k];
-        d.n[k] = sm.normals[v];
-        d.t[k] = Vec3f(sm.tangents[v]);
-        d.u[k] = m.direction[v];
-        d.s[k] = m.strength.empty() ? 1.f : m.strength[v];
-        d.tuv[k] = tex_uvs ? tex_uvs[v] : Vec2f(0.f);
-    }
-    d.w = sm.tangents[d.tri.v[0]].w;
-    return d;
-}
-
 namespace {
 
 /// The fast form of evaluate() for tangent-space encodings: the surface point's frame in
@@ -52,9 +34,7 @@ inline bool evaluate_fast(const Evaluator &ev, const TriangleData &d, const Vec3
         s = 1.f;
         if (ev.texture) {
             Vec2f uv = b.x * d.tuv[0] + b.y * d.tuv[1] + b.z * d.tuv[2];
-            Vec4f a = ev.texture->sample(ev.ref.transform(uv));
-            dir = decode_khr_direction(Vec2f(a.x, a.y));
-            s = a.z;
+            decode_khr(Vec3f(ev.texture->sample(ev.ref.transform(uv))), &dir, &s);
         }
         Vec2f r = apply_rotation(dir, ev.mat_rot);
         groove = stretch_to_groove(r.x * T + r.y * B, ns);
@@ -86,9 +66,8 @@ void evaluate(const Evaluator &ev, const TriangleData &d, const Vec3f &b, Vec3f 
     if (ev.khr && sp.has_frame) {
         Vec2f dir(1.f, 0.f);
         if (ev.texture) {
-            Vec4f a = ev.texture->sample(ev.ref.transform(ev.ref.texcoord == 1 ? sp.uv1 : sp.uv0));
-            dir = decode_khr_direction(Vec2f(a.x, a.y));
-            s = a.z;
+            const Vec2f &uv = ev.ref.texcoord == 1 ? sp.uv1 : sp.uv0;
+            decode_khr(Vec3f(ev.texture->sample(ev.ref.transform(uv))), &dir, &s);
         }
         have = khr_direction_to_groove(dir, ev.mat_rot, f, &groove);
     } else {

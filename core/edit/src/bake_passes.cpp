@@ -226,25 +226,23 @@ uint64_t pad(Canvas &cv, int S, int rings) {
 
 Image encode_canvas(const Canvas &cv, int S, TangentEncoding enc) {
     const int nc = encoding_channels(enc);
+    const Vec4f neutral = neutral_texel(enc);
     Image img(S, S, nc);
     tbb::parallel_for(0, S, [&](int y) {
         for (int x = 0; x < S; ++x) {
             size_t i = size_t(y) * size_t(S) + size_t(x);
+            bool has = cv.mask[i] != kTexelEmpty;
             const Vec3f &v = cv.dir[i];
-            if (cv.mask[i] == kTexelEmpty) {
-                const Vec4f n = neutral_texel(enc);
-                if (nc == 1)
-                    img.at(x, y, 0) = n.x;
-                else
-                    img.set_rgb(x, y, Vec3f(n));
-                continue;
-            }
             switch (enc) {
             case TangentEncoding::Khr:
-                img.set_rgb(x, y, encode_khr(Vec2f(v), cv.strength[i]));
+                img.set_rgb(x, y, has ? encode_khr(Vec2f(v), cv.strength[i]) : Vec3f(neutral));
                 break;
-            case TangentEncoding::Rotation: img.at(x, y, 0) = encode_rotation(Vec2f(v)); break;
-            case TangentEncoding::Object: img.set_rgb(x, y, encode_object(v)); break;
+            case TangentEncoding::Rotation:
+                img.at(x, y, 0) = has ? encode_rotation(Vec2f(v)) : neutral.x;
+                break;
+            case TangentEncoding::Object:
+                img.set_rgb(x, y, has ? encode_object(v) : Vec3f(neutral));
+                break;
             }
         }
     });

@@ -218,8 +218,13 @@ class CanvasRaster {
             TriangleData td = gather(m_ev, pl.triangle);
             Planes planes;
             if (vector_path) make_planes(td, te.A, te.B, te.C, te.inv_area, &planes);
-            for_each_touched_texel(
-                te, x0, x1, y0, y1, [&](int x, int y, const Vec2f &centre, const Float *) {
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    // The rasteriser's touch test at the texel centre (uv_raster.h).
+                    const Vec2f centre(Float(x) + 0.5f, Float(y) + 0.5f);
+                    Float ec[3];
+                    te.at(centre.x, centre.y, ec);
+                    if (!te.touches(ec)) continue;
                     Accum &acc = prim[size_t(y) * kBin + size_t(x)];
                     bool any = false;
                     if (vector_path) {
@@ -240,13 +245,13 @@ class CanvasRaster {
                             any = true;
                             ++nsamples;
                         }
-                    if (any || acc.w > 0) return;
+                    if (any || acc.w > 0) continue;
                     // Conservative coverage: touched, no sample inside.
                     Vec3f v;
                     Float s;
                     evaluate(m_ev, td, nearest_point_barycentrics(q, centre), &v, &s);
                     accumulate(fb[size_t(y) * kBin + size_t(x)], object, v, s);
-                });
+                }
         }
         for (int y = 0; y < th; ++y)
             for (int x = 0; x < tw; ++x) {

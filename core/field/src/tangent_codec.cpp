@@ -27,16 +27,6 @@ Vec2f decode_khr_direction(const Vec2f &rg) {
     return v * (1.f / std::sqrt(glm::dot(v, v)));
 }
 
-bool half_angle(const Vec2f &doubled, Vec2f *d) {
-    Float r = std::sqrt(doubled.x * doubled.x + doubled.y * doubled.y);
-    if (!(r > 0)) return false;
-    Float c2 = doubled.x / r;
-    Float c = std::sqrt(std::max(0.f, 0.5f * (1.f + c2)));
-    Float s = std::sqrt(std::max(0.f, 0.5f * (1.f - c2)));
-    *d = Vec2f(c, doubled.y < 0 ? -s : s);
-    return true;
-}
-
 Vec3f khr_texel_to_field(const Vec3f &rgb) {
     Vec2f d;
     Float strength;
@@ -77,10 +67,6 @@ Vec4f neutral_texel(TangentEncoding e) {
     return Vec4f(0.f);
 }
 
-Vec3f encode_khr(const Vec2f &d, Float strength) {
-    return Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(strength, 0.f, 1.f));
-}
-
 bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength) {
     *strength = rgb.z;
     *d = decode_khr_direction(Vec2f(rgb.x, rgb.y));
@@ -97,8 +83,6 @@ Vec2f decode_rotation(Float value) {
     Float a = value * 2.f * kPi;
     return Vec2f(std::cos(a), std::sin(a));
 }
-
-Vec3f encode_object(const Vec3f &s) { return s * 0.5f + Vec3f(0.5f); }
 
 bool decode_object(const Vec3f &rgb, Vec3f *s) {
     Vec3f v = rgb * 2.f - Vec3f(1.f);

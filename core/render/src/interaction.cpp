@@ -95,9 +95,9 @@ void compute_interaction(const Scene &scene, const InstanceGeometry &geom, int p
         // Unedited KHR field: evaluate the anisotropy texture at the hit (DESIGN §4).
         Vec2f dir(1.f, 0.f);
         if (mat.anisotropy_texture.valid()) {
-            Vec4f a = sample_texture(scene, mat.anisotropy_texture, uv0, uv1);
-            dir = decode_khr_direction(Vec2f(a.x, a.y));
-            strength *= a.z;
+            Float s;
+            decode_khr(Vec3f(sample_texture(scene, mat.anisotropy_texture, uv0, uv1)), &dir, &s);
+            strength *= s;
         }
         have_groove =
             khr_direction_to_groove(dir, KhrRotation(mat.anisotropy_rotation), frame, &groove);

@@ -102,17 +102,6 @@ CameraProjection::CameraProjection(const Camera &camera, int width, int height)
     m_aspect = Float(width) / Float(height);
 }
 
-bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const {
-    Vec3f d = p - m_eye;
-    Float z = glm::dot(d, m_forward);
-    if (!(z > 0)) return false;
-    Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
-    Float sy = glm::dot(d, m_up) / (z * m_tan_half);
-    *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
-    if (depth) *depth = z;
-    return true;
-}
-
 Camera frame_bounds(const Vec3f &bmin, const Vec3f &bmax, Float yfov) {
     Vec3f c = 0.5f * (bmin + bmax);
     Float radius = std::max(0.5f * glm::length(bmax - bmin), 1e-3f);

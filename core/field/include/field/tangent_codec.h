@@ -29,6 +29,8 @@
 // line (d ≡ −d) has one value and blends of texels are sign-free.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "field/tangent_frame.h"
@@ -106,8 +108,17 @@ inline Vec2f groove_to_khr_direction(const Vec3f &groove, const KhrRotation &r,
 /// Doubled-angle form of a unit 2D direction: (cos 2θ, sin 2θ) of d = (cos θ, sin θ).
 inline Vec2f doubled_angle(const Vec2f &d) { return Vec2f(d.x * d.x - d.y * d.y, 2.f * d.x * d.y); }
 /// The unit direction (cos θ, sin θ), θ ∈ (−π/2, π/2], of a doubled-angle vector
-/// (any length); false (and *d untouched) when it is zero.
-bool half_angle(const Vec2f &doubled, Vec2f *d);
+/// (any length); false (and *d untouched) when it is zero. (Inline: the baker resolves every
+/// texel and the texture field every lookup through it.)
+inline bool half_angle(const Vec2f &doubled, Vec2f *d) {
+    Float r = std::sqrt(doubled.x * doubled.x + doubled.y * doubled.y);
+    if (!(r > 0)) return false;
+    Float c2 = doubled.x / r;
+    Float c = std::sqrt(std::max(0.f, 0.5f * (1.f + c2)));
+    Float s = std::sqrt(std::max(0.f, 0.5f * (1.f - c2)));
+    *d = Vec2f(c, doubled.y < 0 ? -s : s);
+    return true;
+}
 
 /// A KHR texel's RGB as a field texel: (doubled angle of the unit RG direction, B); the
 /// zero direction gives (0, 0, B).
@@ -130,14 +141,16 @@ Vec4f neutral_texel(TangentEncoding e);
 /// khr texel pair: RGB = (d × 0.5 + 0.5, strength) for unit d; decode gives
 /// decode_khr_direction(RG) and B as strength, and returns false when RG held the zero
 /// direction.
-Vec3f encode_khr(const Vec2f &d, Float strength);
+inline Vec3f encode_khr(const Vec2f &d, Float strength) {
+    return Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(strength, 0.f, 1.f));
+}
 bool decode_khr(const Vec3f &rgb, Vec2f *d, Float *strength);
 /// rotation texel pair: value = angle(d)/(2π) in [0,1), CCW from T; decode gives unit d.
 Float encode_rotation(const Vec2f &d);
 Vec2f decode_rotation(Float value);
 /// object texel pair: RGB = s × 0.5 + 0.5 for unit object-space s; decode normalises
 /// (false for the zero vector).
-Vec3f encode_object(const Vec3f &s);
+inline Vec3f encode_object(const Vec3f &s) { return s * 0.5f + Vec3f(0.5f); }
 bool decode_object(const Vec3f &rgb, Vec3f *s);
 
 /// Encodes groove u (unit, ⟂ f.n, object space) and strength into a texel of `e`

@@ -82,7 +82,18 @@ class CameraProjection final : public ViewProjection {
     CameraProjection(const Camera &camera, int width, int height);
     int width() const override { return m_width; }
     int height() const override { return m_height; }
-    bool project(const Vec3f &p, Vec2f *film, Float *depth) const override;
+    /// (Inline, so that a caller holding a CameraProjection — the brush projects every
+    /// sample of a view — gets it devirtualised.)
+    bool project(const Vec3f &p, Vec2f *film, Float *depth) const override {
+        Vec3f d = p - m_eye;
+        Float z = glm::dot(d, m_forward);
+        if (!(z > 0)) return false;
+        Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
+        Float sy = glm::dot(d, m_up) / (z * m_tan_half);
+        *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
+        if (depth) *depth = z;
+        return true;
+    }
     Vec3f eye_point(const Vec3f &) const override { return m_eye; }
 
   private:
