@@ -1,46 +1,26 @@
 // core/edit/src/brush.cpp — the brush engine over field samples: a mesh's samples are its welded
 // vertices (vertex field) or its texel centres mapped to the surface (texture field,
-// field/uv_raster.h). One stamping path serves both: per-view projection of the samples
-// into a screen-space grid, stamp selection (footprint, facing, cached batched
-// visibility, falloff), the tool targets computed in world space, light choice for
-// "auto"/"auto_each", the per-stroke reports. Only the last step — reading and writing a
-// sample's field — depends on where the field lives (FieldAccess below). Parallel loops
-// touch disjoint samples and read only pre-stamp state, so results are the same for any
-// thread count.
+// field/texel_samples.h). One stamping path serves both: per-view projection of the samples
+// into a screen-space grid (through a ViewProjection, scene/camera.h), stamp selection
+// (footprint, facing, cached batched visibility, falloff), the tool targets computed in world
+// space, light choice for "auto"/"auto_each", the per-stroke reports (edit/stroke_report.h).
+// Only the last step — reading and writing a sample's field — depends on where the field
+// lives. Parallel loops touch disjoint samples and read only pre-stamp state, so results are
+// the same for any thread count.
 #include "edit/brush.h"
 
 #include <chrono>
-#include <cstdio>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include "field/line_field.h"
-#include "field/tangent_frame.h"
-#include "field/uv_raster.h"
+#include "field/tangent_codec.h"
+#include "field/texel_samples.h"
 #include "scene/mesh_topology.h"
 #include "util/error.h"
 
 namespace microsculpt {
-
-CameraProjection::CameraProjection(const Camera &camera, int width, int height)
-    : m_eye(camera.eye), m_width(width), m_height(height) {
-    camera.basis(&m_right, &m_up, &m_forward);
-    m_tan_half = std::tan(0.5f * camera.yfov);
-    m_aspect = Float(width) / Float(height);
-}
-
-bool CameraProjection::project(const Vec3f &p, Vec2f *film, Float *depth) const {
-    // The arithmetic of Camera::project, with the basis computed once.
-    Vec3f d = p - m_eye;
-    Float z = glm::dot(d, m_forward);
-    if (!(z > 0)) return false;
-    Float sx = glm::dot(d, m_right) / (z * m_tan_half * m_aspect);
-    Float sy = glm::dot(d, m_up) / (z * m_tan_half);
-    *film = Vec2f((sx + 1.f) * 0.5f * Float(m_width), (1.f - sy) * 0.5f * Float(m_height));
-    if (depth) *depth = z;
-    return true;
-}
 
 namespace {
 
@@ -49,20 +29,6 @@ struct GridEntry {
     Vec2f film;
     uint32_t instance;
     uint32_t sample;  ///< vertex field: the weld group's representative; texture: texel sample
-};
-
-/// The texel centres of a texture field on the surface, in the mesh's local space: one
-/// sample per mapped texel (field/uv_raster.h), with its shading frame (normal map
-/// applied, field/tangent_frame.h), uvs, chart and UDIM tile (index into the field's tiles;
-/// 0 for a single-tile field). Samples are ordered by tile, then texel.
-struct TexelSamples {
-    std::vector<uint32_t> texel, chart;  ///< texel: y · W + x within its tile
-    std::vector<uint16_t> tile;
-    std::vector<Vec3f> p;
-    std::vector<TangentFrame> frame;
-    std::vector<Vec2f> uv0, uv1;
-    std::vector<int32_t> of_texel;  ///< tile · W · H + texel → sample, −1 when unmapped
-    size_t size() const { return texel.size(); }
 };
 
 /// A blend of doubled-angle unit vector c toward t by the fraction w of the angle between
@@ -78,89 +44,16 @@ Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
     return Vec2f(std::cos(phi), std::sin(phi));
 }
 
-TexelSamples map_texel_samples(const Scene &scene, const Mesh &mesh) {
+/// The texel samples of a texture-field mesh (field/texel_samples.h), in its local space with
+/// its material's normal map.
+TexelSamples texel_samples_of(const Scene &scene, const Mesh &mesh) {
     const TextureField &tf = mesh.texture_field;
     const std::vector<Vec2f> &raw = tf.mapping.texcoord == 1 ? mesh.uv1 : mesh.uv0;
     if (raw.size() != mesh.vertex_count())
         throw Error("brush: mesh '" + mesh.name + "' has a texture field but no TEXCOORD_" +
                     std::to_string(tf.mapping.texcoord));
-    std::vector<Vec2f> uvs(raw.size());
-    for (size_t i = 0; i < raw.size(); ++i) uvs[i] = tf.mapping.transform(raw[i]);
-    std::vector<TexelPoint> points;
-    std::vector<uint16_t> point_tile;
-    if (!tf.udim) {
-        points = map_texel_centres(uvs, mesh.indices, tf.width, tf.height,
-                                   tf.wrap_s == WrapMode::Repeat && tf.wrap_t == WrapMode::Repeat);
-        point_tile.assign(points.size(), 0);
-    } else {
-        // Each UDIM tile on its own: the uvs moved to the tile's corner, no wrapping.
-        std::vector<Vec2f> shifted(uvs.size());
-        for (int k = 0; k < tf.tile_count(); ++k) {
-            const Vec2f origin = udim_origin(tf.tile_udim(k));
-            for (size_t i = 0; i < uvs.size(); ++i) shifted[i] = uvs[i] - origin;
-            std::vector<TexelPoint> tp =
-                map_texel_centres(shifted, mesh.indices, tf.width, tf.height, false);
-            points.insert(points.end(), tp.begin(), tp.end());
-            point_tile.resize(points.size(), uint16_t(k));
-        }
-    }
-    std::vector<uint32_t> charts = triangle_charts(mesh.indices, mesh.vertex_count());
-    const Material &mat = scene.material_of(mesh);
-    const bool has_tangents = mesh.tangents.size() == mesh.vertex_count();
-    TexelSamples ts;
-    const size_t n = points.size();
-    ts.texel.resize(n);
-    ts.tile = std::move(point_tile);
-    ts.chart.resize(n);
-    ts.p.resize(n);
-    ts.frame.resize(n);
-    ts.uv0.resize(n);
-    ts.uv1.resize(n);
-    ts.of_texel.assign(tf.texel_count() * size_t(tf.tile_count()), -1);
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t> &range) {
-            for (size_t k = range.begin(); k != range.end(); ++k) {
-                const TexelPoint &tp = points[k];
-                const uint32_t *i = &mesh.indices[3 * size_t(tp.triangle)];
-                const Vec3f &b = tp.bary;
-                auto lerp3 = [&](const auto &v) {
-                    return b.x * v[i[0]] + b.y * v[i[1]] + b.z * v[i[2]];
-                };
-                ts.texel[k] = tp.texel;
-                ts.chart[k] = charts[tp.triangle];
-                ts.p[k] = lerp3(mesh.positions);
-                Vec3f ng = glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]],
-                                      mesh.positions[i[2]] - mesh.positions[i[0]]);
-                Float ngl = glm::length(ng);
-                ng = ngl > 0 ? ng / ngl : Vec3f(0, 1, 0);
-                Vec3f ns = lerp3(mesh.normals);
-                Float nsl = glm::length(ns);
-                ns = nsl > 0 ? ns / nsl : ng;
-                if (glm::dot(ng, ns) < 0) ng = -ng;
-                if (!mesh.uv0.empty()) ts.uv0[k] = lerp3(mesh.uv0);
-                if (!mesh.uv1.empty()) ts.uv1[k] = lerp3(mesh.uv1);
-                TangentFrame &f = ts.frame[k];
-                bool has_frame = false;
-                Float w = 1.f;
-                if (has_tangents) {
-                    Vec3f t = b.x * Vec3f(mesh.tangents[i[0]]) + b.y * Vec3f(mesh.tangents[i[1]]) +
-                              b.z * Vec3f(mesh.tangents[i[2]]);
-                    w = mesh.tangents[i[0]].w;
-                    has_frame = make_tangent_frame(ns, t, w, &f);
-                } else {
-                    make_tangent_frame(ns, Vec3f(0.f), 1.f, &f);
-                }
-                if (has_frame && mat.normal_texture.valid()) {
-                    const Texture &nt = scene.textures[size_t(mat.normal_texture.index)];
-                    Vec4f rgb = nt.sample(mat.normal_texture.transform(
-                        mat.normal_texture.texcoord == 1 ? ts.uv1[k] : ts.uv0[k]));
-                    apply_normal_map(Vec3f(rgb), mat.normal_scale, ng, w, &f);
-                }
-            }
-        });
-    for (size_t k = 0; k < n; ++k)
-        ts.of_texel[size_t(ts.tile[k]) * tf.texel_count() + ts.texel[k]] = int32_t(k);
-    return ts;
+    const NormalMapRef normal_map = normal_map_of(scene, scene.material_of(mesh));
+    return map_texel_samples(local_surface(mesh), tf, &normal_map);
 }
 
 enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
@@ -221,7 +114,7 @@ struct BrushEngine::Impl {
             if (m.strength.size() != m.vertex_count()) m.strength.assign(m.vertex_count(), 1.f);
             if (m.loaded_direction.size() != m.vertex_count()) m.loaded_direction = m.direction;
             if (m.loaded_strength.size() != m.vertex_count()) m.loaded_strength = m.strength;
-            texels.push_back(m.field_kind() == FieldKind::Texture ? map_texel_samples(scene, m)
+            texels.push_back(m.field_kind() == FieldKind::Texture ? texel_samples_of(scene, m)
                                                                   : TexelSamples());
             for (int k = 0; k < m.texture_field.tile_count(); ++k)
                 if (m.texture_field.tile_loaded(k).size() != m.texture_field.texel_count())
@@ -754,7 +647,7 @@ struct BrushEngine::Impl {
 
         if (s.tool == Tool::AlignAll || !s.mask.empty()) {
             select_all(s.strength, s.mask.empty() ? nullptr : &s.mask);
-            rep.footprint_vertices += selection.size();
+            rep.footprint_samples += selection.size();
             pick();
             apply_selection(s, nullptr, light, &rep.vertices_touched, &rep.texels_touched);
             rep.stamps = 1;
@@ -762,7 +655,7 @@ struct BrushEngine::Impl {
             std::vector<Stamp> stamps = lay_stamps(s);
             for (const Stamp &st : stamps) {
                 select_disc(st.center, s.radius, s.hardness, s.strength * st.pressure);
-                rep.footprint_vertices += selection.size();
+                rep.footprint_samples += selection.size();
                 pick();
                 apply_selection(s, &st, light, &rep.vertices_touched, &rep.texels_touched);
             }
@@ -834,61 +727,6 @@ std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
                                         const SceneQueries &queries, const BrushOptions &opts) {
     BrushEngine engine(scene, queries, opts);
     return engine.apply(file);
-}
-
-std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
-                          const StrokeReport &r, bool verbose) {
-    char buf[512];
-    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s", r.view,
-                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
-                  r.stamps == 1 ? "" : "s");
-    std::string out = buf;
-    // The samples it edited: vertices, texels (texture fields), or both.
-    if (r.vertices_touched > 0 || r.texels_touched == 0)
-        out += ", " + std::to_string(r.vertices_touched) + " vertices touched";
-    if (r.texels_touched > 0) out += ", " + std::to_string(r.texels_touched) + " texels touched";
-    if (r.uses_light) {
-        const bool is_auto = is_chosen(r.light_kind);
-        const char *mode = to_string(r.light_kind);
-        if (!is_auto) {
-            out += ", " + describe_candidate(scene, r.light_used);
-        } else if (r.light < 0) {
-            out += std::string(", light ") + mode + ": nothing chosen (no vertex touched)";
-        } else {
-            std::snprintf(buf, sizeof buf, ", light %s -> %s score %.4g", mode,
-                          describe_candidate(scene, r.light_used).c_str(), r.choice.score);
-            out += buf;
-            if (r.choice.runner_up >= 0) {
-                std::snprintf(
-                    buf, sizeof buf, ", runner-up %s score %.4g",
-                    describe_candidate(scene, candidates[size_t(r.choice.runner_up)]).c_str(),
-                    r.choice.runner_up_score);
-                out += buf;
-            } else {
-                out += ", no runner-up";
-            }
-            if (r.light_kind == StrokeLight::Kind::AutoEach) {
-                std::snprintf(buf, sizeof buf, ", another light at %zu stamp%s", r.light_switches,
-                              r.light_switches == 1 ? "" : "s");
-                out += buf;
-            }
-        }
-    }
-    std::snprintf(buf, sizeof buf, " (%.3f s)", r.seconds);
-    out += buf;
-    if (verbose && r.uses_light && !r.choice.scores.empty()) {
-        out += r.light_kind == StrokeLight::Kind::Brightest
-                   ? "\n    scores: the highlight of each candidate with the region aligned "
-                     "to it"
-                   : "\n    scores: what each candidate contributes to the region with the "
-                     "field as it is now";
-        for (size_t k = 0; k < r.choice.scores.size() && k < candidates.size(); ++k) {
-            std::snprintf(buf, sizeof buf, "\n    candidate %zu: %s score %.6g", k,
-                          describe_candidate(scene, candidates[k]).c_str(), r.choice.scores[k]);
-            out += buf;
-        }
-    }
-    return out;
 }
 
 }  // namespace microsculpt

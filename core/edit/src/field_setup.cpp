@@ -7,7 +7,7 @@
 
 #include "edit/tangent_map.h"
 #include "field/tangent.h"
-#include "field/tangent_frame.h"
+#include "field/tangent_codec.h"
 #include "util/error.h"
 
 namespace microsculpt {
@@ -26,8 +26,8 @@ std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
     std::vector<bool> seen(size_t(kUdimLast + 1), false);
     *outside = false;
     for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-        Vec2f c = (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
-        int u = udim_of_uv(c);
+        int u =
+            udim_of_triangle(m.uv0[m.indices[t]], m.uv0[m.indices[t + 1]], m.uv0[m.indices[t + 2]]);
         if (u == 0)
             *outside = true;
         else
@@ -44,17 +44,14 @@ std::vector<int> centroid_tiles(const Mesh &m, bool *outside) {
 /// outside it, not stacked on the tile's other side).
 UvOverlap measure_tiled_overlap(const Mesh &m, const std::vector<int> &tiles) {
     UvOverlap sum;
-    std::vector<Vec2f> local(m.uv0.size());
     for (int udim : tiles) {
         std::vector<uint32_t> idx;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            Vec2f c =
-                (m.uv0[m.indices[t]] + m.uv0[m.indices[t + 1]] + m.uv0[m.indices[t + 2]]) / 3.f;
-            if (udim_of_uv(c) == udim) idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
+            if (udim_of_triangle(m.uv0[m.indices[t]], m.uv0[m.indices[t + 1]],
+                                 m.uv0[m.indices[t + 2]]) == udim)
+                idx.insert(idx.end(), &m.indices[t], &m.indices[t] + 3);
         }
-        const Vec2f origin = udim_origin(udim);
-        for (size_t v = 0; v < local.size(); ++v) local[v] = m.uv0[v] - origin;
-        UvOverlap o = measure_uv_overlap(local, idx, 256, false);
+        UvOverlap o = measure_uv_overlap(tile_local_uvs(m.uv0, udim), idx, 256, false);
         sum.covered += o.covered;
         sum.overlapping += o.overlapping;
     }
@@ -239,75 +236,9 @@ TextureField make_texture_field(const Scene &scene, int mi, int size, bool udim)
                 texels[i] = tile.mask[i] == kTexelEmpty ? Vec3f(0.f)
                                                         : khr_texel_to_field(tile.image.rgb(x, y));
             }
-        if (k == 0) {
-            f.first_udim = tile.udim;
-            f.texels = std::move(texels);
-            f.loaded = f.texels;
-        } else {
-            f.add_tile(tile.udim, std::move(texels));
-        }
+        f.add_tile(tile.udim, std::move(texels));
     }
     return f;
-}
-
-namespace {
-
-/// One tile's texels resampled from f's size to w × h.
-std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f> &src, int w,
-                                 int h) {
-    std::vector<Vec3f> out(size_t(w) * size_t(h));
-    const WrapMode ws = f.udim ? WrapMode::ClampToEdge : f.wrap_s;
-    const WrapMode wt = f.udim ? WrapMode::ClampToEdge : f.wrap_t;
-    const double sx = double(f.width) / w, sy = double(f.height) / h;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            Vec3f v(0.f);
-            if (sx > 1 || sy > 1) {
-                // Box filter over the old texels whose centres fall in this texel.
-                int x0 = int(std::floor(x * sx)),
-                    x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
-                int y0 = int(std::floor(y * sy)),
-                    y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
-                x1 = std::min(x1, f.width);
-                y1 = std::min(y1, f.height);
-                for (int j = y0; j < y1; ++j)
-                    for (int i = x0; i < x1; ++i) v += src[f.index(i, j)];
-                v /= Float((x1 - x0) * (y1 - y0));
-            } else {
-                Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
-                TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
-                Vec3f top =
-                    (1.f - l.fx) * src[f.index(l.x0, l.y0)] + l.fx * src[f.index(l.x1, l.y0)];
-                Vec3f bottom =
-                    (1.f - l.fx) * src[f.index(l.x0, l.y1)] + l.fx * src[f.index(l.x1, l.y1)];
-                v = (1.f - l.fy) * top + l.fy * bottom;
-            }
-            Vec2f d;
-            Vec2f dv(v.x, v.y);
-            out[size_t(y) * size_t(w) + size_t(x)] =
-                half_angle(dv, &d) ? Vec3f(doubled_angle(d), v.z) : Vec3f(0.f, 0.f, v.z);
-        }
-    return out;
-}
-
-}  // namespace
-
-TextureField resample_texture_field(const TextureField &f, int w, int h) {
-    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
-    TextureField out;
-    out.width = w;
-    out.height = h;
-    out.mapping = f.mapping;
-    out.wrap_s = f.wrap_s;
-    out.wrap_t = f.wrap_t;
-    out.nearest = f.nearest;
-    out.udim = f.udim;
-    out.first_udim = f.first_udim;
-    out.texels = resample_tile(f, f.texels, w, h);
-    out.loaded = out.texels;
-    for (int k = 1; k < f.tile_count(); ++k)
-        out.add_tile(f.tile_udim(k), resample_tile(f, f.tile_texels(k), w, h));
-    return out;
 }
 
 }  // namespace microsculpt

@@ -6,63 +6,29 @@
 #include <cmath>
 #include <cstring>
 
-#include "field/tangent_frame.h"
 #include "util/error.h"
 
 namespace microsculpt {
 
 const char *to_string(FieldKind k) { return k == FieldKind::Texture ? "texture" : "vertex"; }
 
-int udim_of_uv(const Vec2f &uv) {
-    double u = std::floor(double(uv.x)), v = std::floor(1.0 - double(uv.y));
-    if (!(u >= 0 && u <= 9 && v >= 0 && v <= 99)) return 0;
-    return kUdimFirst + int(u) + 10 * int(v);
-}
-
-Vec2f udim_origin(int udim) {
-    int k = udim - kUdimFirst;
-    return Vec2f(Float(k % 10), -Float(k / 10));
-}
-
-size_t count_udim_straddling(const std::vector<Vec2f> &uv, const std::vector<uint32_t> &indices) {
-    size_t n = 0;
-    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
-        const Vec2f *p[3] = {&uv[indices[t]], &uv[indices[t + 1]], &uv[indices[t + 2]]};
-        const int udim = udim_of_uv((*p[0] + *p[1] + *p[2]) / 3.f);
-        if (udim == 0) continue;
-        // The tile's square in tile-local uv: [0, 1]², borders included.
-        const Vec2f origin = udim_origin(udim);
-        for (const Vec2f *q : p) {
-            const double u = double(q->x) - double(origin.x);
-            const double v = double(q->y) - double(origin.y);
-            if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) {
-                ++n;
-                break;
-            }
-        }
-    }
-    return n;
-}
-
 int TextureField::find_tile(int udim_number) const {
-    if (empty()) return -1;
-    if (!udim) return udim_number == kUdimFirst ? 0 : -1;
-    if (udim_number == first_udim) return 0;
-    for (size_t k = 0; k < more_tiles.size(); ++k)
-        if (more_tiles[k].udim == udim_number) return int(k + 1);
+    if (!udim) return !empty() && udim_number == kUdimFirst ? 0 : -1;
+    for (size_t k = 0; k < tiles.size(); ++k)
+        if (tiles[k].udim == udim_number) return int(k);
     return -1;
 }
 
 void TextureField::add_tile(int udim_number, std::vector<Vec3f> tile_texels_,
                             std::shared_ptr<const Image> tile_source_) {
-    MICROSCULPT_CHECK(udim && tile_texels_.size() == size_t(width) * size_t(height));
-    MICROSCULPT_CHECK(udim_number > tile_udim(tile_count() - 1));
+    MICROSCULPT_CHECK(tile_texels_.size() == size_t(width) * size_t(height));
+    MICROSCULPT_CHECK(empty() || (udim && udim_number > tile_udim(tile_count() - 1)));
     TextureFieldTile t;
     t.udim = udim_number;
     t.loaded = tile_texels_;
     t.texels = std::move(tile_texels_);
     t.source = std::move(tile_source_);
-    more_tiles.push_back(std::move(t));
+    tiles.push_back(std::move(t));
 }
 
 std::string TextureField::tile_list() const {
@@ -90,11 +56,11 @@ void texel_to_sample(const Vec3f &v, Vec2f *direction, Float *strength) {
 
 void TextureField::sample(const Vec2f &uv0, const Vec2f &uv1, Vec2f *direction,
                           Float *strength) const {
-    MICROSCULPT_CHECK(!texels.empty());
+    MICROSCULPT_CHECK(!empty());
     const Vec2f uv = field_uv(uv0, uv1);
     if (!udim) {
         TexelLookup l = texel_lookup(uv, width, height, wrap_s, wrap_t, nearest);
-        texel_to_sample(bilinear(*this, texels, l), direction, strength);
+        texel_to_sample(bilinear(*this, tiles.front().texels, l), direction, strength);
         return;
     }
     // The tile of the uv; a uv exactly on a tile's right or top edge (u or 1 − v an
@@ -104,9 +70,8 @@ void TextureField::sample(const Vec2f &uv0, const Vec2f &uv1, Vec2f *direction,
     const bool on_u = fu == double(uv.x), on_v = fv == 1.0 - double(uv.y);
     for (int c = 0; c < 4; ++c) {
         if (((c & 1) && !on_u) || ((c & 2) && !on_v)) continue;
-        const double tu = fu - (c & 1), tv = fv - ((c >> 1) & 1);
-        if (!(tu >= 0 && tu <= 9 && tv >= 0 && tv <= 99)) continue;
-        const int udim_number = kUdimFirst + int(tu) + 10 * int(tv);
+        const int udim_number = udim_tile(fu - (c & 1), fv - ((c >> 1) & 1));
+        if (udim_number == 0) continue;
         const int k = find_tile(udim_number);
         if (k < 0) continue;
         sample_tile(k, uv - udim_origin(udim_number), direction, strength);
@@ -124,18 +89,6 @@ void TextureField::sample_tile(int k, const Vec2f &local_uv, Vec2f *direction,
     texel_to_sample(bilinear(*this, tile_texels(k), l), direction, strength);
 }
 
-Vec3f khr_texel_to_field(const Vec3f &rgb) {
-    Vec2f v(2.f * rgb.x - 1.f, 2.f * rgb.y - 1.f);
-    if (!(glm::dot(v, v) > 1e-12f)) return Vec3f(0.f, 0.f, rgb.z);
-    return Vec3f(doubled_angle(decode_khr_direction(Vec2f(rgb.x, rgb.y))), rgb.z);
-}
-
-Vec2f field_texel_direction(const Vec3f &texel, const Vec2f &sign_ref) {
-    Vec2f d;
-    if (!half_angle(Vec2f(texel.x, texel.y), &d)) d = Vec2f(1.f, 0.f);
-    return glm::dot(d, sign_ref) < 0 ? -d : d;
-}
-
 TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
     MICROSCULPT_CHECK(tex.image && !tex.image->empty());
     const Image &img = *tex.image;
@@ -147,7 +100,7 @@ TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
     f.wrap_t = tex.wrap_t;
     f.nearest = tex.nearest;
     auto rgb = std::make_shared<Image>(f.width, f.height, 3);
-    f.texels.resize(size_t(f.width) * size_t(f.height));
+    std::vector<Vec3f> texels(size_t(f.width) * size_t(f.height));
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
             // Texture::sample's channel rules at the texel centre, without filtering.
@@ -158,10 +111,9 @@ TextureField texture_field_from_khr(const Texture &tex, const TextureRef &ref) {
             else
                 t = Vec4f(img.at(x, y, 0), img.at(x, y, 0), img.at(x, y, 0), 1.f);
             rgb->set_rgb(x, y, Vec3f(t));
-            f.texels[f.index(x, y)] = khr_texel_to_field(Vec3f(t));
+            texels[f.index(x, y)] = khr_texel_to_field(Vec3f(t));
         }
-    f.loaded = f.texels;
-    f.source = std::move(rgb);
+    f.add_tile(kUdimFirst, std::move(texels), std::move(rgb));
     return f;
 }
 
@@ -182,23 +134,71 @@ Image texture_field_to_khr_image(const TextureField &field, int tile) {
             }
             // Sign: the source texel's direction, else the left, else the upper neighbour.
             Vec2f ref(0.f);
-            if (have_source) {
-                Vec3f s = source->rgb(x, y);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            if (!(glm::dot(ref, ref) > 1e-12f) && x > 0) {
-                Vec3f s = img.rgb(x - 1, y);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            if (!(glm::dot(ref, ref) > 1e-12f) && y > 0) {
-                Vec3f s = img.rgb(x, y - 1);
-                ref = Vec2f(2.f * s.x - 1.f, 2.f * s.y - 1.f);
-            }
-            Vec2f d = field_texel_direction(t, ref);
-            img.set_rgb(x, y,
-                        Vec3f(d.x * 0.5f + 0.5f, d.y * 0.5f + 0.5f, std::clamp(t.z, 0.f, 1.f)));
+            if (have_source) ref = khr_rg_vector(Vec2f(source->rgb(x, y)));
+            if (!khr_vector_has_direction(ref) && x > 0)
+                ref = khr_rg_vector(Vec2f(img.rgb(x - 1, y)));
+            if (!khr_vector_has_direction(ref) && y > 0)
+                ref = khr_rg_vector(Vec2f(img.rgb(x, y - 1)));
+            img.set_rgb(x, y, encode_khr(field_texel_direction(t, ref), t.z));
         }
     return img;
+}
+
+namespace {
+
+/// One tile's texels resampled from f's size to w × h.
+std::vector<Vec3f> resample_tile(const TextureField &f, const std::vector<Vec3f> &src, int w,
+                                 int h) {
+    std::vector<Vec3f> out(size_t(w) * size_t(h));
+    const WrapMode ws = f.udim ? WrapMode::ClampToEdge : f.wrap_s;
+    const WrapMode wt = f.udim ? WrapMode::ClampToEdge : f.wrap_t;
+    const double sx = double(f.width) / w, sy = double(f.height) / h;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            Vec3f v(0.f);
+            if (sx > 1 || sy > 1) {
+                // Box filter over the old texels whose centres fall in this texel.
+                int x0 = int(std::floor(x * sx)),
+                    x1 = std::max(x0 + 1, int(std::floor((x + 1) * sx)));
+                int y0 = int(std::floor(y * sy)),
+                    y1 = std::max(y0 + 1, int(std::floor((y + 1) * sy)));
+                x1 = std::min(x1, f.width);
+                y1 = std::min(y1, f.height);
+                for (int j = y0; j < y1; ++j)
+                    for (int i = x0; i < x1; ++i) v += src[f.index(i, j)];
+                v /= Float((x1 - x0) * (y1 - y0));
+            } else {
+                Vec2f uv((x + 0.5f) / Float(w), (y + 0.5f) / Float(h));
+                TexelLookup l = texel_lookup(uv, f.width, f.height, ws, wt, f.nearest);
+                Vec3f top =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y0)] + l.fx * src[f.index(l.x1, l.y0)];
+                Vec3f bottom =
+                    (1.f - l.fx) * src[f.index(l.x0, l.y1)] + l.fx * src[f.index(l.x1, l.y1)];
+                v = (1.f - l.fy) * top + l.fy * bottom;
+            }
+            Vec2f d;
+            Vec2f dv(v.x, v.y);
+            out[size_t(y) * size_t(w) + size_t(x)] =
+                half_angle(dv, &d) ? Vec3f(doubled_angle(d), v.z) : Vec3f(0.f, 0.f, v.z);
+        }
+    return out;
+}
+
+}  // namespace
+
+TextureField resample_texture_field(const TextureField &f, int w, int h) {
+    MICROSCULPT_CHECK(!f.empty() && w > 0 && h > 0);
+    TextureField out;
+    out.width = w;
+    out.height = h;
+    out.mapping = f.mapping;
+    out.wrap_s = f.wrap_s;
+    out.wrap_t = f.wrap_t;
+    out.nearest = f.nearest;
+    out.udim = f.udim;
+    for (int k = 0; k < f.tile_count(); ++k)
+        out.add_tile(f.tile_udim(k), resample_tile(f, f.tile_texels(k), w, h));
+    return out;
 }
 
 }  // namespace microsculpt

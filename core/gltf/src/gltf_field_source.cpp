@@ -31,10 +31,10 @@ bool udim_texture_field(const std::string &path, const Scene &scene, const Mesh 
         if (f.empty()) {
             f = std::move(t);
             f.udim = true;
-            f.first_udim = udim;
+            f.tiles.front().udim = udim;
             f.wrap_s = f.wrap_t = WrapMode::ClampToEdge;
         } else {
-            f.add_tile(udim, std::move(t.tile_texels(0)), t.tile_source(0));
+            f.add_tile(udim, std::move(t.tiles.front().texels), std::move(t.tiles.front().source));
         }
     }
     *out = std::move(f);

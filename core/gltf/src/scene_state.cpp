@@ -271,18 +271,6 @@ std::vector<Vec3f> read_loaded(Reader &r, const std::vector<Vec3f> &texels) {
     return loaded;
 }
 
-/// The one place that gives a TextureField its tiles, so the one place that knows how
-/// TextureField stores them (tile 0 inline, the others in more_tiles); everything else here
-/// goes through the tile_*() accessors. `tiles` is not empty, ascending.
-void set_tiles(TextureField *f, std::vector<TextureFieldTile> tiles) {
-    f->first_udim = tiles[0].udim;
-    f->texels = std::move(tiles[0].texels);
-    f->loaded = std::move(tiles[0].loaded);
-    f->source = std::move(tiles[0].source);
-    f->more_tiles.assign(std::make_move_iterator(tiles.begin() + 1),
-                         std::make_move_iterator(tiles.end()));
-}
-
 /// The texture field beside its FieldState part (the texels): layout, every tile's number,
 /// loaded texels and source.
 void write_texture_field(Writer &w, const TextureField &f) {
@@ -330,7 +318,7 @@ TextureField read_texture_field(Reader &r, std::vector<std::vector<Vec3f>> tiles
         t.loaded = read_loaded(r, t.texels);
         t.source = r.image(3);
     }
-    set_tiles(&f, std::move(out));
+    f.tiles = std::move(out);
     return f;
 }
 
