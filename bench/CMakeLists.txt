@@ -1,7 +1,7 @@
 # microsculpt_bench: the benchmark programs behind `microsculpt bench [render|brush|bake|
 # all]`. They print figures and ratios against baselines measured in the same run; the
-# CLI only parses options and calls them (include/bench/bench.h). Embree stays behind
-# tracer/embree_scene.h.
+# CLI only parses options and calls them (include/bench/bench.h). Embree stays inside
+# tracer/ (tracer/src/embree_scene.cpp; the bench reaches it through tracer/ray_benchmark.h).
 add_library(microsculpt_bench STATIC
   include/bench/bench.h
   bench_common.h

@@ -54,8 +54,8 @@ void declare_bake(py::module_ &m) {
            int threads) -> py::object {
             BakeOptions o;
             check_int(size, 1, kMaxImageSide, "bake: size");
-            check_int(padding, 0, 250, "bake: padding");
-            check_int(supersample, 1, 16, "bake: supersample");
+            check_int(padding, 0, kMaxBakePadding, "bake: padding");
+            check_int(supersample, 1, kMaxBakeSupersample, "bake: supersample");
             check_int(threads, 0, kMaxThreads, "bake: threads");
             o.size = size;
             o.encoding = parse_tangent_encoding(encoding);
@@ -75,11 +75,12 @@ void declare_bake(py::module_ &m) {
             for (const BakedTile &t : r.tiles) tiles[py::int_(t.udim)] = image_to_array(t.image);
             return std::move(tiles);
         },
-        py::arg("scene"), py::arg("mesh"), py::arg("size") = 1024, py::arg("encoding") = "khr",
-        py::arg("grooves") = false, py::arg("padding") = 16, py::arg("supersample") = 2,
-        py::arg("udim") = false, py::arg("rotation") = 0.f,
-        py::arg("relative_to_material_rotation") = false, py::arg("field_source") = "as_rendered",
-        py::arg("threads") = 0,
+        py::arg("scene"), py::arg("mesh"), py::arg("size") = BakeOptions{}.size,
+        py::arg("encoding") = to_string(BakeOptions{}.encoding), py::arg("grooves") = false,
+        py::arg("padding") = BakeOptions{}.padding,
+        py::arg("supersample") = BakeOptions{}.supersample, py::arg("udim") = false,
+        py::arg("rotation") = 0.f, py::arg("relative_to_material_rotation") = false,
+        py::arg("field_source") = "as_rendered", py::arg("threads") = 0,
         "Bakes a mesh's direction field (mesh: Mesh, name or index) into a tangent map: a "
         "float32 (size, size, C) array, linear (khr and object: C = 3, rotation: C = 1), or "
         "with udim a dict {udim tile number: array}. Equal to `microsculpt bake` with the "
@@ -117,7 +118,8 @@ void declare_bake(py::module_ &m) {
             }
             return without_gil([&] { return write_tangent_map(p, r, udim, wo); });
         },
-        py::arg("path"), py::arg("image"), py::arg("exr_type") = "half", py::arg("png_bits") = 16,
+        py::arg("path"), py::arg("image"), py::arg("exr_type") = "half",
+        py::arg("png_bits") = TangentMapWriteOptions{}.png_bits,
         "Writes what bake() returned as `microsculpt bake` does (.exr or .png, linear; a "
         "UDIM dict as path.<udim>.ext); returns the paths written.");
 
@@ -128,8 +130,8 @@ void declare_bake(py::module_ &m) {
         [](const Scene &scene, py::object path, int texture_size, int supersample, int padding) {
             std::string p = path_string(path, "Scene.save: path");
             check_int(texture_size, 1, kMaxImageSide, "Scene.save: texture_size");
-            check_int(supersample, 1, 16, "Scene.save: supersample");
-            check_int(padding, 0, 250, "Scene.save: padding");
+            check_int(supersample, 1, kMaxBakeSupersample, "Scene.save: supersample");
+            check_int(padding, 0, kMaxBakePadding, "Scene.save: padding");
             GltfExportOptions o;
             o.texture_size = texture_size;
             o.supersample = supersample;
@@ -137,8 +139,9 @@ void declare_bake(py::module_ &m) {
             Scene copy = scene;
             without_gil([&] { save_gltf(copy, p, o); });
         },
-        py::arg("path"), py::arg("texture_size") = 1024, py::arg("supersample") = 2,
-        py::arg("padding") = 16,
+        py::arg("path"), py::arg("texture_size") = GltfExportOptions{}.texture_size,
+        py::arg("supersample") = GltfExportOptions{}.supersample,
+        py::arg("padding") = GltfExportOptions{}.padding,
         "Writes the scene as glTF (.gltf + .bin + textures, or .glb) with the edited "
         "direction field (_MICROSCULPT_DIRECTION/_STRENGTH) and baked "
         "KHR_materials_anisotropy textures, atomically.");

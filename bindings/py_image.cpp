@@ -4,11 +4,23 @@
 #include <map>
 
 #include "py_common.h"
+#include "util/atomic_file.h"
 #include "util/image_io.h"
 
 namespace microsculpt::python {
 
 void declare_image(py::module_ &m) {
+    // For the package's own files (batch's report.json): the C++ atomic write, not a copy.
+    m.def(
+        "_write_file_atomically",
+        [](py::object path, const py::bytes &data) {
+            const std::string p = path_string(path, "_write_file_atomically: path");
+            const std::string bytes = data;
+            without_gil([&] { write_file_atomically(p, bytes); });
+        },
+        py::arg("path"), py::arg("data"),
+        "Writes data as the whole content of path through a temporary beside it, renamed over "
+        "it at the end (util/atomic_file.h): nothing is left behind on failure.");
     m.def(
         "read_image",
         [](py::object path, bool srgb_to_linear, const std::string &layer) {

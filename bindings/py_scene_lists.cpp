@@ -15,9 +15,12 @@ void declare_list(py::module_ &m, const char *name, bool mutable_list) {
     const char *kind = SceneMember<T>::kind;
     py::class_<List> cls(m, name);
     cls.def("__len__", [](const List &l) { return l.items().size(); });
-    cls.def("__getitem__", [kind](const List &l, py::ssize_t i) {
-        return SceneItem<T>(l.scene, list_index(i, l.items().size(), kind));
-    });
+    cls.def(
+        "__getitem__",
+        [kind](const List &l, py::ssize_t i) {
+            return SceneItem<T>(l.scene, list_index(i, l.items().size(), kind));
+        },
+        py::arg("index"));
     cls.def(
         "__getitem__",
         [kind](const List &l, const std::string &key) {
@@ -68,13 +71,19 @@ void declare_list(py::module_ &m, const char *name, bool mutable_list) {
             l.items().insert(l.items().end(), values.begin(), values.end());
         },
         py::arg("items"));
-    cls.def("__setitem__", [kind](const List &l, py::ssize_t i, const SceneItem<T> &item) {
-        T value = item.get();
-        l.items()[list_index(i, l.items().size(), kind)] = std::move(value);
-    });
-    cls.def("__delitem__", [kind](const List &l, py::ssize_t i) {
-        l.items().erase(l.items().begin() + py::ssize_t(list_index(i, l.items().size(), kind)));
-    });
+    cls.def(
+        "__setitem__",
+        [kind](const List &l, py::ssize_t i, const SceneItem<T> &item) {
+            T value = item.get();
+            l.items()[list_index(i, l.items().size(), kind)] = std::move(value);
+        },
+        py::arg("index"), py::arg("item"));
+    cls.def(
+        "__delitem__",
+        [kind](const List &l, py::ssize_t i) {
+            l.items().erase(l.items().begin() + py::ssize_t(list_index(i, l.items().size(), kind)));
+        },
+        py::arg("index"));
     cls.def("clear", [](const List &l) { l.items().clear(); });
 }
 

@@ -17,6 +17,7 @@
 #include "gltf/gltf_import.h"
 #include "scene/demo_scene.h"
 #include "scene/procedural.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/image_io.h"
 #include "util/limits.h"
@@ -28,22 +29,19 @@ namespace {
 struct BakeArgs {
     SceneOptions scene;
     std::string mesh;
-    int size = 1024;
-    std::string encoding = "khr";
+    int size = BakeOptions{}.size;
+    std::string encoding = to_string(BakeOptions{}.encoding);
     bool grooves = false;
-    int padding = 16;
-    int supersample = 2;
+    int padding = BakeOptions{}.padding;
+    int supersample = BakeOptions{}.supersample;
     bool udim = false;
     bool material_rotation = false;
     std::string exr_type = "half";
-    int png_bits = 16;
+    int png_bits = TangentMapWriteOptions{}.png_bits;
     int threads = 0;
     std::string output;
     std::string gltf;
 };
-
-/// Fails early when `path`'s directory does not exist (the write itself is atomic).
-void check_output_dir(const std::string &path) { discard_temp_file(make_temp_path(path)); }
 
 /// The mesh to bake: --mesh, else the first mesh with UVs whose material is anisotropic,
 /// else the first mesh with UVs.
@@ -66,10 +64,12 @@ int run_bake(const BakeArgs &a) {
                     std::to_string(kMaxImageSide));
     // The map (4 floats a texel) and its coverage/accumulation buffers, before the load.
     check_image_budget(a.size, a.size, 8, "--size " + std::to_string(a.size));
-    if (a.padding < 0 || a.padding > 250)
-        throw Error("--padding " + std::to_string(a.padding) + ": must be in 0..250");
-    if (a.supersample < 1 || a.supersample > 16)
-        throw Error("--supersample " + std::to_string(a.supersample) + ": must be in 1..16");
+    if (a.padding < 0 || a.padding > kMaxBakePadding)
+        throw Error("--padding " + std::to_string(a.padding) + ": must be in 0.." +
+                    std::to_string(kMaxBakePadding));
+    if (a.supersample < 1 || a.supersample > kMaxBakeSupersample)
+        throw Error("--supersample " + std::to_string(a.supersample) + ": must be in 1.." +
+                    std::to_string(kMaxBakeSupersample));
     if (a.png_bits != 8 && a.png_bits != 16)
         throw Error("--png-bits " + std::to_string(a.png_bits) + ": must be 8 or 16");
     if (a.exr_type != "half" && a.exr_type != "float")
@@ -81,9 +81,9 @@ int run_bake(const BakeArgs &a) {
         std::string gext = file_extension(a.gltf);
         if (gext != ".gltf" && gext != ".glb")
             throw Error(a.gltf + ": the scene is written as .gltf or .glb");
-        check_output_dir(a.gltf);
+        check_output_directory(a.gltf);
     }
-    check_output_dir(a.output);
+    check_output_directory(a.output);
     BakeOptions o;
     o.size = a.size;
     o.encoding = parse_tangent_encoding(a.encoding);
@@ -110,14 +110,12 @@ int run_bake(const BakeArgs &a) {
         go.texture_size = a.size;
         go.supersample = a.supersample;
         go.padding = a.padding;
-        go.with_files = write_tangent_map_uncommitted(a.output, r, a.udim, wo);
-        try {
-            save_gltf(scene, a.gltf, go);
-        } catch (...) {
-            for (const auto &f : go.with_files) discard_temp_file(f.second);
-            throw;
-        }
-        for (const auto &f : go.with_files) written.push_back(f.first);
+        // `maps` removes the temporaries when the export fails before taking them over.
+        AtomicFileSet maps;
+        written = write_tangent_map_into(&maps, a.output, r, a.udim, wo);
+        go.with_files = maps.files();
+        save_gltf(scene, a.gltf, go);
+        maps.release();
     } else {
         written = write_tangent_map(a.output, r, a.udim, wo);
     }
@@ -142,18 +140,19 @@ void register_bake(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--mesh", a->mesh,
                     "mesh to bake, NAME or NAME/PRIMITIVE (default: the "
                     "first anisotropic mesh with UVs)");
-    sub->add_option("--size", a->size, "texture side in texels (default 1024)");
+    sub->add_option("--size", a->size, "texture side in texels")->capture_default_str();
     sub->add_option("--encoding", a->encoding,
                     "khr (RG = stretch direction, B = strength; default), rotation "
                     "(angle CCW from T, [0,1] = 0-360 deg) or object (object space)");
     sub->add_flag("--grooves", a->grooves, "store groove directions instead of stretch");
-    sub->add_option("--padding", a->padding, "chart padding in texels (default 16)");
-    sub->add_option("--supersample", a->supersample, "k: k x k samples per texel (default 2)");
+    sub->add_option("--padding", a->padding, "chart padding in texels")->capture_default_str();
+    sub->add_option("--supersample", a->supersample, "k: k x k samples per texel")
+        ->capture_default_str();
     sub->add_flag("--udim", a->udim, "UDIM tiles OUT.<1001+>.ext for UVs outside [0,1]^2");
     sub->add_flag("--material-rotation", a->material_rotation,
                   "store directions relative to the material's anisotropyRotation");
     sub->add_option("--exr-type", a->exr_type, "EXR pixels: half (default) or float");
-    sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16 (default 16)");
+    sub->add_option("--png-bits", a->png_bits, "PNG bit depth: 8 or 16")->capture_default_str();
     add_threads_option(sub, &a->threads);
     sub->add_option("-o,--output", a->output, "output tangent map (.exr or .png)")->required();
     sub->add_option("--gltf", a->gltf,

@@ -40,30 +40,32 @@ void register_bench(CLI::App &app, std::function<int()> *run) {
     auto a = std::make_shared<BenchArgs>();
     CLI::App *sub = app.add_subcommand(
         "bench", "print throughput, efficiency and scaling figures (render, brush, bake)");
-    sub->add_option("what", a->what, "render, brush, bake or all (default all)");
+    sub->add_option("what", a->what, "render, brush, bake or all")->capture_default_str();
     add_threads_option(sub, &a->threads);
     sub->add_option("--env", a->render.env_path,
                     "environment map for the big sphere and the auto light choice");
     // render
-    sub->add_option("--res", a->render.res, "render: image side for throughput (default 256)");
-    sub->add_option("--spp", a->render.spp, "render: samples per pixel (default 64)");
-    sub->add_option("--ref-spp", a->render.ref_spp,
-                    "render: reference spp for efficiency (default 1024)");
-    sub->add_option("--eff-res", a->render.eff_res,
-                    "render: image side for efficiency (default 96)");
+    sub->add_option("--res", a->render.res, "render: image side for throughput")
+        ->capture_default_str();
+    sub->add_option("--spp", a->render.spp, "render: samples per pixel")->capture_default_str();
+    sub->add_option("--ref-spp", a->render.ref_spp, "render: reference spp for efficiency")
+        ->capture_default_str();
+    sub->add_option("--eff-res", a->render.eff_res, "render: image side for efficiency")
+        ->capture_default_str();
     sub->add_option("--sphere-rings", a->render.sphere_rings,
-                    "render: rings of the big sphere (4·rings² triangles; default 500 ≈ 1M)");
+                    "render: rings of the big sphere (4·rings² triangles; 500 ≈ 1M)")
+        ->capture_default_str();
     sub->add_flag("--no-scaling", a->no_scaling, "render: skip the scaling figures");
-    sub->add_option("--scene", a->render.scene,
-                    "render: demo, sphere or both (default both; scaling needs both)")
+    sub->add_option("--scene", a->render.scene, "render: demo, sphere or both (scaling needs both)")
+        ->capture_default_str()
         ->check(CLI::IsMember({"demo", "sphere", "both"}));
     // bake
-    sub->add_option("--bake-size", a->bake.size, "bake: texture side (default 4096)");
-    sub->add_option("--supersample", a->bake.supersample, "bake: k (default 2)");
-    sub->add_option("--bake-rings", a->bake.rings,
-                    "bake: sphere rings (segments = 2 x rings; default 500)");
-    sub->add_option("--repeats", a->bake.repeats,
-                    "bake: runs per scene, the best is printed (default 2)");
+    sub->add_option("--bake-size", a->bake.size, "bake: texture side")->capture_default_str();
+    sub->add_option("--supersample", a->bake.supersample, "bake: k")->capture_default_str();
+    sub->add_option("--bake-rings", a->bake.rings, "bake: sphere rings (segments = 2 x rings)")
+        ->capture_default_str();
+    sub->add_option("--repeats", a->bake.repeats, "bake: runs per scene, the best is printed")
+        ->capture_default_str();
     sub->callback([run, a] { *run = [a] { return run_bench(*a); }; });
 }
 

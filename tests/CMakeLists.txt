@@ -51,3 +51,7 @@ add_test(NAME serve COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_S
          --artefacts=${CMAKE_CURRENT_BINARY_DIR}/serve_artefacts)
 set_tests_properties(serve PROPERTIES LABELS serve TIMEOUT 600)
 endif()
+
+# The layout rules of DESIGN §1 on the source tree, and the checker against broken copies.
+add_test(NAME layout COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/layout)
+set_tests_properties(layout PROPERTIES LABELS layout)

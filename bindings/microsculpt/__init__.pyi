@@ -62,7 +62,9 @@ class Camera:
         tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]
     ]: ...
     def project(self, p: Vec3, width: int, height: int) -> Optional[tuple[float, float, float]]:
-        """(x, y, depth) of a world point in pixels, or None when behind the eye."""
+        """Film position (x, y) in pixels and the depth along the view axis of world point p, or
+        None when p is behind the eye.
+        """
     def generate_ray(
         self, film: Vec2, width: int, height: int
     ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
@@ -277,7 +279,9 @@ class Scene:
     environment: Optional[Environment]
     @property
     def instances(self) -> list[dict[str, object]]:
-        """[{'mesh': int, 'node': int, 'to_world': (4, 4) float32}]; world = M @ [p, 1]."""
+        """[{'mesh': index, 'node': glTF node, 'to_world': (4, 4) float32}], one per placed mesh
+        (world = to_world @ [local, 1])
+        """
     @property
     def texture_count(self) -> int: ...
     def bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
@@ -298,7 +302,9 @@ class PreparedScene:
     def build_seconds(self) -> float: ...
     @staticmethod
     def build_count() -> int:
-        """How many prepared scenes (each one BVH build) this process has built so far."""
+        """A statistic: how many prepared scenes (each one BVH build) this process has built so far,
+        render(Scene) calls and Dask tiles included.
+        """
 
 def write_demo_scene(dir: PathLike) -> dict[str, str]: ...
 def render(
@@ -318,9 +324,14 @@ def render(
     tile_size: int = 16,
     field_spacing: int = 16,
 ) -> Union[FloatArray, dict[str, FloatArray]]:
-    """The beauty (H, W, 3), or {'beauty': ..., aov: ...} when aovs are given.
-    'field_lines' is the groove field as segments every field_spacing pixels, RGBA
-    premultiplied (H, W, 4): fl[..., :3] + (1 - fl[..., 3:]) * beauty draws it over."""
+    """Path-traces the scene (a Scene, or a PreparedScene to reuse its build). camera: a Camera, the
+    name of one of the scene's cameras, or None for the scene's first camera (else a view framing
+    the scene). Returns the beauty as float32 (H, W, 3), or with aovs (names from albedo, normal,
+    direction, uv, depth, specular, id, field_lines, or 'all') a dict {'beauty': ..., name: (H, W,
+    C)}. field_lines is the groove field drawn as segments every field_spacing pixels, RGBA
+    premultiplied: beauty with the overlay = fl[..., :3] + (1 - fl[..., 3:]) * beauty. The result is
+    bit-identical to `microsculpt render` with the same settings, for any thread count.
+    """
 
 def aov_names() -> list[str]: ...
 def apply_strokes(
@@ -331,12 +342,15 @@ def apply_strokes(
     field: Optional[str] = None,
     field_size: Optional[int] = None,
 ) -> dict[str, object]:
-    """Replays strokes on the scene in place: {'strokes': [...], 'candidates': [...],
-    'seconds': float}. field: None (DESIGN §3 default), 'vertex' or 'texture'
-    (field_size texels per side). A stroke's "light" is an index, {"direction": [x, y, z]},
-    "auto" (the light contributing most to the first stamp's region now), "auto_each" or
-    "brightest" (the light whose aligned highlight would be brightest there); each
-    report's 'light_kind' names it and 'scores' holds the candidates' scores."""
+    """Replays strokes — a microsculpt_strokes file path, or the same document as a dict (mask paths
+    relative to base_dir) — on the scene's direction field, in place. Returns {'strokes':
+    [per-stroke dicts: tool, stamps, vertices_touched, light_kind ('index', 'direction', 'auto',
+    'auto_each' or 'brightest'), light, score, runner_up, scores, summary, ...], 'candidates':
+    [light descriptions], 'seconds'}. A bad stroke raises microsculpt.Error (naming the JSON path)
+    and leaves the scene unchanged. field: where each mesh's field lives — None (a texture for
+    meshes with non-overlapping UVs, of their KHR texture's size or field_size or 1024; else the
+    vertices), 'vertex' or 'texture' (like sculpt --field).
+    """
 
 def run_asset_job(
     scene: PathLike,
@@ -352,14 +366,16 @@ def run_asset_job(
     udim: bool = False,
     bake_format: str = "png",
 ) -> dict[str, object]:
-    """One asset through sculpt and bake (gltf/asset_job.h), as `microsculpt sculpt SCENE
-    --strokes STROKES -o OUTPUT` and, with bake_size > 0, `microsculpt bake OUTPUT --mesh M
-    --size BAKE_SIZE ...` of every mesh the strokes edited (the same files, byte for byte):
-    the task of `python -m microsculpt.batch`. lights: --light SPECs. A bad input does not
-    raise: {'error': message or None, 'failed_in': 'load' | 'strokes' | 'save' | 'bake' |
-    None, 'seconds': {stage: float}, 'strokes': [apply_strokes' per-stroke dicts],
-    'candidates': [...], 'outputs': [file names], 'baked': [{'mesh', 'path'}],
-    'not_baked': [{'mesh', 'reason'}]}."""
+    """One asset through sculpt and bake, as `microsculpt sculpt SCENE --strokes STROKES -o OUTPUT`
+    and then, with bake_size > 0, `microsculpt bake OUTPUT --mesh MESH --size BAKE_SIZE --encoding
+    ENCODING [--udim] -o <OUTPUT stem>.<mesh label>.tangent.<png|exr>` for every mesh the strokes
+    edited write them (byte for byte the same files): the task of python -m microsculpt.batch.
+    environment: an Environment; lights: --light SPECs; field, field_size: as apply_strokes. A bad
+    input does not raise: it ends the job, and the result says why and where. Returns {'error':
+    message or None, 'failed_in': 'load', 'strokes', 'save', 'bake' or None, 'seconds': {stage:
+    seconds}, 'strokes': [apply_strokes' per-stroke dicts], 'candidates', 'outputs': [files written,
+    relative to OUTPUT's folder], 'baked': [{'mesh', 'path'}], 'not_baked': [{'mesh', 'reason'}]}.
+    """
 
 def bake(
     scene: Scene,

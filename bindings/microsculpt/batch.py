@@ -239,11 +239,8 @@ def _connect(scheduler: str, parser: argparse.ArgumentParser) -> tuple[Any, Any]
 
 
 def _write_json_atomically(path: str, data: Any) -> None:
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=2)
-        f.write("\n")
-    os.replace(tmp, path)
+    """data as indented JSON, written by the C++ atomic write (util/atomic_file.h)."""
+    ms._write_file_atomically(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
 
 
 def _scheduler_attempts(client: Any, keys: list[str]) -> dict[str, Optional[int]]:

@@ -153,7 +153,8 @@ int serve_forever(Session &session, const ServerOptions &opts) {
                 res.set_content(f->overlay_png, "image/png");
             }));
     svr.Get("/api/strokes.json", guarded([&](const httplib::Request &, httplib::Response &res) {
-                send_json(res, session.stroke_file());
+                res.set_header("Cache-Control", "no-store");
+                res.set_content(session.stroke_file_text(), "application/json");
             }));
     svr.Post("/api/strokes", guarded([&](const httplib::Request &req, httplib::Response &res) {
                  send_json(res, session.add_stroke(parse_body(req)));

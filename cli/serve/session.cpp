@@ -191,7 +191,16 @@ void Session::set_overlay(bool on) {
     m_renderer->set_overlay(on);
 }
 
-json Session::stroke_file() const {
+std::string Session::stroke_file_text() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return stroke_text("strokes.json");
+}
+
+std::string Session::stroke_text(const std::string &name) const {
+    return format_strokes(parse_strokes(stroke_document().dump(), name));
+}
+
+json Session::stroke_document() const {
     // Consecutive strokes of one view form one view entry; views are applied in order.
     json views = json::array();
     int last = -1;
@@ -223,10 +232,10 @@ json Session::save(const std::string &subdir) {
 
     const std::string gltf = (dir / "edited.gltf").string();
     const std::string strokes = (dir / "strokes.json").string();
-    StrokeFile file = parse_strokes(stroke_file().dump(), strokes);
+    const std::string text = stroke_text(strokes);
     // The scene is only read here; the renderer reads it too, which is safe.
     save_gltf(m_scene, gltf);
-    write_strokes(strokes, file);
+    write_stroke_text(strokes, text);
     return json{
         {"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()}, {"field_hash", m_hash}};
 }

@@ -67,11 +67,16 @@ class Session {
     /// Writes strokes.json, edited.gltf (+ .bin, tangent maps) into DIR/`subdir`
     /// (relative, no "..", inside DIR; created when missing). Returns the paths.
     nlohmann::json save(const std::string &subdir);
-    /// The §5 stroke file of the applied strokes.
-    nlohmann::json stroke_file() const;
+    /// The §5 stroke file of the applied strokes, as save() writes it (edit/stroke.h
+    /// format_strokes: the page's download and the saved file are the same bytes).
+    std::string stroke_file_text() const;
     uint64_t generation() const;
 
   private:
+    /// The stroke file of the applied strokes as a document (m_mutex held); text: the
+    /// same through parse_strokes and format_strokes.
+    nlohmann::json stroke_document() const;
+    std::string stroke_text(const std::string &name) const;
     struct View {
         std::string name;
         nlohmann::json camera;  ///< as given (§5)

@@ -26,6 +26,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "stats/test_support.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/image.h"
 #include "util/image_io.h"

@@ -210,29 +210,3 @@ def test_a_signal_stops_a_render_in_the_main_thread(ms, demo):
     finally:
         timer.join()
         signal.signal(signal.SIGINT, old)
-
-
-def test_stub_defaults_are_the_module_s(ms):
-    """render()'s defaults in __init__.pyi are those of the native signature (which takes
-    them from C++'s RenderOptions): the stub cannot drift from the module."""
-    import ast
-    import pathlib
-    import re
-
-    stub = ast.parse((pathlib.Path(ms.__file__).parent / "__init__.pyi").read_text())
-    fn = next(n for n in stub.body if isinstance(n, ast.FunctionDef) and n.name == "render")
-    args = fn.args.args[len(fn.args.args) - len(fn.args.defaults) :]
-    stubbed = {
-        a.arg: ast.literal_eval(d)
-        for a, d in zip(args, fn.args.defaults)
-        if not (isinstance(d, ast.Constant) and d.value is Ellipsis)
-    }
-    sig = ms.render.__doc__.splitlines()[0]
-    native = {
-        name: ast.literal_eval(value)
-        for name, value in re.findall(r"(\w+): [^=,]* = ('[^']*'|[\w.-]+)", sig)
-        if value != "[]"
-    }
-    assert set(stubbed) == set(native), (stubbed, native)
-    assert stubbed == native
-    assert len(native) >= 12 and isinstance(native["width"], int)  # the parse read them

@@ -64,6 +64,10 @@ void PreparedScene::refresh_field() {
     for (size_t i = 0; i < fresh.size(); ++i) geometry[i].direction.swap(fresh[i].direction);
 }
 
+const std::vector<InstanceGeometry> *PreparedScene::world_geometry() const {
+    return &m_impl->geometry;
+}
+
 void PreparedScene::occluded(const ShadowRay *rays, size_t n, uint8_t *occluded) const {
     constexpr size_t kChunk = 256;
     const size_t chunks = (n + kChunk - 1) / kChunk;

@@ -16,6 +16,7 @@
 #include "bake_canvas.h"
 #include "field/line_field.h"
 #include "field/tangent.h"
+#include "field/udim.h"
 #include "render/interaction.h"
 #include "util/error.h"
 #include "util/limits.h"
@@ -127,10 +128,12 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
     if (opts.size < 1 || opts.size > kMaxImageSide)
         throw Error("bake: size " + std::to_string(opts.size) + " must be in 1.." +
                     std::to_string(kMaxImageSide));
-    if (opts.supersample < 1 || opts.supersample > 16)
-        throw Error("bake: supersample " + std::to_string(opts.supersample) + " must be in 1..16");
-    if (opts.padding < 0 || opts.padding > 250)
-        throw Error("bake: padding " + std::to_string(opts.padding) + " must be in 0..250");
+    if (opts.supersample < 1 || opts.supersample > kMaxBakeSupersample)
+        throw Error("bake: supersample " + std::to_string(opts.supersample) + " must be in 1.." +
+                    std::to_string(kMaxBakeSupersample));
+    if (opts.padding < 0 || opts.padding > kMaxBakePadding)
+        throw Error("bake: padding " + std::to_string(opts.padding) + " must be in 0.." +
+                    std::to_string(kMaxBakePadding));
     if (mesh.uv0.empty() || mesh.uv0.size() != mesh.vertex_count())
         throw Error(mesh_label(mesh) + " has no TEXCOORD_0 (UVs); baking needs them");
     MICROSCULPT_CHECK(mesh.normals.size() == mesh.vertex_count());
@@ -187,9 +190,9 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
                 const Vec2f cen = uv_centroid(uv[0], uv[1], uv[2]);
                 throw Error(mesh_label(mesh) + ": triangle " + std::to_string(t) +
                             " has UVs (centroid " + std::to_string(cen.x) + ", " +
-                            std::to_string(cen.y) +
-                            ") outside the UDIM range 1001-1999 (u in [0,10), 1-v in "
-                            "[0,100))");
+                            std::to_string(cen.y) + ") outside the UDIM range " +
+                            std::to_string(kUdimFirst) + "-" + std::to_string(kUdimLast) +
+                            " (u in [0,10), 1-v in [0,100))");
             }
             Canvas &cv = canvases[udim];
             cv.udim = udim;

@@ -31,19 +31,6 @@ struct GridEntry {
     uint32_t sample;  ///< vertex field: the weld group's representative; texture: texel sample
 };
 
-/// A blend of doubled-angle unit vector c toward t by the fraction w of the angle between
-/// them, the shorter way round (blend_direction's rule in texture space): w ≥ 1 gives t,
-/// w ≤ 0 gives c. A zero c counts as the KHR default direction (1, 0).
-Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
-    if (!(w > 0)) return c;
-    if (w >= 1) return t;
-    if (!(glm::dot(c, c) > 0)) c = Vec2f(1.f, 0.f);
-    Float a = std::atan2(c.y, c.x);
-    Float delta = std::remainder(std::atan2(t.y, t.x) - a, 2.f * kPi);
-    Float phi = a + w * delta;
-    return Vec2f(std::cos(phi), std::sin(phi));
-}
-
 /// The texel samples of a texture-field mesh (field/texel_samples.h), in its local space with
 /// its material's normal map.
 TexelSamples texel_samples_of(const Scene &scene, const Mesh &mesh) {
@@ -54,6 +41,22 @@ TexelSamples texel_samples_of(const Scene &scene, const Mesh &mesh) {
                     std::to_string(tf.mapping.texcoord));
     const NormalMapRef normal_map = normal_map_of(scene, scene.material_of(mesh));
     return map_texel_samples(local_surface(mesh), tf, &normal_map);
+}
+
+/// Whether `world` is the world geometry of `scene` as it is (one entry per instance, each of
+/// its mesh's vertex count): then the engine reads it instead of building its own.
+bool same_layout(const std::vector<InstanceGeometry> &world, const Scene &scene) {
+    if (world.size() != scene.instances.size()) return false;
+    for (size_t i = 0; i < world.size(); ++i) {
+        const InstanceGeometry &g = world[i];
+        const int mesh = scene.instances[i].mesh;
+        if (g.instance != int(i) || g.mesh != mesh || mesh < 0 ||
+            size_t(mesh) >= scene.meshes.size() ||
+            g.positions.size() != scene.meshes[size_t(mesh)].vertex_count() ||
+            g.normals.size() != g.positions.size())
+            return false;
+    }
+    return true;
 }
 
 enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
@@ -73,7 +76,10 @@ struct BrushEngine::Impl {
     Scene &scene;
     const SceneQueries &queries;
     BrushOptions opts;
-    std::vector<InstanceGeometry> world;
+    /// The queries' world geometry when they lend one for this scene (a PreparedScene), else
+    /// own_world: the world-space vertex data the engine projects (one entry per instance).
+    const std::vector<InstanceGeometry> *world = nullptr;
+    std::vector<InstanceGeometry> own_world;
     std::vector<Mat3f> lin, inv_lin;    // per instance
     std::vector<MeshTopology> topo;     // per mesh
     std::vector<TexelSamples> texels;   // per mesh (empty for vertex fields)
@@ -102,7 +108,11 @@ struct BrushEngine::Impl {
             if (m.direction.size() != m.vertex_count() || m.normals.size() != m.vertex_count())
                 throw Error("brush: mesh '" + m.name + "' has no per-vertex field or normals");
         }
-        world = build_world_geometry(scene);
+        world = queries.world_geometry();
+        if (!world || !same_layout(*world, scene)) {
+            own_world = build_world_geometry(scene);
+            world = &own_world;
+        }
         for (const Instance &inst : scene.instances) {
             Mat3f l(inst.to_world);
             lin.push_back(l);
@@ -164,10 +174,10 @@ struct BrushEngine::Impl {
     }
     /// World position and unit normal of a sample of an instance.
     const Vec3f &sample_p(size_t instance, uint32_t s) const {
-        return is_texel(instance) ? texel_p[instance][s] : world[instance].positions[s];
+        return is_texel(instance) ? texel_p[instance][s] : (*world)[instance].positions[s];
     }
     const Vec3f &sample_n(size_t instance, uint32_t s) const {
-        return is_texel(instance) ? texel_n[instance][s] : world[instance].normals[s];
+        return is_texel(instance) ? texel_n[instance][s] : (*world)[instance].normals[s];
     }
     /// The samples an instance projects: welded vertices, or every texel sample.
     size_t sample_count(size_t instance) const {
@@ -721,12 +731,6 @@ std::vector<StrokeReport> BrushEngine::apply_view(const StrokeView &view,
 
 const std::vector<LightCandidate> &BrushEngine::candidates() const { return m_impl->candidates; }
 
-const std::vector<InstanceGeometry> &BrushEngine::world() const { return m_impl->world; }
-
-std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
-                                        const SceneQueries &queries, const BrushOptions &opts) {
-    BrushEngine engine(scene, queries, opts);
-    return engine.apply(file);
-}
+const std::vector<InstanceGeometry> &BrushEngine::world() const { return *m_impl->world; }
 
 }  // namespace microsculpt

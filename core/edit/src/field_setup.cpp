@@ -8,6 +8,7 @@
 #include "edit/tangent_map.h"
 #include "field/tangent.h"
 #include "field/tangent_codec.h"
+#include "field/udim.h"
 #include "util/error.h"
 
 namespace microsculpt {
@@ -139,9 +140,9 @@ FieldPlan plan_field(const Scene &scene, int mi, const FieldChoice &choice) {
     case FieldChoice::Mode::Vertex: p.reason = "asked for"; return p;
     case FieldChoice::Mode::Texture:
         if (spread_outside)
-            throw Error(mesh_label(m) +
-                        ": uvs span several tiles, some outside the UDIM range 1001-1999 "
-                        "(u in [0,10), 1-v in [0,100)); a texture field cannot hold them "
+            throw Error(mesh_label(m) + ": uvs span several tiles, some outside the UDIM range " +
+                        std::to_string(kUdimFirst) + "-" + std::to_string(kUdimLast) +
+                        " (u in [0,10), 1-v in [0,100)); a texture field cannot hold them "
                         "(use --field vertex)");
         p.kind = FieldKind::Texture;
         p.size = size;

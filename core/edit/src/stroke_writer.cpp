@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "edit/stroke.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/image_io.h"
 

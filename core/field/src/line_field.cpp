@@ -7,6 +7,16 @@
 
 namespace microsculpt {
 
+Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w) {
+    if (!(w > 0)) return c;
+    if (w >= 1) return t;
+    if (!(glm::dot(c, c) > 0)) c = Vec2f(1.f, 0.f);
+    Float a = std::atan2(c.y, c.x);
+    Float delta = std::remainder(std::atan2(t.y, t.x) - a, 2.f * kPi);
+    Float phi = a + w * delta;
+    return Vec2f(std::cos(phi), std::sin(phi));
+}
+
 Vec3f blend_direction(const Vec3f &u, const Vec3f &target, const Vec3f &n, Float w) {
     if (!(w > 0)) return u;
     Vec3f t;

@@ -23,6 +23,7 @@
 
 #include "gltf_accessors.h"
 #include "scene/scene.h"
+#include "util/atomic_file.h"
 #include "util/image.h"
 
 namespace microsculpt {

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "field/tangent.h"
+#include "field/udim.h"
 #include "gltf_accessors.h"
 #include "gltf_field_source.h"
 #include "gltf_hardening.h"
@@ -347,8 +348,9 @@ class Loader {
             int udim = index_member(t, "udim", -1, what + " udim");
             int ti = index_member(t, "index", -1, what + " index");
             if (udim < kUdimFirst || udim > kUdimLast || (!out.empty() && udim <= out.back().first))
-                fail(what + ": tile " + std::to_string(udim) +
-                     " is not a UDIM number in 1001-2000 after the previous tile");
+                fail(what + ": tile " + std::to_string(udim) + " is not a UDIM number in " +
+                     std::to_string(kUdimFirst) + "-" + std::to_string(kUdimLast) +
+                     " after the previous tile");
             if (ti < 0) fail(what + ": tile " + std::to_string(udim) + " has no texture index");
             out.push_back({udim, texture(ti, false)});
         }

@@ -3,13 +3,12 @@
 // KHR_lights_punctual point light, writes them as demo.gltf (JSON through nlohmann::json)
 // plus demo.bin (one tightly packed buffer, one bufferView per attribute or index list),
 // and writes the procedural studio environment (soft-edged coloured softboxes in a dim
-// room, DESIGN §2 lat-long mapping) as studio.exr. Every file goes through
-// write_atomically, and the .bin is committed before the .gltf that refers to it.
+// room, DESIGN §2 lat-long mapping) as studio.exr. The three files are committed as one
+// util/atomic_file.h AtomicFileSet: all of them or none.
 #include "scene/demo_scene.h"
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scene/procedural.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/image_io.h"
 
@@ -137,16 +137,6 @@ json look_rotation_json(const Vec3f &forward, const Vec3f &up) {
     Vec3f true_up = glm::cross(right, f);
     glm::quat q = glm::normalize(glm::quat_cast(Mat3f(right, true_up, -f)));
     return {double(q.x), double(q.y), double(q.z), double(q.w)};
-}
-
-void write_file(const std::string &path, const void *data, size_t size) {
-    write_atomically(path, [&](const std::string &tmp) {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path + ": cannot open for writing");
-        out.write(static_cast<const char *>(data), std::streamsize(size));
-        out.close();
-        if (!out) throw Error(path + ": write failed");
-    });
 }
 
 // ---- studio environment ------------------------------------------------------------
@@ -317,14 +307,14 @@ DemoScenePaths write_demo_scene(const std::string &dir) {
     doc["bufferViews"] = buffer.views();
     doc["buffers"] = json::array({{{"uri", bin_name}, {"byteLength", buffer.bytes().size()}}});
 
-    write_file(bin_path, buffer.bytes().data(), buffer.bytes().size());
+    // The three files as one transaction (util/atomic_file.h): all of them or none.
+    AtomicFileSet files;
+    files.add_bytes(bin_path, buffer.bytes().data(), buffer.bytes().size());
     const std::string text = doc.dump(2) + "\n";
-    write_file(paths.gltf, text.data(), text.size());
-
+    files.add_bytes(paths.gltf, text.data(), text.size());
     Image env = make_studio_environment(512);
-    write_atomically(paths.environment, [&](const std::string &tmp) {
-        write_exr(tmp, {ExrLayer{"", &env}}, ExrPixelType::Half);
-    });
+    write_exr(files.add(paths.environment), {ExrLayer{"", &env}}, ExrPixelType::Half);
+    files.commit();
     return paths;
 }
 

@@ -1,6 +1,6 @@
 // core/scene/src/mesh.cpp — mesh utilities: local-space bounds, area-weighted vertex normals and
 // the names of the field sources. Meshes themselves are plain data filled by the loaders
-// (gltf_io.cpp) and edited by the brush engine.
+// (gltf/gltf_import.h) and edited by the brush engine.
 #include "scene/mesh.h"
 
 #include "util/error.h"

@@ -29,6 +29,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include "util/atomic_file.h"
 #include "util/budget.h"
 #include "util/error.h"
 

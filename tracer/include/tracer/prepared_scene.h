@@ -60,6 +60,8 @@ class PreparedScene : public SceneQueries {
     /// answered on its own, so the answers depend neither on the thread count nor on the
     /// batch order.
     void occluded(const ShadowRay *rays, size_t n, uint8_t *occluded) const override;
+    /// SceneQueries: the world geometry the BVH was built from (the brush reads it).
+    const std::vector<InstanceGeometry> *world_geometry() const override;
 
     /// A statistic: how many PreparedScenes (each one BVH build) this process has built so
     /// far. Lets a pipeline check that it builds once — serve one per session, a Dask

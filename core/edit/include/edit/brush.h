@@ -97,8 +97,4 @@ class BrushEngine {
     std::unique_ptr<Impl> m_impl;
 };
 
-/// Convenience: BrushEngine(scene, queries, opts).apply(file).
-std::vector<StrokeReport> apply_strokes(Scene &scene, const StrokeFile &file,
-                                        const SceneQueries &queries, const BrushOptions &opts = {});
-
 }  // namespace microsculpt

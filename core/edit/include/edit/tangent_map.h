@@ -39,6 +39,7 @@
 
 #include "field/tangent_codec.h"
 #include "scene/scene.h"
+#include "util/atomic_file.h"
 #include "util/image.h"
 #include "util/image_io.h"
 
@@ -51,12 +52,19 @@ enum class BakeFieldSource {
     Vertices,    ///< always the per-vertex field (line-field interpolation)
 };
 
+/// The bake's limits (checked by bake_tangent_map and by the CLI and Python front ends with
+/// their own option names): padding 0..kMaxBakePadding texels, supersample
+/// 1..kMaxBakeSupersample.
+constexpr int kMaxBakePadding = 250;
+constexpr int kMaxBakeSupersample = 16;
+
+/// The defaults here are the CLI's (`bake --help`) and Python's (`bake()`, `Scene.save`).
 struct BakeOptions {
     int size = 1024;  ///< width = height of each tile, 1..kMaxImageSide (util/limits.h)
     TangentEncoding encoding = TangentEncoding::Khr;
     bool grooves = false;  ///< store groove directions instead of stretch directions
-    int padding = 16;      ///< chart dilation in texels (≥ 0)
-    int supersample = 2;   ///< k: k×k samples per texel, 1..16
+    int padding = 16;      ///< chart dilation in texels, 0..kMaxBakePadding
+    int supersample = 2;   ///< k: k×k samples per texel, 1..kMaxBakeSupersample
     bool udim = false;     ///< UDIM tiles instead of wrapping
     /// anisotropyRotation the texture will be used with (radians; see encode_texel).
     Float rotation = 0;
@@ -106,11 +114,12 @@ std::string udim_path(const std::string &path, int udim);
 /// every one succeeded, so a failure leaves none. Returns the paths written.
 std::vector<std::string> write_tangent_map(const std::string &path, const BakeResult &r, bool udim,
                                            const TangentMapWriteOptions &opts = {});
-/// write_tangent_map's files written to temporaries and not committed: (target,
-/// temporary) per tile, for a caller that commits them together with other files
-/// (`bake --gltf`: GltfExportOptions::with_files). On an error nothing is left behind.
-std::vector<std::pair<std::string, std::string>> write_tangent_map_uncommitted(
-    const std::string &path, const BakeResult &r, bool udim,
-    const TangentMapWriteOptions &opts = {});
+/// write_tangent_map's files written to temporaries of `files` (util/atomic_file.h) and not
+/// committed, for a caller that commits them together with other files (`bake --gltf`:
+/// GltfExportOptions::with_files). Returns the target paths. On an error the set holds
+/// nothing of this call.
+std::vector<std::string> write_tangent_map_into(AtomicFileSet *files, const std::string &path,
+                                                const BakeResult &r, bool udim,
+                                                const TangentMapWriteOptions &opts = {});
 
 }  // namespace microsculpt

@@ -60,6 +60,12 @@ inline bool interpolate_line_field(const Vec3f &u0, const Vec3f &u1, const Vec3f
 /// the target is (nearly) parallel to n, u is returned unchanged.
 Vec3f blend_direction(const Vec3f &u, const Vec3f &target, const Vec3f &n, Float w);
 
+/// blend_direction's rule for a texture-space field stored as doubled angles (the brush's
+/// texel samples, field/texture_field.h): unit doubled-angle vector c turned toward t by the
+/// fraction w of the angle between them, the shorter way round; w ≥ 1 gives t, w ≤ 0 gives
+/// c. A zero c counts as the KHR default direction (1, 0).
+Vec2f blend_doubled(Vec2f c, const Vec2f &t, Float w);
+
 /// u* = normalize(n × h). Returns false (and leaves *out alone) where h ∥ n.
 bool ideal_direction(const Vec3f &n, const Vec3f &h, Vec3f *out);
 /// u* = normalize(n × h), or `current` where h ∥ n.

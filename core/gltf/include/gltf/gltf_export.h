@@ -24,14 +24,15 @@
 #include <utility>
 #include <vector>
 
+#include "edit/tangent_map.h"
 #include "scene/scene.h"
 
 namespace microsculpt {
 
 struct GltfExportOptions {
-    int texture_size = 1024;  ///< side of the baked anisotropy textures
-    int supersample = 2;      ///< k×k samples per texel when baking
-    int padding = 16;         ///< chart dilation in texels
+    int texture_size = BakeOptions{}.size;        ///< side of the baked anisotropy textures
+    int supersample = BakeOptions{}.supersample;  ///< k×k samples per texel when baking
+    int padding = BakeOptions{}.padding;          ///< chart dilation in texels
     /// Other files already written to temporaries, (target, temporary): committed in the
     /// same all-or-nothing step as the export's own files and removed when it fails
     /// (`bake --gltf` writes the tangent map and the glTF as one transaction).

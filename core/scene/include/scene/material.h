@@ -7,7 +7,7 @@
 // Anisotropy (KHR_materials_anisotropy): the texture's RG (× 2 − 1) is a direction in
 // tangent space (T, B), rotated by anisotropy_rotation (radians, CCW from T); B channel
 // multiplies anisotropy_strength. That direction is the STRETCH direction t; the groove
-// direction stored in microsculpt's field is u = t × n (DESIGN §3; see field.h).
+// direction stored in microsculpt's field is u = t × n (DESIGN §3; see field/line_field.h).
 #pragma once
 
 #include <string>

@@ -5,7 +5,7 @@
 // punctual lights first, then those added on the command line (DESIGN §5, §8).
 // The environment is optional (no environment = black background).
 // `source` keeps the parsed glTF document so that export (sculpt, bake) writes the input
-// scene back with the edits; it is opaque outside gltf_io.cpp.
+// scene back with the edits; it is opaque outside the gltf family (core/gltf/src/gltf_source.h).
 #pragma once
 
 #include <memory>
@@ -21,7 +21,7 @@
 
 namespace microsculpt {
 
-struct GltfSource;  // defined in gltf_io.cpp
+struct GltfSource;  // defined in core/gltf/src/gltf_source.h
 
 struct Scene {
     std::string path;  ///< the file it was loaded from ("" for generated scenes)

@@ -25,9 +25,6 @@
 #include <utility>
 #include <vector>
 
-// The atomic-write helpers moved to util/atomic_file.h; included here so that writers which
-// still reach write_atomically / make_temp_path through this header keep building.
-#include "util/atomic_file.h"
 #include "util/image.h"
 
 namespace microsculpt {
