@@ -31,7 +31,7 @@ import sys
 import threading
 import weakref
 from collections.abc import Sequence
-from typing import IO, Any, Optional, Tuple, Union
+from typing import IO, Any, Callable, Optional, Tuple, Union
 
 import numpy as np
 
@@ -149,7 +149,7 @@ def render(
             f.release()
         scene_future.release()
 
-    def assemble(get):
+    def assemble(get: Callable[[Any], np.ndarray]) -> np.ndarray:
         first = get(parts[0])
         out = np.empty((y1 - y0, x1 - x0, first.shape[2]), dtype=first.dtype)
         for (wx0, wy0, wx1, wy1), part in zip(windows, parts):
