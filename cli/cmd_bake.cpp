@@ -100,6 +100,10 @@ int run_bake(const BakeArgs &a) {
     int mi = choose_mesh(scene, a.mesh);
     const Mesh &mesh = scene.meshes[size_t(mi)];
     BakeResult r = bake_tangent_map(scene, mi, o);
+    // Every file written against every file read (the scene's buffers and images too).
+    for (const BakedTile &t : r.tiles)
+        refuse_overwriting_inputs(a.udim ? udim_path(a.output, t.udim) : a.output, scene.files);
+    refuse_overwriting_inputs(a.gltf, scene.files);
     TangentMapWriteOptions wo;
     wo.exr_type = a.exr_type == "float" ? ExrPixelType::Float : ExrPixelType::Half;
     wo.png_bits = a.png_bits;
@@ -114,6 +118,7 @@ int run_bake(const BakeArgs &a) {
         AtomicFileSet maps;
         written = write_tangent_map_into(&maps, a.output, r, a.udim, wo);
         go.with_files = maps.files();
+        go.protect = scene.files;
         save_gltf(scene, a.gltf, go);
         maps.release();
     } else {

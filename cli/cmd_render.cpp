@@ -78,6 +78,7 @@ int run_render(const RenderArgs &a) {
     refuse_overwriting_inputs(a.output, {a.scene.scene_path, a.scene.env_path});
 
     Scene scene = load_scene(a.scene);
+    refuse_overwriting_inputs(a.output, scene.files);  // its buffers and images too
     Camera camera = choose_camera(scene, a.camera);
     opts.progress = make_progress_bar("render");
     RenderResult r = render(scene, camera, opts);

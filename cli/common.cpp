@@ -38,9 +38,11 @@ Scene load_scene(const SceneOptions &o) {
     if (!std::isfinite(o.env_intensity) || o.env_intensity < 0)
         throw Error("--env-intensity must be finite and >= 0");
     Scene scene = load_gltf(o.scene_path);
-    if (!o.env_path.empty())
+    if (!o.env_path.empty()) {
         scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(
             o.env_path, radians(o.env_rotate_deg), o.env_intensity, o.env_mis_compensation));
+        scene.files.push_back(o.env_path);
+    }
     for (Light &l : extra) scene.lights.push_back(std::move(l));
     return scene;
 }

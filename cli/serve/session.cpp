@@ -8,6 +8,7 @@
 #include "gltf/gltf_export.h"
 #include "tracer/prepared_scene.h"
 #include "util/error.h"
+#include "util/overwrite_guard.h"
 
 namespace microsculpt::serve {
 
@@ -233,8 +234,11 @@ json Session::save(const std::string &subdir) {
     const std::string gltf = (dir / "edited.gltf").string();
     const std::string strokes = (dir / "strokes.json").string();
     const std::string text = stroke_text(strokes);
+    refuse_overwriting_inputs(strokes, m_scene.files);
     // The scene is only read here; the renderer reads it too, which is safe.
-    save_gltf(m_scene, gltf);
+    GltfExportOptions save_options;
+    save_options.protect = m_scene.files;  // the scene's own files, when saved beside them
+    save_gltf(m_scene, gltf, save_options);
     write_stroke_text(strokes, text);
     return json{
         {"strokes", strokes}, {"gltf", gltf}, {"dir", dir.string()}, {"field_hash", m_hash}};

@@ -139,6 +139,86 @@ def test_outputs_never_overwrite_inputs(exe, tmp_path):
     assert not (tmp_path / "s.gltf").exists() and not (tmp_path / "t.png").exists()
 
 
+def test_outputs_never_overwrite_the_scene_s_own_files(exe, tmp_path):
+    """Every output against every file the command reads, resolved: the scene's buffer and
+    images (Scene::files), a mask given relative to the stroke file through '..', and the
+    same files reached through '..', a symbolic link and a hard link. Each case is refused
+    by the overwrite guard (its message names the output and the input), every input keeps
+    its bytes and no output appears."""
+    import os
+
+    (tmp_path / "tex").mkdir()
+    (tmp_path / "sub").mkdir()
+    base = write_png_grey(tmp_path / "tex" / "base.png", 4, 4, 200)
+    tile = write_png_grey(tmp_path / "t.1001.png", 4, 4, 100)
+    mat = {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}
+    images = {
+        "images": [{"uri": "tex/base.png"}, {"uri": "t.1001.png"}],
+        "textures": [{"source": 0}, {"source": 1}],
+    }
+    scene = write_gltf(tmp_path / "s.gltf", *grid_arrays(8), material=mat, images=images)
+    buffer = tmp_path / "s.bin"  # what `sculpt -o s.gltf` / `bake --gltf` would write
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    strokes = stroke_file(tmp_path)
+    mask = write_png_grey(tmp_path / "mask.png", 64, 48, 255)
+    masked = tmp_path / "sub" / "masked.json"
+    masked.write_text(json.dumps(strokes_doc([{"tool": "erase", "mask": "../mask.png"}])))
+    os.symlink(base, tmp_path / "link.png")
+    os.link(base, tmp_path / "hard.png")
+    inputs = [scene, buffer, base, tile, strokes, mask, masked]
+    before = {p: p.read_bytes() for p in inputs}
+    spelled = tmp_path / "sub" / ".." / "tex" / "base.png"
+    out_gltf = elsewhere / "o.gltf"
+    cases = [
+        (["render", scene, "--res", "8x8", "-o", base], "base.png"),
+        (["render", scene, "--res", "8x8", "-o", spelled], "base.png"),
+        (["render", scene, "--res", "8x8", "-o", tmp_path / "link.png"], "link.png"),
+        (["bake", scene, "--size", "8", "-o", tmp_path / "hard.png"], "hard.png"),
+        (["bake", scene, "--size", "8", "--udim", "-o", tmp_path / "t.png"], "t.1001.png"),
+        (
+            ["bake", scene, "--size", "8", "-o", elsewhere / "m.png", "--gltf", scene],
+            "s.gltf",
+        ),
+        (
+            ["sculpt", scene, "--strokes", strokes, "-o", out_gltf, "--render", spelled],
+            "base.png",
+        ),
+        (
+            ["sculpt", scene, "--strokes", masked, "-o", out_gltf, "--render", mask],
+            "mask.png",
+        ),
+    ]
+    for cmd, needle in cases:
+        r = run(exe, *cmd)
+        assert r.returncode == 1, (cmd, r.stdout, r.stderr)
+        assert "is an input of this command" in r.stderr and needle in r.stderr, (cmd, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    for p, data in before.items():
+        assert p.read_bytes() == data, p
+    assert not (tmp_path / "t.png").exists() and not (tmp_path / "t.1001.png.tmp").exists()
+    assert sorted(os.listdir(elsewhere)) == [], os.listdir(elsewhere)
+
+
+def test_an_export_never_writes_over_the_scene_s_buffer(exe, tmp_path):
+    """`sculpt -o` into the scene's folder under a new name whose .bin is the scene's own
+    buffer: the export's side file is checked too (GltfExportOptions::protect)."""
+    scene = write_gltf(tmp_path / "a.gltf", *grid_arrays(8))
+    doc = json.loads(scene.read_text())
+    (tmp_path / "a.bin").rename(tmp_path / "b.bin")
+    doc["buffers"][0]["uri"] = "b.bin"
+    scene.write_text(json.dumps(doc))
+    strokes = stroke_file(tmp_path)
+    before = {p: p.read_bytes() for p in [scene, tmp_path / "b.bin", strokes]}
+    out = tmp_path / "b.gltf"  # writes b.bin
+    r = run(exe, "sculpt", scene, "--strokes", strokes, "--light", "point:0,1,3", "-o", out)
+    assert r.returncode == 1, r.stderr
+    assert "b.bin: the output is an input of this command" in r.stderr, r.stderr
+    for p, data in before.items():
+        assert p.read_bytes() == data, p
+    assert not out.exists()
+
+
 def test_export_of_a_camera_without_zfar_has_no_zfar(exe, tmp_path):
     scene = grid_scene(tmp_path)
     doc = json.loads(scene.read_text())

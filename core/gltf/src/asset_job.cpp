@@ -150,6 +150,10 @@ AssetJobResult run_asset_job(const AssetJob &job, const AssetJobHooks &hooks) {
         refuse_overwriting_inputs(job.output, inputs);
         for (const std::string &o : job.other_outputs) refuse_overwriting_inputs(o, inputs);
         Scene scene = hooks.load();
+        // The files the scene was read from (buffers, images, environment) are inputs too.
+        for (const std::string &f : scene.files) inputs.push_back(f);
+        refuse_overwriting_inputs(job.output, inputs);
+        for (const std::string &o : job.other_outputs) refuse_overwriting_inputs(o, inputs);
 
         stage.begin("strokes");
         resolve_strokes(&strokes, scene);
@@ -158,7 +162,9 @@ AssetJobResult run_asset_job(const AssetJob &job, const AssetJobHooks &hooks) {
 
         stage.begin("save");
         if (hooks.before_save) hooks.before_save(scene, strokes, res.replay);
-        save_gltf(scene, job.output);
+        GltfExportOptions save;
+        save.protect = inputs;
+        save_gltf(scene, job.output, save);
         res.outputs = written_files(job.output);
 
         if (job.bake.size > 0) {

@@ -23,6 +23,7 @@
 #include "util/error.h"
 #include "util/image_io.h"
 #include "util/limits.h"
+#include "util/overwrite_guard.h"
 
 namespace microsculpt {
 
@@ -326,6 +327,7 @@ void save_gltf(const Scene &scene, const std::string &path, const GltfExportOpti
     target.files = &files;
     std::string document = Exporter(scene, target, opts).run();
     files.add_bytes(path, document.data(), document.size());
+    for (const auto &f : files.files()) refuse_overwriting_inputs(f.first, opts.protect);
     files.commit();
 }
 

@@ -183,9 +183,10 @@ bool fs_file_exists(const std::string &path, void *) {
 }
 std::string fs_expand_path(const std::string &path, void *) { return path; }
 bool fs_read_whole_file(std::vector<unsigned char> *out, std::string *err, const std::string &path,
-                        void *) {
+                        void *opened) {
     try {
         *out = read_file_bytes(path);
+        if (opened) static_cast<std::vector<std::string> *>(opened)->push_back(path);
         return true;
     } catch (const std::exception &e) {
         if (err) *err += std::string(e.what()) + "\n";
@@ -293,9 +294,10 @@ void check_asset_version(const std::string &path, const tinygltf::Asset &asset) 
                 (major == "1" ? " (convert glTF 1.0 files with a glTF 1.0 → 2.0 converter)" : ""));
 }
 
-void install_tinygltf_hooks(tinygltf::TinyGLTF *ctx, bool external_files) {
+void install_tinygltf_hooks(tinygltf::TinyGLTF *ctx, bool external_files,
+                            std::vector<std::string> *opened) {
     tinygltf::FsCallbacks fs{&fs_file_exists, &fs_expand_path, &fs_read_whole_file,
-                             &fs_write_whole_file, nullptr};
+                             &fs_write_whole_file, opened};
     if (!external_files)
         fs = {&memory_file_exists, &fs_expand_path, &memory_read_whole_file, &fs_write_whole_file,
               nullptr};

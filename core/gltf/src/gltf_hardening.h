@@ -51,8 +51,10 @@ void check_asset_version(const std::string &path, const tinygltf::Asset &asset);
 /// Installs the file and image hooks on `ctx`: external buffers and images through
 /// read_file_bytes, or — `external_files` false, for a document read from memory — no
 /// file at all (an external URI is an error naming `name`); images decoded by tinygltf
-/// behind the budget and structure checks, keeping their channel count.
-void install_tinygltf_hooks(tinygltf::TinyGLTF *ctx, bool external_files);
+/// behind the budget and structure checks, keeping their channel count. `opened` (may be
+/// null) receives the path of every external file read, in order.
+void install_tinygltf_hooks(tinygltf::TinyGLTF *ctx, bool external_files,
+                            std::vector<std::string> *opened = nullptr);
 
 /// " (image URI 'x.png')" when tinygltf's error is about image[N] and the document gives
 /// that image a file URI (tinygltf's messages name only the index), else "".

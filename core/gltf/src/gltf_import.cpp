@@ -610,9 +610,10 @@ Scene load_document(const std::string &path, std::vector<unsigned char> bytes,
 
     std::string err, warn;
     bool ok = false;
+    std::vector<std::string> opened;
     try {
         tinygltf::TinyGLTF ctx;
-        install_tinygltf_hooks(&ctx, external_files);
+        install_tinygltf_hooks(&ctx, external_files, &opened);
         if (src->binary)
             ok = ctx.LoadBinaryFromMemory(&src->model, &err, &warn, bytes.data(),
                                           static_cast<unsigned int>(bytes.size()), src->base_dir);
@@ -634,6 +635,12 @@ Scene load_document(const std::string &path, std::vector<unsigned char> bytes,
 
     Scene scene;
     scene.path = path;
+    if (external_files) {
+        scene.files.push_back(path);
+        for (std::string &f : opened)
+            if (std::find(scene.files.begin(), scene.files.end(), f) == scene.files.end())
+                scene.files.push_back(std::move(f));
+    }
     try {
         std::map<int, std::string> image_warnings;
         route_tinygltf_warnings(path, warn, &image_warnings);

@@ -37,6 +37,10 @@ struct GltfExportOptions {
     /// same all-or-nothing step as the export's own files and removed when it fails
     /// (`bake --gltf` writes the tangent map and the glTF as one transaction).
     std::vector<std::pair<std::string, std::string>> with_files;
+    /// Files the export must not write over (the command's inputs, e.g. Scene::files):
+    /// save_gltf refuses (Error naming both, nothing written) when any file it would write,
+    /// with_files included, is one of them under any spelling (util/overwrite_guard.h).
+    std::vector<std::string> protect;
 };
 
 /// Writes `scene` to `path` (.gltf or .glb), see above.

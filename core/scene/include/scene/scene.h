@@ -33,6 +33,11 @@ struct Scene {
     std::vector<Camera> cameras;
     std::shared_ptr<const EnvironmentMap> environment;
     std::shared_ptr<const GltfSource> source;
+    /// Every file the scene was read from, as opened: the glTF/GLB, its external buffers and
+    /// images, and an environment map loaded for it (cli's load_scene). Commands refuse to
+    /// write an output over any of them (util/overwrite_guard.h). Empty for a scene made in
+    /// memory (generated, unpickled, or loaded from bytes).
+    std::vector<std::string> files;
 
     /// World-space bounds of all instances.
     Bounds3f bounds() const;
