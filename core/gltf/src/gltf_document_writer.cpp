@@ -40,10 +40,6 @@ int gltf_wrap_mode(WrapMode w) {
                                            : TINYGLTF_TEXTURE_WRAP_REPEAT;
 }
 
-bool has_texture_transform(const TextureRef &ref) {
-    return ref.offset != Vec2f(0.f) || ref.rotation != 0 || ref.scale != Vec2f(1.f);
-}
-
 tinygltf::Value texture_transform_value(const TextureRef &ref) {
     tinygltf::Value::Object t;
     t["offset"] = tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(double(ref.offset.x)),

@@ -242,7 +242,7 @@ class Exporter {
         }
         if (mapping) {
             if (mapping->texcoord != 0) tex["texCoord"] = tinygltf::Value(mapping->texcoord);
-            if (has_texture_transform(*mapping)) {
+            if (mapping->has_transform()) {
                 tinygltf::Value::Object e;
                 e["KHR_texture_transform"] = texture_transform_value(*mapping);
                 tex["extensions"] = tinygltf::Value(e);

@@ -69,8 +69,6 @@ struct ExportTarget {
 
 /// glTF's sampler wrap code of a wrap mode.
 int gltf_wrap_mode(WrapMode w);
-/// True when `ref` has a KHR_texture_transform (offset, rotation or scale not neutral).
-bool has_texture_transform(const TextureRef &ref);
 /// The KHR_texture_transform object of `ref` (offset, scale, rotation).
 tinygltf::Value texture_transform_value(const TextureRef &ref);
 

@@ -142,7 +142,7 @@ class NewDocument {
     void set_texture(Info *info, const TextureRef &ref, bool srgb) {
         info->index = texture_info(ref, srgb);
         info->texCoord = ref.texcoord;
-        if (has_texture_transform(ref)) {
+        if (ref.has_transform()) {
             info->extensions["KHR_texture_transform"] = texture_transform_value(ref);
             m_uses_transform = true;
         }

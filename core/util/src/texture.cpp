@@ -111,7 +111,7 @@ Vec4f Texture::sample(Vec2f uv) const {
 /// listing in the extension's README has the transposed matrix (KhronosGroup/glTF issue
 /// #1563).
 Vec2f TextureRef::transform(Vec2f uv) const {
-    if (rotation == 0.f && offset == Vec2f(0.f) && scale == Vec2f(1.f)) return uv;
+    if (!has_transform()) return uv;
     Vec2f s = uv * scale;
     Float c = std::cos(rotation), sn = std::sin(rotation);
     return Vec2f(c * s.x + sn * s.y, -sn * s.x + c * s.y) + offset;

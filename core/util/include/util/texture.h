@@ -46,6 +46,10 @@ struct TextureRef {
     Float rotation = 0;
     Vec2f scale{1, 1};
     bool valid() const { return index >= 0; }
+    /// True when it has a KHR_texture_transform (offset, rotation or scale not neutral).
+    bool has_transform() const {
+        return offset != Vec2f(0.f) || rotation != 0 || scale != Vec2f(1.f);
+    }
     /// The uv after KHR_texture_transform.
     Vec2f transform(Vec2f uv) const;
 };
