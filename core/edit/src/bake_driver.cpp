@@ -2,8 +2,9 @@
 // the field source of the mesh (vertex field, unedited KHR data, or a texture field), the
 // placement of its triangles on canvases (one wrapped texture, or UDIM tiles by uv centroid:
 // field/uv_raster.h), then per canvas the coverage (bake_raster.cpp), the sign and padding
-// passes and the encoding (bake_passes.cpp); a texture field is baked from its own texels at
-// the output texel centres. Also find_mesh.
+// passes and the encoding (bake_passes.cpp); a texture field is copied texel for texel when the
+// bake is its own size and encoding (bake_copies_texels), else baked from its texels at the
+// output texel centres. Also find_mesh.
 #include "edit/tangent_map.h"
 
 #include <tbb/blocked_range.h>
@@ -49,6 +50,65 @@ void finish_canvas(Canvas &cv, const BakeOptions &opts, BakeResult *result) {
     tile.mask = std::move(cv.mask);
     cv = Canvas();
     result->tiles.push_back(std::move(tile));
+}
+
+/// Whether texture field texel t holds no value: no direction and no strength (the texel a
+/// field made from a vertex field has outside its charts, texture_field.h).
+bool texel_has_no_value(const Vec3f &t) { return t.x == 0.f && t.y == 0.f && t.z == 0.f; }
+
+/// The re-encode of a texture field at its own size and encoding (bake_copies_texels): per
+/// tile, the field's KHR texels as an export writes them (texture_field_to_khr_image: a texel
+/// equal to its loaded value is its source RGB bit for bit) wherever the field has a value or
+/// a triangle touches the texel (the UV islands, as field/uv_raster.h maps texel centres; a UDIM
+/// tile in its tile-local uvs); the other texels — no value, outside every island — are left to
+/// the padding (from the copied texels, as written, without the sign pass) and the neutral
+/// texel beyond it.
+void copy_texture_field(const Mesh &mesh, const BakeOptions &opts, BakeResult *result) {
+    const TextureField &field = mesh.texture_field;
+    const int S = opts.size;
+    const Vec3f neutral(neutral_texel(TangentEncoding::Khr));
+    for (int k = 0; k < field.tile_count(); ++k) {
+        const std::vector<Vec2f> local =
+            field.udim ? tile_local_uvs(mesh.uv0, field.tile_udim(k)) : std::vector<Vec2f>();
+        std::vector<uint8_t> island(size_t(S) * size_t(S), 0);
+        for (const TexelPoint &tp :
+             map_texel_centres(field.udim ? local : mesh.uv0, mesh.indices, S, S, !field.udim))
+            island[tp.texel] = 1;
+        const std::vector<Vec3f> &texels = field.tile_texels(k);
+        Image img = texture_field_to_khr_image(field, k);
+        Canvas cv;
+        cv.udim = field.tile_udim(k);
+        cv.clear(S);
+        uint64_t copied = 0;
+        for (int y = 0; y < S; ++y)
+            for (int x = 0; x < S; ++x) {
+                const size_t i = field.index(x, y);
+                if (!island[i] && texel_has_no_value(texels[i])) continue;
+                const Vec3f rgb = img.rgb(x, y);
+                const Vec2f v = khr_rg_vector(Vec2f(rgb));
+                cv.dir[i] =
+                    khr_vector_has_direction(v) ? Vec3f(glm::normalize(v), 0.f) : Vec3f(0.f);
+                cv.strength[i] = rgb.z;
+                cv.mask[i] = kTexelCovered;
+                ++copied;
+            }
+        result->covered_texels += copied;
+        result->samples += copied;
+        result->padded_texels += pad(cv, S, opts.padding);
+        for (int y = 0; y < S; ++y)
+            for (int x = 0; x < S; ++x) {
+                const size_t i = field.index(x, y);
+                if (cv.mask[i] == kTexelEmpty)
+                    img.set_rgb(x, y, neutral);
+                else if (cv.mask[i] != kTexelCovered)
+                    img.set_rgb(x, y, encode_khr(Vec2f(cv.dir[i]), cv.strength[i]));
+            }
+        BakedTile tile;
+        tile.udim = cv.udim;
+        tile.image = std::move(img);
+        tile.mask = std::move(cv.mask);
+        result->tiles.push_back(std::move(tile));
+    }
 }
 
 /// Bakes a mesh whose field lives in a texture (DESIGN §6): the output texels are mapped
@@ -119,6 +179,19 @@ void bake_texture_field(const Scene &scene, const Mesh &mesh, const BakeOptions 
 
 }  // namespace
 
+bool bake_copies_texels(const Scene &scene, int mesh_index, const BakeOptions &opts) {
+    if (mesh_index < 0 || size_t(mesh_index) >= scene.meshes.size()) return false;
+    const Mesh &mesh = scene.meshes[size_t(mesh_index)];
+    if (mesh.field_kind() != FieldKind::Texture || opts.field_source != BakeFieldSource::AsRendered)
+        return false;
+    const TextureField &f = mesh.texture_field;
+    const Float mat_rotation = scene.material_of(mesh).anisotropy_rotation;
+    return opts.encoding == TangentEncoding::Khr && !opts.grooves && opts.size == f.width &&
+           opts.size == f.height && f.mapping.texcoord == 0 && !f.mapping.has_transform() &&
+           (opts.relative_to_material_rotation || opts.rotation == mat_rotation) &&
+           (!f.udim || opts.udim);
+}
+
 BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts) {
     auto t0 = std::chrono::steady_clock::now();
     if (mesh_index < 0 || size_t(mesh_index) >= scene.meshes.size())
@@ -147,7 +220,10 @@ BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOption
                         mesh.texture_field.tile_list() +
                         "); one wrapped texture cannot hold them (bake with --udim)");
         BakeResult result;
-        run_with_threads(opts.threads, [&] { bake_texture_field(scene, mesh, opts, &result); });
+        if (bake_copies_texels(scene, mesh_index, opts))
+            run_with_threads(opts.threads, [&] { copy_texture_field(mesh, opts, &result); });
+        else
+            run_with_threads(opts.threads, [&] { bake_texture_field(scene, mesh, opts, &result); });
         result.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return result;

@@ -24,7 +24,20 @@
 // 8-neighbours). With `udim`, a triangle goes to the tile of its UV centroid
 // (field/udim.h). Without it, UVs outside [0,1]² wrap (REPEAT). A mesh whose field is a
 // texture field is baked from its texels (the texture field's tiles, one output tile each;
-// a UDIM texture field needs `udim`), see bake_tangent_map. Results are deterministic: bins
+// a UDIM texture field needs `udim`), see bake_tangent_map:
+//  - at its own size and encoding (bake_copies_texels: khr, stretch directions, size = the
+//    field's width = height, the field addressed through TEXCOORD_0 without a
+//    KHR_texture_transform, and the texture meant for the material's own anisotropyRotation —
+//    `relative_to_material_rotation`, or `rotation` equal to it) the bake is a re-encode: every
+//    tile's texels are copied as they are, inside and outside the UV islands, as the glTF export
+//    writes them (field/texture_field.h texture_field_to_khr_image: an untouched texel of a KHR
+//    texture is its source RGB bit for bit), with no sign pass; only texels that hold no value
+//    (direction and strength zero, the texel a field made from a vertex field has outside its
+//    charts) and that no triangle touches are padded (from the copied texels) or left neutral;
+//  - otherwise each output texel centre is mapped to its surface point, the field is read
+//    there as the renderer reads it (after a doubled-angle box filter to the output size when
+//    that is smaller) and encoded, then the sign pass and padding as above.
+// Results are deterministic: bins
 // run in parallel (TBB) but every texel's sum is taken in triangle order, so the image does
 // not depend on the thread count. The common case (tangent-space encodings of a per-vertex
 // field, or KHR data without a texture) evaluates four samples at a time with the same
@@ -95,6 +108,11 @@ struct BakeResult {
 /// no TEXCOORD_0, an option is out of range, (UDIM) a triangle lies in no valid tile, or
 /// the mesh has a UDIM texture field and `udim` is off.
 BakeResult bake_tangent_map(const Scene &scene, int mesh_index, const BakeOptions &opts);
+
+/// Whether bake_tangent_map(scene, mesh_index, opts) copies the texels of the mesh's texture
+/// field (a re-encode, see above) instead of resampling it: a texture field baked as rendered
+/// at its own size and encoding.
+bool bake_copies_texels(const Scene &scene, int mesh_index, const BakeOptions &opts);
 
 /// The demo's entry point: bakes one mesh (no UDIM) and returns the image.
 Image bake_mesh_to_image(const Scene &scene, int mesh_index, const BakeOptions &opts = {});
