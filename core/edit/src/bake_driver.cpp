@@ -53,7 +53,7 @@ void finish_canvas(Canvas &cv, const BakeOptions &opts, BakeResult *result) {
 }
 
 /// Whether texture field texel t holds no value: no direction and no strength (the texel a
-/// field made from a vertex field has outside its charts, texture_field.h).
+/// field made from a vertex field has beyond its charts' padding: edit/field_setup.h).
 bool texel_has_no_value(const Vec3f &t) { return t.x == 0.f && t.y == 0.f && t.z == 0.f; }
 
 /// The re-encode of a texture field at its own size and encoding (bake_copies_texels): per
