@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what microsculpt needs on Debian 12: the libraries of DESIGN §1 (apt) and the
-# Python test packages (pip). Idempotent: installs only what is missing.
+# Python test packages (pip), node and npm for the Khronos glTF Validator the export tests
+# run. Idempotent: installs only what is missing.
 set -euo pipefail
 
 packages=(build-essential cmake ninja-build pkg-config python3 python3-pip python3-dev python3-venv
@@ -27,6 +28,14 @@ if ! "$python" -c "import numpy, pytest, playwright, dask.distributed" 2>/dev/nu
   echo "setup: installing numpy, pytest, playwright and dask[distributed] for $python"
   "$python" -m pip install -q numpy pytest playwright "dask[distributed]" 2>/dev/null ||
     "$python" -m pip install -q --break-system-packages numpy pytest playwright "dask[distributed]"
+fi
+
+# node and npm for the validator: Debian's packages when the machine has no npm at all (a
+# node from elsewhere, e.g. NodeSource's, which bundles its own npm, is kept as it is).
+if ! command -v npm >/dev/null 2>&1; then
+  echo "setup: installing nodejs and npm"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi
 
 # The Khronos glTF Validator (npm package gltf-validator) for the export tests

@@ -284,6 +284,16 @@ def make_cases():
         "appears twice in the hierarchy",
     )
     scene_case("node_self_child", lambda g: g.doc["nodes"][0].update(children=[0]), "appears twice")
+
+    def cycle_without_scene(g):
+        # No scene: the roots are the nodes nobody lists as a child; nodes 0 and 2 list each
+        # other, so no root reaches them (this loaded as an empty scene, exit 0).
+        g.doc.pop("scene", None)
+        g.doc.pop("scenes", None)
+        g.doc["nodes"][0].update(children=[2])
+        g.doc["nodes"].append({"children": [0]})
+
+    scene_case("node_cycle_without_scene", cycle_without_scene, "is in or below a cycle")
     scene_case(
         "node_out_of_range",
         lambda g: g.doc["scenes"][0].update(nodes=[0, 1, 7]),
@@ -608,6 +618,29 @@ def make_cases():
         return {"microsculpt_strokes": 1, "views": [v]}
 
     ok = {"tool": "highlight", "light": 0, "points": [[10, 10]]}
+    # Radius 1e5 and spacing 0.01 (a stamp every 1000 px) over 400 points 2000 px apart:
+    # ~800 stamps, each over all of a 1024² texture field (this took about a minute).
+    wide = {
+        "tool": "comb",
+        "radius": 1e5,
+        "spacing": 0.01,
+        "points": [[0 if i % 2 else 2000, 12] for i in range(400)],
+    }
+    case(
+        "strokes_work_budget",
+        {"scene.gltf": quad, "strokes.json": json.dumps(view_doc([wide]))},
+        [
+            "sculpt",
+            "{in}/scene.gltf",
+            "--strokes",
+            "{in}/strokes.json",
+            "--field",
+            "texture:1024",
+            "-o",
+            "{out}/s.gltf",
+        ],
+        "strokes.json: views[0].strokes[0]: the stroke would visit about",
+    )
     strokes("strokes_radius_string", view_doc([{**ok, "radius": "big"}]), "strokes.json")
     strokes("strokes_points_not_array", view_doc([{**ok, "points": 7}]), "strokes.json")
     strokes(

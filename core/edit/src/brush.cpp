@@ -61,6 +61,11 @@ bool same_layout(const std::vector<InstanceGeometry> &world, const Scene &scene)
 
 enum : uint8_t { kVisUnknown = 0, kVisible = 1, kHidden = 2 };
 
+/// The most samples one stroke may visit (stamps × samples under the brush; about half a
+/// minute of brush work on this project's benchmark machine, 7.5 M samples/s). A normal
+/// stroke visits 10^4 to 10^6.
+constexpr uint64_t kMaxStrokeWork = 200'000'000;
+
 struct Selected {
     uint32_t entry;
     Float weight;
@@ -287,6 +292,27 @@ struct BrushEngine::Impl {
         mark = stamp_serial;
         slot = uint32_t(selection.size());
         selection.push_back(Selected{entry, weight});
+    }
+
+    /// An upper bound of the samples a stroke visits: for each stamp, the view-grid entries
+    /// of the cells its disc overlaps (select_disc's cells), or every entry for a stroke
+    /// over the whole view. Counted from the cell prefix sums, row by row, before any work.
+    uint64_t stroke_work(const Stroke &s) const {
+        if (s.tool == Tool::AlignAll || !s.mask.empty()) return entries.size();
+        uint64_t work = 0;
+        for (const Stamp &st : lay_stamps(s)) {
+            const Float r = s.radius;
+            const int x0 = std::max(int(std::floor((st.center.x - r) / Float(cell))), 0);
+            const int x1 = std::min(int(std::floor((st.center.x + r) / Float(cell))), grid_w - 1);
+            const int y0 = std::max(int(std::floor((st.center.y - r) / Float(cell))), 0);
+            const int y1 = std::min(int(std::floor((st.center.y + r) / Float(cell))), grid_h - 1);
+            if (x0 > x1) continue;
+            for (int cy = y0; cy <= y1; ++cy) {
+                const size_t row = size_t(cy) * size_t(grid_w);
+                work += cell_start[row + size_t(x1) + 1] - cell_start[row + size_t(x0)];
+            }
+        }
+        return work;
     }
 
     void select_disc(Vec2f centre, Float radius, Float hardness, Float amplitude) {
@@ -685,6 +711,16 @@ struct BrushEngine::Impl {
         std::vector<StrokeReport> reports;
         auto body = [&] {
             begin_view(projection);
+            // The work budget, for every stroke of the view before any of them edits.
+            for (const Stroke &s : view.strokes) {
+                const uint64_t work = stroke_work(s);
+                if (work > kMaxStrokeWork)
+                    throw Error(s.where + ": the stroke would visit about " + std::to_string(work) +
+                                " samples (its stamps times the samples "
+                                "under the brush), more than the budget of " +
+                                std::to_string(kMaxStrokeWork) +
+                                "; use a smaller radius or a larger spacing");
+            }
             for (size_t i = 0; i < view.strokes.size(); ++i)
                 reports.push_back(run_stroke(view.strokes[i], view, view_index, int(i)));
         };

@@ -454,6 +454,15 @@ class Loader {
             for (auto c = node.children.rbegin(); c != node.children.rend(); ++c)
                 stack.push_back({*c, world, depth + 1});
         }
+        // Without a scene every node that is nobody's child is a root; a node still not
+        // reached has an endless chain of parents: it is in or below a cycle, which would
+        // otherwise load as an empty scene.
+        if (scene < 0)
+            for (size_t i = 0; i < visited.size(); ++i)
+                if (!visited[i])
+                    fail("node " + std::to_string(i) +
+                         " is in or below a cycle of the node hierarchy (the document has no "
+                         "scene, and no node of the cycle is a root)");
     }
 
     /// Every number of a node's transform is finite and within the float range (1e308
