@@ -294,6 +294,18 @@ struct BrushEngine::Impl {
         selection.push_back(Selected{entry, weight});
     }
 
+    /// The view-grid cells a disc overlaps, clamped to the grid (empty when x0 > x1 or
+    /// y0 > y1).
+    struct CellBox {
+        int x0, x1, y0, y1;
+    };
+    CellBox disc_cells(Vec2f centre, Float radius) const {
+        return {std::max(int(std::floor((centre.x - radius) / Float(cell))), 0),
+                std::min(int(std::floor((centre.x + radius) / Float(cell))), grid_w - 1),
+                std::max(int(std::floor((centre.y - radius) / Float(cell))), 0),
+                std::min(int(std::floor((centre.y + radius) / Float(cell))), grid_h - 1)};
+    }
+
     /// An upper bound of the samples a stroke visits: for each stamp, the view-grid entries
     /// of the cells its disc overlaps (select_disc's cells), or every entry for a stroke
     /// over the whole view. Counted from the cell prefix sums, row by row, before any work.
@@ -301,15 +313,11 @@ struct BrushEngine::Impl {
         if (s.tool == Tool::AlignAll || !s.mask.empty()) return entries.size();
         uint64_t work = 0;
         for (const Stamp &st : lay_stamps(s)) {
-            const Float r = s.radius;
-            const int x0 = std::max(int(std::floor((st.center.x - r) / Float(cell))), 0);
-            const int x1 = std::min(int(std::floor((st.center.x + r) / Float(cell))), grid_w - 1);
-            const int y0 = std::max(int(std::floor((st.center.y - r) / Float(cell))), 0);
-            const int y1 = std::min(int(std::floor((st.center.y + r) / Float(cell))), grid_h - 1);
-            if (x0 > x1) continue;
-            for (int cy = y0; cy <= y1; ++cy) {
+            const CellBox b = disc_cells(st.center, s.radius);
+            if (b.x0 > b.x1) continue;
+            for (int cy = b.y0; cy <= b.y1; ++cy) {
                 const size_t row = size_t(cy) * size_t(grid_w);
-                work += cell_start[row + size_t(x1) + 1] - cell_start[row + size_t(x0)];
+                work += cell_start[row + size_t(b.x1) + 1] - cell_start[row + size_t(b.x0)];
             }
         }
         return work;
@@ -320,17 +328,10 @@ struct BrushEngine::Impl {
         footprint.clear();
         ++stamp_serial;
         if (!(amplitude > 0) || entries.empty()) return;
-        int x0 = int(std::floor((centre.x - radius) / Float(cell)));
-        int x1 = int(std::floor((centre.x + radius) / Float(cell)));
-        int y0 = int(std::floor((centre.y - radius) / Float(cell)));
-        int y1 = int(std::floor((centre.y + radius) / Float(cell)));
-        x0 = std::max(x0, 0);
-        y0 = std::max(y0, 0);
-        x1 = std::min(x1, grid_w - 1);
-        y1 = std::min(y1, grid_h - 1);
+        const CellBox b = disc_cells(centre, radius);
         const Float r2 = radius * radius;
-        for (int cy = y0; cy <= y1; ++cy)
-            for (int cx = x0; cx <= x1; ++cx) {
+        for (int cy = b.y0; cy <= b.y1; ++cy)
+            for (int cx = b.x0; cx <= b.x1; ++cx) {
                 size_t c = size_t(cy) * size_t(grid_w) + size_t(cx);
                 for (uint32_t e = cell_start[c]; e < cell_start[c + 1]; ++e) {
                     Vec2f d = entries[e].film - centre;
