@@ -30,7 +30,8 @@ fi
 cd "$root/build"
 unset PYTHONPATH
 "$vpy" -c "import microsculpt as ms; print('microsculpt', ms.__version__, 'from', ms.__file__)"
-args=(-q "$root/tests/python" -p no:cacheprovider)
+args=(-q -rs "$root/tests/python" -p no:cacheprovider
+      --junitxml="$root/build/test-results/python-installed.xml")
 exe=${MICROSCULPT_EXE:-$root/build/cli/microsculpt}
 if [ -x "$exe" ]; then args+=(--microsculpt "$exe"); fi
 MICROSCULPT_EXPECT_INSTALLED=1 "$vpy" -m pytest "${args[@]}"

@@ -26,10 +26,15 @@ if(MICROSCULPT_TRACER_TESTS AND TARGET microsculpt_tracer)
   gtest_discover_tests(microsculpt_tracer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tracer)
 endif()
 
+# Each pytest group also writes a JUnit report here, which scripts/test_summary.py reads to
+# list what was skipped and why (-rs prints the same in the group's own output).
+set(MICROSCULPT_TEST_RESULTS ${PROJECT_BINARY_DIR}/test-results)
+
 # End-to-end tests of the executable (exit codes, messages, no half-written outputs).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 if(TARGET microsculpt)
-add_test(NAME cli COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli
+add_test(NAME cli COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/cli
+         --junitxml=${MICROSCULPT_TEST_RESULTS}/cli.xml
          --microsculpt=$<TARGET_FILE:microsculpt>)
 set_tests_properties(cli PROPERTIES LABELS cli)
 endif()
@@ -37,7 +42,8 @@ endif()
 # The Python API against the module in the build tree (bindings/): PYTHONPATH points at the
 # package directory's parent; the CLI is passed for the CLI-parity tests.
 if(MICROSCULPT_BUILD_PYTHON AND TARGET _core AND TARGET microsculpt)
-add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/python
+         --junitxml=${MICROSCULPT_TEST_RESULTS}/python.xml
          --microsculpt=$<TARGET_FILE:microsculpt>)
 set_tests_properties(python PROPERTIES LABELS python
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/bindings")
@@ -46,12 +52,14 @@ endif()
 # `microsculpt serve` end to end: the page in headless chromium (Playwright, the system
 # browser), the JSON API and its security checks. Screenshots go to serve_artefacts/.
 if(TARGET microsculpt)
-add_test(NAME serve COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/serve
+add_test(NAME serve COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/serve
+         --junitxml=${MICROSCULPT_TEST_RESULTS}/serve.xml
          --microsculpt=$<TARGET_FILE:microsculpt>
          --artefacts=${CMAKE_CURRENT_BINARY_DIR}/serve_artefacts)
 set_tests_properties(serve PROPERTIES LABELS serve TIMEOUT 600)
 endif()
 
 # The layout rules of DESIGN §1 on the source tree, and the checker against broken copies.
-add_test(NAME layout COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/layout)
+add_test(NAME layout COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/layout
+         --junitxml=${MICROSCULPT_TEST_RESULTS}/layout.xml)
 set_tests_properties(layout PROPERTIES LABELS layout)

@@ -9,9 +9,10 @@ import pathlib
 import shutil
 import struct
 import subprocess
+import tempfile
 
 import pytest
-from cli_support import assert_clean_failure, run
+from cli_support import assert_clean_failure, run, run_unprivileged
 from gltf_fixtures import GltfBuffer, quad_arrays, write_gltf
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -185,15 +186,28 @@ def test_bake_bad_input(exe, tmp_path):
         p.suffix in (".png", ".exr", ".gltf", ".bin") and p.name.startswith("o")
         for p in tmp_path.iterdir()
     )
-    # An unwritable directory (root ignores permissions, so only when not root).
-    if os.geteuid() != 0:
-        ro = tmp_path / "ro"
+
+
+def test_bake_into_unwritable_directory(exe):
+    """A folder the user may not write: one error naming the output, nothing written. As
+    root (CI) the bake runs as nobody, so the inputs live in a folder others can read."""
+    base = pathlib.Path(tempfile.mkdtemp(prefix="microsculpt_unwritable_"))
+    try:
+        base.chmod(0o755)
+        scene = aniso_quad(base / "quad.gltf")
+        ro = base / "ro"
         ro.mkdir()
         ro.chmod(0o555)
-        try:
-            assert_clean_failure(run(exe, "bake", scene, "-o", ro / "o.png"), ro / "o.png", "o.png")
-        finally:
-            ro.chmod(0o755)
+        before = sorted(p.name for p in base.iterdir())
+        for name in ("o.png", "o.exr"):
+            r = run_unprivileged(exe, "bake", scene, "-o", ro / name, probe_dir=ro)
+            assert_clean_failure(r, ro / name, name)
+            assert list(ro.iterdir()) == []
+        assert sorted(p.name for p in base.iterdir()) == before
+    finally:
+        if (base / "ro").exists():
+            (base / "ro").chmod(0o755)
+        shutil.rmtree(base, ignore_errors=True)
 
 
 def require_validator():

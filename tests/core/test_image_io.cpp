@@ -7,6 +7,7 @@
 // names and pixel types, and its PNG reader gives the stored integer codes.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -627,16 +628,55 @@ TEST(ImageIo, FailedWritesLeaveNothingBehind) {
     EXPECT_EQ(dir.entries(), (std::set<std::string>{"file.txt", "taken.png", "taken.exr"}));
 }
 
+/// True in the unprivileged copy of a test that run_as_unprivileged_user started.
+static bool is_unprivileged_copy() {
+    return std::getenv("MICROSCULPT_UNPRIVILEGED_COPY") != nullptr;
+}
+
+/// As root, permissions are not enforced, so a test of them would prove nothing: this runs
+/// the current test again in a fresh process of this executable as `nobody` (uid and gid
+/// 65534, no supplementary groups, through util-linux's setpriv) and returns its exit
+/// status (0 = the copy passed); -1 when setpriv could not be started.
+static int run_as_unprivileged_user() {
+    const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string filter = std::string(info->test_suite_name()) + "." + info->name();
+    const std::string exe = fs::read_symlink("/proc/self/exe").string();
+    const std::string command =
+        "MICROSCULPT_UNPRIVILEGED_COPY=1 setpriv --reuid=65534 "
+        "--regid=65534 --clear-groups '" +
+        exe + "' --gtest_filter='" + filter + "' --gtest_brief=1";
+    const int status = std::system(command.c_str());
+    if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) == 127) return -1;
+    return WEXITSTATUS(status);
+}
+
+/// Fails in CI (MICROSCULPT_REQUIRE_SHARED=1) and skips elsewhere: for a test that cannot
+/// check what it names on this machine.
+#define MICROSCULPT_CANNOT_RUN(why)                                              \
+    do {                                                                         \
+        const char *require = std::getenv("MICROSCULPT_REQUIRE_SHARED");         \
+        if ((require && std::string(require) == "1") || is_unprivileged_copy())  \
+            FAIL() << (why) << " (required in CI and in the unprivileged copy)"; \
+        GTEST_SKIP() << (why);                                                   \
+    } while (0)
+
 TEST(ImageIo, UnwritableDirectory) {
+    if (::geteuid() == 0 && !is_unprivileged_copy()) {
+        const int status = run_as_unprivileged_user();
+        if (status == -1)
+            MICROSCULPT_CANNOT_RUN("root, and setpriv cannot run this test as nobody");
+        EXPECT_EQ(status, 0) << "the copy of this test run as nobody failed (its output is above)";
+        return;
+    }
     TempDir dir;
     fs::permissions(dir.path(), fs::perms::owner_read | fs::perms::owner_exec);
     {
-        // Root (and some containers) may write anyway: then there is nothing to test.
+        // Some containers let this user write anyway: then nothing can be tested here.
         std::ofstream probe(dir.file("probe"));
         if (probe.good()) {
             probe.close();
             fs::remove(dir.file("probe"));
-            GTEST_SKIP() << "permissions are not enforced for this user";
+            MICROSCULPT_CANNOT_RUN("permissions are not enforced for this user");
         }
     }
     Image img(4, 4, 3, 0.5f);
