@@ -71,6 +71,11 @@ Image side_by_side(const Image &a, const Image &b) {
 
 int run_demo(const DemoArgs &a) {
     namespace fs = std::filesystem;
+    // The options first: a bad value fails before the folder or the scene is written.
+    RenderOptions opts;
+    parse_resolution(a.res, &opts.width, &opts.height);
+    if (a.spp < 1 || a.spp > kMaxSpp) throw Error("--spp must be in 1.." + std::to_string(kMaxSpp));
+    if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
     fs::create_directories(a.out_dir);
     auto out = [&](const char *name) { return (fs::path(a.out_dir) / name).string(); };
     std::string scene_dir = a.scene_dir.empty() ? out("scene") : a.scene_dir;
@@ -79,8 +84,6 @@ int run_demo(const DemoArgs &a) {
 
     Scene scene = load_gltf(paths.gltf);
     scene.environment = std::make_shared<EnvironmentMap>(EnvironmentMap::load(paths.environment));
-    RenderOptions opts;
-    parse_resolution(a.res, &opts.width, &opts.height);
     opts.spp = a.spp;
     opts.threads = a.threads;
     Camera camera = choose_camera(scene, CameraOptions{});
