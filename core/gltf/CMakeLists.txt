@@ -21,6 +21,7 @@ microsculpt_add_family(gltf
   src/gltf_export.cpp
   src/gltf_field_source.cpp
   src/gltf_hardening.cpp
+  src/gltf_schema_types.cpp
   src/gltf_import.cpp
   src/gltf_new_document.cpp
   src/gltf_primitive.cpp

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -1284,6 +1285,107 @@ TEST(GltfIo, ImageBufferViewPastItsBufferIsAnError) {
     expect_load_error(dir.file("imgview_long.glb"), "image 0: bufferView 4");
     expect_load_error(dir.file("imgview_long.glb"), "lies past the end of buffer 0");
     b.doc["bufferViews"][size_t(view)]["byteLength"] = png.size();
-    b.doc["bufferViews"][size_t(view)]["byteOffset"] = 1e9;
+    b.doc["bufferViews"][size_t(view)]["byteOffset"] = int64_t(1000000000);
     expect_load_error(b.write_gltf(dir, "imgview_far"), "lies past the end of buffer 0");
+}
+
+// The schema's integer properties (gltf_schema_types.cpp): tinygltf reads one it cannot
+// parse as absent, so each of these loaded silently (an accessor of zeros, an offset of 0,
+// triangles for mode -1) until checked on the JSON (found by scripts/sweep_adversarial.py).
+TEST(GltfIo, SchemaIntegerPropertiesMustBeIntegersInRange) {
+    TempDir dir("gltf");
+    const GltfBuilder good = quad_builder(Quad(), true, true, 0);
+    auto with = [&](const std::function<void(json &)> &edit) {
+        GltfBuilder b = good;
+        b.doc["materials"] = json::array({{{"name", "m"}}});
+        edit(b.doc);
+        return b;
+    };
+    EXPECT_EQ(load_gltf(with([](json &) {}).write_gltf(dir, "ok")).meshes.size(), 1u);
+    struct Case {
+        const char *name;
+        std::function<void(json &)> edit;
+        const char *needle;
+    };
+    const std::vector<Case> cases = {
+        {"view_2p31", [](json &d) { d["accessors"][1]["bufferView"] = int64_t(1) << 31; },
+         "accessors[1].bufferView is 2147483648, outside 0..2147483647"},
+        {"mesh_1e308", [](json &d) { d["nodes"][0]["mesh"] = 1e308; },
+         "nodes[0].mesh must be an integer in 0..2147483647 (got 1e+308)"},
+        {"scene_negative", [](json &d) { d["scene"] = -1; }, "scene is -1, outside 0..2147483647"},
+        {"scene_node_string", [](json &d) { d["scenes"][0]["nodes"][0] = "x"; },
+         "scenes[0].nodes[0] must be an integer"},
+        {"mode_minus_1", [](json &d) { d["meshes"][0]["primitives"][0]["mode"] = -1; },
+         "meshes[0].primitives[0].mode is -1, outside 0..6"},
+        {"material_string", [](json &d) { d["meshes"][0]["primitives"][0]["material"] = "x"; },
+         "meshes[0].primitives[0].material must be an integer"},
+        {"attribute_fraction",
+         [](json &d) { d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1.5; },
+         "meshes[0].primitives[0].attributes.NORMAL must be an integer"},
+        {"offset_string", [](json &d) { d["bufferViews"][1]["byteOffset"] = "x"; },
+         "bufferViews[1].byteOffset must be an integer"},
+        {"offset_float", [](json &d) { d["accessors"][1]["byteOffset"] = 1e308; },
+         "accessors[1].byteOffset must be an integer"},
+        {"stride_minus_1", [](json &d) { d["bufferViews"][1]["byteStride"] = -1; },
+         "bufferViews[1].byteStride is -1, outside 4..252"},
+        {"texture_index_2p31",
+         [](json &d) {
+             d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"] = int64_t(1)
+                                                                                      << 31;
+         },
+         "materials[0].pbrMetallicRoughness.baseColorTexture.index is 2147483648"},
+        {"anisotropy_texcoord",
+         [](json &d) {
+             d["materials"][0]["extensions"]["KHR_materials_anisotropy"]["anisotropyTexture"] = {
+                 {"index", 0}, {"texCoord", "0"}};
+         },
+         "materials[0].extensions.KHR_materials_anisotropy.anisotropyTexture.texCoord must be "
+         "an integer"},
+    };
+    for (const Case &c : cases) {
+        SCOPED_TRACE(c.name);
+        GltfBuilder b = with(c.edit);
+        expect_load_error(b.write_gltf(dir, c.name), c.needle);
+        write_bytes(dir.file(std::string(c.name) + ".glb"), b.glb_bytes());
+        expect_load_error(dir.file(std::string(c.name) + ".glb"), c.needle);
+    }
+}
+
+// Factors the schema bounds to [0, 1] are clamped with one warning naming the material.
+TEST(GltfIo, UnitFactorsOutsideTheirRangeAreClampedWithAWarning) {
+    TempDir dir("gltf");
+    GltfBuilder b = quad_builder(Quad(), true, true, 0);
+    b.doc["materials"] = json::array(
+        {{{"name", "brushed"},
+          {"pbrMetallicRoughness",
+           {{"roughnessFactor", 18446744073709551615.0}, {"metallicFactor", -0.5}}},
+          {"extensions", {{"KHR_materials_anisotropy", {{"anisotropyStrength", -1.0}}}}}}});
+    b.doc["extensionsUsed"] = {"KHR_materials_anisotropy"};
+    test::WarningCapture w;
+    const Scene scene = load_gltf(b.write_gltf(dir, "factors"));
+    ASSERT_EQ(scene.materials.size(), 1u);
+    EXPECT_EQ(scene.materials[0].roughness_factor, 1.f);
+    EXPECT_EQ(scene.materials[0].metallic_factor, 0.f);
+    EXPECT_EQ(scene.materials[0].anisotropy_strength, 0.f);
+    EXPECT_EQ(w.count("material 'brushed': roughnessFactor 1.84467e+19 is outside [0, 1]; "
+                      "clamped to 1"),
+              1);
+    EXPECT_EQ(w.count("material 'brushed': metallicFactor -0.5 is outside [0, 1]; clamped to 0"),
+              1);
+    EXPECT_EQ(w.count("material 'brushed': anisotropyStrength -1 is outside [0, 1]"), 1);
+    EXPECT_EQ(w.messages.size(), 3u);
+}
+
+// A GLB longer than its header says: the declared length is read, with one warning.
+TEST(GltfIo, GlbTrailingBytesAreIgnoredWithAWarning) {
+    TempDir dir("gltf");
+    std::vector<uint8_t> bytes = quad_builder().glb_bytes();
+    const size_t declared = bytes.size();
+    bytes.insert(bytes.end(), 16, 0xAB);
+    write_bytes(dir.file("trailing.glb"), bytes);
+    test::WarningCapture w;
+    EXPECT_EQ(load_gltf(dir.file("trailing.glb")).meshes.size(), 1u);
+    EXPECT_EQ(w.count("GLB header declares " + std::to_string(declared) +
+                      " bytes but the file has " + std::to_string(declared + 16)),
+              1);
 }

@@ -103,16 +103,22 @@ void check_json_depth(const std::string &path, const unsigned char *p, size_t n)
     }
 }
 
+/// The checks on the document's JSON (once parsed): the schema's integer types and ranges,
+/// and image bufferViews. A document that does not parse is left to tinygltf's message.
+void check_image_buffer_views(const std::string &path, const nlohmann::json &doc);
+
+void check_json_document(const std::string &path, const unsigned char *text, size_t n) {
+    const nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
+    if (doc.is_discarded()) return;
+    check_schema_types(path, doc);
+    check_image_buffer_views(path, doc);
+}
+
 /// Images stored in bufferViews: the view must lie inside its buffer's declared length.
 /// tinygltf hands such an image's bytes to the decoder without that check (a heap
 /// overflow found by fuzz_export), so it is made on the JSON before tinygltf parses it.
-void check_image_buffer_views(const std::string &path, const unsigned char *text, size_t n) {
-    static const char kImages[] = "\"images\"";
-    if (std::search(text, text + n, kImages, kImages + 8) == text + n) return;
-    nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("images") ||
-        !doc["images"].is_array())
-        return;  // tinygltf reports malformed documents
+void check_image_buffer_views(const std::string &path, const nlohmann::json &doc) {
+    if (!doc.is_object() || !doc.contains("images") || !doc["images"].is_array()) return;
     auto count = [&](const char *key) {
         return doc.contains(key) && doc[key].is_array() ? doc[key].size() : size_t(0);
     };
@@ -154,6 +160,10 @@ void check_glb_container(const std::string &path, const std::vector<unsigned cha
                     " bytes but the file has " + std::to_string(b.size()));
     if (length < 20)
         throw Error(path + ": GLB header length " + std::to_string(length) + " is too small");
+    if (length < b.size())
+        warning(path + ": GLB header declares " + std::to_string(length) +
+                " bytes but the file has " + std::to_string(b.size()) +
+                "; the bytes after the declared length are ignored");
     uint64_t json_length = le32(&b[12]);
     if (le32(&b[16]) != 0x4E4F534Au) throw Error(path + ": GLB first chunk is not JSON");
     if (20 + json_length > length)
@@ -172,7 +182,7 @@ void check_glb_container(const std::string &path, const std::vector<unsigned cha
         at += 8 + chunk_length;
     }
     check_json_depth(path, &b[20], size_t(json_length));
-    check_image_buffer_views(path, &b[20], size_t(json_length));
+    check_json_document(path, &b[20], size_t(json_length));
 }
 
 // File access for tinygltf (external buffers and images): regular files only, at most
@@ -281,7 +291,7 @@ void check_gltf_bytes(const std::string &path, const std::vector<unsigned char> 
         check_glb_container(path, bytes);
     } else {
         check_json_depth(path, bytes.data(), bytes.size());
-        check_image_buffer_views(path, bytes.data(), bytes.size());
+        check_json_document(path, bytes.data(), bytes.size());
     }
 }
 

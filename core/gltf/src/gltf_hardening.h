@@ -9,6 +9,8 @@
 //  - JSON nesting at most kMaxJsonDepth levels (the recursive parsers and destructors stay
 //    off a stack overflow), images stored in bufferViews inside their buffer's declared
 //    length (tinygltf decodes them unchecked), asset.version major 2.
+//  - The schema's integer properties (indices, offsets, counts, enums) are integers in
+//    range (gltf_schema_types.cpp): tinygltf reads one it cannot parse as absent.
 //  - Image decoding: a PNG or JPEG whose header declares more texels than the memory
 //    budget (util/budget.h, 24 bytes a texel) is refused before decoding, and its chunk or
 //    marker structure is checked first (util/image_io.h check_image_bytes).
@@ -16,6 +18,7 @@
 #pragma once
 
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <string>
@@ -45,6 +48,10 @@ std::string format_number(double v);
 /// bufferViews. `binary`: the bytes are a GLB. Throws Error naming `path`.
 void check_gltf_bytes(const std::string &path, const std::vector<unsigned char> &bytes,
                       bool binary);
+/// The JSON types and ranges of the schema's integer properties (gltf_schema_types.cpp):
+/// a string, fraction or out-of-range number there is an Error naming `path` and the
+/// property's JSON path.
+void check_schema_types(const std::string &path, const nlohmann::json &doc);
 /// glTF 1.x documents (asset.version "1.0") are refused: their schema differs.
 void check_asset_version(const std::string &path, const tinygltf::Asset &asset);
 

@@ -358,6 +358,17 @@ class Loader {
     }
 
     // ---- materials ----
+    /// A factor the schema bounds to [0, 1] (metallic, roughness, base colour, anisotropy
+    /// strength): outside it, clamped with a warning naming the material (DESIGN §4: what
+    /// other renderers tolerate is repaired, not refused); NaN cannot come from JSON.
+    float unit_factor(double v, const std::string &material, const char *what) const {
+        if (v >= 0.0 && v <= 1.0) return float(v);
+        const float clamped = v < 0.0 ? 0.f : 1.f;
+        warning(m_path + ": material '" + material + "': " + what + " " + format_number(v) +
+                " is outside [0, 1]; clamped to " + format_number(clamped));
+        return clamped;
+    }
+
     Material convert_material(int index) {
         const tinygltf::Material &gm = m_model.materials[size_t(index)];
         const tinygltf::PbrMetallicRoughness &pbr = gm.pbrMetallicRoughness;
@@ -365,11 +376,13 @@ class Loader {
         m.name = gm.name;
         if (pbr.baseColorFactor.size() == 4)
             m.base_color_factor =
-                Vec4f(to_float(pbr.baseColorFactor[0]), to_float(pbr.baseColorFactor[1]),
-                      to_float(pbr.baseColorFactor[2]), to_float(pbr.baseColorFactor[3]));
+                Vec4f(unit_factor(pbr.baseColorFactor[0], gm.name, "baseColorFactor"),
+                      unit_factor(pbr.baseColorFactor[1], gm.name, "baseColorFactor"),
+                      unit_factor(pbr.baseColorFactor[2], gm.name, "baseColorFactor"),
+                      unit_factor(pbr.baseColorFactor[3], gm.name, "baseColorFactor"));
         m.base_color_texture = texture_ref(pbr.baseColorTexture, true);
-        m.metallic_factor = to_float(pbr.metallicFactor);
-        m.roughness_factor = to_float(pbr.roughnessFactor);
+        m.metallic_factor = unit_factor(pbr.metallicFactor, gm.name, "metallicFactor");
+        m.roughness_factor = unit_factor(pbr.roughnessFactor, gm.name, "roughnessFactor");
         m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false);
         const tinygltf::NormalTextureInfo &nt = gm.normalTexture;
         m.normal_texture = texture_ref(nt.index, nt.texCoord,
@@ -384,7 +397,8 @@ class Loader {
             m.emissive_strength = to_float(number_or(*es, "emissiveStrength", 1.0));
         if (const tinygltf::Value *an = extension(gm.extensions, "KHR_materials_anisotropy")) {
             m.has_anisotropy = true;
-            m.anisotropy_strength = to_float(number_or(*an, "anisotropyStrength", 0.0));
+            m.anisotropy_strength = unit_factor(number_or(*an, "anisotropyStrength", 0.0), gm.name,
+                                                "anisotropyStrength");
             m.anisotropy_rotation = to_float(number_or(*an, "anisotropyRotation", 0.0));
             if (const tinygltf::Value *tex = member(*an, "anisotropyTexture")) {
                 int ti = index_member(*tex, "index", -1, "anisotropyTexture index");
