@@ -244,7 +244,7 @@ def _write_json_atomically(path: str, data: Any) -> None:
 
 
 def _scheduler_attempts(client: Any, keys: list[str]) -> dict[str, Optional[int]]:
-    """How often each task's worker died under it (TaskState.suspicious) + 1, or None."""
+    """How often each task's worker died under it (TaskState.suspicious), or None."""
 
     def query(dask_scheduler: Any, keys: list[str] = keys) -> dict[str, Optional[int]]:
         return {
@@ -346,6 +346,7 @@ def run(argv: Optional[list[str]] = None, client: Any = None) -> int:
             )
             futures[f] = name
         results = {}
+        killed = set()  # the assets whose every attempt died (KilledWorker)
         for k, f in enumerate(as_completed(list(futures)), 1):
             name = futures[f]
             try:
@@ -353,6 +354,8 @@ def run(argv: Optional[list[str]] = None, client: Any = None) -> int:
             except (KeyboardInterrupt, SystemExit):
                 raise
             except BaseException as e:  # the task failed, or was cancelled or lost
+                if _is_killed_worker(e):
+                    killed.add(name)
                 entry = {
                     "asset": names[name],
                     "name": name,
@@ -371,7 +374,8 @@ def run(argv: Optional[list[str]] = None, client: Any = None) -> int:
         suspicious = _scheduler_attempts(client, [f.key for f in futures])
         for f, name in futures.items():
             s = suspicious.get(f.key)
-            results[name]["attempts"] = None if s is None else s + 1
+            # Each death was an attempt; the one that returned is one more.
+            results[name]["attempts"] = None if s is None else s + (name not in killed)
         workers = len(client.scheduler_info().get("workers", {}))
     finally:
         if own_cluster is not None:

@@ -1,22 +1,23 @@
 """python -m microsculpt.batch (DESIGN §9, issue 12) over four assets — two the same scene
 under different names, one variant, one broken file — on 2 worker processes: the good ones'
 files equal what `microsculpt sculpt` + `microsculpt bake` write for them byte for byte, the
-broken one is reported with its one-line error and the others complete; killing a worker in
-the middle of the batch still completes every good asset (its task runs again)."""
+broken one is reported with its one-line error and the others complete; a worker dying under
+a task (the environment's only holder) still completes every good asset (its task runs
+again), one dying under every attempt fails that asset alone (KilledWorker); an unreachable
+scheduler, a glTF or a tangent map that cannot be written are one-line errors naming what
+failed."""
 
 import json
 import os
 import pathlib
 import re
 import shutil
-import signal
 import subprocess
 import sys
-import threading
 import time
 
 import pytest
-from dask_cluster import local_cluster, require_distributed
+from dask_cluster import Sabotage, local_cluster, require_distributed
 
 require_distributed()
 
@@ -74,7 +75,7 @@ def assets(ms, tmp_path_factory):
     }
 
 
-def batch_args(assets, out, scheduler):
+def batch_args(assets, out, scheduler, paths=None):
     return [
         "--scheduler",
         scheduler,
@@ -90,7 +91,7 @@ def batch_args(assets, out, scheduler):
         str(BAKE),
         "-o",
         str(out),
-        *map(str, assets["paths"]),
+        *map(str, assets["paths"] if paths is None else paths),
     ]
 
 
@@ -200,64 +201,149 @@ def test_batch_equals_the_cli(assets, cli_outputs, tmp_path):
     assert all(e["attempts"] == 1 for e in report["assets"])
 
 
-def test_killed_worker_is_retried(assets, cli_outputs, client, tmp_path):
-    """A worker process is killed (SIGKILL) while it runs a good asset's task: the nanny
-    starts a new one, the scheduler runs the task again, every good asset completes. The
-    killer prefers the worker that holds the environment (the input every task shares)
-    alone, as it does once Dask's memory manager has dropped the other copies: its death
-    must not lose the environment."""
+def run_in_process(ms, capsys, args, client):
+    """microsculpt.batch.run(args) on `client`'s cluster: (exit status, stderr)."""
+    capsys.readouterr()
+    status = ms.batch.run(args, client=client)
+    return status, capsys.readouterr().err
+
+
+def test_killed_worker_is_retried(ms, assets, cli_outputs, tmp_path, capsys):
+    """The worker process dies (os._exit, Sabotage) as d's task starts, once. The cluster
+    has that one worker, so it held the environment alone (the log shows the
+    environment's key in its data as it died); the nanny starts a new one, the scheduler
+    computes the environment again from its task (a second call of _shared, by another
+    process) and runs d again: every good asset's files equal the CLI's, d took 2
+    attempts."""
+    distributed = require_distributed()
     out = tmp_path / "out"
-    proc = run_batch(batch_args(assets, out, client.scheduler.address))
-    killed = {}
-
-    def kill_one():
-        deadline = time.monotonic() + 120
-        first_seen = None
-        while time.monotonic() < deadline and proc.poll() is None:
-            # The environment's key: its task's, or a scattered value's (named by type).
-            holders = {
-                w
-                for k, ws in client.who_has().items()
-                if str(k).startswith(("microsculpt-batch-env-", "Environment-"))
-                for w in ws
-            }
-            running = {
-                w: [k for k in keys if re.match(r"microsculpt-batch-[abd]-", str(k))]
-                for w, keys in client.processing().items()
-            }
-            running = {w: good for w, good in running.items() if good}
-            if running and first_seen is None:
-                first_seen = time.monotonic()
-            # Best: the sole holder (after the memory manager dropped the other copies,
-            # every 2 s); else, after 3 s, any worker running a good asset.
-            choice = [w for w in running if holders == {w}]
-            if not choice and running and time.monotonic() - first_seen > 3:
-                choice = list(running)
-            if choice:
-                worker = choice[0]
-                pid = client.run(os.getpid, workers=[worker])[worker]
-                os.kill(pid, signal.SIGKILL)
-                killed["key"] = str(running[worker][0])
-                print(
-                    f"killed {worker} running {killed['key']}; it held the environment "
-                    f"alone: {holders == {worker}}"
-                )
-                return
-            time.sleep(0.02)
-
-    killer = threading.Thread(target=kill_one)
-    killer.start()
-    stdout, stderr = proc.communicate(timeout=300)
-    killer.join()
-    assert killed, "no task was seen running: nothing was killed"
-    assert proc.returncode == 1, stderr
+    with local_cluster(1) as (_, client):
+        die = Sabotage(
+            "microsculpt.batch",
+            "sculpt_asset",
+            tmp_path / "tasks.log",
+            when="d",
+            arg=1,
+            deaths=1,
+            held=("microsculpt-batch-env-",),
+        )
+        env_calls = Sabotage("microsculpt.dask", "_shared", tmp_path / "env.log")
+        for plugin in (die, env_calls):
+            client.register_plugin(plugin, name=plugin.name)
+        status, stderr = run_in_process(
+            ms, capsys, batch_args(assets, out, client.scheduler.address), client
+        )
+        assert status == 1, stderr  # c is broken
+        assert isinstance(client, distributed.Client)
+    calls = die.calls()
+    deaths = [c for c in calls if c["dies"]]
+    assert len(deaths) == 1 and deaths[0]["arg"] == "'d'", calls
+    assert len(deaths[0]["held"]) == 1, deaths  # it held the environment
+    d_calls = [c for c in calls if c["arg"] == "'d'"]
+    assert [c["dies"] for c in d_calls] == [True, False] and d_calls[0]["pid"] != d_calls[1]["pid"]
+    env_pids = [c["pid"] for c in env_calls.calls()]
+    assert len(env_pids) == 2 and env_pids[0] == deaths[0]["pid"] != env_pids[1], env_pids
     report = json.loads((out / "report.json").read_text())
     assert_equal_to_cli(report, out, cli_outputs)
-    name = re.match(r"microsculpt-batch-([abd])-", killed["key"]).group(1)
-    entry = next(e for e in report["assets"] if e["name"] == name)
-    assert entry["attempts"] == 2, entry
-    # The cluster is whole again for whatever runs next.
-    client.wait_for_workers(2, timeout=60)
+    # d's death is counted against it; a task that had not finished on the worker (not
+    # started, or its completion not yet told to the scheduler) is counted too.
+    assert report["assets"][3]["attempts"] == 2
+    assert all(e["attempts"] in (1, 2) for e in report["assets"]), report["assets"]
+    assert re.search(r"\] d: ok", stderr), stderr
+
+
+def test_a_task_whose_workers_keep_dying_fails_with_its_name(ms, assets, tmp_path, capsys):
+    """d's task kills its worker on every attempt. With allowed-failures 1 the scheduler
+    gives up after the second death (distributed.KilledWorker): d is reported failed with
+    the one-line reason under its own name, and nothing but the report is written. d runs
+    alone: the scheduler counts a death against every unfinished task of the dead
+    worker, so a second asset would fail or not by the order the tasks ran in."""
+    out = tmp_path / "out"
+    with local_cluster(1, allowed_failures=1) as (_, client):
+        die = Sabotage(
+            "microsculpt.batch", "sculpt_asset", tmp_path / "tasks.log", when="d", arg=1, deaths=99
+        )
+        client.register_plugin(die, name=die.name)
+        args = batch_args(assets, out, client.scheduler.address, [assets["dir"] / "d.gltf"])
+        status, stderr = run_in_process(ms, capsys, args, client)
+    assert status == 1
+    assert [c["arg"] for c in die.calls()] == ["'d'", "'d'"]
+    reason = "the workers running it died (distributed.KilledWorker)"
+    assert re.search(r"^batch: \[1/1\] d: FAILED: " + re.escape(reason) + "$", stderr, re.M), stderr
+    report = json.loads((out / "report.json").read_text())
+    (d,) = report["assets"]
+    assert d["name"] == "d" and d["status"] == "failed" and d["error"] == reason, d
+    assert d["asset"] == str(assets["dir"] / "d.gltf")
+    assert d["attempts"] == 2 and report["ok"] == 0 and report["failed"] == 1
+    assert sorted(p.name for p in out.iterdir()) == ["report.json"]
+
+
+def test_an_unreachable_scheduler_is_one_line(assets, tmp_path):
+    """--scheduler at a closed port: exit 1 with one line naming the address, within the
+    connect timeout (Dask's distributed.comm.timeouts.connect, set to 2 s here; 30 s by
+    default), and no task ran (no report)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    out = tmp_path / "out"
+    env = dict(os.environ, DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s")
+    t0 = time.monotonic()
+    proc = subprocess.run(
+        [sys.executable, "-m", "microsculpt.batch", *batch_args(assets, out, address)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    seconds = time.monotonic() - t0
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"microsculpt.batch: --scheduler {address}: ")
+    assert "Timed out trying to connect" in lines[0], lines
+    assert seconds < 20, seconds
+    assert list(out.iterdir()) == []
+
+
+def test_save_and_bake_failures_name_the_asset(ms, assets, cli_outputs, client, tmp_path, capsys):
+    """b's glTF cannot be written (a folder is in the way of OUT/b.gltf) and d's sphere map
+    cannot be (a folder at OUT/d.sphere_0.tangent.png): each is reported failed in its
+    stage with an error naming the file, and keeps what it wrote before (asset_job.h: the
+    edited scene stays when a bake fails); a's files equal the CLI's. An OUT that is a
+    regular file fails the batch before any task, naming it."""
+    out = tmp_path / "out"
+    (out / "b.gltf").mkdir(parents=True)
+    (out / "d.sphere_0.tangent.png").mkdir()
+    status, stderr = run_in_process(
+        ms, capsys, batch_args(assets, out, client.scheduler.address), client
+    )
+    assert status == 1
+    report = json.loads((out / "report.json").read_text())
+    entries = {e["name"]: e for e in report["assets"]}
+    b, d = entries["b"], entries["d"]
+    assert b["status"] == "failed" and b["failed_in"] == "save", b
+    assert "b.gltf" in b["error"] and "\n" not in b["error"], b
+    assert re.search(r"\] b: FAILED: .*b\.gltf", stderr), stderr
+    assert d["status"] == "failed" and d["failed_in"] == "bake", d
+    assert "d.sphere_0.tangent.png" in d["error"], d
+    assert re.search(r"\] d: FAILED: .*d\.sphere_0\.tangent\.png", stderr), stderr
+    assert entries["a"]["status"] == "ok" and report["ok"] == 1 and report["failed"] == 3
+    # b wrote nothing (its folder is untouched); d's edited scene stays.
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith("b")) == ["b.gltf"]
+    assert list((out / "b.gltf").iterdir()) == []
+    assert (out / "d.gltf").read_bytes() == (cli_outputs["dir"] / "d.gltf").read_bytes()
+    assert (out / "d.bin").read_bytes() == (cli_outputs["dir"] / "d.bin").read_bytes()
+    for f in (p.name for p in cli_outputs["dir"].iterdir() if p.name.startswith("a")):
+        assert (out / f).read_bytes() == (cli_outputs["dir"] / f).read_bytes(), f
+    # OUT itself a file: nothing runs.
+    blocked = tmp_path / "file"
+    blocked.write_bytes(b"a file\n")
+    status, stderr = run_in_process(
+        ms, capsys, batch_args(assets, blocked / "out", client.scheduler.address), client
+    )
+    assert status == 1 and str(blocked) in stderr and "batch: [" not in stderr, stderr
+    assert blocked.read_bytes() == b"a file\n"
 
 
 def test_bad_shared_inputs_fail_before_any_task(assets, tmp_path):

@@ -1,13 +1,14 @@
 """microsculpt.dask.render (DESIGN §9, issue 12): crop tiles rendered on a LocalCluster of 2
 worker processes and assembled equal ms.render bit for bit — beauty and every AOV, tile sizes
-that do not divide the image, a crop window, an edited texture field, a named camera."""
+that do not divide the image, a crop window, an edited texture field, a named camera, and a
+worker that dies in the middle of the render holding the scene."""
 
 import inspect
 import re
 
 import numpy as np
 import pytest
-from dask_cluster import local_cluster, require_distributed
+from dask_cluster import Sabotage, local_cluster, require_distributed
 
 require_distributed()
 
@@ -64,6 +65,43 @@ def assert_equal_results(ref, got):
     assert got.shape == ref.shape
     assert not got.flags.writeable
     assert np.array_equal(got, ref)
+
+
+def test_a_worker_dying_mid_render_changes_no_pixel(ms, scene, tmp_path):
+    """The one worker of a cluster dies (os._exit, Sabotage) as it starts the middle tile,
+    holding the scene (the log shows the scene's key in its data): the nanny starts a new
+    worker, the scheduler computes the scene again from its task (a second call of _shared,
+    by the new process) and every tile whose result died with the worker again. The image
+    equals ms.render's bit for bit."""
+    opts = dict(width=W, height=H, spp=SPP, seed=3)
+    windows = ms.dask.tiles(16, W, H)
+    middle = windows[len(windows) // 2]
+    ref = ms.render(scene, **opts)
+    with local_cluster(1) as (_, client):
+        die = Sabotage(
+            "microsculpt.dask",
+            "_render_tile",
+            tmp_path / "tiles.log",
+            when=middle,
+            arg=1,
+            deaths=1,
+            held=("_shared-",),
+        )
+        shared = Sabotage("microsculpt.dask", "_shared", tmp_path / "scene.log")
+        for plugin in (die, shared):
+            client.register_plugin(plugin, name=plugin.name)
+        got = ms.dask.render(scene, client, tile=16, progress=False, **opts)
+    assert_equal_results(ref, got)
+    calls = die.calls()
+    deaths = [c for c in calls if c["dies"]]
+    assert len(deaths) == 1 and deaths[0]["arg"] == repr(middle), calls
+    assert len(deaths[0]["held"]) == 1, deaths  # the scene
+    again = [c for c in calls if c["arg"] == repr(middle) and not c["dies"]]
+    assert len(again) == 1 and again[0]["pid"] != deaths[0]["pid"]
+    # Every window was rendered by the new worker (the old one's results died with it).
+    assert {c["arg"] for c in calls if c["pid"] == again[0]["pid"]} == set(map(repr, windows))
+    pids = [c["pid"] for c in shared.calls()]
+    assert len(pids) == 2 and pids[0] == deaths[0]["pid"] and pids[1] == again[0]["pid"], pids
 
 
 @pytest.mark.parametrize("tile", [16, 23, 64])
