@@ -225,7 +225,8 @@ def test_killed_worker_is_retried(ms, assets, cli_outputs, tmp_path, capsys):
             when="d",
             arg=1,
             deaths=1,
-            held=("microsculpt-batch-env-",),
+            # The environment's key: its task's (or a scattered value's, named by type).
+            held=("microsculpt-batch-env-", "Environment-"),
         )
         env_calls = Sabotage("microsculpt.dask", "_shared", tmp_path / "env.log")
         for plugin in (die, env_calls):
