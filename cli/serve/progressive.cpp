@@ -84,6 +84,11 @@ std::shared_ptr<const PreviewFrame> ProgressiveRenderer::frame() const {
     return m_frame;
 }
 
+ProgressiveRenderer::Activity ProgressiveRenderer::activity() const {
+    std::lock_guard<std::mutex> lock(m_state_mutex);
+    return m_activity;
+}
+
 uint64_t ProgressiveRenderer::generation() const {
     std::lock_guard<std::mutex> lock(m_state_mutex);
     return m_job.generation;
@@ -110,6 +115,7 @@ void ProgressiveRenderer::run() {
             job = m_job;
             serial = m_serial.load();
             m_job.field_dirty = false;
+            m_activity.rendering_spp = m_schedule[job.level];
         }
         // Only the field changed: refresh the world-space directions, keep the BVH.
         if (job.field_dirty) m_prepared.refresh_field();
@@ -132,6 +138,11 @@ void ProgressiveRenderer::run() {
         ro.cancel = [&] { return m_pending.load() > 0 || m_serial.load() != serial; };
         const RenderResult pass = render(m_prepared, job.camera, ro);
         scene_lock.unlock();
+        {
+            std::lock_guard<std::mutex> lock(m_state_mutex);
+            m_activity.rendering_spp = 0;
+            m_activity.passes_cancelled += pass.cancelled;
+        }
         if (pass.cancelled || m_serial.load() != serial) continue;
 
         auto frame = std::make_shared<PreviewFrame>();

@@ -20,6 +20,8 @@
 // mutex, so the session (HTTP threads) and the renderer never race on the field. The
 // brush engine's queries, run inside edit(), read the prepared scene's BVH, which no
 // refresh changes.
+// activity() tells what the thread is doing: the sample count of the pass it renders and
+// how many passes an edit has stopped (GET /api/state shows both).
 // Frames are published as PNG bytes (frame_png.h) with their pass's sample count, the job
 // generation, and how long after the edit that started the job they appeared.
 #pragma once
@@ -84,6 +86,12 @@ class ProgressiveRenderer {
 
     std::shared_ptr<const PreviewFrame> frame() const;
     uint64_t generation() const;
+    /// What the render thread is doing (see the top of this file).
+    struct Activity {
+        int rendering_spp = 0;          ///< the running pass's samples; 0 between passes
+        uint64_t passes_cancelled = 0;  ///< passes an edit stopped before their last tile
+    };
+    Activity activity() const;
     /// The sample counts of the passes of a job, in order.
     const std::vector<int> &schedule() const { return m_schedule; }
     const ProgressiveOptions &options() const { return m_opts; }
@@ -110,6 +118,7 @@ class ProgressiveRenderer {
     } m_job;
     std::shared_ptr<const PreviewFrame> m_frame;
     uint64_t m_frames = 0;
+    Activity m_activity;
     bool m_stop = false;
     std::thread m_thread;
 };

@@ -4,7 +4,9 @@
 // with a 4xx status, and the server goes on):
 //   GET  /                  the page (cli/serve/page/index.html, embedded at build time)
 //   GET  /api/state         views, applied strokes with their reports, redo depth, lights,
-//                           render progress (frame serial, spp, generation), field hash
+//                           render progress (frame serial, spp, generation; the
+//                           running pass's spp, rendering_spp, 0 between passes; how
+//                           many passes edits stopped, passes_cancelled), field hash
 //   GET  /api/frame.png     the latest frame (headers X-Frame-Serial, X-Frame-Spp,
 //                           X-Frame-Generation)
 //   GET  /api/overlay.png   the field-lines overlay of the latest frame (404 when off)

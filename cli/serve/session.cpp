@@ -294,6 +294,9 @@ json Session::state() const {
             {"generation", m_renderer->generation()},
             {"schedule", m_renderer->schedule()},
             {"out_dir", m_opts.out_dir}};
+    const ProgressiveRenderer::Activity activity = m_renderer->activity();
+    st["rendering_spp"] = activity.rendering_spp;
+    st["passes_cancelled"] = activity.passes_cancelled;
     if (auto f = m_renderer->frame())
         st["frame"] = {{"serial", f->serial},
                        {"spp", f->spp},

@@ -5,12 +5,15 @@ scenes (exit 1, one line)."""
 
 import http.client
 import json
+import os
 import pathlib
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
-from png_reader import read_png  # tests/support: the suites' own PNG decoder
+from png_reader import decode_png, read_png  # tests/support: the suites' own PNG decoder
 
 W, H = 96, 54
 # A small texture field keeps start-up short (the default 1024² one is exercised by the
@@ -166,6 +169,78 @@ def test_paths_outside_dir_are_refused(server, tmp_path):
         "strokes"
     ] == [STROKE]
     still_serving(server, 1)
+
+
+def tree(folder):
+    """{relative path: bytes, or the link's target for a symlink} of everything under
+    folder, symlinks not followed."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        rel = str(p.relative_to(folder))
+        if p.is_symlink():
+            out[rel] = ("link", os.readlink(p))
+        else:
+            out[rel] = p.read_bytes() if p.is_file() else "dir"
+    return out
+
+
+def test_a_symlink_out_of_dir_is_refused_by_the_containment_check(server, tmp_path):
+    """The cases above are refused by save's textual checks (absolute, '..'). A plain
+    relative "dir" whose first part is a symlink in DIR to a folder outside it passes
+    those; only the containment test on the canonical paths (session.cpp save:
+    weakly_canonical, then a component-wise prefix) refuses it. The outside folder is
+    named so that DIR's path is a string prefix of it (out → outside): a string-prefix
+    test would let it through."""
+    assert server.request("POST", "/api/strokes", STROKE)[0] == 200
+    outside = tmp_path / "outside"
+    (outside / "x").mkdir(parents=True)
+    (outside / "keep.txt").write_bytes(b"not microsculpt's\n")
+    server.out_dir.mkdir(parents=True, exist_ok=True)
+    os.symlink(outside, server.out_dir / "link")
+    os.symlink("../outside/x", server.out_dir / "rel_link")
+    assert str(server.out_dir.resolve()) + "side" == str(outside.resolve())
+    before = tree(outside)
+    for d in ("link", "link/x", "link/new/deeper", "rel_link", "./link"):
+        status, data, _ = server.request("POST", "/api/save", {"dir": d})
+        assert status == 400, (d, data)
+        assert data["error"] == 'save: "dir" lies outside the output folder', d
+    assert tree(outside) == before
+    # A symlink that stays inside DIR is followed: the files land in its target.
+    (server.out_dir / "real").mkdir()
+    os.symlink("real", server.out_dir / "alias")
+    status, data, _ = server.request("POST", "/api/save", {"dir": "alias"})
+    assert status == 200, data
+    assert pathlib.Path(data["dir"]) == (server.out_dir / "real").resolve()
+    assert json.loads((server.out_dir / "real" / "strokes.json").read_text())["views"][0][
+        "strokes"
+    ] == [STROKE]
+    assert tree(outside) == before
+    still_serving(server, 1)
+
+
+def test_saved_files_replace_symlinks_instead_of_writing_through_them(server, tmp_path):
+    """Every file save writes (the glTF, its buffer and images, strokes.json) is, in DIR,
+    a symlink to a file outside: save replaces the links with its files (util/atomic_file.h:
+    a temporary renamed over the target) and the outside files keep their bytes."""
+    assert server.request("POST", "/api/strokes", STROKE)[0] == 200
+    status, data, _ = server.request("POST", "/api/save", {"dir": "probe"})
+    assert status == 200, data
+    names = sorted(p.name for p in (server.out_dir / "probe").iterdir())
+    assert {"edited.gltf", "strokes.json"} <= set(names) and len(names) >= 3, names
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (server.out_dir / "take").mkdir()
+    for name in names:
+        (outside / name).write_bytes(b"victim " + name.encode())
+        os.symlink(outside / name, server.out_dir / "take" / name)
+    before = tree(outside)
+    status, data, _ = server.request("POST", "/api/save", {"dir": "take"})
+    assert status == 200, data
+    assert tree(outside) == before
+    for name in names:
+        p = server.out_dir / "take" / name
+        assert not p.is_symlink(), name
+        assert p.read_bytes() == (server.out_dir / "probe" / name).read_bytes(), name
 
 
 def test_malformed_requests_get_4xx_and_the_session_goes_on(server):
@@ -336,6 +411,129 @@ def test_overlay_and_views(start_server, demo_scene):
     _, f, _ = server.request("GET", "/api/strokes.json")
     assert [v["camera"] for v in f["views"]] == ["front", cam]
     assert [len(v["strokes"]) for v in f["views"]] == [1, 1]
+
+
+def sculpt_render(exe, demo_scene, strokes, spp, out_dir):
+    """The image `microsculpt sculpt --render --spp spp` makes of the stroke file."""
+    out = out_dir / f"sculpted-{spp}.png"
+    subprocess.run(
+        [
+            exe,
+            "sculpt",
+            str(demo_scene["gltf"]),
+            "--env",
+            str(demo_scene["env"]),
+            "--strokes",
+            str(strokes),
+            "-o",
+            str(out_dir / "sculpted.gltf"),
+            "--render",
+            str(out),
+            "--spp",
+            str(spp),
+            *FIELD,
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    return read_png(out.read_bytes())
+
+
+def test_a_stroke_cancels_the_running_pass(start_server, exe, demo_scene, tmp_path):
+    """A stroke posted while the 1024-spp pass renders (state: rendering_spp, seen before
+    posting; the pass takes seconds) stops it: the stroke's reply comes before the pass
+    could have ended (it waits only for the tiles in flight; the bound is the 256-spp
+    pass's duration, a quarter of the stopped one's), the state counts one cancelled pass,
+    no 1024-spp frame of the old generation appears, and the next frames are, pixel for
+    pixel, sculpt's renders of the edited field (and not of the field before)."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1024", *FIELD)
+    assert server.state()["schedule"] == [1, 4, 16, 64, 256, 1024]
+    deadline = time.monotonic() + 120
+    while True:
+        st = server.state()
+        if st["rendering_spp"] == 1024:
+            break
+        assert "frame" not in st or st["frame"]["spp"] <= 256, st
+        assert time.monotonic() < deadline, "the 1024-spp pass never started"
+        time.sleep(0.02)
+    assert st["frame"]["spp"] == 256 and st["passes_cancelled"] == 0 and st["generation"] == 0
+    pass_256 = st["frame"]["pass_ms"] / 1000
+    t0 = time.monotonic()
+    status, rep, _ = server.request("POST", "/api/strokes", STROKE)
+    waited = time.monotonic() - t0
+    print(f"the stroke waited {waited:.3f} s; the 256-spp pass took {pass_256:.3f} s")
+    assert status == 200, rep
+    assert waited < pass_256, (waited, pass_256)
+    st = server.state()
+    assert st["passes_cancelled"] == 1 and st["generation"] == 1, st
+    assert st["frame"]["generation"] == 0 and st["frame"]["spp"] == 256, st
+    assert server.request("POST", "/api/save", {})[0] == 200
+    empty = tmp_path / "empty.json"
+    empty.write_text(
+        json.dumps(
+            {
+                "microsculpt_strokes": 1,
+                "views": [{"camera": "front", "width": W, "height": H, "strokes": []}],
+            }
+        )
+    )
+    server.wait_frame(16)
+    status, png, h = server.request("GET", "/api/frame.png")
+    assert status == 200 and h["X-Frame-Generation"] == "1"
+    spp = int(h["X-Frame-Spp"])
+    assert spp in (16, 64, 256), spp
+    frame = read_png(png)
+    edited = sculpt_render(exe, demo_scene, server.out_dir / "strokes.json", spp, tmp_path)
+    before = sculpt_render(exe, demo_scene, empty, spp, tmp_path)
+    assert np.array_equal(frame, edited)
+    # The stroke's region (its points, radius 3) shows the edit.
+    xs, ys = zip(*STROKE["points"])
+    region = (slice(int(min(ys)) - 3, int(max(ys)) + 4), slice(int(min(xs)) - 3, int(max(xs)) + 4))
+    assert not np.array_equal(frame[region], before[region])
+    assert server.state()["passes_cancelled"] == 1
+
+
+def test_undo_on_udim_tiles_restores_every_tile(start_server, demo_scene, tmp_path):
+    """On the UDIM grid (u over 0-2: tiles 1001 and 1002, tests/cli/test_udim.py), stroke A
+    on tile 1001 only, then B across both tiles, then undo: the saved tiles after the undo
+    have the texels of the tiles saved after A, on both tiles, and B had changed both."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "cli"))
+    from test_udim import udim_grid
+
+    scene = {"gltf": udim_grid(tmp_path), "env": demo_scene["env"]}
+    server = start_server(
+        scene, "--res", "64x48", "--spp", "1", "--light", "point:0,1,3", "--field", "texture:32"
+    )
+    a = {"tool": "highlight", "light": 0, "radius": 4, "points": [[14, 18], [24, 30]]}
+    b = {"tool": "comb", "radius": 4, "points": [[12, 24], [52, 26]]}
+    tiles = {}
+
+    def save(name):
+        status, data, _ = server.request("POST", "/api/save", {"dir": name})
+        assert status == 200, data
+        folder = server.out_dir / name
+        found = sorted(p.name for p in folder.glob("edited_anisotropy_*.png"))
+        assert found == ["edited_anisotropy_0.1001.png", "edited_anisotropy_0.1002.png"], found
+        tiles[name] = {}
+        for udim in (1001, 1002):
+            png = decode_png(folder / f"edited_anisotropy_0.{udim}.png")
+            assert (png.width, png.height, png.depth) == (32, 32, 16)
+            tiles[name][udim] = png.pixels
+
+    assert server.request("POST", "/api/strokes", a)[0] == 200
+    save("a")
+    assert server.request("POST", "/api/strokes", b)[0] == 200
+    save("ab")
+    assert server.request("POST", "/api/undo", {})[0] == 200
+    save("undone")
+    for udim in (1001, 1002):
+        assert not np.array_equal(tiles["ab"][udim], tiles["a"][udim]), udim  # B: both
+        assert np.array_equal(tiles["undone"][udim], tiles["a"][udim]), udim
+    assert server.request("POST", "/api/redo", {})[0] == 200
+    save("redone")
+    for udim in (1001, 1002):
+        assert np.array_equal(tiles["redone"][udim], tiles["ab"][udim]), udim
 
 
 @pytest.mark.parametrize("case", ["missing_scene", "bad_env", "bad_res", "bad_light"])
