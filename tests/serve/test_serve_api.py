@@ -1,7 +1,8 @@
 """`microsculpt serve` over plain HTTP: the security checks (foreign Host, token, Origin,
-body size, paths outside DIR), malformed requests (4xx with a message, the session goes
-on), the API's values (undo bit for bit, frames equal to `microsculpt render`) and bad
-scenes (exit 1, one line)."""
+body size, paths outside DIR, symlinks out of it), malformed requests (4xx with a message,
+the session goes on), the API's values (undo bit for bit, on UDIM tiles too; frames equal
+to `microsculpt render`; a stroke cancelling the running pass) and bad scenes (exit 1, one
+line)."""
 
 import http.client
 import json
