@@ -1,7 +1,8 @@
 // tests/core/test_gltf_io.cpp — glTF import (gltf/gltf_import.h) plus the mesh and scene
 // helpers it relies on. Every fixture is a tiny glTF written by the test itself into a
 // temporary directory (JSON + base64 data URIs, or an external .bin, or a .glb); the
-// Khronos/Bevy samples in ../shared/data are loaded when present.
+// Khronos/Bevy samples in ../shared/data are loaded when present. Last, the UDIM tile list
+// of an anisotropyTexture's extras: each refusal by its message, the fallback, a tiled field.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,8 @@
 
 #include "field/line_field.h"
 #include "field/tangent.h"
+#include "field/tangent_codec.h"
+#include "field/texture_field.h"
 #include "gltf/gltf_import.h"
 #include "scene/scene.h"
 #include "stats/test_support.h"
@@ -1286,4 +1289,121 @@ TEST(GltfIo, ImageBufferViewPastItsBufferIsAnError) {
     b.doc["bufferViews"][size_t(view)]["byteLength"] = png.size();
     b.doc["bufferViews"][size_t(view)]["byteOffset"] = 1e9;
     expect_load_error(b.write_gltf(dir, "imgview_far"), "lies past the end of buffer 0");
+}
+
+// ---- UDIM tiles in the anisotropyTexture's extras (gltf_import.cpp udim_tiles) ----
+
+namespace {
+
+/// The anisotropic quad with three 2 × 2 PNG textures (0: RG = (255, 128), 1: RG =
+/// (128, 255), 2: the same as 0 but 4 × 4) and an anisotropyTexture (texture 0) whose
+/// extras list the tiles `tiles`.
+GltfBuilder udim_quad(const json &tiles) {
+    GltfBuilder b = anisotropic_quad(0.f, 1.f);
+    auto png = [](int n, uint8_t r, uint8_t g) {
+        std::vector<uint8_t> rgb;
+        for (int i = 0; i < n * n; ++i) rgb.insert(rgb.end(), {r, g, 255});
+        return "data:image/png;base64," + base64(make_png(n, n, rgb));
+    };
+    b.doc["images"] = json::array(
+        {{{"uri", png(2, 255, 128)}}, {{"uri", png(2, 128, 255)}}, {{"uri", png(4, 255, 128)}}});
+    b.doc["textures"] = json::array({{{"source", 0}}, {{"source", 1}}, {{"source", 2}}});
+    json &an = b.doc["materials"][0]["extensions"]["KHR_materials_anisotropy"];
+    an["anisotropyTexture"] = {{"index", 0}, {"extras", {{kUdimExtrasKey, tiles}}}};
+    return b;
+}
+
+}  // namespace
+
+TEST(GltfIo, UdimExtrasMakeATiledField) {
+    TempDir dir("gltf");
+    WarningCapture w;
+    Scene s = load_gltf(
+        udim_quad(json::array({{{"udim", 1001}, {"index", 0}}, {{"udim", 1012}, {"index", 1}}}))
+            .write_gltf(dir, "udim"));
+    EXPECT_TRUE(w.messages.empty()) << w.messages.front();
+    const TextureField &f = s.meshes.at(0).texture_field;
+    ASSERT_TRUE(f.udim);
+    ASSERT_EQ(f.tile_count(), 2);
+    EXPECT_EQ(f.tile_udim(0), 1001);
+    EXPECT_EQ(f.tile_udim(1), 1012);
+    EXPECT_EQ(f.width, 2);
+    // Each tile holds its own image: (255, 128) and (128, 255), as the PNG bytes say.
+    const Vec3f want[2] = {Vec3f(1.f, 128 / 255.f, 1.f), Vec3f(128 / 255.f, 1.f, 1.f)};
+    for (int k = 0; k < 2; ++k) {
+        ASSERT_TRUE(f.tile_source(k));
+        for (size_t i = 0; i < f.tile_texels(k).size(); ++i) {
+            EXPECT_EQ(f.tile_source(k)->rgb(int(i % 2), int(i / 2)), want[k]) << k;
+            EXPECT_EQ(f.tile_texels(k)[i], khr_texel_to_field(want[k])) << k;
+        }
+    }
+}
+
+TEST(GltfIo, MalformedUdimExtrasAreErrorsNamingTheProblem) {
+    TempDir dir("gltf");
+    const std::string key = std::string("anisotropyTexture extras.") + kUdimExtrasKey;
+    auto tile = [](const json &udim, const json &index) {
+        json t = json::object();
+        if (!udim.is_null()) t["udim"] = udim;
+        if (!index.is_null()) t["index"] = index;
+        return t;
+    };
+    const json none;
+    const std::vector<std::pair<json, std::string>> cases = {
+        {json(5), key + " must be an array of 1 to 999 tiles"},
+        {json(std::vector<json>(1000, tile(1001, 0))), key + " must be an array of 1 to 999"},
+        {json::array({3}), key + "[0] is not an object"},
+        {json::array({tile(1001, 0), "x"}), key + "[1] is not an object"},
+        {json::array({tile(1000, 0)}), "tile 1000 is not a UDIM number in 1001-2000"},
+        {json::array({tile(2001, 0)}), "tile 2001 is not a UDIM number in 1001-2000"},
+        {json::array({tile(none, 0)}), "tile -1 is not a UDIM number"},
+        {json::array({tile(1001, 0), tile(1001, 1)}),
+         "tile 1001 is not a UDIM number in 1001-2000 after the previous tile"},
+        {json::array({tile(1002, 0), tile(1001, 1)}),
+         "tile 1001 is not a UDIM number in 1001-2000 after the previous tile"},
+        {json::array({tile(1001.5, 0)}), key + " udim is not a valid index"},
+        {json::array({tile("1001", 0)}), key + " udim is not a valid index"},
+        {json::array({tile(1001, none)}), "tile 1001 has no texture index"},
+        {json::array({tile(1001, -1)}), "tile 1001 has no texture index"},
+        {json::array({tile(1001, 0.5)}), key + " index is not a valid index"},
+        {json::array({tile(1001, 0), tile(1002, 3)}), "texture 3 out of range (3 textures)"},
+    };
+    for (size_t k = 0; k < cases.size(); ++k) {
+        SCOPED_TRACE(cases[k].first.dump());
+        expect_load_error(udim_quad(cases[k].first).write_gltf(dir, "bad" + std::to_string(k)),
+                          cases[k].second);
+    }
+}
+
+TEST(GltfIo, EmptyUdimExtrasReadAsNoTileList) {
+    // tinygltf drops empty objects and arrays from extras, so an empty list reaches the
+    // importer as no list at all: the anisotropy texture is the single-tile field.
+    TempDir dir("gltf");
+    for (const json &empty : {json::array(), json::object()}) {
+        WarningCapture w;
+        Scene s = load_gltf(udim_quad(empty).write_gltf(dir, "empty"));
+        EXPECT_TRUE(w.messages.empty());
+        const TextureField &f = s.meshes.at(0).texture_field;
+        EXPECT_FALSE(f.udim) << empty.dump();
+        EXPECT_EQ(f.tile_count(), 1) << empty.dump();
+    }
+}
+
+TEST(GltfIo, UdimTilesOfAnotherSizeFallBackToOneTileWithAWarning) {
+    TempDir dir("gltf");
+    WarningCapture w;
+    // Tile 1002 is 4 × 4, tile 1001 2 × 2: the texture is read as the single tile it names.
+    Scene s = load_gltf(
+        udim_quad(json::array({{{"udim", 1001}, {"index", 0}}, {{"udim", 1002}, {"index", 2}}}))
+            .write_gltf(dir, "sizes"));
+    ASSERT_EQ(w.messages.size(), 1u);
+    EXPECT_NE(w.messages[0].find("sizes.gltf"), std::string::npos) << w.messages[0];
+    EXPECT_NE(w.messages[0].find("UDIM tile 1002 has no image or another size than the first"),
+              std::string::npos)
+        << w.messages[0];
+    const TextureField &f = s.meshes.at(0).texture_field;
+    EXPECT_FALSE(f.udim);
+    ASSERT_EQ(f.tile_count(), 1);
+    EXPECT_EQ(f.width, 2);
+    EXPECT_EQ(f.tile_texels(0)[0], khr_texel_to_field(Vec3f(1.f, 128 / 255.f, 1.f)));
 }
