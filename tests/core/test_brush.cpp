@@ -419,9 +419,11 @@ TEST(Brush, BrightestPicksTheBrightestAlignedHighlightAndTiesGoToTheLowerIndex) 
     }
 }
 
-TEST(Brush, SameBitsForAnyThreadCount) {
-    microsculpt::test::TwoThreads second;  // 1 vs 2 threads, not 1 vs 1 on a 1-core runner
-    ASSERT_TRUE(second.second_thread_ran());
+TEST(Brush, SameBitsWithOneTwoAndFourThreads) {
+    // 1 thread against 2 and 4 real ones (Threads raises TBB's limit, so a 1-core runner
+    // interleaves them instead of running 1 against 1).
+    microsculpt::test::Threads four(4);
+    ASSERT_TRUE(four.all_ran());
     OrthoView view(128, 128, 50.f);
     SphereOccluders occ;
     occ.spheres.push_back({Vec3f(-0.3f, 0.2f, 0.8f), 0.25f});
@@ -455,13 +457,19 @@ TEST(Brush, SameBitsForAnyThreadCount) {
         engine.apply_view(view_with(strokes), view);
         return s.meshes[0];
     };
-    Mesh m1 = run(1), m2 = run(2);
-    ASSERT_EQ(m1.direction.size(), m2.direction.size());
-    EXPECT_EQ(
-        std::memcmp(m1.direction.data(), m2.direction.data(), m1.direction.size() * sizeof(Vec3f)),
-        0);
-    EXPECT_EQ(
-        std::memcmp(m1.strength.data(), m2.strength.data(), m1.strength.size() * sizeof(Float)), 0);
+    const Mesh m1 = run(1);
+    for (int threads : {2, 4}) {
+        const Mesh mn = run(threads);
+        ASSERT_EQ(m1.direction.size(), mn.direction.size());
+        EXPECT_EQ(std::memcmp(m1.direction.data(), mn.direction.data(),
+                              m1.direction.size() * sizeof(Vec3f)),
+                  0)
+            << threads << " threads";
+        EXPECT_EQ(
+            std::memcmp(m1.strength.data(), mn.strength.data(), m1.strength.size() * sizeof(Float)),
+            0)
+            << threads << " threads";
+    }
 }
 
 TEST(Brush, RejectsBadViewsBeforeEditing) {

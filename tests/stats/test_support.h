@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <tbb/global_control.h>
-#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <atomic>
 #include <chrono>
@@ -78,33 +78,48 @@ class TempDir {
     std::filesystem::path m_path;
 };
 
-/// A real second thread for "1 thread vs 2 threads" tests. A bare task_arena(2) gets no
+/// Real extra threads for "1 thread vs n threads" tests. A bare task_arena(n) gets no
 /// worker on a 1-core runner (TBB's default limit is the core count), so such a test
-/// would compare 1 thread with 1. This raises the process-wide limit to 2 for its lifetime
-/// (tbb::global_control) and second_thread_ran() proves it: two tasks of an arena of 2
-/// each wait for the other, which only two threads running at once can satisfy (false
-/// after 20 s).
-class TwoThreads {
+/// would compare 1 thread with 1. This raises the process-wide limit to n for its lifetime
+/// (tbb::global_control) and all_ran() proves it: n tasks of an arena of n each wait for
+/// the others, which only n threads running at once can satisfy (false after 20 s). More
+/// threads than cores is the point: it interleaves the workers on a small runner.
+class Threads {
   public:
-    bool second_thread_ran() {
+    explicit Threads(int n)
+        : m_n(n), m_control(tbb::global_control::max_allowed_parallelism, size_t(n)) {}
+    int count() const { return m_n; }
+    bool all_ran() {
         std::atomic<int> arrived{0};
-        std::atomic<bool> both{true};
+        std::atomic<bool> all{true};
         auto meet = [&] {
             arrived.fetch_add(1);
             auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-            while (arrived.load() < 2)
+            while (arrived.load() < m_n)
                 if (std::chrono::steady_clock::now() > until) {
-                    both = false;
+                    all = false;
                     return;
                 }
         };
-        tbb::task_arena arena(2);
-        arena.execute([&] { tbb::parallel_invoke(meet, meet); });
-        return both.load() && arrived.load() == 2;
+        tbb::task_arena arena(m_n);
+        arena.execute([&] {
+            tbb::task_group g;
+            for (int k = 0; k < m_n; ++k) g.run(meet);
+            g.wait();
+        });
+        return all.load() && arrived.load() == m_n;
     }
 
   private:
-    tbb::global_control m_control{tbb::global_control::max_allowed_parallelism, 2};
+    int m_n;
+    tbb::global_control m_control;
+};
+
+/// Threads(2), as the older tests name it.
+class TwoThreads : public Threads {
+  public:
+    TwoThreads() : Threads(2) {}
+    bool second_thread_ran() { return all_ran(); }
 };
 
 }  // namespace microsculpt::test

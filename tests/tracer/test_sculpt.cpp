@@ -23,6 +23,7 @@
 #include "scene/demo_scene.h"
 #include "scene/mesh_topology.h"
 #include "scene/procedural.h"
+#include "stats/test_support.h"
 #include "tracer/prepared_scene.h"
 #include "tracer/render.h"
 #include "tracer_support.h"
@@ -589,11 +590,15 @@ struct DemoFixture {
     ~DemoFixture() { fs::remove_all(dir); }
 };
 
-TEST(Sculpt, SameFieldBitsWithOneAndTwoThreads) {
+TEST(Sculpt, SameFieldBitsWithOneAndThreeThreads) {
+    // 1 thread against 3 real ones (Threads raises TBB's limit, so a 1-core runner
+    // interleaves them instead of running 1 against 1).
+    microsculpt::test::Threads three(3);
+    ASSERT_TRUE(three.all_ran());
     DemoFixture demo;
     Scene a = demo.scene, b = demo.scene;
     std::vector<StrokeReport> ra = sculpt(a, demo.strokes, 1);
-    std::vector<StrokeReport> rb = sculpt(b, demo.strokes, 2);
+    std::vector<StrokeReport> rb = sculpt(b, demo.strokes, 3);
     ASSERT_EQ(ra.size(), rb.size());
     size_t edited = 0;
     for (size_t m = 0; m < a.meshes.size(); ++m) {
