@@ -552,9 +552,11 @@ TEST(TangentMap, WrapsWithoutUdim) {
     EXPECT_LT(maxdiff, 1e-4);
 }
 
-TEST(TangentMap, DeterministicAcrossThreadCounts) {
-    microsculpt::test::TwoThreads second;  // 1 vs 2 threads, not 1 vs 1 on a 1-core runner
-    ASSERT_TRUE(second.second_thread_ran());
+TEST(TangentMap, SameBitsWithOneTwoAndFourThreads) {
+    // 1 thread against 2 and 4 real ones (Threads raises TBB's limit, so a 1-core runner
+    // interleaves them instead of running 1 against 1).
+    microsculpt::test::Threads four(4);
+    ASSERT_TRUE(four.all_ran());
     Mesh m = make_uv_sphere(1.f, 24, 48);
     set_field(&m, [](const Vec3f &p) { return 2.f * p.y + p.x; });
     Scene scene = scene_of(m);
@@ -564,10 +566,10 @@ TEST(TangentMap, DeterministicAcrossThreadCounts) {
     Image one = bake_mesh_to_image(scene, 0, o);
     o.threads = 2;
     Image two = bake_mesh_to_image(scene, 0, o);
-    o.threads = 0;
-    Image all = bake_mesh_to_image(scene, 0, o);
+    o.threads = 4;
+    Image four_threads = bake_mesh_to_image(scene, 0, o);
     EXPECT_TRUE(one.data() == two.data());
-    EXPECT_TRUE(one.data() == all.data());
+    EXPECT_TRUE(one.data() == four_threads.data());
 }
 
 TEST(TangentMap, Errors) {
@@ -607,25 +609,32 @@ TEST(TangentMap, Errors) {
 
 namespace {
 
-/// Median, 90th percentile and count of the line-field angle (degrees) between the
-/// baked RG and the reference RG over texels whose reference strength (B) is > 0.
+/// Median, 90th percentile, maximum and count of the line-field angle (degrees) between
+/// the baked RG and the reference RG over texels whose reference strength (B) is > 0 and,
+/// given the bake's mask, that the bake covers.
 struct Comparison {
-    double median = 180, p90 = 180;
+    double median = 180, p90 = 180, worst = 180;
     size_t texels = 0;
 };
-Comparison compare_with_reference(const Image &baked, const Image &ref) {
+Comparison compare_with_reference(const Image &baked, const Image &ref,
+                                  const std::vector<uint8_t> *mask = nullptr) {
     std::vector<double> err;
     for (int y = 0; y < ref.height(); ++y)
         for (int x = 0; x < ref.width(); ++x) {
             if (!(ref.at(x, y, 2) > 0)) continue;
+            if (mask && (*mask)[size_t(y) * size_t(ref.width()) + size_t(x)] != kTexelCovered)
+                continue;
             Vec2f a(2 * ref.at(x, y, 0) - 1, 2 * ref.at(x, y, 1) - 1);
             Vec2f b(2 * baked.at(x, y, 0) - 1, 2 * baked.at(x, y, 1) - 1);
             if (glm::length(a) < 1e-3f || glm::length(b) < 1e-3f) {
                 err.push_back(90);
                 continue;
             }
+            // atan2 in double: acos of a float dot product cannot resolve angles below ~0.03°.
+            const glm::dvec2 da(a), db(b);
             err.push_back(
-                degrees(safe_acos(std::abs(glm::dot(glm::normalize(a), glm::normalize(b))))));
+                std::atan2(std::abs(da.x * db.y - da.y * db.x), std::abs(glm::dot(da, db))) *
+                180.0 / 3.14159265358979323846);
         }
     Comparison c;
     c.texels = err.size();
@@ -633,6 +642,8 @@ Comparison compare_with_reference(const Image &baked, const Image &ref) {
     std::sort(err.begin(), err.end());
     c.median = err[err.size() / 2];
     c.p90 = err[err.size() * 9 / 10];
+    c.worst = err.back();
+
     return c;
 }
 
@@ -647,6 +658,12 @@ Comparison compare_with_reference(const Image &baked, const Image &ref) {
 // .glb. The per-vertex path (BakeFieldSource::Vertices) is checked on the
 // RotationTest (715 vertices per mesh); the DiscTest quads have 9 vertices each, so their
 // per-vertex field cannot hold the disc pattern — that figure is printed, not asserted.
+/// Bake ∘ render is the identity: every covered texel of an as-rendered bake at the
+/// texture's size, one sample per texel (its centre, where the bilinear lookup is the texel
+/// itself), holds the reference's direction up to float rounding (~1e-5°); a wrong frame,
+/// rotation, lookup, sign or neighbour mix is far larger.
+constexpr double kIdentityTolerance = 1e-3;
+
 TEST(TangentMap, KhronosAnisotropyDiscTest) {
     MICROSCULPT_REQUIRE_SHARED_DATA();
     Scene scene = load_gltf(shared_data_path("gltf/AnisotropyDiscTest/AnisotropyDiscTest.glb"));
@@ -660,14 +677,15 @@ TEST(TangentMap, KhronosAnisotropyDiscTest) {
         BakeOptions o;
         o.size = ref.width();
         o.relative_to_material_rotation = true;
-        Image img = bake_mesh_to_image(scene, mi, o);
-        Comparison c = compare_with_reference(img, ref);
+        o.supersample = 1;
+        const BakeResult r = bake_tangent_map(scene, mi, o);
+        Comparison c = compare_with_reference(r.tiles[0].image, ref, &r.tiles[0].mask);
         std::printf(
-            "[ khronos    ] DiscTest %s: median %.4f deg, p90 %.4f deg over %zu "
+            "[ khronos    ] DiscTest %s: median %.4f deg, p90 %.4f deg, max %.4f deg over %zu "
             "texels\n",
-            name.c_str(), c.median, c.p90, c.texels);
+            name.c_str(), c.median, c.p90, c.worst, c.texels);
         EXPECT_GT(c.texels, 100000u);
-        EXPECT_LT(c.median, 2.0) << name;
+        EXPECT_LT(c.worst, kIdentityTolerance) << name;
         ++baked;
         if (name == "Box000/0") {
             o.field_source = BakeFieldSource::Vertices;
@@ -704,15 +722,23 @@ TEST(TangentMap, KhronosAnisotropyRotationTest) {
             o.size = ref.width();
             o.relative_to_material_rotation = true;
             o.field_source = src;
-            Image img = bake_mesh_to_image(scene, mi, o);
-            Comparison cmp = compare_with_reference(img, ref);
+            const bool rendered = src == BakeFieldSource::AsRendered;
+            if (rendered) o.supersample = 1;
+            const BakeResult r = bake_tangent_map(scene, mi, o);
+            // As rendered, the bake covers every texel; per vertex it is compared where
+            // the reference has strength, as before.
+            Comparison cmp = compare_with_reference(r.tiles[0].image, ref,
+                                                    rendered ? &r.tiles[0].mask : nullptr);
             std::printf(
-                "[ khronos    ] RotationTest %s (%s) vs %s: median %.4f deg over "
+                "[ khronos    ] RotationTest %s (%s) vs %s: median %.4f deg, max %.4f deg over "
                 "%zu texels\n",
-                c.mesh, src == BakeFieldSource::Vertices ? "per-vertex" : "as rendered", c.texture,
-                cmp.median, cmp.texels);
+                c.mesh, rendered ? "as rendered" : "per-vertex", c.texture, cmp.median, cmp.worst,
+                cmp.texels);
             EXPECT_EQ(cmp.texels, size_t(ref.width() * ref.height()));
-            EXPECT_LT(cmp.median, 2.0) << c.mesh;
+            if (rendered)
+                EXPECT_LT(cmp.worst, kIdentityTolerance) << c.mesh;
+            else
+                EXPECT_LT(cmp.median, 2.0) << c.mesh;
         }
     }
 }

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "edit/brush.h"
@@ -119,7 +121,11 @@ TEST(TextureField, ThinStrokeOnACoarseMesh) {
     EXPECT_GE(tex.share_near(), 0.9);
 }
 
-TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
+TEST(TextureField, SameTexelBitsWithOneTwoAndFourThreads) {
+    // 1 thread against 2 and 4 real ones (Threads raises TBB's limit, so a 1-core runner
+    // interleaves them instead of running 1 against 1).
+    microsculpt::test::Threads four(4);
+    ASSERT_TRUE(four.all_ran());
     constexpr int kW = 192, kH = 192;
     const Camera cam = plane_camera();
     std::vector<Stroke> strokes = {
@@ -139,7 +145,7 @@ TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
     for (Scene *s : {&a, &b, &c}) apply_field_choice(*s, texture);
     sculpt(a, file, 1);
     sculpt(b, file, 2);
-    sculpt(c, file, 2);
+    sculpt(c, file, 4);
     const TextureField &fa = a.meshes[0].texture_field, &fb = b.meshes[0].texture_field,
                        &fc = c.meshes[0].texture_field;
     ASSERT_EQ(fa.tile_texels(0).size(), fb.tile_texels(0).size());
@@ -153,6 +159,62 @@ TEST(TextureField, SameTexelBitsWithOneAndTwoThreads) {
     EXPECT_EQ(std::memcmp(fb.tile_texels(0).data(), fc.tile_texels(0).data(),
                           fb.tile_texels(0).size() * sizeof(Vec3f)),
               0);
+}
+
+TEST(TextureField, MaskedAlignAllSetsEveryTexelInsideToTheIdealGrooveAndNoOther) {
+    // Align-all under a mask that is 1 on the view's left half and 0 on its right, on the
+    // plane's 64² texture field, against this suite's own oracle (PlaneAlignOracle) at each
+    // texel's point p = (2u − 1, 0, 2v − 1), u, v at its centre: every texel whose point lands
+    // on the left half more than half a pixel from its edges holds u* = n × h; every texel
+    // more than half a pixel outside that half is the loaded texel bit for bit; the
+    // half-pixel band between may go either way (the brush's film position is float, the
+    // oracle's double). Tolerance 0.01°: the brush computes n × h and the doubled angle in
+    // float (relative error ~1e-7, a few 1e-5 degrees after normalisation and atan2), far
+    // below an error in the point, light, eye or frame (degrees).
+    constexpr int kW = 96, kH = 96, kTex = 64;
+    Scene s = plane_scene(4);
+    FieldChoice texture;
+    texture.mode = FieldChoice::Mode::Texture;
+    texture.size = kTex;
+    apply_field_choice(s, texture);
+    ASSERT_EQ(s.meshes[0].texture_field.width, kTex);
+    const TextureField before = s.meshes[0].texture_field;
+    Stroke all;
+    all.tool = Tool::AlignAll;
+    all.light.kind = StrokeLight::Kind::Index;
+    all.light.index = 0;
+    all.mask = Image(kW, kH, 1, 0.f);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW / 2; ++x) all.mask.at(x, y, 0) = 1.f;
+    sculpt(s, one_view(plane_camera(), kW, kH, {all}));
+    const TextureField &f = s.meshes[0].texture_field;
+    const test::PlaneAlignOracle oracle{glm::dvec3(1.2, 1.5, 1.0), kW, kH};
+    double worst = 0;
+    size_t aligned = 0, kept = 0, band = 0, differ_outside = 0;
+    for (int y = 0; y < kTex; ++y)
+        for (int x = 0; x < kTex; ++x) {
+            const glm::dvec3 p(2 * (x + 0.5) / kTex - 1, 0, 2 * (y + 0.5) / kTex - 1);
+            const Vec3f &t = f.tile_texels(0)[f.index(x, y)];
+            const Vec3f &t0 = before.tile_texels(0)[before.index(x, y)];
+            if (oracle.inside(p, 0, kW / 2, 0, kH, 0.5)) {
+                worst = std::max(worst, oracle.line_angle(oracle.texel_groove(t), oracle.ideal(p)));
+                EXPECT_EQ(t.z, t0.z) << "strength of texel " << x << "," << y;
+                ++aligned;
+            } else if (oracle.outside(p, 0, kW / 2, 0, kH, 0.5)) {
+                differ_outside += std::memcmp(&t, &t0, sizeof(Vec3f)) != 0;
+                ++kept;
+            } else {
+                ++band;
+            }
+        }
+    std::printf(
+        "[ masked align ] %zu texels aligned (worst %.5f deg from n x h), %zu kept (%zu "
+        "differ), %zu in the half-pixel band\n",
+        aligned, worst, kept, differ_outside, band);
+    EXPECT_GT(aligned, 1000u);
+    EXPECT_GT(kept, 1000u);
+    EXPECT_LT(worst, 0.01);
+    EXPECT_EQ(differ_outside, 0u);
 }
 
 TEST(TextureField, KhronosLocalStrokeKeepsEveryOtherTexelThroughSaveAndReload) {
@@ -312,8 +374,10 @@ TEST(TextureField, BakeMatchesTheVertexFieldOfADenseMesh) {
         }
     ASSERT_GT(errors.size(), 100000u);
     std::sort(errors.begin(), errors.end());
-    std::printf("[ bake ] texture vs vertex field: %zu texels, median %.3f deg, p90 %.3f deg\n",
-                errors.size(), errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
+    std::printf(
+        "[ bake ] texture vs vertex field: %zu texels, median %.3f deg, p90 %.3f deg, max %.3f "
+        "deg\n",
+        errors.size(), errors[errors.size() / 2], errors[errors.size() * 9 / 10], errors.back());
     EXPECT_LT(errors[errors.size() / 2], 1.0);
 }
 

@@ -1,7 +1,8 @@
 // tests/tracer/test_udim_field.cpp — texture fields with one image per UDIM tile
 // (field/texture_field.h): per-tile lookups, the default field choice on a mesh whose uvs
 // span tiles, strokes that edit only the tile they touch, save → reload of every tile,
-// bake --udim against a dense vertex field, thread-count independence, and triangles that
+// align-all on both tiles and their bake against the plane oracle at every texel, bake
+// --udim against a dense vertex field, thread-count independence, and triangles that
 // cross a tile border (counted, warned about once, not taken for overlap). The mesh is
 // built here: a 2-unit plane whose u runs 0–2, so x < 0 lies in tile 1001, x > 0 in 1002.
 #include <gtest/gtest.h>
@@ -282,6 +283,81 @@ TEST(UdimField, SaveAndReloadGiveBackEveryTile) {
         EXPECT_GT(std::abs(mb.direction[v].x), 0.9f) << v;
 }
 
+TEST(UdimField, MaskedAlignAllSetsEveryTexelOfBothTilesAndItsBake) {
+    // Align-all under a mask that is 1 on the top half of the view and 0 below, on 64²
+    // tiles, against the plane suites' own oracle (PlaneAlignOracle): texel (x, y) of tile
+    // k (u = k + (x + 0.5)/64 on the mesh) sits at p = (u − 1, 0, 2v − 1). Every texel whose
+    // point lands more than half a pixel inside the top half holds u* = n × h; every texel
+    // more than half a pixel outside it is the loaded texel bit for bit (the band between
+    // may go either way: float film positions in the brush). Then the --udim bake at the
+    // field's size with one sample per texel (its centre, where the field's bilinear lookup
+    // is the texel itself): every covered texel encodes (KHR: RG = stretch × 0.5 + 0.5 in
+    // (T, B)) the groove its field texel holds by the oracle's decoding — u* inside, the
+    // loaded direction outside. Tolerance 0.01°: float rounding in the brush's n × h, the
+    // doubled angle and the encoding (measured below 0.004°); a wrong point, light, frame or
+    // tile is degrees.
+    constexpr int kTex = 64;
+    Scene s = udim_plane(4);
+    apply_field_choice(s, texture_of(kTex));
+    ASSERT_EQ(s.meshes[0].texture_field.tile_count(), 2);
+    const TextureField before = s.meshes[0].texture_field;
+    Stroke all;
+    all.tool = Tool::AlignAll;
+    all.light.kind = StrokeLight::Kind::Index;
+    all.light.index = 0;
+    all.mask = Image(kW, kH, 1, 0.f);
+    for (int y = 0; y < kH / 2; ++y)
+        for (int x = 0; x < kW; ++x) all.mask.at(x, y, 0) = 1.f;
+    sculpt(s, one_view({all}));
+    const TextureField &f = s.meshes[0].texture_field;
+    BakeOptions o;
+    o.size = kTex;
+    o.padding = 0;
+    o.supersample = 1;
+    o.udim = true;
+    const BakeResult bake = bake_tangent_map(s, 0, o);
+    ASSERT_EQ(bake.tiles.size(), 2u);
+    const test::PlaneAlignOracle oracle{glm::dvec3(1.2, 1.5, 1.0), kW, kH};
+    for (int k = 0; k < 2; ++k) {
+        ASSERT_EQ(f.tile_udim(k), 1001 + k);
+        ASSERT_EQ(bake.tiles[size_t(k)].udim, 1001 + k);
+        const BakedTile &bt = bake.tiles[size_t(k)];
+        double worst = 0, worst_bake = 0;
+        size_t aligned = 0, kept = 0, differ = 0, baked = 0;
+        for (int y = 0; y < kTex; ++y)
+            for (int x = 0; x < kTex; ++x) {
+                const glm::dvec3 p(k + (x + 0.5) / kTex - 1, 0, 2 * (y + 0.5) / kTex - 1);
+                const size_t i = f.index(x, y);
+                const Vec3f &t = f.tile_texels(k)[i], &t0 = before.tile_texels(k)[i];
+                if (oracle.inside(p, 0, kW, 0, kH / 2, 0.5)) {
+                    worst =
+                        std::max(worst, oracle.line_angle(oracle.texel_groove(t), oracle.ideal(p)));
+                    ++aligned;
+                } else if (oracle.outside(p, 0, kW, 0, kH / 2, 0.5)) {
+                    differ += std::memcmp(&t, &t0, sizeof(Vec3f)) != 0;
+                    ++kept;
+                }
+                if (bt.mask[size_t(y) * kTex + size_t(x)] != kTexelCovered) continue;
+                const Vec3f c = bt.image.rgb(x, y);
+                const glm::dvec3 stretch =
+                    (2.0 * c.x - 1) * glm::dvec3(1, 0, 0) + (2.0 * c.y - 1) * glm::dvec3(0, 0, -1);
+                worst_bake = std::max(worst_bake, oracle.line_angle(glm::cross(stretch, oracle.n),
+                                                                    oracle.texel_groove(t)));
+                ++baked;
+            }
+        std::printf(
+            "[ udim align ] tile %d: %zu texels aligned (worst %.5f deg), %zu kept (%zu "
+            "differ), %zu baked (worst %.5f deg from the texel)\n",
+            1001 + k, aligned, worst, kept, differ, baked, worst_bake);
+        EXPECT_GT(aligned, 1000u) << k;
+        EXPECT_GT(kept, 1000u) << k;
+        EXPECT_EQ(baked, size_t(kTex) * kTex) << k;
+        EXPECT_LT(worst, 0.01) << k;
+        EXPECT_EQ(differ, 0u) << k;
+        EXPECT_LT(worst_bake, 0.01) << k;
+    }
+}
+
 TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     auto scene = [](FieldChoice::Mode mode) {
         Scene s = udim_plane(128);
@@ -327,10 +403,14 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
             std::sort(errors.begin(), errors.end());
             std::printf(
                 "[ udim bake ] %d^2 tile %d: texture vs vertex field, %zu texels, median "
-                "%.3f deg, p90 %.3f deg\n",
+                "%.3f deg, p90 %.3f deg, max %.3f deg\n",
                 size, tt.udim, errors.size(), errors[errors.size() / 2],
-                errors[errors.size() * 9 / 10]);
-            EXPECT_LT(errors[errors.size() / 2], 1.0);
+                errors[errors.size() * 9 / 10], errors.back());
+            // Every covered texel, not a median: the two discretisations of the same strokes
+            // (a 129² vertex grid interpolated over its triangles, a 512² texel field
+            // filtered to the bake's size) part most where the comb's falloff turns the field
+            // fastest; measured up to 0.86°, a wrong tile, frame or texel is tens of degrees.
+            EXPECT_LT(errors.back(), 1.5);
         }
     }
     // Without --udim a UDIM texture field is an error, not a wrapped mix of tiles.
@@ -338,7 +418,11 @@ TEST(UdimField, BakeUdimMatchesADenseVertexField) {
     EXPECT_THROW(bake_tangent_map(t, 0, o), Error);
 }
 
-TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
+TEST(UdimField, SameTileBitsWithOneAndFourThreads) {
+    // 1 thread against 4 real ones (Threads raises TBB's limit, so a 1-core runner
+    // interleaves them instead of running 1 against 1).
+    microsculpt::test::Threads four(4);
+    ASSERT_TRUE(four.all_ran());
     // Strokes across the tile border with every tool.
     const Vec2f a = on_screen(Vec3f(-0.5f, 0.f, 0.f)), b = on_screen(Vec3f(0.5f, 0.f, 0.1f));
     std::vector<Stroke> strokes = {stroke_along(Tool::Highlight, {a, b}, 12.f),
@@ -355,7 +439,7 @@ TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
     apply_field_choice(s2, texture_of(256));
     const TextureField before = s1.meshes[0].texture_field;
     sculpt(s1, file, 1);
-    sculpt(s2, file, 2);
+    sculpt(s2, file, 4);
     const TextureField &f1 = s1.meshes[0].texture_field, &f2 = s2.meshes[0].texture_field;
     for (int k = 0; k < 2; ++k) {
         EXPECT_GT(count_changed(f1.tile_texels(k), before.tile_texels(k)), 500u) << "tile " << k;
@@ -366,7 +450,7 @@ TEST(UdimField, SameTileBitsWithOneAndTwoThreads) {
     o.udim = true;
     o.threads = 1;
     BakeResult r1 = bake_tangent_map(s1, 0, o);
-    o.threads = 2;
+    o.threads = 4;
     BakeResult r2 = bake_tangent_map(s1, 0, o);
     ASSERT_EQ(r1.tiles.size(), r2.tiles.size());
     for (size_t k = 0; k < r1.tiles.size(); ++k)

@@ -2,7 +2,9 @@
 // microsculpt_tracer_tests includes it (it needs Embree), so it lives beside them and not
 // in tests/stats/test_support.h, which core's tests include too. It builds the brushed
 // metal of the sculpting tests, the oblique camera of the plane suites, stroke files with
-// one view, and replays them with Embree visibility; it renders the specular-only AOV,
+// one view, and replays them with Embree visibility; it holds the plane suites' own
+// oracle of an align stroke (film position and ideal groove of a point, the groove of a
+// texel, in double precision and none of the brush's code); it renders the specular-only AOV,
 // measures the distance from a pixel to a stroke, and gives the mean and error over seeds
 // of each estimator for the tests where MIS, light and BSDF sampling must agree.
 #pragma once
@@ -39,6 +41,53 @@ inline Material brushed_metal(Float roughness = 0.3f, Float strength = 0.9f,
 inline Camera plane_camera() {
     return Camera::look_at(Vec3f(0, 2.2f, 2.2f), Vec3f(0.f), Vec3f(0, 1, 0), radians(40.f));
 }
+
+/// The plane suites' oracle of align strokes on the plane y = 0 (normal +Y) seen by
+/// plane_camera() at width × height under a point light, in double precision and written
+/// without the brush's code: a point's film position (pinhole: eye (0, 2.2, 2.2) looking
+/// at the origin, up +Y, 40° vertical field of view, pixel (0, 0) top-left), its ideal
+/// groove u* = n × h (h the half vector of light and eye), and the groove a texture-field
+/// texel holds (its doubled angle (x, y) is the stretch s = cos θ·T + sin θ·B with
+/// θ = atan2(y, x)/2 in the plane's tangent frame T = ∂p/∂u = +X, B = n × T = −Z, glTF's
+/// frame with v down the image; the groove is s × n).
+struct PlaneAlignOracle {
+    using V3 = glm::dvec3;
+    V3 light;
+    int width, height;
+    V3 eye{0, 2.2, 2.2}, n{0, 1, 0};
+
+    glm::dvec2 film(const V3 &p) const {
+        const V3 forward = glm::normalize(-eye), right = glm::normalize(glm::cross(forward, n)),
+                 up = glm::cross(right, forward);
+        const double tan_half = std::tan(20.0 * 3.14159265358979323846 / 180.0);
+        const V3 d = p - eye;
+        const double z = glm::dot(d, forward);
+        return glm::dvec2((glm::dot(d, right) / (z * tan_half * width / height) + 1) * 0.5 * width,
+                          (1 - glm::dot(d, up) / (z * tan_half)) * 0.5 * height);
+    }
+    /// Whether p's film position lies more than `margin` pixels inside the film rectangle
+    /// [x0, x1) × [y0, y1), or more than `margin` outside it.
+    bool inside(const V3 &p, double x0, double x1, double y0, double y1, double margin) const {
+        const glm::dvec2 f = film(p);
+        return f.x > x0 + margin && f.x < x1 - margin && f.y > y0 + margin && f.y < y1 - margin;
+    }
+    bool outside(const V3 &p, double x0, double x1, double y0, double y1, double margin) const {
+        const glm::dvec2 f = film(p);
+        return f.x < x0 - margin || f.x > x1 + margin || f.y < y0 - margin || f.y > y1 + margin;
+    }
+    V3 ideal(const V3 &p) const {
+        return glm::cross(n, glm::normalize(glm::normalize(light - p) + glm::normalize(eye - p)));
+    }
+    V3 texel_groove(const Vec3f &texel) const {
+        const double theta = 0.5 * std::atan2(double(texel.y), double(texel.x));
+        return glm::cross(std::cos(theta) * V3(1, 0, 0) + std::sin(theta) * V3(0, 0, -1), n);
+    }
+    /// The angle between two lines, degrees.
+    static double line_angle(const V3 &a, const V3 &b) {
+        return std::atan2(glm::length(glm::cross(a, b)), std::abs(glm::dot(a, b))) * 180.0 /
+               3.14159265358979323846;
+    }
+};
 
 /// A stroke of `tool` through the film points `pts` (pressure 1 at each) with the given
 /// radius (pixels) and hardness; a tool that uses a light (tool_uses_light) gets the
