@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "serve/requests.h"
 #include "serve/security.h"
 #include "serve/serve_page.h"  // generated: kServePage
 #include "util/error.h"
@@ -21,23 +22,14 @@ namespace {
 void send_json(httplib::Response &res, const json &j, int status = 200) {
     res.status = status;
     res.set_header("Cache-Control", "no-store");
-    res.set_content(j.dump(), "application/json");
+    res.set_content(reply_text(j), "application/json");
 }
 
 void send_error(httplib::Response &res, int status, const std::string &message) {
     send_json(res, json{{"error", message}}, status);
 }
 
-json parse_body(const httplib::Request &req) {
-    if (req.body.empty()) return json::object();
-    try {
-        return json::parse(req.body);
-    } catch (const json::exception &e) {
-        throw Error(std::string("request body: not valid JSON (") + e.what() + ")");
-    }
-}
-
-/// Wraps a handler: microsculpt::Error and JSON type errors become 400 with the message.
+/// Wraps a GET handler: microsculpt::Error and JSON type errors become 400 with the message.
 template <typename F>
 httplib::Server::Handler guarded(F f) {
     return [f](const httplib::Request &req, httplib::Response &res) {
@@ -156,45 +148,12 @@ int serve_forever(Session &session, const ServerOptions &opts) {
                 res.set_header("Cache-Control", "no-store");
                 res.set_content(session.stroke_file_text(), "application/json");
             }));
-    svr.Post("/api/strokes", guarded([&](const httplib::Request &req, httplib::Response &res) {
-                 send_json(res, session.add_stroke(parse_body(req)));
-             }));
-    svr.Post("/api/undo", guarded([&](const httplib::Request &, httplib::Response &res) {
-                 bool done = session.undo();
-                 send_json(res, {{"done", done}, {"generation", session.generation()}},
-                           done ? 200 : 409);
-             }));
-    svr.Post("/api/redo", guarded([&](const httplib::Request &, httplib::Response &res) {
-                 bool done = session.redo();
-                 send_json(res, {{"done", done}, {"generation", session.generation()}},
-                           done ? 200 : 409);
-             }));
-    svr.Post("/api/view", guarded([&](const httplib::Request &req, httplib::Response &res) {
-                 json body = parse_body(req);
-                 if (!body.is_object()) throw Error("view: body must be a JSON object");
-                 for (auto it = body.begin(); it != body.end(); ++it)
-                     if (it.key() != "camera" && it.key() != "overlay")
-                         throw Error("view: unknown key \"" + it.key() + "\" (camera, overlay)");
-                 if (body.contains("overlay")) {
-                     if (!body["overlay"].is_boolean())
-                         throw Error("view: \"overlay\" must be true or false");
-                 }
-                 if (body.contains("camera")) session.set_view(body["camera"]);
-                 if (body.contains("overlay")) session.set_overlay(body["overlay"].get<bool>());
-                 send_json(res, {{"generation", session.generation()}});
-             }));
-    svr.Post("/api/save", guarded([&](const httplib::Request &req, httplib::Response &res) {
-                 json body = parse_body(req);
-                 if (!body.is_object()) throw Error("save: body must be a JSON object");
-                 std::string dir;
-                 for (auto it = body.begin(); it != body.end(); ++it) {
-                     if (it.key() != "dir")
-                         throw Error("save: unknown key \"" + it.key() + "\" (dir)");
-                     if (!it->is_string()) throw Error("save: \"dir\" must be a string");
-                     dir = it->get<std::string>();
-                 }
-                 send_json(res, session.save(dir));
-             }));
+    // The POST bodies are requests.h's: the route hands the body over and sends the reply.
+    for (const std::string &route : post_routes())
+        svr.Post(route, [&session, route](const httplib::Request &req, httplib::Response &res) {
+            Reply reply = post(session, route, req.body);
+            send_json(res, reply.body, reply.status);
+        });
 
     std::atomic<bool> signalled{false};
     std::thread waiter([&] {

@@ -13,6 +13,7 @@
 //   POST /api/undo, /api/redo
 //   POST /api/view          body: {"camera": §5 camera} and/or {"overlay": bool}
 //   POST /api/save          body: {} or {"dir": "relative/sub/folder"} → written paths
+// The POST bodies are parsed and answered by requests.h (post()); this file only routes them.
 // serve_forever() listens until SIGINT/SIGTERM, then returns 0.
 #pragma once
 

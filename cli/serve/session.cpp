@@ -236,7 +236,7 @@ json Session::save(const std::string &subdir) {
     const std::string text = stroke_text(strokes);
     refuse_overwriting_inputs(strokes, m_scene.files);
     // The scene is only read here; the renderer reads it too, which is safe.
-    GltfExportOptions save_options;
+    GltfExportOptions save_options = m_opts.save;
     save_options.protect = m_scene.files;  // the scene's own files, when saved beside them
     save_gltf(m_scene, gltf, save_options);
     write_stroke_text(strokes, text);

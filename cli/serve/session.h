@@ -31,6 +31,7 @@
 #include "edit/brush.h"
 #include "edit/field_setup.h"
 #include "edit/stroke.h"
+#include "gltf/gltf_export.h"
 #include "scene/field_state.h"
 #include "scene/scene.h"
 #include "serve/progressive.h"
@@ -46,6 +47,9 @@ struct SessionOptions {
     ProgressiveOptions render;
     int threads = 0;
     size_t snapshot_budget_bytes = size_t(1) << 30;
+    /// save()'s export (baked texture size, supersampling, padding); its `protect` is set
+    /// to the scene's own files.
+    GltfExportOptions save;
 };
 
 class Session {

@@ -192,6 +192,9 @@ def test_malformed_requests_get_4xx_and_the_session_goes_on(server):
         ("/api/view", json.dumps({"zoom": 2}).encode(), "unknown key"),
         ("/api/save", json.dumps({"dir": 3}).encode(), "string"),
         ("/api/save", b"{}", "no strokes"),
+        # Found by fuzz_serve_request: the parse error quotes the bytes that are not UTF-8;
+        # the reply is still JSON (they become U+FFFD), not a 500.
+        ("/api/strokes", b'{"tool": "highlight", "light": "brighte\x8e\x8b"}', "\ufffd"),
     ]
     for path, body, needle in cases:
         status, data, _ = server.request("POST", path, body)

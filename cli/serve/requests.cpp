@@ -1,0 +1,73 @@
+// cli/serve/requests.cpp — the POST bodies of serve's routes and their replies (requests.h).
+#include "serve/requests.h"
+
+#include "util/error.h"
+
+namespace microsculpt::serve {
+
+using nlohmann::json;
+
+namespace {
+
+json parse_body(const std::string &body) {
+    if (body.empty()) return json::object();
+    try {
+        return json::parse(body);
+    } catch (const json::exception &e) {
+        throw Error(std::string("request body: not valid JSON (") + e.what() + ")");
+    }
+}
+
+Reply undo_redo(Session &session, bool done) {
+    return {done ? 200 : 409, {{"done", done}, {"generation", session.generation()}}};
+}
+
+Reply view(Session &session, const json &body) {
+    if (!body.is_object()) throw Error("view: body must be a JSON object");
+    for (auto it = body.begin(); it != body.end(); ++it)
+        if (it.key() != "camera" && it.key() != "overlay")
+            throw Error("view: unknown key \"" + it.key() + "\" (camera, overlay)");
+    if (body.contains("overlay") && !body["overlay"].is_boolean())
+        throw Error("view: \"overlay\" must be true or false");
+    if (body.contains("camera")) session.set_view(body["camera"]);
+    if (body.contains("overlay")) session.set_overlay(body["overlay"].get<bool>());
+    return {200, {{"generation", session.generation()}}};
+}
+
+Reply save(Session &session, const json &body) {
+    if (!body.is_object()) throw Error("save: body must be a JSON object");
+    std::string dir;
+    for (auto it = body.begin(); it != body.end(); ++it) {
+        if (it.key() != "dir") throw Error("save: unknown key \"" + it.key() + "\" (dir)");
+        if (!it->is_string()) throw Error("save: \"dir\" must be a string");
+        dir = it->get<std::string>();
+    }
+    return {200, session.save(dir)};
+}
+
+}  // namespace
+
+std::string reply_text(const json &j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+const std::vector<std::string> &post_routes() {
+    static const std::vector<std::string> routes{"/api/strokes", "/api/undo", "/api/redo",
+                                                 "/api/view", "/api/save"};
+    return routes;
+}
+
+Reply post(Session &session, const std::string &route, const std::string &body) {
+    try {
+        if (route == "/api/strokes") return {200, session.add_stroke(parse_body(body))};
+        if (route == "/api/undo") return undo_redo(session, session.undo());
+        if (route == "/api/redo") return undo_redo(session, session.redo());
+        if (route == "/api/view") return view(session, parse_body(body));
+        if (route == "/api/save") return save(session, parse_body(body));
+        throw Error("no POST route " + route);
+    } catch (const Error &e) {
+        return {400, {{"error", e.what()}}};
+    } catch (const json::exception &e) {
+        return {400, {{"error", std::string("request: ") + e.what()}}};
+    }
+}
+
+}  // namespace microsculpt::serve
