@@ -372,6 +372,52 @@ TEST(SceneState, HostileCountsAreRefusedBeforeAllocating) {
     EXPECT_NE(msg.find("meshes came back from its glTF"), std::string::npos) << msg;
 }
 
+// The record counts (materials, lights, cameras) are bounded by the bytes that remain:
+// an absurd count, or one just past what the rest of the state could hold, is refused on
+// the count with its own message before any record is made (without the bound, 2^61
+// lights would be std::length_error or bad_alloc, and a count a little too large would
+// make the records and fail later on a value).
+TEST(SceneState, AbsurdRecordCountsAreRefusedOnTheCount) {
+    Scene s = generated_scene();
+    const std::string bytes = serialize_scene(s);
+    // A record list: its count (u64), then the first record, which starts with `lead`
+    // bytes (a light's type) before the length-prefixed `name`.
+    auto count_at = [&](const std::string &name, size_t lead) {
+        std::string key(8, '\0');
+        put_u64(&key, 0, name.size());
+        key += name;
+        size_t at = bytes.rfind(key);
+        EXPECT_NE(at, std::string::npos) << name;
+        return at - lead - 8;
+    };
+    struct Case {
+        const char *what;
+        size_t at;
+        uint64_t count;
+        size_t min_bytes;  // the fewest bytes of one record (scene_state.cpp)
+    };
+    const Case cases[] = {
+        {"lights", count_at("added point", 4), s.lights.size(), 4 + 8 + 3 * 12 + 2 * 4},
+        {"cameras", count_at("extra", 0), s.cameras.size(), 8 + 3 * 12 + 4},
+        {"materials", count_at("brushed", 0), s.materials.size(),
+         8 + 16 + 3 * 4 + 12 + 4 + 1 + 3 * 4 + 1},
+    };
+    for (const Case &c : cases) {
+        SCOPED_TRACE(c.what);
+        ASSERT_EQ(get_u64(bytes, c.at), c.count);
+        const uint64_t left = bytes.size() - c.at - 8;
+        for (uint64_t n : {uint64_t(1) << 61, ~uint64_t(0), left / c.min_bytes + 1}) {
+            std::string bad = bytes;
+            put_u64(&bad, c.at, n);
+            std::string msg = error_of(bad);
+            EXPECT_NE(
+                msg.find("a count of " + std::to_string(n) + " " + c.what + " runs past the end"),
+                std::string::npos)
+                << msg;
+        }
+    }
+}
+
 TEST(SceneState, ValuesAloneRoundTrip) {
     Light spot =
         Light::spot(Vec3f(0, 3, 2), glm::normalize(Vec3f(0, -1, 0)), 0.1f, 0.4f, Color3f(9, 8, 7));
