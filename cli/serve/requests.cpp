@@ -47,7 +47,9 @@ Reply save(Session &session, const json &body) {
 
 }  // namespace
 
-std::string reply_text(const json &j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string reply_text(const json &j) {
+    return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 const std::vector<std::string> &post_routes() {
     static const std::vector<std::string> routes{"/api/strokes", "/api/undo", "/api/redo",
