@@ -358,9 +358,32 @@ class Loader {
     }
 
     // ---- materials ----
+    /// emissiveFactor and KHR_materials_emissive_strength are finite, non-negative floats
+    /// whose product is a finite float, like a light's colour and intensity (a clamped
+    /// 1e39 would emit FLT_MAX, a product past the float range infinite radiance).
+    void check_emissive_numbers(int index, const tinygltf::Material &gm) const {
+        constexpr double kMax = std::numeric_limits<float>::max();
+        const std::string what = "material " + std::to_string(index) + ": ";
+        double strength = 1.0;
+        if (const tinygltf::Value *es = extension(gm.extensions, "KHR_materials_emissive_strength"))
+            strength = number_or(*es, "emissiveStrength", 1.0);
+        std::vector<double> numbers = gm.emissiveFactor;
+        numbers.push_back(strength);
+        for (double v : numbers) {
+            if (!(std::fabs(v) <= kMax))
+                fail(what + "emissive value " + format_number(v) + " is not a finite float");
+            if (v < 0) fail(what + "emissive value " + format_number(v) + " is negative");
+        }
+        for (double f : gm.emissiveFactor)
+            if (!(f * strength <= kMax))
+                fail(what + "emissiveFactor " + format_number(f) + " times emissiveStrength " +
+                     format_number(strength) + " is not a finite float");
+    }
+
     Material convert_material(int index) {
         const tinygltf::Material &gm = m_model.materials[size_t(index)];
         const tinygltf::PbrMetallicRoughness &pbr = gm.pbrMetallicRoughness;
+        check_emissive_numbers(index, gm);
         Material m;
         m.name = gm.name;
         if (pbr.baseColorFactor.size() == 4)
