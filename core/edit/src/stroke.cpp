@@ -225,10 +225,15 @@ Camera parse_camera(const Reader &r, const json &j, const std::string &path) {
         fov = r.number_in(j["yfov_deg"], Reader::member(path, "yfov_deg"), 0, 179.9, true);
     Vec3f f = target - eye;
     if (!(glm::dot(f, f) > 0)) r.fail(Reader::member(path, "target"), "equals the eye");
+    // The camera's own checks (range first) before the up test: an eye at 3e38 makes
+    // target − eye overflow, which the up test would blame on the up vector.
+    Camera camera = Camera::look_at(eye, target, up, radians(fov));
+    if (glm::dot(up, up) > 0)
+        if (const std::string why = camera.problem(); !why.empty()) r.fail(path, why);
     Vec3f side = glm::cross(glm::normalize(f), up);
     if (!(glm::dot(side, side) > 1e-10f))
         r.fail(Reader::member(path, "up"), "must not be zero or parallel to target − eye");
-    return Camera::look_at(eye, target, up, radians(fov));
+    return camera;
 }
 
 /// Reads a mask image as one channel in [0, 1] and checks its size.
