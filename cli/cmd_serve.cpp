@@ -72,6 +72,9 @@ int run_serve(const ServeArgs &a) {
     Scene scene = load_scene(a.scene);
     nlohmann::json camera = initial_camera(scene, a.camera);
     apply_field_choice(scene, field);
+    // A folder made here is removed again (when still empty) if the server cannot start
+    // (e.g. --host cannot be listened on): a refused start leaves no output behind.
+    const bool made_out_dir = !fs::exists(a.out_dir, ec);
     fs::create_directories(a.out_dir, ec);
     if (!fs::is_directory(a.out_dir)) throw Error(a.out_dir + ": cannot create the folder");
 
@@ -86,12 +89,17 @@ int run_serve(const ServeArgs &a) {
         so.render.log = [](const std::string &line) {
             std::fprintf(stderr, "serve: %s\n", line.c_str());
         };
-    serve::Session session(std::move(scene), camera, so);
-    serve::ServerOptions srv;
-    srv.host = a.host;
-    srv.port = a.port;
-    srv.log_requests = a.stats;
-    return serve::serve_forever(session, srv);
+    try {
+        serve::Session session(std::move(scene), camera, so);
+        serve::ServerOptions srv;
+        srv.host = a.host;
+        srv.port = a.port;
+        srv.log_requests = a.stats;
+        return serve::serve_forever(session, srv);
+    } catch (...) {
+        if (made_out_dir) fs::remove(a.out_dir, ec);  // only if empty
+        throw;
+    }
 }
 
 }  // namespace
