@@ -174,7 +174,14 @@ def test_malformed_requests_get_4xx_and_the_session_goes_on(server):
         ("/api/strokes", b"[1, 2]", "JSON object"),
         ("/api/strokes", json.dumps({"tool": "paint", "points": [[1, 2]]}).encode(), "tool"),
         ("/api/strokes", json.dumps(dict(STROKE, radius=-1)).encode(), "radius: must be > 0"),
-        ("/api/strokes", json.dumps(dict(STROKE, radius=float("nan"))).encode(), ""),
+        # JSON carries no NaN (json.dumps's NaN is not JSON) and 1e999 overflows the parser:
+        # the radius check's own refusal is reached by a value past its range.
+        ("/api/strokes", json.dumps(dict(STROKE, radius=1e39)).encode(), "radius: must be <= "),
+        (
+            "/api/strokes",
+            json.dumps(dict(STROKE, radius=1)).replace('"radius": 1', '"radius": 1e999').encode(),
+            "number overflow parsing '1e999'",
+        ),
         ("/api/strokes", json.dumps(dict(STROKE, light=7)).encode(), "light"),
         (
             "/api/strokes",
