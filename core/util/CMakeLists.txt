@@ -1,5 +1,6 @@
 # microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
 # samplers, images and image I/O, atomic file writes, textures.
+find_package(ZLIB REQUIRED)
 microsculpt_add_family(util
   PUBLIC_HEADERS
   include/util/atomic_file.h
@@ -22,6 +23,7 @@ microsculpt_add_family(util
   src/atomic_file.cpp
   src/error.cpp
   src/image.cpp
+  src/image_check.cpp
   src/image_io.cpp
   src/overwrite_guard.cpp
   src/sampler.cpp
@@ -29,5 +31,5 @@ microsculpt_add_family(util
   src/sampling_spherical.cpp
   src/texture.cpp
   DEPENDS glm::glm TBB::tbb
-  PRIVATE_DEPENDS PkgConfig::OIIO OpenEXR::OpenEXR
+  PRIVATE_DEPENDS PkgConfig::OIIO OpenEXR::OpenEXR ZLIB::ZLIB
 )

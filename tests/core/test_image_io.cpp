@@ -1,6 +1,7 @@
 // tests/core/test_image_io.cpp — image reading and writing: multi-layer EXR (names and
 // values, float and half), PNG 8/16-bit and JPEG with exposure, sRGB and rounding, read
-// errors (missing, corrupt, absurd sizes, non-finite pixels), atomic writes (failures
+// errors (missing, corrupt, absurd sizes, non-finite pixels; PNG headers and image data,
+// Radiance HDR scanlines checked before the decoder), atomic writes (failures
 // leave nothing behind, overwrites replace) and the shared studio HDRI.
 // Files written by microsculpt are read back with OpenImageIO directly, independently of
 // read_image: OIIO's EXR reader is OpenEXR itself and reports the file's own channel
@@ -25,6 +26,7 @@
 
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
+#include <zlib.h>
 
 #include "stats/test_support.h"
 #include "util/atomic_file.h"
@@ -842,6 +844,320 @@ TEST(ImageIo, TruncatedJpegsAreErrors) {
     const Image back = read_image(write("trailing.jpg", trailing));
     EXPECT_EQ(back.width(), 48);
     EXPECT_EQ(read_image(full).height(), 40);
+}
+
+// -------------------------------------------------------------------------------------
+// PNG headers and image data, Radiance HDR scanlines (check_image_bytes)
+//
+// PNGs are written here byte by byte: chunk CRCs by zlib's crc32 and image data by zlib's
+// compress, independently of the product's own CRC and inflate walk.
+
+std::string be32_bytes(uint32_t v) { return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
+
+std::string png_chunk(const std::string &type, const std::string &data) {
+    const std::string body = type + data;
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef *>(body.data()),
+                            uInt(body.size()));
+    return be32_bytes(uint32_t(data.size())) + body + be32_bytes(uint32_t(crc));
+}
+
+std::string zlib_compress(const std::string &raw) {
+    uLongf size = compressBound(uLong(raw.size()));
+    std::string out(size, '\0');
+    EXPECT_EQ(compress(reinterpret_cast<Bytef *>(&out[0]), &size,
+                       reinterpret_cast<const Bytef *>(raw.data()), uLong(raw.size())),
+              Z_OK);
+    out.resize(size);
+    return out;
+}
+
+std::string ihdr_bytes(uint32_t w, uint32_t h, int depth, int colour, int interlace,
+                       int compression = 0, int filter = 0) {
+    return be32_bytes(w) + be32_bytes(h) +
+           std::string{char(depth), char(colour), char(compression), char(filter), char(interlace)};
+}
+
+/// A whole PNG: signature, IHDR, PLTE when given, one IDAT of `idat` bytes, IEND.
+std::string png_file(const std::string &ihdr, const std::string &idat,
+                     const std::string &plte = "") {
+    std::string s = "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr);
+    if (!plte.empty()) s += png_chunk("PLTE", plte);
+    return s + png_chunk("IDAT", idat) + png_chunk("IEND", "");
+}
+
+/// Raw (filter type 0) image data of a w×h image of 8- or 16-bit samples, `code(x, y, c)`
+/// each, non-interlaced or Adam7.
+template <class Code>
+std::string png_raw(int w, int h, int channels, int depth, bool adam7, Code code) {
+    static const int passes[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
+                                     {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+    static const int whole[1][4] = {{0, 0, 1, 1}};
+    std::string raw;
+    for (int k = 0; k < (adam7 ? 7 : 1); ++k) {
+        const int *p = adam7 ? passes[k] : whole[0];
+        if (p[0] >= w) continue;  // an empty pass has no rows
+        for (int y = p[1]; y < h; y += p[3]) {
+            raw += '\0';
+            for (int x = p[0]; x < w; x += p[2])
+                for (int c = 0; c < channels; ++c) {
+                    const int v = code(x, y, c);
+                    if (depth == 16) raw += char(v >> 8);
+                    raw += char(v);
+                }
+        }
+    }
+    return raw;
+}
+
+void write_bytes_to(const std::string &path, const std::string &bytes) {
+    std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// Hand-written valid PNGs of every 8/16-bit colour type, palette and Adam7 (sizes with
+// empty passes included) read with their stored values.
+TEST(ImageIo, ValidPngsOfEveryKindReadWithTheirPixels) {
+    TempDir dir;
+    struct Kind {
+        int colour, channels, depth;
+        bool adam7;
+        int w, h;
+    };
+    const std::vector<Kind> kinds = {
+        {0, 1, 8, false, 7, 5},  {0, 1, 16, false, 6, 3}, {4, 2, 8, false, 5, 4},
+        {4, 2, 16, false, 3, 3}, {2, 3, 8, false, 9, 6},  {2, 3, 16, false, 4, 7},
+        {6, 4, 8, false, 5, 5},  {6, 4, 16, false, 3, 2}, {2, 3, 8, true, 1, 1},
+        {2, 3, 8, true, 3, 5},   {6, 4, 16, true, 9, 10}, {0, 1, 8, true, 17, 2}};
+    for (const Kind &k : kinds) {
+        const int max = k.depth == 16 ? 65535 : 255;
+        auto code = [&](int x, int y, int c) {
+            return (x * 37 + y * 101 + c * 53) * 97 % (max + 1);
+        };
+        const std::string path = dir.file("c" + std::to_string(k.colour) + "_" +
+                                          std::to_string(k.depth) + (k.adam7 ? "_i" : "") + "_" +
+                                          std::to_string(k.w) + "x" + std::to_string(k.h) + ".png");
+        write_bytes_to(
+            path, png_file(ihdr_bytes(k.w, k.h, k.depth, k.colour, k.adam7),
+                           zlib_compress(png_raw(k.w, k.h, k.channels, k.depth, k.adam7, code))));
+        testing::internal::CaptureStderr();
+        const Image img = read_image(path);
+        EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << path;
+        ASSERT_EQ(img.width(), k.w) << path;
+        ASSERT_EQ(img.height(), k.h) << path;
+        ASSERT_EQ(img.channels(), k.channels) << path;
+        int wrong = 0;
+        for (int y = 0; y < k.h; ++y)
+            for (int x = 0; x < k.w; ++x)
+                for (int c = 0; c < k.channels; ++c)
+                    wrong += std::lround(img.at(x, y, c) * max) != code(x, y, c);
+        EXPECT_EQ(wrong, 0) << path;
+    }
+    // Palette (8-bit indices, and 2-bit indices packed four to a byte).
+    std::string plte;
+    for (int i = 0; i < 4; ++i)
+        plte += std::string{char(10 + 60 * i), char(200 - 50 * i), char(7 * i)};
+    const std::string pal8 = dir.file("pal8.png"), pal2 = dir.file("pal2.png");
+    write_bytes_to(pal8,
+                   png_file(ihdr_bytes(5, 3, 8, 3, 0),
+                            zlib_compress(png_raw(5, 3, 1, 8, false,
+                                                  [](int x, int y, int) { return (x + y) % 4; })),
+                            plte));
+    // 2-bit: 5 pixels per row in 2 bytes, indices (x + y) % 4 from the high bits down.
+    std::string raw2;
+    for (int y = 0; y < 3; ++y) {
+        int b[2] = {0, 0};
+        for (int x = 0; x < 5; ++x) b[x / 4] |= ((x + y) % 4) << (6 - 2 * (x % 4));
+        raw2 += std::string{'\0', char(b[0]), char(b[1])};
+    }
+    write_bytes_to(pal2, png_file(ihdr_bytes(5, 3, 2, 3, 0), zlib_compress(raw2), plte));
+    for (const std::string &path : {pal8, pal2}) {
+        const Image img = read_image(path);
+        ASSERT_EQ(img.channels(), 3) << path;
+        for (int y = 0; y < 3; ++y)
+            for (int x = 0; x < 5; ++x)
+                for (int c = 0; c < 3; ++c)
+                    EXPECT_EQ(std::lround(img.at(x, y, c) * 255),
+                              (unsigned char)plte[size_t(3 * ((x + y) % 4) + c)])
+                        << path << " " << x << "," << y;
+    }
+    // OIIO's own 8- and 16-bit RGBA output still reads back.
+    Image rgba = pattern_image(20, 9, 4, 0.02f, 0.f);
+    const std::string own = dir.file("own.png");
+    write_ldr(own, rgba, {0.f, false, 16});
+    EXPECT_NEAR(read_image(own).at(19, 8, 3), rgba.at(19, 8, 3), 1e-4f);
+}
+
+// Headers that break the PNG spec and image data that does not fit the header: libpng
+// printed "libpng error: Invalid IHDR data" / "bad adaptive filter value" on stderr before
+// our line (found by scripts/sweep_adversarial.py, family images).
+TEST(ImageIo, PngHeadersAndImageDataAreChecked) {
+    TempDir dir;
+    auto rgb = [](int w, int h, bool adam7 = false) {
+        return png_raw(w, h, 3, 8, adam7,
+                       [](int x, int y, int c) { return (x + 2 * y + c) % 256; });
+    };
+    const std::string good16 = zlib_compress(rgb(16, 16));
+    std::string bad_filter = rgb(16, 16);
+    bad_filter[size_t(5 * (1 + 48))] = 5;  // row 6's filter type
+    std::vector<std::pair<std::string, std::string>> cases;
+    auto add = [&](const std::string &name, const std::string &bytes, const std::string &needle) {
+        write_bytes_to(dir.file(name), bytes);
+        cases.push_back({dir.file(name), needle});
+    };
+    add("zero.png", png_file(ihdr_bytes(0, 0, 8, 2, 0), good16),
+        "corrupt PNG (its header declares a 0x0 image)");
+    add("wide.png", png_file(ihdr_bytes(2147483647, 1, 8, 2, 0), good16),
+        "image size 2147483647x1 is too large (at most 32768 per side)");
+    add("tall.png", png_file(ihdr_bytes(1, 2147483647, 8, 2, 0), good16),
+        "image size 1x2147483647 is too large");
+    add("ihdr12.png",
+        "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr_bytes(16, 16, 8, 2, 0).substr(0, 12)) +
+            png_chunk("IDAT", good16) + png_chunk("IEND", ""),
+        "corrupt PNG (its IHDR chunk has 12 bytes, not 13)");
+    add("depth3.png", png_file(ihdr_bytes(16, 16, 3, 2, 0), good16),
+        "corrupt PNG (bit depth 3 with colour type 2");
+    add("rgb4.png", png_file(ihdr_bytes(16, 16, 4, 2, 0), good16),
+        "corrupt PNG (bit depth 4 with colour type 2");
+    add("pal16.png", png_file(ihdr_bytes(16, 16, 16, 3, 0), good16, std::string(3, 'x')),
+        "corrupt PNG (bit depth 16 with colour type 3");
+    add("colour5.png", png_file(ihdr_bytes(16, 16, 8, 5, 0), good16), "corrupt PNG (colour type 5");
+    add("compress1.png", png_file(ihdr_bytes(16, 16, 8, 2, 0, 1), good16),
+        "corrupt PNG (compression method 1");
+    add("filter1.png", png_file(ihdr_bytes(16, 16, 8, 2, 0, 0, 1), good16), "filter method 1");
+    add("interlace2.png", png_file(ihdr_bytes(16, 16, 8, 2, 2), good16),
+        "corrupt PNG (interlace method 2");
+    add("small_data.png", png_file(ihdr_bytes(16, 16, 8, 2, 0), zlib_compress(rgb(16, 8))),
+        "truncated PNG (its image data ends in row 9 of 16)");
+    // 12x12 data under a 16x16 header: row 2 starts at byte 49, a sample of value 7.
+    add("narrow_data.png", png_file(ihdr_bytes(16, 16, 8, 2, 0), zlib_compress(rgb(12, 12))),
+        "corrupt PNG (row 2 of 16 has filter type 7; 0 to 4 exist)");
+    // 784 bytes of zeros (16 rows of 1 + 48) under an Adam7 header that needs 798.
+    add("adam7_short.png",
+        png_file(ihdr_bytes(16, 16, 8, 2, 1), zlib_compress(std::string(16 * 49, '\0'))),
+        "truncated PNG (its image data ends in row 8 of 8 in Adam7 pass 7)");
+    add("filter5.png", png_file(ihdr_bytes(16, 16, 8, 2, 0), zlib_compress(bad_filter)),
+        "corrupt PNG (row 6 of 16 has filter type 5; 0 to 4 exist)");
+    add("not_zlib.png", png_file(ihdr_bytes(16, 16, 8, 2, 0), std::string(64, 'z')),
+        "corrupt PNG (its image data does not inflate: ");
+    add("cut_stream.png",
+        png_file(ihdr_bytes(16, 16, 8, 2, 0), good16.substr(0, good16.size() / 2)),
+        "truncated PNG (its image data ends in row");
+    add("no_adler.png", png_file(ihdr_bytes(16, 16, 8, 2, 0), good16.substr(0, good16.size() - 4)),
+        "truncated PNG (its image data ends before its zlib stream does)");
+    add("no_idat.png",
+        "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr_bytes(16, 16, 8, 2, 0)) +
+            png_chunk("IEND", ""),
+        "corrupt PNG (no IDAT chunk");
+    expect_read_errors(cases);
+
+    // Surplus data (a 17th row, bytes after the zlib stream) is allowed, as libpng allows
+    // it; so is the data split over several IDAT chunks. The in-memory check (glTF
+    // embedded images) names its image.
+    write_bytes_to(dir.file("long.png"),
+                   png_file(ihdr_bytes(16, 16, 8, 2, 0), zlib_compress(rgb(16, 17))));
+    EXPECT_EQ(std::lround(read_image(dir.file("long.png")).at(3, 15, 1) * 255), 3 + 30 + 1);
+    write_bytes_to(dir.file("trail.png"), png_file(ihdr_bytes(16, 16, 8, 2, 0), good16 + "xx"));
+    EXPECT_EQ(read_image(dir.file("trail.png")).height(), 16);
+    std::string split = "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr_bytes(16, 16, 8, 2, 0));
+    for (size_t at = 0; at < good16.size(); at += 7)
+        split += png_chunk("IDAT", good16.substr(at, 7));
+    split += png_chunk("IEND", "");
+    write_bytes_to(dir.file("split.png"), split);
+    const Image img = read_image(dir.file("split.png"));
+    EXPECT_EQ(std::lround(img.at(15, 15, 2) * 255), (15 + 30 + 2) % 256);
+    const std::string bad = png_file(ihdr_bytes(16, 16, 8, 2, 0), zlib_compress(bad_filter));
+    EXPECT_EQ(error_of([&] {
+                  check_image_bytes(reinterpret_cast<const unsigned char *>(bad.data()), bad.size(),
+                                    "image[3]");
+              }),
+              "image[3]: corrupt PNG (row 6 of 16 has filter type 5; 0 to 4 exist)");
+}
+
+std::string read_bytes(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// A Radiance file written by OIIO (run-length encoded scanlines), w×h RGB.
+std::string oiio_hdr(const std::string &path, int w, int h) {
+    std::vector<float> px(size_t(w) * size_t(h) * 3);
+    for (size_t i = 0; i < px.size(); ++i) px[i] = 0.05f + float(i % 23) * 0.37f;
+    auto out = OIIO::ImageOutput::create(path);
+    EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    out->close();
+    return read_bytes(path);
+}
+
+// A cut Radiance file read as success with the rest of the image zero (found by
+// scripts/sweep_adversarial.py: texture_hdr_truncated_at_75/150/270).
+TEST(ImageIo, RadianceHdrScanlinesAreChecked) {
+    TempDir dir;
+    const std::string full = dir.file("full.hdr");
+    const std::string bytes = oiio_hdr(full, 40, 12);
+    // Valid: read_image gives exactly what OIIO itself reads.
+    {
+        auto in = OIIO::ImageInput::open(full);
+        ASSERT_TRUE(in);
+        std::vector<float> ref(40 * 12 * 3);
+        ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, ref.data()));
+        const Image img = read_image(full);
+        ASSERT_EQ(img.width(), 40);
+        ASSERT_EQ(img.height(), 12);
+        for (size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(img.data()[i], ref[i]) << i;
+        // The file really is run-length encoded (2, 2, 0, 40 after the header).
+        ASSERT_NE(bytes.find(std::string("\n\x02\x02\x00\x28", 5)), std::string::npos);
+    }
+    const size_t data_at = bytes.find("+X 40\n") + 6;
+    std::vector<std::pair<std::string, std::string>> cases;
+    auto add = [&](const std::string &name, const std::string &b, const std::string &needle) {
+        write_bytes_to(dir.file(name), b);
+        cases.push_back({dir.file(name), needle});
+    };
+    add("cut_first.hdr", bytes.substr(0, data_at + 10),
+        "truncated Radiance HDR (it ends in scanline 1 of 12)");
+    add("cut_mid.hdr", bytes.substr(0, data_at + (bytes.size() - data_at) / 2),
+        "truncated Radiance HDR (it ends in scanline ");
+    add("cut_last.hdr", bytes.substr(0, bytes.size() - 1),
+        "truncated Radiance HDR (it ends in scanline 12 of 12)");
+    add("no_data.hdr", bytes.substr(0, data_at),
+        "truncated Radiance HDR (it ends in scanline 1 of 12)");
+    std::string wrong_width = bytes;
+    wrong_width[data_at + 3] = 41;
+    add("width41.hdr", wrong_width,
+        "corrupt Radiance HDR (scanline 1 says it is 41 pixels wide, not 40)");
+    // Flat pixels (a width below 8 cannot be run-length encoded).
+    const std::string flat_head = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 3 +X 4\n";
+    std::string flat = flat_head;
+    for (int i = 0; i < 12; ++i) flat += std::string{char(100 + i), char(50), char(20), char(129)};
+    add("flat_cut.hdr", flat.substr(0, flat.size() - 20),
+        "truncated Radiance HDR (it ends in scanline 2 of 3)");
+    // One new-style scanline of width 8 whose red packets cover 9 pixels.
+    const std::string rle_head = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 8\n";
+    std::string over = rle_head + std::string("\x02\x02\x00\x08", 4) + std::string("\x85\x10", 2) +
+                       std::string("\x04\x01\x02\x03\x04", 5);
+    add("packet_over.hdr", over,
+        "corrupt Radiance HDR (a packet of 4 pixels in scanline 1 runs past its 8 pixels)");
+    expect_read_errors(cases);
+
+    write_bytes_to(dir.file("flat.hdr"), flat);
+    const Image img = read_image(dir.file("flat.hdr"));
+    EXPECT_EQ(img.width(), 4);
+    // RGBE (111, 50, 20, 129): red is 111 × 2^(129 − 136) (give or take half a step).
+    EXPECT_NEAR(img.at(3, 2, 0), 111.f / 128.f, 0.01f);
+    // A valid new-style scanline: runs and literals adding up to 8 in every channel.
+    const std::string rle = rle_head + std::string("\x02\x02\x00\x08", 4) +
+                            std::string("\x88\x40", 2) + std::string("\x88\x20", 2) +
+                            std::string("\x03\x01\x02\x03\x85\x10", 6) + std::string("\x88\x81", 2);
+    write_bytes_to(dir.file("rle.hdr"), rle);
+    EXPECT_EQ(read_image(dir.file("rle.hdr")).width(), 8);
+    // In memory, the header is the check's own: a resolution line it cannot read.
+    const std::string odd = "#?RADIANCE\n\n-Y 2 *X 8\n";
+    EXPECT_EQ(error_of([&] {
+                  check_image_bytes(reinterpret_cast<const unsigned char *>(odd.data()), odd.size(),
+                                    "image[0]");
+              }),
+              "image[0]: corrupt Radiance HDR (its resolution line '-Y 2 *X 8' is not like "
+              "'-Y <height> +X <width>')");
 }
 
 }  // namespace

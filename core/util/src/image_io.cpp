@@ -10,7 +10,6 @@
 #include "util/image_io.h"
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -108,93 +107,21 @@ std::string file_extension(const std::string &path) {
 
 namespace {
 
-uint32_t png_crc(const unsigned char *p, size_t n) {
-    static const std::array<uint32_t, 256> table = [] {
-        std::array<uint32_t, 256> t{};
-        for (uint32_t i = 0; i < 256; ++i) {
-            uint32_t c = i;
-            for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-            t[i] = c;
-        }
-        return t;
-    }();
-    uint32_t c = ~0u;
-    for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
-    return ~c;
-}
-
-void check_png_bytes(const unsigned char *p, size_t n, const std::string &path) {
-    auto be32 = [&](size_t at) {
-        return uint32_t(p[at]) << 24 | uint32_t(p[at + 1]) << 16 | uint32_t(p[at + 2]) << 8 |
-               p[at + 3];
-    };
-    size_t at = 8;
-    bool first = true;
-    while (true) {
-        if (at + 12 > n) throw Error(path + ": truncated PNG (it ends before its IEND chunk)");
-        uint64_t length = be32(at);
-        if (at + 12 + length > n)
-            throw Error(path + ": truncated PNG (a chunk of " + std::to_string(length) +
-                        " bytes runs past the end of the file)");
-        std::string type(reinterpret_cast<const char *>(p + at + 4), 4);
-        if (first && type != "IHDR") throw Error(path + ": corrupt PNG (no IHDR chunk first)");
-        if (png_crc(p + at + 4, size_t(length) + 4) != be32(at + 8 + size_t(length)))
-            throw Error(path + ": corrupt PNG (CRC mismatch in chunk '" + type + "')");
-        at += 12 + size_t(length);
-        first = false;
-        if (type == "IEND") return;
-    }
-}
-
-/// JPEG markers from SOI to EOI: every segment's length inside the data; after a
-/// start-of-scan the entropy-coded data runs to the next marker (0xFF followed by
-/// anything but a stuffed 0x00 or a restart marker RST0..7), so progressive files with
-/// several scans are walked too. Bytes after EOI are allowed (cameras append them).
-void check_jpeg_bytes(const unsigned char *p, size_t n, const std::string &path) {
-    size_t i = 2;
-    bool scanned = false;
-    while (true) {
-        if (i >= n)
-            throw Error(path + (scanned ? ": truncated JPEG (it ends inside its image data, "
-                                          "before the end-of-image marker)"
-                                        : ": truncated JPEG (it ends before its image data)"));
-        if (p[i] != 0xFF)
-            throw Error(path + ": corrupt JPEG (no marker at byte " + std::to_string(i) + ")");
-        while (i < n && p[i] == 0xFF) ++i;  // fill bytes before a marker
-        if (i >= n) continue;
-        const unsigned char m = p[i++];
-        if (m == 0xD9) {
-            if (!scanned) throw Error(path + ": corrupt JPEG (it ends before its image data)");
-            return;
-        }
-        if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // markers without a length
-        if (i + 2 > n) continue;                              // reported as truncated above
-        const size_t len = size_t(p[i]) << 8 | p[i + 1];
-        if (len < 2)
-            throw Error(path + ": corrupt JPEG (a segment of length " + std::to_string(len) + ")");
-        if (i + len > n)
-            throw Error(path + ": truncated JPEG (a segment of " + std::to_string(len) +
-                        " bytes runs past the end of the file)");
-        i += len;
-        if (m != 0xDA) continue;
-        scanned = true;
-        while (i + 1 < n &&
-               !(p[i] == 0xFF && p[i + 1] != 0x00 && !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7)))
-            ++i;
-        if (i + 1 >= n) i = n;
-    }
-}
-
-/// Reads a file whose first bytes say PNG or JPEG and checks its structure (before libpng
-/// or libjpeg sees it: a damaged file then fails with one message instead of the library's
-/// own stderr line, OIIO's leaking error path, or a silently grey image).
-void check_file_structure(const std::string &path) {
+/// Reads a file whose first bytes say PNG or JPEG (`radiance` false) or Radiance HDR
+/// (`radiance` true) and checks its structure with check_image_bytes (image_check.cpp).
+/// PNG and JPEG are checked before libpng or libjpeg sees the file: a damaged file then
+/// fails with one message instead of the library's own stderr line, OIIO's leaking error
+/// path, or a silently grey image. A Radiance file is checked after its declared size has
+/// passed the size and memory checks (OIIO reads only its header on open, and a cut file
+/// reads back as success with the rest zero): those refusals come first.
+void check_file_structure(const std::string &path, bool radiance) {
     std::ifstream in(path, std::ios::binary);
     unsigned char head[4] = {};
     in.read(reinterpret_cast<char *>(head), 4);
     const bool png = in.gcount() == 4 && std::memcmp(head, "\x89PNG", 4) == 0;
     const bool jpeg = in.gcount() >= 2 && head[0] == 0xFF && head[1] == 0xD8;
-    if (!png && !jpeg) return;  // OIIO decides what it is
+    const bool hdr = in.gcount() >= 2 && head[0] == '#' && head[1] == '?';
+    if (radiance ? !hdr : !(png || jpeg)) return;  // OIIO decides what it is
     in.seekg(0);
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                      std::istreambuf_iterator<char>());
@@ -203,25 +130,13 @@ void check_file_structure(const std::string &path) {
 
 }  // namespace
 
-void check_image_bytes(const unsigned char *p, size_t n, const std::string &name) {
-    static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (n >= 4 && std::memcmp(p, sig, 4) == 0) {
-        // (libpng prints its own line for a damaged signature: found by fuzz_image.)
-        if (n < 8 || std::memcmp(p, sig, 8) != 0)
-            throw Error(name + ": corrupt PNG signature (a text-mode transfer?)");
-        check_png_bytes(p, n, name);
-    } else if (n >= 2 && p[0] == 0xFF && p[1] == 0xD8) {
-        check_jpeg_bytes(p, n, name);
-    }
-}
-
 Image read_image(const std::string &path, bool srgb_to_linear, const std::string &layer) {
     std::error_code ec;
     fs::file_status st = fs::status(path, ec);
     if (!fs::exists(st)) throw Error(path + ": no such file");
     if (fs::is_directory(st)) throw Error(path + ": is a directory, not an image");
     if (!fs::is_regular_file(st)) throw Error(path + ": is not a regular file");
-    check_file_structure(path);
+    check_file_structure(path, false);
 
     // Keep straight (unassociated) alpha as stored: glTF textures and PNGs use it, and
     // OIIO would otherwise premultiply on read.
@@ -286,6 +201,7 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     check_memory_budget(uint64_t(spec.width) * uint64_t(spec.height),
                         uint64_t(spec.nchannels + channels) * sizeof(Float),
                         path + ": image of " + size_string(spec.width, spec.height) + " texels");
+    check_file_structure(path, true);
 
     std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))

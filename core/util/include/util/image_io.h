@@ -63,11 +63,15 @@ std::vector<unsigned char> encode_ldr(const Image &image, const std::string &ext
                                       const LdrOptions &opts = {},
                                       const std::string &name = "image");
 
-/// Checks the container structure of PNG and JPEG bytes before a decoder sees them (other
-/// formats pass): a PNG's chunks (lengths inside the data, CRCs, IHDR first, IEND last), a
-/// JPEG's markers (segments inside the data, image data ending in an end-of-image marker).
-/// Decoders accept some of these damaged files silently (stb_image and libjpeg fill a cut
-/// JPEG with grey) or print their own lines; this gives one Error("<name>: ...") instead.
+/// Checks the structure of PNG, JPEG and Radiance HDR bytes before a decoder sees them
+/// (other formats pass; image_check.cpp): a PNG's chunks (lengths inside the data, CRCs,
+/// IHDR first and valid, IEND last) and its inflated image data (every row of every pass,
+/// filter bytes 0..4, nothing more), a JPEG's markers (segments inside the data, image
+/// data ending in an end-of-image marker), an HDR file's header, resolution line and
+/// scanline packets (each scanline exactly its width). Decoders accept some of these
+/// damaged files silently (stb_image and libjpeg fill a cut JPEG with grey, OIIO zeroes
+/// the rest of a cut HDR) or print their own lines; this gives one
+/// Error("<name>: ...") instead. A PNG side above kMaxImageSide (util/limits.h) is refused.
 void check_image_bytes(const unsigned char *bytes, size_t size, const std::string &name);
 
 /// Writes by extension: .exr → write_exr (beauty only), .png/.jpg/.jpeg → write_ldr.
