@@ -105,26 +105,25 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const std::string bytes(reinterpret_cast<const char *>(data) + 1, size - 1);
     try {
         switch (data[0] % 4) {
-            case 0: {
-                Scene scene = deserialize_scene(bytes);
-                std::string again;
-                try {
-                    again = serialize_scene(scene);
-                } catch (const Error &) {
-                    return 0;  // e.g. an export refusing what the state holds: a clean refusal
-                }
-                try {
-                    deserialize_scene(again);
-                } catch (const Error &e) {
-                    std::fprintf(stderr, "pickle round trip: the state does not load: %s\n",
-                                 e.what());
-                    std::abort();
-                }
-                break;
+        case 0: {
+            Scene scene = deserialize_scene(bytes);
+            std::string again;
+            try {
+                again = serialize_scene(scene);
+            } catch (const Error &) {
+                return 0;  // e.g. an export refusing what the state holds: a clean refusal
             }
-            case 1: deserialize_environment(bytes); break;
-            case 2: deserialize_camera(bytes); break;
-            default: deserialize_light(bytes); break;
+            try {
+                deserialize_scene(again);
+            } catch (const Error &e) {
+                std::fprintf(stderr, "pickle round trip: the state does not load: %s\n", e.what());
+                std::abort();
+            }
+            break;
+        }
+        case 1: deserialize_environment(bytes); break;
+        case 2: deserialize_camera(bytes); break;
+        default: deserialize_light(bytes); break;
         }
     } catch (const Error &) {
     }

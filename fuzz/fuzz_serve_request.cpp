@@ -18,8 +18,8 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "fuzz_support.h"
 #include "edit/field_setup.h"
+#include "fuzz_support.h"
 #include "scene/procedural.h"
 #include "serve/requests.h"
 
@@ -91,10 +91,13 @@ void write_seeds(const std::string &dir) {
         "\n" +
             comb + "\nv{\"camera\": \"front\", \"overlay\": true}\n" + highlight,
         R"(s{"tool": "smooth", "radius": 4, "points": [[10, 28], [50, 30]]})"
-        "\n" R"(s{"tool": "strength", "value": 0.5, "radius": 3, "points": [[32, 14]]})"
-        "\n" R"(s{"tool": "erase", "radius": 3, "points": [[32, 14]]})",
+        "\n"
+        R"(s{"tool": "strength", "value": 0.5, "radius": 3, "points": [[32, 14]]})"
+        "\n"
+        R"(s{"tool": "erase", "radius": 3, "points": [[32, 14]]})",
         R"(s{"tool": "align_all", "light": {"direction": [0, 1, 0]}})"
-        "\n" R"(s{"tool": "suppress", "light": "brightest", "radius": 5, "points": [[32, 12]]})"
+        "\n"
+        R"(s{"tool": "suppress", "light": "brightest", "radius": 5, "points": [[32, 12]]})"
         "\nu\nu\nr",
         "w{\"dir\": \"../x\"}\nv{\"zoom\": 2}\ns[1]\nsnot json\nu",
     };
@@ -139,7 +142,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             std::abort();
         }
         const std::string text = serve::reply_text(reply.body);  // what server.cpp sends
-        if (verbose) std::fprintf(stderr, "%s -> %d %s\n", route.c_str(), reply.status, text.c_str());
+        if (verbose)
+            std::fprintf(stderr, "%s -> %d %s\n", route.c_str(), reply.status, text.c_str());
     }
     return 0;
 }

@@ -33,14 +33,12 @@ class SchemaTypes {
     void document(const json &doc) {
         if (!doc.is_object()) return;  // tinygltf reports it
         integer(doc, "scene", "scene", 0, kMaxId);
-        each(doc, "scenes", [&](const json &s, const std::string &at) {
-            ids(s, "nodes", at + ".nodes");
-        });
+        each(doc, "scenes",
+             [&](const json &s, const std::string &at) { ids(s, "nodes", at + ".nodes"); });
         each(doc, "nodes", [&](const json &n, const std::string &at) { node(n, at); });
         each(doc, "meshes", [&](const json &m, const std::string &at) {
-            each(m, "primitives", [&](const json &p, const std::string &pat) {
-                primitive(p, at + "." + pat);
-            });
+            each(m, "primitives",
+                 [&](const json &p, const std::string &pat) { primitive(p, at + "." + pat); });
         });
         each(doc, "accessors", [&](const json &a, const std::string &at) { accessor(a, at); });
         each(doc, "bufferViews", [&](const json &v, const std::string &at) {
@@ -64,9 +62,8 @@ class SchemaTypes {
             for (const char *k : {"magFilter", "minFilter", "wrapS", "wrapT"})
                 integer(s, k, at + "." + k, 0, kMaxId);
         });
-        each(doc, "materials", [&](const json &m, const std::string &at) {
-            texture_infos(m, at, 0);
-        });
+        each(doc, "materials",
+             [&](const json &m, const std::string &at) { texture_infos(m, at, 0); });
         each(doc, "skins", [&](const json &s, const std::string &at) {
             integer(s, "inverseBindMatrices", at + ".inverseBindMatrices", 0, kMaxId);
             integer(s, "skeleton", at + ".skeleton", 0, kMaxId);
@@ -134,8 +131,8 @@ class SchemaTypes {
                 integer(v, "index", kat + ".index", 0, kMaxId);
                 integer(v, "texCoord", kat + ".texCoord", 0, kMaxId);
                 if (const json *tt = nested(v, {"extensions", "KHR_texture_transform"}))
-                    integer(*tt, "texCoord", kat + ".extensions.KHR_texture_transform.texCoord",
-                            0, kMaxId);
+                    integer(*tt, "texCoord", kat + ".extensions.KHR_texture_transform.texCoord", 0,
+                            kMaxId);
             } else {
                 texture_infos(v, kat, depth + 1);
             }

@@ -24,11 +24,8 @@ namespace microsculpt {
 
 namespace {
 
-std::string size_string(uint64_t w, uint64_t h) { return std::to_string(w) + "x" + std::to_string(h); }
-
-[[noreturn]] void throw_too_large(const std::string &path, uint64_t w, uint64_t h) {
-    throw Error(path + ": image size " + size_string(w, h) + " is too large (at most " +
-                std::to_string(kMaxImageSide) + " per side)");
+std::string size_string(uint64_t w, uint64_t h) {
+    return std::to_string(w) + "x" + std::to_string(h);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -65,21 +62,27 @@ class PngRows {
         if (w == 0 || h == 0)
             throw Error(path + ": corrupt PNG (its header declares a " + size_string(w, h) +
                         " image)");
-        if (w > uint32_t(kMaxImageSide) || h > uint32_t(kMaxImageSide))
-            throw_too_large(path, w, h);
+        if (w > uint32_t(kMaxReadImageSide) || h > uint32_t(kMaxReadImageSide) ||
+            uint64_t(w) * h > uint64_t(kMaxReadImagePixels))
+            throw_image_too_large(path, w, h);
         int channels = 0;
         bool depth_ok = false;
         switch (colour) {
-        case 0: channels = 1, depth_ok = depth == 1 || depth == 2 || depth == 4 || depth >= 8; break;
+        case 0:
+            channels = 1, depth_ok = depth == 1 || depth == 2 || depth == 4 || depth >= 8;
+            break;
         case 2: channels = 3, depth_ok = depth >= 8; break;
-        case 3: channels = 1, depth_ok = depth == 1 || depth == 2 || depth == 4 || depth == 8; break;
+        case 3:
+            channels = 1, depth_ok = depth == 1 || depth == 2 || depth == 4 || depth == 8;
+            break;
         case 4: channels = 2, depth_ok = depth >= 8; break;
         case 6: channels = 4, depth_ok = depth >= 8; break;
         default:
             throw Error(path + ": corrupt PNG (colour type " + std::to_string(colour) +
                         " in its header)");
         }
-        depth_ok = depth_ok && (depth == 1 || depth == 2 || depth == 4 || depth == 8 || depth == 16);
+        depth_ok =
+            depth_ok && (depth == 1 || depth == 2 || depth == 4 || depth == 8 || depth == 16);
         if (!depth_ok)
             throw Error(path + ": corrupt PNG (bit depth " + std::to_string(depth) +
                         " with colour type " + std::to_string(colour) + " in its header)");
@@ -225,8 +228,7 @@ void check_png_bytes(const unsigned char *p, size_t n, const std::string &path) 
     }
     if (!seen_idat) throw Error(path + ": corrupt PNG (no IDAT chunk: it holds no image data)");
     if (!rows->done())
-        throw Error(path + ": truncated PNG (its image data ends in row " + rows->row_name() +
-                    ")");
+        throw Error(path + ": truncated PNG (its image data ends in row " + rows->row_name() + ")");
     if (!inflater->ended())
         throw Error(path + ": truncated PNG (its image data ends before its zlib stream does)");
 }
@@ -311,13 +313,14 @@ void check_hdr_bytes(const unsigned char *p, size_t n, const std::string &path) 
                     "' is not like '-Y <height> +X <width>')");
     if (n1 <= 0 || n2 <= 0)
         throw Error(bad + "its resolution line declares a " +
-                    (a1 == 'Y' ? size_string(uint64_t(std::max(n2, 0LL)), uint64_t(std::max(n1, 0LL)))
-                               : size_string(uint64_t(std::max(n1, 0LL)), uint64_t(std::max(n2, 0LL)))) +
+                    (a1 == 'Y'
+                         ? size_string(uint64_t(std::max(n2, 0LL)), uint64_t(std::max(n1, 0LL)))
+                         : size_string(uint64_t(std::max(n1, 0LL)), uint64_t(std::max(n2, 0LL)))) +
                     " image)");
     const uint64_t lines = uint64_t(n1), width = uint64_t(n2);
     auto truncated = [&](uint64_t y) {
-        throw Error(path + ": truncated Radiance HDR (it ends in scanline " + std::to_string(y + 1) +
-                    " of " + std::to_string(lines) + ")");
+        throw Error(path + ": truncated Radiance HDR (it ends in scanline " +
+                    std::to_string(y + 1) + " of " + std::to_string(lines) + ")");
     };
     const bool rle_possible = width >= 8 && width <= 0x7fff;
     for (uint64_t y = 0; y < lines; ++y) {
@@ -329,17 +332,17 @@ void check_hdr_bytes(const unsigned char *p, size_t n, const std::string &path) 
         }
         if ((uint64_t(p[i + 2]) << 8 | p[i + 3]) != width)
             throw Error(bad + "scanline " + std::to_string(y + 1) + " says it is " +
-                        std::to_string(uint64_t(p[i + 2]) << 8 | p[i + 3]) +
-                        " pixels wide, not " + std::to_string(width) + ")");
+                        std::to_string(uint64_t(p[i + 2]) << 8 | p[i + 3]) + " pixels wide, not " +
+                        std::to_string(width) + ")");
         i += 4;
         for (int c = 0; c < 4; ++c) {
             for (uint64_t x = 0; x < width;) {
                 if (i >= n) truncated(y);
                 const unsigned count = p[i] > 128 ? p[i] - 128u : p[i];
                 if (count == 0 || count > width - x)
-                    throw Error(bad + "a packet of " + std::to_string(count) + " pixels in scanline " +
-                                std::to_string(y + 1) + " runs past its " + std::to_string(width) +
-                                " pixels)");
+                    throw Error(bad + "a packet of " + std::to_string(count) +
+                                " pixels in scanline " + std::to_string(y + 1) + " runs past its " +
+                                std::to_string(width) + " pixels)");
                 const size_t bytes = p[i] > 128 ? 2 : 1 + size_t(count);
                 if (n - i < bytes) truncated(y);
                 i += bytes;
@@ -350,6 +353,11 @@ void check_hdr_bytes(const unsigned char *p, size_t n, const std::string &path) 
 }
 
 }  // namespace
+
+void throw_image_too_large(const std::string &path, uint64_t w, uint64_t h) {
+    throw Error(path + ": image size " + size_string(w, h) + " is too large (at most " +
+                std::to_string(kMaxReadImageSide) + " per side and 2^31 pixels)");
+}
 
 void check_image_bytes(const unsigned char *p, size_t n, const std::string &name) {
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

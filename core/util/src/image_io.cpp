@@ -8,6 +8,7 @@
 // through util/atomic_file.h (a hidden temporary beside the target, renamed over it at
 // the end). OpenImageIO and OpenEXR stay private to this file.
 #include "util/image_io.h"
+#include "util/limits.h"
 
 #include <algorithm>
 #include <cctype>
@@ -37,9 +38,6 @@ namespace microsculpt {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr int kMaxImageSide = 65536;
-constexpr int64_t kMaxImagePixels = int64_t(1) << 31;
 
 /// Library messages can span several lines and name our temporary file: make them one
 /// line (lines joined by "; ") that names the target instead.
@@ -150,10 +148,9 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error(path + ": image has zero size (" + size_string(spec.width, spec.height) + ", " +
                     std::to_string(spec.nchannels) + " channels)");
-    if (spec.width > kMaxImageSide || spec.height > kMaxImageSide ||
-        int64_t(spec.width) * int64_t(spec.height) > kMaxImagePixels)
-        throw Error(path + ": image size " + size_string(spec.width, spec.height) +
-                    " is too large (at most 65536 per side and 2^31 pixels)");
+    if (spec.width > kMaxReadImageSide || spec.height > kMaxReadImageSide ||
+        int64_t(spec.width) * int64_t(spec.height) > kMaxReadImagePixels)
+        throw_image_too_large(path, uint64_t(spec.width), uint64_t(spec.height));
     if (spec.depth > 1) throw Error(path + ": volume images are not supported");
     if (spec.deep) throw Error(path + ": deep images are not supported");
 

@@ -21,6 +21,7 @@
 // Every failure throws microsculpt::Error naming the file.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -71,8 +72,12 @@ std::vector<unsigned char> encode_ldr(const Image &image, const std::string &ext
 /// scanline packets (each scanline exactly its width). Decoders accept some of these
 /// damaged files silently (stb_image and libjpeg fill a cut JPEG with grey, OIIO zeroes
 /// the rest of a cut HDR) or print their own lines; this gives one
-/// Error("<name>: ...") instead. A PNG side above kMaxImageSide (util/limits.h) is refused.
+/// Error("<name>: ...") instead. A PNG larger than kMaxReadImageSide per side or
+/// kMaxReadImagePixels (util/limits.h) is refused.
 void check_image_bytes(const unsigned char *bytes, size_t size, const std::string &name);
+/// The one message for an image whose declared size is above the read limits of
+/// util/limits.h (read_image and check_image_bytes both throw it).
+[[noreturn]] void throw_image_too_large(const std::string &name, uint64_t width, uint64_t height);
 
 /// Writes by extension: .exr → write_exr (beauty only), .png/.jpg/.jpeg → write_ldr.
 void write_image(const std::string &path, const Image &image, const LdrOptions &opts = {});

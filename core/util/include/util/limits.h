@@ -11,6 +11,12 @@ namespace microsculpt {
 /// --size, Scene.save texture_size).
 constexpr int kMaxImageSide = 32768;
 
+/// Largest image read (a texture, a mask, an environment map, any format): at most
+/// kMaxReadImageSide per side and kMaxReadImagePixels texels. Larger than kMaxImageSide:
+/// assets may carry a texture bigger than anything microsculpt writes.
+constexpr int kMaxReadImageSide = 65536;
+constexpr long long kMaxReadImagePixels = 1LL << 31;
+
 /// Largest worker-thread count any call accepts (`--threads`, Python `threads=`); 0 means
 /// all cores.
 constexpr int kMaxThreads = 1024;
