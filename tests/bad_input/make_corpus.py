@@ -352,11 +352,12 @@ def make_cases():
         view(0, byteStride=252),
         "(stride 252) at offset 0 read past the end of bufferView 0",
     )
-    # A byteStride past 252 is tinygltf's refusal (glTF allows 4..252), before ours.
+    # A byteStride past 252 (glTF allows 4..252): the schema check on the JSON
+    # (gltf_schema_types.cpp) refuses it before tinygltf parses the document.
     scene_case(
         "stride_huge",
         seq(view(0, byteStride=1 << 31), acc(0, count=1 << 30)),
-        "`byteStride' must be the multiple of 4 : 2147483648",
+        "bufferViews[0].byteStride is 2147483648, outside 4..252",
     )
     # The largest stride tinygltf lets through times 2^30 elements: the accessor bounds
     # arithmetic (64-bit) refuses it.
@@ -1332,7 +1333,9 @@ def make_cases():
     strokes(
         "strokes_mask_claims_huge",
         view_doc([{"tool": "erase", "mask": "m.png"}]),
-        "m.png: image of 65536x32768 texels needs 16384 MiB, more than the 4096 MiB",
+        # The PNG structure check counts the image rows the data holds (util/src/
+        # image_check.cpp) before anything is allocated: one row of 32768 is there.
+        "m.png: truncated PNG (its image data ends in row 1 of 32768)",
         {"m.png": png_bytes(1, 1, declared=(65536, 32768))},
     )
     strokes(

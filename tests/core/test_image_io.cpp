@@ -1006,7 +1006,7 @@ TEST(ImageIo, PngHeadersAndImageDataAreChecked) {
     add("zero.png", png_file(ihdr_bytes(0, 0, 8, 2, 0), good16),
         "corrupt PNG (its header declares a 0x0 image)");
     add("wide.png", png_file(ihdr_bytes(2147483647, 1, 8, 2, 0), good16),
-        "image size 2147483647x1 is too large (at most 32768 per side)");
+        "image size 2147483647x1 is too large (at most 65536 per side and 2^31 pixels)");
     add("tall.png", png_file(ihdr_bytes(1, 2147483647, 8, 2, 0), good16),
         "image size 1x2147483647 is too large");
     add("ihdr12.png",

@@ -150,7 +150,7 @@ TEST(Replay, EveryCheckComesBeforeTheFirstEdit) {
              R"({"tool": "highlight", "radius": 6, "points": [[32, 32]]}, {"tool": "highlight", "light": 3, "points": [[1, 1]]})"),
          "strokes.json: views[0].strokes[1].light: index 3 out of range (the scene has 1 light)"},
         {file_text(kHighlight, R"({"eye": [2e15, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1]})"),
-         "strokes.json: views[0]: camera: eye and target must lie within"},
+         "strokes.json: views[0].camera: eye and target must lie within"},
     };
     for (const Case &c : cases) {
         Scene scene = plane_scene();
