@@ -38,7 +38,7 @@ namespace microsculpt {
 /// by name; "" = the beauty R, G, B[, A]); a file whose channel names contain a '.' (a
 /// layered EXR) also gives its beauty by name when no layer is asked for; Error when the
 /// layer is absent (the message lists the layers). Other files with more than 4 channels
-/// give their first 4, with a warning. Sizes above 65536 on a side or 2^31 pixels are
+/// give their first 4, with a warning. Sizes above the read limits of util/limits.h are
 /// refused.
 Image read_image(const std::string &path, bool srgb_to_linear = false,
                  const std::string &layer = "");
