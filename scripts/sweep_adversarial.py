@@ -161,42 +161,9 @@ def base_strokes(mask="mask.png"):
     }
 
 
-def exr_bytes(width, height, texels, declared=None):
-    """An uncompressed scanline RGB float OpenEXR; texels: (r, g, b) per pixel, row-major;
-    declared = (w, h) written in the data window instead of the real size."""
-    dw, dh = declared or (width, height)
-
-    def attr(name, typ, value):
-        return name.encode() + b"\0" + typ.encode() + b"\0" + struct.pack("<i", len(value)) + value
-
-    chlist = b"".join(c + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in (b"B", b"G", b"R"))
-    box = struct.pack("<4i", 0, 0, dw - 1, dh - 1)
-    header = (
-        struct.pack("<ii", 20000630, 2)
-        + attr("channels", "chlist", chlist + b"\0")
-        + attr("compression", "compression", b"\0")
-        + attr("dataWindow", "box2i", box)
-        + attr("displayWindow", "box2i", box)
-        + attr("lineOrder", "lineOrder", b"\0")
-        + attr("pixelAspectRatio", "float", struct.pack("<f", 1.0))
-        + attr("screenWindowCenter", "v2f", struct.pack("<ff", 0, 0))
-        + attr("screenWindowWidth", "float", struct.pack("<f", 1.0))
-        + b"\0"
-    )
-    line_bytes = 4 * 3 * width
-    table_at = len(header)
-    first = table_at + 8 * height
-    table = b"".join(struct.pack("<Q", first + y * (8 + line_bytes)) for y in range(height))
-    lines = b""
-    for y in range(height):
-        row = texels[y * width : (y + 1) * width]
-        data = b"".join(struct.pack("<%df" % width, *[t[c] for t in row]) for c in (2, 1, 0))
-        lines += struct.pack("<ii", y, len(data)) + data
-    return header + table + lines
-
-
 def grey_texels(width, height):
-    return [(0.2 + 0.01 * (i % 7), 0.3, 0.4) for i in range(width * height)]
+    """Row-major RGB floats (make_corpus.exr_bytes's layout) of a faintly varying grey."""
+    return [c for i in range(width * height) for c in (0.2 + 0.01 * (i % 7), 0.3, 0.4)]
 
 
 class Base:
@@ -208,7 +175,7 @@ class Base:
         self.tex_png = mc.png_bytes(8, 8, 150)
         self.mask_png = mc.png_bytes(VIEW_W, VIEW_H, 200)
         self.env_hdr = mc.hdr_bytes(8, 4, [128, 128, 128, 129])
-        self.env_exr = exr_bytes(8, 4, grey_texels(8, 4))
+        self.env_exr = mc.exr_bytes(8, 4, grey_texels(8, 4))
         self.env_pfm = mc.pfm_bytes(4, 2, [0.5] * 24)
         self.strokes = base_strokes()
         work.mkdir(parents=True, exist_ok=True)
@@ -652,9 +619,9 @@ def envmaps(cs, b, rng):
         vals[rng.randrange(24)] = v
         add("pfm", f"texel_{label}", mc.pfm_bytes(4, 2, vals), True)
         tex = grey_texels(8, 4)
-        k = rng.randrange(len(tex))
-        tex[k] = (v, 0.3, 0.4)
-        add("exr", f"texel_{label}", exr_bytes(8, 4, tex), True)
+        k = rng.randrange(8 * 4)
+        tex[3 * k : 3 * k + 3] = [v, 0.3, 0.4]
+        add("exr", f"texel_{label}", mc.exr_bytes(8, 4, tex), True)
     add("pfm", "texel_negative", mc.pfm_bytes(4, 2, [0.5] * 23 + [-2.0]), True)
     add(
         "hdr",
@@ -666,7 +633,8 @@ def envmaps(cs, b, rng):
     add("pfm", "declares_100000x100000", b"PF\n100000 100000\n-1.0\n" + b"\0" * 96, True)
     add("pfm", "declares_-4x2", b"PF\n-4 2\n-1.0\n" + b"\0" * 96, True)
     add("pfm", "declares_0x2", b"PF\n0 2\n-1.0\n", True)
-    add("exr", "declares_100000x100000", exr_bytes(8, 4, grey_texels(8, 4), (100000, 100000)), True)
+    huge = mc.exr_bytes(8, 4, grey_texels(8, 4), (100000, 100000))
+    add("exr", "declares_100000x100000", huge, True)
 
 
 def strokes(cs, b, rng):

@@ -80,16 +80,17 @@ def hdr_bytes(width, height, rgbe):
     return hdr_header(width, height) + bytes(rgbe) * (width * height)
 
 
-def exr_bytes(width, height, rgb):
+def exr_bytes(width, height, rgb, declared=None):
     """An uncompressed scanline OpenEXR of FLOAT channels B, G, R (rgb: row-major RGB
     floats), written from the OpenEXR file layout: header, line offset table, one
-    scanline per block."""
+    scanline per block; declared = (w, h) written in the data window instead."""
 
     def attr(name, kind, value):
         return name.encode() + b"\0" + kind.encode() + b"\0" + struct.pack("<i", len(value)) + value
 
     chlist = b"".join(c + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in (b"B", b"G", b"R"))
-    box = struct.pack("<iiii", 0, 0, width - 1, height - 1)
+    dw, dh = declared or (width, height)
+    box = struct.pack("<iiii", 0, 0, dw - 1, dh - 1)
     header = (
         b"\x76\x2f\x31\x01"
         + struct.pack("<I", 2)

@@ -344,6 +344,33 @@ def test_the_saved_stroke_file_has_the_strokes_as_posted(server):
     assert '"radius":3,' in lines[5]
 
 
+def sculpt_render(exe, demo_scene, strokes, spp, out_dir):
+    """The image `microsculpt sculpt --render --spp spp` makes of the stroke file."""
+    out = out_dir / f"sculpted-{spp}.png"
+    subprocess.run(
+        [
+            exe,
+            "sculpt",
+            str(demo_scene["gltf"]),
+            "--env",
+            str(demo_scene["env"]),
+            "--strokes",
+            str(strokes),
+            "-o",
+            str(out_dir / "sculpted.gltf"),
+            "--render",
+            str(out),
+            "--spp",
+            str(spp),
+            *FIELD,
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    return read_png(out.read_bytes())
+
+
 def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
     """The refined frame is, pixel for pixel, what `sculpt --render --spp N` makes of the
     same strokes from the same view (DESIGN §7: samples depend on the pixel and the sample
@@ -365,29 +392,7 @@ def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
         server.wait_frame(4)
         status, png, h = server.request("GET", "/api/frame.png")
         assert status == 200 and h["X-Frame-Spp"] == "4"
-        out = tmp_path / "sculpted.png"
-        subprocess.run(
-            [
-                exe,
-                "sculpt",
-                str(demo_scene["gltf"]),
-                "--env",
-                str(demo_scene["env"]),
-                "--strokes",
-                str(strokes),
-                "-o",
-                str(tmp_path / "sculpted.gltf"),
-                "--render",
-                str(out),
-                "--spp",
-                "4",
-                *FIELD,
-            ],
-            check=True,
-            capture_output=True,
-            timeout=300,
-        )
-        mine, theirs = read_png(png), read_png(out.read_bytes())
+        mine, theirs = read_png(png), sculpt_render(exe, demo_scene, strokes, 4, tmp_path)
         assert mine.shape == (H, W, 3)
         assert np.array_equal(mine, theirs)
 
@@ -422,33 +427,6 @@ def test_overlay_and_views(start_server, demo_scene):
     _, f, _ = server.request("GET", "/api/strokes.json")
     assert [v["camera"] for v in f["views"]] == ["front", cam]
     assert [len(v["strokes"]) for v in f["views"]] == [1, 1]
-
-
-def sculpt_render(exe, demo_scene, strokes, spp, out_dir):
-    """The image `microsculpt sculpt --render --spp spp` makes of the stroke file."""
-    out = out_dir / f"sculpted-{spp}.png"
-    subprocess.run(
-        [
-            exe,
-            "sculpt",
-            str(demo_scene["gltf"]),
-            "--env",
-            str(demo_scene["env"]),
-            "--strokes",
-            str(strokes),
-            "-o",
-            str(out_dir / "sculpted.gltf"),
-            "--render",
-            str(out),
-            "--spp",
-            str(spp),
-            *FIELD,
-        ],
-        check=True,
-        capture_output=True,
-        timeout=300,
-    )
-    return read_png(out.read_bytes())
 
 
 def test_a_stroke_cancels_the_running_pass(start_server, exe, demo_scene, tmp_path):

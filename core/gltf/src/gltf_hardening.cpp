@@ -103,17 +103,6 @@ void check_json_depth(const std::string &path, const unsigned char *p, size_t n)
     }
 }
 
-/// The checks on the document's JSON (once parsed): the schema's integer types and ranges,
-/// and image bufferViews. A document that does not parse is left to tinygltf's message.
-void check_image_buffer_views(const std::string &path, const nlohmann::json &doc);
-
-void check_json_document(const std::string &path, const unsigned char *text, size_t n) {
-    const nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
-    if (doc.is_discarded()) return;
-    check_schema_types(path, doc);
-    check_image_buffer_views(path, doc);
-}
-
 /// Images stored in bufferViews: the view must lie inside its buffer's declared length.
 /// tinygltf hands such an image's bytes to the decoder without that check (a heap
 /// overflow found by fuzz_export), so it is made on the JSON before tinygltf parses it.
@@ -145,6 +134,15 @@ void check_image_buffer_views(const std::string &path, const nlohmann::json &doc
                         format_number(length) + ") lies past the end of buffer " +
                         format_number(b) + " (" + format_number(size) + " bytes)");
     }
+}
+
+/// The checks on the document's JSON (once parsed): the schema's integer types and ranges,
+/// and image bufferViews. A document that does not parse is left to tinygltf's message.
+void check_json_document(const std::string &path, const unsigned char *text, size_t n) {
+    const nlohmann::json doc = nlohmann::json::parse(text, text + n, nullptr, false);
+    if (doc.is_discarded()) return;
+    check_schema_types(path, doc);
+    check_image_buffer_views(path, doc);
 }
 
 /// The GLB container (glTF §4.4): version 2, total length and chunk lengths inside the
