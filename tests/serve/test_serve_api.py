@@ -456,7 +456,11 @@ def test_a_stroke_cancels_the_running_pass(start_server, exe, demo_scene, tmp_pa
     assert waited < pass_256, (waited, pass_256)
     st = server.state()
     assert st["passes_cancelled"] == 1 and st["generation"] == 1, st
-    assert st["frame"]["generation"] == 0 and st["frame"]["spp"] == 256, st
+    # The frame shown is the old generation's 256-spp one, or already a frame of the new
+    # generation (a fast machine renders its 1-spp pass before this request): never the
+    # stopped 1024-spp pass.
+    shown = (st["frame"]["generation"], st["frame"]["spp"])
+    assert shown == (0, 256) or shown[0] == 1, st
     assert server.request("POST", "/api/save", {})[0] == 200
     empty = tmp_path / "empty.json"
     empty.write_text(
