@@ -6,6 +6,7 @@
 // checks (camera names, light indices) and the stamp layout along a stroke's polyline.
 #include "edit/stroke.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -29,12 +30,44 @@ const char *to_string(Tool t) {
     case Tool::Smooth: return "smooth";
     case Tool::Erase: return "erase";
     case Tool::Strength: return "strength";
+    case Tool::Curve: return "curve";
     }
     return "unknown";
 }
 
+const std::vector<Tool> &all_tools() {
+    static const std::vector<Tool> tools = {Tool::Highlight, Tool::AlignAll, Tool::Suppress,
+                                            Tool::Comb,      Tool::Smooth,   Tool::Erase,
+                                            Tool::Strength,  Tool::Curve};
+    return tools;
+}
+
 bool tool_uses_light(Tool t) {
-    return t == Tool::Highlight || t == Tool::Suppress || t == Tool::AlignAll;
+    return t == Tool::Highlight || t == Tool::Suppress || t == Tool::AlignAll || t == Tool::Curve;
+}
+
+const std::vector<std::string> &tool_keys(Tool t) {
+    static const std::vector<std::string> stamped_light = {
+        "light", "radius", "hardness", "strength", "spacing", "points", "mask"};
+    static const std::vector<std::string> stamped = {"radius",  "hardness", "strength",
+                                                     "spacing", "points",   "mask"};
+    static const std::vector<std::string> align_all = {"light", "strength"};
+    static const std::vector<std::string> comb = {"radius", "hardness", "strength", "spacing",
+                                                  "points"};
+    static const std::vector<std::string> strength = {"radius", "hardness", "strength", "spacing",
+                                                      "points", "mask",     "value"};
+    static const std::vector<std::string> curve = {"light", "width", "radius", "points"};
+    switch (t) {
+    case Tool::Highlight:
+    case Tool::Suppress: return stamped_light;
+    case Tool::AlignAll: return align_all;
+    case Tool::Comb: return comb;
+    case Tool::Smooth:
+    case Tool::Erase: return stamped;
+    case Tool::Strength: return strength;
+    case Tool::Curve: return curve;
+    }
+    return stamped;
 }
 
 const char *to_string(StrokeLight::Kind k) {
@@ -172,13 +205,15 @@ class Reader {
 
 Tool parse_tool(const Reader &r, const json &j, const std::string &path) {
     std::string s = r.string(j, path);
-    static const Tool tools[] = {Tool::Highlight, Tool::AlignAll, Tool::Suppress, Tool::Comb,
-                                 Tool::Smooth,    Tool::Erase,    Tool::Strength};
-    for (Tool t : tools)
+    std::string names;
+    for (Tool t : all_tools()) {
         if (s == to_string(t)) return t;
-    r.fail(path, "unknown tool '" + s +
-                     "' (expected highlight, align_all, suppress, comb, smooth, erase or "
-                     "strength)");
+        names += (names.empty()      ? ""
+                  : t == Tool::Curve ? " or "
+                                     : ", ") +
+                 std::string(to_string(t));
+    }
+    r.fail(path, "unknown tool '" + s + "' (expected " + names + ")");
 }
 
 StrokeLight parse_light(const Reader &r, const json &j, const std::string &path) {
@@ -263,24 +298,20 @@ Image load_mask(const Reader &r, const std::string &file, const std::string &pat
 Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int width,
                     int height) {
     r.require_object(j, path);
-    r.check_keys(
-        j, path,
-        {"tool", "light", "radius", "hardness", "strength", "spacing", "points", "mask", "value"});
+    r.check_keys(j, path,
+                 {"tool", "light", "radius", "hardness", "strength", "spacing", "points", "mask",
+                  "value", "width"});
     if (!j.contains("tool")) r.fail(path, "missing \"tool\"");
     Stroke s;
     s.where = r.file() + ": " + path;
     s.source = j.dump();
     s.tool = parse_tool(r, j["tool"], Reader::member(path, "tool"));
     const std::string tool = to_string(s.tool);
-    auto not_for_tool = [&](const char *key) {
-        if (j.contains(key))
-            r.fail(Reader::member(path, key), "does not apply to tool '" + tool + "'");
-    };
-    if (!tool_uses_light(s.tool)) not_for_tool("light");
-    if (s.tool != Tool::Strength) not_for_tool("value");
-    if (s.tool == Tool::AlignAll)
-        for (const char *k : {"radius", "hardness", "spacing", "points", "mask"}) not_for_tool(k);
-    if (s.tool == Tool::Comb) not_for_tool("mask");
+    // Keys that exist but do not apply to this tool (tool_keys is the one table).
+    const std::vector<std::string> &keys = tool_keys(s.tool);
+    for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "tool" && std::find(keys.begin(), keys.end(), it.key()) == keys.end())
+            r.fail(Reader::member(path, it.key()), "does not apply to tool '" + tool + "'");
 
     if (j.contains("light")) s.light = parse_light(r, j["light"], Reader::member(path, "light"));
     if (j.contains("strength"))
@@ -292,11 +323,17 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
 
     if (s.tool == Tool::AlignAll) return s;
 
+    if (s.tool == Tool::Curve) {
+        if (j.contains("width"))
+            s.width = r.number_in(j["width"], Reader::member(path, "width"), 0, 1e4, true);
+        s.radius = kCurveDefaultRadiusPerWidth * s.width;
+    }
     const bool has_points = j.contains("points"), has_mask = j.contains("mask");
     if (has_points && has_mask) r.fail(path, "give either \"points\" or \"mask\", not both");
     if (!has_points && !has_mask)
-        r.fail(path,
-               s.tool == Tool::Comb ? "missing \"points\"" : "missing \"points\" (or \"mask\")");
+        r.fail(path, s.tool == Tool::Comb || s.tool == Tool::Curve
+                         ? "missing \"points\""
+                         : "missing \"points\" (or \"mask\")");
     if (has_mask) {
         for (const char *k : {"radius", "hardness", "spacing"})
             if (j.contains(k)) r.fail(Reader::member(path, k), "does not apply to a mask stroke");
@@ -340,6 +377,16 @@ Stroke parse_stroke(const Reader &r, const json &j, const std::string &path, int
         r.fail(ppath,
                "comb needs at least two distinct points (its target is the stroke's "
                "direction)");
+    if (s.tool == Tool::Curve) {
+        if (!(length > 0))
+            r.fail(ppath,
+                   "a curve needs at least two distinct points (it is where the highlight "
+                   "runs)");
+        if (!(s.radius > s.width))
+            r.fail(Reader::member(path, "radius"), "must be > width (" + Reader::fmt(s.width) +
+                                                       "): the band must hold the highlight");
+        return s;
+    }
     double stamps = length / (double(s.spacing) * s.radius);
     if (!(stamps < kMaxStampsPerStroke))
         r.fail(ppath,

@@ -6,29 +6,36 @@
 // camera), a resolution ("width", "height") and a list of strokes drawn in that view's
 // pixel coordinates (origin top-left, y down, like the renderer's images).
 // Stroke keys, with defaults:
-//   tool      highlight | align_all | suppress | comb | smooth | erase | strength (required)
+//   tool      highlight | align_all | suppress | comb | smooth | erase | strength | curve
+//             (required)
 //   light     index (glTF punctual lights first, then --light lights) | {"direction":
 //             [x, y, z]} (world, toward the light) | "auto" (default: the light that
 //             contributes most to the first stamp's region now, kept for the stroke) |
 //             "auto_each" (the same, chosen again at every stamp) | "brightest" (the light
 //             whose highlight would be brightest there once aligned, chosen at the first
-//             stamp; edit/light_select.h); only for highlight, suppress and align_all
-//   radius    footprint radius in pixels (> 0, default 20)
+//             stamp; edit/light_select.h); only for highlight, suppress, align_all and curve
+//   radius    footprint radius in pixels (> 0, default 20); curve: the band in which the
+//             field may change (> width, default 8 × width)
+//   width     curve: the highlight's half width at half maximum across the curve, pixels
+//             (> 0, default 3)
 //   hardness  falloff(r/radius): 1 inside hardness·radius, smooth to 0 at radius ([0, 1],
 //             default 0.5)
 //   strength  blend weight multiplier ([0, 1], default 1)
 //   spacing   stamp distance as a fraction of the radius ([0.01, 10], default 0.25)
-//   points    [[x, y], [x, y, pressure], ...] (pressure in [0, 1], default 1)
+//   points    [[x, y], [x, y, pressure], ...] (pressure in [0, 1], default 1; curve: the
+//             weight of the curve's constraint there)
 //   mask      a grey image of the view's size whose value is the weight per pixel; it
 //             replaces points (and radius, hardness, spacing); relative paths are relative
 //             to the stroke file's folder
 //   value     the strength tool's target anisotropy strength multiplier (>= 0, required)
-// align_all takes no points or mask (it edits every visible vertex of the view); comb needs
-// points with at least two distinct positions (its target is the stroke's own direction);
-// the other tools need points or a mask. Points outside the image are allowed (what
-// falls outside is clipped). Unknown keys, keys that do not apply to the tool, wrong
-// types, NaN/Inf and out-of-range values are errors.
-// Every error throws microsculpt::Error naming the file and the JSON path of the bad value:
+// align_all takes no points or mask (it edits every visible vertex of the view); comb and
+// curve need points with at least two distinct positions (comb's target is the stroke's
+// own direction, curve's points are where the highlight runs); curve takes light, width,
+// radius and points only (edit/curve_solve.h); the other tools need points or a mask.
+// tool_keys() lists the keys each tool accepts (the editor reads it through /api/state). Points
+// outside the image are allowed (what falls outside is clipped). Unknown keys, keys that do not
+// apply to the tool, wrong types, NaN/Inf and out-of-range values are errors. Every error throws
+// microsculpt::Error naming the file and the JSON path of the bad value:
 //   "strokes.json: views[0].strokes[3].radius: must be > 0".
 // resolve_strokes() checks what needs the scene (camera names, light indices, whether
 // "auto", "auto_each" or "brightest" has anything to choose from) so a replay never fails
@@ -52,10 +59,17 @@ namespace microsculpt {
 
 struct Scene;
 
-enum class Tool { Highlight, AlignAll, Suppress, Comb, Smooth, Erase, Strength };
+enum class Tool { Highlight, AlignAll, Suppress, Comb, Smooth, Erase, Strength, Curve };
 const char *to_string(Tool t);
-/// True for the tools that take a `light` (highlight, suppress, align_all).
+/// Every tool, in enum order.
+const std::vector<Tool> &all_tools();
+/// True for the tools that take a `light` (highlight, suppress, align_all, curve).
 bool tool_uses_light(Tool t);
+/// The stroke keys a tool accepts besides "tool" (the one table parse_strokes checks with).
+const std::vector<std::string> &tool_keys(Tool t);
+/// The curve tool's defaults: width 3 px, radius 8 × width.
+constexpr Float kCurveDefaultWidth = 3.f;
+constexpr Float kCurveDefaultRadiusPerWidth = 8.f;
 
 struct StrokeLight {
     enum class Kind { Index, Direction, Auto, AutoEach, Brightest };
@@ -83,7 +97,8 @@ struct Stroke {
     Float hardness = 0.5f;
     Float strength = 1.f;
     Float spacing = 0.25f;
-    Float value = 1.f;  ///< the strength tool's target
+    Float value = 1.f;                 ///< the strength tool's target
+    Float width = kCurveDefaultWidth;  ///< curve: half width at half maximum, pixels
     std::vector<StrokePoint> points;
     Image mask;  ///< one channel, the view's size; empty when the stroke has points
     std::string mask_path;
