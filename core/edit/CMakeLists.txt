@@ -1,8 +1,9 @@
 # microsculpt_edit: stroke files (read and written), the brush engine, the dominant-light choice,
-# field placement, the stroke replay, the tangent-map baker.
+# the highlight-curve solver, field placement, the stroke replay, the tangent-map baker.
 microsculpt_add_family(edit
   PUBLIC_HEADERS
   include/edit/brush.h
+  include/edit/curve_solve.h
   include/edit/field_setup.h
   include/edit/light_select.h
   include/edit/replay.h
@@ -11,12 +12,15 @@ microsculpt_add_family(edit
   include/edit/tangent_map.h
   PRIVATE_HEADERS
   src/bake_canvas.h
+  src/brush_impl.h
   SOURCES
   src/bake_driver.cpp
   src/bake_eval.cpp
   src/bake_passes.cpp
   src/bake_raster.cpp
   src/brush.cpp
+  src/curve_run.cpp
+  src/curve_solve.cpp
   src/field_setup.cpp
   src/light_select.cpp
   src/replay.cpp

@@ -213,6 +213,7 @@ BrushEngine::Impl::CellBox BrushEngine::Impl::disc_cells(Vec2f centre, Float rad
 
 uint64_t BrushEngine::Impl::stroke_work(const Stroke &s) const {
     if (s.tool == Tool::AlignAll || !s.mask.empty()) return entries.size();
+    if (s.tool == Tool::Curve) return curve_work(s);
     uint64_t work = 0;
     for (const Stamp &st : lay_stamps(s)) {
         const CellBox b = disc_cells(st.center, s.radius);
@@ -525,7 +526,6 @@ void BrushEngine::Impl::apply_selection(const Stroke &s, const Stamp *stamp,
 
 StrokeReport BrushEngine::Impl::run_stroke(const Stroke &s, const StrokeView &view, int view_index,
                                            int stroke_index) {
-    if (s.tool == Tool::Curve) throw Error(s.where + ": the curve tool is not built yet");
     auto t0 = std::chrono::steady_clock::now();
     ++stroke_serial;
     StrokeReport rep;
@@ -590,16 +590,14 @@ StrokeReport BrushEngine::Impl::run_stroke(const Stroke &s, const StrokeView &vi
     return rep;
 }
 
-std::vector<StrokeReport> BrushEngine::Impl::run_view(const StrokeView &view,
-                                                      const ViewProjection &projection,
-                                                      int view_index) {
+void BrushEngine::Impl::run_view(const StrokeView &view, const ViewProjection &projection,
+                                 int view_index, std::vector<StrokeReport> *reports, bool finish) {
     check_view_lights(view, scene);
     if (projection.width() != view.width || projection.height() != view.height)
         throw Error(view.where + ": the projection is " + std::to_string(projection.width()) + "x" +
                     std::to_string(projection.height()) + " but the view is " +
                     std::to_string(view.width) + "x" + std::to_string(view.height));
-    std::vector<StrokeReport> reports;
-    auto body = [&] {
+    in_arena([&] {
         begin_view(projection);
         // The work budget, for every stroke of the view before any of them edits.
         for (const Stroke &s : view.strokes) {
@@ -611,17 +609,18 @@ std::vector<StrokeReport> BrushEngine::Impl::run_view(const StrokeView &view,
                             std::to_string(kMaxStrokeWork) +
                             "; use a smaller radius or a larger spacing");
         }
-        for (size_t i = 0; i < view.strokes.size(); ++i)
-            reports.push_back(run_stroke(view.strokes[i], view, view_index, int(i)));
-    };
-    if (opts.threads > 0) {
-        tbb::task_arena arena(opts.threads);
-        arena.execute(body);
-    } else {
-        body();
-    }
+        for (size_t i = 0; i < view.strokes.size(); ++i) {
+            const Stroke &s = view.strokes[i];
+            if (s.tool == Tool::Curve) {
+                collect_curve(s, view, view_index, int(i), reports);
+                continue;
+            }
+            solve_curves(reports);
+            reports->push_back(run_stroke(s, view, view_index, int(i)));
+        }
+        if (finish) solve_curves(reports);
+    });
     proj = nullptr;
-    return reports;
 }
 
 BrushEngine::BrushEngine(Scene &scene, const SceneQueries &queries, const BrushOptions &opts)
@@ -639,11 +638,15 @@ std::vector<StrokeReport> BrushEngine::apply(const StrokeFile &file) {
     }
     const StrokeFile &resolved = file.resolved ? file : copy;
     std::vector<StrokeReport> all;
-    for (size_t v = 0; v < resolved.views.size(); ++v) {
-        const StrokeView &view = resolved.views[v];
-        CameraProjection projection(view.camera, view.width, view.height);
-        std::vector<StrokeReport> r = m_impl->run_view(view, projection, int(v));
-        all.insert(all.end(), r.begin(), r.end());
+    try {
+        for (size_t v = 0; v < resolved.views.size(); ++v) {
+            const StrokeView &view = resolved.views[v];
+            CameraProjection projection(view.camera, view.width, view.height);
+            m_impl->run_view(view, projection, int(v), &all, v + 1 == resolved.views.size());
+        }
+    } catch (...) {
+        m_impl->pending_curves.clear();  // a run of curves that failed changes nothing
+        throw;
     }
     return all;
 }
@@ -651,7 +654,14 @@ std::vector<StrokeReport> BrushEngine::apply(const StrokeFile &file) {
 std::vector<StrokeReport> BrushEngine::apply_view(const StrokeView &view,
                                                   const ViewProjection &projection,
                                                   int view_index) {
-    return m_impl->run_view(view, projection, view_index);
+    std::vector<StrokeReport> reports;
+    try {
+        m_impl->run_view(view, projection, view_index, &reports, true);
+    } catch (...) {
+        m_impl->pending_curves.clear();
+        throw;
+    }
+    return reports;
 }
 
 const std::vector<LightCandidate> &BrushEngine::candidates() const { return m_impl->candidates; }

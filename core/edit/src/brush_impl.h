@@ -6,6 +6,9 @@
 #pragma once
 
 #include <chrono>
+#include <complex>
+
+#include <tbb/task_arena.h>
 
 #include "edit/brush.h"
 #include "field/texel_samples.h"
@@ -167,8 +170,48 @@ struct BrushEngine::Impl {
     StrokeReport run_stroke(const Stroke &s, const StrokeView &view, int view_index,
                             int stroke_index);
 
-    std::vector<StrokeReport> run_view(const StrokeView &view, const ViewProjection &projection,
-                                       int view_index);
+    /// Replays a view's strokes into *reports. Curve strokes are collected (their bands and
+    /// targets, in this view) and solved together before the next stroke of another tool,
+    /// or at the end of the view when `finish` (else the run goes on into the next view).
+    void run_view(const StrokeView &view, const ViewProjection &projection, int view_index,
+                  std::vector<StrokeReport> *reports, bool finish);
+    /// Runs f in a task arena of opts.threads threads (all cores when 0).
+    template <typename F>
+    void in_arena(F &&f) {
+        if (opts.threads > 0) {
+            tbb::task_arena arena(opts.threads);
+            arena.execute(f);
+        } else {
+            f();
+        }
+    }
+
+    // ---- curves (curve_run.cpp) ------------------------------------------------------
+
+    /// A field sample in a curve's band, seen from the curve's view.
+    struct CurveSample {
+        uint64_t key;  ///< mesh << 32 | sample: the unknown it belongs to
+        bool constrained = false;
+        double weight = 0;                  ///< λ of its target
+        std::complex<double> target{1, 0};  ///< doubled rotation from the field as it is
+    };
+    /// A collected curve stroke of the run being built.
+    struct PendingCurve {
+        size_t report;  ///< index into the replay's reports
+        std::vector<CurveSample> band;
+    };
+    std::vector<PendingCurve> pending_curves;
+    std::vector<uint32_t> curve_slot;  ///< per view-grid entry: scratch of collect_curve
+
+    /// The samples a curve's band collection visits (the entries of the cells around each
+    /// segment), for the work budget.
+    uint64_t curve_work(const Stroke &s) const;
+    /// Collects a curve stroke in the current view: its band, the light, its targets; adds
+    /// its report (completed by solve_curves). Throws Error before anything is kept.
+    void collect_curve(const Stroke &s, const StrokeView &view, int view_index, int stroke_index,
+                       std::vector<StrokeReport> *reports);
+    /// Solves the collected curves as one problem, writes the field and their reports.
+    void solve_curves(std::vector<StrokeReport> *reports);
 };
 
 }  // namespace microsculpt

@@ -9,8 +9,10 @@ namespace microsculpt {
 std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
                           const StrokeReport &r, bool verbose) {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu stamp%s", r.view,
-                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps,
+    // A curve is solved, not stamped: its `stamps` count the points of its polyline.
+    const char *unit = r.tool == Tool::Curve ? "point" : "stamp";
+    std::snprintf(buf, sizeof buf, "view %d '%s' stroke %d %s: %zu %s%s", r.view,
+                  r.view_name.c_str(), r.stroke, to_string(r.tool), r.stamps, unit,
                   r.stamps == 1 ? "" : "s");
     std::string out = buf;
     // The samples it edited: vertices, texels (texture fields), or both.
@@ -43,6 +45,15 @@ std::string format_report(const Scene &scene, const std::vector<LightCandidate> 
                 out += buf;
             }
         }
+    }
+    if (r.tool == Tool::Curve) {
+        std::snprintf(buf, sizeof buf,
+                      ", band %zu samples (%zu with a target), residual %.2f deg, solved with "
+                      "%d curve stroke%s over %zu samples in %d iterations, %.3f s",
+                      r.curve_samples, r.curve_constrained, r.residual_deg, r.run_strokes,
+                      r.run_strokes == 1 ? "" : "s", r.run_unknowns, r.solve_iterations,
+                      r.solve_seconds);
+        out += buf;
     }
     std::snprintf(buf, sizeof buf, " (%.3f s)", r.seconds);
     out += buf;

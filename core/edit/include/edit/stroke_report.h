@@ -7,6 +7,7 @@
 // `vertices_touched` and `texels_touched` count the distinct vertices (seam copies included)
 // and texels the stroke edited. The light fields say which light the highlight tools used and,
 // for "auto", "auto_each" and "brightest", the scores that chose it (edit/light_select.h).
+// A curve stroke also reports its band, its residual and its run's joint solve.
 #pragma once
 
 #include <cstddef>
@@ -24,7 +25,7 @@ struct StrokeReport {
     int view = 0, stroke = 0;
     std::string view_name;
     Tool tool = Tool::Highlight;
-    size_t stamps = 0;
+    size_t stamps = 0;             ///< curve: the points of its polyline (it lays no stamps)
     size_t vertices_touched = 0;   ///< distinct mesh vertices edited (seam copies counted)
     size_t texels_touched = 0;     ///< distinct texture-field texels edited
     size_t footprint_samples = 0;  ///< Σ over stamps of the samples (weld groups or texels)
@@ -36,6 +37,14 @@ struct StrokeReport {
     LightChoice choice;         ///< auto / auto_each / brightest: the scores of the first choice
     size_t light_switches = 0;  ///< auto_each: stamps whose choice differed from the first
     double seconds = 0;
+    // curve (edit/curve_solve.h): its band and the joint solve of its run.
+    size_t curve_samples = 0;      ///< band samples: visible field samples within the radius
+    size_t curve_constrained = 0;  ///< of them, those with a target (along the curve)
+    double residual_deg = 0;   ///< λ-weighted RMS angle between the solved field and its targets
+    double solve_seconds = 0;  ///< the joint solve of the run (shared by its strokes)
+    int solve_iterations = 0;
+    int run_strokes = 0;      ///< curve strokes solved together (this one included)
+    size_t run_unknowns = 0;  ///< field samples of the run's joint problem
 };
 
 /// One line per stroke: stamps, vertices, the light with its score and runner-up; with
