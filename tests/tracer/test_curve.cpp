@@ -10,9 +10,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "edit/brush.h"
 #include "edit/curve_solve.h"
+#include "edit/field_setup.h"
+#include "scene/field_state.h"
 #include "scene/procedural.h"
 #include "stats/test_support.h"
 #include "tracer_support.h"
@@ -102,7 +105,11 @@ struct Ridge {
     }
 };
 
-Ridge measure_ridge(const Image &img, const std::vector<Vec2f> &pts, Float reach) {
+/// With `track`, a station's ridge is the local maximum (clear of the floor) nearest the
+/// previous station's (the first: nearest the curve) instead of the profile's maximum: it
+/// follows one highlight along the curve even where another one enters the band.
+Ridge measure_ridge(const Image &img, const std::vector<Vec2f> &pts, Float reach,
+                    bool track = false) {
     std::vector<Float> arc{0};
     for (size_t i = 1; i < pts.size(); ++i)
         arc.push_back(arc.back() + glm::length(pts[i] - pts[i - 1]));
@@ -120,8 +127,21 @@ Ridge measure_ridge(const Image &img, const std::vector<Vec2f> &pts, Float reach
         std::vector<Float> prof;
         for (Float o = -reach; o <= reach + 1e-4f; o += step)
             prof.push_back(lum_at(img, p + o * nrm));
-        const size_t peak = size_t(std::max_element(prof.begin(), prof.end()) - prof.begin());
+        size_t peak = size_t(std::max_element(prof.begin(), prof.end()) - prof.begin());
         const Float floor_v = *std::min_element(prof.begin(), prof.end());
+        if (track) {
+            const Float prev = r.offset.empty() ? 0.f : r.offset.back();
+            Float best = kInfinity;
+            for (size_t i = 1; i + 1 < prof.size(); ++i) {
+                if (!(prof[i] >= prof[i - 1] && prof[i] > prof[i + 1])) continue;
+                if (!(prof[i] > 1.5f * floor_v + 1e-4f)) continue;
+                const Float d = std::abs(-reach + step * Float(i) - prev);
+                if (d < best) {
+                    best = d;
+                    peak = i;
+                }
+            }
+        }
         const Float top = prof[peak];
         // Found: a peak clear of the floor and not at the profile's ends.
         if (!(top > 1.5f * floor_v + 1e-4f) || peak == 0 || peak + 1 == prof.size()) continue;
@@ -141,6 +161,10 @@ void print(const char *what, const Ridge &r) {
         "p90 %.2f px, HWHM median %.2f px, largest step %.2f px\n",
         what, 100 * r.found(), r.stations, r.percentile_abs(0.5), r.percentile_abs(0.9),
         r.median_width(), r.max_step());
+    if (std::getenv("MICROSCULPT_CURVE_OFFSETS")) {
+        for (Float o : r.offset) std::printf(" %.2f", o);
+        std::printf("\n");
+    }
 }
 
 TEST(Curve, HalfAngleHalvesTheRenderedLobe) {
@@ -211,6 +235,178 @@ TEST(Curve, RidgeRunsOnTheCurveOnTheSphere) {
         }
     std::printf("[ curve ] %.1f%% of the image change within radius + 2 px\n", 100 * inside / all);
     EXPECT_GE(inside / all, 0.9);
+}
+
+/// A straight curve through the projection of surface point p in `cam`, along image
+/// direction `dir`, `half` pixels each way, points every 2 px.
+std::vector<Vec2f> line_through(const Camera &cam, const Vec3f &p, Vec2f dir, Float half) {
+    CameraProjection proj(cam, kRes, kRes);
+    Vec2f c;
+    Float depth;
+    EXPECT_TRUE(proj.project(p, &c, &depth));
+    dir = glm::normalize(dir);
+    std::vector<Vec2f> pts;
+    for (Float t = -half; t <= half + 1e-3f; t += 2.f) pts.push_back(c + t * dir);
+    return pts;
+}
+
+StrokeFile two_views(const Camera &a, const Stroke &sa, const Camera &b, const Stroke &sb) {
+    StrokeFile f = test::one_view(a, kRes, kRes, {sa});
+    StrokeFile g = test::one_view(b, kRes, kRes, {sb});
+    g.views[0].name = "second";
+    g.views[0].where = "test.json: views[1]";
+    g.views[0].strokes[0].where = "test.json: views[1].strokes[0]";
+    f.views.push_back(g.views[0]);
+    return f;
+}
+
+TEST(Curve, TwoViewsSolvedJointlyHoldBothRidgesBetterThanOneAfterTheOther) {
+    const Camera a = front_camera();
+    const Vec3f eye_b(4.f * std::sin(radians(30.f)), 0.f, 4.f * std::cos(radians(30.f)));
+    const Camera b = Camera::look_at(eye_b, Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
+    const Vec3f p = glm::normalize(Vec3f(0.45f, 0.3f, 0.84f));
+    Stroke sa = curve_stroke(line_through(a, p, Vec2f(1, -0.5f), 60), 3.f);
+    Stroke sb = curve_stroke(line_through(b, p, Vec2f(0.4f, 1), 60), 3.f);
+    const Float reach = sa.radius;
+
+    Scene joint = sphere_scene();
+    std::vector<StrokeReport> rep = test::sculpt(joint, two_views(a, sa, b, sb));
+    ASSERT_EQ(rep.size(), 2u);
+    EXPECT_EQ(rep[0].run_strokes, 2);
+    EXPECT_EQ(rep[1].run_strokes, 2);
+    std::printf("[ curve ] joint: residuals %.2f / %.2f deg, %zu unknowns, %d iterations\n",
+                rep[0].residual_deg, rep[1].residual_deg, rep[0].run_unknowns,
+                rep[0].solve_iterations);
+    std::vector<Vec2f> pa, pb;
+    for (const StrokePoint &q : sa.points) pa.push_back(q.position);
+    for (const StrokePoint &q : sb.points) pb.push_back(q.position);
+    Ridge ja = measure_ridge(test::specular_aov(joint, a, kRes, kRes, 16), pa, reach);
+    Ridge jb = measure_ridge(test::specular_aov(joint, b, kRes, kRes, 16), pb, reach);
+    print("joint, view A", ja);
+    print("joint, view B", jb);
+    for (const Ridge *r : {&ja, &jb}) {
+        EXPECT_GE(r->found(), 0.85);
+        EXPECT_LE(r->percentile_abs(0.5), 1.5f);
+        EXPECT_LE(r->percentile_abs(0.9), 4.f);
+    }
+
+    // The same two strokes applied one view after the other: the second solve overrides the
+    // first where the bands cross.
+    Scene seq = sphere_scene();
+    test::sculpt(seq, test::one_view(a, kRes, kRes, {sa}));
+    test::sculpt(seq, test::one_view(b, kRes, kRes, {sb}));
+    Ridge qa = measure_ridge(test::specular_aov(seq, a, kRes, kRes, 16), pa, reach);
+    Ridge qb = measure_ridge(test::specular_aov(seq, b, kRes, kRes, 16), pb, reach);
+    print("one after the other, view A", qa);
+    print("one after the other, view B", qb);
+    // Each view's ridge as well as both can hold: the worse view's 90th percentile offset.
+    const Float worst_joint = std::max(ja.percentile_abs(0.9), jb.percentile_abs(0.9));
+    const Float worst_seq = std::max(qa.percentile_abs(0.9), qb.percentile_abs(0.9));
+    std::printf("[ curve ] worse view's p90 offset: joint %.2f px, one after the other %.2f px\n",
+                worst_joint, worst_seq);
+    EXPECT_LT(worst_joint, 0.5f * worst_seq);
+}
+
+TEST(Curve, TheEditedHighlightHoldsUnderALightMovedBy13Degrees) {
+    Scene s = sphere_scene();
+    const Camera cam = front_camera();
+    const std::vector<Vec2f> pts = bezier(Vec2f(118, 176), Vec2f(170, 150), Vec2f(190, 88), 60);
+    Stroke st = curve_stroke(pts, 3.f);
+    test::sculpt(s, test::one_view(cam, kRes, kRes, {st}));
+    // Turn the light by 13° about the vertical axis through the sphere's centre.
+    const Float a = radians(13.f);
+    const Vec3f l = s.lights[0].position;
+    s.lights[0].position =
+        Vec3f(std::cos(a) * l.x + std::sin(a) * l.z, l.y, -std::sin(a) * l.x + std::cos(a) * l.z);
+    const Image img = test::specular_aov(s, cam, kRes, kRes, 16);
+    print("light moved by 13 deg, the band's brightest peak", measure_ridge(img, pts, st.radius));
+    // One ridge followed along the curve (the sphere's own highlight enters the band's far
+    // edge near its middle; the edited one is tracked, not that one).
+    Ridge r = measure_ridge(img, pts, st.radius, true);
+    print("light moved by 13 deg, the ridge followed along the curve", r);
+    EXPECT_GE(r.found(), 0.8);
+    EXPECT_LE(r.percentile_abs(0.9), 10.f);
+    EXPECT_LE(r.max_step(), 1.f);
+}
+
+TEST(Curve, SameFieldBitsWithOneAndTwoThreadsOnVertexAndTextureFields) {
+    const Camera cam = front_camera();
+    const Vec3f p = glm::normalize(Vec3f(0.45f, 0.3f, 0.84f));
+    const Vec3f eye_b(4.f * std::sin(radians(30.f)), 0.f, 4.f * std::cos(radians(30.f)));
+    const Camera b = Camera::look_at(eye_b, Vec3f(0.f), Vec3f(0, 1, 0), radians(35.f));
+    StrokeFile file = two_views(cam, curve_stroke(line_through(cam, p, Vec2f(1, -0.5f), 60), 3.f),
+                                b, curve_stroke(line_through(b, p, Vec2f(0.4f, 1), 60), 3.f));
+    for (const char *kind : {"vertex", "texture:512"}) {
+        std::string hash[2];
+        for (int threads : {1, 2}) {
+            Scene s = sphere_scene();
+            FieldChoice choice = parse_field_choice(kind);
+            apply_field_choice(s, choice);
+            std::vector<StrokeReport> rep = test::sculpt(s, file, threads);
+            EXPECT_GT(rep[0].vertices_touched + rep[0].texels_touched, 100u) << kind;
+            hash[threads - 1] = field_hash(s);
+        }
+        std::printf("[ curve ] %s field: hash %s with 1 thread, %s with 2\n", kind, hash[0].c_str(),
+                    hash[1].c_str());
+        EXPECT_EQ(hash[0], hash[1]) << kind;
+    }
+}
+
+TEST(Curve, RidgeRunsOnTheCurveOnATextureField) {
+    Scene s = sphere_scene();
+    apply_field_choice(s, parse_field_choice("texture:1024"));
+    ASSERT_EQ(s.meshes[0].field_kind(), FieldKind::Texture);
+    const Camera cam = front_camera();
+    const std::vector<Vec2f> pts = bezier(Vec2f(118, 176), Vec2f(170, 150), Vec2f(190, 88), 60);
+    Stroke st = curve_stroke(pts, 3.f);
+    std::vector<StrokeReport> rep = test::sculpt(s, test::one_view(cam, kRes, kRes, {st}));
+    EXPECT_GT(rep[0].texels_touched, 1000u);
+    EXPECT_EQ(rep[0].vertices_touched, 0u);
+    Ridge r = measure_ridge(test::specular_aov(s, cam, kRes, kRes, 16), pts, st.radius);
+    print("texture field 1024", r);
+    EXPECT_GE(r.found(), 0.9);
+    EXPECT_LE(r.percentile_abs(0.5), 1.f);
+    EXPECT_LE(r.percentile_abs(0.9), 2.f);
+    EXPECT_GE(r.median_width(), 1.5f);
+    EXPECT_LE(r.median_width(), 6.f);
+}
+
+TEST(Curve, BadCurvesAreRefusedBeforeAnythingChanges) {
+    const Camera cam = front_camera();
+    struct Case {
+        const char *what;
+        Stroke stroke;
+        const char *needle;
+    };
+    std::vector<Case> cases;
+    // Off the mesh: a curve in the empty corner of the view.
+    cases.push_back({"off the mesh", curve_stroke({Vec2f(5, 5), Vec2f(30, 8)}, 3.f),
+                     "crosses no visible field sample"});
+    // A light that does not light the curve: a distant light from behind the sphere.
+    Stroke unlit = curve_stroke(bezier(Vec2f(118, 176), Vec2f(170, 150), Vec2f(190, 88), 60), 3.f);
+    unlit.light.kind = StrokeLight::Kind::Direction;
+    unlit.light.direction = Vec3f(0, 0, -1);
+    cases.push_back({"unlit", unlit, "does not light the curve"});
+    for (const Case &c : cases) {
+        Scene s = sphere_scene();
+        const std::string before = field_hash(s);
+        // A good curve first in the same run: it must not be applied either.
+        Stroke good =
+            curve_stroke(bezier(Vec2f(118, 176), Vec2f(170, 150), Vec2f(190, 88), 60), 3.f);
+        StrokeFile f = test::one_view(cam, kRes, kRes, {good, c.stroke});
+        try {
+            test::sculpt(s, f);
+            ADD_FAILURE() << c.what << ": no error";
+        } catch (const Error &e) {
+            std::printf("[ curve ] %s: %s\n", c.what, e.what());
+            EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("test.json: views[0].strokes[1]"),
+                      std::string::npos)
+                << e.what();
+        }
+        EXPECT_EQ(field_hash(s), before) << c.what;
+        EXPECT_FALSE(s.meshes[0].field_edited) << c.what;
+    }
 }
 
 }  // namespace

@@ -91,6 +91,15 @@ void nearest_on_segment(const Segment &g, Vec2f x, Nearest *best) {
     best->pressure = lerp(t, g.pa, g.pb);
 }
 
+/// The ridge first: a target's weight is 1 out to 1.5 widths from the curve, then falls
+/// linearly to 0.1 at the end of the constrained strip, so where two bands cross, each curve's
+/// ridge outweighs the other's saturated flank.
+double curve_target_weight(Float x) {
+    const double ax = std::abs(double(x)), end = kCurveSaturation + 0.5;
+    if (ax <= 1.5) return 1.0;
+    return std::max(0.1, 1.0 - 0.9 * (ax - 1.5) / (end - 1.5));
+}
+
 uint64_t sample_key(size_t mesh, uint32_t sample) { return (uint64_t(mesh) << 32) | sample; }
 
 /// The signed angle from a to b about n (all unit, a and b ⟂ n).
@@ -301,7 +310,7 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
                 }
                 if (!defined) continue;
                 cs.constrained = true;
-                cs.weight = kCurveWeight * b.near.pressure;
+                cs.weight = kCurveWeight * b.near.pressure * curve_target_weight(d / s.width);
                 cs.target = rel[0];
                 other[k] = rel[1];
             }
