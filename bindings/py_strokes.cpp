@@ -68,6 +68,16 @@ py::dict report_dict(const ReplayResult &r, size_t i) {
                                : py::object(py::none());
     d["scores"] = chose ? py::cast(s.choice.scores) : py::cast(std::vector<double>());
     d["light_switches"] = s.light_switches;
+    if (s.tool == Tool::Curve) {
+        // The curve's band and its run's joint solve (edit/stroke_report.h).
+        d["curve_samples"] = s.curve_samples;
+        d["curve_constrained"] = s.curve_constrained;
+        d["residual_deg"] = s.residual_deg;
+        d["solve_seconds"] = s.solve_seconds;
+        d["solve_iterations"] = s.solve_iterations;
+        d["run_strokes"] = s.run_strokes;
+        d["run_unknowns"] = s.run_unknowns;
+    }
     d["seconds"] = s.seconds;
     d["summary"] = r.summaries[i];
     return d;

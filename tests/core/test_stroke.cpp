@@ -105,6 +105,31 @@ TEST(Stroke, ParsesTheDesignExample) {
     EXPECT_EQ(s3.where, "strokes.json: views[0].strokes[3]");
 }
 
+TEST(Stroke, CurveDefaults) {
+    StrokeFile f = parse_strokes(one_view(R"({"tool": "curve", "points": [[1, 1], [9, 4, 0.5]]},
+        {"tool": "curve", "width": 1.5, "radius": 5, "light": "brightest",
+         "points": [[1, 1], [9, 4]]})"),
+                                 "strokes.json");
+    const Stroke &a = f.views[0].strokes[0], &b = f.views[0].strokes[1];
+    EXPECT_EQ(a.tool, Tool::Curve);
+    EXPECT_EQ(a.width, 3.f);
+    EXPECT_EQ(a.radius, 24.f);  // 8 × width
+    EXPECT_EQ(a.light.kind, StrokeLight::Kind::Auto);
+    EXPECT_EQ(a.points[1].pressure, 0.5f);
+    EXPECT_EQ(b.width, 1.5f);
+    EXPECT_EQ(b.radius, 5.f);
+    EXPECT_EQ(b.light.kind, StrokeLight::Kind::Brightest);
+    EXPECT_TRUE(tool_uses_light(Tool::Curve));
+    // The one table of keys: every tool is listed, and curve takes exactly these.
+    EXPECT_EQ(all_tools().size(), 8u);
+    EXPECT_EQ(tool_keys(Tool::Curve),
+              (std::vector<std::string>{"light", "width", "radius", "points"}));
+    // Written back as read.
+    StrokeFile g = parse_strokes(format_strokes(f), "strokes.json");
+    EXPECT_EQ(g.views[0].strokes[1].width, 1.5f);
+    EXPECT_EQ(g.views[0].strokes[0].radius, 24.f);
+}
+
 TEST(Stroke, DefaultsAutoEachAndBrightest) {
     StrokeFile f =
         parse_strokes(one_view(R"({"tool": "suppress", "light": "auto_each", "points": [[1, 2]]},
@@ -194,6 +219,29 @@ TEST(Stroke, ErrorsNameTheFileAndJsonPath) {
         {R"({"tool": "highlight", "spacing": 0.01, "radius": 0.001, "points": [[0, 0], [1e6, 0]]})",
          "strokes.json: views[0].strokes[0].points: the stroke would lay more than"},
         {R"(42)", "strokes.json: views[0].strokes[0]: must be an object, got a number"},
+        // The curve tool (DESIGN §5): two distinct points, width > 0, radius > width, and
+        // only its own keys.
+        {R"({"tool": "curve", "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].points: a curve needs at least two distinct points"},
+        {R"({"tool": "curve", "points": [[1, 1], [1, 1]]})",
+         "strokes.json: views[0].strokes[0].points: a curve needs at least two distinct points"},
+        {R"({"tool": "curve", "width": 0, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].width: must be > 0"},
+        {R"({"tool": "curve", "width": -2, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].width: must be > 0"},
+        {R"({"tool": "curve", "width": 3, "radius": 2, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].radius: must be > width (3)"},
+        {R"({"tool": "curve", "width": 3, "radius": 3, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].radius: must be > width (3)"},
+        {R"({"tool": "curve", "hardness": 0.5, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].hardness: does not apply to tool 'curve'"},
+        {R"({"tool": "curve", "mask": "m.png"})",
+         "strokes.json: views[0].strokes[0].mask: does not apply to tool 'curve'"},
+        {R"({"tool": "curve"})", "strokes.json: views[0].strokes[0]: missing \"points\""},
+        {R"({"tool": "highlight", "width": 3, "points": [[1, 1]]})",
+         "strokes.json: views[0].strokes[0].width: does not apply to tool 'highlight'"},
+        {R"({"tool": "curve", "width": 1e9, "points": [[1, 1], [9, 1]]})",
+         "strokes.json: views[0].strokes[0].width: must be <= 10000"},
     };
     for (const Case &c : cases) {
         std::string msg = error_of(one_view(c.strokes));

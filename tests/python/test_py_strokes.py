@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import SPHERE_CENTRE
 
 # Warnings are errors here: an expected one is asserted with pytest.warns.
 pytestmark = pytest.mark.filterwarnings("error")
@@ -287,3 +288,47 @@ def test_run_asset_job_reports_instead_of_raising(ms, demo_dir, tmp_path, stroke
         ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, threads=-1)
     with pytest.raises(ValueError, match="run_asset_job: field_size needs"):
         ms.run_asset_job(demo_dir["gltf"], out / "c.gltf", strokes, field_size=8)
+
+
+def curve_doc(scene, width=1.5):
+    """A curve stroke across the demo sphere in the 'front' view (256 x 192)."""
+    x, y, _ = scene.cameras["front"].project(SPHERE_CENTRE, 256, 192)
+    pts = [[x - 20 + 2 * i, y - 6 + 0.3 * i] for i in range(21)]
+    stroke = {"tool": "curve", "light": "auto", "width": width, "points": pts}
+    view = {"name": "front", "camera": "front", "width": 256, "height": 192}
+    return {"microsculpt_strokes": 1, "views": [{**view, "strokes": [stroke]}]}
+
+
+def test_curve_stroke_report_and_cli_agreement(ms, cli_commands, run_cli, demo_dir, tmp_path):
+    """A curve stroke through apply_strokes reports its band and solve, edits only the sphere,
+    and gives the field `sculpt` gives for the same file."""
+    scene = ms.Scene.load(demo_dir["gltf"])
+    scene.environment = ms.Environment(demo_dir["environment"])
+    doc = curve_doc(scene)
+    before = {m.name: np.array(m.direction) for m in scene.meshes}
+    report = ms.apply_strokes(scene, doc)
+    (s0,) = report["strokes"]
+    assert s0["tool"] == "curve" and s0["run_strokes"] == 1
+    assert s0["curve_samples"] > s0["curve_constrained"] > 0
+    assert 0 <= s0["residual_deg"] < 20 and s0["solve_iterations"] > 0
+    assert s0["light_description"] and "residual" in s0["summary"]
+    changed = {n for n, d in before.items() if not np.array_equal(scene.meshes[n].direction, d)}
+    sphere = scene.meshes["sphere/0"]
+    assert sphere.field_edited and (changed == {"sphere/0"} or sphere.field_kind == "texture")
+    (tmp_path / "curve.json").write_text(json.dumps(doc))
+    cli_out = tmp_path / "cli" / "out.gltf"
+    cli_out.parent.mkdir()
+    run_cli(
+        "sculpt",
+        demo_dir["gltf"],
+        "--env",
+        demo_dir["environment"],
+        "--strokes",
+        tmp_path / "curve.json",
+        "-o",
+        cli_out,
+    )
+    py_out = tmp_path / "py" / "out.gltf"
+    py_out.parent.mkdir()
+    scene.save(py_out)
+    assert_same_fields(ms.Scene.load(cli_out), ms.Scene.load(py_out))
