@@ -371,6 +371,96 @@ TEST(Curve, RidgeRunsOnTheCurveOnATextureField) {
     EXPECT_LE(r.median_width(), 6.f);
 }
 
+TEST(Curve, PlaneUnderAPointLightMatchesTheExactField) {
+    // A known answer, computed without the engine (test::PlaneAlignOracle: film positions and
+    // u* = n × h in double precision) and checked with the BSDF itself: on the plane y = 0
+    // seen by plane_camera(), a straight curve must leave u = u* on the curve, turn the
+    // groove by opposite angles on its two sides so that the specular lobe is at half its
+    // peak at ±width, and change no vertex farther than the radius.
+    constexpr int kW = 128, kH = 128;
+    Scene s;
+    s.meshes.push_back(make_plane(2.f, 200));
+    s.meshes[0].material = 0;
+    const Material mat = test::brushed_metal(0.3f, 0.9f);
+    s.materials.push_back(mat);
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    const glm::dvec3 light(0.3, 1.5, 0.8);
+    s.lights.push_back(Light::point(Vec3f(light), Color3f(10.f)));
+    const Mesh before = s.meshes[0];
+    const Vec2f a(30, 70), b(100, 64);
+    std::vector<Vec2f> pts;
+    for (int i = 0; i <= 35; ++i) pts.push_back(a + (Float(i) / 35.f) * (b - a));
+    Stroke st = curve_stroke(pts, 3.f);
+    test::sculpt(s, test::one_view(test::plane_camera(), kW, kH, {st}));
+
+    const test::PlaneAlignOracle oracle{light, kW, kH};
+    const GltfBxDF bxdf(Color3f(0.9f), 1.f, 0.3f, 0.9f);
+    const glm::dvec2 fa(a), fb(b), dir = glm::normalize(fb - fa);
+    double worst_on = 0;
+    int on = 0, changed_far = 0, far = 0;
+    std::vector<double> ratio[2];
+    std::vector<double> turn[2];
+    const Mesh &m = s.meshes[0];
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+        const glm::dvec3 p(m.positions[v]);
+        const glm::dvec2 f = oracle.film(p);
+        const double t = glm::dot(f - fa, dir);
+        const double d = dir.x * (f.y - fa.y) - dir.y * (f.x - fa.x);  // signed, image y down
+        const double dist = t < 0                      ? glm::length(f - fa)
+                            : t > glm::length(fb - fa) ? glm::length(f - fb)
+                                                       : std::abs(d);
+        if (dist > st.radius + 1) {
+            ++far;
+            changed_far += m.direction[v] != before.direction[v];
+            continue;
+        }
+        if (t < 10 || t > glm::length(fb - fa) - 10) continue;  // away from the ends
+        const glm::dvec3 u(m.direction[v]), ideal = oracle.ideal(p);
+        if (std::abs(d) <= 0.5) {
+            worst_on = std::max(worst_on, test::PlaneAlignOracle::line_angle(u, ideal));
+            ++on;
+        }
+        if (std::abs(std::abs(d) - st.width) <= 0.4) {
+            // The lobe at p with the solved groove against the one with u*.
+            auto spec = [&](const glm::dvec3 &groove) {
+                const Vec3f x = glm::normalize(Vec3f(groove)), z(0, 1, 0), y = glm::cross(z, x);
+                const Vec3f wo = glm::normalize(Vec3f(oracle.eye - p)),
+                            wi = glm::normalize(Vec3f(light - p));
+                auto local = [&](const Vec3f &w) {
+                    return Vec3f(glm::dot(w, x), glm::dot(w, y), glm::dot(w, z));
+                };
+                return double(luminance(bxdf.eval_specular(local(wo), local(wi))));
+            };
+            const int side = d > 0 ? 0 : 1;
+            ratio[side].push_back(spec(u) / spec(ideal));
+            // Signed turn from u* about n (lines: folded into (−90°, 90°]).
+            double ang = std::atan2(glm::dot(oracle.n, glm::cross(ideal, u)), glm::dot(ideal, u));
+            if (ang > kPi / 2) ang -= kPi;
+            if (ang <= -kPi / 2) ang += kPi;
+            turn[side].push_back(ang);
+        }
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    std::printf(
+        "[ curve ] plane: %d vertices on the curve, worst angle to u* %.2f deg; at +-width "
+        "the lobe is at %.3f / %.3f of its peak (turns %.1f / %.1f deg); %d of %d far "
+        "vertices changed\n",
+        on, worst_on, median(ratio[0]), median(ratio[1]), degrees(Float(median(turn[0]))),
+        degrees(Float(median(turn[1]))), changed_far, far);
+    EXPECT_GT(on, 20);
+    EXPECT_LE(worst_on, 2.0);
+    for (int side = 0; side < 2; ++side) {
+        ASSERT_GT(ratio[side].size(), 20u);
+        EXPECT_NEAR(median(ratio[side]), 0.5, 0.12) << "side " << side;
+    }
+    EXPECT_LT(median(turn[0]) * median(turn[1]), 0.0);  // opposite on the two sides
+    EXPECT_EQ(changed_far, 0);
+    EXPECT_GT(far, 1000);
+}
+
 TEST(Curve, BadCurvesAreRefusedBeforeAnythingChanges) {
     const Camera cam = front_camera();
     struct Case {
