@@ -3,7 +3,12 @@
 // of scene cases (~100k- and ~1M-vertex spheres, a 2048² texture field on a ~100k-triangle
 // sphere with its one-time texel-to-surface mapping, and the same texels as four 1024²
 // UDIM tiles), each also reported relative to the first, and the time of one "auto" light
-// choice on the ~1M-vertex sphere under the studio map.
+// choice on the ~1M-vertex sphere under the studio map. Then the curve tool (DESIGN §5
+// `curve`, edit/curve_solve.h): a ~300 px curve across the lit part of a ~100k-triangle
+// sphere in a 512² view, on a vertex field and on a 2048² texture field, at widths 1.5, 3
+// and 6 px (bands of radius 12, 24, 48 px): band samples, unknowns, CG iterations, solve
+// and whole-stroke seconds, samples/s, and the time relative to a highlight stroke of the
+// same points and radius measured in the same run.
 // To add a case, append to brush_cases(): a label, a function building the scene (the
 // view looks down −Z at the origin from z = 3.2; light 0 is the stroke's light) and,
 // optionally, a separately timed preparation (as the texture field's).
@@ -132,6 +137,156 @@ Stroke bench_stroke(StrokeLight light) {
     return s;
 }
 
+/// The curve cases' sphere: make_uv_sphere(1, 160, 320), 102 400 triangles.
+constexpr int kCurveRings = 160;
+constexpr int kCurveView = 512;
+constexpr int kCurveReplays = 5;
+
+/// A gentle arc across the lit upper right of the sphere in the 512² view (the light is at
+/// (2, 2.5, 3)), a point every 2 px of arc length, about 300 px long.
+std::vector<StrokePoint> curve_points() {
+    const Vec2f a(140.f, 330.f), b(390.f, 170.f);
+    const Vec2f dir = glm::normalize(b - a), side(-dir.y, dir.x);
+    auto at = [&](Float t) { return a + t * (b - a) + 4.f * t * (1.f - t) * 30.f * side; };
+    // Dense first, then resampled every 2 px.
+    std::vector<Vec2f> dense;
+    for (int i = 0; i <= 4000; ++i) dense.push_back(at(Float(i) / 4000.f));
+    std::vector<StrokePoint> pts{{dense.front(), 1.f}};
+    Float since = 0;
+    for (size_t i = 1; i < dense.size(); ++i) {
+        since += glm::length(dense[i] - dense[i - 1]);
+        if (since >= 2.f || i + 1 == dense.size()) {
+            pts.push_back({dense[i], 1.f});
+            since = 0;
+        }
+    }
+    return pts;
+}
+
+Float polyline_length(const std::vector<StrokePoint> &pts) {
+    Float l = 0;
+    for (size_t i = 1; i < pts.size(); ++i) l += glm::length(pts[i].position - pts[i - 1].position);
+    return l;
+}
+
+/// The field as it is (vertex directions, texture-field texels), to put back between replays
+/// so every replay solves the same problem.
+struct SavedField {
+    std::vector<std::vector<Vec3f>> direction;
+    std::vector<std::vector<std::vector<Vec3f>>> texels;
+    explicit SavedField(const Scene &s) {
+        for (const Mesh &m : s.meshes) {
+            direction.push_back(m.direction);
+            texels.emplace_back();
+            for (const TextureFieldTile &t : m.texture_field.tiles)
+                texels.back().push_back(t.texels);
+        }
+    }
+    /// Copies back in place, so the vectors' buffers stay where they are.
+    void restore(Scene &s) const {
+        for (size_t mi = 0; mi < s.meshes.size(); ++mi) {
+            Mesh &m = s.meshes[mi];
+            std::copy(direction[mi].begin(), direction[mi].end(), m.direction.begin());
+            for (size_t k = 0; k < m.texture_field.tiles.size(); ++k)
+                std::copy(texels[mi][k].begin(), texels[mi][k].end(),
+                          m.texture_field.tiles[k].texels.begin());
+            m.field_edited = false;
+        }
+    }
+};
+
+/// The median (of `repeats` replays, the field restored before each) report of a one-stroke
+/// view, by its whole-stroke seconds.
+StrokeReport median_replay(BrushEngine &engine, Scene &scene, const SavedField &saved,
+                           const Stroke &stroke, int repeats) {
+    CameraProjection proj(bench_view({}).camera, kCurveView, kCurveView);
+    StrokeView view = bench_view({stroke});
+    view.width = view.height = kCurveView;
+    std::vector<StrokeReport> reps;
+    for (int k = 0; k < repeats; ++k) {
+        saved.restore(scene);
+        std::vector<StrokeReport> r = engine.apply_view(view, proj);
+        if (r.size() != 1)
+            throw Error("bench brush: a one-stroke view reported " + std::to_string(r.size()) +
+                        " strokes");
+        // Every replay must solve the same problem: a field left edited by the previous one
+        // would start the next nearer its targets (fewer iterations, another band).
+        if (!reps.empty() && (r[0].solve_iterations != reps[0].solve_iterations ||
+                              r[0].curve_samples != reps[0].curve_samples ||
+                              r[0].vertices_touched != reps[0].vertices_touched ||
+                              r[0].texels_touched != reps[0].texels_touched))
+            throw Error("bench brush: replay " + std::to_string(k) + " of one " +
+                        to_string(stroke.tool) + " stroke differs from the first (" +
+                        std::to_string(r[0].solve_iterations) + " vs " +
+                        std::to_string(reps[0].solve_iterations) +
+                        " iterations): the field was not put back");
+        if (r[0].vertices_touched + r[0].texels_touched == 0)
+            throw Error(std::string("bench brush: the ") + to_string(stroke.tool) +
+                        " stroke changed nothing");
+        reps.push_back(r[0]);
+    }
+    saved.restore(scene);
+    std::sort(reps.begin(), reps.end(),
+              [](const StrokeReport &x, const StrokeReport &y) { return x.seconds < y.seconds; });
+    return reps[reps.size() / 2];
+}
+
+void run_curve_bench(const BrushBenchOptions &a, const StrokeLight &light) {
+    const int threads = effective_threads(a.threads);
+    const std::vector<StrokePoint> pts = curve_points();
+    std::printf(
+        "curve solve: %dx%d view, a %.0f px curve (%zu points, 2 px apart) on a %d-triangle "
+        "sphere, light 0, %d thread%s, median of %d replays; vs a highlight stroke of the same "
+        "points and radius (hardness 0.5, spacing 0.25)\n",
+        kCurveView, kCurveView, double(polyline_length(pts)), pts.size(),
+        2 * kCurveRings * 2 * kCurveRings, threads, threads == 1 ? "" : "s", kCurveReplays);
+    for (int texture = 0; texture < 2; ++texture) {
+        Scene scene = bench_sphere(kCurveRings);
+        auto t0 = Clock::now();
+        if (texture) {
+            FieldChoice tex;
+            tex.mode = FieldChoice::Mode::Texture;
+            tex.size = 2048;
+            apply_field_choice(scene, tex);
+        }
+        const double prepare_s = seconds_since(t0);
+        PreparedScene queries(scene);
+        t0 = Clock::now();
+        BrushOptions o;
+        o.threads = a.threads;
+        BrushEngine engine(scene, queries, o);
+        const double setup_s = seconds_since(t0);
+        const SavedField saved(scene);
+        std::printf("  %s field%s: engine setup %.3f s", texture ? "2048^2 texture" : "vertex",
+                    texture ? "" : " (51k vertices)", setup_s);
+        if (texture) std::printf(", field from the vertices %.3f s", prepare_s);
+        std::printf("\n");
+        for (Float width : {1.5f, 3.f, 6.f}) {
+            Stroke curve;
+            curve.tool = Tool::Curve;
+            curve.light = light;
+            curve.width = width;
+            curve.radius = kCurveDefaultRadiusPerWidth * width;
+            curve.points = pts;
+            curve.where = "bench: views[0].strokes[0]";
+            Stroke high = curve;
+            high.tool = Tool::Highlight;
+            high.width = kCurveDefaultWidth;
+            const StrokeReport c = median_replay(engine, scene, saved, curve, kCurveReplays);
+            const StrokeReport h = median_replay(engine, scene, saved, high, kCurveReplays);
+            std::printf(
+                "    width %.1f px, radius %2.0f px: %7zu band samples (%zu with a target), "
+                "%7zu unknowns, %4d CG iterations, solve %.4f s, stroke %.4f s = %.0f band "
+                "samples/s; residual %.2f deg; highlight %zu stamps %.4f s -> curve/highlight "
+                "%.2fx\n",
+                double(width), double(curve.radius), c.curve_samples, c.curve_constrained,
+                c.run_unknowns, c.solve_iterations, c.solve_seconds, c.seconds,
+                double(c.curve_samples) / c.seconds, c.residual_deg, h.stamps, h.seconds,
+                c.seconds / h.seconds);
+        }
+    }
+}
+
 }  // namespace
 
 int run_brush_bench(const BrushBenchOptions &a) {
@@ -226,6 +381,8 @@ int run_brush_bench(const BrushBenchOptions &a) {
         "light -> choice %.4f s; chose candidate %d, runner-up %d\n",
         env.c_str(), cands.size(), cand_s, auto_report.vertices_touched, stroke_s[1], stroke_s[0],
         stroke_s[1] - stroke_s[0], auto_report.light, auto_report.choice.runner_up);
+
+    run_curve_bench(a, fixed);
     return 0;
 }
 

@@ -8,7 +8,8 @@
 //           demo scene and a ~1M-triangle sphere, Monte Carlo efficiency, and scaling of
 //           time with pixels, spp, triangles (100k → 1M → 4M) and threads (1 → 2)
 //   brush   the brush engine (bench_brush.cpp): stamps/s per scene case, the cost of one
-//           "auto" light choice
+//           "auto" light choice, and the curve tool's solve time against its band size on a
+//           vertex and a texture field
 //   bake    the tangent-map baker (bench_bake.cpp): texels/s on a big sphere and the demo
 //           disc
 #pragma once
