@@ -78,6 +78,16 @@ void multiply(const CurveSystem &sys, const std::vector<C> &x, std::vector<C> *o
                       });
 }
 
+/// f(i) for every node, in parallel over fixed blocks (each i written once: the same bits for
+/// any thread count).
+template <typename F>
+void for_each_node(size_t n, F &&f) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kBlock),
+                      [&](const tbb::blocked_range<size_t> &r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) f(i);
+                      });
+}
+
 }  // namespace
 
 CurveSolveStats solve_curve_system(const CurveSystem &sys, std::vector<C> *z_out,
@@ -101,7 +111,7 @@ CurveSolveStats solve_curve_system(const CurveSystem &sys, std::vector<C> *z_out
     multiply(sys, z, &q);
     for (size_t i = 0; i < n; ++i) r[i] = b[i] - q[i];
     auto precondition = [&](const std::vector<C> &in, std::vector<C> *out) {
-        for (size_t i = 0; i < n; ++i) (*out)[i] = inv_diag[i] * in[i];
+        for_each_node(n, [&](size_t i) { (*out)[i] = inv_diag[i] * in[i]; });
     };
     precondition(r, &y);
     p = y;
@@ -113,15 +123,15 @@ CurveSolveStats solve_curve_system(const CurveSystem &sys, std::vector<C> *z_out
         const double pq = dot(p, q);
         if (!(pq > 0)) break;
         const double alpha = ry / pq;
-        for (size_t i = 0; i < n; ++i) {
+        for_each_node(n, [&](size_t i) {
             z[i] += alpha * p[i];
             r[i] -= alpha * q[i];
-        }
+        });
         precondition(r, &y);
         const double ry_next = dot(r, y);
         const double beta = ry_next / ry;
         ry = ry_next;
-        for (size_t i = 0; i < n; ++i) p[i] = y[i] + beta * p[i];
+        for_each_node(n, [&](size_t i) { p[i] = y[i] + beta * p[i]; });
         r_norm = std::sqrt(dot(r, r));
         ++stats.iterations;
     }
