@@ -1,8 +1,8 @@
 // cli/cmd_demo.cpp — `microsculpt demo`: generate the built-in scene, render it, sculpt it
 // with the built-in stroke file (a drawn highlight on the sphere, a combed disc, a smeared
-// "auto" highlight on the torus; the text of scenes/demo/strokes.json, embedded so the
-// binary needs no source tree), render it again and write before | after side by side,
-// plus the sculpted scene as glTF.
+// "auto" highlight on the torus, a highlight curve across the top of the sphere; the text of
+// scenes/demo/strokes.json, embedded so the binary needs no source tree), render it again
+// and write before | after side by side, plus the sculpted scene as glTF.
 // Outputs in the folder: scene/ (demo.gltf, demo.bin, studio.exr), strokes.json (the
 // embedded stroke file), before.png, render.exr (after, beauty + AOVs), render.png (after),
 // before_after.png (side by side), review.png (after, with the groove field drawn over it:
@@ -43,7 +43,9 @@ const char *const kDemoStrokes = R"json({
         {"tool": "comb", "radius": 10, "hardness": 0.6,
          "points": [[281, 180], [300, 171], [320, 182], [339, 173], [359, 182]]},
         {"tool": "highlight", "light": "auto", "radius": 7, "hardness": 0.4, "strength": 0.8,
-         "points": [[384, 206], [398, 212], [416, 214], [434, 211], [448, 205], [456, 199]]}
+         "points": [[384, 206], [398, 212], [416, 214], [434, 211], [448, 205], [456, 199]]},
+        {"tool": "curve", "light": 0, "width": 1.5,
+         "points": [[200, 151], [211, 146], [222, 144], [233, 146], [244, 151]]}
       ]
     }
   ]

@@ -194,6 +194,7 @@ struct BrushEngine::Impl {
         bool constrained = false;
         double weight = 0;                  ///< λ of its target
         std::complex<double> target{1, 0};  ///< doubled rotation from the field as it is
+        std::complex<double> start{1, 0};   ///< the solve's start (the target where there is one)
     };
     /// A collected curve stroke of the run being built.
     struct PendingCurve {

@@ -19,7 +19,10 @@
 //     σ · curve_target_angle(d / width, φ_½) with φ_½ from the sample's own material (its
 //     GGX alphas at its uvs and strength, and n · h); weight λ = 100 × pressure. The twist's
 //     sign σ (which side turns which way) is the one whose targets are nearer the field as
-//     it is (Σ λ |t − 1|² smaller; + on ties).
+//     it is (Σ λ |t − 1|² smaller; + on ties). The other samples inside the polyline's
+//     reach start the solve from the strip edge's target blended toward the field as it is
+//     (smoothstep over the rest of the band), an approximation of the answer that saves
+//     iterations; they carry no target.
 // The solve builds one unknown per distinct field sample (mesh, sample) of the run's bands,
 // ordered by (mesh, sample); vertex unknowns are coupled along welded 1-ring edges, texel
 // unknowns with their 4-neighbours in the same tile and chart; a neighbour outside every
@@ -243,7 +246,7 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
     PendingCurve pending;
     pending.report = reports->size();
     pending.band.resize(band.size());
-    std::vector<C> other(band.size(), C(1, 0));
+    std::vector<C> other(band.size(), C(1, 0)), other_start(band.size(), C(1, 0));
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, band.size(), 256),
         [&](const tbb::blocked_range<size_t> &range) {
@@ -254,7 +257,11 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
                 CurveSample &cs = pending.band[k];
                 cs.key = sample_key(mi, e.sample);
                 const Float d = b.near.side * std::sqrt(b.near.d2);
-                if (!b.near.interior || !(std::abs(d) <= core)) continue;
+                if (!b.near.interior) continue;
+                // Inside the strip: a target. Beyond it: a start for the solve, the strip's
+                // edge target blended toward the field as it is across the rest of the band.
+                const bool in_strip = std::abs(d) <= core;
+                const Float at = in_strip ? d : std::copysign(core, d);
                 const Vec3f &p = sample_p(e.instance, e.sample),
                             &n = sample_n(e.instance, e.sample);
                 Vec3f wi;
@@ -279,7 +286,7 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
                 }
                 const GGX ggx = surface_bxdf(scene, mesh, uv0, uv1, strength).distribution();
                 const Float half = curve_half_angle(ggx.alpha_x(), ggx.alpha_y(), glm::dot(n, h));
-                const Float phi = curve_target_angle(d / s.width, half);
+                const Float phi = curve_target_angle(at / s.width, half);
                 C rel[2];
                 bool defined = true;
                 for (int sign = 0; sign < 2 && defined; ++sign) {
@@ -309,10 +316,19 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
                     }
                 }
                 if (!defined) continue;
+                if (!in_strip) {
+                    const double x = std::clamp(
+                        (std::abs(double(d)) - core) / std::max(double(s.radius) - core, 1e-6), 0.0,
+                        1.0);
+                    const double blend = x * x * (3 - 2 * x);
+                    cs.start = (1 - blend) * rel[0] + blend;
+                    other_start[k] = (1 - blend) * rel[1] + blend;
+                    continue;
+                }
                 cs.constrained = true;
                 cs.weight = kCurveWeight * b.near.pressure * curve_target_weight(d / s.width);
-                cs.target = rel[0];
-                other[k] = rel[1];
+                cs.target = cs.start = rel[0];
+                other[k] = other_start[k] = rel[1];
             }
         });
     double cost[2] = {0, 0};
@@ -323,8 +339,10 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
         cost[1] += cs.weight * std::norm(other[k] - 1.0);
     }
     if (cost[1] < cost[0])
-        for (size_t k = 0; k < band.size(); ++k)
+        for (size_t k = 0; k < band.size(); ++k) {
             if (pending.band[k].constrained) pending.band[k].target = other[k];
+            pending.band[k].start = other_start[k];
+        }
     for (const CurveSample &cs : pending.band) rep.curve_constrained += cs.constrained ? 1 : 0;
     if (rep.curve_constrained == 0)
         throw Error(s.where + ": no sample along the curve has a defined highlight direction");
@@ -361,6 +379,14 @@ void BrushEngine::Impl::solve_curves(std::vector<StrokeReport> *reports) {
         }
     for (size_t i = 0; i < n; ++i)
         sys.target[i] = sys.lambda[i] > 0 ? sys.target[i] / sys.lambda[i] : C(1, 0);
+    // The start of the unconstrained unknowns: the mean of their bands' starts.
+    sys.start.assign(n, C(0, 0));
+    for (const PendingCurve &pc : pending_curves)
+        for (const CurveSample &cs : pc.band) sys.start[size_t(node_of(cs.key))] += cs.start;
+    for (size_t i = 0; i < n; ++i) {
+        const double len = std::abs(sys.start[i]);
+        sys.start[i] = len > 1e-9 ? sys.start[i] / len : C(1, 0);
+    }
     // The band graph.
     for (uint64_t key : keys) {
         const size_t mi = size_t(key >> 32);

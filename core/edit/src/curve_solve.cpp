@@ -105,7 +105,10 @@ CurveSolveStats solve_curve_system(const CurveSystem &sys, std::vector<C> *z_out
     for (size_t i = 0; i < n; ++i) {
         b[i] = sys.lambda[i] * sys.target[i] + sys.boundary[i];
         inv_diag[i] = 1.0 / diagonal(sys, i);
-        if (sys.lambda[i] > 0) z[i] = sys.target[i] / std::max(std::abs(sys.target[i]), 1e-300);
+        if (sys.lambda[i] > 0)
+            z[i] = sys.target[i] / std::max(std::abs(sys.target[i]), 1e-300);
+        else if (!sys.start.empty())
+            z[i] = sys.start[i];
     }
     const double b_norm = std::sqrt(dot(b, b));
     multiply(sys, z, &q);

@@ -26,7 +26,9 @@
 // up: least squares where bands overlap). Its minimum solves the SPD system
 //   (deg_i + λ_i) z_i − Σ_j z_j = λ_i t_i + boundary_i    (deg_i counts boundary neighbours)
 // by Jacobi-preconditioned conjugate gradients on the real and imaginary parts at once, in
-// double precision, from the start z = t_i where constrained and 1 elsewhere, until the
+// double precision, from the start z = t_i where constrained and `start` (or 1) elsewhere —
+// the engine starts each unconstrained sample from its strip edge's target blended toward 1
+// across the band, close to the harmonic answer, so fewer iterations are needed — until the
 // residual norm is below `tolerance` × the right-hand side's (or `max_iterations`). The new
 // direction of a sample is its old one turned by arg(z_i) / 2. Reductions sum fixed blocks in
 // order, so the result is the same bits for any thread count.
@@ -56,6 +58,8 @@ struct CurveSystem {
     std::vector<double> boundary;              ///< per node: neighbours outside the bands
     std::vector<double> lambda;                ///< per node: Σ of the targets' weights
     std::vector<std::complex<double>> target;  ///< per node: Σ λ t / Σ λ (1 when λ = 0)
+    /// Per node, the solve's start where λ = 0 (empty: 1 there).
+    std::vector<std::complex<double>> start;
     size_t size() const { return lambda.size(); }
 };
 
