@@ -55,8 +55,8 @@ struct DemoArgs {
     int spp = 64;
     std::string res = "640x360";
     int threads = 0;
-    float exposure = -1.5f;  ///< the studio map is bright: PNGs are 1.5 stops down
-    std::string scene_dir;   ///< where the generated scene goes ("" = <out>/scene)
+    float exposure = kDemoExposure;
+    std::string scene_dir;  ///< where the generated scene goes ("" = <out>/scene)
 };
 
 /// before | after, side by side (same size, RGB).

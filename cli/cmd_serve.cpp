@@ -31,7 +31,7 @@ struct ServeArgs {
     int max_depth = serve::ProgressiveOptions{}.max_depth;
     int field_spacing = serve::ProgressiveOptions{}.field_line_spacing;
     int threads = 0;
-    float exposure = 0;
+    float exposure = kDemoExposure;  ///< the page's EV control starts here
     bool stats = false;
 };
 
@@ -118,7 +118,10 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--spp", args->spp, "samples per pixel of the refined frame")
         ->capture_default_str();
     sub->add_option("--max-depth", args->max_depth, "maximum path vertices")->capture_default_str();
-    sub->add_option("--exposure", args->exposure, "display exposure in stops");
+    sub->add_option("--exposure", args->exposure,
+                    "display exposure in stops (the page's EV control starts here; the "
+                    "default is the demo PNGs')")
+        ->capture_default_str();
     sub->add_option("--field-spacing", args->field_spacing,
                     "pixels between the field-lines overlay's segments")
         ->capture_default_str();

@@ -42,6 +42,11 @@ void add_camera_options(CLI::App *app, CameraOptions *o);
 /// view framing the scene's bounds.
 Camera choose_camera(const Scene &scene, const CameraOptions &o);
 
+/// The display exposure (stops) of the demo's PNGs and `serve`'s default one: the demo's
+/// studio map is bright, so its white floor reads at 1.5 stops down (render's and sculpt's
+/// --exposure default to 0, the linear values as they are).
+constexpr float kDemoExposure = -1.5f;
+
 /// Adds "--threads N" (0..kMaxThreads of util/limits.h; anything else is a usage error,
 /// exit 2).
 CLI::Option *add_threads_option(CLI::App *app, int *threads);

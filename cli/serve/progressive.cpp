@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "serve/frame_png.h"
 #include "tracer/render.h"
@@ -89,6 +90,29 @@ ProgressiveRenderer::Activity ProgressiveRenderer::activity() const {
     return m_activity;
 }
 
+void ProgressiveRenderer::set_exposure(float stops) {
+    std::lock_guard<std::mutex> lock(m_state_mutex);
+    if (m_opts.exposure == stops) return;
+    m_opts.exposure = stops;
+    if (m_frame) publish_locked(std::make_shared<PreviewFrame>(*m_frame));
+}
+
+float ProgressiveRenderer::exposure() const {
+    std::lock_guard<std::mutex> lock(m_state_mutex);
+    return m_opts.exposure;
+}
+
+void ProgressiveRenderer::publish_locked(std::shared_ptr<PreviewFrame> frame) {
+    // A frame encoded before set_exposure changed the exposure is encoded again (a few ms
+    // for a 512² frame, and only when the exposure moved during its pass).
+    if (frame->exposure != m_opts.exposure || frame->png.empty()) {
+        frame->exposure = m_opts.exposure;
+        frame->png = to_display_png(*frame->beauty, frame->exposure);
+    }
+    frame->serial = ++m_frames;
+    m_frame = std::move(frame);
+}
+
 uint64_t ProgressiveRenderer::generation() const {
     std::lock_guard<std::mutex> lock(m_state_mutex);
     return m_job.generation;
@@ -136,7 +160,7 @@ void ProgressiveRenderer::run() {
         // waits for the renderer; the pixels do not depend on the tile size.
         ro.tile_size = std::clamp(int(std::lround(std::sqrt(4096.0 / ro.spp))), 4, 16);
         ro.cancel = [&] { return m_pending.load() > 0 || m_serial.load() != serial; };
-        const RenderResult pass = render(m_prepared, job.camera, ro);
+        RenderResult pass = render(m_prepared, job.camera, ro);
         scene_lock.unlock();
         {
             std::lock_guard<std::mutex> lock(m_state_mutex);
@@ -146,7 +170,9 @@ void ProgressiveRenderer::run() {
         if (pass.cancelled || m_serial.load() != serial) continue;
 
         auto frame = std::make_shared<PreviewFrame>();
-        frame->png = to_display_png(pass.beauty, m_opts.exposure);
+        frame->beauty = std::make_shared<const Image>(std::move(pass.beauty));
+        frame->exposure = exposure();
+        frame->png = to_display_png(*frame->beauty, frame->exposure);
         frame->overlay_png = overlay;
         frame->spp = ro.spp;
         frame->generation = job.generation;
@@ -155,8 +181,7 @@ void ProgressiveRenderer::run() {
         {
             std::lock_guard<std::mutex> lock(m_state_mutex);
             if (m_serial.load() != serial || m_job.generation != job.generation) continue;
-            frame->serial = ++m_frames;
-            m_frame = frame;
+            publish_locked(frame);
             m_job.level = job.level + 1;
         }
         if (m_opts.log) {

@@ -23,7 +23,10 @@
 // activity() tells what the thread is doing: the sample count of the pass it renders and
 // how many passes an edit has stopped (GET /api/state shows both).
 // Frames are published as PNG bytes (frame_png.h) with their pass's sample count, the job
-// generation, and how long after the edit that started the job they appeared.
+// generation, and how long after the edit that started the job they appeared. A frame keeps
+// its linear beauty, so set_exposure() re-encodes the shown frame at the new exposure (the
+// same rule as write_ldr: exact, no re-render, the job goes on) and publishes it as a new
+// frame (a new serial, same generation and spp).
 #pragma once
 
 #include <atomic>
@@ -50,8 +53,8 @@ struct ProgressiveOptions {
     int width = 512, height = 512;
     int max_spp = 64;  ///< the last pass's samples per pixel (1..kMaxPreviewSpp)
     int max_depth = RenderOptions{}.max_depth;
-    int threads = 0;  ///< 0: all cores
-    float exposure = 0;
+    int threads = 0;     ///< 0: all cores
+    float exposure = 0;  ///< display exposure in stops (set_exposure changes it)
     int field_line_spacing = RenderOptions{}.field_line_spacing;
     /// Called (render thread) after each published frame; for --stats.
     std::function<void(const std::string &)> log;
@@ -59,8 +62,10 @@ struct ProgressiveOptions {
 
 /// One published frame of the editor's preview.
 struct PreviewFrame {
-    std::string png;          ///< the beauty, display-encoded
-    std::string overlay_png;  ///< field lines (RGBA); empty when the overlay is off
+    std::string png;                      ///< the beauty, display-encoded
+    std::string overlay_png;              ///< field lines (RGBA); empty when the overlay is off
+    std::shared_ptr<const Image> beauty;  ///< the pass's linear RGB (re-encoded by set_exposure)
+    float exposure = 0;                   ///< the stops `png` was encoded with
     int spp = 0;
     uint64_t generation = 0;   ///< the job's generation (bumped by every edit)
     uint64_t serial = 0;       ///< counts published frames
@@ -83,6 +88,10 @@ class ProgressiveRenderer {
     uint64_t edit(const std::function<void()> &change, const Camera *camera, bool field_changed);
     /// Turns the field-lines overlay on or off (restarts the job when it changes).
     uint64_t set_overlay(bool on);
+    /// Sets the display exposure (finite stops; the caller checks): the shown frame is
+    /// re-encoded and published again, later frames are encoded with it.
+    void set_exposure(float stops);
+    float exposure() const;
 
     std::shared_ptr<const PreviewFrame> frame() const;
     uint64_t generation() const;
@@ -94,10 +103,12 @@ class ProgressiveRenderer {
     Activity activity() const;
     /// The sample counts of the passes of a job, in order.
     const std::vector<int> &schedule() const { return m_schedule; }
-    const ProgressiveOptions &options() const { return m_opts; }
 
   private:
     void run();
+    /// Publishes `frame` (m_state_mutex held): its serial, re-encoded first when the
+    /// exposure changed since it was encoded.
+    void publish_locked(std::shared_ptr<PreviewFrame> frame);
 
     PreparedScene &m_prepared;
     ProgressiveOptions m_opts;

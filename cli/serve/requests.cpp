@@ -1,6 +1,8 @@
 // cli/serve/requests.cpp — the POST bodies of serve's routes and their replies (requests.h).
 #include "serve/requests.h"
 
+#include <cmath>
+
 #include "util/error.h"
 
 namespace microsculpt::serve {
@@ -25,12 +27,24 @@ Reply undo_redo(Session &session, bool done) {
 Reply view(Session &session, const json &body) {
     if (!body.is_object()) throw Error("view: body must be a JSON object");
     for (auto it = body.begin(); it != body.end(); ++it)
-        if (it.key() != "camera" && it.key() != "overlay")
-            throw Error("view: unknown key \"" + it.key() + "\" (camera, overlay)");
-    if (body.contains("overlay") && !body["overlay"].is_boolean())
-        throw Error("view: \"overlay\" must be true or false");
+        if (it.key() != "camera" && it.key() != "overlay" && it.key() != "exposure" &&
+            it.key() != "before")
+            throw Error("view: unknown key \"" + it.key() +
+                        "\" (camera, overlay, exposure, before)");
+    for (const char *key : {"overlay", "before"})
+        if (body.contains(key) && !body[key].is_boolean())
+            throw Error(std::string("view: \"") + key + "\" must be true or false");
+    if (body.contains("exposure")) {
+        const json &e = body["exposure"];
+        if (!e.is_number() || !(std::fabs(e.get<double>()) <= kMaxExposureStops))
+            throw Error("view: \"exposure\" must be a number of stops in -" +
+                        std::to_string(int(kMaxExposureStops)) + ".." +
+                        std::to_string(int(kMaxExposureStops)));
+    }
     if (body.contains("camera")) session.set_view(body["camera"]);
     if (body.contains("overlay")) session.set_overlay(body["overlay"].get<bool>());
+    if (body.contains("exposure")) session.set_exposure(body["exposure"].get<float>());
+    if (body.contains("before")) session.set_before(body["before"].get<bool>());
     return {200, {{"generation", session.generation()}}};
 }
 

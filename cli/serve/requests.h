@@ -18,6 +18,9 @@
 
 namespace microsculpt::serve {
 
+/// The largest |exposure| POST /api/view accepts (stops).
+constexpr double kMaxExposureStops = 64;
+
 struct Reply {
     int status = 200;
     nlohmann::json body;

@@ -43,6 +43,14 @@ httplib::Server::Handler guarded(F f) {
     };
 }
 
+/// GET /api/state's `since`: absent → −1 (the full state); else a decimal serial.
+int64_t since_param(const std::string &text) {
+    if (text.empty()) return -1;
+    if (text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("state: \"since\" must be a strokes_serial (a decimal integer)");
+    return std::stoll(text);
+}
+
 }  // namespace
 
 sigset_t block_stop_signals() {
@@ -124,8 +132,8 @@ int serve_forever(Session &session, const ServerOptions &opts) {
                        "'self'; script-src 'unsafe-inline' 'self'");
         res.set_content(kServePage, "text/html; charset=utf-8");
     });
-    svr.Get("/api/state", guarded([&](const httplib::Request &, httplib::Response &res) {
-                send_json(res, session.state());
+    svr.Get("/api/state", guarded([&](const httplib::Request &req, httplib::Response &res) {
+                send_json(res, session.state(since_param(req.get_param_value("since"))));
             }));
     svr.Get("/api/frame.png", guarded([&](const httplib::Request &, httplib::Response &res) {
                 auto f = session.frame();

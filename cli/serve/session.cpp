@@ -19,6 +19,27 @@ namespace {
 
 json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
 
+bool is_curve(const json &stroke) {
+    return stroke.value("tool", std::string()) == to_string(Tool::Curve);
+}
+
+/// Stroke k of `replay` as serve's report JSON.
+json report_json(const ReplayResult &replay, size_t k) {
+    const StrokeReport &r = replay.reports.at(k);
+    json rep{{"summary", replay.summaries.at(k)},
+             {"tool", to_string(r.tool)},
+             {"stamps", r.stamps},
+             {"vertices_touched", r.vertices_touched},
+             {"texels_touched", r.texels_touched},
+             {"seconds", r.seconds}};
+    if (r.uses_light) {
+        const std::string &light = replay.light_descriptions.at(k);
+        rep["light_index"] = r.light;
+        rep["light"] = light.empty() ? "none" : light;
+    }
+    return rep;
+}
+
 }  // namespace
 
 Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
@@ -67,20 +88,20 @@ StrokeFile Session::one_stroke_file(int view, const json &stroke) const {
     return f;
 }
 
-json Session::apply_locked(const Applied &a) {
-    ReplayResult replay = replay_strokes(m_scene, *m_engine, one_stroke_file(a.view, a.stroke));
-    const StrokeReport &r = replay.reports.at(0);
-    json rep{{"summary", replay.summaries.at(0)},
-             {"stamps", r.stamps},
-             {"vertices_touched", r.vertices_touched},
-             {"texels_touched", r.texels_touched},
-             {"seconds", r.seconds}};
-    if (r.uses_light) {
-        const std::string &light = replay.light_descriptions.at(0);
-        rep["light_index"] = r.light;
-        rep["light"] = light.empty() ? "none" : light;
-    }
-    return rep;
+size_t Session::solve_start(size_t i) const {
+    if (!is_curve(m_strokes[i].stroke)) return i;
+    while (i > 0 && is_curve(m_strokes[i - 1].stroke)) --i;
+    return i;
+}
+
+void Session::solve_locked(size_t i) {
+    const size_t first = solve_start(i);
+    StrokeFile f = parse_strokes(stroke_document(first, i + 1).dump(), "stroke", m_opts.out_dir);
+    resolve_strokes(&f, m_scene);
+    ReplayResult replay = replay_strokes(m_scene, *m_engine, f);
+    std::vector<json> reports;
+    for (size_t k = 0; k <= i - first; ++k) reports.push_back(report_json(replay, k));
+    m_strokes[i].reports = std::move(reports);
 }
 
 void Session::take_snapshot(size_t k) {
@@ -97,13 +118,25 @@ void Session::take_snapshot(size_t k) {
 }
 
 void Session::restore_to(size_t k) {
-    size_t j = std::min(k, m_snapshots.size() - 1);
-    while (!m_snapshots[j]) --j;  // [0] always exists
-    m_snapshots[j]->restore(m_scene);
-    for (size_t i = j; i < k; ++i) {
-        m_strokes[i].report = apply_locked(m_strokes[i]);
-        take_snapshot(i + 1);
+    // The states to rebuild, newest first: the field after stroke i is solved from the
+    // field after solve_start(i) strokes. [0] always exists.
+    std::vector<size_t> missing;
+    size_t j = k;
+    while (j >= m_snapshots.size() || !m_snapshots[j]) {
+        missing.push_back(j);
+        j = solve_start(j - 1);
     }
+    m_snapshots[j]->restore(m_scene);
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+        solve_locked(*it - 1);
+        take_snapshot(*it);
+    }
+}
+
+void Session::leave_before_locked() {
+    if (!m_before) return;
+    restore_to(m_applied);
+    m_before = false;
 }
 
 json Session::add_stroke(const json &stroke) {
@@ -113,23 +146,38 @@ json Session::add_stroke(const json &stroke) {
         throw Error(
             "stroke: \"mask\" is not accepted by serve (it would read a file); "
             "paint with points");
-    Applied a{m_view, stroke, json()};
     // Validate before anything changes: a bad stroke leaves the session as it was.
     one_stroke_file(m_view, stroke);
     m_renderer->edit(
         [&] {
-            a.report = apply_locked(a);
+            leave_before_locked();
+            // The redo stack is dropped only once the stroke has been applied.
+            std::vector<Applied> redo(m_strokes.begin() + long(m_applied), m_strokes.end());
             m_strokes.resize(m_applied);
-            m_strokes.push_back(a);
+            m_strokes.push_back({m_view, stroke, {}});
+            try {
+                const size_t first = solve_start(m_applied);
+                if (first < m_applied) restore_to(first);  // a curve run: solved again, whole
+                solve_locked(m_applied);
+            } catch (...) {
+                m_strokes.pop_back();
+                m_strokes.insert(m_strokes.end(), redo.begin(), redo.end());
+                restore_to(m_applied);
+                throw;
+            }
             m_snapshots.resize(std::min(m_snapshots.size(), m_applied + 1));
             ++m_applied;
             take_snapshot(m_applied);
             m_hash = field_hash(m_scene);
+            ++m_strokes_serial;
         },
         nullptr, true);
-    json out = a.report;
+    const std::vector<json> &reports = m_strokes[m_applied - 1].reports;
+    json out = reports.back();
+    if (reports.size() > 1) out["solved_with"] = reports.size() - 1;  // earlier curves
     out["generation"] = m_renderer->generation();
     out["field_hash"] = m_hash;
+    out["strokes_serial"] = m_strokes_serial;
     return out;
 }
 
@@ -138,9 +186,11 @@ bool Session::undo() {
     if (m_applied == 0) return false;
     m_renderer->edit(
         [&] {
+            m_before = false;  // restore_to puts the edited field back
             --m_applied;
             restore_to(m_applied);
             m_hash = field_hash(m_scene);
+            ++m_strokes_serial;
         },
         nullptr, true);
     return true;
@@ -151,12 +201,11 @@ bool Session::redo() {
     if (m_applied >= m_strokes.size()) return false;
     m_renderer->edit(
         [&] {
-            if (m_applied + 1 < m_snapshots.size() && m_snapshots[m_applied + 1])
-                m_snapshots[m_applied + 1]->restore(m_scene);
-            else
-                restore_to(m_applied + 1);
+            m_before = false;  // restore_to puts the edited field back
+            restore_to(m_applied + 1);
             ++m_applied;
             m_hash = field_hash(m_scene);
+            ++m_strokes_serial;
         },
         nullptr, true);
     return true;
@@ -192,20 +241,40 @@ void Session::set_overlay(bool on) {
     m_renderer->set_overlay(on);
 }
 
+void Session::set_exposure(float stops) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_renderer->set_exposure(stops);
+}
+
+void Session::set_before(bool on) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (on == m_before) return;
+    m_renderer->edit(
+        [&] {
+            if (on) {
+                m_snapshots[0]->restore(m_scene);
+                m_before = true;
+            } else {
+                leave_before_locked();
+            }
+        },
+        nullptr, true);
+}
+
 std::string Session::stroke_file_text() const {
     std::lock_guard<std::mutex> lock(m_mutex);
     return stroke_text("strokes.json");
 }
 
 std::string Session::stroke_text(const std::string &name) const {
-    return format_strokes(parse_strokes(stroke_document().dump(), name));
+    return format_strokes(parse_strokes(stroke_document(0, m_applied).dump(), name));
 }
 
-json Session::stroke_document() const {
+json Session::stroke_document(size_t first, size_t end) const {
     // Consecutive strokes of one view form one view entry; views are applied in order.
     json views = json::array();
     int last = -1;
-    for (size_t i = 0; i < m_applied; ++i) {
+    for (size_t i = first; i < end; ++i) {
         const Applied &a = m_strokes[i];
         if (a.view != last) {
             views.push_back(view_json(m_views[size_t(a.view)], json::array()));
@@ -230,6 +299,7 @@ json Session::save(const std::string &subdir) {
     fs::create_directories(dir, ec);
     if (!fs::is_directory(dir)) throw Error("save: cannot create " + dir.string());
     if (m_applied == 0) throw Error("save: there are no strokes to save");
+    if (m_before) m_renderer->edit([&] { leave_before_locked(); }, nullptr, true);
 
     const std::string gltf = (dir / "edited.gltf").string();
     const std::string strokes = (dir / "strokes.json").string();
@@ -248,7 +318,7 @@ uint64_t Session::generation() const { return m_renderer->generation(); }
 
 std::shared_ptr<const PreviewFrame> Session::frame() const { return m_renderer->frame(); }
 
-json Session::state() const {
+json Session::state(int64_t since) const {
     std::lock_guard<std::mutex> lock(m_mutex);
     json views = json::array();
     const Vec3f center = m_center;
@@ -271,29 +341,57 @@ json Session::state() const {
             for (auto it = v.camera.begin(); it != v.camera.end(); ++it)
                 views.back()["lookat"][it.key()] = it.value();
     }
-    json strokes = json::array();
-    for (size_t i = 0; i < m_applied; ++i)
-        strokes.push_back({{"view", m_strokes[i].view},
-                           {"stroke", m_strokes[i].stroke},
-                           {"report", m_strokes[i].report}});
-    json lights = json::array();
-    for (size_t i = 0; i < m_scene.lights.size(); ++i)
-        lights.push_back({{"index", i},
-                          {"name", m_scene.lights[i].name.empty() ? "light " + std::to_string(i)
-                                                                  : m_scene.lights[i].name}});
     json st{{"width", m_opts.render.width},
             {"height", m_opts.render.height},
             {"views", views},
             {"view", m_view},
-            {"strokes", strokes},
+            {"applied", m_applied},
+            {"strokes_serial", m_strokes_serial},
             {"redo", m_strokes.size() - m_applied},
-            {"lights", lights},
             {"environment", bool(m_scene.environment)},
             {"field_hash", m_hash},
             {"overlay", m_overlay},
+            {"before", m_before},
+            {"exposure", m_renderer->exposure()},
             {"generation", m_renderer->generation()},
             {"schedule", m_renderer->schedule()},
             {"out_dir", m_opts.out_dir}};
+    if (since < 0 || uint64_t(since) != m_strokes_serial) {
+        // Each applied stroke with its report in the solve that made the current field:
+        // a curve run's strokes take theirs from the run's last applied stroke.
+        std::vector<size_t> run_end(m_applied);  // the last applied stroke of i's solve
+        for (size_t i = m_applied; i-- > 0;)
+            run_end[i] = i + 1 < m_applied && is_curve(m_strokes[i].stroke) &&
+                                 is_curve(m_strokes[i + 1].stroke)
+                             ? run_end[i + 1]
+                             : i;
+        json strokes = json::array();
+        for (size_t i = 0; i < m_applied; ++i) {
+            const std::vector<json> &reports = m_strokes[run_end[i]].reports;
+            strokes.push_back({{"view", m_strokes[i].view},
+                               {"stroke", m_strokes[i].stroke},
+                               {"report", reports.at(reports.size() - 1 - (run_end[i] - i))}});
+        }
+        st["strokes"] = strokes;
+    }
+    if (since < 0) {
+        // What never changes in a session: the full state only.
+        json lights = json::array();
+        for (size_t i = 0; i < m_scene.lights.size(); ++i)
+            lights.push_back({{"index", i},
+                              {"name", m_scene.lights[i].name.empty() ? "light " + std::to_string(i)
+                                                                      : m_scene.lights[i].name}});
+        st["lights"] = lights;
+        // The tools, their keys and which take a light: edit/stroke.h's one table.
+        json tools = json::array();
+        for (Tool t : all_tools())
+            tools.push_back({{"name", to_string(t)},
+                             {"uses_light", tool_uses_light(t)},
+                             {"keys", tool_keys(t)}});
+        st["tools"] = tools;
+        st["curve_defaults"] = {{"width", kCurveDefaultWidth},
+                                {"radius_per_width", kCurveDefaultRadiusPerWidth}};
+    }
     const ProgressiveRenderer::Activity activity = m_renderer->activity();
     st["rendering_spp"] = activity.rendering_spp;
     st["passes_cancelled"] = activity.passes_cancelled;

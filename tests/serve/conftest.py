@@ -37,7 +37,8 @@ def artefacts(request):
 
 @pytest.fixture(scope="session")
 def demo_scene(exe, tmp_path_factory):
-    """The built-in demo scene (sphere, disc, torus, studio environment), generated once."""
+    """The built-in demo scene (sphere, disc, torus, studio environment), generated once;
+    "before" is the demo's own PNG of it (32x18, 1 spp, the demo's exposure)."""
     out = tmp_path_factory.mktemp("demo")
     subprocess.run(
         [exe, "demo", "-o", str(out), "--res", "32x18", "--spp", "1"],
@@ -46,7 +47,7 @@ def demo_scene(exe, tmp_path_factory):
         timeout=300,
     )
     scene = out / "scene"
-    return {"gltf": scene / "demo.gltf", "env": scene / "studio.exr"}
+    return {"gltf": scene / "demo.gltf", "env": scene / "studio.exr", "before": out / "before.png"}
 
 
 class Server:
