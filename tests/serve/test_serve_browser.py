@@ -1,8 +1,12 @@
 """`microsculpt serve` driven by a browser (Playwright on Debian's chromium, headless):
 paint a highlight stroke on the canvas, see the highlight appear in the re-rendered frame,
 save, and check that `microsculpt sculpt` replaying the saved strokes.json gives the same
-field bits as the saved edited.gltf. A screenshot is kept in the artefacts folder."""
+field bits as the saved edited.gltf; the canvas scaled to the window with strokes mapped
+back to render pixels; the tool list and controls from /api/state; the stroke list, the
+before/after toggle, the exposure control and the polling. A screenshot is kept in the
+artefacts folder."""
 
+import json
 import math
 import os
 import subprocess
@@ -38,6 +42,36 @@ def distance_to_stroke(points):
     return d
 
 
+def canvas_box(page):
+    """The canvas's on-screen box; it keeps the render's aspect."""
+    box = page.locator("#view").bounding_box()
+    assert abs(box["width"] / box["height"] - W / H) < 0.02, box
+    return box
+
+
+def on_screen(box, x, y):
+    """The CSS position of render pixel position (x, y) on the scaled canvas."""
+    return box["x"] + x * box["width"] / W, box["y"] + y * box["height"] / H
+
+
+def drag(page, box, points, steps=4):
+    """A left drag through render-pixel `points`, `steps` moves per segment."""
+    page.mouse.move(*on_screen(box, *points[0]))
+    page.mouse.down()
+    for (xa, ya), (xb, yb) in zip(points, points[1:]):
+        for k in range(1, steps + 1):
+            t = k / steps
+            page.mouse.move(*on_screen(box, xa + t * (xb - xa), ya + t * (yb - ya)))
+    page.mouse.up()
+
+
+def wait_until(predicate, timeout=30):
+    deadline = time.time() + timeout
+    while not predicate():
+        assert time.time() < deadline, "timed out"
+        time.sleep(0.05)
+
+
 def wait_canvas(page, server, spp):
     """Waits until the canvas shows the frame of the server's current generation."""
     st = server.wait_frame(spp)
@@ -65,7 +99,7 @@ def browser():
 
 
 def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp_path, artefacts):
-    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4", "--exposure", "-1.5")
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "4")
     page = browser.new_page(viewport={"width": 900, "height": 400})
     page.goto(server.url)
     st0 = wait_canvas(page, server, 4)
@@ -73,17 +107,10 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
     hash0 = st0["field_hash"]
     before = canvas_pixels(page)
 
-    # One canvas pixel per render pixel.
-    box = page.locator("#view").bounding_box()
-    assert (box["width"], box["height"]) == (W, H)
+    # One canvas pixel per render pixel, the canvas scaled on screen.
+    box = canvas_box(page)
     page.fill("#radius", str(RADIUS))
-    page.mouse.move(box["x"] + STROKE[0][0], box["y"] + STROKE[0][1])
-    page.mouse.down()
-    for (xa, ya), (xb, yb) in zip(STROKE, STROKE[1:]):
-        for k in range(1, 5):
-            t = k / 4
-            page.mouse.move(box["x"] + xa + t * (xb - xa), box["y"] + ya + t * (yb - ya))
-    page.mouse.up()
+    drag(page, box, STROKE)
     page.wait_for_function(
         "() => document.getElementById('light-used').textContent !== ''", timeout=60000
     )
@@ -108,6 +135,18 @@ def test_paint_highlight_save_replay(browser, start_server, demo_scene, exe, tmp
     wait_canvas(page, server, 4)
     after = canvas_pixels(page)
     page.screenshot(path=str(artefacts / "serve_after_stroke.png"))
+
+    # The stroke list: the stroke's tool and the light its report names.
+    page.wait_for_function("() => document.querySelectorAll('#strokes li').length === 1")
+    assert page.text_content("#strokes li") == "highlight — " + report["light"]
+    # The before toggle shows the field as loaded, bit for bit the frame before the stroke;
+    # unchecked, the edited one again.
+    for checked, expected in ((True, before), (False, after)):
+        page.set_checked("#before", checked)
+        wait_until(lambda c=checked: server.state()["before"] is c)
+        wait_canvas(page, server, 4)
+        assert np.array_equal(canvas_pixels(page), expected), checked
+    assert server.state()["field_hash"] == hash1
 
     # The highlight appeared in the stroke: brighter there; far away the frame is the same.
     d = distance_to_stroke(pts)
@@ -201,8 +240,8 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     page.goto(server.url)
     st0 = wait_canvas(page, server, 1)
     look0 = st0["views"][0]["lookat"]
-    box = page.locator("#view").bounding_box()
-    cx, cy = box["x"] + W / 2, box["y"] + H / 2
+    box = canvas_box(page)
+    cx, cy = on_screen(box, W / 2, H / 2)
     page.mouse.move(cx, cy)
     page.mouse.down(button="right")
     for k in range(1, 7):
@@ -240,10 +279,7 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     wait_canvas(page, server, 1)
 
     # A stroke now belongs to the dollied view.
-    page.mouse.move(box["x"] + 60, box["y"] + 40)
-    page.mouse.down()
-    page.mouse.move(box["x"] + 75, box["y"] + 45)
-    page.mouse.up()
+    drag(page, box, [(60, 40), (75, 45)], steps=1)
     page.wait_for_function(
         "() => document.getElementById('light-used').textContent !== ''", timeout=60000
     )
@@ -257,3 +293,130 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
         timeout=60000,
     )
     assert server.state()["overlay"] is True
+
+
+def posted_stroke(page, action):
+    """The JSON body of the stroke the page posts while `action` runs."""
+    with page.expect_request(
+        lambda r: r.url.endswith("/api/strokes") and r.method == "POST", timeout=60000
+    ) as req:
+        action()
+    return json.loads(req.value.post_data)
+
+
+def test_canvas_fits_the_window_and_strokes_map_to_render_pixels(browser, start_server, demo_scene):
+    """The canvas keeps one pixel per render pixel and is scaled by CSS to fit the window,
+    keeping the aspect; a drag at CSS positions posts its points in render pixels, at two
+    window sizes. The EV control re-encodes the frame server side (state's exposure, a new
+    frame, brighter)."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1", "--field", "texture:256")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    page.goto(server.url)
+    wait_canvas(page, server, 1)
+    scales = []
+    for vw, vh in ((900, 400), (1500, 900)):
+        page.set_viewport_size({"width": vw, "height": vh})
+        page.wait_for_timeout(200)
+        box = canvas_box(page)
+        size = page.evaluate(
+            "() => [document.getElementById('view').width, document.getElementById('view').height]"
+        )
+        assert size == [W, H]
+        assert box["x"] >= 0 and box["y"] >= 0
+        assert box["x"] + box["width"] <= vw and box["y"] + box["height"] <= vh
+        scales.append(box["width"] / W)
+        points = [(20.25, 30.5), (80.75, 44.25), (140.5, 60.0)]
+        stroke = posted_stroke(page, lambda b=box, p=points: drag(page, b, p, steps=1))
+        # Half a CSS pixel (1/scale render pixels each) of slack for the event positions.
+        tol = 0.5 / scales[-1] + 0.01
+        assert len(stroke["points"]) == len(points), stroke
+        for (x, y), got in zip(points, stroke["points"]):
+            assert abs(got[0] - x) <= tol and abs(got[1] - y) <= tol, (got, (x, y), tol)
+    print(f"canvas scales {scales[0]:.2f} and {scales[1]:.2f} on screen")
+    assert scales[0] > 2 and scales[1] > scales[0] * 1.3
+
+    wait_canvas(page, server, 1)
+    dark = canvas_pixels(page)
+    page.evaluate("""() => { const e = document.getElementById('exposure');
+                             e.value = '0.5'; e.dispatchEvent(new Event('input')); }""")
+    wait_until(lambda: server.state()["exposure"] == 0.5)
+    st = server.state()
+    page.wait_for_function(
+        "s => Number(document.getElementById('view').dataset.serial) >= s",
+        arg=st["frame"]["serial"],
+        timeout=60000,
+    )
+    bright = canvas_pixels(page)
+    assert bright.mean() > dark.mean() + 20, (bright.mean(), dark.mean())
+
+
+def test_tools_and_their_controls_come_from_the_state(browser, start_server, demo_scene):
+    """#tool lists /api/state's tools, in order; each tool shows the controls of its keys
+    (the light select only for tools that take a light); a curve stroke posts exactly the
+    curve's keys with the width typed in. The page's polls after the first ask only for
+    what changed (?since=)."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1", "--field", "texture:256")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    polls = []
+    page.on("request", lambda r: polls.append(r.url) if "/api/state" in r.url else None)
+    page.goto(server.url)
+    wait_canvas(page, server, 1)
+    tools = server.state()["tools"]
+    assert page.eval_on_selector_all("#tool option", "os => os.map(o => o.value)") == [
+        t["name"] for t in tools
+    ]
+    assert "curve" in [t["name"] for t in tools]
+    controls = set(
+        page.eval_on_selector_all("#bar label[data-key]", "ls => ls.map(l => l.dataset.key)")
+    )
+    for t in tools:
+        page.select_option("#tool", t["name"])
+        shown = set(
+            page.eval_on_selector_all(
+                "#bar label[data-key]",
+                "ls => ls.filter(l => l.offsetParent !== null).map(l => l.dataset.key)",
+            )
+        )
+        want = controls & set(t["keys"])
+        if not t["uses_light"]:
+            want.discard("light")
+        assert shown == want, (t["name"], shown)
+    page.select_option("#tool", "curve")
+    page.fill("#width", "2")
+    page.fill("#radius", "12")
+    box = canvas_box(page)
+    stroke = posted_stroke(page, lambda: drag(page, box, [(50, 40), (60, 44), (70, 42)], steps=2))
+    assert sorted(stroke) == ["light", "points", "radius", "tool", "width"], stroke
+    assert stroke["tool"] == "curve" and stroke["width"] == 2 and stroke["radius"] == 12
+    assert stroke["light"] == "auto"
+    page.wait_for_timeout(500)
+    assert len(polls) > 3 and "since=" not in polls[0]
+    assert all("since=" in u for u in polls[1:]), polls
+
+
+def test_the_stroke_list_shows_tool_light_and_residual(browser, start_server, demo_scene):
+    """#strokes has one line per applied stroke: its tool, the light its report names, and a
+    curve's residual_deg when the report carries it (here put into the second stroke's
+    report on its way to the page: the engine's curve solve is not needed)."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1", "--field", "texture:256")
+    comb = {"tool": "comb", "radius": 4, "points": [[60, 40], [75, 45]]}
+    high = {"tool": "highlight", "light": 0, "radius": 4, "points": [[50, 40], [60, 44]]}
+    for stroke in (comb, high):
+        assert server.request("POST", "/api/strokes", stroke)[0] == 200
+    light = server.state()["strokes"][1]["report"]["light"]
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+
+    def add_residual(route):
+        response = route.fetch()
+        body = response.json()
+        for s in body.get("strokes", [])[1:]:
+            s["report"]["residual_deg"] = 1.234
+        route.fulfill(response=response, json=body)
+
+    page.route("**/api/state*", add_residual)
+    page.goto(server.url)
+    page.wait_for_function("() => document.querySelectorAll('#strokes li').length === 2")
+    items = page.eval_on_selector_all("#strokes li", "ls => ls.map(l => l.textContent)")
+    assert items == ["comb", f"highlight — {light} — residual 1.23°"], items
+    assert server.request("POST", "/api/undo", {})[0] == 200
+    page.wait_for_function("() => document.querySelectorAll('#strokes li').length === 1")
