@@ -564,7 +564,7 @@ def luminance(rgb):
 
 def test_default_exposure_reads_as_the_demo_png(start_server, demo_scene):
     """`serve` on the demo scene with its own studio.exr and no --exposure shows what the
-    demo's PNG shows: the same mean luminance within 2% (at exposure 0 the frame was 37%
+    demo's PNG shows: the same mean luminance within 2% (at exposure 0 the frame was 32%
     brighter, the floor blown out white)."""
     demo = read_png(demo_scene["before"].read_bytes())
     h, w = demo.shape[:2]
