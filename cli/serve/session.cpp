@@ -37,6 +37,15 @@ json report_json(const ReplayResult &replay, size_t k) {
         rep["light_index"] = r.light;
         rep["light"] = light.empty() ? "none" : light;
     }
+    if (r.tool == Tool::Curve) {
+        // Its band and its run's joint solve (edit/stroke_report.h).
+        rep["curve_samples"] = r.curve_samples;
+        rep["curve_constrained"] = r.curve_constrained;
+        rep["residual_deg"] = r.residual_deg;
+        rep["solve_seconds"] = r.solve_seconds;
+        rep["solve_iterations"] = r.solve_iterations;
+        rep["run_strokes"] = r.run_strokes;
+    }
     return rep;
 }
 
@@ -88,9 +97,12 @@ StrokeFile Session::one_stroke_file(int view, const json &stroke) const {
     return f;
 }
 
+bool Session::joins_previous(size_t i) const {
+    return i > 0 && is_curve(m_strokes[i].stroke) && is_curve(m_strokes[i - 1].stroke);
+}
+
 size_t Session::solve_start(size_t i) const {
-    if (!is_curve(m_strokes[i].stroke)) return i;
-    while (i > 0 && is_curve(m_strokes[i - 1].stroke)) --i;
+    while (joins_previous(i)) --i;
     return i;
 }
 
@@ -361,10 +373,7 @@ json Session::state(int64_t since) const {
         // a curve run's strokes take theirs from the run's last applied stroke.
         std::vector<size_t> run_end(m_applied);  // the last applied stroke of i's solve
         for (size_t i = m_applied; i-- > 0;)
-            run_end[i] = i + 1 < m_applied && is_curve(m_strokes[i].stroke) &&
-                                 is_curve(m_strokes[i + 1].stroke)
-                             ? run_end[i + 1]
-                             : i;
+            run_end[i] = i + 1 < m_applied && joins_previous(i + 1) ? run_end[i + 1] : i;
         json strokes = json::array();
         for (size_t i = 0; i < m_applied; ++i) {
             const std::vector<json> &reports = m_strokes[run_end[i]].reports;

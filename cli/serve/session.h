@@ -124,6 +124,8 @@ class Session {
     /// The stroke document of m_strokes[first, last): consecutive strokes of one view in
     /// one view entry, views in order.
     nlohmann::json stroke_document(size_t first, size_t last) const;
+    /// True when stroke i is solved together with stroke i − 1 (both are curves).
+    bool joins_previous(size_t i) const;
     /// The first stroke of the solve that applies stroke i: the start of the run of curve
     /// strokes that ends at i, or i itself when it is not a curve.
     size_t solve_start(size_t i) const;

@@ -721,7 +721,12 @@ def test_curve_strokes_in_two_views_are_solved_jointly_as_sculpt_replays_them(
     assert status == 200, rep2
     assert rep2["solved_with"] == 1 and rep2["field_hash"] != rep1["field_hash"]
     st = server.state()
-    assert [s["report"]["tool"] for s in st["strokes"]] == ["curve", "curve"]
+    reports = [s["report"] for s in st["strokes"]]
+    assert [r["tool"] for r in reports] == ["curve", "curve"]
+    # Both strokes show their reports in the joint solve (the first one's re-solved).
+    assert [r["run_strokes"] for r in reports] == [2, 2], reports
+    assert all(r["residual_deg"] >= 0 and r["curve_constrained"] > 0 for r in reports)
+    assert rep1["run_strokes"] == 1
     status, saved, _ = server.request("POST", "/api/save", {})
     assert status == 200, saved
     _, f, _ = server.request("GET", "/api/strokes.json")
@@ -751,6 +756,10 @@ def test_curve_strokes_in_two_views_are_solved_jointly_as_sculpt_replays_them(
     for key in mine:
         assert mine[key] == theirs[key], key
     assert server.request("POST", "/api/undo", {})[0] == 200
-    assert server.state()["field_hash"] == rep1["field_hash"]
+    st = server.state()
+    assert st["field_hash"] == rep1["field_hash"]
+    assert st["strokes"][0]["report"]["run_strokes"] == 1
     assert server.request("POST", "/api/redo", {})[0] == 200
-    assert server.state()["field_hash"] == rep2["field_hash"]
+    st = server.state()
+    assert st["field_hash"] == rep2["field_hash"]
+    assert [s["report"]["run_strokes"] for s in st["strokes"]] == [2, 2]
