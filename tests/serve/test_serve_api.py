@@ -344,8 +344,27 @@ def test_the_saved_stroke_file_has_the_strokes_as_posted(server):
     assert '"radius":3,' in lines[5]
 
 
-def sculpt_render(exe, demo_scene, strokes, spp, out_dir):
-    """The image `microsculpt sculpt --render --spp spp` makes of the stroke file."""
+def empty_strokes(folder):
+    """A stroke file of the front view with no strokes: sculpt renders the loaded field."""
+    path = folder / "empty.json"
+    path.write_text(
+        json.dumps(
+            {
+                "microsculpt_strokes": 1,
+                "views": [{"camera": "front", "width": W, "height": H, "strokes": []}],
+            }
+        )
+    )
+    return path
+
+
+# serve's default display exposure: the demo's (cli/commands.h kDemoExposure).
+EXPOSURE = -1.5
+
+
+def sculpt_render(exe, demo_scene, strokes, spp, out_dir, exposure=EXPOSURE):
+    """The image `microsculpt sculpt --render --spp spp --exposure E` makes of the stroke
+    file."""
     out = out_dir / f"sculpted-{spp}.png"
     subprocess.run(
         [
@@ -362,6 +381,8 @@ def sculpt_render(exe, demo_scene, strokes, spp, out_dir):
             str(out),
             "--spp",
             str(spp),
+            "--exposure",
+            str(exposure),
             *FIELD,
         ],
         check=True,
@@ -375,15 +396,7 @@ def test_frames_are_the_renders_of_sculpt(server, exe, demo_scene, tmp_path):
     """The refined frame is, pixel for pixel, what `sculpt --render --spp N` makes of the
     same strokes from the same view (DESIGN §7: samples depend on the pixel and the sample
     index only), before any stroke and after one."""
-    empty = tmp_path / "empty.json"
-    empty.write_text(
-        json.dumps(
-            {
-                "microsculpt_strokes": 1,
-                "views": [{"camera": "front", "width": W, "height": H, "strokes": []}],
-            }
-        )
-    )
+    empty = empty_strokes(tmp_path)
     for strokes in (empty, None):
         if strokes is None:
             assert server.request("POST", "/api/strokes", STROKE)[0] == 200
@@ -462,15 +475,7 @@ def test_a_stroke_cancels_the_running_pass(start_server, exe, demo_scene, tmp_pa
     shown = (st["frame"]["generation"], st["frame"]["spp"])
     assert shown == (0, 256) or shown[0] == 1, st
     assert server.request("POST", "/api/save", {})[0] == 200
-    empty = tmp_path / "empty.json"
-    empty.write_text(
-        json.dumps(
-            {
-                "microsculpt_strokes": 1,
-                "views": [{"camera": "front", "width": W, "height": H, "strokes": []}],
-            }
-        )
-    )
+    empty = empty_strokes(tmp_path)
     server.wait_frame(16)
     status, png, h = server.request("GET", "/api/frame.png")
     assert status == 200 and h["X-Frame-Generation"] == "1"
