@@ -25,11 +25,18 @@
 // there), and the curves' targets t_i with weights λ_i (several strokes on one sample add
 // up: least squares where bands overlap). Its minimum solves the SPD system
 //   (deg_i + λ_i) z_i − Σ_j z_j = λ_i t_i + boundary_i    (deg_i counts boundary neighbours)
-// by Jacobi-preconditioned conjugate gradients on the real and imaginary parts at once, in
-// double precision, from the start z = t_i where constrained and `start` (or 1) elsewhere —
-// the engine starts each unconstrained sample from its strip edge's target blended toward 1
-// across the band, close to the harmonic answer, so fewer iterations are needed — until the
-// residual norm is below `tolerance` × the right-hand side's (or `max_iterations`). The new
+// by conjugate gradients on the real and imaginary parts at once, in double precision,
+// until the residual norm is below `tolerance` × the right-hand side's (or
+// `max_iterations`), from z = t_i where constrained and `start` (or 1) elsewhere (the engine
+// starts each unconstrained sample from its strip edge's target blended toward 1 across the
+// band). The preconditioner is one aggregation V-cycle: nodes taken in order each gather
+// their neighbours not yet gathered, and with z constant per aggregate the objective keeps
+// its form (edge weights = the fine edges between two aggregates; λ and boundary summed:
+// the Galerkin coarse matrix), level after level down to ≤ 2048 unknowns; one weighted-
+// Jacobi sweep (ω = 2/3) before and after each coarse correction, 40 on the coarsest level.
+// It is the same linear symmetric operator at every iteration, so CG keeps its guarantees,
+// and the iteration count no longer grows with the band's width in samples (a dense texture
+// band of 248k texels: 29 iterations instead of 399 with Jacobi alone). The new
 // direction of a sample is its old one turned by arg(z_i) / 2. Reductions sum fixed blocks in
 // order, so the result is the same bits for any thread count.
 #pragma once
@@ -55,6 +62,7 @@ constexpr Float kCurveSaturation = 3.f;
 struct CurveSystem {
     std::vector<uint32_t> adj_start{0};        ///< size nodes + 1
     std::vector<uint32_t> adj;                 ///< neighbour nodes
+    std::vector<double> adj_weight;            ///< per adj entry (empty: every edge weighs 1)
     std::vector<double> boundary;              ///< per node: neighbours outside the bands
     std::vector<double> lambda;                ///< per node: Σ of the targets' weights
     std::vector<std::complex<double>> target;  ///< per node: Σ λ t / Σ λ (1 when λ = 0)
@@ -70,6 +78,7 @@ struct CurveSolveOptions {
 
 struct CurveSolveStats {
     int iterations = 0;
+    int levels = 1;                ///< of the aggregation hierarchy (1: none coarser)
     double relative_residual = 0;  ///< ‖b − Az‖ / ‖b‖ at the end
     bool converged = false;
 };
