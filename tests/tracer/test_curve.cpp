@@ -461,6 +461,54 @@ TEST(Curve, PlaneUnderAPointLightMatchesTheExactField) {
     EXPECT_GT(far, 1000);
 }
 
+TEST(Curve, CurveAcrossTwoUdimTilesEditsBothAndPutsTheRidgeOnIt) {
+    // The plane's uvs span [0, 2] × [0, 1]: tiles 1001 (x < 0) and 1002 (x > 0). A curve
+    // across x = 0 is solved on the texels of both tiles (each tile's texels are coupled
+    // within the tile) and the rendered ridge follows it across the seam.
+    constexpr int kW = 160, kH = 160;
+    Scene s;
+    Mesh m = make_plane(2.f, 16);
+    for (Vec2f &uv : m.uv0) uv.x *= 2.f;
+    m.tangents.clear();
+    m.material = 0;
+    s.meshes.push_back(std::move(m));
+    s.materials.push_back(test::brushed_metal(0.25f));
+    s.instances.push_back(Instance{0, Mat4f(1.f), -1});
+    s.lights.push_back(Light::point(Vec3f(1.2f, 1.5f, 1.0f), Color3f(6.f)));
+    FieldChoice tex;
+    tex.mode = FieldChoice::Mode::Texture;
+    tex.size = 256;
+    apply_field_choice(s, tex);
+    ASSERT_EQ(s.meshes[0].texture_field.tile_count(), 2);
+    const TextureField before = s.meshes[0].texture_field;
+    const Camera cam = test::plane_camera();
+    CameraProjection proj(cam, kW, kH);
+    Vec2f a, b;
+    Float depth;
+    ASSERT_TRUE(proj.project(Vec3f(-0.45f, 0.f, 0.15f), &a, &depth));
+    ASSERT_TRUE(proj.project(Vec3f(0.45f, 0.f, 0.05f), &b, &depth));
+    std::vector<Vec2f> pts;
+    for (int i = 0; i <= 30; ++i) pts.push_back(a + (Float(i) / 30.f) * (b - a));
+    Stroke st = curve_stroke(pts, 2.f);
+    std::vector<StrokeReport> rep = test::sculpt(s, test::one_view(cam, kW, kH, {st}));
+    size_t changed[2] = {0, 0};
+    for (int t = 0; t < 2; ++t) {
+        const std::vector<Vec3f> &x = s.meshes[0].texture_field.tile_texels(t),
+                                 &y = before.tile_texels(t);
+        for (size_t i = 0; i < x.size(); ++i) changed[t] += x[i] != y[i];
+    }
+    Ridge r = measure_ridge(test::specular_aov(s, cam, kW, kH, 16), pts, st.radius);
+    std::printf("[ curve ] UDIM: texels changed in 1001 / 1002: %zu / %zu; ", changed[0],
+                changed[1]);
+    print("across the tiles", r);
+    EXPECT_GT(changed[0], 200u);
+    EXPECT_GT(changed[1], 200u);
+    EXPECT_EQ(changed[0] + changed[1], rep[0].texels_touched);
+    EXPECT_GE(r.found(), 0.9);
+    EXPECT_LE(r.percentile_abs(0.5), 1.f);
+    EXPECT_LE(r.percentile_abs(0.9), 2.f);
+}
+
 TEST(Curve, BadCurvesAreRefusedBeforeAnythingChanges) {
     const Camera cam = front_camera();
     struct Case {
