@@ -382,6 +382,14 @@ def test_tools_and_their_controls_come_from_the_state(browser, start_server, dem
             want.discard("light")
         assert shown == want, (t["name"], shown)
     page.select_option("#tool", "curve")
+    # The curve's radius follows its width (8 x width) until typed in, and the stamping
+    # tools get their own radius back.
+    assert page.input_value("#radius") == "24"
+    page.fill("#width", "2")
+    assert page.input_value("#radius") == "16"
+    page.select_option("#tool", "highlight")
+    assert page.input_value("#radius") == "20"
+    page.select_option("#tool", "curve")
     page.fill("#width", "2")
     page.fill("#radius", "12")
     box = canvas_box(page)
