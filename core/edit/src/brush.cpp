@@ -204,11 +204,15 @@ void BrushEngine::Impl::add_selected(uint32_t entry, Float weight) {
     selection.push_back(Selected{entry, weight});
 }
 
+BrushEngine::Impl::CellBox BrushEngine::Impl::box_cells(Vec2f lo, Vec2f hi) const {
+    return {std::max(int(std::floor(lo.x / Float(cell))), 0),
+            std::min(int(std::floor(hi.x / Float(cell))), grid_w - 1),
+            std::max(int(std::floor(lo.y / Float(cell))), 0),
+            std::min(int(std::floor(hi.y / Float(cell))), grid_h - 1)};
+}
+
 BrushEngine::Impl::CellBox BrushEngine::Impl::disc_cells(Vec2f centre, Float radius) const {
-    return {std::max(int(std::floor((centre.x - radius) / Float(cell))), 0),
-            std::min(int(std::floor((centre.x + radius) / Float(cell))), grid_w - 1),
-            std::max(int(std::floor((centre.y - radius) / Float(cell))), 0),
-            std::min(int(std::floor((centre.y + radius) / Float(cell))), grid_h - 1)};
+    return box_cells(centre - Vec2f(radius), centre + Vec2f(radius));
 }
 
 uint64_t BrushEngine::Impl::stroke_work(const Stroke &s) const {

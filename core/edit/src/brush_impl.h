@@ -118,6 +118,8 @@ struct BrushEngine::Impl {
         int x0, x1, y0, y1;
     };
     CellBox disc_cells(Vec2f centre, Float radius) const;
+    /// The cells a pixel rectangle [lo, hi] overlaps, clamped to the grid.
+    CellBox box_cells(Vec2f lo, Vec2f hi) const;
 
     /// An upper bound of the samples a stroke visits: for each stamp, the view-grid entries
     /// of the cells its disc overlaps (select_disc's cells), or every entry for a stroke

@@ -121,15 +121,11 @@ C texel_doubled(const Vec3f &t) {
 uint64_t BrushEngine::Impl::curve_work(const Stroke &s) const {
     uint64_t work = 0;
     for (const Segment &g : curve_segments(s)) {
-        const Vec2f lo = glm::min(g.a, g.b) - Vec2f(s.radius),
-                    hi = glm::max(g.a, g.b) + Vec2f(s.radius);
-        const int x0 = std::max(int(std::floor(lo.x / Float(cell))), 0);
-        const int x1 = std::min(int(std::floor(hi.x / Float(cell))), grid_w - 1);
-        const int y0 = std::max(int(std::floor(lo.y / Float(cell))), 0);
-        const int y1 = std::min(int(std::floor(hi.y / Float(cell))), grid_h - 1);
-        for (int cy = y0; cy <= y1 && x0 <= x1; ++cy) {
+        const CellBox b =
+            box_cells(glm::min(g.a, g.b) - Vec2f(s.radius), glm::max(g.a, g.b) + Vec2f(s.radius));
+        for (int cy = b.y0; cy <= b.y1 && b.x0 <= b.x1; ++cy) {
             const size_t row = size_t(cy) * size_t(grid_w);
-            work += cell_start[row + size_t(x1) + 1] - cell_start[row + size_t(x0)];
+            work += cell_start[row + size_t(b.x1) + 1] - cell_start[row + size_t(b.x0)];
         }
     }
     return work;
@@ -153,14 +149,10 @@ void BrushEngine::Impl::collect_curve(const Stroke &s, const StrokeView &view, i
     std::vector<Nearest> nearest;
     const Float r2 = s.radius * s.radius;
     for (const Segment &g : curve_segments(s)) {
-        const Vec2f lo = glm::min(g.a, g.b) - Vec2f(s.radius),
-                    hi = glm::max(g.a, g.b) + Vec2f(s.radius);
-        const int x0 = std::max(int(std::floor(lo.x / Float(cell))), 0);
-        const int x1 = std::min(int(std::floor(hi.x / Float(cell))), grid_w - 1);
-        const int y0 = std::max(int(std::floor(lo.y / Float(cell))), 0);
-        const int y1 = std::min(int(std::floor(hi.y / Float(cell))), grid_h - 1);
-        for (int cy = y0; cy <= y1; ++cy)
-            for (int cx = x0; cx <= x1; ++cx) {
+        const CellBox box =
+            box_cells(glm::min(g.a, g.b) - Vec2f(s.radius), glm::max(g.a, g.b) + Vec2f(s.radius));
+        for (int cy = box.y0; cy <= box.y1; ++cy)
+            for (int cx = box.x0; cx <= box.x1; ++cx) {
                 const size_t c = size_t(cy) * size_t(grid_w) + size_t(cx);
                 for (uint32_t e = cell_start[c]; e < cell_start[c + 1]; ++e) {
                     uint32_t &slot = curve_slot[e];
