@@ -17,6 +17,7 @@
 
 #include "edit/tangent_map.h"
 #include "field/line_field.h"
+#include "field/tangent.h"
 #include "gltf_export_document.h"
 #include "gltf_source.h"
 #include "util/atomic_file.h"
@@ -118,6 +119,9 @@ class Exporter {
                 Vec3f t = load_stable(Vec3f(m.tangents[i]), [&](const Vec3f &w, Vec3f *out) {
                     return project_to_tangent_plane(w, nv, out);
                 });
+                // A file never carries a non-finite tangent (the loader refuses one): a
+                // tangent that is not finite here is written as the loader's own fallback.
+                if (!is_finite(t)) t = arbitrary_tangent(nv);
                 tangents[i] = Vec4f(t, m.tangents[i].w < 0 ? -1.f : 1.f);
             }
             prim.attributes["TANGENT"] =
