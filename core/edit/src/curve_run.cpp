@@ -353,11 +353,22 @@ void BrushEngine::Impl::solve_curves(std::vector<StrokeReport> *reports) {
         for (const CurveSample &cs : pc.band) keys.push_back(cs.key);
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    auto node_of = [&](uint64_t key) -> int64_t {
-        auto it = std::lower_bound(keys.begin(), keys.end(), key);
-        return it != keys.end() && *it == key ? int64_t(it - keys.begin()) : -1;
-    };
     const size_t n = keys.size();
+    // Node of each (mesh, sample): a dense table per mesh that has band samples (-1: none).
+    std::vector<std::vector<int32_t>> node_table(scene.meshes.size());
+    for (size_t i = 0; i < n; ++i) {
+        const size_t mi = size_t(keys[i] >> 32);
+        std::vector<int32_t> &table = node_table[mi];
+        if (table.empty())
+            table.assign(
+                texels[mi].size() > 0 ? texels[mi].size() : scene.meshes[mi].positions.size(), -1);
+        table[uint32_t(keys[i])] = int32_t(i);
+    }
+    auto node_of = [&](uint64_t key) -> int64_t {
+        const std::vector<int32_t> &table = node_table[size_t(key >> 32)];
+        const uint32_t s = uint32_t(key);
+        return s < table.size() ? table[s] : -1;
+    };
     CurveSystem sys;
     sys.lambda.assign(n, 0.0);
     sys.boundary.assign(n, 0.0);

@@ -48,21 +48,25 @@ constexpr size_t kBlock = 4096;
 /// Systems at most this large are solved directly by CG, without a coarser start.
 constexpr size_t kCoarsestSize = 2048;
 
-/// Σ_i re(conj(a_i) b_i) over fixed blocks, summed in block order.
-double dot(const std::vector<C> &a, const std::vector<C> &b) {
-    const size_t n = a.size(), blocks = (n + kBlock - 1) / kBlock;
+/// Runs f(i) for every node in parallel over fixed blocks and returns Σ_i f(i), summed in
+/// node order within each block and then block by block: the same bits for any thread count.
+template <typename F>
+double sum_over_nodes(size_t n, F &&f) {
+    const size_t blocks = (n + kBlock - 1) / kBlock;
     std::vector<double> partial(blocks, 0.0);
     tbb::parallel_for(size_t(0), blocks, [&](size_t k) {
         double s = 0;
         const size_t end = std::min(n, (k + 1) * kBlock);
-        for (size_t i = k * kBlock; i < end; ++i)
-            s += a[i].real() * b[i].real() + a[i].imag() * b[i].imag();
+        for (size_t i = k * kBlock; i < end; ++i) s += f(i);
         partial[k] = s;
     });
     double s = 0;
     for (double p : partial) s += p;
     return s;
 }
+
+/// re(conj(a) b).
+inline double real_dot(const C &a, const C &b) { return a.real() * b.real() + a.imag() * b.imag(); }
 
 /// f(i) for every node, in parallel over fixed blocks (each i written once: the same bits for
 /// any thread count).
@@ -82,16 +86,17 @@ double edge_weight_sum(const CurveSystem &sys, size_t i) {
     return w;
 }
 
-/// out = A x (diag: the diagonal of A).
-void multiply(const CurveSystem &sys, const std::vector<double> &diag, const std::vector<C> &x,
-              std::vector<C> *out) {
-    const bool weighted = !sys.adj_weight.empty();
-    for_each_node(sys.size(), [&](size_t i) {
-        C s = diag[i] * x[i];
+/// (A x)_i (diag: the diagonal of A).
+inline C row_times(const CurveSystem &sys, const std::vector<double> &diag, const std::vector<C> &x,
+                   size_t i) {
+    C s = diag[i] * x[i];
+    if (sys.adj_weight.empty()) {
+        for (uint32_t k = sys.adj_start[i]; k < sys.adj_start[i + 1]; ++k) s -= x[sys.adj[k]];
+    } else {
         for (uint32_t k = sys.adj_start[i]; k < sys.adj_start[i + 1]; ++k)
-            s -= weighted ? sys.adj_weight[k] * x[sys.adj[k]] : x[sys.adj[k]];
-        (*out)[i] = s;
-    });
+            s -= sys.adj_weight[k] * x[sys.adj[k]];
+    }
+    return s;
 }
 
 /// The aggregation coarse system of `fine`: nodes are taken in order, and each node not yet
@@ -152,7 +157,8 @@ CurveSystem coarsen(const CurveSystem &fine, std::vector<uint32_t> *parent) {
 class Multigrid {
   public:
     explicit Multigrid(const CurveSystem &fine) {
-        m_levels.push_back({&fine, {}, {}, {}});
+        m_levels.emplace_back();
+        m_levels.back().sys = &fine;
         while (m_levels.back().sys->size() > kCoarsestSize && m_levels.size() < 24) {
             Level &l = m_levels.back();
             auto coarse = std::make_unique<CurveSystem>(coarsen(*l.sys, &l.parent));
@@ -160,64 +166,90 @@ class Multigrid {
                 l.parent.clear();
                 break;
             }
+            // The children of each aggregate, ascending, for a parallel restriction that
+            // sums them in node order.
+            const size_t m = coarse->size();
+            l.child_start.assign(m + 1, 0);
+            for (uint32_t I : l.parent) ++l.child_start[I + 1];
+            for (size_t I = 0; I < m; ++I) l.child_start[I + 1] += l.child_start[I];
+            l.children.resize(l.parent.size());
+            std::vector<uint32_t> fill(l.child_start.begin(), l.child_start.end() - 1);
+            for (size_t i = 0; i < l.parent.size(); ++i)
+                l.children[fill[l.parent[i]]++] = uint32_t(i);
             m_owned.push_back(std::move(coarse));
-            m_levels.push_back({m_owned.back().get(), {}, {}, {}});
+            m_levels.emplace_back();
+            m_levels.back().sys = m_owned.back().get();
         }
-        for (Level &l : m_levels) {
+        for (size_t li = 0; li < m_levels.size(); ++li) {
+            Level &l = m_levels[li];
             const size_t n = l.sys->size();
             l.diag.resize(n);
             for_each_node(n, [&](size_t i) {
                 l.diag[i] = edge_weight_sum(*l.sys, i) + l.sys->boundary[i] + l.sys->lambda[i];
             });
-            l.e.resize(n);
-            l.r.resize(n);
             l.t.resize(n);
+            if (li > 0) {
+                l.e_own.resize(n);
+                l.r_own.resize(n);
+            }
         }
     }
     const std::vector<double> &diagonal() const { return m_levels[0].diag; }
     int levels() const { return int(m_levels.size()); }
 
-    /// out = M⁻¹ r: one V-cycle from zero, symmetric (the same weighted-Jacobi sweeps before
-    /// and after the coarse correction), so CG keeps its guarantees.
-    void apply(const std::vector<C> &r, std::vector<C> *out) {
-        m_levels[0].r = r;
-        vcycle(0);
-        *out = m_levels[0].e;
-    }
+    /// *out = M⁻¹ r: one V-cycle from zero, symmetric (the same weighted-Jacobi sweeps before
+    /// and after the coarse correction), so CG keeps its guarantees. Returns re(r · M⁻¹ r).
+    double apply(const std::vector<C> &r, std::vector<C> *out) { return vcycle(0, r, out); }
 
   private:
     struct Level {
-        const CurveSystem *sys;
-        std::vector<uint32_t> parent;  ///< to the next level (empty on the coarsest)
+        const CurveSystem *sys = nullptr;
+        std::vector<uint32_t> parent;                 ///< to the next level (empty on the coarsest)
+        std::vector<uint32_t> child_start, children;  ///< the next level's nodes' children
         std::vector<double> diag;
-        std::vector<C> e, r, t;  ///< correction, right-hand side, scratch
+        std::vector<C> t;             ///< scratch
+        std::vector<C> e_own, r_own;  ///< a coarse level's correction and right-hand side
     };
 
-    /// e += ω D⁻¹ (r − A e), `sweeps` times.
-    void smooth(Level &l, int sweeps) {
-        const size_t n = l.sys->size();
-        for (int k = 0; k < sweeps; ++k) {
-            multiply(*l.sys, l.diag, l.e, &l.t);
-            for_each_node(n, [&](size_t i) { l.e[i] += kOmega / l.diag[i] * (l.r[i] - l.t[i]); });
-        }
-    }
-
-    void vcycle(size_t li) {
+    /// e = smoothed from zero, then the coarse correction, then smoothed again. Returns
+    /// re(r · e).
+    double vcycle(size_t li, const std::vector<C> &r, std::vector<C> *e_out) {
         Level &l = m_levels[li];
         const size_t n = l.sys->size();
-        std::fill(l.e.begin(), l.e.end(), C(0, 0));
+        std::vector<C> &e = *e_out;
+        const std::vector<double> &d = l.diag;
+        // The first sweep from e = 0 is e = ω D⁻¹ r.
+        for_each_node(n, [&](size_t i) { e[i] = kOmega / d[i] * r[i]; });
         if (l.parent.empty()) {
-            smooth(l, kCoarsestSweeps);
-            return;
+            for (int k = 1; k < kCoarsestSweeps; ++k) sweep(l, r, &e);
+            return sum_over_nodes(n, [&](size_t i) { return real_dot(r[i], e[i]); });
         }
-        smooth(l, kSweeps);
-        multiply(*l.sys, l.diag, l.e, &l.t);
+        for (int k = 1; k < kSweeps; ++k) sweep(l, r, &e);
+        for_each_node(n, [&](size_t i) { l.t[i] = r[i] - row_times(*l.sys, d, e, i); });
         Level &c = m_levels[li + 1];
-        std::fill(c.r.begin(), c.r.end(), C(0, 0));
-        for (size_t i = 0; i < n; ++i) c.r[l.parent[i]] += l.r[i] - l.t[i];
-        vcycle(li + 1);
-        for_each_node(n, [&](size_t i) { l.e[i] += c.e[l.parent[i]]; });
-        smooth(l, kSweeps);
+        for_each_node(c.sys->size(), [&](size_t I) {
+            C s(0, 0);
+            for (uint32_t k = l.child_start[I]; k < l.child_start[I + 1]; ++k)
+                s += l.t[l.children[k]];
+            c.r_own[I] = s;
+        });
+        vcycle(li + 1, c.r_own, &c.e_own);
+        for_each_node(n, [&](size_t i) { e[i] += c.e_own[l.parent[i]]; });
+        for (int k = 1; k < kSweeps; ++k) sweep(l, r, &e);
+        // The last sweep, with re(r · e) summed as it goes.
+        for_each_node(n, [&](size_t i) { l.t[i] = r[i] - row_times(*l.sys, d, e, i); });
+        return sum_over_nodes(n, [&](size_t i) {
+            e[i] += kOmega / d[i] * l.t[i];
+            return real_dot(r[i], e[i]);
+        });
+    }
+
+    /// One weighted-Jacobi sweep: e += ω D⁻¹ (r − A e).
+    void sweep(Level &l, const std::vector<C> &r, std::vector<C> *e_io) {
+        std::vector<C> &e = *e_io;
+        const size_t n = l.sys->size();
+        for_each_node(n, [&](size_t i) { l.t[i] = r[i] - row_times(*l.sys, l.diag, e, i); });
+        for_each_node(n, [&](size_t i) { e[i] += kOmega / l.diag[i] * l.t[i]; });
     }
 
     static constexpr double kOmega = 2.0 / 3.0;
@@ -235,32 +267,37 @@ CurveSolveStats conjugate_gradients(const CurveSystem &sys, std::vector<C> *z_io
     const std::vector<double> &diag = mg.diagonal();
     CurveSolveStats stats;
     stats.levels = mg.levels();
-    std::vector<C> b(n), r(n), p(n), q(n), y(n);
-    for_each_node(n, [&](size_t i) { b[i] = sys.lambda[i] * sys.target[i] + sys.boundary[i]; });
-    const double b_norm = std::sqrt(dot(b, b));
-    multiply(sys, diag, z, &q);
-    for_each_node(n, [&](size_t i) { r[i] = b[i] - q[i]; });
-    mg.apply(r, &y);
-    p = y;
-    double ry = dot(r, y);
-    double r_norm = std::sqrt(dot(r, r));
+    std::vector<C> r(n), p(n), q(n), y(n);
+    const double b_norm = std::sqrt(sum_over_nodes(n, [&](size_t i) {
+        const C b = sys.lambda[i] * sys.target[i] + sys.boundary[i];
+        r[i] = b - row_times(sys, diag, z, i);
+        return real_dot(b, b);
+    }));
+    double r_norm = std::sqrt(sum_over_nodes(n, [&](size_t i) { return real_dot(r[i], r[i]); }));
     const double goal = options.tolerance * (b_norm > 0 ? b_norm : 1.0);
+    double ry = 0;
+    if (r_norm > goal) {
+        ry = mg.apply(r, &y);
+        p = y;
+    }
     while (r_norm > goal && stats.iterations < options.max_iterations) {
-        multiply(sys, diag, p, &q);
-        const double pq = dot(p, q);
+        const double pq = sum_over_nodes(n, [&](size_t i) {
+            q[i] = row_times(sys, diag, p, i);
+            return real_dot(p[i], q[i]);
+        });
         if (!(pq > 0)) break;
         const double alpha = ry / pq;
-        for_each_node(n, [&](size_t i) {
+        r_norm = std::sqrt(sum_over_nodes(n, [&](size_t i) {
             z[i] += alpha * p[i];
             r[i] -= alpha * q[i];
-        });
-        mg.apply(r, &y);
-        const double ry_next = dot(r, y);
+            return real_dot(r[i], r[i]);
+        }));
+        ++stats.iterations;
+        if (r_norm <= goal) break;
+        const double ry_next = mg.apply(r, &y);
         const double beta = ry_next / ry;
         ry = ry_next;
         for_each_node(n, [&](size_t i) { p[i] = y[i] + beta * p[i]; });
-        r_norm = std::sqrt(dot(r, r));
-        ++stats.iterations;
     }
     stats.relative_residual = b_norm > 0 ? r_norm / b_norm : r_norm;
     stats.converged = r_norm <= goal;
