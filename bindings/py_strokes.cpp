@@ -51,10 +51,6 @@ py::dict report_dict(const ReplayResult &r, size_t i) {
     d["view"] = s.view;
     d["stroke"] = s.stroke;
     d["view_name"] = s.view_name;
-    d["tool"] = std::string(to_string(s.tool));
-    d["stamps"] = s.stamps;
-    d["vertices_touched"] = s.vertices_touched;
-    d["texels_touched"] = s.texels_touched;
     d["uses_light"] = s.uses_light;
     d["light_kind"] =
         s.uses_light ? py::object(py::str(to_string(s.light_kind))) : py::object(py::none());
@@ -68,17 +64,7 @@ py::dict report_dict(const ReplayResult &r, size_t i) {
                                : py::object(py::none());
     d["scores"] = chose ? py::cast(s.choice.scores) : py::cast(std::vector<double>());
     d["light_switches"] = s.light_switches;
-    if (s.tool == Tool::Curve) {
-        // The curve's band and its run's joint solve (edit/stroke_report.h).
-        d["curve_samples"] = s.curve_samples;
-        d["curve_constrained"] = s.curve_constrained;
-        d["residual_deg"] = s.residual_deg;
-        d["solve_seconds"] = s.solve_seconds;
-        d["solve_iterations"] = s.solve_iterations;
-        d["run_strokes"] = s.run_strokes;
-        d["run_unknowns"] = s.run_unknowns;
-    }
-    d["seconds"] = s.seconds;
+    visit_report_fields(s, [&](const char *key, const auto &value) { d[key] = value; });
     d["summary"] = r.summaries[i];
     return d;
 }

@@ -26,25 +26,12 @@ bool is_curve(const json &stroke) {
 /// Stroke k of `replay` as serve's report JSON.
 json report_json(const ReplayResult &replay, size_t k) {
     const StrokeReport &r = replay.reports.at(k);
-    json rep{{"summary", replay.summaries.at(k)},
-             {"tool", to_string(r.tool)},
-             {"stamps", r.stamps},
-             {"vertices_touched", r.vertices_touched},
-             {"texels_touched", r.texels_touched},
-             {"seconds", r.seconds}};
+    json rep{{"summary", replay.summaries.at(k)}};
+    visit_report_fields(r, [&](const char *key, const auto &value) { rep[key] = value; });
     if (r.uses_light) {
         const std::string &light = replay.light_descriptions.at(k);
         rep["light_index"] = r.light;
         rep["light"] = light.empty() ? "none" : light;
-    }
-    if (r.tool == Tool::Curve) {
-        // Its band and its run's joint solve (edit/stroke_report.h).
-        rep["curve_samples"] = r.curve_samples;
-        rep["curve_constrained"] = r.curve_constrained;
-        rep["residual_deg"] = r.residual_deg;
-        rep["solve_seconds"] = r.solve_seconds;
-        rep["solve_iterations"] = r.solve_iterations;
-        rep["run_strokes"] = r.run_strokes;
     }
     return rep;
 }

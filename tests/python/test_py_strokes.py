@@ -310,6 +310,7 @@ def test_curve_stroke_report_and_cli_agreement(ms, cli_commands, run_cli, demo_d
     (s0,) = report["strokes"]
     assert s0["tool"] == "curve" and s0["run_strokes"] == 1
     assert s0["curve_samples"] > s0["curve_constrained"] > 0
+    assert s0["run_unknowns"] == s0["curve_samples"]  # a run of one: its band
     assert 0 <= s0["residual_deg"] < 20 and s0["solve_iterations"] > 0
     assert s0["light_description"] and "residual" in s0["summary"]
     changed = {n for n, d in before.items() if not np.array_equal(scene.meshes[n].direction, d)}

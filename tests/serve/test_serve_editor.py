@@ -186,6 +186,8 @@ def test_curve_strokes_in_two_views_are_solved_jointly_as_sculpt_replays_them(
     # Both strokes show their reports in the joint solve (the first one's re-solved).
     assert [r["run_strokes"] for r in reports] == [2, 2], reports
     assert all(r["residual_deg"] >= 0 and r["curve_constrained"] > 0 for r in reports)
+    # The run's unknowns: the union of both bands (the key list of edit/stroke_report.h).
+    assert all(r["run_unknowns"] >= r["curve_samples"] > 0 for r in reports), reports
     assert rep1["run_strokes"] == 1
     status, saved, _ = server.request("POST", "/api/save", {})
     assert status == 200, saved

@@ -234,7 +234,7 @@ class Multigrid {
             c.r_own[I] = s;
         });
         vcycle(li + 1, c.r_own, &c.e_own);
-        for_each_node(n, [&](size_t i) { e[i] += c.e_own[l.parent[i]]; });
+        for_each_node(n, [&](size_t i) { e[i] += kCoarseScale * c.e_own[l.parent[i]]; });
         for (int k = 1; k < kSweeps; ++k) sweep(l, r, &e);
         // The last sweep, with re(r · e) summed as it goes.
         for_each_node(n, [&](size_t i) { l.t[i] = r[i] - row_times(*l.sys, d, e, i); });
@@ -254,6 +254,10 @@ class Multigrid {
 
     static constexpr double kOmega = 2.0 / 3.0;
     static constexpr int kSweeps = 1, kCoarsestSweeps = 40;
+    /// The coarse correction is over-weighted: a piecewise-constant interpolation
+    /// undershoots smooth errors, and 1.5 (a constant, so the V-cycle stays one symmetric
+    /// operator) cut the demo's 3-curve run from 40 to 27 iterations (1.3: 28, 1.7: 29).
+    static constexpr double kCoarseScale = 1.5;
     std::vector<Level> m_levels;
     std::vector<std::unique_ptr<CurveSystem>> m_owned;
 };

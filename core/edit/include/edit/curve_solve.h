@@ -33,10 +33,11 @@
 // their neighbours not yet gathered, and with z constant per aggregate the objective keeps
 // its form (edge weights = the fine edges between two aggregates; λ and boundary summed:
 // the Galerkin coarse matrix), level after level down to ≤ 2048 unknowns; one weighted-
-// Jacobi sweep (ω = 2/3) before and after each coarse correction, 40 on the coarsest level.
-// It is the same linear symmetric operator at every iteration, so CG keeps its guarantees,
-// and the iteration count no longer grows with the band's width in samples (a dense texture
-// band of 248k texels: 29 iterations instead of 399 with Jacobi alone). The new
+// Jacobi sweep (ω = 2/3) before and after each coarse correction, which is added with weight
+// 1.5, and 40 sweeps on the coarsest level. It is the same linear symmetric operator at every
+// iteration, so CG keeps its guarantees, and the iteration count no longer grows with the
+// band's width in samples (a dense texture band of 248k texels: 22 iterations instead of 399
+// with Jacobi alone). The new
 // direction of a sample is its old one turned by arg(z_i) / 2. Reductions sum fixed blocks in
 // order, so the result is the same bits for any thread count.
 #pragma once

@@ -47,6 +47,26 @@ struct StrokeReport {
     size_t run_unknowns = 0;  ///< field samples of the run's joint problem
 };
 
+/// Calls f(key, value) for what every report says (the tool's name, its counts and time),
+/// then, for a curve stroke, its band and its run's joint solve: the one list of keys that
+/// Python's report dicts and serve's report JSON share (each adds its own light fields).
+template <typename F>
+void visit_report_fields(const StrokeReport &r, F &&f) {
+    f("tool", std::string(to_string(r.tool)));
+    f("stamps", r.stamps);
+    f("vertices_touched", r.vertices_touched);
+    f("texels_touched", r.texels_touched);
+    f("seconds", r.seconds);
+    if (r.tool != Tool::Curve) return;
+    f("curve_samples", r.curve_samples);
+    f("curve_constrained", r.curve_constrained);
+    f("residual_deg", r.residual_deg);
+    f("solve_seconds", r.solve_seconds);
+    f("solve_iterations", r.solve_iterations);
+    f("run_strokes", r.run_strokes);
+    f("run_unknowns", r.run_unknowns);
+}
+
 /// One line per stroke: stamps, vertices, the light with its score and runner-up; with
 /// `verbose`, every candidate's score on further lines.
 std::string format_report(const Scene &scene, const std::vector<LightCandidate> &candidates,
