@@ -102,8 +102,11 @@ inline C row_times(const CurveSystem &sys, const std::vector<double> &diag, cons
 /// The aggregation coarse system of `fine`: nodes are taken in order, and each node not yet
 /// in an aggregate starts one with its neighbours not yet in one. With z constant on each
 /// aggregate the fine objective is the coarse one: edges between aggregates weigh the fine
-/// edges they stand for, and λ, λ·t and the boundary add up.
-CurveSystem coarsen(const CurveSystem &fine, std::vector<uint32_t> *parent) {
+/// edges they stand for, and λ, λ·t and the boundary add up. *children lists each
+/// aggregate's nodes ascending (CSR in *child_start). The aggregation is serial (it depends
+/// on the order); the coarse rows are built in parallel, each from its children in order.
+CurveSystem coarsen(const CurveSystem &fine, std::vector<uint32_t> *parent,
+                    std::vector<uint32_t> *child_start, std::vector<uint32_t> *children) {
     const size_t n = fine.size();
     constexpr uint32_t kNone = ~0u;
     parent->assign(n, kNone);
@@ -115,41 +118,70 @@ CurveSystem coarsen(const CurveSystem &fine, std::vector<uint32_t> *parent) {
             if ((*parent)[fine.adj[k]] == kNone) (*parent)[fine.adj[k]] = m;
         ++m;
     }
+    child_start->assign(size_t(m) + 1, 0);
+    for (uint32_t I : *parent) ++(*child_start)[I + 1];
+    for (size_t I = 0; I < m; ++I) (*child_start)[I + 1] += (*child_start)[I];
+    children->resize(n);
+    {
+        std::vector<uint32_t> fill(child_start->begin(), child_start->end() - 1);
+        for (size_t i = 0; i < n; ++i) (*children)[fill[(*parent)[i]]++] = uint32_t(i);
+    }
     CurveSystem coarse;
     coarse.lambda.assign(m, 0.0);
     coarse.boundary.assign(m, 0.0);
     coarse.target.assign(m, C(0, 0));
+    // Rows in blocks of aggregates; each block's links (to, weight) sorted by `to` with equal
+    // ones summed, then the blocks joined in order.
     struct Link {
-        uint32_t from, to;
+        uint32_t to;
         double weight;
     };
-    std::vector<Link> links;
-    for (size_t i = 0; i < n; ++i) {
-        const uint32_t I = (*parent)[i];
-        coarse.lambda[I] += fine.lambda[i];
-        coarse.target[I] += fine.lambda[i] * fine.target[i];
-        coarse.boundary[I] += fine.boundary[i];
-        for (uint32_t k = fine.adj_start[i]; k < fine.adj_start[i + 1]; ++k) {
-            const uint32_t J = (*parent)[fine.adj[k]];
-            if (J != I) links.push_back({I, J, fine.adj_weight.empty() ? 1.0 : fine.adj_weight[k]});
+    const size_t blocks = (size_t(m) + kBlock - 1) / kBlock;
+    std::vector<std::vector<uint32_t>> block_adj(blocks), block_count(blocks);
+    std::vector<std::vector<double>> block_weight(blocks);
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+        std::vector<Link> links;
+        const size_t end = std::min(size_t(m), (b + 1) * kBlock);
+        for (size_t I = b * kBlock; I < end; ++I) {
+            links.clear();
+            double lambda = 0, boundary = 0;
+            C target(0, 0);
+            for (uint32_t c = (*child_start)[I]; c < (*child_start)[I + 1]; ++c) {
+                const uint32_t i = (*children)[c];
+                lambda += fine.lambda[i];
+                target += fine.lambda[i] * fine.target[i];
+                boundary += fine.boundary[i];
+                for (uint32_t k = fine.adj_start[i]; k < fine.adj_start[i + 1]; ++k) {
+                    const uint32_t J = (*parent)[fine.adj[k]];
+                    if (J != I)
+                        links.push_back({J, fine.adj_weight.empty() ? 1.0 : fine.adj_weight[k]});
+                }
+            }
+            coarse.lambda[I] = lambda;
+            coarse.boundary[I] = boundary;
+            coarse.target[I] = lambda > 0 ? target / lambda : C(1, 0);
+            std::stable_sort(links.begin(), links.end(),
+                             [](const Link &a, const Link &b) { return a.to < b.to; });
+            uint32_t count = 0;
+            for (size_t k = 0; k < links.size(); ++k) {
+                if (k > 0 && links[k].to == links[k - 1].to) {
+                    block_weight[b].back() += links[k].weight;
+                    continue;
+                }
+                block_adj[b].push_back(links[k].to);
+                block_weight[b].push_back(links[k].weight);
+                ++count;
+            }
+            block_count[b].push_back(count);
         }
-    }
-    for (uint32_t I = 0; I < m; ++I)
-        coarse.target[I] = coarse.lambda[I] > 0 ? coarse.target[I] / coarse.lambda[I] : C(1, 0);
-    std::sort(links.begin(), links.end(), [](const Link &a, const Link &b) {
-        return a.from != b.from ? a.from < b.from : a.to < b.to;
     });
-    coarse.adj_start.assign(m + 1, 0);
-    for (size_t k = 0; k < links.size(); ++k) {
-        if (k > 0 && links[k].from == links[k - 1].from && links[k].to == links[k - 1].to) {
-            coarse.adj_weight.back() += links[k].weight;
-            continue;
-        }
-        coarse.adj.push_back(links[k].to);
-        coarse.adj_weight.push_back(links[k].weight);
-        ++coarse.adj_start[links[k].from + 1];
+    coarse.adj_start.assign(1, 0);
+    for (size_t b = 0; b < blocks; ++b) {
+        coarse.adj.insert(coarse.adj.end(), block_adj[b].begin(), block_adj[b].end());
+        coarse.adj_weight.insert(coarse.adj_weight.end(), block_weight[b].begin(),
+                                 block_weight[b].end());
+        for (uint32_t c : block_count[b]) coarse.adj_start.push_back(coarse.adj_start.back() + c);
     }
-    for (uint32_t I = 0; I < m; ++I) coarse.adj_start[I + 1] += coarse.adj_start[I];
     return coarse;
 }
 
@@ -161,21 +193,14 @@ class Multigrid {
         m_levels.back().sys = &fine;
         while (m_levels.back().sys->size() > kCoarsestSize && m_levels.size() < 24) {
             Level &l = m_levels.back();
-            auto coarse = std::make_unique<CurveSystem>(coarsen(*l.sys, &l.parent));
+            auto coarse = std::make_unique<CurveSystem>(
+                coarsen(*l.sys, &l.parent, &l.child_start, &l.children));
             if (coarse->size() * 10 > l.sys->size() * 9) {  // no longer shrinking
                 l.parent.clear();
+                l.child_start.clear();
+                l.children.clear();
                 break;
             }
-            // The children of each aggregate, ascending, for a parallel restriction that
-            // sums them in node order.
-            const size_t m = coarse->size();
-            l.child_start.assign(m + 1, 0);
-            for (uint32_t I : l.parent) ++l.child_start[I + 1];
-            for (size_t I = 0; I < m; ++I) l.child_start[I + 1] += l.child_start[I];
-            l.children.resize(l.parent.size());
-            std::vector<uint32_t> fill(l.child_start.begin(), l.child_start.end() - 1);
-            for (size_t i = 0; i < l.parent.size(); ++i)
-                l.children[fill[l.parent[i]]++] = uint32_t(i);
             m_owned.push_back(std::move(coarse));
             m_levels.emplace_back();
             m_levels.back().sys = m_owned.back().get();
