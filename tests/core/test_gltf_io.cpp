@@ -841,6 +841,26 @@ GltfBuilder anisotropic_quad(float rotation, float w, bool ms_attributes = false
     return b;
 }
 
+TEST(GltfIo, TangentNearTheFloatRangeLoadsAsAUnitTangent) {
+    // Finite but too long to square: it loads as the unit tangent it points along, as
+    // other loaders normalise it, and the field built on it is finite.
+    TempDir dir("gltf");
+    WarningCapture w;
+    GltfBuilder b = anisotropic_quad(0.f, 1.f);
+    std::vector<float> tan;
+    for (int i = 0; i < 4; ++i) tan.insert(tan.end(), {3e38f, 1e38f, 0, 1});
+    b.doc["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = b.floats(tan, "VEC4");
+    Scene s = load_gltf(b.write_gltf(dir, "big_tangent"));
+    const Mesh &m = s.meshes.at(0);
+    const Vec3f t = glm::normalize(Vec3f(3, 1, 0));
+    for (size_t i = 0; i < 4; ++i) {
+        EXPECT_NEAR(Vec3f(m.tangents[i]).x, t.x, 1e-6f) << i;
+        EXPECT_NEAR(Vec3f(m.tangents[i]).y, t.y, 1e-6f) << i;
+        EXPECT_TRUE(std::isfinite(m.direction[i].x) && std::isfinite(m.direction[i].y)) << i;
+        EXPECT_NEAR(glm::length(m.direction[i]), 1.f, 1e-5f) << i;
+    }
+}
+
 TEST(GltfIo, KhrAnisotropyBecomesGrooveField) {
     TempDir dir("gltf");
     WarningCapture w;

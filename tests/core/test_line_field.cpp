@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "field/line_field.h"
 #include "render/bsdf.h"
@@ -28,6 +29,23 @@ Vec3f in_plane(double deg) {
 }
 
 const Vec3f kUp(0, 1, 0);
+
+TEST(LineField, ProjectionOfAVectorNearTheFloatRangeIsUnitAndFinite) {
+    // |v|² overflows: v − (v·n) n alone would give inf · 0 = NaN.
+    const Float big = 3e38f;
+    Vec3f u(7.f);
+    ASSERT_TRUE(project_to_tangent_plane(Vec3f(big, 0.5f * big, big), kUp, &u));
+    EXPECT_NEAR(u.x, 1 / std::sqrt(2.f), 1e-6f);
+    EXPECT_NEAR(u.z, 1 / std::sqrt(2.f), 1e-6f);
+    EXPECT_EQ(u.y, 0.f);
+    // Parallel to n, infinite or NaN: refused, *out untouched.
+    u = Vec3f(7.f);
+    EXPECT_FALSE(project_to_tangent_plane(Vec3f(0, big, 0), kUp, &u));
+    const Float inf = std::numeric_limits<Float>::infinity();
+    EXPECT_FALSE(project_to_tangent_plane(Vec3f(inf, 0, 0), kUp, &u));
+    EXPECT_FALSE(project_to_tangent_plane(Vec3f(std::nanf(""), 1, 0), kUp, &u));
+    EXPECT_EQ(u, Vec3f(7.f));
+}
 
 TEST(LineField, BlendEndpointsAndSign) {
     Vec3f u = in_plane(10), t = in_plane(70);

@@ -23,6 +23,10 @@
 //    field's Dirichlet energy (scene/mesh_topology.h).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "util/math.h"
 
 namespace microsculpt {
@@ -37,11 +41,21 @@ inline Vec3f stretch_to_groove(const Vec3f &t, const Vec3f &n) { return glm::cro
 inline Vec3f align_sign(const Vec3f &v, const Vec3f &ref) { return glm::dot(v, ref) < 0 ? -v : v; }
 
 /// Projects v onto the plane orthogonal to unit n and normalises. Returns false (and
-/// leaves *out untouched) when v is (nearly) parallel to n.
+/// leaves *out untouched) when v is (nearly) parallel to n or not finite. A finite v too
+/// long to square (|v| near the float range, as a file may carry) is scaled to unit size
+/// first, so the result is a unit vector, never inf·0 = NaN.
 inline bool project_to_tangent_plane(const Vec3f &v, const Vec3f &n, Vec3f *out) {
     Vec3f p = v - glm::dot(v, n) * n;
     Float len2 = glm::dot(p, p);
     if (!(len2 > 1e-14f)) return false;
+    if (!(len2 <= std::numeric_limits<Float>::max())) {
+        const Float m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+        if (!(m <= std::numeric_limits<Float>::max())) return false;  // inf or NaN
+        const Vec3f s = v / m;
+        p = s - glm::dot(s, n) * n;
+        len2 = glm::dot(p, p);
+        if (!(len2 > 1e-14f)) return false;
+    }
     *out = p * (1.f / std::sqrt(len2));
     return true;
 }
