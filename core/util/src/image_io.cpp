@@ -6,7 +6,9 @@
 // clamping and round-to-nearest quantisation done here, so OIIO only ever sees integer
 // pixels; the same encoder writes into memory for encode_ldr. Every file write goes
 // through util/atomic_file.h (a hidden temporary beside the target, renamed over it at
-// the end). OpenImageIO and OpenEXR stay private to this file.
+// the end). OpenEXR stays private to this file; OpenImageIO is reached only through the
+// plugin of oiio_plugin.h, loaded on the first read or PNG/JPEG encode (start-up maps none
+// of its libraries).
 #include "util/image_io.h"
 #include "util/limits.h"
 
@@ -26,9 +28,8 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
+#include "oiio_plugin.h"
 #include "util/atomic_file.h"
 #include "util/budget.h"
 #include "util/error.h"
@@ -136,13 +137,12 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     if (!fs::is_regular_file(st)) throw Error(path + ": is not a regular file");
     check_file_structure(path, false);
 
-    // Keep straight (unassociated) alpha as stored: glTF textures and PNGs use it, and
-    // OIIO would otherwise premultiply on read.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) throw Error(path + ": cannot read image: " + one_line(OIIO::geterror()));
-    const OIIO::ImageSpec spec = in->spec();
+    // Straight (unassociated) alpha, as stored (oiio_plugin.cpp).
+    std::string oiio_error;
+    std::unique_ptr<oiio::Reader> in = oiio::plugin(path, "read image").open(path, &oiio_error);
+    if (!in) throw Error(path + ": cannot read image: " + one_line(oiio_error));
+    const oiio::FileSpec &spec = in->spec();
+    auto channel_name = [&](int c) -> const std::string & { return spec.channel_names[size_t(c)]; };
 
     // Size checks before any allocation.
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -159,11 +159,11 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     std::vector<int> picked;
     bool layered = false;
     for (int c = 0; c < spec.nchannels; ++c)
-        layered = layered || std::string(spec.channel_name(c)).find('.') != std::string::npos;
+        layered = layered || std::string(channel_name(c)).find('.') != std::string::npos;
     if (!layer.empty() || layered) {
         auto find = [&](const std::string &name) {
             for (int c = 0; c < spec.nchannels; ++c)
-                if (spec.channel_name(c) == name) return c;
+                if (channel_name(c) == name) return c;
             return -1;
         };
         const std::string prefix = layer.empty() ? "" : layer + ".";
@@ -179,7 +179,7 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
         if (picked.empty()) {
             std::set<std::string> names;
             for (int c = 0; c < spec.nchannels; ++c) {
-                std::string ch = spec.channel_name(c);
+                std::string ch = channel_name(c);
                 size_t dot = ch.rfind('.');
                 names.insert(dot == std::string::npos ? "\"\" (beauty)" : ch.substr(0, dot));
             }
@@ -201,9 +201,8 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     check_file_structure(path, true);
 
     std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-        throw Error(path + ": cannot read image: " + one_line(in->geterror()));
-    in->close();
+    if (!in->read_float(all.data(), &oiio_error))
+        throw Error(path + ": cannot read image: " + one_line(oiio_error));
     Image img(spec.width, spec.height, channels);
     for (size_t p = 0, np = size_t(spec.width) * size_t(spec.height); p < np; ++p)
         for (int c = 0; c < channels; ++c)
@@ -219,7 +218,7 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
 
     // sRGB decoding applies to integer (8/16-bit) data only: float data in a file is
     // linear already. Alpha (channel 1 of grey+alpha, channel 3 of RGBA) stays linear.
-    if (srgb_to_linear && !spec.format.is_floating_point()) {
+    if (srgb_to_linear && !spec.floating_point) {
         const int colour = channels == 2 ? 1 : std::min(channels, 3);
         for (int y = 0; y < img.height(); ++y)
             for (int x = 0; x < img.width(); ++x)
@@ -319,10 +318,10 @@ void check_ldr_request(const std::string &path, const std::string &ext, const Im
 }
 
 /// write_ldr's encoding of `image` as the format of `ext` into `file` (a path whose
-/// extension picks the format), or into `proxy` when one is given; errors name `path`.
+/// extension picks the format), or into `memory` when one is given; errors name `path`.
 /// Exposure and sRGB are applied here and OIIO only ever sees integer codes.
 void encode_ldr_to(const std::string &path, const std::string &ext, const std::string &file,
-                   OIIO::Filesystem::IOProxy *proxy, const Image &image, const LdrOptions &opts) {
+                   std::vector<unsigned char> *memory, const Image &image, const LdrOptions &opts) {
     check_ldr_request(path, ext, image, opts);
     const bool jpeg = ext == ".jpg" || ext == ".jpeg";
 
@@ -358,30 +357,19 @@ void encode_ldr_to(const std::string &path, const std::string &ext, const std::s
     }
     std::vector<uint8_t> codes8;
     if (bits == 8) codes8.assign(codes.begin(), codes.end());
-    const OIIO::TypeDesc format = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
-    const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
-                                   : static_cast<const void *>(codes.data());
-
-    auto fail = [&](const std::string &msg) {
-        throw Error(path + ": cannot write image: " + one_line(msg, file, path));
-    };
-    auto out = OIIO::ImageOutput::create(file, proxy);
-    if (!out) fail(OIIO::geterror());
-    OIIO::ImageSpec spec(image.width(), image.height(), out_channels, format);
-    switch (out_channels) {
-    case 1: spec.channelnames = {"Y"}; break;
-    case 2: spec.channelnames = {"Y", "A"}; break;
-    case 3: spec.channelnames = {"R", "G", "B"}; break;
-    default: spec.channelnames = {"R", "G", "B", "A"}; break;
-    }
-    spec.alpha_channel = write_alpha ? out_channels - 1 : -1;
-    // Our alpha is straight: stop OIIO from un-premultiplying it.
-    if (write_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
-    spec.attribute("oiio:ColorSpace", opts.srgb ? "sRGB" : "Linear");
-    if (jpeg) spec.attribute("Compression", "jpeg:95");
-    if (!out->open(file, spec)) fail(out->geterror());
-    if (!out->write_image(format, pixels)) fail(out->geterror());
-    if (!out->close()) fail(out->geterror());
+    oiio::LdrCodes ldr;
+    ldr.width = image.width();
+    ldr.height = image.height();
+    ldr.channels = out_channels;
+    ldr.bits = bits;
+    ldr.pixels = bits == 8 ? static_cast<const void *>(codes8.data())
+                           : static_cast<const void *>(codes.data());
+    ldr.alpha = write_alpha;
+    ldr.srgb = opts.srgb;
+    ldr.jpeg = jpeg;
+    std::string error;
+    if (!oiio::plugin(path, "write image").encode(file, memory, ldr, &error))
+        throw Error(path + ": cannot write image: " + one_line(error, file, path));
 }
 
 }  // namespace
@@ -397,9 +385,9 @@ void write_ldr(const std::string &path, const Image &image, const LdrOptions &op
 std::vector<unsigned char> encode_ldr(const Image &image, const std::string &ext,
                                       const LdrOptions &opts, const std::string &name) {
     const std::string e = file_extension("x" + ext);
-    OIIO::Filesystem::IOVecOutput memory;
+    std::vector<unsigned char> memory;
     encode_ldr_to(name, e, "memory" + e, &memory, image, opts);
-    return std::move(memory.buffer());
+    return memory;
 }
 
 void write_image(const std::string &path, const Image &image, const LdrOptions &opts) {
