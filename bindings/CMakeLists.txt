@@ -26,11 +26,22 @@ set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MICROSCULPT_PY
 
 # The pure-Python files, copied at build time so edits reach the build tree.
 set(package_outputs)
-foreach(name __init__.py __init__.pyi py.typed dask.py batch.py)
+foreach(name __init__.py __init__.pyi py.typed dask.py batch.py blender.py)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/microsculpt/${name})
   set(dst ${MICROSCULPT_PYTHON_PACKAGE_DIR}/${name})
   add_custom_command(OUTPUT ${dst} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${src} ${dst}
                      DEPENDS ${src} COMMENT "Copying microsculpt/${name}")
+  list(APPEND package_outputs ${dst})
+endforeach()
+# The Blender add-on (blender/microsculpt_blender) ships inside the package as
+# microsculpt/blender_addon/, where `python -m microsculpt.blender install` finds it.
+file(GLOB MICROSCULPT_ADDON_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/blender/microsculpt_blender/*.py)
+foreach(src ${MICROSCULPT_ADDON_SOURCES})
+  get_filename_component(name ${src} NAME)
+  set(dst ${MICROSCULPT_PYTHON_PACKAGE_DIR}/blender_addon/microsculpt_blender/${name})
+  add_custom_command(OUTPUT ${dst} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${src} ${dst}
+                     DEPENDS ${src} COMMENT "Copying the add-on's ${name}")
   list(APPEND package_outputs ${dst})
 endforeach()
 add_custom_target(microsculpt_python_package ALL DEPENDS ${package_outputs})
@@ -38,4 +49,6 @@ add_dependencies(_core microsculpt_python_package)
 
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION microsculpt COMPONENT python)
+  install(FILES ${MICROSCULPT_ADDON_SOURCES}
+          DESTINATION microsculpt/blender_addon/microsculpt_blender COMPONENT python)
 endif()

@@ -19,7 +19,7 @@ if ! "$python" -m ruff --version >/dev/null 2>&1; then
     "$python" -m pip install -q --break-system-packages ruff
 fi
 mapfile -t cpp < <(git ls-files '*.cpp' '*.h')
-py=(bindings scripts tests)
+py=(bindings blender scripts tests)
 if [ "${1:-}" = "--fix" ]; then
   clang-format -i "${cpp[@]}"
   "$python" -m ruff check --fix "${py[@]}"

@@ -1,0 +1,151 @@
+"""microsculpt_blender: the Blender add-on (DESIGN §8) on the installed Python package.
+Owns the operators bpy.ops.microsculpt.{import_gltf, sculpt, bake} and the 3D view's
+sidebar panel; the work is in importer.py (glTF + anisotropy wiring) and sculpting.py
+(strokes and bakes through the package). Conventions: an operator reports a bad input with
+self.report({'ERROR'}, message) — the package's or the file's own message — returns
+{'CANCELLED'} and leaves the scene as it was. `python -m microsculpt.blender install`
+writes package_path.txt beside this file: the folder holding the `microsculpt` package,
+put on sys.path when the add-on loads."""
+
+import pathlib
+import sys
+
+import bpy
+
+bl_info = {
+    "name": "microsculpt",
+    "author": "microsculpt",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Sidebar > microsculpt",
+    "description": "Import microsculpt's anisotropic glTF for Cycles; sculpt highlights; bake",
+    "category": "Import-Export",
+}
+
+_HERE = pathlib.Path(__file__).resolve().parent
+
+
+def _add_package_path():
+    record = _HERE / "package_path.txt"
+    if record.is_file():
+        folder = record.read_text().strip()
+        if folder and folder not in sys.path:
+            sys.path.insert(0, folder)
+
+
+_add_package_path()
+
+from . import importer, sculpting  # noqa: E402 (after the package path)
+
+
+def _report_warnings(op, warnings):
+    for w in warnings:
+        op.report({"WARNING"}, w)
+
+
+class MICROSCULPT_OT_import_gltf(bpy.types.Operator):
+    """Import a glTF with Blender's importer and wire KHR_materials_anisotropy for Cycles"""
+
+    bl_idname = "microsculpt.import_gltf"
+    bl_label = "Import microsculpt glTF"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH")
+    filter_glob: bpy.props.StringProperty(default="*.gltf;*.glb", options={"HIDDEN"})
+
+    def execute(self, context):
+        try:
+            warnings = importer.import_gltf(self.filepath)
+        except importer.GltfInputError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        _report_warnings(self, warnings)
+        context.scene["microsculpt_source"] = bpy.path.abspath(self.filepath)
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+
+class MICROSCULPT_OT_sculpt(bpy.types.Operator):
+    """Replay a microsculpt stroke file on the scene and update its anisotropy maps"""
+
+    bl_idname = "microsculpt.sculpt"
+    bl_label = "Sculpt from strokes"
+    bl_options = {"REGISTER", "UNDO"}
+
+    strokes: bpy.props.StringProperty(name="Strokes", subtype="FILE_PATH")
+    bake_size: bpy.props.IntProperty(name="Map size", default=1024, min=16, max=16384)
+
+    def execute(self, context):
+        try:
+            warnings = sculpting.sculpt(context, self.strokes, self.bake_size)
+        except sculpting.SculptError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        _report_warnings(self, warnings)
+        return {"FINISHED"}
+
+
+class MICROSCULPT_OT_bake(bpy.types.Operator):
+    """Bake the selected mesh's tangent map (microsculpt bake)"""
+
+    bl_idname = "microsculpt.bake"
+    bl_label = "Bake tangent map"
+
+    size: bpy.props.IntProperty(name="Size", default=1024, min=16, max=16384)
+    encoding: bpy.props.EnumProperty(
+        name="Encoding",
+        items=[
+            ("khr", "KHR", "KHR_materials_anisotropy texture"),
+            ("rotation", "Rotation", "angle as a grey value"),
+            ("object", "Object", "object-space direction"),
+        ],
+        default="khr",
+    )
+    filepath: bpy.props.StringProperty(name="Output", subtype="FILE_PATH")
+
+    def execute(self, context):
+        try:
+            path = sculpting.bake(context, self.size, self.encoding, self.filepath)
+        except sculpting.SculptError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"baked {path}")
+        return {"FINISHED"}
+
+
+class MICROSCULPT_PT_panel(bpy.types.Panel):
+    bl_label = "microsculpt"
+    bl_idname = "MICROSCULPT_PT_panel"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "microsculpt"
+
+    def draw(self, context):
+        col = self.layout.column()
+        col.operator(MICROSCULPT_OT_import_gltf.bl_idname, icon="IMPORT")
+        col.operator(MICROSCULPT_OT_sculpt.bl_idname, icon="BRUSH_DATA")
+        col.operator(MICROSCULPT_OT_bake.bl_idname, icon="TEXTURE")
+        source = context.scene.get("microsculpt_source")
+        if source:
+            col.label(text=f"Source: {pathlib.Path(source).name}")
+
+
+_CLASSES = (
+    MICROSCULPT_OT_import_gltf,
+    MICROSCULPT_OT_sculpt,
+    MICROSCULPT_OT_bake,
+    MICROSCULPT_PT_panel,
+)
+
+
+def register():
+    for cls in _CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(_CLASSES):
+        bpy.utils.unregister_class(cls)
