@@ -5,6 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# Blender for the add-on tests (tests/blender): in CI, or when asked for.
+if [ "${MICROSCULPT_REQUIRE_SHARED:-}" = "1" ] || [ "${MICROSCULPT_BLENDER:-}" = "1" ]; then
+  bash scripts/setup_blender.sh
+fi
 bash scripts/build.sh
 # Every group writes a JUnit report into build/test-results (tests/CMakeLists.txt); the
 # summary at the end lists what was skipped and why, whether the run passed or not.

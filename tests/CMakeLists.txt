@@ -65,3 +65,14 @@ endif()
 add_test(NAME layout COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/layout
          --junitxml=${MICROSCULPT_TEST_RESULTS}/layout.xml)
 set_tests_properties(layout PROPERTIES LABELS layout)
+
+# The Blender add-on in headless Blender (Debian's blender, scripts/setup_blender.sh): the
+# package from the build tree is installed into a temporary HOME; skips without Blender
+# (fails under MICROSCULPT_REQUIRE_SHARED=1).
+if(MICROSCULPT_BUILD_PYTHON AND TARGET _core AND TARGET microsculpt)
+add_test(NAME blender COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/blender
+         --junitxml=${MICROSCULPT_TEST_RESULTS}/blender.xml
+         --microsculpt=$<TARGET_FILE:microsculpt>)
+set_tests_properties(blender PROPERTIES LABELS blender TIMEOUT 600
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/bindings")
+endif()

@@ -5,12 +5,13 @@ the shader nodes that evaluate it per texel.
 Conventions (DESIGN §3): glTF α = roughness²; along the stretch direction t (KHR's
 anisotropy direction, n × groove) α_t = mix(α, 1, s²); across it α_b = α. Blender's
 Principled (Cycles principled v1, the Disney mapping): aspect = √(1 − 0.9·anisotropic),
-α_x = R²/aspect along its Tangent input rotated by anisotropic_rotation·2π about n,
-α_y = R²·aspect. So t ↦ Blender's rotated tangent, and α_x·α_y = R⁴, α_y/α_x = aspect²:
-R = (α_t·α_b)^¼ and anisotropic = (1 − α_b/α_t)/0.9. Blender cannot make α_t/α_b larger
-than 10 (aspect ≥ √0.1): past that the ratio is clamped to 10 keeping α_b (the highlight's
-width across the grooves) exact. Every node the add-on adds is named "microsculpt:*", so
-re-wiring a material replaces them."""
+α_x = R²/aspect along its Tangent input rotated by anisotropic_rotation·2π about n, α_y =
+R²·aspect. So t ↦ Blender's rotated tangent, and α_x·α_y = R⁴, α_y/α_x = aspect²: R =
+(α_t·α_b)^¼ and anisotropic = (1 − α_b/α_t)/0.9. Blender cannot make α_t/α_b larger than
+10 (aspect ≥ √0.1): past that the ratio is clamped to 10 keeping α_t (the highlight's
+stretch) exact, α_b = α_t/10 — measured on the Khronos samples, this agrees with
+microsculpt's image far better than keeping α_b or the product (docs/blender.md). Every
+node the add-on adds is named "microsculpt:*", so re-wiring a material replaces them."""
 
 import math
 
@@ -27,7 +28,7 @@ def blender_parameters(roughness, strength):
     clamped = q < 1.0 / MAX_RATIO
     q = max(q, 1.0 / MAX_RATIO)
     anisotropic = (1.0 - q) / 0.9
-    r = min(math.sqrt(alpha / math.sqrt(q)), 1.0)
+    r = min(math.sqrt(alpha_t * math.sqrt(q)), 1.0)
     return r, anisotropic, clamped
 
 
@@ -129,7 +130,8 @@ def wire(material, ext, image=None, uv_map="UVMap", tangent_map=None):
     q = g.math("DIVIDE", alpha, g.math("MAXIMUM", alpha_t, 1e-8), label="alpha_b/alpha_t")
     q = g.math("MAXIMUM", q, 1.0 / MAX_RATIO, clamp=True, label="ratio clamped")
     aniso = g.math("MULTIPLY_ADD", q, -1.0 / 0.9, 1.0 / 0.9, clamp=True, label="anisotropic")
-    rough = g.math("SQRT", g.math("DIVIDE", alpha, g.math("SQRT", q)), clamp=True, label="R")
+    # R² = α_x·aspect = α_t·√q: exact α_t, and α_b too while q ≥ 0.1.
+    rough = g.math("SQRT", g.math("MULTIPLY", alpha_t, g.math("SQRT", q)), clamp=True, label="R")
     links = tree.links
     links.new(rough, bsdf.inputs["Roughness"])
     links.new(aniso, bsdf.inputs["Anisotropic"])
@@ -147,6 +149,6 @@ def wire(material, ext, image=None, uv_map="UVMap", tangent_map=None):
         if clamped:
             warnings.append(
                 f"material '{material.name}': alpha along/across the grooves exceeds "
-                f"Blender's reach ({MAX_RATIO:g}); clamped, the width across kept"
+                f"Blender's reach ({MAX_RATIO:g}); clamped, the stretch kept"
             )
     return warnings

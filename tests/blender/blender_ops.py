@@ -1,0 +1,83 @@
+"""Run inside Blender (blender -b --python blender_ops.py -- MODE ARGS...) by the tests;
+prints one line 'MICROSCULPT_RESULT <json>' per check. Modes:
+  probe                       is the add-on enabled from the user's preferences, and its
+                              operators and panel registered?
+  import PATH...              bpy.ops.microsculpt.import_gltf on each PATH: the result, the
+                              error reported and the scene's datablock counts before/after
+  sculpt GLTF STROKES SIZE    import GLTF, then bpy.ops.microsculpt.sculpt(strokes=STROKES,
+                              bake_size=SIZE): the result, error, baked maps, wired images"""
+
+import json
+import sys
+
+import addon_utils
+import bpy
+
+MARK = "MICROSCULPT_RESULT "
+args = sys.argv[sys.argv.index("--") + 1 :]
+mode = args[0]
+
+
+def emit(value):
+    print(MARK + json.dumps(value), flush=True)
+
+
+def counts():
+    return {n: len(getattr(bpy.data, n)) for n in ("objects", "materials", "images", "meshes")}
+
+
+def call(op, **kwargs):
+    """(result set, error message): an operator's reported ERROR is a RuntimeError."""
+    try:
+        return sorted(op(**kwargs)), None
+    except RuntimeError as e:
+        return ["CANCELLED"], str(e)
+
+
+def wired_images():
+    out = {}
+    for m in bpy.data.materials:
+        if m.use_nodes:
+            for n in m.node_tree.nodes:
+                if n.name == "microsculpt:anisotropy texture" and n.image is not None:
+                    out[m.name] = n.image.name
+    return out
+
+
+if mode == "probe":
+    default, loaded = addon_utils.check("microsculpt_blender")
+    emit(
+        {
+            "enabled": bool(default and loaded),
+            "operators": [
+                hasattr(bpy.ops.microsculpt, n) for n in ("import_gltf", "sculpt", "bake")
+            ],
+            "panel": hasattr(bpy.types, "MICROSCULPT_PT_panel"),
+        }
+    )
+elif mode == "import":
+    for path in args[1:]:
+        before = counts()
+        result, error = call(bpy.ops.microsculpt.import_gltf, filepath=path)
+        emit({"path": path, "result": result, "error": error, "before": before, "after": counts()})
+elif mode == "sculpt":
+    gltf, strokes, size = args[1], args[2], int(args[3])
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    result, error = call(bpy.ops.microsculpt.import_gltf, filepath=gltf)
+    before_images = wired_images()
+    before = counts()
+    result, error = call(bpy.ops.microsculpt.sculpt, strokes=strokes, bake_size=size)
+    scene = bpy.context.scene
+    emit(
+        {
+            "result": result,
+            "error": error,
+            "before": before,
+            "after": counts(),
+            "baked": json.loads(scene.get("microsculpt_baked", "[]")),
+            "source": scene.get("microsculpt_source"),
+            "images_before": before_images,
+            "images_after": wired_images(),
+        }
+    )
