@@ -19,7 +19,7 @@ import scenes
 RENDER = HERE / "render_cycles.py"
 OPS = HERE / "blender_ops.py"
 ADDON_SOURCE = HERE.parents[1] / "blender" / "microsculpt_blender"
-SPP = 64
+SPP = 128
 
 
 def cycles_render(blender, home, gltf, out, width, height, bounces):
