@@ -46,8 +46,11 @@ def wired_images():
 
 if mode == "probe":
     default, loaded = addon_utils.check("microsculpt_blender")
+    import microsculpt  # through the add-on's recorded path: Blender gets no PYTHONPATH
+
     emit(
         {
+            "package": microsculpt.__file__,
             "enabled": bool(default and loaded),
             "operators": [
                 hasattr(bpy.ops.microsculpt, n) for n in ("import_gltf", "sculpt", "bake")

@@ -53,11 +53,14 @@ def shared_data():
     return SHARED
 
 
-def blender_env(home):
+def blender_env(home, keep_pythonpath=False):
     """The environment Blender runs in: HOME (its user add-ons and preferences live under
     it) and the system's directories first on PATH, so that Blender's Python is the system
-    one (an interpreter found first on PATH, e.g. pyenv's, would become its sys.prefix)."""
+    one (an interpreter found first on PATH, e.g. pyenv's, would become its sys.prefix).
+    No PYTHONPATH: in Blender the package is found through the add-on's recorded path."""
     env = dict(os.environ, HOME=str(home))
+    if not keep_pythonpath:
+        env.pop("PYTHONPATH", None)
     env.pop("XDG_CONFIG_HOME", None)
     env.pop("PYENV_VERSION", None)
     env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
@@ -70,7 +73,7 @@ def install(home, *extra):
         [sys.executable, "-m", "microsculpt.blender", "install", *extra],
         capture_output=True,
         text=True,
-        env=blender_env(home),
+        env=blender_env(home, keep_pythonpath=True),
         timeout=600,
     )
 

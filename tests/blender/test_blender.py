@@ -54,7 +54,8 @@ def test_install_puts_the_addon_under_home_and_enables_it(ms, blender, blender_h
     recorded = (target / "package_path.txt").read_text().strip()
     assert pathlib.Path(recorded) == pathlib.Path(ms.__file__).resolve().parents[1]
     proc, results = run_blender(blender, blender_home, OPS, "probe")
-    assert results == [{"enabled": True, "operators": [True] * 3, "panel": True}], proc.stderr
+    expected = {"package": ms.__file__, "enabled": True, "operators": [True] * 3, "panel": True}
+    assert results == [expected], proc.stderr
 
 
 def test_install_refuses_a_missing_blender_and_another_python(blender, tmp_path):
@@ -82,7 +83,7 @@ def test_uninstall_removes_the_addon(blender, tmp_path):
         [sys.executable, "-m", "microsculpt.blender", "uninstall", "--blender", blender],
         capture_output=True,
         text=True,
-        env=blender_env(tmp_path),
+        env=blender_env(tmp_path, keep_pythonpath=True),
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
