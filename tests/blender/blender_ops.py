@@ -4,8 +4,9 @@ prints one line 'MICROSCULPT_RESULT <json>' per check. Modes:
                               operators and panel registered?
   import PATH...              bpy.ops.microsculpt.import_gltf on each PATH: the result, the
                               error reported and the scene's datablock counts before/after
-  sculpt GLTF STROKES SIZE    import GLTF, then bpy.ops.microsculpt.sculpt(strokes=STROKES,
-                              bake_size=SIZE): the result, error, baked maps, wired images"""
+  sculpt GLTF STROKES SIZE    import GLTF (its camera made the active one), then
+                              bpy.ops.microsculpt.sculpt(strokes=STROKES, bake_size=SIZE):
+                              the result, error, baked maps, wired images"""
 
 import json
 import sys
@@ -68,6 +69,7 @@ elif mode == "sculpt":
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
     result, error = call(bpy.ops.microsculpt.import_gltf, filepath=gltf)
+    bpy.context.scene.camera = [o for o in bpy.data.objects if o.type == "CAMERA"][0]
     before_images = wired_images()
     before = counts()
     result, error = call(bpy.ops.microsculpt.sculpt, strokes=strokes, bake_size=size)

@@ -164,3 +164,34 @@ def test_a_bad_stroke_file_reports_the_cli_message(ms, exe, blender, blender_hom
     r = results[0]
     assert r["result"] == ["CANCELLED"] and message in r["error"], (message, r)
     assert r["after"] == r["before"] and r["images_after"] == r["images_before"] == {}, r
+
+
+def test_a_view_without_camera_is_sculpted_from_the_active_camera(
+    ms, exe, blender, blender_home, tmp_path
+):
+    """The active camera (the imported 'cam', through Blender's Z-up and back) stands in for
+    a view's missing camera: the map matches the CLI's with camera 'cam' up to float noise,
+    and differs from the unsculpted map."""
+    src = scenes.write_sphere(tmp_path / "sphere.gltf")
+    doc = scenes.sphere_strokes(ms, ms.Scene.load(src))
+    (tmp_path / "with.json").write_text(json.dumps(doc))
+    del doc["views"][0]["camera"]
+    (tmp_path / "without.json").write_text(json.dumps(doc))
+    proc, results = run_blender(
+        blender, blender_home, OPS, "sculpt", src, tmp_path / "without.json", 256
+    )
+    assert results and results[0]["result"] == ["FINISHED"], proc.stdout[-3000:]
+    baked = pathlib.Path(results[0]["source"]).parent / results[0]["baked"][0]["path"]
+    cli_gltf, cli_png = tmp_path / "cli.gltf", tmp_path / "cli.png"
+    for run in (
+        [exe, "sculpt", src, "--strokes", tmp_path / "with.json", "-o", cli_gltf],
+        [exe, "bake", cli_gltf, "--mesh", "sphere/0", "--size", "256", "-o", cli_png],
+        [exe, "bake", src, "--mesh", "sphere/0", "--size", "256", "-o", tmp_path / "plain.png"],
+    ):
+        assert subprocess.run(list(map(str, run)), capture_output=True).returncode == 0
+    a, b = ms.read_image(baked), ms.read_image(cli_png)
+    plain = ms.read_image(tmp_path / "plain.png")
+    diff, sculpted = abs(a - b).mean(), abs(b - plain).mean()
+    print(json.dumps({"active_vs_cli": float(diff), "cli_vs_unsculpted": float(sculpted)}))
+    assert sculpted > 0.001
+    assert diff < 0.01 * sculpted
