@@ -85,11 +85,39 @@ def _remove_previous(tree, bsdf):
     return source
 
 
-def wire(material, ext, image=None, uv_map="UVMap", tangent_map=None):
+SIGN_ATTRIBUTE = "microsculpt_bitangent_sign"
+
+
+def add_bitangent_sign(mesh, uv_map):
+    """Stores glTF's bitangent sign w per face corner as the attribute SIGN_ATTRIBUTE and
+    returns whether any corner is mirrored (w = −1). glTF's bitangent w·(n × t) points up
+    the texture image (toward −v of glTF's UVs, v running down); Blender's importer flips v
+    (v' = 1 − v), so it points along +v' and Blender's MikkTSpace sign for the chart is w
+    itself (measured: a mirrored sphere's render agrees only so)."""
+    import numpy as np
+
+    if uv_map not in mesh.uv_layers:
+        return False
+    mesh.calc_tangents(uvmap=uv_map)
+    signs = np.empty(len(mesh.loops), dtype=np.float32)
+    mesh.loops.foreach_get("bitangent_sign", signs)
+    mesh.free_tangents()
+    w = signs
+    attr = mesh.attributes.get(SIGN_ATTRIBUTE) or mesh.attributes.new(
+        SIGN_ATTRIBUTE, "FLOAT", "CORNER"
+    )
+    attr.data.foreach_set("value", w)
+    return bool((w < 0).any())
+
+
+def wire(material, ext, image=None, uv_map="UVMap", tangent_map=None, mirrored=False):
     """Wires `ext` (a KHR_materials_anisotropy dict) into the material's Principled BSDF.
     image: the anisotropy texture as a bpy image (or None); uv_map: the UV map it is read
-    with; tangent_map: the UV map of the tangent frame (TEXCOORD_0's). Returns a list of
-    warnings (e.g. where Blender's mapping had to be clamped)."""
+    with; tangent_map: the UV map of the tangent frame (TEXCOORD_0's); mirrored: a mesh
+    using the material has mirrored UV charts, whose meshes carry SIGN_ATTRIBUTE — the KHR
+    direction is in (t, w·(n × t)) and Blender rotates from t toward n × t, so the angle is
+    multiplied by w. Returns a list of warnings (e.g. where Blender's mapping had to be
+    clamped)."""
     bsdf = find_principled(material)
     if bsdf is None:
         return [f"material '{material.name}' has no Principled BSDF: anisotropy not wired"]
@@ -135,6 +163,9 @@ def wire(material, ext, image=None, uv_map="UVMap", tangent_map=None):
     links = tree.links
     links.new(rough, bsdf.inputs["Roughness"])
     links.new(aniso, bsdf.inputs["Anisotropic"])
+    if mirrored:
+        sign = g.node("ShaderNodeAttribute", "bitangent sign", attribute_name=SIGN_ATTRIBUTE)
+        turns = g.math("MULTIPLY", turns, sign.outputs["Fac"], label="rotation signed")
     if isinstance(turns, float):
         bsdf.inputs["Anisotropic Rotation"].default_value = turns % 1.0
     else:

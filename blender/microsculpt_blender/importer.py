@@ -96,7 +96,14 @@ def wire_materials(path, doc, binary, materials_by_index, tmpdir):
             if "KHR_texture_transform" in (tex.get("extensions") or {}):
                 warnings.append(f"{path}: material {index}: KHR_texture_transform ignored")
         for m in targets:
-            warnings += anisotropy.wire(m, ext, image, uv_map=uv_map, tangent_map="UVMap")
+            meshes = {o.data for o in bpy.data.objects if o.type == "MESH"}
+            mirrored = False
+            for mesh in meshes:
+                if m.name in mesh.materials:
+                    mirrored |= anisotropy.add_bitangent_sign(mesh, "UVMap")
+            warnings += anisotropy.wire(
+                m, ext, image, uv_map=uv_map, tangent_map="UVMap", mirrored=mirrored
+            )
     return warnings
 
 

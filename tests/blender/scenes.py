@@ -14,8 +14,10 @@ from gltf_fixtures import GltfBuffer  # noqa: E402
 SIZE = 128  # the test renders' width and height
 
 
-def uv_sphere(rings=48, segments=96):
-    """(positions, normals, uvs, indices) of a unit sphere; u along +φ, v from the top."""
+def uv_sphere(rings=48, segments=96, mirrored=False):
+    """(positions, normals, uvs, indices) of a unit sphere; u along +φ (along −φ when
+    mirrored: the UV chart's handedness flips, glTF's bitangent sign w = −1), v from the
+    top."""
     p, n, uv, idx = [], [], [], []
     for i in range(rings + 1):
         th = math.pi * i / rings
@@ -24,7 +26,7 @@ def uv_sphere(rings=48, segments=96):
             d = (math.sin(th) * math.sin(ph), math.cos(th), math.sin(th) * math.cos(ph))
             p.append(d)
             n.append(d)
-            uv.append((j / segments, i / rings))
+            uv.append((1 - j / segments if mirrored else j / segments, i / rings))
     w = segments + 1
     for i in range(rings):
         for j in range(segments):
@@ -46,11 +48,18 @@ def _quat_z_to(d):
     return [axis[0] * k, axis[1] * k, axis[2] * k, s]
 
 
-def write_sphere(path, toward_light=(-0.5, 0.6, 1.0), roughness=0.35, strength=0.7, irradiance=3.0):
+def write_sphere(
+    path,
+    toward_light=(-0.5, 0.6, 1.0),
+    roughness=0.35,
+    strength=0.7,
+    irradiance=3.0,
+    mirrored=False,
+):
     """A metal sphere (KHR_materials_anisotropy strength, no texture), a camera 'cam' on +Z
     and a directional light 'sun' shining from `toward_light`."""
     path = pathlib.Path(path)
-    p, n, uv, idx = uv_sphere()
+    p, n, uv, idx = uv_sphere(mirrored=mirrored)
     buf = GltfBuffer()
     attributes = {
         "POSITION": buf.add(p, "fff", "VEC3", 5126, 34962, True),
@@ -149,11 +158,11 @@ def sphere_strokes(ms, scene):
     }
 
 
-def sculpted_sphere(ms, folder):
+def sculpted_sphere(ms, folder, mirrored=False):
     """Writes sphere.gltf and its sculpted sphere.sculpted.gltf (+ strokes.json) in folder;
     returns the sculpted file's path."""
     folder = pathlib.Path(folder)
-    src = write_sphere(folder / "sphere.gltf")
+    src = write_sphere(folder / "sphere.gltf", mirrored=mirrored)
     scene = ms.Scene.load(src)
     doc = sphere_strokes(ms, scene)
     (folder / "strokes.json").write_text(json.dumps(doc))

@@ -90,8 +90,11 @@ def test_uninstall_removes_the_addon(blender, tmp_path):
     assert not target.exists()
 
 
-def test_sculpted_sphere_cycles_agrees_with_microsculpt(ms, blender, blender_home, tmp_path):
-    gltf = scenes.sculpted_sphere(ms, tmp_path)
+@pytest.mark.parametrize("mirrored", [False, True], ids=["uv", "mirrored_uv"])
+def test_sculpted_sphere_cycles_agrees_with_microsculpt(
+    ms, blender, blender_home, tmp_path, mirrored
+):
+    gltf = scenes.sculpted_sphere(ms, tmp_path, mirrored=mirrored)
     out = tmp_path / "cycles.exr"
     cycles_render(blender, blender_home, gltf, out, scenes.SIZE, scenes.SIZE, 7)
     check_agreement(ms, out, gltf, scenes.SIZE, scenes.SIZE, 8)
