@@ -5,7 +5,7 @@ sidebar panel; the work is in importer.py (glTF + anisotropy wiring) and sculpti
 self.report({'ERROR'}, message) — the package's or the file's own message — returns
 {'CANCELLED'} and leaves the scene as it was. `python -m microsculpt.blender install`
 writes package_path.txt beside this file: the folder holding the `microsculpt` package,
-put on sys.path when the add-on loads."""
+which is imported from there when the add-on loads."""
 
 import pathlib
 import sys
@@ -26,11 +26,29 @@ _HERE = pathlib.Path(__file__).resolve().parent
 
 
 def _add_package_path():
+    """Makes `import microsculpt` give the recorded package. Its folder goes to the end of
+    sys.path (a venv's site-packages must not shadow Blender's own numpy), and the package
+    is loaded from there by path, so that another microsculpt on sys.path cannot win."""
     record = _HERE / "package_path.txt"
-    if record.is_file():
-        folder = record.read_text().strip()
-        if folder and folder not in sys.path:
-            sys.path.insert(0, folder)
+    if not record.is_file() or "microsculpt" in sys.modules:
+        return
+    folder = record.read_text().strip()
+    init = pathlib.Path(folder) / "microsculpt" / "__init__.py"
+    if not init.is_file():
+        return
+    if folder not in sys.path:
+        sys.path.append(folder)
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "microsculpt", init, submodule_search_locations=[str(init.parent)]
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["microsculpt"] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception:
+        del sys.modules["microsculpt"]  # reported when an operator needs it
 
 
 _add_package_path()
