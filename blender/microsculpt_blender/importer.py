@@ -1,6 +1,6 @@
 """bpy.ops.microsculpt.import_gltf's work: Blender's own glTF import, then what it leaves out
 for microsculpt's look — KHR_materials_anisotropy on each Principled BSDF (anisotropy.py),
-punctual lights as microsculpt reads them, cameras by their vertical field of view.
+punctual lights as microsculpt reads them (cameras: the importer's yfov, vertical fit).
 Conventions: a bad input raises GltfInputError before the scene changes; a failure during
 the import removes what it had added, so the scene is left as it was.
 
@@ -60,9 +60,10 @@ def _load_image(path, doc, binary, texture_index, tmpdir):
     return image
 
 
-def fix_lights_and_cameras(doc, new_objects):
-    """Lights as microsculpt renders them (sharp, 'COMPAT' units set by the importer);
-    cameras by yfov, vertical."""
+def make_lights_sharp(new_objects):
+    """Lights as microsculpt renders them: delta lights (zero radius, zero sun angle); their
+    'COMPAT' units are set by the importer. (Cameras need nothing: the importer keeps the
+    glTF's yfov with a vertical sensor fit.)"""
     for obj in new_objects:
         if obj.type == "LIGHT":
             light = obj.data
@@ -70,11 +71,6 @@ def fix_lights_and_cameras(doc, new_objects):
                 light.angle = 0.0
             else:
                 light.shadow_soft_size = 0.0
-        elif obj.type == "CAMERA" and obj.data.type == "PERSP":
-            cam = obj.data
-            yfov = cam.angle_y
-            cam.sensor_fit = "VERTICAL"
-            cam.angle_y = yfov
 
 
 def wire_materials(path, doc, binary, materials_by_index, tmpdir):
@@ -135,7 +131,7 @@ def import_gltf(filepath):
         with tempfile.TemporaryDirectory() as tmpdir:
             warnings = wire_materials(path, doc, binary, by_index, tmpdir)
         new_objects = [o for o in bpy.data.objects if o not in before["objects"]]
-        fix_lights_and_cameras(doc, new_objects)
+        make_lights_sharp(new_objects)
     except GltfInputError:
         remove_added(before)
         raise
