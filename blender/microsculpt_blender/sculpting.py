@@ -150,7 +150,11 @@ def bake(context, size, encoding, filepath=""):
         scene = ms.Scene.load(source)
         names = scene.meshes.names()
         base = obj.data.name.rpartition(".")[0] if "." in obj.data.name else obj.data.name
-        mesh = next((n for n in names if n in (obj.data.name, base)), None)
+        # microsculpt names a primitive MESH/INDEX; Blender merges a glTF mesh's
+        # primitives into one mesh named MESH (.001 on a clash): its first primitive.
+        mesh = next(
+            (n for n in names if n in (obj.data.name, base) or n.split("/")[0] == base), None
+        )
         if mesh is None:
             raise SculptError(f"{source}: no mesh named '{obj.data.name}' (has {names})")
         image = ms.bake(scene, mesh, size=size, encoding=encoding)

@@ -6,7 +6,9 @@ prints one line 'MICROSCULPT_RESULT <json>' per check. Modes:
                               error reported and the scene's datablock counts before/after
   sculpt GLTF STROKES SIZE    import GLTF (its camera made the active one), then
                               bpy.ops.microsculpt.sculpt(strokes=STROKES, bake_size=SIZE):
-                              the result, error, baked maps, wired images"""
+                              the result, error, baked maps, wired images
+  bake GLTF SIZE OUT          import GLTF, select its mesh, bpy.ops.microsculpt.bake(size=SIZE,
+                              filepath=OUT); then the same with nothing selected"""
 
 import json
 import sys
@@ -86,3 +88,15 @@ elif mode == "sculpt":
             "images_after": wired_images(),
         }
     )
+elif mode == "bake":
+    gltf, size, out = args[1], int(args[2]), args[3]
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    call(bpy.ops.microsculpt.import_gltf, filepath=gltf)
+    mesh = [o for o in bpy.data.objects if o.type == "MESH"][0]
+    bpy.context.view_layer.objects.active = mesh
+    result, error = call(bpy.ops.microsculpt.bake, size=size, encoding="khr", filepath=out)
+    emit({"result": result, "error": error})
+    bpy.context.view_layer.objects.active = None
+    result, error = call(bpy.ops.microsculpt.bake, size=size, encoding="khr", filepath=out)
+    emit({"result": result, "error": error})

@@ -198,3 +198,15 @@ def test_a_view_without_camera_is_sculpted_from_the_active_camera(
     print(json.dumps({"active_vs_cli": float(diff), "cli_vs_unsculpted": float(sculpted)}))
     assert sculpted > 0.001
     assert diff < 0.01 * sculpted
+
+
+def test_bake_of_the_active_mesh_writes_the_cli_bytes(ms, exe, blender, blender_home, tmp_path):
+    gltf = scenes.sculpted_sphere(ms, tmp_path)
+    out, cli_png = tmp_path / "blender.png", tmp_path / "cli.png"
+    proc, results = run_blender(blender, blender_home, OPS, "bake", gltf, 128, out)
+    assert len(results) == 2, proc.stdout[-3000:]
+    assert results[0] == {"result": ["FINISHED"], "error": None}
+    assert results[1]["result"] == ["CANCELLED"] and "select a mesh" in results[1]["error"]
+    run = [exe, "bake", gltf, "--mesh", "sphere/0", "--size", "128", "-o", cli_png]
+    assert subprocess.run(list(map(str, run)), capture_output=True).returncode == 0
+    assert out.read_bytes() == cli_png.read_bytes()
