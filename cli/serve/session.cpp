@@ -2,6 +2,9 @@
 #include "serve/session.h"
 
 #include <filesystem>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "edit/replay.h"
 #include "edit/stroke.h"
@@ -18,6 +21,16 @@ namespace fs = std::filesystem;
 namespace {
 
 json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
+
+/// Hands the heap's free pages back to the system after an edit. A stroke's solve and the
+/// field refresh allocate and free large buffers on several threads; glibc keeps the freed
+/// pages of each thread's arena, so without this the resident set grew by ~140 MiB over
+/// the first 20 strokes on a 1024² texture field (scripts/bench_serve_memory.py).
+void release_free_memory() {
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
+}
 
 bool is_curve(const json &stroke) {
     return stroke.value("tool", std::string()) == to_string(Tool::Curve);
@@ -63,7 +76,7 @@ Session::Session(Scene scene, const json &camera, const SessionOptions &opts)
     BrushOptions bo;
     bo.threads = opts.threads;
     m_engine = std::make_unique<BrushEngine>(m_scene, *m_prepared, bo);
-    m_snapshots.push_back(std::make_unique<FieldState>(FieldState::capture(m_scene)));
+    m_history = std::make_unique<FieldHistory>(m_scene, opts.snapshot_budget_bytes);
     m_hash = field_hash(m_scene);
     m_renderer =
         std::make_unique<ProgressiveRenderer>(*m_prepared, m_views[0].resolved, opts.render);
@@ -116,32 +129,19 @@ void Session::solve_locked(size_t i) {
     m_strokes[i].reports = std::move(reports);
 }
 
-void Session::take_snapshot(size_t k) {
-    if (m_snapshots.size() <= k) m_snapshots.resize(k + 1);
-    m_snapshots[k] = std::make_unique<FieldState>(FieldState::capture(m_scene));
-    // Keep within the budget: drop the oldest (never the initial field, never k).
-    size_t total = 0;
-    for (const auto &s : m_snapshots) total += s ? s->bytes() : 0;
-    for (size_t i = 1; i < m_snapshots.size() && total > m_opts.snapshot_budget_bytes; ++i)
-        if (m_snapshots[i] && i != k) {
-            total -= m_snapshots[i]->bytes();
-            m_snapshots[i].reset();
-        }
-}
-
 void Session::restore_to(size_t k) {
     // The states to rebuild, newest first: the field after stroke i is solved from the
-    // field after solve_start(i) strokes. [0] always exists.
+    // field after solve_start(i) strokes. State 0 is always kept.
     std::vector<size_t> missing;
     size_t j = k;
-    while (j >= m_snapshots.size() || !m_snapshots[j]) {
+    while (!m_history->has(j)) {
         missing.push_back(j);
         j = solve_start(j - 1);
     }
-    m_snapshots[j]->restore(m_scene);
+    m_history->restore(j, m_scene);
     for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
         solve_locked(*it - 1);
-        take_snapshot(*it);
+        m_history->capture(*it, m_scene);
     }
 }
 
@@ -177,13 +177,14 @@ json Session::add_stroke(const json &stroke) {
                 restore_to(m_applied);
                 throw;
             }
-            m_snapshots.resize(std::min(m_snapshots.size(), m_applied + 1));
+            m_history->drop_after(m_applied);
             ++m_applied;
-            take_snapshot(m_applied);
+            m_history->capture(m_applied, m_scene);
             m_hash = field_hash(m_scene);
             ++m_strokes_serial;
         },
         nullptr, true);
+    release_free_memory();
     const std::vector<json> &reports = m_strokes[m_applied - 1].reports;
     json out = reports.back();
     if (reports.size() > 1) out["solved_with"] = reports.size() - 1;  // earlier curves
@@ -205,6 +206,7 @@ bool Session::undo() {
             ++m_strokes_serial;
         },
         nullptr, true);
+    release_free_memory();
     return true;
 }
 
@@ -220,6 +222,7 @@ bool Session::redo() {
             ++m_strokes_serial;
         },
         nullptr, true);
+    release_free_memory();
     return true;
 }
 
@@ -264,7 +267,7 @@ void Session::set_before(bool on) {
     m_renderer->edit(
         [&] {
             if (on) {
-                m_snapshots[0]->restore(m_scene);
+                m_history->restore(0, m_scene);
                 m_before = true;
             } else {
                 leave_before_locked();

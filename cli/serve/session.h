@@ -24,13 +24,14 @@
 // so the saved file describes exactly the view that was painted. A new camera moves the
 // current view when that has no strokes yet, else it starts a new view; a camera equal to
 // an earlier view's returns to that view. Views without strokes are not saved.
-// Undo/redo: the field after every stroke is kept as a snapshot (within a memory
-// budget; the oldest are dropped first and rebuilt by replaying from an earlier one), so
-// undo restores the previous field bit for bit.
-// Before/after: set_before(true) restores the field as loaded (snapshot 0) into the scene
-// and the renderer renders it — the loaded field from the current view, refined as any
-// frame is; set_before(false), or any stroke, undo, redo or save, restores the edited field
-// first (its snapshot). The strokes, their serial and the field hash are the edited ones
+// Undo/redo: the field after every stroke is kept in the history (serve/history.h: each
+// state stores only the chunks a stroke changed, sharing the rest with the state before;
+// within a memory budget, the oldest states are dropped first and rebuilt by replaying
+// from an earlier one), so undo restores the previous field bit for bit.
+// Before/after: set_before(true) restores the field as loaded (history state 0) into the
+// scene and the renderer renders it — the loaded field from the current view, refined as
+// any frame is; set_before(false), or any stroke, undo, redo or save, restores the edited
+// field first (its history state). The strokes, their serial and the field hash are the edited ones
 // throughout.
 // state(since): `strokes_serial` counts the changes of the applied stroke list (a stroke,
 // undo, redo); the list is left out when the caller already has that serial.
@@ -50,6 +51,7 @@
 #include "gltf/gltf_export.h"
 #include "scene/field_state.h"
 #include "scene/scene.h"
+#include "serve/history.h"
 #include "serve/progressive.h"
 
 namespace microsculpt {
@@ -62,6 +64,8 @@ struct SessionOptions {
     std::string out_dir;  ///< DIR: everything the session writes lies inside it
     ProgressiveOptions render;
     int threads = 0;
+    /// The undo history's budget: chunk bytes kept (serve/history.h) before the oldest
+    /// states are dropped (and rebuilt by replaying when needed).
     size_t snapshot_budget_bytes = size_t(1) << 30;
     /// save()'s export (baked texture size, supersampling, padding); its `protect` is set
     /// to the scene's own files.
@@ -133,9 +137,8 @@ class Session {
     /// strokes solve_start(i)..i replayed as one file; sets m_strokes[i].reports. Needs
     /// the scene locked (edit()).
     void solve_locked(size_t i);
-    void take_snapshot(size_t k);
-    /// Puts the field after k strokes into the scene (from its snapshot, else rebuilt from
-    /// an earlier one by solving again).
+    /// Puts the field after k strokes into the scene (from its history state, else rebuilt
+    /// from an earlier one by solving again).
     void restore_to(size_t k);
     /// Leaves the before view (set_before): the edited field back in the scene (edit()).
     void leave_before_locked();
@@ -149,7 +152,7 @@ class Session {
     int m_view = 0;
     std::vector<Applied> m_strokes;  ///< applied ones first, then the redo stack
     size_t m_applied = 0;
-    std::vector<std::unique_ptr<FieldState>> m_snapshots;  ///< [k]: after k strokes, or null
+    std::unique_ptr<FieldHistory> m_history;  ///< state k: the field after k strokes
     std::string m_hash;
     uint64_t m_strokes_serial = 0;  ///< bumped whenever the applied stroke list changes
     bool m_overlay = false;
