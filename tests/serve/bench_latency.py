@@ -46,6 +46,22 @@ def sphere(nu, nv):
     return pos, nrm, uv, idx
 
 
+def brushed_sphere(path, nu, nv):
+    """sphere(nu, nv) in brushed metal (KHR_materials_anisotropy), seen by the fixture's
+    camera 'cam' from z = 4; returns the glTF's path."""
+    material = {
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [0.9, 0.9, 0.9, 1],
+            "metallicFactor": 1,
+            "roughnessFactor": 0.35,
+        },
+        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}},
+    }
+    return write_gltf(
+        path, *sphere(nu, nv), material=material, extensions_used=["KHR_materials_anisotropy"]
+    )
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--microsculpt", default=str(HERE.parents[1] / "build/cli/microsculpt"))
@@ -61,24 +77,7 @@ def main():
         capture_output=True,
     )
     env = tmp / "demo/scene/studio.exr"
-    pos, nrm, uv, idx = sphere(250, 200)
-    material = {
-        "pbrMetallicRoughness": {
-            "baseColorFactor": [0.9, 0.9, 0.9, 1],
-            "metallicFactor": 1,
-            "roughnessFactor": 0.35,
-        },
-        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8}},
-    }
-    gltf = write_gltf(
-        tmp / "sphere.gltf",
-        pos,
-        nrm,
-        uv,
-        idx,
-        material=material,
-        extensions_used=["KHR_materials_anisotropy"],
-    )
+    gltf = brushed_sphere(tmp / "sphere.gltf", 250, 200)
     cmd = [
         a.microsculpt,
         "serve",
