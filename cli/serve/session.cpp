@@ -22,10 +22,10 @@ namespace {
 
 json vec_json(const Vec3f &v) { return json::array({v.x, v.y, v.z}); }
 
-/// Hands the heap's free pages back to the system after an edit. A stroke's solve and the
-/// field refresh allocate and free large buffers on several threads; glibc keeps the freed
-/// pages of each thread's arena, so without this the resident set grew by ~140 MiB over
-/// the first 20 strokes on a 1024² texture field (scripts/bench_serve_memory.py).
+/// Hands the heap's free pages back to the system after an edit. A stroke allocates and
+/// frees large buffers on several threads and glibc keeps the freed pages of each thread's
+/// arena: without this, 120 small strokes on a 1024² texture field peaked at 449 MiB
+/// instead of 391 (scripts/bench_serve_memory.py).
 void release_free_memory() {
 #if defined(__GLIBC__)
     malloc_trim(0);
