@@ -74,10 +74,10 @@ def status_kib(pid, key):
 class Serve:
     """`microsculpt serve` on a free port; post() sends one JSON POST with the token."""
 
-    def __init__(self, exe, scene, out_dir, field):
+    def __init__(self, exe, scene, out_dir, field, threads=0):
         cmd = [exe, "serve", str(scene["gltf"]), "--env", str(scene["env"]), "--port", "0"]
         cmd += ["-o", str(out_dir), "--res", f"{RES[0]}x{RES[1]}", "--spp", "1"]
-        cmd += ["--field", field]
+        cmd += ["--field", field, "--threads", str(threads)]
         self.proc = subprocess.Popen(
             cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True
         )
@@ -113,10 +113,10 @@ class Serve:
             return self.proc.wait()
 
 
-def measure(exe, scene, out_dir, strokes, field="texture:1024"):
+def measure(exe, scene, out_dir, strokes, field="texture:1024", threads=0):
     """{start_mib, peak_mib, rss_mib, changed, seconds, hashes} of one server run: the
     strokes posted in turn; hashes[k] is the field hash after k strokes."""
-    server = Serve(exe, scene, out_dir, field)
+    server = Serve(exe, scene, out_dir, field, threads)
     try:
         status, st = server.request("GET", "/api/state")
         assert status == 200, st
@@ -155,6 +155,7 @@ def main():
     ap.add_argument("--strokes", type=int, default=120)
     ap.add_argument("--field", default="texture:1024")
     ap.add_argument("--scene", choices=["sphere", "demo"], default="sphere")
+    ap.add_argument("--threads", type=int, default=0, help="serve's --threads (0: all cores)")
     args = ap.parse_args()
     exes = args.microsculpt or [str(ROOT / "build" / "cli" / "microsculpt")]
     with tempfile.TemporaryDirectory() as tmp:
@@ -164,10 +165,10 @@ def main():
         strokes = small_strokes(args.strokes)
         print(
             f"{args.scene} scene, --field {args.field}, {RES[0]}x{RES[1]} at 1 spp, "
-            f"{len(strokes)} strokes (radius 3)"
+            f"--threads {args.threads}, {len(strokes)} strokes (radius 3)"
         )
         for i, exe in enumerate(exes):
-            r = measure(exe, scene, tmp / f"out{i}", strokes, args.field)
+            r = measure(exe, scene, tmp / f"out{i}", strokes, args.field, args.threads)
             print(
                 f"{exe}: peak RSS {r['peak_mib']:.0f} MiB after the strokes "
                 f"({r['start_mib']:.0f} MiB after the first frame, {r['rss_mib']:.0f} MiB resident "

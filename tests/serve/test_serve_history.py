@@ -85,11 +85,11 @@ def test_peak_rss_of_120_small_strokes_on_a_1024_texture_field(start_server, exe
     """120 small strokes on a sphere with a 1024² texture field (12 MiB of texels): the
     server's peak resident set stays under 512 MiB (whole-field states, within their
     1 GiB budget, reached ~1.4 GiB), every stroke was applied and most changed the
-    field, and undo still gives the states before bit for bit."""
+    field, and undo still gives the states before bit for bit. Two worker threads, so the
+    figure does not depend on the machine's cores (8 workers measured 388 MiB, 2 ~392)."""
     scene = sphere_scene(exe, tmp_path / "scene")
-    server = start_server(
-        scene, "--res", f"{RES[0]}x{RES[1]}", "--spp", "1", "--field", "texture:1024"
-    )
+    args = ["--field", "texture:1024", "--threads", "2"]
+    server = start_server(scene, "--res", f"{RES[0]}x{RES[1]}", "--spp", "1", *args)
     hashes = [field_hash(server)]
     for stroke in small_strokes(120):
         hashes.append(post(server, "/api/strokes", stroke)["field_hash"])
