@@ -1,5 +1,6 @@
-// scene/field_state.h — the direction field of a whole scene as one value: what the editor
-// keeps for undo, what its field hash covers and what a pickled scene carries of the field.
+// scene/field_state.h — the direction field of a whole scene as one value: what its field
+// hash covers and what a pickled scene carries of the field (the editor's undo history,
+// cli/serve/history.h, keeps the same content in shared chunks).
 //
 // A FieldState holds, per mesh in scene order, the per-vertex groove directions and
 // strength multipliers (mesh local space, as Mesh stores them), the texels of every tile
