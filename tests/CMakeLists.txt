@@ -18,6 +18,14 @@ target_compile_definitions(microsculpt_core_tests PRIVATE
   MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(microsculpt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+# The --ocio view against OpenColorIO's own processor: the one test program that links
+# OpenColorIO directly (the product reaches it only through the dlopened plugin).
+add_executable(microsculpt_ocio_tests ${CMAKE_CURRENT_SOURCE_DIR}/ocio/test_ocio_view.cpp)
+target_link_libraries(microsculpt_ocio_tests PRIVATE microsculpt_util PkgConfig::OCIO
+                      GTest::gtest_main)
+add_dependencies(microsculpt_ocio_tests microsculpt_ocio)
+gtest_discover_tests(microsculpt_ocio_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
 file(GLOB MICROSCULPT_TRACER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracer/*.cpp)
 if(MICROSCULPT_TRACER_TESTS AND TARGET microsculpt_tracer)
   add_executable(microsculpt_tracer_tests ${MICROSCULPT_TRACER_TESTS})

@@ -1,5 +1,5 @@
 # microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
-# samplers, images and image I/O, atomic file writes, textures.
+# samplers, images and image I/O, atomic file writes, textures, display view transforms.
 find_package(ZLIB REQUIRED)
 microsculpt_add_family(util
   PUBLIC_HEADERS
@@ -19,6 +19,7 @@ microsculpt_add_family(util
   include/util/sampling.h
   include/util/sampling_spherical.h
   include/util/texture.h
+  include/util/view_transform.h
   SOURCES
   src/atomic_file.cpp
   src/error.cpp
@@ -30,6 +31,24 @@ microsculpt_add_family(util
   src/sampling.cpp
   src/sampling_spherical.cpp
   src/texture.cpp
+  src/view_transform.cpp
   DEPENDS glm::glm TBB::tbb
-  PRIVATE_DEPENDS PkgConfig::OIIO OpenEXR::OpenEXR ZLIB::ZLIB
+  PRIVATE_DEPENDS PkgConfig::OIIO OpenEXR::OpenEXR ZLIB::ZLIB ${CMAKE_DL_LIBS}
 )
+
+# The OpenColorIO plugin (ocio/ocio_plugin.cpp): a module view_transform.cpp dlopens on the
+# first --ocio, so OpenColorIO is never mapped otherwise. view_transform.cpp looks for it
+# beside the binary holding it, then at this build-tree path; pip installs it beside _core.
+# Debian puts OpenColorIO's CMake config in /usr/share/cmake, where find_package does not
+# look; its pkg-config file is the reliable way in.
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET GLOBAL OpenColorIO)
+add_library(microsculpt_ocio MODULE ocio/ocio_plugin.cpp)
+set_target_properties(microsculpt_ocio PROPERTIES OUTPUT_NAME microsculpt_ocio PREFIX "lib"
+                      CXX_VISIBILITY_PRESET hidden)
+target_link_libraries(microsculpt_ocio PRIVATE PkgConfig::OCIO microsculpt_warnings)
+set_source_files_properties(src/view_transform.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MICROSCULPT_OCIO_PLUGIN_BUILD_PATH=\"$<TARGET_FILE:microsculpt_ocio>\"")
+add_dependencies(microsculpt_util microsculpt_ocio)
+if(SKBUILD)
+  install(TARGETS microsculpt_ocio LIBRARY DESTINATION microsculpt COMPONENT python)
+endif()

@@ -339,15 +339,12 @@ void encode_ldr_to(const std::string &path, const std::string &ext, const std::s
     // Exposure and sRGB for colour only; clamp to [0,1] (NaN → 0); round to nearest.
     const size_t npixels = size_t(image.width()) * size_t(image.height());
     std::vector<uint16_t> codes(npixels * size_t(out_channels));
-    const std::vector<Float> &src = image.data();
+    const std::vector<Float> src =
+        to_display(image.data(), in_channels, scale, opts.srgb, opts.view, path);
     for (size_t p = 0; p < npixels; ++p) {
         for (int c = 0; c < out_channels; ++c) {
             const bool is_alpha = write_alpha && c == out_channels - 1;
-            Float v = src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
-            if (!is_alpha) {
-                v *= scale;
-                if (opts.srgb) v = linear_to_srgb(v);
-            }
+            const Float v = src[p * size_t(in_channels) + size_t(is_alpha ? in_channels - 1 : c)];
             uint16_t code = 0;
             if (v >= 1.f)
                 code = uint16_t(max_code);

@@ -14,7 +14,8 @@
 //    prefixed with "L." for layer L (no prefix for the beauty). All layers must have the
 //    same size; names must be unique; ZIP compression.
 //  - write_ldr: PNG or JPEG (from the extension) through OpenImageIO; the image is
-//    multiplied by 2^exposure and encoded with the sRGB curve when `srgb` is true,
+//    multiplied by 2^exposure and encoded through the view transform (default: the sRGB
+//    curve; util/view_transform.h) when `srgb` is true,
 //    clamped to [0,1] and rounded to the nearest code; PNG may be 8 or 16 bit, JPEG is
 //    8-bit quality 95. Alpha (the last channel of 2- and 4-channel images) is straight,
 //    gets no exposure or sRGB, and is dropped for JPEG.
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "util/image.h"
+#include "util/view_transform.h"
 
 namespace microsculpt {
 
@@ -55,6 +57,7 @@ struct LdrOptions {
     Float exposure = 0;  ///< stops: the image is multiplied by 2^exposure
     bool srgb = true;    ///< encode with the sRGB curve (false: store linear values)
     int bits = 8;        ///< 8 or 16 (PNG); JPEG is always 8
+    ViewTransform view;  ///< display view after exposure (util/view_transform.h; srgb only)
 };
 void write_ldr(const std::string &path, const Image &image, const LdrOptions &opts = {});
 /// The bytes write_ldr would write to a file with extension `ext` (".png", ".jpg",
