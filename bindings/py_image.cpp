@@ -35,23 +35,29 @@ void declare_image(py::module_ &m) {
 
     m.def(
         "write_image",
-        [](py::object path, py::handle image, Float exposure, bool srgb, int bits) {
+        [](py::object path, py::handle image, Float exposure, bool srgb, int bits,
+           const std::string &view, const std::string &ocio, const std::string &ocio_view) {
             std::string p = path_string(path, "write_image: path");
+            LdrOptions opts;
+            opts.view = resolve_view(view, ocio, ocio_view);  // an unknown name: Error
             Image img = array_to_image(image, "write_image: image");
             check_finite(exposure, "write_image: exposure");
             if (bits != 8 && bits != 16)
                 throw py::value_error("write_image: bits must be 8 or 16, got " +
                                       std::to_string(bits));
-            LdrOptions opts;
             opts.exposure = exposure;
             opts.srgb = srgb;
             opts.bits = bits;
             without_gil([&] { write_image(p, img, opts); });
         },
         py::arg("path"), py::arg("image"), py::arg("exposure") = 0.f, py::arg("srgb") = true,
-        py::arg("bits") = 8,
-        "Writes a float32 (H, W[, C]) array by extension, atomically: .exr as float, "
-        ".png/.jpg multiplied by 2^exposure and sRGB-encoded when srgb.");
+        py::arg("bits") = 8, py::arg("view") = "standard", py::arg("ocio") = "",
+        py::arg("ocio_view") = "",
+        "Writes a float32 (H, W[, C]) array by extension, atomically: .exr as float (no "
+        "view), .png/.jpg multiplied by 2^exposure and display-encoded when srgb through "
+        "`view` (standard = the sRGB curve, filmic, agx) or, when `ocio` names a config "
+        "(or ocio_view is given and $OCIO is set), OpenColorIO's view `ocio_view` of its "
+        "default display — the CLI's --view / --ocio / --ocio-view.");
 
     m.def(
         "write_exr",

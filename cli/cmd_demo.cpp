@@ -58,6 +58,7 @@ struct DemoArgs {
     std::string res = "640x360";
     int threads = 0;
     float exposure = kDemoExposure;
+    ViewArgs view;
     std::string scene_dir;  ///< where the generated scene goes ("" = <out>/scene)
 };
 
@@ -78,6 +79,7 @@ int run_demo(const DemoArgs &a) {
     parse_resolution(a.res, &opts.width, &opts.height);
     if (a.spp < 1 || a.spp > kMaxSpp) throw Error("--spp must be in 1.." + std::to_string(kMaxSpp));
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    const ViewTransform view = resolve_view_args(a.view);
     fs::create_directories(a.out_dir);
     auto out = [&](const char *name) { return (fs::path(a.out_dir) / name).string(); };
     std::string scene_dir = a.scene_dir.empty() ? out("scene") : a.scene_dir;
@@ -95,6 +97,7 @@ int run_demo(const DemoArgs &a) {
     RenderResult before = render(scene, camera, opts);
     LdrOptions png;
     png.exposure = a.exposure;
+    png.view = view;
     write_image(out("before.png"), before.beauty, png);
 
     // Sculpt with the built-in strokes, the fields placed as `sculpt` places them by default
@@ -149,6 +152,7 @@ void register_demo(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--res", args->res, "resolution WxH")->capture_default_str();
     add_threads_option(sub, &args->threads);
     sub->add_option("--exposure", args->exposure, "PNG exposure in stops")->capture_default_str();
+    add_view_options(sub, &args->view);
     sub->add_option("--scene-dir", args->scene_dir,
                     "where to write the generated scene (default <output>/scene)");
     sub->callback([run, args] { *run = [args] { return run_demo(*args); }; });

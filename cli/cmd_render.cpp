@@ -28,6 +28,7 @@ struct RenderArgs {
     std::string env_strategy = "mis";
     int field_spacing = RenderOptions{}.field_line_spacing;
     float exposure = 0;
+    ViewArgs view;
     bool stats = false;
     std::string output;
 };
@@ -67,8 +68,11 @@ int run_render(const RenderArgs &a) {
     else
         throw Error("--env-strategy: expected mis, light or bsdf, got '" + a.env_strategy + "'");
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    const ViewTransform view = resolve_view_args(a.view);
     opts.field_line_spacing = a.field_spacing;
     const bool overlay_only = opts.aovs == std::vector<Aov>{Aov::FieldLines};
+    if (overlay_only && file_extension(a.output) != ".exr" && view.kind != ViewKind::Standard)
+        throw Error(a.output + ": the field_lines composite is drawn in the standard view only");
     if (!opts.aovs.empty() && !overlay_only && file_extension(a.output) != ".exr")
         throw Error(a.output +
                     ": AOVs are written as EXR layers; use an .exr output (only "
@@ -86,7 +90,7 @@ int run_render(const RenderArgs &a) {
         write_image(a.output,
                     composite_field_lines(r.beauty, r.aovs.at("field_lines"), a.exposure));
     else
-        write_render(a.output, r, a.exposure);
+        write_render(a.output, r, a.exposure, view);
     if (a.stats) std::printf("%s\n", format_stats(r.stats).c_str());
     return 0;
 }
@@ -116,6 +120,7 @@ void register_render(CLI::App &app, std::function<int()> *run) {
                     "estimator for the environment and emissive triangles: mis "
                     "(default), light or bsdf");
     sub->add_option("--exposure", args->exposure, "exposure in stops for PNG/JPEG output");
+    add_view_options(sub, &args->view);
     sub->add_flag("--stats", args->stats, "print rays, Mrays/s, samples/s and time");
     sub->add_option("-o,--output", args->output, "output image (.exr, .png, .jpg)")->required();
     sub->callback([run, args] { *run = [args] { return run_render(*args); }; });

@@ -29,6 +29,7 @@ struct SculptArgs {
     int spp = 64;  ///< --render's samples per pixel: `render`'s default
     int max_depth = RenderOptions{}.max_depth;
     float exposure = 0;
+    ViewArgs view;
 };
 
 /// Refuses an output path whose extension is not in `exts` or whose folder is missing.
@@ -55,6 +56,7 @@ int run_sculpt(const SculptArgs &a) {
         check_output(a.render_path, {".png", ".jpg", ".jpeg", ".exr"}, "image");
     if (a.spp < 1 || a.spp > kMaxSpp) throw Error("--spp must be in 1.." + std::to_string(kMaxSpp));
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    const ViewTransform display = resolve_view_args(a.view);
 
     AssetJob job;
     job.scene_path = a.scene.scene_path;
@@ -104,7 +106,7 @@ int run_sculpt(const SculptArgs &a) {
     std::printf("wrote %s\n", a.output.c_str());
 
     if (!a.render_path.empty()) {
-        write_render(a.render_path, rendered, a.exposure);
+        write_render(a.render_path, rendered, a.exposure, display);
         std::printf("wrote %s (view %s, %d spp)\n", a.render_path.c_str(), rendered_view.c_str(),
                     a.spp);
     }
@@ -133,6 +135,7 @@ void register_sculpt(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--max-depth", args->max_depth, "path depth for --render")
         ->capture_default_str();
     sub->add_option("--exposure", args->exposure, "exposure in stops for a PNG/JPEG --render");
+    add_view_options(sub, &args->view);
     add_threads_option(sub, &args->threads);
     sub->add_flag("-v,--verbose", args->verbose,
                   "list the light candidates and every candidate's score per stroke");

@@ -32,6 +32,7 @@ struct ServeArgs {
     int field_spacing = serve::ProgressiveOptions{}.field_line_spacing;
     int threads = 0;
     float exposure = kDemoExposure;  ///< the page's EV control starts here
+    ViewArgs view;                   ///< the page's view selector starts here
     bool stats = false;
 };
 
@@ -59,6 +60,7 @@ int run_serve(const ServeArgs &a) {
     if (a.max_depth < 1 || a.max_depth > kMaxDepth)
         throw Error("--max-depth must be in 1.." + std::to_string(kMaxDepth));
     if (!std::isfinite(a.exposure)) throw Error("--exposure must be finite");
+    so.render.view = resolve_view_args(a.view);
     if (a.field_spacing < kMinFieldLineSpacing || a.field_spacing > kMaxFieldLineSpacing)
         throw Error("--field-spacing must be in " + std::to_string(kMinFieldLineSpacing) + ".." +
                     std::to_string(kMaxFieldLineSpacing) + " pixels");
@@ -122,6 +124,7 @@ void register_serve(CLI::App &app, std::function<int()> *run) {
                     "display exposure in stops (the page's EV control starts here; the "
                     "default is the demo PNGs')")
         ->capture_default_str();
+    add_view_options(sub, &args->view);
     sub->add_option("--field-spacing", args->field_spacing,
                     "pixels between the field-lines overlay's segments")
         ->capture_default_str();

@@ -14,6 +14,7 @@
 #include "tracer/render.h"
 #include "util/limits.h"
 #include "util/overwrite_guard.h"  // refuse_overwriting_inputs
+#include "util/view_transform.h"
 
 namespace microsculpt::cli {
 
@@ -50,6 +51,16 @@ constexpr float kDemoExposure = -1.5f;
 /// Adds "--threads N" (0..kMaxThreads of util/limits.h; anything else is a usage error,
 /// exit 2).
 CLI::Option *add_threads_option(CLI::App *app, int *threads);
+/// --view standard|filmic|agx, --ocio CONFIG, --ocio-view VIEW (util/view_transform.h).
+struct ViewArgs {
+    std::string view = "standard";
+    std::string ocio;
+    std::string ocio_view;
+};
+void add_view_options(CLI::App *app, ViewArgs *args);
+/// The view of the options, its OpenColorIO config and view loaded (a bad one is an Error
+/// naming the config or view before any work).
+ViewTransform resolve_view_args(const ViewArgs &args);
 /// Throws Error when a width × height image of `channels` floats (times `layers`)
 /// exceeds the memory budget (util/budget.h); `what` names the option.
 void check_image_budget(int width, int height, int channels, const std::string &what);
@@ -59,7 +70,8 @@ void parse_resolution(const std::string &s, int *w, int *h);
 /// Parses "x0,y0,x1,y1".
 CropWindow parse_crop(const std::string &s);
 /// Writes beauty (+ AOV layers for .exr) atomically by extension.
-void write_render(const std::string &path, const RenderResult &r, float exposure);
+void write_render(const std::string &path, const RenderResult &r, float exposure,
+                  const ViewTransform &view = {});
 /// A terminal progress bar on stderr (only when stderr is a terminal).
 std::function<void(int, int)> make_progress_bar(const std::string &label);
 /// "rays N (camera, bounce, shadow), X Mrays/s, Y Msamples/s, T s".

@@ -115,6 +115,23 @@ CLI::Option *add_threads_option(CLI::App *app, int *threads) {
         ->check(CLI::Range(0, kMaxThreads));
 }
 
+void add_view_options(CLI::App *app, ViewArgs *args) {
+    app->add_option("--view", args->view,
+                    "display view for PNG/JPEG: standard (sRGB, clipped), filmic or agx")
+        ->capture_default_str();
+    app->add_option("--ocio", args->ocio,
+                    "OpenColorIO config for PNG/JPEG (default $OCIO when --ocio-view is given)");
+    app->add_option("--ocio-view", args->ocio_view,
+                    "a view of the OpenColorIO config's default display (default: its default "
+                    "view)");
+}
+
+ViewTransform resolve_view_args(const ViewArgs &args) {
+    ViewTransform view = resolve_view(args.view, args.ocio, args.ocio_view);
+    check_view(view);
+    return view;
+}
+
 void check_image_budget(int width, int height, int channels, const std::string &what) {
     check_memory_budget(
         uint64_t(width) * uint64_t(height), uint64_t(channels) * sizeof(float),
@@ -154,7 +171,8 @@ CropWindow parse_crop(const std::string &s) {
     return CropWindow{v[0], v[1], v[2], v[3]};
 }
 
-void write_render(const std::string &path, const RenderResult &r, float exposure) {
+void write_render(const std::string &path, const RenderResult &r, float exposure,
+                  const ViewTransform &view) {
     std::string ext = file_extension(path);
     if (ext == ".exr") {
         std::vector<ExrLayer> layers{{"", &r.beauty}};
@@ -165,6 +183,7 @@ void write_render(const std::string &path, const RenderResult &r, float exposure
             throw Error(path + ": AOVs are written as EXR layers; use an .exr output");
         LdrOptions lo;
         lo.exposure = exposure;
+        lo.view = view;
         write_image(path, r.beauty, lo);
     }
 }

@@ -399,7 +399,14 @@ def write_tangent_map(
 ) -> list[str]: ...
 def read_image(path: PathLike, srgb_to_linear: bool = False, layer: str = "") -> FloatArray: ...
 def write_image(
-    path: PathLike, image: FloatArray, exposure: float = 0.0, srgb: bool = True, bits: int = 8
+    path: PathLike,
+    image: FloatArray,
+    exposure: float = 0.0,
+    srgb: bool = True,
+    bits: int = 8,
+    view: str = "standard",
+    ocio: str = "",
+    ocio_view: str = "",
 ) -> None: ...
 def write_exr(
     path: PathLike, layers: Mapping[str, FloatArray], pixel_type: str = "float"

@@ -62,17 +62,13 @@ uint8_t to_code(Float v) {
 
 }  // namespace
 
-std::string to_display_png(const Image &rgb, Float exposure) {
-    const Float scale = std::exp2(exposure);
+std::string to_display_png(const Image &rgb, Float exposure, const ViewTransform &view) {
+    const int n = rgb.channels();
+    const std::vector<Float> shown =
+        to_display(rgb.data(), n, std::exp2(exposure), /*srgb=*/true, view, "frame");
     std::vector<uint8_t> px(size_t(rgb.width()) * size_t(rgb.height()) * 3);
-    size_t k = 0;
-    for (int y = 0; y < rgb.height(); ++y)
-        for (int x = 0; x < rgb.width(); ++x) {
-            Color3f c = rgb.rgb(x, y);
-            px[k++] = to_code(linear_to_srgb(c.x * scale));
-            px[k++] = to_code(linear_to_srgb(c.y * scale));
-            px[k++] = to_code(linear_to_srgb(c.z * scale));
-        }
+    for (size_t p = 0; p < px.size() / 3; ++p)
+        for (size_t c = 0; c < 3; ++c) px[3 * p + c] = to_code(shown[p * size_t(n) + c]);
     return encode_png(px, rgb.width(), rgb.height(), 3);
 }
 

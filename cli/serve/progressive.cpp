@@ -8,6 +8,7 @@
 
 #include "serve/frame_png.h"
 #include "tracer/render.h"
+#include "util/error.h"
 
 namespace microsculpt::serve {
 
@@ -21,7 +22,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 ProgressiveRenderer::ProgressiveRenderer(PreparedScene &scene, const Camera &camera,
                                          const ProgressiveOptions &o)
-    : m_prepared(scene), m_opts(o) {
+    : m_prepared(scene), m_opts(o), m_startup_view(o.view) {
     for (int spp = 1; spp < o.max_spp; spp *= 4) m_schedule.push_back(spp);
     m_schedule.push_back(o.max_spp);
     m_job.camera = camera;
@@ -102,12 +103,40 @@ float ProgressiveRenderer::exposure() const {
     return m_opts.exposure;
 }
 
+std::vector<std::string> ProgressiveRenderer::display_views() const {
+    std::vector<std::string> names{"standard", "filmic", "agx"};
+    if (m_startup_view.kind == ViewKind::Ocio) names.push_back(view_name(m_startup_view));
+    return names;
+}
+
+void ProgressiveRenderer::set_display_view(const std::string &name) {
+    const std::vector<std::string> names = display_views();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+        std::string list;
+        for (const std::string &n : names) list += (list.empty() ? "" : ", ") + n;
+        throw Error("view: \"display_view\" must be one of " + list + " (got '" + name + "')");
+    }
+    const ViewTransform view =
+        name == view_name(m_startup_view) ? m_startup_view : resolve_view(name, "", "");
+    std::lock_guard<std::mutex> lock(m_state_mutex);
+    if (view_name(m_opts.view) == name) return;
+    m_opts.view = view;
+    if (m_frame) publish_locked(std::make_shared<PreviewFrame>(*m_frame));
+}
+
+std::string ProgressiveRenderer::display_view() const {
+    std::lock_guard<std::mutex> lock(m_state_mutex);
+    return view_name(m_opts.view);
+}
+
 void ProgressiveRenderer::publish_locked(std::shared_ptr<PreviewFrame> frame) {
     // A frame encoded before set_exposure changed the exposure is encoded again (a few ms
     // for a 512² frame, and only when the exposure moved during its pass).
-    if (frame->exposure != m_opts.exposure || frame->png.empty()) {
+    if (frame->exposure != m_opts.exposure || frame->view != view_name(m_opts.view) ||
+        frame->png.empty()) {
         frame->exposure = m_opts.exposure;
-        frame->png = to_display_png(*frame->beauty, frame->exposure);
+        frame->view = view_name(m_opts.view);
+        frame->png = to_display_png(*frame->beauty, frame->exposure, m_opts.view);
     }
     frame->serial = ++m_frames;
     m_frame = std::move(frame);
@@ -171,8 +200,14 @@ void ProgressiveRenderer::run() {
 
         auto frame = std::make_shared<PreviewFrame>();
         frame->beauty = std::make_shared<const Image>(std::move(pass.beauty));
-        frame->exposure = exposure();
-        frame->png = to_display_png(*frame->beauty, frame->exposure);
+        ViewTransform view;
+        {
+            std::lock_guard<std::mutex> lock(m_state_mutex);
+            frame->exposure = m_opts.exposure;
+            view = m_opts.view;
+        }
+        frame->view = view_name(view);
+        frame->png = to_display_png(*frame->beauty, frame->exposure, view);
         frame->overlay_png = overlay;
         frame->spp = ro.spp;
         frame->generation = job.generation;

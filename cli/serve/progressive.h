@@ -43,6 +43,7 @@
 #include "scene/scene.h"
 #include "tracer/prepared_scene.h"
 #include "tracer/render.h"
+#include "util/view_transform.h"
 
 namespace microsculpt::serve {
 
@@ -55,6 +56,7 @@ struct ProgressiveOptions {
     int max_depth = RenderOptions{}.max_depth;
     int threads = 0;     ///< 0: all cores
     float exposure = 0;  ///< display exposure in stops (set_exposure changes it)
+    ViewTransform view;  ///< display view (set_display_view changes it)
     int field_line_spacing = RenderOptions{}.field_line_spacing;
     /// Called (render thread) after each published frame; for --stats.
     std::function<void(const std::string &)> log;
@@ -66,6 +68,7 @@ struct PreviewFrame {
     std::string overlay_png;              ///< field lines (RGBA); empty when the overlay is off
     std::shared_ptr<const Image> beauty;  ///< the pass's linear RGB (re-encoded by set_exposure)
     float exposure = 0;                   ///< the stops `png` was encoded with
+    std::string view = "standard";        ///< the view `png` was encoded with (view_name)
     int spp = 0;
     uint64_t generation = 0;   ///< the job's generation (bumped by every edit)
     uint64_t serial = 0;       ///< counts published frames
@@ -92,6 +95,12 @@ class ProgressiveRenderer {
     /// re-encoded and published again, later frames are encoded with it.
     void set_exposure(float stops);
     float exposure() const;
+    /// Sets the display view by name: standard, filmic, agx, or the --ocio view the
+    /// renderer started with ("ocio:<view>"); re-encodes like set_exposure. Error when the
+    /// name is none of display_views().
+    void set_display_view(const std::string &name);
+    std::string display_view() const;
+    std::vector<std::string> display_views() const;
 
     std::shared_ptr<const PreviewFrame> frame() const;
     uint64_t generation() const;
@@ -112,6 +121,7 @@ class ProgressiveRenderer {
 
     PreparedScene &m_prepared;
     ProgressiveOptions m_opts;
+    const ViewTransform m_startup_view;  ///< the view of --view/--ocio (kept for ocio)
     std::vector<int> m_schedule;
 
     std::mutex m_scene_mutex;  ///< held while the scene is read (render) or changed (edit)

@@ -28,9 +28,11 @@ Reply view(Session &session, const json &body) {
     if (!body.is_object()) throw Error("view: body must be a JSON object");
     for (auto it = body.begin(); it != body.end(); ++it)
         if (it.key() != "camera" && it.key() != "overlay" && it.key() != "exposure" &&
-            it.key() != "before")
+            it.key() != "before" && it.key() != "display_view")
             throw Error("view: unknown key \"" + it.key() +
-                        "\" (camera, overlay, exposure, before)");
+                        "\" (camera, overlay, exposure, display_view, before)");
+    if (body.contains("display_view") && !body["display_view"].is_string())
+        throw Error("view: \"display_view\" must be a string (standard, filmic, agx)");
     for (const char *key : {"overlay", "before"})
         if (body.contains(key) && !body[key].is_boolean())
             throw Error(std::string("view: \"") + key + "\" must be true or false");
@@ -41,6 +43,9 @@ Reply view(Session &session, const json &body) {
                         std::to_string(int(kMaxExposureStops)) + ".." +
                         std::to_string(int(kMaxExposureStops)));
     }
+    // The view first: an unknown name (an Error) leaves everything unchanged.
+    if (body.contains("display_view"))
+        session.set_display_view(body["display_view"].get<std::string>());
     if (body.contains("camera")) session.set_view(body["camera"]);
     if (body.contains("overlay")) session.set_overlay(body["overlay"].get<bool>());
     if (body.contains("exposure")) session.set_exposure(body["exposure"].get<float>());

@@ -258,6 +258,11 @@ void Session::set_exposure(float stops) {
     m_renderer->set_exposure(stops);
 }
 
+void Session::set_display_view(const std::string &name) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_renderer->set_display_view(name);
+}
+
 void Session::set_before(bool on) {
     std::lock_guard<std::mutex> lock(m_mutex);
     if (on == m_before) return;
@@ -365,6 +370,8 @@ json Session::state(int64_t since) const {
             {"overlay", m_overlay},
             {"before", m_before},
             {"exposure", m_renderer->exposure()},
+            {"display_view", m_renderer->display_view()},
+            {"display_views", m_renderer->display_views()},
             {"generation", m_renderer->generation()},
             {"schedule", m_renderer->schedule()},
             {"out_dir", m_opts.out_dir}};

@@ -89,6 +89,8 @@ class Session {
     void set_overlay(bool on);
     /// The display exposure in stops (finite; the caller checks the range).
     void set_exposure(float stops);
+    /// The display view by name (ProgressiveRenderer::set_display_view; Error when unknown).
+    void set_display_view(const std::string &name);
     /// Shows the field as loaded (true) or as edited (false); see the top of this file.
     void set_before(bool on);
     /// Writes strokes.json, edited.gltf (+ .bin, tangent maps) into DIR/`subdir`

@@ -362,7 +362,7 @@ def empty_strokes(folder):
 EXPOSURE = -1.5
 
 
-def sculpt_render(exe, demo_scene, strokes, spp, out_dir, exposure=EXPOSURE):
+def sculpt_render(exe, demo_scene, strokes, spp, out_dir, exposure=EXPOSURE, extra=()):
     """The image `microsculpt sculpt --render --spp spp --exposure E` makes of the stroke
     file."""
     out = out_dir / f"sculpted-{spp}.png"
@@ -384,6 +384,7 @@ def sculpt_render(exe, demo_scene, strokes, spp, out_dir, exposure=EXPOSURE):
             "--exposure",
             str(exposure),
             *FIELD,
+            *extra,
         ],
         check=True,
         capture_output=True,
