@@ -14,7 +14,7 @@ from gltf_fixtures import quad_arrays, write_gltf
 from ocio_configs import CONFIG  # tests/support: a display with Gamma and Half views
 from png_reader import read_png
 
-RENDER = ["--res", "24x18", "--spp", "2", "--seed", "7", "--light", "dir:0,0.3,1:40,30,20"]
+RENDER = ["--res", "24x18", "--spp", "2", "--seed", "7", "--light", "point:0.6,0.4,0.3:5,4,3"]
 
 
 def scene_and_linear(exe, tmp_path):
