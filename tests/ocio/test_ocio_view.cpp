@@ -93,7 +93,8 @@ TEST(OcioView, MatchesOpenColorIOsProcessorOnARamp) {
         const std::vector<float> want = ocio_reference(config, view, in);
         ASSERT_EQ(got.size(), want.size());
         double worst = 0;
-        for (size_t i = 0; i < got.size(); ++i) worst = std::fmax(worst, std::fabs(got[i] - want[i]));
+        for (size_t i = 0; i < got.size(); ++i)
+            worst = std::fmax(worst, std::fabs(got[i] - want[i]));
         EXPECT_LE(worst, 1e-6) << view;
     }
     // The exponent view in closed form, with the exposure applied first (x2).
@@ -111,8 +112,8 @@ TEST(OcioView, MatchesOpenColorIOsProcessorOnARamp) {
 TEST(OcioView, DefaultViewAndErrors) {
     const std::string config = write_config().string();
     // No --ocio-view: the display's default (first) view, Gamma.
-    const std::vector<Float> def = to_display({0.5f, 0.5f, 0.5f}, 3, 1.f, true,
-                                              ocio_view(config, ""), "d");
+    const std::vector<Float> def =
+        to_display({0.5f, 0.5f, 0.5f}, 3, 1.f, true, ocio_view(config, ""), "d");
     EXPECT_NEAR(def[0], std::pow(0.5, 1 / 2.2), 2e-4);
     try {
         check_view(ocio_view(config, "Filmic"));

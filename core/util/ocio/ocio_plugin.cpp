@@ -45,12 +45,11 @@ OCIO::ConstCPUProcessorRcPtr processor(const std::string &path, const std::strin
     if (!found)
         throw std::runtime_error(path + ": no view \"" + chosen + "\" in display \"" + display +
                                  "\" (views: " + views + ")");
-    const char *linear = config->getColorSpace(OCIO::ROLE_SCENE_LINEAR)
-                             ? OCIO::ROLE_SCENE_LINEAR
-                             : OCIO::ROLE_REFERENCE;
+    const char *linear = config->getColorSpace(OCIO::ROLE_SCENE_LINEAR) ? OCIO::ROLE_SCENE_LINEAR
+                                                                        : OCIO::ROLE_REFERENCE;
     try {
-        auto proc = config->getProcessor(linear, display, chosen.c_str(),
-                                         OCIO::TRANSFORM_DIR_FORWARD);
+        auto proc =
+            config->getProcessor(linear, display, chosen.c_str(), OCIO::TRANSFORM_DIR_FORWARD);
         g_cpu = proc->getDefaultCPUProcessor();
     } catch (const std::exception &e) {
         std::string what = e.what();

@@ -130,8 +130,8 @@ Color3f view_filmic(Color3f c) {
     constexpr Float x0 = -kFilmicLoEv / (kFilmicHiEv - kFilmicLoEv);
     auto one = [&](Float v) {
         if (std::isnan(v)) return v;
-        return view_sigmoid(log_encode(v, kFilmicLoEv, kFilmicHiEv), x0, kFilmicGrey,
-                            kFilmicSlope, kFilmicToe, kFilmicShoulder);
+        return view_sigmoid(log_encode(v, kFilmicLoEv, kFilmicHiEv), x0, kFilmicGrey, kFilmicSlope,
+                            kFilmicToe, kFilmicShoulder);
     };
     return Color3f(one(c.x), one(c.y), one(c.z));
 }
@@ -193,8 +193,8 @@ void check_view(const ViewTransform &view) {
     if (view.kind == ViewKind::Ocio) ocio_apply(view, nullptr, 0);
 }
 
-std::vector<Float> to_display(const std::vector<Float> &data, int channels, Float scale,
-                              bool srgb, const ViewTransform &view, const std::string &name) {
+std::vector<Float> to_display(const std::vector<Float> &data, int channels, Float scale, bool srgb,
+                              const ViewTransform &view, const std::string &name) {
     if (!srgb && view.kind != ViewKind::Standard)
         throw Error(name + ": a view transform (" + view_name(view) +
                     ") needs display encoding; linear output takes the standard view only");

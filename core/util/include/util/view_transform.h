@@ -55,14 +55,13 @@ Color3f view_standard(Color3f rgb);
 Color3f view_filmic(Color3f rgb);
 Color3f view_agx(Color3f rgb);
 /// The contrast sigmoid (see above), exposed for tests.
-Float view_sigmoid(Float x, Float x0, Float y0, Float slope, Float toe_power,
-                   Float shoulder_power);
+Float view_sigmoid(Float x, Float x0, Float y0, Float slope, Float toe_power, Float shoulder_power);
 
 /// The display values of an interleaved image of `channels` (1..4; alpha — the last of 2
 /// and 4 — is copied untouched): colour multiplied by `scale`, then the view when `srgb`
 /// is true, else left linear (then only the standard view is allowed). A grey channel goes
 /// through the view as (v, v, v). `name` names the image in errors.
-std::vector<Float> to_display(const std::vector<Float> &data, int channels, Float scale,
-                              bool srgb, const ViewTransform &view, const std::string &name);
+std::vector<Float> to_display(const std::vector<Float> &data, int channels, Float scale, bool srgb,
+                              const ViewTransform &view, const std::string &name);
 
 }  // namespace microsculpt
