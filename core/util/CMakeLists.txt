@@ -28,6 +28,8 @@ microsculpt_add_family(util
   src/image_io.cpp
   src/oiio_loader.cpp
   src/oiio_plugin.h
+  src/plugin_loader.cpp
+  src/plugin_loader.h
   src/overwrite_guard.cpp
   src/sampler.cpp
   src/sampling.cpp

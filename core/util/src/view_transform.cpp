@@ -2,6 +2,8 @@
 // util/view_transform.h; formulas in docs/color.md).
 #include "util/view_transform.h"
 
+#include "plugin_loader.h"
+
 #include <dlfcn.h>
 
 #include <cmath>
@@ -67,41 +69,20 @@ Color3f agx_outset(Color3f c) {
 using OcioApply = int (*)(const char *config, const char *view, float *rgb, long pixels,
                           char *error, int error_size);
 
-/// Where the plugin may be: beside the binary holding this code (the executable, or the
-/// Python package's _core module, where pip installs it too), then the build tree's copy.
-std::vector<std::filesystem::path> plugin_candidates() {
-    std::vector<std::filesystem::path> out;
-    const char *name = "libmicrosculpt_ocio.so";
-    Dl_info info{};
-    if (dladdr(reinterpret_cast<void *>(&plugin_candidates), &info) && info.dli_fname) {
-        std::error_code ec;
-        auto p = std::filesystem::canonical(info.dli_fname, ec);
-        if (!ec) out.push_back(p.parent_path() / name);
-    }
-    std::error_code ec;
-    auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec) out.push_back(exe.parent_path() / name);
-    if (*MICROSCULPT_OCIO_PLUGIN_BUILD_PATH) out.emplace_back(MICROSCULPT_OCIO_PLUGIN_BUILD_PATH);
-    return out;
-}
-
 OcioApply ocio_plugin() {
     static std::once_flag once;
     static OcioApply apply = nullptr;
     static std::string failure;
     std::call_once(once, [] {
-        std::string tried;
-        for (const auto &p : plugin_candidates()) {
-            void *h = dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
-            if (!h) {
-                tried += std::string(tried.empty() ? "" : "; ") + dlerror();
-                continue;
-            }
-            apply = reinterpret_cast<OcioApply>(dlsym(h, "microsculpt_ocio_apply"));
-            if (apply) return;
-            tried += "; " + p.string() + ": no microsculpt_ocio_apply";
-        }
-        failure = "OpenColorIO support is not available (" + tried + ")";
+        std::string path, why;
+        void *h = load_plugin("libmicrosculpt_ocio.so", "MICROSCULPT_OCIO_PLUGIN",
+                              MICROSCULPT_OCIO_PLUGIN_BUILD_PATH, &path, &why);
+        if (h) apply = reinterpret_cast<OcioApply>(dlsym(h, "microsculpt_ocio_apply"));
+        if (!h)
+            failure = why;
+        else if (!apply)
+            failure = path + ": no microsculpt_ocio_apply";
+        if (!apply) failure = "OpenColorIO support is not available (" + failure + ")";
     });
     if (!apply) throw Error("--ocio: " + failure);
     return apply;
