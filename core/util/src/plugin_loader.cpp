@@ -34,8 +34,8 @@ void *load_plugin(const char *file_name, const char *env_var, const char *build_
         if (auto dir = this_binary_dir(); !dir.empty()) candidates.push_back(dir / file_name);
         std::error_code ec;
         auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-        if (!ec && std::find(candidates.begin(), candidates.end(),
-                             exe.parent_path() / file_name) == candidates.end())
+        if (!ec && std::find(candidates.begin(), candidates.end(), exe.parent_path() / file_name) ==
+                       candidates.end())
             candidates.push_back(exe.parent_path() / file_name);
         if (build_path && *build_path) candidates.emplace_back(build_path);
     }
