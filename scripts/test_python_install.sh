@@ -35,3 +35,15 @@ args=(-q -rs "$root/tests/python" -p no:cacheprovider
 exe=${MICROSCULPT_EXE:-$root/build/cli/microsculpt}
 if [ -x "$exe" ]; then args+=(--microsculpt "$exe"); fi
 MICROSCULPT_EXPECT_INSTALLED=1 "$vpy" -m pytest "${args[@]}"
+# The add-on on the INSTALLED package, as the issue's acceptance runs it: `python -m
+# microsculpt.blender install` from this venv into a temporary HOME, then headless Blender
+# imports a sculpted glTF and Cycles renders it as microsculpt does; sculpt from Blender
+# writes the CLI's bytes. Run where Blender is installed (CI: scripts/setup_blender.sh).
+if command -v blender > /dev/null; then
+  echo "test_python_install: the Blender add-on on the installed package"
+  bargs=(-q -rs "$root/tests/blender" -p no:cacheprovider
+         -k "install_puts or sculpted_sphere or sculpt_from_blender"
+         --junitxml="$root/build/test-results/blender-installed.xml")
+  if [ -x "$exe" ]; then bargs+=(--microsculpt "$exe"); fi
+  MICROSCULPT_EXPECT_INSTALLED=1 "$vpy" -m pytest "${bargs[@]}"
+fi

@@ -1,11 +1,13 @@
 """microsculpt_blender: the Blender add-on (DESIGN §8) on the installed Python package.
-Owns the operators bpy.ops.microsculpt.{import_gltf, sculpt, bake} and the 3D view's
-sidebar panel; the work is in importer.py (glTF + anisotropy wiring) and sculpting.py
-(strokes and bakes through the package). Conventions: an operator reports a bad input with
-self.report({'ERROR'}, message) — the package's or the file's own message — returns
-{'CANCELLED'} and leaves the scene as it was. `python -m microsculpt.blender install`
-writes package_path.txt beside this file: the folder holding the `microsculpt` package,
-which is imported from there when the add-on loads."""
+Owns the operators bpy.ops.microsculpt.{import_gltf, sculpt, bake, serve, stop_editor}
+and the 3D view's sidebar panel (with the editor's URL while one runs); the work is in
+importer.py (glTF + anisotropy wiring), sculpting.py (strokes and bakes through the
+package) and editor.py (`microsculpt serve` as a child process). Conventions: an
+operator reports a bad input with self.report({'ERROR'}, message) — the package's or
+the file's own message — returns {'CANCELLED'} and leaves the scene as it was.
+`python -m microsculpt.blender install` writes package_path.txt beside this file: the
+folder holding the `microsculpt` package, which is imported from there when the add-on
+loads."""
 
 import pathlib
 import sys
@@ -53,7 +55,7 @@ def _add_package_path():
 
 _add_package_path()
 
-from . import importer, sculpting  # noqa: E402 (after the package path)
+from . import editor, importer, sculpting  # noqa: E402 (after the package path)
 
 
 def _report_warnings(op, warnings):
@@ -134,6 +136,39 @@ class MICROSCULPT_OT_bake(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class MICROSCULPT_OT_serve(bpy.types.Operator):
+    """Open the imported glTF in microsculpt's browser editor (microsculpt serve)"""
+
+    bl_idname = "microsculpt.serve"
+    bl_label = "Start the editor"
+
+    executable: bpy.props.StringProperty(name="microsculpt", subtype="FILE_PATH")
+    output: bpy.props.StringProperty(name="Output folder", subtype="DIR_PATH")
+
+    def execute(self, context):
+        source = context.scene.get("microsculpt_source", "")
+        try:
+            url = editor.start(source, self.executable, bpy.path.abspath(self.output))
+        except editor.EditorError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        context.scene["microsculpt_editor_url"] = url
+        self.report({"INFO"}, f"editor at {url}")
+        return {"FINISHED"}
+
+
+class MICROSCULPT_OT_stop_editor(bpy.types.Operator):
+    """Stop the editor started from Blender"""
+
+    bl_idname = "microsculpt.stop_editor"
+    bl_label = "Stop the editor"
+
+    def execute(self, context):
+        editor.stop()
+        context.scene.pop("microsculpt_editor_url", None)
+        return {"FINISHED"}
+
+
 class MICROSCULPT_PT_panel(bpy.types.Panel):
     bl_label = "microsculpt"
     bl_idname = "MICROSCULPT_PT_panel"
@@ -149,12 +184,22 @@ class MICROSCULPT_PT_panel(bpy.types.Panel):
         source = context.scene.get("microsculpt_source")
         if source:
             col.label(text=f"Source: {pathlib.Path(source).name}")
+        url = context.scene.get("microsculpt_editor_url") if editor.running() else None
+        if url:
+            col.label(text="Editor:")
+            col.label(text=url)
+            col.operator("wm.url_open", text="Open in browser", icon="URL").url = url
+            col.operator(MICROSCULPT_OT_stop_editor.bl_idname, icon="CANCEL")
+        else:
+            col.operator(MICROSCULPT_OT_serve.bl_idname, icon="WORLD")
 
 
 _CLASSES = (
     MICROSCULPT_OT_import_gltf,
     MICROSCULPT_OT_sculpt,
     MICROSCULPT_OT_bake,
+    MICROSCULPT_OT_serve,
+    MICROSCULPT_OT_stop_editor,
     MICROSCULPT_PT_panel,
 )
 
@@ -165,5 +210,6 @@ def register():
 
 
 def unregister():
+    editor.stop()
     for cls in reversed(_CLASSES):
         bpy.utils.unregister_class(cls)

@@ -8,7 +8,11 @@ prints one line 'MICROSCULPT_RESULT <json>' per check. Modes:
                               bpy.ops.microsculpt.sculpt(strokes=STROKES, bake_size=SIZE):
                               the result, error, baked maps, wired images
   bake GLTF SIZE OUT          import GLTF, select its mesh, bpy.ops.microsculpt.bake(size=SIZE,
-                              filepath=OUT); then the same with nothing selected"""
+                              filepath=OUT); then the same with nothing selected
+  serve GLTF EXE OUT          bpy.ops.microsculpt.serve before any import (must fail), then
+                              import GLTF and start it (executable=EXE, output=OUT): the URL
+                              the panel shows, the editor's /api/state through it, and
+                              whether stop_editor ended the process"""
 
 import json
 import sys
@@ -100,3 +104,36 @@ elif mode == "bake":
     bpy.context.view_layer.objects.active = None
     result, error = call(bpy.ops.microsculpt.bake, size=size, encoding="khr", filepath=out)
     emit({"result": result, "error": error})
+elif mode == "serve":
+    import urllib.parse
+    import urllib.request
+
+    gltf, exe, out = args[1], args[2], args[3]
+    addon = sys.modules["microsculpt_blender"]
+    bpy.context.scene.pop("microsculpt_source", None)
+    result, error = call(bpy.ops.microsculpt.serve, executable=exe, output=out)
+    emit({"result": result, "error": error})
+    call(bpy.ops.microsculpt.import_gltf, filepath=gltf)
+    result, error = call(bpy.ops.microsculpt.serve, executable=exe, output=out)
+    url = bpy.context.scene.get("microsculpt_editor_url")
+    state = None
+    if url:
+        token = urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["token"][0]
+        req = urllib.request.Request(
+            urllib.parse.urljoin(url, "/api/state"), headers={"X-Microsculpt-Token": token}
+        )
+        with urllib.request.urlopen(req, timeout=60) as resp:
+            state = {"status": resp.status, "keys": sorted(json.loads(resp.read()))}
+    proc = addon.editor._process
+    stop_result, _ = call(bpy.ops.microsculpt.stop_editor)
+    emit(
+        {
+            "result": result,
+            "error": error,
+            "url": url,
+            "state": state,
+            "stopped": stop_result,
+            "exit_code": proc.poll() if proc else None,
+            "url_after_stop": bpy.context.scene.get("microsculpt_editor_url"),
+        }
+    )

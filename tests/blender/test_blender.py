@@ -7,6 +7,7 @@ with the CLI's message and leaves the scene as it was."""
 
 import json
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -210,3 +211,21 @@ def test_bake_of_the_active_mesh_writes_the_cli_bytes(ms, exe, blender, blender_
     run = [exe, "bake", gltf, "--mesh", "sphere/0", "--size", "128", "-o", cli_png]
     assert subprocess.run(list(map(str, run)), capture_output=True).returncode == 0
     assert out.read_bytes() == cli_png.read_bytes()
+
+
+def test_the_editor_starts_from_blender_and_the_panel_has_its_url(
+    ms, exe, blender, blender_home, tmp_path
+):
+    src = scenes.write_sphere(tmp_path / "sphere.gltf")
+    out = tmp_path / "edits"
+    proc, results = run_blender(blender, blender_home, OPS, "serve", src, exe, out)
+    assert len(results) == 2, proc.stdout[-3000:]
+    before_import, started = results
+    assert before_import["result"] == ["CANCELLED"], before_import
+    assert "no such file (import a glTF first)" in before_import["error"], before_import
+    assert started["result"] == ["FINISHED"] and started["error"] is None, started
+    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/\?token=[0-9a-f]{32}", started["url"]), started
+    # The editor answered through that URL's token: it serves the imported scene.
+    assert started["state"]["status"] == 200 and "strokes" in started["state"]["keys"], started
+    # stop_editor ended the process and took the URL off the panel.
+    assert started["exit_code"] is not None and started["url_after_stop"] is None, started
