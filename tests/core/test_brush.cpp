@@ -489,3 +489,51 @@ TEST(Brush, RejectsBadViewsBeforeEditing) {
 
 }  // namespace
 }  // namespace microsculpt
+
+namespace microsculpt {
+namespace {
+
+TEST(Brush, ASecondViewWithTheSameCameraReusesTheGridAndItsVisibility) {
+    // The plane faces +Z; a pinhole 3 units in front sees all of it. The same stroke applied
+    // again in a new view with the same camera casts no visibility ray (the grid and what is
+    // known of visibility are kept) and edits the field as a fresh engine does; a view whose
+    // camera moved rebuilds the grid and casts rays again.
+    auto run = [](BrushEngine &engine, const Camera &cam, const Stroke &st) {
+        CameraProjection proj(cam, 128, 128);
+        return engine.apply_view(view_with({st}), proj);
+    };
+    const Camera cam = Camera::look_at(Vec3f(0, 0, 3), Vec3f(0), Vec3f(0, 1, 0), radians(40.f));
+    Camera moved = cam;
+    moved.eye = Vec3f(0.01f, 0, 3);
+    Stroke st = dab(Tool::Erase, Vec2f(64, 64), 14.f);
+    Scene s = plane_scene(64);
+    const std::vector<Vec3f> loaded = s.meshes[0].direction;
+    SphereOccluders none;
+    BrushEngine engine(s, none);
+    run(engine, cam, st);
+    const size_t first = none.rays.load();
+    ASSERT_GT(first, 100u);
+    // A comb over the same footprint: every sample's visibility is already known.
+    Stroke comb = dab(Tool::Comb, Vec2f(64, 64), 12.f);
+    comb.points = {{Vec2f(64, 64), 1.f}, {Vec2f(64.5f, 64.5f), 1.f}};  // combs to 45°
+    run(engine, cam, comb);
+    EXPECT_EQ(none.rays.load(), first);  // reused: not one ray more
+    // The same two strokes with a fresh engine per view give the same field bits.
+    Scene fresh = plane_scene(64);
+    SphereOccluders none2;
+    {
+        BrushEngine e1(fresh, none2);
+        run(e1, cam, st);
+    }
+    {
+        BrushEngine e2(fresh, none2);
+        run(e2, cam, comb);
+    }
+    EXPECT_NE(s.meshes[0].direction, loaded);  // the comb did turn the field
+    EXPECT_EQ(fresh.meshes[0].direction, s.meshes[0].direction);
+    run(engine, moved, st);
+    EXPECT_GT(none.rays.load(), first);  // a moved camera: a new grid, rays again
+}
+
+}  // namespace
+}  // namespace microsculpt

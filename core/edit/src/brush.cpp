@@ -114,6 +114,10 @@ BrushEngine::Impl::Impl(Scene &s, const SceneQueries &q, const BrushOptions &o)
 
 void BrushEngine::Impl::begin_view(const ViewProjection &projection) {
     proj = &projection;
+    const auto *camera = dynamic_cast<const CameraProjection *>(&projection);
+    if (camera && grid_camera && *camera == *grid_camera && cell == opts.grid_cell) return;
+    grid_camera.reset();
+    if (camera) grid_camera = *camera;
     width = projection.width();
     height = projection.height();
     cell = opts.grid_cell;

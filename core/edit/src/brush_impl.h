@@ -7,11 +7,13 @@
 
 #include <chrono>
 #include <complex>
+#include <optional>
 
 #include <tbb/task_arena.h>
 
 #include "edit/brush.h"
 #include "field/texel_samples.h"
+#include "scene/camera.h"
 #include "scene/mesh_topology.h"
 
 namespace microsculpt {
@@ -60,6 +62,10 @@ struct BrushEngine::Impl {
     std::vector<uint32_t> cell_start;
     std::vector<GridEntry> entries;
     std::vector<uint8_t> vis;
+    /// The camera the grid (and the visibility found so far) was built for: a view with the
+    /// same camera reuses both, as samples never move in the engine's life (serve replays
+    /// every stroke as its own file, in the same view).
+    std::optional<CameraProjection> grid_camera;
 
     // Scratch of the current stamp.
     std::vector<Selected> selection;

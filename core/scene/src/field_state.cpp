@@ -3,6 +3,7 @@
 #include "scene/field_state.h"
 
 #include <cstdio>
+#include <cstring>
 
 #include "util/error.h"
 
@@ -46,9 +47,18 @@ size_t FieldState::bytes() const {
 
 namespace {
 
+/// FNV-1a over 8-byte words (then the last 0–7 bytes one by one): a field of three 1024²
+/// texture tiles hashes in a few milliseconds, where byte-wise FNV took ~65 ms of each of
+/// serve's strokes. The hash tells fields apart; it is not a checksum format.
 void fnv(uint64_t *h, const void *data, size_t n) {
     const auto *p = static_cast<const unsigned char *>(data);
-    for (size_t i = 0; i < n; ++i) *h = (*h ^ p[i]) * 1099511628211ull;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        std::memcpy(&w, p + i, 8);
+        *h = (*h ^ w) * 1099511628211ull;
+    }
+    for (; i < n; ++i) *h = (*h ^ p[i]) * 1099511628211ull;
 }
 
 }  // namespace

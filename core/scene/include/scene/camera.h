@@ -95,6 +95,13 @@ class CameraProjection final : public ViewProjection {
         return true;
     }
     Vec3f eye_point(const Vec3f &) const override { return m_eye; }
+    /// The same mapping, bit for bit (the brush keeps a view's sample grid while its
+    /// camera stays the same).
+    bool operator==(const CameraProjection &o) const {
+        return m_eye == o.m_eye && m_right == o.m_right && m_up == o.m_up &&
+               m_forward == o.m_forward && m_tan_half == o.m_tan_half && m_aspect == o.m_aspect &&
+               m_width == o.m_width && m_height == o.m_height;
+    }
 
   private:
     Vec3f m_eye, m_right, m_up, m_forward;

@@ -8,8 +8,9 @@
 // the field_edited flag. restore() writes them back into a scene of the same structure
 // (the one it was captured from, or a copy of it: same meshes, vertex counts and tiles),
 // so a restore followed by a capture gives the same state bit for bit.
-// field_hash() is FNV-1a 64 over the directions, strengths and texels of every mesh in
-// order (not the flags), as 16 hex digits: equal hashes ⇔ (practically) equal field bits.
+// field_hash() is FNV-1a 64 (on 8-byte words) over the directions, strengths and texels of
+// every mesh in order (not the flags), as 16 hex digits: equal hashes ⇔ (practically) equal
+// field bits.
 #pragma once
 
 #include <cstddef>
