@@ -11,6 +11,7 @@ undo or redo reports the hash of the field the history put back. The saved files
 compared with `microsculpt sculpt`'s replay of the saved strokes.json (field payloads read
 without microsculpt, gltf_field.py)."""
 
+import os
 import pathlib
 import subprocess
 import sys
@@ -97,7 +98,13 @@ def test_peak_rss_of_120_small_strokes_on_a_1024_texture_field(start_server, exe
     print(f"peak RSS after 120 strokes: {peak_mib:.0f} MiB")
     changed = sum(a != b for a, b in zip(hashes, hashes[1:]))
     assert changed >= 100, changed
-    assert peak_mib < 512, peak_mib
+    if os.environ.get("MICROSCULPT_SANITIZED") == "1":
+        # ASan's shadow memory and its 256 MiB quarantine of freed blocks are not the
+        # editor's: the figure is asserted in the normal lane (scripts/test.sh), and here
+        # only the undo walk below runs.
+        print("sanitized build: the peak RSS is not compared with 512 MiB")
+    else:
+        assert peak_mib < 512, peak_mib
     for k in range(119, 114, -1):
         post(server, "/api/undo")
         assert field_hash(server) == hashes[k], k
