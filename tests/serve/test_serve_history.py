@@ -64,13 +64,15 @@ def field_hash(server):
 
 def sculpt(exe, scene, strokes, out, *args):
     """`sculpt`'s replay of `strokes` on `scene` into the glTF `out`; returns `out`."""
-    subprocess.run(
+    proc = subprocess.run(
         [exe, "sculpt", str(scene["gltf"]), "--env", str(scene["env"]), "--strokes", str(strokes)]
         + ["-o", str(out), *args],
-        check=True,
         capture_output=True,
+        text=True,
         timeout=600,
     )
+    # The replay's own report when it fails (a sanitizer's, say), not just its exit status.
+    assert proc.returncode == 0, (proc.returncode, proc.stderr[-4000:])
     return out
 
 
