@@ -6,11 +6,8 @@
 
 #include <dlfcn.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <mutex>
 #include <string>
-#include <vector>
 
 #include "plugin_loader.h"
 #include "util/error.h"
