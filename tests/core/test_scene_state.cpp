@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "edit/field_setup.h"
@@ -370,6 +372,71 @@ TEST(SceneState, HostileCountsAreRefusedBeforeAllocating) {
     put_u64(&bad, mesh_count_at, huge);
     msg = error_of(bad);
     EXPECT_NE(msg.find("meshes came back from its glTF"), std::string::npos) << msg;
+}
+
+// No scene holds a NaN or an infinity where the glTF loader refuses one, so a state
+// with one is refused on reading: read as it was, its scene would serialise to a state
+// that does not load (the carrying document's TANGENT or POSITION accessor would be
+// refused), which fuzz_pickle found. A state that reads must also read again.
+TEST(SceneState, NonFiniteValuesAreRefusedAndWhatReadsReadsAgain) {
+    Scene s = generated_scene();
+    const std::string bytes = serialize_scene(s);
+    const size_t glb = size_t(get_u64(bytes, 8));
+    size_t at = 16 + glb;
+    at += 8 + size_t(get_u64(bytes, at));  // the path
+    at += 8;                               // the mesh count
+    at += 8 + size_t(get_u64(bytes, at));  // the first mesh's name
+    ASSERT_EQ(get_u64(bytes, at), s.meshes[0].positions.size());
+    const size_t positions = at + 8, normals = positions + 12 * s.meshes[0].positions.size() + 8;
+    ASSERT_EQ(get_u64(bytes, normals - 8), s.meshes[0].normals.size());
+    const float values[] = {std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::infinity(),
+                            -std::numeric_limits<float>::infinity()};
+    for (float v : values) {
+        for (auto [where, what] : {std::pair{positions + 12 * 3 + 4, "positions (element 3)"},
+                                   std::pair{normals + 12 * 5, "normals (element 5)"}}) {
+            std::string bad = bytes;
+            std::memcpy(&bad[where], &v, 4);
+            std::string msg = error_of(bad);
+            EXPECT_NE(msg.find(std::string("a non-finite value in ") + what), std::string::npos)
+                << msg;
+        }
+    }
+    // A light's intensity: after its type, name, position and direction.
+    std::string key(8, '\0');
+    put_u64(&key, 0, std::string("added point").size());
+    key += "added point";
+    size_t light = bytes.rfind(key);
+    ASSERT_NE(light, std::string::npos);
+    std::string bad = bytes;
+    std::memcpy(&bad[light + key.size() + 24 + 4], &values[1], 4);
+    std::string msg = error_of(bad);
+    EXPECT_NE(msg.find("a non-finite value in a light's intensity"), std::string::npos) << msg;
+    // Whatever reads, serialises to bytes that read again (the fuzz target's property),
+    // here over single-float changes of the state to each non-finite value and to huge
+    // finite ones.
+    size_t reads = 0;
+    for (size_t k = 0; k < 300; ++k) {
+        std::string changed = bytes;
+        size_t off = 16 + glb + 4 * ((k * 7919) % ((bytes.size() - 16 - glb) / 4));
+        float v = k % 4 == 3 ? 3e38f : values[k % 3];
+        std::memcpy(&changed[off], &v, 4);
+        Scene back;
+        try {
+            back = deserialize_scene(changed);
+        } catch (const Error &) {
+            continue;
+        }
+        ++reads;
+        std::string again;
+        try {
+            again = serialize_scene(back);
+        } catch (const Error &) {
+            continue;  // an export refusing what the state holds is a clean refusal
+        }
+        EXPECT_NO_THROW(deserialize_scene(again)) << "offset " << off;
+    }
+    EXPECT_GT(reads, 0u);
 }
 
 // The record counts (materials, lights, cameras) are bounded by the bytes that remain:

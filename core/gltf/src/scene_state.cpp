@@ -3,6 +3,7 @@
 // lights, cameras, path), the environment, and the checked reader behind all of it.
 #include "gltf/scene_state.h"
 
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <type_traits>
@@ -100,11 +101,26 @@ class Reader {
         take(v.data(), v.size() * sizeof(T));
         return v;
     }
+    /// A value made of Floats (Float, Vec2f..Vec4f, Color3f, Mat4f), every one finite: no
+    /// scene holds a NaN or an infinity where the loader refuses one, and the state made
+    /// from one would not load again.
+    template <typename T>
+    T finite(const char *what) {
+        T v = pod<T>();
+        require_finite(&v, 1, what);
+        return v;
+    }
+    template <typename T>
+    std::vector<T> finite_vec(const char *what) {
+        std::vector<T> v = vec<T>();
+        require_finite(v.data(), v.size(), what);
+        return v;
+    }
     /// An image; `channels` > 0 requires that many channels.
     std::shared_ptr<Image> image(int channels = 0) {
         if (!flag()) return nullptr;
         int32_t w = pod<int32_t>(), h = pod<int32_t>(), c = pod<int32_t>();
-        std::vector<Float> data = vec<Float>();
+        std::vector<Float> data = finite_vec<Float>("an image");
         if (w < 1 || h < 1 || c < 1 || c > 4 || (channels > 0 && c != channels) ||
             uint64_t(w) * uint64_t(h) * uint64_t(c) != data.size())
             fail("an image of " + std::to_string(w) + "x" + std::to_string(h) + "x" +
@@ -132,6 +148,19 @@ class Reader {
     }
 
   private:
+    template <typename T>
+    void require_finite(const T *v, size_t n, const char *what) const {
+        static_assert(sizeof(T) % sizeof(Float) == 0);
+        constexpr size_t per = sizeof(T) / sizeof(Float);
+        for (size_t i = 0; i < n; ++i) {
+            Float f[per];
+            std::memcpy(f, &v[i], sizeof(T));
+            for (size_t c = 0; c < per; ++c)
+                if (!std::isfinite(f[c]))
+                    fail(std::string("a non-finite value in ") + what + " (element " +
+                         std::to_string(i) + ")");
+        }
+    }
     void check(uint64_t n, const char *what) const {
         if (n > m_in.size() - m_pos)
             fail(std::string(what) + " of " + std::to_string(n) + " bytes runs past the end");
@@ -164,11 +193,11 @@ Light read_light(Reader &r) {
         r.fail("light type " + std::to_string(type));
     l.type = LightType(type);
     l.name = r.str();
-    l.position = r.pod<Vec3f>();
-    l.direction = r.pod<Vec3f>();
-    l.intensity = r.pod<Color3f>();
-    l.cos_inner = r.pod<Float>();
-    l.cos_outer = r.pod<Float>();
+    l.position = r.finite<Vec3f>("a light's position");
+    l.direction = r.finite<Vec3f>("a light's direction");
+    l.intensity = r.finite<Color3f>("a light's intensity");
+    l.cos_inner = r.finite<Float>("a light's cone");
+    l.cos_outer = r.finite<Float>("a light's cone");
     return l;
 }
 
@@ -183,10 +212,10 @@ void write_camera(Writer &w, const Camera &c) {
 Camera read_camera(Reader &r) {
     Camera c;
     c.name = r.str();
-    c.eye = r.pod<Vec3f>();
-    c.target = r.pod<Vec3f>();
-    c.up = r.pod<Vec3f>();
-    c.yfov = r.pod<Float>();
+    c.eye = r.finite<Vec3f>("a camera");
+    c.target = r.finite<Vec3f>("a camera");
+    c.up = r.finite<Vec3f>("a camera");
+    c.yfov = r.finite<Float>("a camera");
     return c;
 }
 
@@ -202,9 +231,9 @@ TextureRef read_ref(Reader &r) {
     TextureRef t;
     t.index = r.pod<int32_t>();
     t.texcoord = r.pod<int32_t>();
-    t.offset = r.pod<Vec2f>();
-    t.rotation = r.pod<Float>();
-    t.scale = r.pod<Vec2f>();
+    t.offset = r.finite<Vec2f>("a texture transform");
+    t.rotation = r.finite<Float>("a texture transform");
+    t.scale = r.finite<Vec2f>("a texture transform");
     return t;
 }
 
@@ -230,7 +259,8 @@ std::shared_ptr<EnvironmentMap> read_environment(Reader &r) {
     if (r.pod<uint32_t>() != kEnvironmentMagic) r.fail("not an environment");
     std::shared_ptr<Image> img = r.image();
     if (!img) r.fail("an environment without texels");
-    Float rotation = r.pod<Float>(), intensity = r.pod<Float>();
+    Float rotation = r.finite<Float>("the environment's rotation");
+    Float intensity = r.finite<Float>("the environment's intensity");
     bool mis = r.flag();
     return std::make_shared<EnvironmentMap>(std::move(*img), rotation, intensity, mis);
 }
@@ -259,9 +289,9 @@ void write_loaded(Writer &w, const std::vector<Vec3f> &texels, const std::vector
 }
 
 std::vector<Vec3f> read_loaded(Reader &r, const std::vector<Vec3f> &texels) {
-    if (!r.flag()) return r.vec<Vec3f>();
+    if (!r.flag()) return r.finite_vec<Vec3f>("loaded texels");
     std::vector<uint64_t> at = r.vec<uint64_t>();
-    std::vector<Vec3f> values = r.vec<Vec3f>();
+    std::vector<Vec3f> values = r.finite_vec<Vec3f>("loaded texels");
     if (at.size() != values.size()) r.fail("loaded texels without their values");
     std::vector<Vec3f> loaded = texels;
     for (size_t k = 0; k < at.size(); ++k) {
@@ -354,11 +384,11 @@ void read_mesh(Reader &r, Mesh *mp) {
     if (name != m.name)
         throw Error("scene state: mesh '" + m.name + "' came back from the glTF where '" + name +
                     "' was");
-    m.positions = r.vec<Vec3f>();
-    m.normals = r.vec<Vec3f>();
-    m.uv0 = r.vec<Vec2f>();
-    m.uv1 = r.vec<Vec2f>();
-    m.tangents = r.vec<Vec4f>();
+    m.positions = r.finite_vec<Vec3f>("positions");
+    m.normals = r.finite_vec<Vec3f>("normals");
+    m.uv0 = r.finite_vec<Vec2f>("texture coordinates");
+    m.uv1 = r.finite_vec<Vec2f>("texture coordinates");
+    m.tangents = r.finite_vec<Vec4f>("tangents");
     m.indices = r.vec<uint32_t>();
     int32_t source = r.pod<int32_t>();
     if (source < 0 || source > int32_t(FieldSource::Arbitrary))
@@ -366,13 +396,13 @@ void read_mesh(Reader &r, Mesh *mp) {
     m.field_source = FieldSource(source);
     m.had_normals = r.flag();
     m.had_tangents = r.flag();
-    m.direction = r.vec<Vec3f>();
-    m.strength = r.vec<Float>();
+    m.direction = r.finite_vec<Vec3f>("the field's directions");
+    m.strength = r.finite_vec<Float>("the field's strengths");
     m.field_edited = r.flag();
     std::vector<std::vector<Vec3f>> tiles(r.count("tiles", sizeof(uint64_t)));
-    for (std::vector<Vec3f> &t : tiles) t = r.vec<Vec3f>();
-    m.loaded_direction = r.vec<Vec3f>();
-    m.loaded_strength = r.vec<Float>();
+    for (std::vector<Vec3f> &t : tiles) t = r.finite_vec<Vec3f>("the field's texels");
+    m.loaded_direction = r.finite_vec<Vec3f>("the loaded field");
+    m.loaded_strength = r.finite_vec<Float>("the loaded field");
     m.texture_field = read_texture_field(r, std::move(tiles));
 
     // What every consumer indexes by vertex and triangle must agree.
@@ -419,16 +449,17 @@ struct MaterialValues {
     static MaterialValues read(Reader &r) {
         MaterialValues v;
         v.name = r.str();
-        v.base_color_factor = r.pod<Vec4f>();
-        v.metallic_factor = r.pod<Float>();
-        v.roughness_factor = r.pod<Float>();
-        v.normal_scale = r.pod<Float>();
-        v.emissive_factor = r.pod<Color3f>();
-        v.emissive_strength = r.pod<Float>();
+        const char *what = "a material";
+        v.base_color_factor = r.finite<Vec4f>(what);
+        v.metallic_factor = r.finite<Float>(what);
+        v.roughness_factor = r.finite<Float>(what);
+        v.normal_scale = r.finite<Float>(what);
+        v.emissive_factor = r.finite<Color3f>(what);
+        v.emissive_strength = r.finite<Float>(what);
         v.has_anisotropy = r.flag();
-        v.anisotropy_strength = r.pod<Float>();
-        v.anisotropy_rotation = r.pod<Float>();
-        v.specular_factor = r.pod<Float>();
+        v.anisotropy_strength = r.finite<Float>(what);
+        v.anisotropy_rotation = r.finite<Float>(what);
+        v.specular_factor = r.finite<Float>(what);
         v.double_sided = r.flag();
         return v;
     }
@@ -512,7 +543,7 @@ void read_state(Reader &r, Scene *sp) {
     s.instances.resize(r.count("instances", kInstanceBytes));
     for (Instance &i : s.instances) {
         i.mesh = r.pod<int32_t>();
-        i.to_world = r.pod<Mat4f>();
+        i.to_world = r.finite<Mat4f>("an instance's transform");
         i.node = r.pod<int32_t>();
         if (i.mesh < 0 || size_t(i.mesh) >= s.meshes.size())
             r.fail("an instance of mesh " + std::to_string(i.mesh));

@@ -24,7 +24,9 @@
 // the machine's byte order (little-endian everywhere microsculpt runs), ending with the
 // field hash (scene/field_state.h) of the scene, which the reader checks.
 // Reading trusts nothing: every count is checked against the bytes that remain before
-// anything is allocated, sizes and indices against the loaded document, so damaged,
+// anything is allocated, sizes and indices against the loaded document, every float for
+// being finite (as the glTF loader requires: a state with a NaN would not load again after
+// serialize_scene), so damaged,
 // truncated or hostile bytes give one microsculpt::Error ("scene state: ...") and never a
 // crash or an unbounded allocation. Warnings of the internal load go to the warning sink
 // (the Python bindings drop them: they repeat the ones of the original load).
