@@ -1,5 +1,6 @@
-"""Peer benchmark (issue 9): Monte Carlo efficiency 1/(relMSE * s) of microsculpt and
-Mitsuba 3 (llvm_ad_rgb) on two scenes both tools read equally, measured in the same run.
+"""Peer benchmark (issues 9 and 22): Monte Carlo efficiency 1/(relMSE * s) of microsculpt,
+Mitsuba 3 (llvm_ad_rgb) at each of its samplers and, with --cycles, Blender's Cycles at its
+default sampling pattern, on two scenes every tool reads equally, measured in the same run.
 
 Scenes (written by this script into OUT/):
   sphere   an anisotropic GGX metal UV sphere (glTF metallic 1, roughness 0.35,
@@ -7,20 +8,29 @@ Scenes (written by this script into OUT/):
            environment map; Mitsuba: roughconductor, GGX, alpha_u = mix(r², 1, s²) along
            dp/du and alpha_v = r² (the KHR mapping), specular_reflectance = base colour
            (Mitsuba has no Schlick F0 conductor, so images differ slightly: each tool is
-           compared with its own reference).
+           compared with its own reference). Cycles: the glTF imported by the add-on
+           (bpy.ops.microsculpt.import_gltf), the settings in scripts/bench_peers_cycles.py.
   softbox  the same sphere under a small one-sided emissive square (no environment).
-The mesh is the same vertex arrays in glTF (microsculpt) and PLY (Mitsuba). Each tool
-renders a high-spp reference (several passes with other seeds; Mitsuba's with its
-independent sampler whatever --mitsuba-sampler says) and a 64-spp image;
-relMSE = mean((v − r)² / (r² + 1e-2)) over pixels and channels; seconds are tracing time
-(microsculpt: the `--stats` tracing time, without the BVH build; Mitsuba: mi.render of a
-kernel already compiled by a warm-up call of the same size). Both run on --threads
-threads. Not part of CI.
+The mesh is the same vertex arrays in glTF (microsculpt, Cycles) and PLY (Mitsuba). Each
+tool renders a high-spp reference (--ref-passes passes of 128 spp with other seeds;
+Mitsuba's with its independent sampler, one reference for all its samplers) and a 64-spp
+image per setting; relMSE = mean((v − r)² / (r² + 1e-2)) over pixels and channels. Mitsuba's
+orthogonal sampler needs a prime-square sample count: it runs at the prime square nearest
+to --spp (49 for 64), shown in the spp column. Seconds are tracing time — microsculpt: the
+`--stats` tracing time, without the BVH build; Mitsuba: mi.render of a kernel already
+compiled by a warm-up call of the same size; Cycles: the path-tracing wall time of its own
+render-scheduler report (no start-up, sync, BVH build) — median and range over --repeats
+timed runs, the tools interleaved in each round. All run on --threads threads. The table
+gives each setting's efficiency and microsculpt's ratio to it (at the medians, and the range
+from the timing extremes), then the best setting per peer and overall against the 1.5×
+target, and each peer reference's mean against microsculpt's (more than 3% apart is flagged:
+different units or mapping, so its figures compare a different image). Not part of CI.
 """
 
 import argparse
 import json
 import math
+import os
 import pathlib
 import re
 import subprocess
@@ -133,6 +143,7 @@ def write_gltf(path, meshes):
     path.write_text(json.dumps(doc))
 
 
+MITSUBA_SAMPLERS = ["independent", "stratified", "multijitter", "orthogonal", "ldsampler"]
 BASE = [0.95, 0.93, 0.88]
 ROUGHNESS, STRENGTH = 0.35, 0.8
 EYE, FOV = [0.0, 0.6, 3.2], 40.0
@@ -185,7 +196,7 @@ def microsculpt_render(exe, gltf, env, res, spp, seed, threads, out, mi):
     return img, secs
 
 
-def mitsuba_scene(mi, ply, env, softbox, res, spp_sampler):
+def mitsuba_scene(mi, ply, env, softbox, res, sampler, spp):
     alpha = ROUGHNESS**2
     alpha_u = alpha + (1 - alpha) * STRENGTH**2
     T = mi.ScalarTransform4f
@@ -197,7 +208,7 @@ def mitsuba_scene(mi, ply, env, softbox, res, spp_sampler):
             "fov": FOV,
             "fov_axis": "y",
             "to_world": T().look_at(origin=EYE, target=[0, 0, 0], up=[0, 1, 0]),
-            "sampler": {"type": spp_sampler, "sample_count": 64},
+            "sampler": {"type": sampler, "sample_count": spp},
             "film": {
                 "type": "hdrfilm",
                 "width": res,
@@ -242,6 +253,112 @@ def mitsuba_render(mi, dr, scene, spp, seed):
     return arr, time.perf_counter() - t0
 
 
+def is_prime(n):
+    return n > 1 and all(n % k for k in range(2, int(n**0.5) + 1))
+
+
+def sampler_spp(sampler, spp):
+    """The sample count a Mitsuba sampler runs at for a requested spp: the orthogonal
+    sampler (Owen's orthogonal-array sampling) needs the square of a prime and would
+    otherwise round up by itself, so it gets the prime square nearest to spp (the smaller
+    on a tie); every other sampler runs at spp."""
+    if sampler != "orthogonal":
+        return spp
+    squares = [p * p for p in range(2, 4 * int(spp**0.5) + 3) if is_prime(p)]
+    return min(squares, key=lambda q: (abs(q - spp), q))
+
+
+def blender_env(home):
+    """Blender's environment as tests/blender/conftest.py gives it: HOME holding the add-on
+    and its preferences, no PYTHONPATH, the system's directories first on PATH."""
+    env = dict(os.environ, HOME=str(home))
+    for k in ("PYTHONPATH", "XDG_CONFIG_HOME", "PYENV_VERSION"):
+        env.pop(k, None)
+    env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
+    return env
+
+
+def cycles_render(a, gltf, env, jobs, tag, mi):
+    """Renders jobs ([(spp, seed)]) of one scene in one Blender process; returns
+    [(image, path-tracing seconds)] and the sampling pattern. The seconds are the 'Path
+    Tracing' wall time of Cycles' render-scheduler report (one per render): no Blender
+    start-up, scene sync or device update (BVH build, shader compile, light tables)."""
+    out = pathlib.Path(a.out)
+    settings = {
+        "gltf": str(pathlib.Path(gltf).resolve()),
+        "env": str(pathlib.Path(env).resolve()) if env else None,
+        "res": a.res,
+        "threads": a.threads,
+        "bounces": 7,
+        "eye": EYE,
+        "fov": FOV,
+        "jobs": [
+            {"spp": spp, "seed": seed, "out": str((out / f"cy_{tag}_{i}.exr").resolve())}
+            for i, (spp, seed) in enumerate(jobs)
+        ],
+    }
+    path = out / f"cy_{tag}.json"
+    path.write_text(json.dumps(settings))
+    script = pathlib.Path(__file__).resolve().parent / "bench_peers_cycles.py"
+    cmd = [a.cycles, "-b", "--debug-cycles", "--verbose", "2", "--python-exit-code", "1"]
+    r = subprocess.run(
+        cmd + ["--python", str(script), "--", str(path)],
+        capture_output=True,
+        text=True,
+        env=blender_env(a.blender_home),
+    )
+    text = r.stdout + r.stderr
+    mark = "MICROSCULPT_CYCLES "
+    done = [json.loads(l[len(mark) :]) for l in r.stdout.splitlines() if l.startswith(mark)]
+    times = [float(t) for t in re.findall(r"^\s*Path Tracing\s+([0-9.]+)", text, re.M)]
+    if r.returncode != 0 or len(done) != len(jobs) or len(times) != len(jobs):
+        raise SystemExit(f"{path}: Cycles failed (exit {r.returncode}):\n" + text[-3000:])
+    imgs = [np.array(mi.Bitmap(j["out"]), dtype=np.float64)[..., :3] for j in done]
+    return list(zip(imgs, times)), done[0]["pattern"]
+
+
+def spread(xs):
+    return f"{np.median(xs):.3f} [{min(xs):.3f}-{max(xs):.3f}]"
+
+
+def report(name, rows):
+    """rows: dicts tool, sampler, spp, mse, secs (list). The table and the best peer."""
+    for r in rows:
+        r["eff"] = 1 / (r["mse"] * float(np.median(r["secs"])))
+        r["eff_lo"] = 1 / (r["mse"] * max(r["secs"]))
+        r["eff_hi"] = 1 / (r["mse"] * min(r["secs"]))
+    ms = rows[0]
+    print(f"{name}:")
+    print(
+        f"  {'tool':<12}{'sampler':<26}{'spp':>4}  {'relMSE':>9}  {'seconds median [range]':<24}"
+        f"{'1/(relMSE*s)':>13}  microsculpt/peer [range]"
+    )
+    for r in rows:
+        ratio = f"{ms['eff'] / r['eff']:.2f} [{ms['eff_lo'] / r['eff_hi']:.2f}-"
+        ratio += f"{ms['eff_hi'] / r['eff_lo']:.2f}]"
+        print(
+            f"  {r['tool']:<12}{r['sampler']:<26}{r['spp']:>4}  {r['mse']:9.3e}  "
+            f"{spread(r['secs']):<24}{r['eff']:13.1f}  {'-' if r is ms else ratio}"
+        )
+    peers = rows[1:]
+    for tool in sorted({r["tool"] for r in peers}):
+        best = max((r for r in peers if r["tool"] == tool), key=lambda r: r["eff"])
+        print(f"  best {tool}: {best['sampler']}, microsculpt/it {ms['eff'] / best['eff']:.2f}")
+    if peers:
+        best = max(peers, key=lambda r: r["eff"])
+        ratio = ms["eff"] / best["eff"]
+        print(
+            f"  best peer: {best['tool']} {best['sampler']}; microsculpt/it {ratio:.2f} "
+            f"(target 1.5: {'met' if ratio >= 1.5 else 'NOT met'})"
+        )
+
+
+def mean_check(label, mean, ms_mean):
+    ratio = mean / ms_mean
+    note = "" if abs(ratio - 1) <= 0.03 else "  CAVEAT: more than 3% apart"
+    print(f"  {label} reference mean / microsculpt's: {ratio:.4f}{note}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--microsculpt", required=True)
@@ -252,8 +369,21 @@ def main():
     ap.add_argument("--ref-passes", type=int, default=8, help="reference = passes x 128 spp")
     ap.add_argument("--rings", type=int, default=250)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--mitsuba-sampler", default="independent")
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs of each setting")
+    ap.add_argument(
+        "--peer-samplers",
+        default=",".join(MITSUBA_SAMPLERS),
+        help="comma-separated Mitsuba samplers (default: all)",
+    )
+    ap.add_argument("--cycles", help="Blender executable: add Cycles as a peer")
+    ap.add_argument("--blender-home", help="HOME with the microsculpt add-on enabled")
     a = ap.parse_args()
+    samplers = [s for s in a.peer_samplers.split(",") if s]
+    unknown = sorted(set(samplers) - set(MITSUBA_SAMPLERS))
+    if unknown:
+        ap.error(f"--peer-samplers: unknown {', '.join(unknown)} (known: {MITSUBA_SAMPLERS})")
+    if a.cycles and not a.blender_home:
+        ap.error("--cycles needs --blender-home")
 
     import drjit as dr
     import mitsuba as mi
@@ -287,49 +417,69 @@ def main():
     )
     print(
         f"peer benchmark: {len(tris)}-triangle anisotropic GGX sphere, {a.res}x{a.res}, "
-        f"{a.spp} spp vs {a.ref_passes}x128-spp references, {a.threads} threads; "
-        f"Mitsuba {mi.__version__} llvm_ad_rgb ({a.mitsuba_sampler} sampler)"
+        f"{a.spp} spp vs {a.ref_passes}x128-spp references, {a.threads} threads, "
+        f"{a.repeats} timed runs of each setting interleaved; Mitsuba {mi.__version__} "
+        f"llvm_ad_rgb ({', '.join(samplers)})" + (f"; Cycles ({a.cycles})" if a.cycles else "")
     )
-    ratios = []
-    for name, gltf, env, softbox in [
-        ("sphere under the studio map", out / "sphere.gltf", a.env, False),
-        ("sphere under a small softbox", out / "softbox.gltf", None, True),
+    for tag, name, gltf, env, softbox in [
+        ("sphere", "sphere under the studio map", out / "sphere.gltf", a.env, False),
+        ("softbox", "sphere under a small softbox", out / "softbox.gltf", None, True),
     ]:
-        # microsculpt
+        # References, each tool its own: passes of 128 spp with other seeds. Mitsuba's use
+        # independent samples whatever is tested: passes of a stratified sampler with other
+        # seeds can correlate with the tested image and flatter its error. Cycles' use its
+        # default pattern (it has no independent one), seeded apart.
         ref = np.zeros((a.res, a.res, 3))
         for p in range(a.ref_passes):
             img, _ = microsculpt_render(
                 a.microsculpt, gltf, env, a.res, 128, 1000 + p, a.threads, out / "ms_ref.exr", mi
             )
             ref += img / a.ref_passes
-        img, ms_s = microsculpt_render(
-            a.microsculpt, gltf, env, a.res, a.spp, 0, a.threads, out / "ms.exr", mi
-        )
-        ms_mse = rel_mse(img, ref)
-        # Mitsuba
-        # The reference always uses independent samples: passes of a stratified sampler
-        # with other seeds can correlate with the tested image and flatter its error.
-        ref_scene = mitsuba_scene(mi, ply, env, softbox, a.res, "independent")
-        scene = mitsuba_scene(mi, ply, env, softbox, a.res, a.mitsuba_sampler)
+        ref_scene = mitsuba_scene(mi, ply, env, softbox, a.res, "independent", 128)
         mref = np.zeros((a.res, a.res, 3))
         for p in range(a.ref_passes):
             img_m, _ = mitsuba_render(mi, dr, ref_scene, 128, 1000 + p)
             mref += img_m / a.ref_passes
-        mitsuba_render(mi, dr, scene, a.spp, 0)  # warm-up: compiles the kernel
-        img_m, mi_s = mitsuba_render(mi, dr, scene, a.spp, 0)
-        mi_mse = rel_mse(img_m, mref)
-        e_ms, e_mi = 1 / (ms_mse * ms_s), 1 / (mi_mse * mi_s)
-        ratios.append(e_ms / e_mi)
-        print(f"{name}:")
-        print(
-            f"  microsculpt  relMSE {ms_mse:.3e}, {ms_s:.3f} s, 1/(relMSE*s) = {e_ms:.1f}"
-            f"  (mean {ref.mean():.4f})"
-        )
-        print(
-            f"  mitsuba      relMSE {mi_mse:.3e}, {mi_s:.3f} s, 1/(relMSE*s) = {e_mi:.1f}"
-            f"  (mean {mref.mean():.4f})"
-        )
-        print(f"  efficiency ratio microsculpt / mitsuba: {e_ms / e_mi:.2f}")
+        del ref_scene
+        rows = [{"tool": "microsculpt", "sampler": "sobol (its own)", "spp": a.spp, "secs": []}]
+        scenes = {}
+        for s in samplers:
+            n = sampler_spp(s, a.spp)
+            scenes[s] = mitsuba_scene(mi, ply, env, softbox, a.res, s, n)
+            got = scenes[s].sensors()[0].sampler().sample_count()
+            if got != n:
+                raise SystemExit(f"mitsuba {s}: asked for {n} spp, it runs {got}")
+            rows.append({"tool": "mitsuba", "sampler": s, "spp": n, "secs": []})
+        if a.cycles:
+            runs, pattern = cycles_render(
+                a, gltf, env, [(128, 1000 + p) for p in range(a.ref_passes)], tag + "_ref", mi
+            )
+            cref = sum(img for img, _ in runs) / a.ref_passes
+            rows.append({"tool": "cycles", "sampler": pattern.lower(), "spp": a.spp, "secs": []})
+        # Timed runs, interleaved: microsculpt, each Mitsuba sampler, Cycles, again. The
+        # images of a setting are the same in every round (fixed seeds).
+        for rnd in range(a.repeats):
+            img, secs = microsculpt_render(
+                a.microsculpt, gltf, env, a.res, a.spp, 0, a.threads, out / "ms.exr", mi
+            )
+            rows[0]["secs"].append(secs)
+            rows[0]["mse"] = rel_mse(img, ref)
+            for row in rows[1:]:
+                if row["tool"] == "mitsuba":
+                    scene = scenes[row["sampler"]]
+                    if rnd == 0:  # warm-up: compiles the kernel
+                        mitsuba_render(mi, dr, scene, row["spp"], 0)
+                    img_m, secs = mitsuba_render(mi, dr, scene, row["spp"], 0)
+                    row["mse"] = rel_mse(img_m, mref)
+                else:
+                    [(img_c, secs)], _ = cycles_render(a, gltf, env, [(a.spp, 0)], tag, mi)
+                    row["mse"] = rel_mse(img_c, cref)
+                row["secs"].append(secs)
+        report(name, rows)
+        mean_check("mitsuba", mref.mean(), ref.mean())
+        if a.cycles:
+            mean_check("cycles", cref.mean(), ref.mean())
+        print(f"  microsculpt reference mean {ref.mean():.4f}")
 
 
 if __name__ == "__main__":
