@@ -14,17 +14,19 @@ Scenes (written by this script into OUT/):
 The mesh is the same vertex arrays in glTF (microsculpt, Cycles) and PLY (Mitsuba). Each
 tool renders a high-spp reference (--ref-passes passes of 128 spp with other seeds;
 Mitsuba's with its independent sampler, one reference for all its samplers) and a 64-spp
-image per setting; relMSE = mean((v − r)² / (r² + 1e-2)) over pixels and channels. Mitsuba's
-orthogonal sampler needs a prime-square sample count: it runs at the prime square nearest
-to --spp (49 for 64), shown in the spp column. Seconds are tracing time — microsculpt: the
-`--stats` tracing time, without the BVH build; Mitsuba: mi.render of a kernel already
-compiled by a warm-up call of the same size; Cycles: the path-tracing wall time of its own
-render-scheduler report (no start-up, sync, BVH build) — median and range over --repeats
-timed runs, the tools interleaved in each round. All run on --threads threads. The table
-gives each setting's efficiency and microsculpt's ratio to it (at the medians, and the range
-from the timing extremes), then the best setting per peer and overall against the 1.5×
-target, and each peer reference's mean against microsculpt's (more than 3% apart is flagged:
-different units or mapping, so its figures compare a different image). Not part of CI.
+image per setting; relMSE = mean((v − r)² / (r² + 1e-2)) over pixels and channels, less
+the reference's own share (its passes' variance of the mean, see reference()), both
+printed. Mitsuba's orthogonal sampler needs a prime-square sample count: it runs at the
+prime square nearest to --spp (49 for 64), shown in the spp column. Seconds are tracing
+time — microsculpt: the `--stats` tracing time, without the BVH build; Mitsuba: mi.render
+of a kernel already compiled by a warm-up call of the same size; Cycles: the path-tracing
+wall time of its own render-scheduler report (no start-up, sync, BVH build) — median and
+range over --repeats timed runs, the tools interleaved in each round. All run on --threads
+threads. The table gives each setting's efficiency and microsculpt's ratio to it (at the
+medians, the range from the timing extremes, and at each one's fastest run), then the best
+setting per peer and overall against the 1.5× target, and each peer reference's mean
+against microsculpt's (more than 3% apart is flagged: different units or mapping, so its
+figures compare a different image). Not part of CI.
 """
 
 import argparse
@@ -163,6 +165,18 @@ def quad():
 
 def rel_mse(img, ref):
     return float(np.mean((img - ref) ** 2 / (ref**2 + 1e-2)))
+
+
+def reference(passes):
+    """(mean image, its own share of a relMSE against it) of independent passes. The
+    measured relMSE of an image v against a reference r of finite spp is E(v − r)² =
+    Var v + Var r over (r² + 1e-2): the share of Var r — the passes' sample variance over
+    their count, per pixel — is subtracted from every tool's figure, so that a low-variance
+    sampler is not charged for the noise of the reference it is compared with."""
+    stack = np.stack(passes)
+    mean = stack.mean(0)
+    var_of_mean = stack.var(0, ddof=1) / len(passes)
+    return mean, float(np.mean(var_of_mean / (mean**2 + 1e-2)))
 
 
 def microsculpt_render(exe, gltf, env, res, spp, seed, threads, out, mi):
@@ -322,22 +336,27 @@ def spread(xs):
 
 
 def report(name, rows):
-    """rows: dicts tool, sampler, spp, mse, secs (list). The table and the best peer."""
+    """rows: dicts tool, sampler, spp, mse, secs (list). The table and the best peer (by
+    efficiency at the median time)."""
     for r in rows:
+        r["mse"] = r["raw"] - r["share"]
+        r["eff_raw"] = 1 / (r["raw"] * float(np.median(r["secs"])))
         r["eff"] = 1 / (r["mse"] * float(np.median(r["secs"])))
         r["eff_lo"] = 1 / (r["mse"] * max(r["secs"]))
         r["eff_hi"] = 1 / (r["mse"] * min(r["secs"]))
     ms = rows[0]
     print(f"{name}:")
     print(
-        f"  {'tool':<12}{'sampler':<26}{'spp':>4}  {'relMSE':>9}  {'seconds median [range]':<24}"
-        f"{'1/(relMSE*s)':>13}  microsculpt/peer [range]"
+        f"  {'tool':<12}{'sampler':<26}{'spp':>4}  {'raw relMSE':>10} {'ref share':>9} "
+        f"{'relMSE':>9}  {'seconds median [range]':<24}"
+        f"{'1/(relMSE*s)':>13}  microsculpt/peer: medians [range], fastest runs"
     )
     for r in rows:
         ratio = f"{ms['eff'] / r['eff']:.2f} [{ms['eff_lo'] / r['eff_hi']:.2f}-"
-        ratio += f"{ms['eff_hi'] / r['eff_lo']:.2f}]"
+        ratio += f"{ms['eff_hi'] / r['eff_lo']:.2f}], {ms['eff_hi'] / r['eff_hi']:.2f}"
         print(
-            f"  {r['tool']:<12}{r['sampler']:<26}{r['spp']:>4}  {r['mse']:9.3e}  "
+            f"  {r['tool']:<12}{r['sampler']:<26}{r['spp']:>4}  {r['raw']:10.3e} "
+            f"{r['share']:9.2e} {r['mse']:9.3e}  "
             f"{spread(r['secs']):<24}{r['eff']:13.1f}  {'-' if r is ms else ratio}"
         )
     peers = rows[1:]
@@ -346,10 +365,12 @@ def report(name, rows):
         print(f"  best {tool}: {best['sampler']}, microsculpt/it {ms['eff'] / best['eff']:.2f}")
     if peers:
         best = max(peers, key=lambda r: r["eff"])
-        ratio = ms["eff"] / best["eff"]
+        ratio, fastest = ms["eff"] / best["eff"], ms["eff_hi"] / best["eff_hi"]
         print(
-            f"  best peer: {best['tool']} {best['sampler']}; microsculpt/it {ratio:.2f} "
-            f"(target 1.5: {'met' if ratio >= 1.5 else 'NOT met'})"
+            f"  best peer: {best['tool']} {best['sampler']}; microsculpt/it {ratio:.2f} at the "
+            f"medians, {fastest:.2f} at the fastest runs "
+            f"(target 1.5: {'met' if min(ratio, fastest) >= 1.5 else 'NOT met'}); with the "
+            f"raw relMSE {ms['eff_raw'] / best['eff_raw']:.2f}"
         )
 
 
@@ -375,10 +396,11 @@ def main():
         default=",".join(MITSUBA_SAMPLERS),
         help="comma-separated Mitsuba samplers (default: all)",
     )
+    ap.add_argument("--mitsuba-sampler", help="one Mitsuba sampler: --peer-samplers with one")
     ap.add_argument("--cycles", help="Blender executable: add Cycles as a peer")
     ap.add_argument("--blender-home", help="HOME with the microsculpt add-on enabled")
     a = ap.parse_args()
-    samplers = [s for s in a.peer_samplers.split(",") if s]
+    samplers = [s for s in (a.mitsuba_sampler or a.peer_samplers).split(",") if s]
     unknown = sorted(set(samplers) - set(MITSUBA_SAMPLERS))
     if unknown:
         ap.error(f"--peer-samplers: unknown {', '.join(unknown)} (known: {MITSUBA_SAMPLERS})")
@@ -429,17 +451,19 @@ def main():
         # independent samples whatever is tested: passes of a stratified sampler with other
         # seeds can correlate with the tested image and flatter its error. Cycles' use its
         # default pattern (it has no independent one), seeded apart.
-        ref = np.zeros((a.res, a.res, 3))
-        for p in range(a.ref_passes):
-            img, _ = microsculpt_render(
-                a.microsculpt, gltf, env, a.res, 128, 1000 + p, a.threads, out / "ms_ref.exr", mi
-            )
-            ref += img / a.ref_passes
+        ms_ref = out / "ms_ref.exr"
+        ref, share = reference(
+            [
+                microsculpt_render(
+                    a.microsculpt, gltf, env, a.res, 128, 1000 + p, a.threads, ms_ref, mi
+                )[0]
+                for p in range(a.ref_passes)
+            ]
+        )
         ref_scene = mitsuba_scene(mi, ply, env, softbox, a.res, "independent", 128)
-        mref = np.zeros((a.res, a.res, 3))
-        for p in range(a.ref_passes):
-            img_m, _ = mitsuba_render(mi, dr, ref_scene, 128, 1000 + p)
-            mref += img_m / a.ref_passes
+        mref, mshare = reference(
+            [mitsuba_render(mi, dr, ref_scene, 128, 1000 + p)[0] for p in range(a.ref_passes)]
+        )
         del ref_scene
         rows = [{"tool": "microsculpt", "sampler": "sobol (its own)", "spp": a.spp, "secs": []}]
         scenes = {}
@@ -454,7 +478,7 @@ def main():
             runs, pattern = cycles_render(
                 a, gltf, env, [(128, 1000 + p) for p in range(a.ref_passes)], tag + "_ref", mi
             )
-            cref = sum(img for img, _ in runs) / a.ref_passes
+            cref, cshare = reference([img for img, _ in runs])
             rows.append({"tool": "cycles", "sampler": pattern.lower(), "spp": a.spp, "secs": []})
         # Timed runs, interleaved: microsculpt, each Mitsuba sampler, Cycles, again. The
         # images of a setting are the same in every round (fixed seeds).
@@ -463,17 +487,17 @@ def main():
                 a.microsculpt, gltf, env, a.res, a.spp, 0, a.threads, out / "ms.exr", mi
             )
             rows[0]["secs"].append(secs)
-            rows[0]["mse"] = rel_mse(img, ref)
+            rows[0]["raw"], rows[0]["share"] = rel_mse(img, ref), share
             for row in rows[1:]:
                 if row["tool"] == "mitsuba":
                     scene = scenes[row["sampler"]]
                     if rnd == 0:  # warm-up: compiles the kernel
                         mitsuba_render(mi, dr, scene, row["spp"], 0)
                     img_m, secs = mitsuba_render(mi, dr, scene, row["spp"], 0)
-                    row["mse"] = rel_mse(img_m, mref)
+                    row["raw"], row["share"] = rel_mse(img_m, mref), mshare
                 else:
                     [(img_c, secs)], _ = cycles_render(a, gltf, env, [(a.spp, 0)], tag, mi)
-                    row["mse"] = rel_mse(img_c, cref)
+                    row["raw"], row["share"] = rel_mse(img_c, cref), cshare
                 row["secs"].append(secs)
         report(name, rows)
         mean_check("mitsuba", mref.mean(), ref.mean())
