@@ -13,6 +13,7 @@
 #include "util/error.h"
 #include "util/image_io.h"
 #include "util/limits.h"
+#include "util/simd.h"
 
 namespace microsculpt::cli {
 
@@ -214,11 +215,11 @@ std::string format_stats(const RenderStats &s) {
     double t = s.trace_seconds();
     std::snprintf(buf, sizeof buf,
                   "rays %llu (camera %llu, bounce %llu, shadow %llu), %.2f Mrays/s, "
-                  "%.3f Msamples/s, %.3f s (%.3f s scene build + %.3f s tracing)",
+                  "%.3f Msamples/s, %.3f s (%.3f s scene build + %.3f s tracing), %s lanes",
                   (unsigned long long)s.rays(), (unsigned long long)s.camera_rays,
                   (unsigned long long)s.bounce_rays, (unsigned long long)s.shadow_rays,
                   t > 0 ? s.rays() / t * 1e-6 : 0.0, t > 0 ? s.samples / t * 1e-6 : 0.0, s.seconds,
-                  s.build_seconds, t);
+                  s.build_seconds, t, simd::level_name(simd::level()));
     return buf;
 }
 

@@ -18,6 +18,7 @@ microsculpt_add_family(scene
   include/scene/world_geometry.h
   PRIVATE_HEADERS
   src/envmap_fit.h
+  src/envmap_lanes.h
   SOURCES
   src/area_light.cpp
   src/camera.cpp
@@ -34,3 +35,5 @@ microsculpt_add_family(scene
   DEPENDS microsculpt_field
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json
 )
+# The 8-lane environment lookups (x86-64 only; chosen at run time, core/CMakeLists.txt).
+microsculpt_avx2_sources(scene DISPATCH src/envmap_batch.cpp AVX2 src/envmap_batch_avx2.cpp)

@@ -1,5 +1,6 @@
 # microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
-# samplers, images and image I/O, atomic file writes, textures, display view transforms.
+# samplers, SIMD lanes and their run-time choice, images and image I/O, atomic file writes,
+# textures, display view transforms.
 find_package(ZLIB REQUIRED)
 microsculpt_add_family(util
   PUBLIC_HEADERS
@@ -18,6 +19,7 @@ microsculpt_add_family(util
   include/util/sampler.h
   include/util/sampling.h
   include/util/sampling_spherical.h
+  include/util/simd.h
   include/util/texture.h
   include/util/view_transform.h
   SOURCES
@@ -34,11 +36,14 @@ microsculpt_add_family(util
   src/sampler.cpp
   src/sampling.cpp
   src/sampling_spherical.cpp
+  src/simd.cpp
   src/texture.cpp
   src/view_transform.cpp
   DEPENDS glm::glm TBB::tbb
   PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB ${CMAKE_DL_LIBS}
 )
+# simd::level() offers AVX2 where the build has the AVX2 kernels (core/CMakeLists.txt).
+microsculpt_avx2_sources(util DISPATCH src/simd.cpp)
 
 # OpenImageIO (and its ~250 libraries) is not linked into anything: image_io.cpp reaches it
 # through the module libmicrosculpt_oiio.so, dlopen'ed on the first image read or PNG/JPEG
