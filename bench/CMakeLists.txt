@@ -8,6 +8,7 @@ add_library(microsculpt_bench STATIC
   bench_bake.cpp
   bench_brush.cpp
   bench_common.cpp
+  bench_lanes.cpp
   bench_render.cpp)
 target_include_directories(microsculpt_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(microsculpt_bench PUBLIC microsculpt_tracer PRIVATE microsculpt_warnings)

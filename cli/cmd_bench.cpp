@@ -1,6 +1,6 @@
-// cli/cmd_bench.cpp — `microsculpt bench [render|brush|bake|all]`: parses the options and
-// runs the benchmarks of bench/ (bench/bench.h says what each prints). Without an
-// argument it runs all three.
+// cli/cmd_bench.cpp — `microsculpt bench [render|brush|bake|lanes|all]`: parses the options
+// and runs the benchmarks of bench/ (bench/bench.h says what each prints). Without an
+// argument it runs all four.
 #include <cstdio>
 
 #include "bench/bench.h"
@@ -17,20 +17,23 @@ struct BenchArgs {
     bench::RenderBenchOptions render;
     bench::BrushBenchOptions brush;
     bench::BakeBenchOptions bake;
+    bench::LanesBenchOptions lanes;
     bool no_scaling = false;
 };
 
 int run_bench(BenchArgs a) {
-    if (a.what != "render" && a.what != "brush" && a.what != "bake" && a.what != "all")
-        throw Error("bench: expected render, brush, bake or all, got '" + a.what + "'");
+    if (a.what != "render" && a.what != "brush" && a.what != "bake" && a.what != "lanes" &&
+        a.what != "all")
+        throw Error("bench: expected render, brush, bake, lanes or all, got '" + a.what + "'");
     a.render.threads = a.brush.threads = a.bake.threads = a.threads;
     a.render.scaling = !a.no_scaling;
-    a.brush.env_path = a.render.env_path;
+    a.brush.env_path = a.lanes.env_path = a.render.env_path;
     const bool all = a.what == "all";
     int rc = 0;
     if (all || a.what == "render") rc |= bench::run_render_bench(a.render);
     if (all || a.what == "brush") rc |= bench::run_brush_bench(a.brush);
     if (all || a.what == "bake") rc |= bench::run_bake_bench(a.bake);
+    if (all || a.what == "lanes") rc |= bench::run_lanes_bench(a.lanes);
     return rc;
 }
 
@@ -39,8 +42,8 @@ int run_bench(BenchArgs a) {
 void register_bench(CLI::App &app, std::function<int()> *run) {
     auto a = std::make_shared<BenchArgs>();
     CLI::App *sub = app.add_subcommand(
-        "bench", "print throughput, efficiency and scaling figures (render, brush, bake)");
-    sub->add_option("what", a->what, "render, brush, bake or all")->capture_default_str();
+        "bench", "print throughput, efficiency and scaling figures (render, brush, bake, lanes)");
+    sub->add_option("what", a->what, "render, brush, bake, lanes or all")->capture_default_str();
     add_threads_option(sub, &a->threads);
     sub->add_option("--env", a->render.env_path,
                     "environment map for the big sphere and the auto light choice");
@@ -65,6 +68,11 @@ void register_bench(CLI::App &app, std::function<int()> *run) {
     sub->add_option("--bake-rings", a->bake.rings, "bake: sphere rings (segments = 2 x rings)")
         ->capture_default_str();
     sub->add_option("--repeats", a->bake.repeats, "bake: runs per scene, the best is printed")
+        ->capture_default_str();
+    // lanes
+    sub->add_option("--queries", a->lanes.queries, "lanes: queries per batch call")
+        ->capture_default_str();
+    sub->add_option("--rounds", a->lanes.rounds, "lanes: alternated rounds (median printed)")
         ->capture_default_str();
     sub->callback([run, a] { *run = [a] { return run_bench(*a); }; });
 }

@@ -355,7 +355,7 @@ def test_version_and_bench_argument(exe):
     assert name == "microsculpt" and all(p.isdigit() for p in version.split(".")), r.stdout
     bad = run(exe, "bench", "renders")
     assert bad.returncode == 1
-    assert "render, brush, bake or all" in bad.stderr
+    assert "render, brush, bake, lanes or all" in bad.stderr
     # The three old commands are gone: one `bench` replaces them.
     for old in ("bench-brush", "bench-bake"):
         assert run(exe, old).returncode == 2

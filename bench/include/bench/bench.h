@@ -1,4 +1,4 @@
-// bench/bench.h — the benchmarks behind `microsculpt bench [render|brush|bake|all]`.
+// bench/bench.h — the benchmarks behind `microsculpt bench [render|brush|bake|lanes|all]`.
 //
 // Each prints its figures to stdout and returns the process exit code (0). Speed is
 // reported as ratios against a baseline measured in the same run (the machine is shared
@@ -12,6 +12,8 @@
 //           vertex and a texture field
 //   bake    the tangent-map baker (bench_bake.cpp): texels/s on a big sphere and the demo
 //           disc
+//   lanes   the batch kernels (bench_lanes.cpp): ns per query of the BSDF sample, the BSDF
+//           eval and the environment lookup, scalar against each SIMD width (util/simd.h)
 #pragma once
 
 #include <string>
@@ -45,5 +47,12 @@ struct BakeBenchOptions {
     int repeats = 2;
 };
 int run_bake_bench(const BakeBenchOptions &o);
+
+struct LanesBenchOptions {
+    int queries = 4096;    ///< per batch call
+    int rounds = 15;       ///< alternated rounds; the median and the best are printed
+    std::string env_path;  ///< the map of the lookups ("" = shared studio map, else synthetic)
+};
+int run_lanes_bench(const LanesBenchOptions &o);
 
 }  // namespace microsculpt::bench
