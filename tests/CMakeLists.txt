@@ -75,6 +75,14 @@ add_test(NAME layout COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURR
          --junitxml=${MICROSCULPT_TEST_RESULTS}/layout.xml)
 set_tests_properties(layout PROPERTIES LABELS layout)
 
+# The AVX2 units of the batch kernels define nothing but their entry points (util/simd.h).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+add_test(NAME avx2_units COMMAND ${Python3_EXECUTABLE}
+         ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_avx2_units.py
+         $<TARGET_FILE:microsculpt_scene> $<TARGET_FILE:microsculpt_render>)
+set_tests_properties(avx2_units PROPERTIES LABELS layout)
+endif()
+
 # The Blender add-on in headless Blender (Debian's blender, scripts/setup_blender.sh): the
 # package from the build tree is installed into a temporary HOME; skips without Blender
 # (fails under MICROSCULPT_REQUIRE_SHARED=1).

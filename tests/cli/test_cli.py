@@ -2,7 +2,12 @@
 output file left behind when a command fails (DESIGN §8)."""
 
 import math
+import os
+import pathlib
+import platform
+import re
 import struct
+import subprocess
 
 import pytest
 from cli_support import assert_clean_failure, run
@@ -359,3 +364,33 @@ def test_version_and_bench_argument(exe):
     # The three old commands are gone: one `bench` replaces them.
     for old in ("bench-brush", "bench-bake"):
         assert run(exe, old).returncode == 2
+
+
+def test_simd_override_keeps_image_bits(exe, tmp_path):
+    """MICROSCULPT_SIMD=sse2 forces the batch kernels' 4-lane SSE2 path (util/simd.h), which
+    `--stats` names; the default is AVX2's 8 lanes where the CPU has them (read here from
+    /proc/cpuinfo). The two give the same image bits: BSDF samples and evaluations on the
+    quad, environment lookups of the rays that miss it."""
+    scene = write_gltf(tmp_path / "quad.gltf", *quad_arrays())
+    env = write_pfm(tmp_path / "sky.pfm", 32, 16, lambda x, y: (0.2 + x / 8, 0.5, 1.0 + y / 4))
+    base_env = {k: v for k, v in os.environ.items() if k != "MICROSCULPT_SIMD"}
+    images, lanes = {}, {}
+    for name, extra in [("default", {}), ("sse2", {"MICROSCULPT_SIMD": "sse2"})]:
+        out = tmp_path / f"{name}.exr"
+        r = subprocess.run(
+            [exe, "render", str(scene), "--env", str(env), "--light", "dir:0.3,0.2,1"]
+            + ["--res", "24x20", "--spp", "8", "-o", str(out), "--stats"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env={**base_env, **extra},
+        )
+        assert r.returncode == 0, r.stderr
+        lanes[name] = re.search(r"(\w+) lanes", r.stdout).group(1)
+        images[name] = out.read_bytes()
+    cpuinfo = pathlib.Path("/proc/cpuinfo")
+    flags = cpuinfo.read_text().split() if cpuinfo.exists() else []
+    x86 = platform.machine() in ("x86_64", "AMD64")
+    assert lanes["sse2"] == ("sse2" if x86 else "scalar")
+    assert lanes["default"] == ("avx2" if "avx2" in flags else lanes["sse2"])
+    assert images["default"] == images["sse2"]

@@ -1,5 +1,6 @@
 // tests/core/test_bsdf_batch.cpp — sample_bsdfs and eval_pdf_bsdfs (core/render/src/bsdf_batch.cpp,
-// SIMD lanes) against BSDF::sample and BSDF::eval_pdf bit for bit, and the polynomial
+// SIMD lanes) against BSDF::sample and BSDF::eval_pdf bit for bit, at each lane width the
+// build and the CPU have (SSE2's 4 and AVX2's 8, util/simd.h), and the polynomial
 // sine/cosine of util/poly_fit.h that both use against libm.
 //
 // The queries cover what the integrator hands the batch and what it could: random
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "render/bsdf.h"
+#include "stats/test_support.h"
 #include "util/poly_fit.h"
 #include "util/rng.h"
 #include "util/sampling.h"
@@ -85,6 +87,16 @@ int count_differing(const std::vector<BSDFSampleQuery> &q, size_t n) {
     return differing;
 }
 
+TEST(BsdfBatch, BothWidthsRunWhereTheCpuHasAvx2) {
+    // Otherwise the loops over test::simd_levels() below would test the 4-lane path only.
+    const std::vector<simd::Level> levels = test::simd_levels();
+    ASSERT_FALSE(levels.empty());
+    EXPECT_EQ(levels.front(), simd::Level::Sse2);
+#if defined(__x86_64__)  // where core/CMakeLists.txt builds the AVX2 kernels
+    EXPECT_EQ(levels.size(), test::cpu_has_avx2() ? 2u : 1u);
+#endif
+}
+
 TEST(BsdfBatch, EqualsScalarBitForBit) {
     const std::vector<BSDFSampleQuery> q = random_queries(40000, 7);
     int valid = 0, glossy = 0;
@@ -97,10 +109,15 @@ TEST(BsdfBatch, EqualsScalarBitForBit) {
     EXPECT_GT(valid, 15000);
     EXPECT_GT(glossy, 5000);
     EXPECT_GT(valid - glossy, 5000);
-    EXPECT_EQ(count_differing(q, q.size()), 0);
-    // Partial groups: the tail takes the scalar path, the rest the lanes.
-    for (size_t n : {size_t(0), size_t(1), size_t(3), size_t(5), size_t(7)})
-        EXPECT_EQ(count_differing(q, n), 0) << n;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        EXPECT_EQ(count_differing(q, q.size()), 0);
+        // Partial groups: n mod 8 goes to a group of four and then the scalar path, n mod 4
+        // to the scalar path, the rest to the widest lanes.
+        for (size_t n : {0, 1, 3, 5, 7, 8, 9, 12, 13, 15, 17, 39997})
+            EXPECT_EQ(count_differing(q, n), 0) << n;
+    }
 }
 
 TEST(BsdfBatch, EvalPdfEqualsScalarBitForBit) {
@@ -126,22 +143,28 @@ TEST(BsdfBatch, EvalPdfEqualsScalarBitForBit) {
     const Float nan = std::numeric_limits<Float>::quiet_NaN();
     q[1].wi = Vec3f(nan, 0.f, 1.f);
     q[6].wo = Vec3f(0.f, std::numeric_limits<Float>::infinity(), 0.f);
-    for (size_t n : {q.size(), size_t(0), size_t(1), size_t(6)}) {
-        std::vector<Color3f> f(n + 1, Color3f(-1.f)), fs(n + 1, Color3f(-1.f));
-        std::vector<Float> pdf(n + 1, -1.f);
-        eval_pdf_bsdfs(q.data(), n, f.data(), fs.data(), pdf.data());
-        int differing = 0, nonzero = 0;
-        for (size_t k = 0; k < n; ++k) {
-            Color3f g, gs;
-            Float p;
-            g = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &gs, &p);
-            differing += !same_bits(&g, &f[k], sizeof g) || !same_bits(&gs, &fs[k], sizeof gs) ||
-                         !same_bits(&p, &pdf[k], sizeof p);
-            nonzero += p > 0;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        for (size_t n : {q.size(), size_t(0), size_t(1), size_t(6), size_t(8), size_t(13),
+                         size_t(15), size_t(17), q.size() - 3}) {
+            std::vector<Color3f> f(n + 1, Color3f(-1.f)), fs(n + 1, Color3f(-1.f));
+            std::vector<Float> pdf(n + 1, -1.f);
+            eval_pdf_bsdfs(q.data(), n, f.data(), fs.data(), pdf.data());
+            int differing = 0, nonzero = 0;
+            for (size_t k = 0; k < n; ++k) {
+                Color3f g, gs;
+                Float p;
+                g = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &gs, &p);
+                differing += !same_bits(&g, &f[k], sizeof g) ||
+                             !same_bits(&gs, &fs[k], sizeof gs) ||
+                             !same_bits(&p, &pdf[k], sizeof p);
+                nonzero += p > 0;
+            }
+            EXPECT_EQ(differing, 0) << n;
+            if (n == q.size()) EXPECT_GT(nonzero, 10000);
+            EXPECT_EQ(pdf[n], -1.f) << "written past n";
         }
-        EXPECT_EQ(differing, 0) << n;
-        if (n == q.size()) EXPECT_GT(nonzero, 10000);
-        EXPECT_EQ(pdf[n], -1.f) << "written past n";
     }
 }
 
@@ -157,26 +180,34 @@ TEST(BsdfBatch, NonFiniteInputsGiveNoSample) {
     q[5].wo = q[5].bsdf.frame().z;
     q[6].wo = q[6].bsdf.frame().z;
     q[7].wo = q[7].bsdf.frame().z;
-    std::vector<std::optional<BSDFSample>> out(q.size());
-    sample_bsdfs(q.data(), q.size(), out.data());
-    for (int k = 0; k < 4; ++k) EXPECT_FALSE(out[size_t(k)].has_value()) << k;
-    for (size_t k = 0; k < q.size(); ++k)
-        EXPECT_TRUE(same_sample(out[k], q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u))) << k;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        std::vector<std::optional<BSDFSample>> out(q.size());
+        sample_bsdfs(q.data(), q.size(), out.data());
+        for (int k = 0; k < 4; ++k) EXPECT_FALSE(out[size_t(k)].has_value()) << k;
+        for (size_t k = 0; k < q.size(); ++k)
+            EXPECT_TRUE(same_sample(out[k], q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u))) << k;
+    }
 }
 
 TEST(BsdfBatch, ChangingOneLaneInputChangesOnlyThatLane) {
-    // Lanes must not leak into each other: perturbing query 2 of a group of four changes
-    // out[2] and leaves the other three bit-identical.
-    std::vector<BSDFSampleQuery> q = random_queries(4, 13);
-    for (BSDFSampleQuery &e : q) e.wo = e.bsdf.frame().z;  // all valid
-    std::vector<std::optional<BSDFSample>> a(4), b(4);
-    sample_bsdfs(q.data(), 4, a.data());
-    q[2].u = Vec2f(q[2].u.x * 0.5f, q[2].u.y);
-    sample_bsdfs(q.data(), 4, b.data());
-    EXPECT_TRUE(same_sample(a[0], b[0]));
-    EXPECT_TRUE(same_sample(a[1], b[1]));
-    EXPECT_FALSE(same_sample(a[2], b[2]));
-    EXPECT_TRUE(same_sample(a[3], b[3]));
+    // Lanes must not leak into each other: perturbing query 2 or 6 of a group of eight (one
+    // group of 8 lanes, or two of 4) changes that output and leaves the others bit-identical.
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        for (size_t changed : {2, 6}) {
+            std::vector<BSDFSampleQuery> q = random_queries(8, 13);
+            for (BSDFSampleQuery &e : q) e.wo = e.bsdf.frame().z;  // all valid
+            std::vector<std::optional<BSDFSample>> a(8), b(8);
+            sample_bsdfs(q.data(), 8, a.data());
+            q[changed].u = Vec2f(q[changed].u.x * 0.5f, q[changed].u.y);
+            sample_bsdfs(q.data(), 8, b.data());
+            for (size_t k = 0; k < 8; ++k)
+                EXPECT_EQ(same_sample(a[k], b[k]), k != changed) << changed << " " << k;
+        }
+    }
 }
 
 TEST(PolyFit, SinCosMatchLibm) {

@@ -17,6 +17,7 @@
 
 #include "scene/envmap.h"
 #include "stats/chi2.h"
+#include "stats/test_support.h"
 #include "util/error.h"
 #include "util/rng.h"
 
@@ -412,21 +413,29 @@ std::vector<Vec3f> batch_test_directions(size_t random) {
 
 bool same_bits(const void *a, const void *b, size_t n) { return std::memcmp(a, b, n) == 0; }
 
+// The batch lookups at each lane width the build and the CPU have (util/simd.h: 4 lanes in
+// SSE2, 8 in AVX2); n mod 8 and n mod 4 leave tails for the narrower paths.
 TEST(Envmap, BatchEvalPdfEqualsScalar) {
     const std::vector<Vec3f> dirs = batch_test_directions(20000);
-    for (const EnvironmentMap &env : batch_test_maps()) {
-        for (size_t n : {dirs.size(), size_t(3), size_t(0)}) {
-            std::vector<Color3f> L(n + 1, Color3f(-1.f));
-            std::vector<Float> pdf(n + 1, -1.f);
-            env.eval_pdf(dirs.data(), n, L.data(), pdf.data());
-            int differing = 0;
-            for (size_t k = 0; k < n; ++k) {
-                Float p;
-                const Color3f c = env.eval_pdf(dirs[k], &p);
-                differing += !same_bits(&c, &L[k], sizeof c) || !same_bits(&p, &pdf[k], sizeof p);
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        for (const EnvironmentMap &env : batch_test_maps()) {
+            for (size_t n : {dirs.size(), dirs.size() - 3, size_t(3), size_t(0), size_t(8),
+                             size_t(13), size_t(21)}) {
+                std::vector<Color3f> L(n + 1, Color3f(-1.f));
+                std::vector<Float> pdf(n + 1, -1.f);
+                env.eval_pdf(dirs.data(), n, L.data(), pdf.data());
+                int differing = 0;
+                for (size_t k = 0; k < n; ++k) {
+                    Float p;
+                    const Color3f c = env.eval_pdf(dirs[k], &p);
+                    differing +=
+                        !same_bits(&c, &L[k], sizeof c) || !same_bits(&p, &pdf[k], sizeof p);
+                }
+                EXPECT_EQ(differing, 0) << env.image().width() << "x" << env.image().height();
+                EXPECT_EQ(pdf[n], -1.f);  // nothing written past n
             }
-            EXPECT_EQ(differing, 0) << env.image().width() << "x" << env.image().height();
-            EXPECT_EQ(pdf[n], -1.f);  // nothing written past n
         }
     }
 }
@@ -440,27 +449,31 @@ TEST(Envmap, BatchSampleEqualsScalar) {
         upper[k] = sample_uniform_sphere(rng.next_2d());
     }
     EnvironmentMap::SampleScratch scratch;
-    for (const EnvironmentMap &env : batch_test_maps()) {
-        std::vector<std::optional<EnvironmentSample>> out(u.size());
-        env.sample(u.data(), upper.data(), u.size(), out.data(), &scratch);
-        int kept = 0, differing = 0;
-        for (size_t k = 0; k < u.size(); ++k) {
-            const auto s = env.sample(u[k], upper[k]);
-            if (s.has_value() != out[k].has_value()) {
-                ++differing;
-                continue;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        for (const EnvironmentMap &env : batch_test_maps()) {
+            std::vector<std::optional<EnvironmentSample>> out(u.size());
+            env.sample(u.data(), upper.data(), u.size(), out.data(), &scratch);
+            int kept = 0, differing = 0;
+            for (size_t k = 0; k < u.size(); ++k) {
+                const auto s = env.sample(u[k], upper[k]);
+                if (s.has_value() != out[k].has_value()) {
+                    ++differing;
+                    continue;
+                }
+                if (!s) continue;
+                ++kept;
+                differing += !same_bits(&s->wi, &out[k]->wi, sizeof s->wi) ||
+                             !same_bits(&s->L, &out[k]->L, sizeof s->L) ||
+                             !same_bits(&s->pdf, &out[k]->pdf, sizeof s->pdf);
             }
-            if (!s) continue;
-            ++kept;
-            differing += !same_bits(&s->wi, &out[k]->wi, sizeof s->wi) ||
-                         !same_bits(&s->L, &out[k]->L, sizeof s->L) ||
-                         !same_bits(&s->pdf, &out[k]->pdf, sizeof s->pdf);
+            EXPECT_EQ(differing, 0);
+            if (env.power() > 0)
+                EXPECT_GT(kept, 1500);  // about half lie above `upper`
+            else
+                EXPECT_EQ(kept, 0);
         }
-        EXPECT_EQ(differing, 0);
-        if (env.power() > 0)
-            EXPECT_GT(kept, 1500);  // about half lie above `upper`
-        else
-            EXPECT_EQ(kept, 0);
     }
 }
 

@@ -1,5 +1,5 @@
 // tests/tracer/test_render.cpp — the path tracer against known answers, and its
-// determinism contracts (thread count, crop windows).
+// determinism contracts (thread count, SIMD width, crop windows).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -197,6 +197,34 @@ TEST(Render, IdenticalForAnyThreadCount) {
     o.threads = 2;
     o.tile_size = 7;  // a different tiling too
     RenderResult b = render(s, front_camera(), o);
+    EXPECT_TRUE(same_bits(a.beauty, b.beauty));
+    for (const auto &kv : a.aovs)
+        EXPECT_TRUE(same_bits(kv.second, b.aovs.at(kv.first))) << kv.first;
+}
+
+TEST(Render, IdenticalForEitherSimdWidth) {
+    // The batch BSDF and environment kernels in 4 lanes (SSE2, what MICROSCULPT_SIMD=sse2
+    // forces) and in 8 (AVX2) give the same image bits; without AVX2 there is nothing to
+    // compare.
+    if (!test::cpu_has_avx2()) GTEST_SKIP() << "this CPU has no AVX2";
+    Scene s = sphere_scene(anisotropic_metal(), hotspot_env(), 24);
+    s.lights.push_back(Light::point(Vec3f(2, 3, 3), Color3f(20.f)));
+    RenderOptions o;
+    o.width = 40;
+    o.height = 30;
+    o.spp = 8;
+    o.aovs = parse_aov_list("all");
+    RenderResult a, b;
+    {
+        test::SimdLevel lanes(simd::Level::Sse2);
+        ASSERT_TRUE(lanes.active());
+        a = render(s, front_camera(), o);
+    }
+    {
+        test::SimdLevel lanes(simd::Level::Avx2);
+        ASSERT_TRUE(lanes.active());
+        b = render(s, front_camera(), o);
+    }
     EXPECT_TRUE(same_bits(a.beauty, b.beauty));
     for (const auto &kv : a.aovs)
         EXPECT_TRUE(same_bits(kv.second, b.aovs.at(kv.first))) << kv.first;
