@@ -1,6 +1,5 @@
 // tests/stats/test_support.h — what many test files need: temporary folders, access to
-// the external assets in ../shared/data, a capture of the warnings a call emits, and the
-// SIMD widths of the batch kernels to run a comparison over.
+// the external assets in ../shared/data, and a capture of the warnings a call emits.
 //
 // Shared data lives in ../shared/data beside the project root (MICROSCULPT_SOURCE_DIR,
 // defined for every test binary). When that folder is absent a test that needs it skips
@@ -22,7 +21,6 @@
 #include <vector>
 
 #include "util/error.h"
-#include "util/simd.h"
 
 namespace microsculpt::test {
 
@@ -123,40 +121,6 @@ class TwoThreads : public Threads {
     TwoThreads() : Threads(2) {}
     bool second_thread_ran() { return all_ran(); }
 };
-
-/// Forces the batch kernels' lanes (util/simd.h) while it lives, then restores the level
-/// before. active(): whether `l` is in force (the CPU or the build may lack it).
-class SimdLevel {
-  public:
-    explicit SimdLevel(simd::Level l)
-        : m_before(simd::set_level(l)), m_active(simd::level() == l) {}
-    ~SimdLevel() { simd::set_level(m_before); }
-    SimdLevel(const SimdLevel &) = delete;
-    SimdLevel &operator=(const SimdLevel &) = delete;
-    bool active() const { return m_active; }
-
-  private:
-    simd::Level m_before;
-    bool m_active;
-};
-
-/// The lane widths this build can run on this CPU, narrowest first: SSE2 and, where the CPU
-/// has it, AVX2 (none on targets without SSE2). Tests of the batch kernels run over all.
-inline std::vector<simd::Level> simd_levels() {
-    std::vector<simd::Level> levels;
-    for (simd::Level l : {simd::Level::Sse2, simd::Level::Avx2})
-        if (SimdLevel(l).active()) levels.push_back(l);
-    return levels;
-}
-
-/// Whether this CPU has AVX2, asked of the compiler's own builtin (not of util/simd.h).
-inline bool cpu_has_avx2() {
-#if defined(__x86_64__) || defined(__i386__)
-    return __builtin_cpu_supports("avx2");
-#else
-    return false;
-#endif
-}
 
 }  // namespace microsculpt::test
 
