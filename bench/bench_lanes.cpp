@@ -44,7 +44,8 @@ Image synthetic_map() {
     Image img(1024, 512, 3);
     for (int y = 0; y < 512; ++y)
         for (int x = 0; x < 1024; ++x)
-            img.set_rgb(x, y, Color3f(0.2f + 0.001f * float(x), 0.5f, 0.1f + 0.01f * float(y % 97)));
+            img.set_rgb(x, y,
+                        Color3f(0.2f + 0.001f * float(x), 0.5f, 0.1f + 0.01f * float(y % 97)));
     return img;
 }
 
@@ -86,22 +87,21 @@ int run_lanes_bench(const LanesBenchOptions &o) {
     std::vector<Variant> variants = {{"scalar", simd::Level::Scalar}, {"sse2", simd::Level::Sse2}};
     const simd::Level before = simd::set_level(simd::Level::Avx2);
     if (simd::level() == simd::Level::Avx2) variants.push_back({"avx2", simd::Level::Avx2});
-    std::printf("bench lanes: %d queries per batch, 1 thread, kernels %s (default lanes: %s)\n",
-                n, variants.size() > 2 ? "scalar / sse2 / avx2" : "scalar / sse2 (no AVX2)",
+    std::printf("bench lanes: %d queries per batch, 1 thread, kernels %s (default lanes: %s)\n", n,
+                variants.size() > 2 ? "scalar / sse2 / avx2" : "scalar / sse2 (no AVX2)",
                 simd::level_name(before));
 
     const std::vector<BSDFSampleQuery> sq = random_sample_queries(n, 1);
     const size_t count = size_t(n);
     std::vector<std::optional<BSDFSample>> samples(count);
-    time_variants("BSDF sample (sample_bsdfs)", variants, rounds, n, repeats,
-                  [&](simd::Level l) {
-                      if (l == simd::Level::Scalar)
-                          for (int k = 0; k < n; ++k)
-                              samples[size_t(k)] = sq[size_t(k)].bsdf.sample(
-                                  sq[size_t(k)].wo, sq[size_t(k)].u_lobe, sq[size_t(k)].u);
-                      else
-                          sample_bsdfs(sq.data(), size_t(n), samples.data());
-                  });
+    time_variants("BSDF sample (sample_bsdfs)", variants, rounds, n, repeats, [&](simd::Level l) {
+        if (l == simd::Level::Scalar)
+            for (int k = 0; k < n; ++k)
+                samples[size_t(k)] = sq[size_t(k)].bsdf.sample(
+                    sq[size_t(k)].wo, sq[size_t(k)].u_lobe, sq[size_t(k)].u);
+        else
+            sample_bsdfs(sq.data(), size_t(n), samples.data());
+    });
 
     std::vector<BSDFEvalQuery> eq;
     for (size_t k = 0; k < sq.size(); ++k) {

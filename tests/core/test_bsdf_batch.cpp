@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "render/bsdf.h"
-#include "stats/test_support.h"
+#include "stats/simd_levels.h"
 #include "util/poly_fit.h"
 #include "util/rng.h"
 #include "util/sampling.h"

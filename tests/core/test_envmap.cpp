@@ -17,7 +17,7 @@
 
 #include "scene/envmap.h"
 #include "stats/chi2.h"
-#include "stats/test_support.h"
+#include "stats/simd_levels.h"
 #include "util/error.h"
 #include "util/rng.h"
 

@@ -10,6 +10,7 @@
 
 #include "embree_scene.h"  // private: the tracer's own tests see src/
 #include "scene/procedural.h"
+#include "stats/simd_levels.h"
 #include "stats/test_support.h"
 #include "tracer/render.h"
 #include "tracer_support.h"

@@ -14,8 +14,7 @@ void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> 
     bsdf_lanes::sample_groups<simd::Avx2>(q, n, out);
 }
 
-void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular,
-                    Float *pdf) {
+void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular, Float *pdf) {
     bsdf_lanes::eval_pdf_groups<simd::Avx2>(q, n, f, f_specular, pdf);
 }
 

@@ -1,7 +1,7 @@
-// core/render/src/bsdf_lanes.h — the lane kernels of sample_bsdfs and eval_pdf_bsdfs (render/bsdf.h),
-// one source for both widths of util/simd.h: bsdf_batch.cpp instantiates them for SSE2 (4 lanes),
-// bsdf_batch_avx2.cpp for AVX2 (8 lanes, its own -mavx2 unit). Each lane computes exactly what the
-// scalar path computes (core/render/src/bsdf.cpp, core/render/src/microfacet.cpp,
+// core/render/src/bsdf_lanes.h — the lane kernels of sample_bsdfs and eval_pdf_bsdfs
+// (render/bsdf.h), one source for both widths of util/simd.h: bsdf_batch.cpp instantiates them for
+// SSE2 (4 lanes), bsdf_batch_avx2.cpp for AVX2 (8 lanes, its own -mavx2 unit). Each lane computes
+// exactly what the scalar path computes (core/render/src/bsdf.cpp, core/render/src/microfacet.cpp,
 // core/util/src/sampling.cpp: world → local, the lobe probability, the visible-normal and the
 // cosine-hemisphere samples with the polynomial sine/cosine of util/poly_fit.h, f and the mixture
 // pdf, local → world), operation for operation and in the same order, so the results are the same
@@ -167,8 +167,8 @@ V3<S> sample_visible(const Params<S> &b, const V3<S> &w, typename S::F ux, typen
     const F len2 = wh.x * wh.x + wh.y * wh.y;
     const F len = vsqrt(len2);
     const F has_t1 = vgt(len2, zero);
-    const V3<S> t1 =
-        select3(has_t1, V3<S>{vnegate<S>(wh.y) / len, wh.x / len, zero / len}, V3<S>{one, zero, zero});
+    const V3<S> t1 = select3(has_t1, V3<S>{vnegate<S>(wh.y) / len, wh.x / len, zero / len},
+                             V3<S>{one, zero, zero});
     const V3<S> t2{wh.y * t1.z - t1.y * wh.z, wh.z * t1.x - t1.z * wh.x, wh.x * t1.y - t1.x * wh.y};
 
     const F r = vsqrt(ux);

@@ -144,10 +144,10 @@ void eval_pdf(const EnvmapLanesInput &m, const Vec3f *d, size_t n, Color3f *L, F
             I x0 = vtrunc_int(xf), y0 = vtrunc_int(yf);
             I x1 = vadd(x0, S::isplat(1));
             I y1 = vadd(y0, S::isplat(1));
-            x0 = vselect(vlt(x0, zero), vadd(x0, iw),
-                         vselect(vgt(x0, w_minus_1), vsub(x0, iw), x0));
-            x1 = vselect(vgt(x1, w_minus_1), vsub(x1, iw),
-                         vselect(vlt(x1, zero), vadd(x1, iw), x1));
+            x0 =
+                vselect(vlt(x0, zero), vadd(x0, iw), vselect(vgt(x0, w_minus_1), vsub(x0, iw), x0));
+            x1 =
+                vselect(vgt(x1, w_minus_1), vsub(x1, iw), vselect(vlt(x1, zero), vadd(x1, iw), x1));
             y0 = vclamp_int<S>(y0, 0, h - 1);
             y1 = vclamp_int<S>(y1, 0, h - 1);
             S::store(g->x0, x0);
@@ -199,8 +199,7 @@ void eval_pdf(const EnvmapLanesInput &m, const Vec3f *d, size_t n, Color3f *L, F
             S::store(den, g->denominator);
             for (int j = 0; j < W; ++j) {
                 Float p = 0;
-                if (!m.no_pdf && st[j] != 0 && us[j] >= 0 && us[j] < 1 && vs[j] >= 0 &&
-                    vs[j] < 1) {
+                if (!m.no_pdf && st[j] != 0 && us[j] >= 0 && us[j] < 1 && vs[j] >= 0 && vs[j] < 1) {
                     const int cx = std::min(int(double(us[j]) * double(w)), w - 1);
                     const int cy = std::min(int(double(vs[j]) * double(h)), h - 1);
                     p = texels[size_t(cy) * w + cx].w / den[j];

@@ -52,9 +52,9 @@ Level set_level(Level l) {
 
 const char *level_name(Level l) {
     switch (l) {
-        case Level::Avx2: return "avx2";
-        case Level::Sse2: return "sse2";
-        default: return "scalar";
+    case Level::Avx2: return "avx2";
+    case Level::Sse2: return "sse2";
+    default: return "scalar";
     }
 }
 
