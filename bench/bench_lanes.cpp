@@ -125,8 +125,8 @@ int run_lanes_bench(const LanesBenchOptions &o) {
     std::vector<Vec3f> dirs(count);
     for (Vec3f &d : dirs) d = sample_uniform_sphere(rng.next_2d());
     char label[160];
-    std::snprintf(label, sizeof label, "environment eval + pdf (batch eval_pdf), %dx%d map",
-                  env.image().width(), env.image().height());
+    std::snprintf(label, sizeof label, "environment eval + pdf (batch eval_pdf), %dx%d %s map",
+                  env.image().width(), env.image().height(), path.empty() ? "synthetic" : "studio");
     time_variants(label, variants, rounds, n, repeats, [&](simd::Level l) {
         if (l == simd::Level::Scalar)
             for (size_t k = 0; k < dirs.size(); ++k) f[k] = env.eval_pdf(dirs[k], &pdf[k]);
