@@ -45,6 +45,8 @@ Level level() {
 
 Level set_level(Level l) {
     if (int(l) > int(supported())) l = supported();
+    if (l == Level::Scalar && supported() != Level::Scalar)
+        l = Level::Sse2;  // no scalar batch there
     const Level before = level();
     g_forced.store(int(l), std::memory_order_relaxed);
     return before;

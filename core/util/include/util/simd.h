@@ -43,8 +43,9 @@ enum class Level { Scalar, Sse2, Avx2 };
 
 /// The lanes the batch kernels use in this process (detected once, see the header).
 Level level();
-/// Forces `l` from now on (clamped to what the CPU and the build support); returns the
-/// level in force before. For tests that compare both widths in one process.
+/// Forces `l` from now on (clamped to what the CPU and the build support; where SSE2 is,
+/// the batches always use lanes, so Scalar means SSE2); returns the level in force before.
+/// For tests and benchmarks that compare the widths in one process.
 Level set_level(Level l);
 /// "scalar", "sse2" or "avx2".
 const char *level_name(Level l);
