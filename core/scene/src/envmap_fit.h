@@ -1,6 +1,6 @@
 // core/scene/src/envmap_fit.h — the polynomial atan2 and acos of the environment's direction → uv
-// mapping (core/scene/src/envmap.cpp), shared with its four-wide batch form
-// (core/scene/src/envmap_batch.cpp), which evaluates the same coefficients in the same order so
+// mapping (core/scene/src/envmap.cpp), shared with its lane kernel
+// (core/scene/src/envmap_lanes.h), which evaluates the same coefficients in the same order so
 // that both give the same bits. Internal to the environment map: not a general math library.
 #pragma once
 

@@ -111,7 +111,8 @@ struct BSDFSampleQuery {
 };
 
 /// out[k] = q[k].bsdf.sample(q[k].wo, q[k].u_lobe, q[k].u) for k < n, the same bits,
-/// four queries at a time in SIMD lanes where the target has SSE2 (core/render/src/bsdf_batch.cpp).
+/// in SIMD lanes where the target has SSE2: eight at a time in AVX2 where the CPU has it, else
+/// four (util/simd.h, core/render/src/bsdf_batch.cpp).
 void sample_bsdfs(const BSDFSampleQuery *q, size_t n, std::optional<BSDFSample> *out);
 
 /// One request of the batch evaluation below: BSDF::eval_pdf(wo, wi, ...) of *bsdf (which
@@ -122,7 +123,7 @@ struct BSDFEvalQuery {
 };
 
 /// f[k] = q[k].bsdf->eval_pdf(q[k].wo, q[k].wi, &f_specular[k], &pdf[k]) for k < n, the
-/// same bits, four at a time in SIMD lanes where the target has SSE2.
+/// same bits, in SIMD lanes as sample_bsdfs.
 void eval_pdf_bsdfs(const BSDFEvalQuery *q, size_t n, Color3f *f, Color3f *f_specular, Float *pdf);
 
 }  // namespace microsculpt

@@ -55,9 +55,10 @@ class EnvironmentMap {
     /// eval(d) and pdf(d) from one direction → uv conversion (bit-identical to both).
     Color3f eval_pdf(const Vec3f &d, Float *pdf) const;
     /// eval_pdf() of n directions: L[k] and pdf[k] are eval_pdf(d[k], &pdf[k]) bit for bit.
-    /// Four directions at a time in SIMD lanes (core/scene/src/envmap_batch.cpp), so that the long
-    /// dependent chains of four lookups (direction → uv, bilinear texels, pdf) run side by
-    /// side; a group with a zero or non-finite direction goes through eval_pdf() instead.
+    /// Eight (AVX2) or four (SSE2) directions at a time in SIMD lanes (util/simd.h,
+    /// core/scene/src/envmap_batch.cpp), so that the long dependent chains of several
+    /// lookups (direction → uv, bilinear texels, pdf) run side by side; a group with a zero
+    /// or non-finite direction goes through eval_pdf() instead.
     void eval_pdf(const Vec3f *d, size_t n, Color3f *L, Float *pdf) const;
     /// sample(u[k], upper[k]) for k < n into out[k], bit for bit, with the radiance and
     /// pdf lookups of the kept directions done by the batch eval_pdf. `scratch` holds

@@ -1,7 +1,7 @@
-// util/poly_fit.h — polynomial evaluation shared by scalar code and its SSE2 batch forms,
+// util/poly_fit.h — polynomial evaluation shared by scalar code and its SIMD batch forms,
 // and the sine/cosine of the sampling warps.
 //
-// The batch forms (core/scene/src/envmap_batch.cpp, core/render/src/bsdf_batch.cpp) evaluate the
+// The batch forms (core/scene/src/envmap_lanes.h, core/render/src/bsdf_lanes.h) evaluate the
 // same coefficients in the same order as the scalar functions here, so both give the same bits;
 // that is why these are polynomials and not libm calls.
 //   sincos_eighth(x)   sin and cos of x ∈ [−π/4, π/4] (Taylor polynomials of degree 9 and
