@@ -5,7 +5,6 @@ endif()
 # `microsculpt serve` (cli/serve/): cpp-httplib (Debian's libcpp-httplib-dev, linked with the
 # flags of its pkg-config file) and the page embedded as a generated header.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_package(ZLIB REQUIRED)
 # The session, its renderer and the POST bodies (requests.h) are a library of their own, which
 # fuzz/fuzz_serve_request links; the executable adds the HTTP front (server.cpp).
 file(GLOB MICROSCULPT_SERVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/*.cpp)
@@ -13,7 +12,7 @@ list(REMOVE_ITEM MICROSCULPT_SERVE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/serve/ser
 add_library(microsculpt_serve STATIC ${MICROSCULPT_SERVE_SOURCES})
 target_include_directories(microsculpt_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(microsculpt_serve PUBLIC microsculpt_tracer nlohmann_json::nlohmann_json
-                      PRIVATE microsculpt_warnings ZLIB::ZLIB)
+                      PRIVATE microsculpt_warnings)
 set(MICROSCULPT_SERVE_PAGE ${CMAKE_CURRENT_SOURCE_DIR}/serve/page/index.html)
 set(MICROSCULPT_SERVE_PAGE_H ${CMAKE_CURRENT_BINARY_DIR}/generated/serve/serve_page.h)
 add_custom_command(

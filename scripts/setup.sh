@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config python3 python3-pip python3-dev python3-venv
           libembree-dev libtbb-dev libopenexr-dev libopenimageio-dev libglm-dev
           libtinygltf-dev nlohmann-json3-dev pybind11-dev libcli11-dev libgtest-dev
-          libcpp-httplib-dev libopencolorio-dev chromium)
+          libcpp-httplib-dev libopencolorio-dev libstb-dev chromium)
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 

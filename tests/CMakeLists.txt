@@ -10,11 +10,12 @@ target_include_directories(microsculpt_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # core's tests link core alone: that is what keeps Embree out of core.
 file(GLOB MICROSCULPT_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 # (zlib: test_image_io.cpp writes PNG chunks of its own; OpenImageIO: it is the oracle there,
-# while util itself reaches OIIO only through its dlopen'ed plugin.)
+# while util itself reaches OIIO only through its dlopen'ed plugin; OpenEXR:
+# test_image_readers.cpp writes EXRs with data windows, channel sets and tiles of its own.)
 find_package(ZLIB REQUIRED)
 add_executable(microsculpt_core_tests ${MICROSCULPT_CORE_TESTS})
 target_link_libraries(microsculpt_core_tests PRIVATE microsculpt_core microsculpt_stats
-                      GTest::gtest_main ZLIB::ZLIB PkgConfig::OIIO)
+                      GTest::gtest_main ZLIB::ZLIB PkgConfig::OIIO OpenEXR::OpenEXR)
 target_compile_definitions(microsculpt_core_tests PRIVATE
   MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(microsculpt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)

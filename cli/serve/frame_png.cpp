@@ -1,56 +1,27 @@
-// cli/serve/frame_png.cpp — 8-bit PNG encoding with zlib (see frame_png.h).
+// cli/serve/frame_png.cpp — the editor's frames as 8-bit PNGs (see frame_png.h) through
+// util/png.h.
 #include "serve/frame_png.h"
-
-#include <zlib.h>
 
 #include <cmath>
 #include <vector>
 
 #include "util/error.h"
+#include "util/png.h"
 
 namespace microsculpt::serve {
 
 namespace {
 
-void put_u32(std::string *out, uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8) out->push_back(char((v >> s) & 0xff));
-}
-
-void put_chunk(std::string *out, const char *type, const std::string &data) {
-    put_u32(out, uint32_t(data.size()));
-    std::string body = std::string(type, 4) + data;
-    out->append(body);
-    put_u32(out,
-            uint32_t(crc32(0, reinterpret_cast<const Bytef *>(body.data()), uInt(body.size()))));
-}
-
-/// PNG of 8-bit samples, `channels` 3 (RGB) or 4 (RGBA), rows top to bottom.
+/// PNG of 8-bit samples, `channels` 3 (RGB) or 4 (RGBA), rows top to bottom: util/png.h,
+/// untagged, filter 0 on every row and zlib level 3 (the editor encodes every pass).
 std::string encode_png(const std::vector<uint8_t> &pixels, int width, int height, int channels) {
-    const size_t row = size_t(width) * size_t(channels);
-    std::vector<uint8_t> raw;
-    raw.reserve((row + 1) * size_t(height));
-    for (int y = 0; y < height; ++y) {
-        raw.push_back(0);  // filter: none
-        raw.insert(raw.end(), pixels.begin() + long(y * row), pixels.begin() + long((y + 1) * row));
-    }
-    uLongf packed_size = compressBound(uLong(raw.size()));
-    std::string packed(packed_size, '\0');
-    if (compress2(reinterpret_cast<Bytef *>(&packed[0]), &packed_size, raw.data(),
-                  uLong(raw.size()), 3) != Z_OK)
-        throw Error("frame: PNG compression failed");
-    packed.resize(packed_size);
-
-    std::string out("\x89PNG\r\n\x1a\n", 8);
-    std::string ihdr;
-    put_u32(&ihdr, uint32_t(width));
-    put_u32(&ihdr, uint32_t(height));
-    ihdr += char(8);                      // bit depth
-    ihdr += char(channels == 4 ? 6 : 2);  // colour type: RGBA or RGB
-    ihdr += std::string("\0\0\0", 3);     // deflate, adaptive filters, no interlace
-    put_chunk(&out, "IHDR", ihdr);
-    put_chunk(&out, "IDAT", packed);
-    put_chunk(&out, "IEND", "");
-    return out;
+    PngEncodeOptions opts;
+    opts.colour = PngColour::Untagged;
+    opts.filter = PngFilter::None;
+    opts.zlib_level = 3;
+    const std::vector<unsigned char> bytes =
+        microsculpt::encode_png(PngCodes{width, height, channels, 8, pixels.data()}, opts, "frame");
+    return std::string(bytes.begin(), bytes.end());
 }
 
 /// write_ldr's rule for one value in [0, 1] display range.

@@ -6,7 +6,7 @@
 // pixels are the pixels `microsculpt render -o x.png --exposure E --view V` writes.
 // overlay_png: the premultiplied RGBA field-lines overlay (tracer/render.h) as a
 // straight-alpha 8-bit RGBA PNG for the page to draw over the canvas.
-// The PNG is written with zlib (one IDAT, filter type 0 on every row).
+// The PNG is written by util/png.h (untagged, one IDAT, filter type 0 on every row).
 #pragma once
 
 #include <string>

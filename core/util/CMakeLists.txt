@@ -1,6 +1,8 @@
 # microsculpt_util: math, frames, random numbers, errors and budgets, sampling warps and distributions,
 # samplers, images and image I/O, atomic file writes, textures, display view transforms.
 find_package(ZLIB REQUIRED)
+# stb_image (PNG reading): Debian's libstb, which tinygltf maps already.
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET GLOBAL stb)
 microsculpt_add_family(util
   PUBLIC_HEADERS
   include/util/atomic_file.h
@@ -12,6 +14,7 @@ microsculpt_add_family(util
   include/util/limits.h
   include/util/math.h
   include/util/overwrite_guard.h
+  include/util/png.h
   include/util/poly_fit.h
   include/util/ray.h
   include/util/rng.h
@@ -26,9 +29,12 @@ microsculpt_add_family(util
   src/image.cpp
   src/image_check.cpp
   src/image_io.cpp
+  src/image_readers.cpp
+  src/image_readers.h
   src/oiio_loader.cpp
   src/oiio_plugin.h
   src/plugin_loader.cpp
+  src/png.cpp
   src/plugin_loader.h
   src/overwrite_guard.cpp
   src/sampler.cpp
@@ -37,13 +43,13 @@ microsculpt_add_family(util
   src/texture.cpp
   src/view_transform.cpp
   DEPENDS glm::glm TBB::tbb
-  PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB ${CMAKE_DL_LIBS}
+  PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB PkgConfig::STB ${CMAKE_DL_LIBS}
 )
 
 # OpenImageIO (and its ~250 libraries) is not linked into anything: image_io.cpp reaches it
-# through the module libmicrosculpt_oiio.so, dlopen'ed on the first image read or PNG/JPEG
-# encode (src/oiio_plugin.h, src/oiio_loader.cpp), so that `microsculpt --version`, `info`
-# and `import microsculpt` start without it. The loader finds the module beside the binary
+# through the module libmicrosculpt_oiio.so, dlopen'ed on the first JPEG encode or read of a
+# format other than PNG and OpenEXR (src/oiio_plugin.h, src/oiio_loader.cpp), so that
+# `microsculpt --version`, `info`, PNG renders and `import microsculpt` start without it. The loader finds the module beside the binary
 # that holds util (wheel: microsculpt/, beside _core), else at its build-tree path.
 add_library(microsculpt_oiio MODULE src/oiio_plugin.cpp src/oiio_plugin.h)
 set_target_properties(microsculpt_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME microsculpt_oiio

@@ -26,8 +26,10 @@
 
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
 #include <zlib.h>
 
+#include "png_bytes.h"
 #include "stats/test_support.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -488,8 +490,14 @@ TEST(ImageIo, WriteImageByExtension) {
     write_image(dir.file("a.PNG"), img, {0.f, false, 8});
     write_image(dir.file("b.jpeg"), img);
     write_image(dir.file("c.exr"), img);
-    EXPECT_EQ(read_with_oiio(dir.file("a.PNG")).spec.get_string_attribute("oiio:ColorSpace"),
-              "Linear");
+    // Tagged linear: gAMA 1.0 (100000) and no sRGB chunk (util/png.h).
+    std::ifstream png_in(dir.file("a.PNG"), std::ios::binary);
+    const std::string png((std::istreambuf_iterator<char>(png_in)),
+                          std::istreambuf_iterator<char>());
+    EXPECT_NE(png.find(std::string("gAMA\0\x01\x86\xa0", 8)), std::string::npos);
+    EXPECT_EQ(png.find("sRGB"), std::string::npos);
+    EXPECT_TRUE(OIIO::Strutil::iequals(
+        read_with_oiio(dir.file("a.PNG")).spec.get_string_attribute("oiio:ColorSpace"), "linear"));
     EXPECT_NEAR(read_image(dir.file("a.PNG")).at(3, 1, 2), 64.f / 255.f, 1e-6f);
     EXPECT_EQ(read_image(dir.file("c.exr")).at(3, 1, 2), 0.25f);
     EXPECT_EQ(dir.entries(), (std::set<std::string>{"a.PNG", "b.jpeg", "c.exr"}));
@@ -852,62 +860,7 @@ TEST(ImageIo, TruncatedJpegsAreErrors) {
 // PNGs are written here byte by byte: chunk CRCs by zlib's crc32 and image data by zlib's
 // compress, independently of the product's own CRC and inflate walk.
 
-std::string be32_bytes(uint32_t v) { return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
-
-std::string png_chunk(const std::string &type, const std::string &data) {
-    const std::string body = type + data;
-    const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef *>(body.data()),
-                            uInt(body.size()));
-    return be32_bytes(uint32_t(data.size())) + body + be32_bytes(uint32_t(crc));
-}
-
-std::string zlib_compress(const std::string &raw) {
-    uLongf size = compressBound(uLong(raw.size()));
-    std::string out(size, '\0');
-    EXPECT_EQ(compress(reinterpret_cast<Bytef *>(&out[0]), &size,
-                       reinterpret_cast<const Bytef *>(raw.data()), uLong(raw.size())),
-              Z_OK);
-    out.resize(size);
-    return out;
-}
-
-std::string ihdr_bytes(uint32_t w, uint32_t h, int depth, int colour, int interlace,
-                       int compression = 0, int filter = 0) {
-    return be32_bytes(w) + be32_bytes(h) +
-           std::string{char(depth), char(colour), char(compression), char(filter), char(interlace)};
-}
-
-/// A whole PNG: signature, IHDR, PLTE when given, one IDAT of `idat` bytes, IEND.
-std::string png_file(const std::string &ihdr, const std::string &idat,
-                     const std::string &plte = "") {
-    std::string s = "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr);
-    if (!plte.empty()) s += png_chunk("PLTE", plte);
-    return s + png_chunk("IDAT", idat) + png_chunk("IEND", "");
-}
-
-/// Raw (filter type 0) image data of a w×h image of 8- or 16-bit samples, `code(x, y, c)`
-/// each, non-interlaced or Adam7.
-template <class Code>
-std::string png_raw(int w, int h, int channels, int depth, bool adam7, Code code) {
-    static const int passes[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
-                                     {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
-    static const int whole[1][4] = {{0, 0, 1, 1}};
-    std::string raw;
-    for (int k = 0; k < (adam7 ? 7 : 1); ++k) {
-        const int *p = adam7 ? passes[k] : whole[0];
-        if (p[0] >= w) continue;  // an empty pass has no rows
-        for (int y = p[1]; y < h; y += p[3]) {
-            raw += '\0';
-            for (int x = p[0]; x < w; x += p[2])
-                for (int c = 0; c < channels; ++c) {
-                    const int v = code(x, y, c);
-                    if (depth == 16) raw += char(v >> 8);
-                    raw += char(v);
-                }
-        }
-    }
-    return raw;
-}
+using namespace test_png;
 
 void write_bytes_to(const std::string &path, const std::string &bytes) {
     std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));

@@ -1,14 +1,15 @@
 // core/util/src/image_io.cpp — image files in and out, and PNG/JPEG encoding in memory.
-// Reading goes through OpenImageIO (any format it knows), always as float, with size and
+// Reading goes through our own readers for PNG (stb_image) and OpenEXR (OpenEXR;
+// image_readers.h) and through OpenImageIO for every other format, always as float, with size and
 // finiteness checks so that a bad file becomes one clear Error instead of a crash or a NaN
 // render. Multi-layer EXR output uses OpenEXR directly (ZIP compression, channel names
-// below); PNG and JPEG output goes through OpenImageIO with exposure, sRGB encoding,
-// clamping and round-to-nearest quantisation done here, so OIIO only ever sees integer
-// pixels; the same encoder writes into memory for encode_ldr. Every file write goes
-// through util/atomic_file.h (a hidden temporary beside the target, renamed over it at
-// the end). OpenEXR stays private to this file; OpenImageIO is reached only through the
-// plugin of oiio_plugin.h, loaded on the first read or PNG/JPEG encode (start-up maps none
-// of its libraries).
+// below); PNG output goes through util/png.h and JPEG output through OpenImageIO, with exposure,
+// sRGB encoding, clamping and round-to-nearest quantisation done here, so OIIO only ever sees
+// integer pixels; the same encoders write into memory for encode_ldr. Every file write goes through
+// util/atomic_file.h (a hidden temporary beside the target, renamed over it at the end). OpenEXR
+// stays private to this file and image_readers.cpp; OpenImageIO is reached only through the plugin
+// of oiio_plugin.h, loaded on the first JPEG encode or read of a format other than PNG and OpenEXR
+// (start-up, PNG renders and EXR environments map none of its libraries).
 #include "util/image_io.h"
 #include "util/limits.h"
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -29,10 +31,12 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
 
+#include "image_readers.h"
 #include "oiio_plugin.h"
 #include "util/atomic_file.h"
 #include "util/budget.h"
 #include "util/error.h"
+#include "util/png.h"
 
 namespace microsculpt {
 
@@ -127,6 +131,27 @@ void check_file_structure(const std::string &path, bool radiance) {
     check_image_bytes(bytes.data(), bytes.size(), path);
 }
 
+/// The bytes of `path` when it starts with PNG's signature, checked by check_image_bytes;
+/// empty otherwise.
+std::vector<unsigned char> read_if_png(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[8] = {};
+    in.read(reinterpret_cast<char *>(head), 8);
+    if (in.gcount() < 4 || std::memcmp(head, "\x89PNG", 4) != 0) return {};
+    in.seekg(0);
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    check_image_bytes(bytes.data(), bytes.size(), path);
+    return bytes;
+}
+
+bool starts_with_exr_magic(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[4] = {};
+    in.read(reinterpret_cast<char *>(head), 4);
+    return in.gcount() == 4 && std::memcmp(head, "\x76\x2f\x31\x01", 4) == 0;
+}
+
 }  // namespace
 
 Image read_image(const std::string &path, bool srgb_to_linear, const std::string &layer) {
@@ -135,11 +160,25 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     if (!fs::exists(st)) throw Error(path + ": no such file");
     if (fs::is_directory(st)) throw Error(path + ": is a directory, not an image");
     if (!fs::is_regular_file(st)) throw Error(path + ": is not a regular file");
-    check_file_structure(path, false);
 
-    // Straight (unassociated) alpha, as stored (oiio_plugin.cpp).
+    // The reader, by the file's first bytes: PNG through stb_image and OpenEXR through
+    // OpenEXR (image_readers.h), anything else through the OpenImageIO plugin, which is
+    // then loaded (straight alpha, as stored: oiio_plugin.cpp).
+    // $MICROSCULPT_READ_WITH_OIIO=1 sends every file to the plugin (the tests' reference).
+    std::unique_ptr<oiio::Reader> in;
+    const char *force = std::getenv("MICROSCULPT_READ_WITH_OIIO");
+    const bool oiio_only = force && std::strcmp(force, "1") == 0;
+    std::vector<unsigned char> png = oiio_only ? std::vector<unsigned char>() : read_if_png(path);
+    if (oiio_only)
+        check_file_structure(path, false);
+    else if (!png.empty())
+        in = open_png(path, std::move(png));
+    else if (starts_with_exr_magic(path))
+        in = open_exr(path);
+    else
+        check_file_structure(path, false);
     std::string oiio_error;
-    std::unique_ptr<oiio::Reader> in = oiio::plugin(path, "read image").open(path, &oiio_error);
+    if (!in) in = oiio::plugin(path, "read image").open(path, &oiio_error);
     if (!in) throw Error(path + ": cannot read image: " + one_line(oiio_error));
     const oiio::FileSpec &spec = in->spec();
     auto channel_name = [&](int c) -> const std::string & { return spec.channel_names[size_t(c)]; };
@@ -354,16 +393,33 @@ void encode_ldr_to(const std::string &path, const std::string &ext, const std::s
     }
     std::vector<uint8_t> codes8;
     if (bits == 8) codes8.assign(codes.begin(), codes.end());
+    const void *pixels = bits == 8 ? static_cast<const void *>(codes8.data())
+                                   : static_cast<const void *>(codes.data());
+    if (!jpeg) {
+        // PNG: our own encoder (util/png.h), so no image library is loaded.
+        PngCodes png{image.width(), image.height(), out_channels, bits, pixels};
+        PngEncodeOptions png_opts;
+        png_opts.colour = opts.srgb ? PngColour::Srgb : PngColour::Linear;
+        std::vector<unsigned char> bytes = encode_png(png, png_opts, path);
+        if (memory)
+            *memory = std::move(bytes);
+        else
+            try {
+                write_file_bytes(file, bytes.data(), bytes.size());
+            } catch (const Error &e) {
+                throw Error(one_line(e.what(), file, path));  // name the target
+            }
+        return;
+    }
     oiio::LdrCodes ldr;
     ldr.width = image.width();
     ldr.height = image.height();
     ldr.channels = out_channels;
     ldr.bits = bits;
-    ldr.pixels = bits == 8 ? static_cast<const void *>(codes8.data())
-                           : static_cast<const void *>(codes.data());
+    ldr.pixels = pixels;
     ldr.alpha = write_alpha;
     ldr.srgb = opts.srgb;
-    ldr.jpeg = jpeg;
+    ldr.jpeg = true;
     std::string error;
     if (!oiio::plugin(path, "write image").encode(file, memory, ldr, &error))
         throw Error(path + ": cannot write image: " + one_line(error, file, path));

@@ -1,7 +1,9 @@
 // core/util/src/oiio_plugin.h — the interface between microsculpt_util and its OpenImageIO
 // plugin (libmicrosculpt_oiio.so, oiio_plugin.cpp), which util loads with dlopen the first
-// time an image is read or a PNG/JPEG is encoded (oiio_loader.cpp), so that a process that
-// never touches an image file never maps OpenImageIO's ~250 libraries.
+// time a JPEG is encoded or a file other than PNG and OpenEXR is read (oiio_loader.cpp;
+// PNG and EXR have readers of their own, image_readers.h, and PNG a writer, util/png.h), so
+// that a process that never touches such a file never maps OpenImageIO's ~250 libraries.
+// Its Reader interface is also the one those own readers implement.
 // Conventions: the plugin only calls OpenImageIO — every check, message and conversion
 // stays in image_io.cpp; errors come back as OIIO's raw text (image_io.cpp makes them one
 // line); both sides are built by the same compiler in the same tree, so the interface may

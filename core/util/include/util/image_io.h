@@ -1,6 +1,9 @@
 // util/image_io.h — reading and writing images.
 //
-// Reading goes through OpenImageIO (Radiance .hdr, OpenEXR, PNG, JPEG, ...). The result
+// Reading: PNG through stb_image, OpenEXR through OpenEXR, everything else (JPEG, Radiance
+// .hdr, TIFF, ...) through OpenImageIO, loaded on first use; the floats are the ones
+// OpenImageIO gives for every format ($MICROSCULPT_READ_WITH_OIIO=1 sends every read to
+// OpenImageIO, the reference of tests/core/test_image_readers.cpp). The result
 // is float and linear for HDR formats; 8/16-bit formats are returned as stored,
 // normalised to [0,1] (the caller decides whether that data is sRGB-encoded:
 // `read_image(path, /*srgb_to_linear=*/true)` decodes).
@@ -13,7 +16,8 @@
 //    In full, by channel count: 1 → Y, 2 → U, V, 3 → R, G, B, 4 → R, G, B, A, each
 //    prefixed with "L." for layer L (no prefix for the beauty). All layers must have the
 //    same size; names must be unique; ZIP compression.
-//  - write_ldr: PNG or JPEG (from the extension) through OpenImageIO; the image is
+//  - write_ldr: PNG (util/png.h, tagged sRGB or linear) or JPEG (through OpenImageIO), from
+//    the extension; the image is
 //    multiplied by 2^exposure and encoded through the view transform (default: the sRGB
 //    curve; util/view_transform.h) when `srgb` is true,
 //    clamped to [0,1] and rounded to the nearest code; PNG may be 8 or 16 bit, JPEG is
@@ -32,9 +36,9 @@
 
 namespace microsculpt {
 
-/// Reads any OIIO-supported image. Throws Error("<path>: <reason>") on failure, and also
-/// when any value is NaN or infinite ("<path>: pixel (x, y) is not finite").
-/// srgb_to_linear decodes the colour channels (not alpha) of integer (8/16-bit) data and
+/// Reads any image OpenImageIO can read (PNG and OpenEXR without it). Throws Error("<path>:
+/// <reason>") on failure, and also when any value is NaN or infinite ("<path>: pixel (x, y) is not
+/// finite"). srgb_to_linear decodes the colour channels (not alpha) of integer (8/16-bit) data and
 /// leaves float data alone. Alpha is read straight (not premultiplied). `layer` names an
 /// EXR layer written by write_exr (its L.R/L.G/L.B[/L.A], L.U/L.V or L.Y channels, picked
 /// by name; "" = the beauty R, G, B[, A]); a file whose channel names contain a '.' (a
