@@ -1,11 +1,14 @@
 """Start-up of the `microsculpt` executable (issue 22, item 3): the libraries a call maps.
 
-OpenImageIO and the ~250 libraries behind it are loaded only when an image is read or a
-PNG/JPEG is written (core/util/src/oiio_plugin.h). The dynamic loader itself reports what
-it maps (LD_DEBUG=files: a `file=NAME [..];  needed by` or `dynamically loaded by` line per
-library, dlopen'ed ones included), so these tests count libraries in that report: none of
-the image stack for `--version` and for `info` of a textured scene, and the whole plugin
-for a render written as PNG (the control that shows the report is read correctly)."""
+OpenImageIO and the ~250 libraries behind it are loaded only when a JPEG is written or a
+file of a format other than PNG and OpenEXR is read (core/util/src/oiio_plugin.h; PNG is
+written by util/png.h and read through stb_image, OpenEXR read and written through OpenEXR).
+The dynamic loader itself reports what it maps (LD_DEBUG=files: a `file=NAME [..];  needed
+by` or `dynamically loaded by` line per library, dlopen'ed ones included), so these tests
+count libraries in that report: none of the image stack for `--version`, for `info` of a
+textured scene, for a PNG render of the demo scene and for a render lit by an EXR
+environment; the whole plugin for a JPEG render and a Radiance .hdr environment (the
+formats left on OpenImageIO, and the control that shows the report is read correctly)."""
 
 import os
 import re
@@ -88,23 +91,61 @@ def test_info_of_a_textured_scene_does_not_load_openimageio(exe, tmp_path):
     assert len(names) <= MAX_LIBRARIES, sorted(names)
 
 
-def test_png_output_loads_the_plugin_on_demand(exe, tmp_path):
-    # The control: the same report does show OpenImageIO once an image is written.
-    scene = textured_quad(tmp_path)
+def render_cmd(exe, scene, out, *extra):
+    return [exe, "render", str(scene), "-o", str(out), "--res", "8x8", "--spp", "1", *extra]
+
+
+def demo_scene(exe, tmp_path):
+    scene = tmp_path / "demo" / "demo.gltf"
+    demo = [exe, "demo", "--scene-dir", str(scene.parent), "-o", str(tmp_path / "demo_out")]
+    subprocess.run(demo + ["--spp", "1", "--res", "8x8"], check=True, capture_output=True)
+    return scene
+
+
+def test_png_render_of_the_demo_maps_no_image_library(exe, tmp_path):
     out_png = tmp_path / "r.png"
-    cmd = [exe, "render", str(scene), "-o", str(out_png), "--res", "8x8", "--spp", "1"]
-    names, _ = mapped_libraries(cmd, tmp_path)
+    names, _ = mapped_libraries(render_cmd(exe, demo_scene(exe, tmp_path), out_png), tmp_path)
+    assert "libmicrosculpt_oiio.so" not in names
+    assert image_stack(names) == []
+    assert len(names) <= MAX_LIBRARIES, sorted(names)
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_exr_environment_read_maps_no_image_library(exe, tmp_path):
+    # An EXR written by the renderer itself becomes the environment of the next render.
+    scene = textured_quad(tmp_path)
+    env = tmp_path / "env.exr"
+    subprocess.run(render_cmd(exe, scene, env), check=True, capture_output=True)
+    out_exr = tmp_path / "lit.exr"
+    names, _ = mapped_libraries(render_cmd(exe, scene, out_exr, "--env", str(env)), tmp_path)
+    assert "libmicrosculpt_oiio.so" not in names
+    assert image_stack(names) == []
+    assert out_exr.stat().st_size > 0
+
+
+def test_formats_left_on_openimageio_load_the_plugin_on_demand(exe, tmp_path):
+    # The control: the same report does show OpenImageIO for a JPEG written and for a
+    # Radiance .hdr environment read.
+    scene = textured_quad(tmp_path)
+    out_jpg = tmp_path / "r.jpg"
+    names, _ = mapped_libraries(render_cmd(exe, scene, out_jpg), tmp_path)
     assert "libmicrosculpt_oiio.so" in names
     assert any(n.startswith("libOpenImageIO.so") for n in names)
     assert len(image_stack(names)) >= 10
-    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out_jpg.read_bytes()[:2] == b"\xff\xd8"
+    hdr = tmp_path / "env.hdr"
+    hdr.write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n" + b"\x80\x80\x80\x81" * 8)
+    names, _ = mapped_libraries(
+        render_cmd(exe, scene, tmp_path / "h.exr", "--env", str(hdr)), tmp_path
+    )
+    assert "libmicrosculpt_oiio.so" in names
 
 
 def test_a_plugin_that_cannot_be_loaded_is_one_clear_error(exe, tmp_path):
     # MICROSCULPT_OIIO_PLUGIN names the plugin explicitly (the only place then looked at).
     scene = textured_quad(tmp_path)
-    out_png = tmp_path / "r.png"
-    cmd = [exe, "render", str(scene), "-o", str(out_png), "--res", "8x8", "--spp", "1"]
+    out_jpg = tmp_path / "r.jpg"  # JPEG: still written through the plugin
+    cmd = render_cmd(exe, scene, out_jpg)
     missing = tmp_path / "gone.so"
     not_a_library = tmp_path / "text.so"
     not_a_library.write_text("not an ELF file\n")
@@ -117,8 +158,8 @@ def test_a_plugin_that_cannot_be_loaded_is_one_clear_error(exe, tmp_path):
         assert r.returncode == 1, r.stderr
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1, r.stderr
-        assert lines[0].startswith(f"microsculpt: {out_png}: cannot write image: "), lines[0]
+        assert lines[0].startswith(f"microsculpt: {out_jpg}: cannot write image: "), lines[0]
         assert why in lines[0], lines[0]
-        assert not out_png.exists()
+        assert not out_jpg.exists()
         leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".r.")]
         assert leftovers == []
