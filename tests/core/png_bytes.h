@@ -11,7 +11,9 @@
 
 namespace microsculpt::test_png {
 
-inline std::string be32_bytes(uint32_t v) { return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
+inline std::string be32_bytes(uint32_t v) {
+    return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
 
 inline std::string png_chunk(const std::string &type, const std::string &data) {
     const std::string body = type + data;
@@ -31,14 +33,14 @@ inline std::string zlib_compress(const std::string &raw) {
 }
 
 inline std::string ihdr_bytes(uint32_t w, uint32_t h, int depth, int colour, int interlace,
-                       int compression = 0, int filter = 0) {
+                              int compression = 0, int filter = 0) {
     return be32_bytes(w) + be32_bytes(h) +
            std::string{char(depth), char(colour), char(compression), char(filter), char(interlace)};
 }
 
 /// A whole PNG: signature, IHDR, PLTE when given, one IDAT of `idat` bytes, IEND.
 inline std::string png_file(const std::string &ihdr, const std::string &idat,
-                     const std::string &plte = "") {
+                            const std::string &plte = "") {
     std::string s = "\x89PNG\r\n\x1a\n" + png_chunk("IHDR", ihdr);
     if (!plte.empty()) s += png_chunk("PLTE", plte);
     return s + png_chunk("IDAT", idat) + png_chunk("IEND", "");

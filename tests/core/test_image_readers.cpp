@@ -147,10 +147,10 @@ TEST(ImageReaders, PngEveryCodeReadsAsOiio) {
     write_file(p8, png_file(ihdr_bytes(16, 16, 8, 0, 0),
                             zlib_compress(png_raw(16, 16, 1, 8, false,
                                                   [](int x, int y, int) { return y * 16 + x; }))));
-    write_file(p16,
-               png_file(ihdr_bytes(256, 256, 16, 0, 0),
-                        zlib_compress(png_raw(256, 256, 1, 16, false,
-                                              [](int x, int y, int) { return y * 256 + x; }))));
+    write_file(p16, png_file(ihdr_bytes(256, 256, 16, 0, 0),
+                             zlib_compress(png_raw(256, 256, 1, 16, false, [](int x, int y, int) {
+                                 return y * 256 + x;
+                             }))));
     expect_reads_like_oiio(p8);
     expect_reads_like_oiio(p16);
 }
@@ -188,7 +188,8 @@ TEST(ImageReaders, PngKindsReadAsOiio) {
     };
     std::string plte;
     for (int i = 0; i < 16; ++i) plte += std::string{char(i * 16), char(255 - i * 9), char(i * i)};
-    const std::string trns_pal = png_chunk("tRNS", std::string{char(0), char(128), char(255), char(7)});
+    const std::string trns_pal =
+        png_chunk("tRNS", std::string{char(0), char(128), char(255), char(7)});
     auto with = [](std::string png, const std::string &chunks) {
         return png.insert(33, chunks);  // after the signature and IHDR
     };
@@ -202,8 +203,9 @@ TEST(ImageReaders, PngKindsReadAsOiio) {
                                   zlib_compress(packed_raw(9, 5, 1, depth, code(depth))))});
     cases.push_back({"grey_alpha8", png_file(ihdr_bytes(9, 5, 8, 4, 0),
                                              zlib_compress(png_raw(9, 5, 2, 8, false, code(8))))});
-    cases.push_back({"rgb16_adam7", png_file(ihdr_bytes(11, 9, 16, 2, 1),
-                                             zlib_compress(png_raw(11, 9, 3, 16, true, code(16))))});
+    cases.push_back(
+        {"rgb16_adam7", png_file(ihdr_bytes(11, 9, 16, 2, 1),
+                                 zlib_compress(png_raw(11, 9, 3, 16, true, code(16))))});
     for (int depth : {4, 8}) {
         const std::string idat = zlib_compress(packed_raw(9, 5, 1, depth, code(4)));
         cases.push_back({"palette" + std::to_string(depth),
@@ -226,8 +228,8 @@ TEST(ImageReaders, PngKindsReadAsOiio) {
                                        be32_bytes(3).substr(2)));
         cases.push_back({"rgb_trns" + std::to_string(depth), c});
     }
-    const std::string rgba = png_file(ihdr_bytes(9, 5, 8, 6, 0),
-                                      zlib_compress(png_raw(9, 5, 4, 8, false, code(8))));
+    const std::string rgba =
+        png_file(ihdr_bytes(9, 5, 8, 6, 0), zlib_compress(png_raw(9, 5, 4, 8, false, code(8))));
     cases.push_back({"rgba_gama", with(rgba, png_chunk("gAMA", be32_bytes(45455)))});
     cases.push_back({"rgba_gama_linear", with(rgba, png_chunk("gAMA", be32_bytes(100000)))});
     cases.push_back({"rgba_srgb", with(rgba, png_chunk("sRGB", std::string(1, '\0')) +
@@ -287,8 +289,8 @@ void write_raw_exr(const std::string &path, const std::vector<std::string> &name
     char *base = half ? reinterpret_cast<char *>(hpx.data()) : reinterpret_cast<char *>(px.data());
     for (size_t c = 0; c < n; ++c) {
         header.channels().insert(names[c], Imf::Channel(type));
-        fb.insert(names[c], Imf::Slice::Make(type, base + c * elem, data, elem * n,
-                                             elem * n * size_t(w)));
+        fb.insert(names[c],
+                  Imf::Slice::Make(type, base + c * elem, data, elem * n, elem * n * size_t(w)));
     }
     if (tiled) {
         header.setTileDescription(Imf::TileDescription(4, 3, Imf::ONE_LEVEL));
@@ -311,10 +313,18 @@ TEST(ImageReaders, ExrWindowsChannelOrdersAndTilesReadAsOiio) {
                                                Imath::Box2i(Imath::V2i(2, 3), Imath::V2i(6, 5)),
                                                Imath::Box2i(Imath::V2i(-3, -2), Imath::V2i(12, 9))};
     const std::vector<std::vector<std::string>> sets = {
-        {"R", "G", "B"},        {"A", "B", "G", "R"},      {"Y", "A"},
-        {"R", "G", "B", "A", "Z"}, {"Z", "Y", "foo", "bar"}, {"r", "g", "b"},
-        {"red", "Green", "Blue", "alpha", "depth"},          {"X", "Y", "Z"},
-        {"X", "Z", "A"}, {"X", "A"}, {"Y", "Z", "A"}, {"real", "imag", "Y"},
+        {"R", "G", "B"},
+        {"A", "B", "G", "R"},
+        {"Y", "A"},
+        {"R", "G", "B", "A", "Z"},
+        {"Z", "Y", "foo", "bar"},
+        {"r", "g", "b"},
+        {"red", "Green", "Blue", "alpha", "depth"},
+        {"X", "Y", "Z"},
+        {"X", "Z", "A"},
+        {"X", "A"},
+        {"Y", "Z", "A"},
+        {"real", "imag", "Y"},
         {"diffuse.R", "diffuse.G", "diffuse.B", "R", "G", "B", "A"}};
     int k = 0;
     for (const auto &names : sets)

@@ -123,12 +123,12 @@ ChannelKey channel_key(const std::string &name) {
 /// OpenImageIO's rank of a channel suffix within its layer; a layer holding X and Y or Z
 /// (a position or a normal) ranks X, Y, Z first instead.
 int special_rank(const std::string &suffix, bool xyz_layer) {
-    static const char *const kUsual[] = {"R",    "Red",  "G", "Green", "B",  "Blue", "Y",
-                                         "real", "imag", "A", "Alpha", "AR", "RA",   "AG",
-                                         "GA",   "AB",   "BA", "Z",    "Depth", "Zback"};
-    static const char *const kXyz[] = {"R",    "Red", "G",  "Green", "B",  "Blue", "X",
-                                       "Y",    "Z",   "real", "imag", "A", "Alpha", "AR",
-                                       "RA",   "AG",  "GA", "AB",    "BA", "Depth", "Zback"};
+    static const char *const kUsual[] = {"R",    "Red",  "G",  "Green", "B",     "Blue", "Y",
+                                         "real", "imag", "A",  "Alpha", "AR",    "RA",   "AG",
+                                         "GA",   "AB",   "BA", "Z",     "Depth", "Zback"};
+    static const char *const kXyz[] = {"R",  "Red", "G",    "Green", "B",  "Blue",  "X",
+                                       "Y",  "Z",   "real", "imag",  "A",  "Alpha", "AR",
+                                       "RA", "AG",  "GA",   "AB",    "BA", "Depth", "Zback"};
     if (xyz_layer) {
         for (int i = 0; i < int(std::size(kXyz)); ++i)
             if (iequals(suffix, kXyz[i])) return i;

@@ -48,8 +48,8 @@ int paeth(int a, int b, int c) {
 
 /// Row `cur` (previous row `prev`, zeros for the first) filtered with `type` into `out`
 /// (filter byte first).
-void filter_row(int type, const unsigned char *cur, const unsigned char *prev, size_t n,
-                size_t bpp, unsigned char *out) {
+void filter_row(int type, const unsigned char *cur, const unsigned char *prev, size_t n, size_t bpp,
+                unsigned char *out) {
     out[0] = (unsigned char)type;
     for (size_t i = 0; i < n; ++i) {
         const int a = i >= bpp ? cur[i - bpp] : 0;
@@ -157,8 +157,7 @@ std::vector<unsigned char> encode_png(const PngCodes &codes, const PngEncodeOpti
         put_chunk(&out, "gAMA", u32_bytes({45455}));
         put_chunk(&out, "sRGB", {3});
         // BT.709 white point and primaries, ×100000 (the PNG specification's sRGB values).
-        put_chunk(&out, "cHRM",
-                  u32_bytes({31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000}));
+        put_chunk(&out, "cHRM", u32_bytes({31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000}));
     } else if (opts.colour == PngColour::Linear) {
         put_chunk(&out, "gAMA", u32_bytes({100000}));
     }
