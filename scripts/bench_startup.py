@@ -10,6 +10,9 @@ Prints the median wall time of each (ms, from fork to exit) and the ratios of th
 microsculpt calls to Python's, with the issue's targets (1.5x and 2.5x), and the number of
 shared libraries each call maps (LD_DEBUG=files). SCENE defaults to scenes/demo/demo.gltf,
 written first with `microsculpt demo --scene-dir` into a temporary folder when absent.
+Each round also renders SCENE at 8x8, 1 spp, once written as PNG and once as EXR; with
+`--baseline EXE` (e.g. main's build) the same calls of EXE run in the same rounds,
+alternated, and the PNG and EXR render times of both are printed with their ratio.
 """
 
 import argparse
@@ -48,6 +51,7 @@ def main():
     ap.add_argument("--microsculpt", default=str(ROOT / "build" / "cli" / "microsculpt"))
     ap.add_argument("--scene", default=None, help="glTF for `info` (default: the demo scene)")
     ap.add_argument("-n", type=int, default=30, help="rounds (default 30)")
+    ap.add_argument("--baseline", default=None, help="a second microsculpt to compare renders")
     args = ap.parse_args()
     exe = args.microsculpt
     if not os.access(exe, os.X_OK):
@@ -68,6 +72,12 @@ def main():
             "--version": [exe, "--version"],
             "info": [exe, "info", str(scene)],
         }
+        renders = {"": exe} if not args.baseline else {"": exe, " (baseline)": args.baseline}
+        for tag, binary in renders.items():
+            for ext in ("png", "exr"):
+                out = str(pathlib.Path(tmp) / f"r{len(tag)}.{ext}")
+                render = [binary, "render", str(scene), "-o", out, "--res", "8x8", "--spp", "1"]
+                commands[f"render {ext}{tag}"] = render
         times = {name: [] for name in commands}
         for cmd in commands.values():  # one warm-up each (page cache)
             wall_ms(cmd)
@@ -86,6 +96,11 @@ def main():
             ok = "ok" if ratio <= TARGETS[name] else "ABOVE TARGET"
             line += f"   {ratio:5.2f}x python (target {TARGETS[name]}x: {ok})"
         print(line)
+    if args.baseline:
+        for ext in ("png", "exr"):
+            now, before = median[f"render {ext}"], median[f"render {ext} (baseline)"]
+            speed = before / now
+            print(f"  render {ext}: {now:.1f} ms vs baseline {before:.1f} ms ({speed:.1f}x faster)")
 
 
 if __name__ == "__main__":
