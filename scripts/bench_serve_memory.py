@@ -42,12 +42,14 @@ def small_strokes(n):
 
 def demo_scene(exe, folder):
     """The demo scene written into `folder`: {"gltf": ..., "env": ...}."""
-    subprocess.run(
+    r = subprocess.run(
         [exe, "demo", "-o", str(folder), "--res", "32x18", "--spp", "1"],
-        check=True,
         capture_output=True,
+        text=True,
         timeout=300,
     )
+    if r.returncode != 0:
+        raise RuntimeError(f"microsculpt demo exited {r.returncode}:\n{r.stderr}")
     return {"gltf": folder / "scene" / "demo.gltf", "env": folder / "scene" / "studio.exr"}
 
 

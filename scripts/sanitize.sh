@@ -22,5 +22,20 @@ export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export MICROSCULPT_SANITIZED=1  # the bad-input runner drops its RLIMIT_AS (ASan's shadow)
-(cd build-asan && ctest --output-on-failure -j "${JOBS:-2}" --timeout 1800 "$@")
+# LeakSanitizer's own stop-the-world tracer sometimes crashes at a process's exit on a busy
+# machine ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error", then
+# an abort; google/sanitizers#1353, a race in the runtime with threads that are exiting):
+# not a leak report, and the same run passes again. When a failed run printed that line,
+# the failed tests run once more and must pass; any other failure fails the lane at once.
+status=0
+(cd build-asan && ctest --output-on-failure -j "${JOBS:-2}" --timeout 1800 "$@") 2>&1 |
+  tee build-asan/ctest.log || status=$?
+if [ "$status" -ne 0 ]; then
+  if ! grep -q "LeakSanitizer has encountered a fatal error" build-asan/ctest.log; then
+    exit "$status"
+  fi
+  echo "sanitize: LeakSanitizer's tracer crashed in a failed test (a runtime race at exit," \
+    "not a leak report): re-running the failed tests once"
+  (cd build-asan && ctest --output-on-failure --rerun-failed --timeout 1800)
+fi
 echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s"
