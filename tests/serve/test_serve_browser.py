@@ -74,13 +74,24 @@ def wait_until(predicate, timeout=30):
 
 def wait_canvas(page, server, spp):
     """Waits until the canvas shows the frame of the server's current generation."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
     st = server.wait_frame(spp)
-    page.wait_for_function(
-        "([g, s]) => { const v = document.getElementById('view');"
-        " return v.dataset.generation === String(g) && v.dataset.spp === String(s); }",
-        arg=[st["generation"], spp],
-        timeout=60000,
-    )
+    try:
+        page.wait_for_function(
+            "([g, s]) => { const v = document.getElementById('view');"
+            " return v.dataset.generation === String(g) && v.dataset.spp === String(s); }",
+            arg=[st["generation"], spp],
+            timeout=60000,
+        )
+    except PlaywrightTimeout:
+        shown = page.evaluate("() => Object.assign({}, document.getElementById('view').dataset)")
+        now = server.state()
+        raise AssertionError(
+            f"the canvas never showed generation {st['generation']} at {spp} spp: it shows "
+            f"{shown}; the server is now at generation {now['generation']}, "
+            f"frame {now.get('frame')}"
+        ) from None
     return st
 
 
@@ -296,12 +307,16 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
 
 
 def posted_stroke(page, action):
-    """The JSON body of the stroke the page posts while `action` runs."""
-    with page.expect_request(
-        lambda r: r.url.endswith("/api/strokes") and r.method == "POST", timeout=60000
-    ) as req:
+    """The JSON body of the stroke the page posts while `action` runs, once the server has
+    answered it. Waiting for the answer, not only the request, matters: until then the
+    server's generation may still be the one before the stroke, and a wait_canvas that read
+    it would wait for a frame the page has already moved past."""
+    with page.expect_response(
+        lambda r: r.url.endswith("/api/strokes") and r.request.method == "POST", timeout=60000
+    ) as res:
         action()
-    return json.loads(req.value.post_data)
+    assert res.value.ok, res.value.status
+    return json.loads(res.value.request.post_data)
 
 
 def test_canvas_fits_the_window_and_strokes_map_to_render_pixels(browser, start_server, demo_scene):
