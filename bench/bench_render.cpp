@@ -12,6 +12,8 @@
 //     right after one of the tracer's three runs), and the ratio tracer / raw (the
 //     tracer's rate counts tracing time only, not the BVH build, and is its best run),
 //     with the spread of the three run / trial pairs,
+//   - the path tracer's time per stage in its best run (RenderStats::stage_seconds: camera
+//     rays, intersection, lookups, shading, BSDF batches, shadow rays, ...) as shares,
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
 //     sampling against a high-spp Sobol reference of the same scene, and their ratio.
 // Scaling (tracing time only, the sphere scene, 16 spp unless varied): pixels (128² →
@@ -93,6 +95,8 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
         "  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
         "%.3f-%.3f)\n",
         tracer_mrays / raw, pair_min, pair_max);
+    std::printf("  stages of the best run (thread time summed over the tiles):\n%s",
+                format_stage_table(r.stats, "    ").c_str());
 
     // Monte Carlo efficiency against a high-spp reference.
     RenderOptions e = o;

@@ -91,7 +91,8 @@ int run_render(const RenderArgs &a) {
                     composite_field_lines(r.beauty, r.aovs.at("field_lines"), a.exposure));
     else
         write_render(a.output, r, a.exposure, view);
-    if (a.stats) std::printf("%s\n", format_stats(r.stats).c_str());
+    if (a.stats)
+        std::printf("%s\n%s", format_stats(r.stats).c_str(), format_stage_table(r.stats).c_str());
     return 0;
 }
 
@@ -121,7 +122,8 @@ void register_render(CLI::App &app, std::function<int()> *run) {
                     "(default), light or bsdf");
     sub->add_option("--exposure", args->exposure, "exposure in stops for PNG/JPEG output");
     add_view_options(sub, &args->view);
-    sub->add_flag("--stats", args->stats, "print rays, Mrays/s, samples/s and time");
+    sub->add_flag("--stats", args->stats,
+                  "print rays, Mrays/s, samples/s, time and the tracer's time per stage");
     sub->add_option("-o,--output", args->output, "output image (.exr, .png, .jpg)")->required();
     sub->callback([run, args] { *run = [args] { return run_render(*args); }; });
 }

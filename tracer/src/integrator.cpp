@@ -1,6 +1,8 @@
 // tracer/src/integrator.cpp — the wavefront-per-tile path tracer (see integrator.h).
 #include "integrator.h"
 
+#include <chrono>
+
 #include "util/sampling.h"
 
 namespace microsculpt {
@@ -87,6 +89,42 @@ Color3f safe_div(const Color3f &a, const Color3f &b) {
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
 
+/// The stage timer of one tile (RenderStats::stage_seconds): a lap clock read once at each
+/// stage boundary of a wavefront, never per ray — about ten reads per depth against tens of
+/// microseconds of work per batch. std::chrono::steady_clock because it is monotonic (a
+/// lap is never negative, unlike system_clock across an NTP step) and, on Linux with a TSC
+/// clocksource, clock_gettime(CLOCK_MONOTONIC) in the vDSO: ~20 ns, no system call. A raw
+/// rdtsc would be cheaper still but needs calibration to seconds and is not guaranteed
+/// invariant in every VM. Laps are kept in integer clock ticks, so the stages' sum is the
+/// clock's span exactly; a stage skipped because its batch was empty (`ran` false) reads
+/// no clock and leaves its time to the next stage that does.
+class StageClock {
+  public:
+    using Clock = std::chrono::steady_clock;
+    StageClock() : start_(Clock::now()), last_(start_) {}
+    /// Starts the laps here: what ran since construction is the tile's set-up.
+    void restart() { last_ = Clock::now(); }
+    void lap(RenderStage stage, bool ran = true) {
+        if (!ran) return;
+        const Clock::time_point now = Clock::now();
+        ticks_[size_t(stage)] += (now - last_).count();
+        last_ = now;
+    }
+    /// Writes the laps and the whole span since construction into *stats.
+    void finish(RenderStats *stats) const {
+        const auto seconds = [](Clock::rep t) {
+            return std::chrono::duration<double>(Clock::duration(t)).count();
+        };
+        for (int k = 0; k < kRenderStageCount; ++k)
+            stats->stage_seconds[size_t(k)] = seconds(ticks_[size_t(k)]);
+        stats->tile_seconds = seconds((last_ - start_).count());
+    }
+
+  private:
+    Clock::time_point start_, last_;
+    std::array<Clock::rep, kRenderStageCount> ticks_{};
+};
+
 /// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of hit vertex h for
 /// the batch evaluation, unless wi is below the geometric surface.
 void queue_light(const std::vector<HitVertex> &hits, uint32_t h, const Vec3f &wi, const Color3f &Li,
@@ -133,6 +171,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     const EnvironmentMap *env = ctx.scene.environment.get();
     const AreaLights &area = ctx.area_lights;
     const LightSampler &lights = ctx.light_sampler;
+    StageClock clock;
     const int tw = x1 - x0, th = y1 - y0, n = tw * th;
     const bool want_aovs = !opts.aovs.empty();
     acc->x0 = x0;
@@ -180,6 +219,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     const Sampler tile_sampler(opts.sampler, opts.seed);
     const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
+    clock.restart();
     // The per-pixel part of every pixel's sample streams, hashed once for all samples.
     std::vector<Sampler::PixelSeeds> &pixel_seeds = buffers.pixel_seeds;
     pixel_seeds.resize(n);
@@ -215,6 +255,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             active.push_back(i);
         }
         local.camera_rays += uint64_t(n);
+        clock.lap(RenderStage::CameraRays);
 
         for (int depth = 0; !active.empty(); ++depth) {
             // The first of this depth's 7 sampler dimensions (see integrator.h).
@@ -225,6 +266,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 ctx.bvh.intersect(rays.data(), size_t(n), true);
             else
                 ctx.bvh.intersect(rays.data(), active.data(), active.size());
+            clock.lap(RenderStage::Intersect);
             shadow_queries.clear();
             shadows.clear();
             env_requests.clear();
@@ -248,6 +290,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             if (!escaped_dirs.empty())
                 env->eval_pdf(escaped_dirs.data(), escaped_dirs.size(), escaped_L.data(),
                               escaped_pdf.data());
+            clock.lap(RenderStage::EscapedEnv, !escaped_dirs.empty());
             size_t escaped = 0;
 
             for (int i : active) {
@@ -353,11 +396,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 }
             }
 
+            clock.lap(RenderStage::Shading);
+
             // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
             // the same bits as BSDF::sample), then each path's throughput, roulette and
             // next ray, in the order of `active`.
             bsdf_samples.resize(bsdf_queries.size());
             sample_bsdfs(bsdf_queries.data(), bsdf_queries.size(), bsdf_samples.data());
+            clock.lap(RenderStage::BsdfSample, !bsdf_queries.empty());
             for (size_t k = 0; k < hits.size(); ++k) {
                 const HitVertex &c = hits[k];
                 const std::optional<BSDFSample> &bs = bsdf_samples[k];
@@ -387,6 +433,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 nq.d = bs->wi;
                 next_active.push_back(c.path);
             }
+            clock.lap(RenderStage::Continuation, !hits.empty());
 
             // The environment's light samples in one batch. Directions below the
             // geometric surface are discarded by queue_light: reject them before the
@@ -399,6 +446,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 if (const auto &es = env_samples[k])
                     queue_light(hits, env_requests[k].hit, es->wi, es->L, kInfinity,
                                 env_requests[k].pmf * es->pdf, 0.f, &pending);
+            clock.lap(RenderStage::EnvSample, !env_requests.empty());
 
             // The BSDF values of all light samples in one batch (SIMD lanes, the same bits
             // as BSDF::eval_pdf), then their shadow rays in the order they were queued.
@@ -413,6 +461,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             for (size_t k = 0; k < pending.size(); ++k)
                 add_light(pending[k], hits[pending[k].hit], opts.env_strategy, eval_f[k],
                           eval_f_spec[k], eval_pdf[k], &shadow_queries, &shadows);
+            clock.lap(RenderStage::BsdfEval, !pending.empty());
 
             // Shadow rays as one batch.
             if (!shadow_queries.empty()) {
@@ -425,6 +474,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                     path.L_spec += shadows[k].contrib_spec;
                 }
                 local.shadow_rays += shadow_queries.size();
+                clock.lap(RenderStage::ShadowRays);
             }
             local.bounce_rays += next_active.size();
             active.swap(next_active);
@@ -434,12 +484,11 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             acc->beauty[i] += paths[i].L;
             acc->specular[i] += paths[i].L_spec;
         }
+        clock.lap(RenderStage::Accumulate);
     }
     local.samples = uint64_t(n) * uint64_t(opts.spp);
-    stats->camera_rays += local.camera_rays;
-    stats->bounce_rays += local.bounce_rays;
-    stats->shadow_rays += local.shadow_rays;
-    stats->samples += local.samples;
+    clock.finish(&local);
+    stats->add_tile(local);
 }
 
 }  // namespace microsculpt

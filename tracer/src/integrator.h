@@ -56,8 +56,8 @@ struct TileAccumulator {
     std::vector<Vec2i> id;  ///< (mesh, primitive) of sample 0
 };
 
-/// Renders the pixels [x0, x1) × [y0, y1) of the full frame into *acc; adds ray counts to
-/// *stats.
+/// Renders the pixels [x0, x1) × [y0, y1) of the full frame into *acc; adds ray counts,
+/// the tile's time and its stage times (RenderStats::stage_seconds) to *stats.
 void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileAccumulator *acc,
                  RenderStats *stats);
 

@@ -155,10 +155,7 @@ RenderResult render(const PreparedScene &prepared, const Camera &camera,
                 }
             {
                 std::lock_guard<std::mutex> lock(stats_mutex);
-                result.stats.camera_rays += tile_stats.camera_rays;
-                result.stats.bounce_rays += tile_stats.bounce_rays;
-                result.stats.shadow_rays += tile_stats.shadow_rays;
-                result.stats.samples += tile_stats.samples;
+                result.stats.add_tile(tile_stats);
             }
             int d = ++done;
             if (opts.progress) opts.progress(d, tile_count);

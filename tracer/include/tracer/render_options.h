@@ -1,12 +1,14 @@
 // tracer/render_options.h — what a render is asked (RenderOptions: size, samples, depth,
 // seed, sampler, strategy, AOVs, crop window, tiles, progress and cancel hooks), the limits
-// those options are checked against, and the ray counts a render reports (RenderStats).
+// those options are checked against, and what a render reports (RenderStats: ray counts,
+// times, and the path tracer's time per stage with its share table).
 // A leaf of the tracer: render() (tracer/render.h) and the path tracer read these types,
 // and the CLI and the Python bindings take their defaults and limits from here.
 // Image coordinates: pixel (0,0) is the top-left; a crop window is [x0, x1) × [y0, y1) of
 // the full width × height frame.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -58,13 +60,49 @@ struct RenderOptions {
     std::function<bool()> cancel;
 };
 
+/// The stages of the path tracer's wavefront (tracer/src/integrator.cpp), in the order one
+/// depth runs them: camera rays (film positions, sample streams, rays; once per sample),
+/// intersection, the environment seen by escaped rays, the shading loop (hit set-up,
+/// emission, the vertex's sampler values, light choice), the BSDF sample batch, the
+/// continuations (throughput, roulette, next rays), the environment's light-sample batch,
+/// the BSDF evaluation batch of the light samples (with their shadow-ray records), the
+/// shadow rays, and the accumulation of the finished paths into the tile (once per sample).
+enum class RenderStage {
+    CameraRays,
+    Intersect,
+    EscapedEnv,
+    Shading,
+    BsdfSample,
+    Continuation,
+    EnvSample,
+    BsdfEval,
+    ShadowRays,
+    Accumulate,
+};
+constexpr int kRenderStageCount = int(RenderStage::Accumulate) + 1;
+const char *render_stage_name(RenderStage s);
+
 struct RenderStats {
     uint64_t camera_rays = 0, bounce_rays = 0, shadow_rays = 0;
     uint64_t samples = 0;
     double seconds = 0;        ///< wall time of the whole call
     double build_seconds = 0;  ///< of which: world geometry and the Embree BVH
+    /// Thread time in the path tracer's tiles, summed over tiles (so over threads: up to
+    /// threads × the tracing time), and the part of it each stage took (indexed by
+    /// RenderStage; a stage that never ran is exactly 0). The stages sum to at most
+    /// tile_seconds: the rest is the tile's set-up.
+    double tile_seconds = 0;
+    std::array<double, kRenderStageCount> stage_seconds{};
     double trace_seconds() const { return seconds - build_seconds; }
     uint64_t rays() const { return camera_rays + bounce_rays + shadow_rays; }
+    double stage(RenderStage s) const { return stage_seconds[size_t(s)]; }
+    /// Adds a tile's counts and times (not `seconds`, `build_seconds`: those are the call's).
+    void add_tile(const RenderStats &tile);
 };
+
+/// The stage times of `s` as a table, one line per stage: its name, thread seconds and
+/// share of tile_seconds, then the tile set-up's remainder and the total (`render --stats`,
+/// `bench render`). Each line starts with `indent`.
+std::string format_stage_table(const RenderStats &s, const char *indent = "  ");
 
 }  // namespace microsculpt
