@@ -31,7 +31,8 @@ Scene metal_sphere(bool env, std::vector<Light> lights) {
         Image img(32, 16, 3);
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 32; ++x)
-                img.set_rgb(x, y, (x / 4 == 2 && y / 4 == 1) ? Color3f(30.f) : Color3f(0.2f, 0.3f, 0.6f));
+                img.set_rgb(x, y,
+                            (x / 4 == 2 && y / 4 == 1) ? Color3f(30.f) : Color3f(0.2f, 0.3f, 0.6f));
         s.environment = std::make_shared<EnvironmentMap>(img);
     }
     return s;
@@ -62,7 +63,8 @@ void expect_consistent_totals(const RenderStats &st) {
 }
 
 TEST(RenderStages, EveryStageRunsUnderAnEnvironmentAndALight) {
-    const RenderStats st = render_stats(metal_sphere(true, {Light::point(Vec3f(2, 2, 3), Color3f(20.f))}));
+    const RenderStats st =
+        render_stats(metal_sphere(true, {Light::point(Vec3f(2, 2, 3), Color3f(20.f))}));
     for (int k = 0; k < kRenderStageCount; ++k)
         EXPECT_GT(st.stage_seconds[size_t(k)], 0.0) << render_stage_name(RenderStage(k));
     expect_consistent_totals(st);
@@ -71,11 +73,12 @@ TEST(RenderStages, EveryStageRunsUnderAnEnvironmentAndALight) {
 TEST(RenderStages, StagesThatCannotRunStayZero) {
     // No environment and a directional light: no escaped-ray lookups and no environment
     // light samples, but light samples to evaluate and shadow rays.
-    RenderStats st = render_stats(metal_sphere(false, {Light::directional(Vec3f(0.3f, 0.5f, 1.f), Color3f(2.f))}));
+    RenderStats st = render_stats(
+        metal_sphere(false, {Light::directional(Vec3f(0.3f, 0.5f, 1.f), Color3f(2.f))}));
     EXPECT_EQ(st.stage(RenderStage::EscapedEnv), 0.0);
     EXPECT_EQ(st.stage(RenderStage::EnvSample), 0.0);
-    for (RenderStage k : {RenderStage::CameraRays, RenderStage::Intersect, RenderStage::Shading,
-                          RenderStage::BsdfSample, RenderStage::Continuation,
+    for (RenderStage k : {RenderStage::CameraRays, RenderStage::Intersect, RenderStage::HitSetup,
+                          RenderStage::Shading, RenderStage::BsdfSample, RenderStage::Continuation,
                           RenderStage::BsdfEval, RenderStage::ShadowRays, RenderStage::Accumulate})
         EXPECT_GT(st.stage(k), 0.0) << render_stage_name(k);
     expect_consistent_totals(st);

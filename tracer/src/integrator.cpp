@@ -62,6 +62,8 @@ struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
     std::vector<int> active, next_active;
+    std::vector<int> hit_paths;  ///< the paths of `active` whose ray hit, in its order
+    std::vector<SurfaceInteraction> interactions;  ///< their hits, set up in one batch
     std::vector<PendingShadow> shadows;
     std::vector<uint8_t> blocked;
     std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
@@ -195,6 +197,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<PathState> &paths = buffers.paths;
     std::vector<RayQuery> &rays = buffers.rays;
     std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
+    std::vector<int> &hit_paths = buffers.hit_paths;
+    std::vector<SurfaceInteraction> &interactions = buffers.interactions;
     std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
     std::vector<PendingShadow> &shadows = buffers.shadows;
     std::vector<uint8_t> &blocked = buffers.blocked;
@@ -293,36 +297,56 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             clock.lap(RenderStage::EscapedEnv, !escaped_dirs.empty());
             size_t escaped = 0;
 
+            // The escaped paths take their environment; the others are listed for the hit
+            // set-up batch.
+            hit_paths.clear();
             for (int i : active) {
-                PathState &path = paths[i];
-                const RayQuery &q = rays[i];
-
-                if (!q.hit()) {
-                    // Escaped: the environment, MIS-weighted against its own sampling.
-                    if (env) {
-                        const Float env_pdf = escaped_pdf[escaped];
-                        const Color3f Le = escaped_L[escaped];
-                        ++escaped;
-                        Float w = 1.f;
-                        if (depth > 0) {
-                            if (opts.env_strategy == EnvStrategy::LightOnly)
-                                w = 0.f;
-                            else if (opts.env_strategy == EnvStrategy::Mis)
-                                w = power_heuristic(1, path.prev_pdf, 1,
-                                                    lights.pmf_environment() * env_pdf);
-                        }
-                        Color3f c = path.throughput * Le * w;
-                        if (is_finite(c)) {
-                            path.L += c;
-                            path.L_spec += path.spec_weight * Le * w;
-                        }
-                    }
+                if (rays[i].hit()) {
+                    hit_paths.push_back(i);
                     continue;
                 }
+                if (!env) continue;
+                // Escaped: the environment, MIS-weighted against its own sampling.
+                PathState &path = paths[i];
+                const Float env_pdf = escaped_pdf[escaped];
+                const Color3f Le = escaped_L[escaped];
+                ++escaped;
+                Float w = 1.f;
+                if (depth > 0) {
+                    if (opts.env_strategy == EnvStrategy::LightOnly)
+                        w = 0.f;
+                    else if (opts.env_strategy == EnvStrategy::Mis)
+                        w = power_heuristic(1, path.prev_pdf, 1,
+                                            lights.pmf_environment() * env_pdf);
+                }
+                Color3f c = path.throughput * Le * w;
+                if (is_finite(c)) {
+                    path.L += c;
+                    path.L_spec += path.spec_weight * Le * w;
+                }
+            }
+            clock.lap(RenderStage::Shading);
 
-                SurfaceInteraction si;
+            // Hit set-up as a batch of its own (compute_interaction for every hit, in the
+            // order of `active`), so the stage table times it apart from the rest of the
+            // shading. Prefetching each hit's triangle indices and vertex records a few hits
+            // ahead was tried here and left out: no gain (docs/performance.md, seventh round).
+            const size_t hit_count = hit_paths.size();
+            interactions.resize(hit_count);
+            for (size_t k = 0; k < hit_count; ++k) {
+                const RayQuery &q = rays[hit_paths[k]];
                 compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1, q.b2,
-                                    q.d, &si);
+                                    q.d, &interactions[k]);
+            }
+            clock.lap(RenderStage::HitSetup, hit_count > 0);
+
+            // Emission, the vertex's sampler values and its light choice, in the order of
+            // the hits.
+            for (size_t j = 0; j < hit_count; ++j) {
+                const int i = hit_paths[j];
+                PathState &path = paths[i];
+                const RayQuery &q = rays[i];
+                const SurfaceInteraction &si = interactions[j];
                 if (depth == 0 && want_aovs) {
                     int k = path.pixel;
                     acc->albedo[k] += si.bxdf().albedo();

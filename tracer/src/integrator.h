@@ -2,9 +2,11 @@
 // private to tracer/: render() in tracer/render.h drives it over the tiles of a frame).
 //
 // For each sample index the tile's paths advance together: generate all camera rays,
-// intersect them as one array, shade every hit (next-event estimation toward the
-// environment and every punctual light, BSDF sampling for the continuation), trace all
-// shadow rays as one array, repeat with the surviving paths. Ray generation, intersection
+// intersect them as one array, set up every hit (compute_interaction, one loop over the
+// hits), shade them (next-event estimation toward one light, BSDF sampling for the
+// continuation), trace all shadow rays as one array, repeat with the surviving paths.
+// Each of these batches is timed as a stage (RenderStats::stage_seconds, RenderStage):
+// a clock read at each batch boundary, never per ray. Ray generation, intersection
 // and shading are separate loops over arrays, so intersection can use packet/stream calls
 // without changing the shading code (DESIGN §7). The environment is looked up in batches
 // (scene/envmap.h, SIMD lanes): for the escaped rays before the shading loop, and for the

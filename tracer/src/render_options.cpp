@@ -52,7 +52,8 @@ const char *render_stage_name(RenderStage s) {
     case RenderStage::CameraRays: return "camera rays";
     case RenderStage::Intersect: return "intersect";
     case RenderStage::EscapedEnv: return "escaped-ray environment";
-    case RenderStage::Shading: return "shading loop";
+    case RenderStage::HitSetup: return "hit set-up batch";
+    case RenderStage::Shading: return "shading loops";
     case RenderStage::BsdfSample: return "BSDF sample batch";
     case RenderStage::Continuation: return "continuation";
     case RenderStage::EnvSample: return "environment NEE sample batch";

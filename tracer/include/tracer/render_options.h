@@ -62,7 +62,8 @@ struct RenderOptions {
 
 /// The stages of the path tracer's wavefront (tracer/src/integrator.cpp), in the order one
 /// depth runs them: camera rays (film positions, sample streams, rays; once per sample),
-/// intersection, the environment seen by escaped rays, the shading loop (hit set-up,
+/// intersection, the environment seen by escaped rays, the hit set-up batch
+/// (compute_interaction for every hit), the shading loops (the escaped rays' radiance,
 /// emission, the vertex's sampler values, light choice), the BSDF sample batch, the
 /// continuations (throughput, roulette, next rays), the environment's light-sample batch,
 /// the BSDF evaluation batch of the light samples (with their shadow-ray records), the
@@ -71,6 +72,7 @@ enum class RenderStage {
     CameraRays,
     Intersect,
     EscapedEnv,
+    HitSetup,
     Shading,
     BsdfSample,
     Continuation,
