@@ -95,7 +95,8 @@ bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
 /// stage boundary of a wavefront, never per ray — about ten reads per depth against tens of
 /// microseconds of work per batch. std::chrono::steady_clock because it is monotonic (a
 /// lap is never negative, unlike system_clock across an NTP step) and, on Linux with a TSC
-/// clocksource, clock_gettime(CLOCK_MONOTONIC) in the vDSO: ~20 ns, no system call. A raw
+/// clocksource, clock_gettime(CLOCK_MONOTONIC) in the vDSO without a system call (48 ns
+/// a read on the project's loaded VM: ≤ 2 % of a demo render's time by arithmetic). A raw
 /// rdtsc would be cheaper still but needs calibration to seconds and is not guaranteed
 /// invariant in every VM. Laps are kept in integer clock ticks, so the stages' sum is the
 /// clock's span exactly; a stage skipped because its batch was empty (`ran` false) reads
