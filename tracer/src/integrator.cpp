@@ -1,6 +1,8 @@
 // tracer/src/integrator.cpp — the wavefront-per-tile path tracer (see integrator.h).
 #include "integrator.h"
 
+#include <chrono>
+
 #include "util/sampling.h"
 
 namespace microsculpt {
@@ -60,6 +62,8 @@ struct TileBuffers {
     std::vector<PathState> paths;
     std::vector<RayQuery> rays, shadow_queries;
     std::vector<int> active, next_active;
+    std::vector<int> hit_paths;  ///< the paths of `active` whose ray hit, in its order
+    std::vector<SurfaceInteraction> interactions;  ///< their hits, set up in one batch
     std::vector<PendingShadow> shadows;
     std::vector<uint8_t> blocked;
     std::vector<Vec3f> escaped_dirs;  ///< directions of the escaped rays, in `active` order
@@ -86,6 +90,43 @@ Color3f safe_div(const Color3f &a, const Color3f &b) {
 }
 
 bool usable(const Color3f &c) { return is_finite(c) && !is_black(c); }
+
+/// The stage timer of one tile (RenderStats::stage_seconds): a lap clock read once at each
+/// stage boundary of a wavefront, never per ray — about ten reads per depth against tens of
+/// microseconds of work per batch. std::chrono::steady_clock because it is monotonic (a
+/// lap is never negative, unlike system_clock across an NTP step) and, on Linux with a TSC
+/// clocksource, clock_gettime(CLOCK_MONOTONIC) in the vDSO without a system call (48 ns
+/// a read on the project's loaded VM: ≤ 2 % of a demo render's time by arithmetic). A raw
+/// rdtsc would be cheaper still but needs calibration to seconds and is not guaranteed
+/// invariant in every VM. Laps are kept in integer clock ticks, so the stages' sum is the
+/// clock's span exactly; a stage skipped because its batch was empty (`ran` false) reads
+/// no clock and leaves its time to the next stage that does.
+class StageClock {
+  public:
+    using Clock = std::chrono::steady_clock;
+    StageClock() : start_(Clock::now()), last_(start_) {}
+    /// Starts the laps here: what ran since construction is the tile's set-up.
+    void restart() { last_ = Clock::now(); }
+    void lap(RenderStage stage, bool ran = true) {
+        if (!ran) return;
+        const Clock::time_point now = Clock::now();
+        ticks_[size_t(stage)] += (now - last_).count();
+        last_ = now;
+    }
+    /// Writes the laps and the whole span since construction into *stats.
+    void finish(RenderStats *stats) const {
+        const auto seconds = [](Clock::rep t) {
+            return std::chrono::duration<double>(Clock::duration(t)).count();
+        };
+        for (int k = 0; k < kRenderStageCount; ++k)
+            stats->stage_seconds[size_t(k)] = seconds(ticks_[size_t(k)]);
+        stats->tile_seconds = seconds((last_ - start_).count());
+    }
+
+  private:
+    Clock::time_point start_, last_;
+    std::array<Clock::rep, kRenderStageCount> ticks_{};
+};
 
 /// Queues the light sample (wi, Li, dist, light_pdf, delta_scale) of hit vertex h for
 /// the batch evaluation, unless wi is below the geometric surface.
@@ -133,6 +174,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     const EnvironmentMap *env = ctx.scene.environment.get();
     const AreaLights &area = ctx.area_lights;
     const LightSampler &lights = ctx.light_sampler;
+    StageClock clock;
     const int tw = x1 - x0, th = y1 - y0, n = tw * th;
     const bool want_aovs = !opts.aovs.empty();
     acc->x0 = x0;
@@ -156,6 +198,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<PathState> &paths = buffers.paths;
     std::vector<RayQuery> &rays = buffers.rays;
     std::vector<int> &active = buffers.active, &next_active = buffers.next_active;
+    std::vector<int> &hit_paths = buffers.hit_paths;
+    std::vector<SurfaceInteraction> &interactions = buffers.interactions;
     std::vector<RayQuery> &shadow_queries = buffers.shadow_queries;
     std::vector<PendingShadow> &shadows = buffers.shadows;
     std::vector<uint8_t> &blocked = buffers.blocked;
@@ -180,6 +224,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     const Sampler tile_sampler(opts.sampler, opts.seed);
     const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
+    clock.restart();
     // The per-pixel part of every pixel's sample streams, hashed once for all samples.
     std::vector<Sampler::PixelSeeds> &pixel_seeds = buffers.pixel_seeds;
     pixel_seeds.resize(n);
@@ -215,6 +260,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             active.push_back(i);
         }
         local.camera_rays += uint64_t(n);
+        clock.lap(RenderStage::CameraRays);
 
         for (int depth = 0; !active.empty(); ++depth) {
             // The first of this depth's 7 sampler dimensions (see integrator.h).
@@ -225,6 +271,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 ctx.bvh.intersect(rays.data(), size_t(n), true);
             else
                 ctx.bvh.intersect(rays.data(), active.data(), active.size());
+            clock.lap(RenderStage::Intersect);
             shadow_queries.clear();
             shadows.clear();
             env_requests.clear();
@@ -248,38 +295,59 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             if (!escaped_dirs.empty())
                 env->eval_pdf(escaped_dirs.data(), escaped_dirs.size(), escaped_L.data(),
                               escaped_pdf.data());
+            clock.lap(RenderStage::EscapedEnv, !escaped_dirs.empty());
             size_t escaped = 0;
 
+            // The escaped paths take their environment; the others are listed for the hit
+            // set-up batch.
+            hit_paths.clear();
             for (int i : active) {
-                PathState &path = paths[i];
-                const RayQuery &q = rays[i];
-
-                if (!q.hit()) {
-                    // Escaped: the environment, MIS-weighted against its own sampling.
-                    if (env) {
-                        const Float env_pdf = escaped_pdf[escaped];
-                        const Color3f Le = escaped_L[escaped];
-                        ++escaped;
-                        Float w = 1.f;
-                        if (depth > 0) {
-                            if (opts.env_strategy == EnvStrategy::LightOnly)
-                                w = 0.f;
-                            else if (opts.env_strategy == EnvStrategy::Mis)
-                                w = power_heuristic(1, path.prev_pdf, 1,
-                                                    lights.pmf_environment() * env_pdf);
-                        }
-                        Color3f c = path.throughput * Le * w;
-                        if (is_finite(c)) {
-                            path.L += c;
-                            path.L_spec += path.spec_weight * Le * w;
-                        }
-                    }
+                if (rays[i].hit()) {
+                    hit_paths.push_back(i);
                     continue;
                 }
+                if (!env) continue;
+                // Escaped: the environment, MIS-weighted against its own sampling.
+                PathState &path = paths[i];
+                const Float env_pdf = escaped_pdf[escaped];
+                const Color3f Le = escaped_L[escaped];
+                ++escaped;
+                Float w = 1.f;
+                if (depth > 0) {
+                    if (opts.env_strategy == EnvStrategy::LightOnly)
+                        w = 0.f;
+                    else if (opts.env_strategy == EnvStrategy::Mis)
+                        w = power_heuristic(1, path.prev_pdf, 1,
+                                            lights.pmf_environment() * env_pdf);
+                }
+                Color3f c = path.throughput * Le * w;
+                if (is_finite(c)) {
+                    path.L += c;
+                    path.L_spec += path.spec_weight * Le * w;
+                }
+            }
+            clock.lap(RenderStage::Shading);
 
-                SurfaceInteraction si;
+            // Hit set-up as a batch of its own (compute_interaction for every hit, in the
+            // order of `active`), so the stage table times it apart from the rest of the
+            // shading. Prefetching each hit's triangle indices and vertex records a few hits
+            // ahead was tried here and left out: no gain (docs/performance.md, seventh round).
+            const size_t hit_count = hit_paths.size();
+            interactions.resize(hit_count);
+            for (size_t k = 0; k < hit_count; ++k) {
+                const RayQuery &q = rays[hit_paths[k]];
                 compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1, q.b2,
-                                    q.d, &si);
+                                    q.d, &interactions[k]);
+            }
+            clock.lap(RenderStage::HitSetup, hit_count > 0);
+
+            // Emission, the vertex's sampler values and its light choice, in the order of
+            // the hits.
+            for (size_t j = 0; j < hit_count; ++j) {
+                const int i = hit_paths[j];
+                PathState &path = paths[i];
+                const RayQuery &q = rays[i];
+                const SurfaceInteraction &si = interactions[j];
                 if (depth == 0 && want_aovs) {
                     int k = path.pixel;
                     acc->albedo[k] += si.bxdf().albedo();
@@ -353,11 +421,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 }
             }
 
+            clock.lap(RenderStage::Shading);
+
             // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
             // the same bits as BSDF::sample), then each path's throughput, roulette and
             // next ray, in the order of `active`.
             bsdf_samples.resize(bsdf_queries.size());
             sample_bsdfs(bsdf_queries.data(), bsdf_queries.size(), bsdf_samples.data());
+            clock.lap(RenderStage::BsdfSample, !bsdf_queries.empty());
             for (size_t k = 0; k < hits.size(); ++k) {
                 const HitVertex &c = hits[k];
                 const std::optional<BSDFSample> &bs = bsdf_samples[k];
@@ -387,6 +458,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 nq.d = bs->wi;
                 next_active.push_back(c.path);
             }
+            clock.lap(RenderStage::Continuation, !hits.empty());
 
             // The environment's light samples in one batch. Directions below the
             // geometric surface are discarded by queue_light: reject them before the
@@ -399,6 +471,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 if (const auto &es = env_samples[k])
                     queue_light(hits, env_requests[k].hit, es->wi, es->L, kInfinity,
                                 env_requests[k].pmf * es->pdf, 0.f, &pending);
+            clock.lap(RenderStage::EnvSample, !env_requests.empty());
 
             // The BSDF values of all light samples in one batch (SIMD lanes, the same bits
             // as BSDF::eval_pdf), then their shadow rays in the order they were queued.
@@ -413,6 +486,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             for (size_t k = 0; k < pending.size(); ++k)
                 add_light(pending[k], hits[pending[k].hit], opts.env_strategy, eval_f[k],
                           eval_f_spec[k], eval_pdf[k], &shadow_queries, &shadows);
+            clock.lap(RenderStage::BsdfEval, !pending.empty());
 
             // Shadow rays as one batch.
             if (!shadow_queries.empty()) {
@@ -425,6 +499,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                     path.L_spec += shadows[k].contrib_spec;
                 }
                 local.shadow_rays += shadow_queries.size();
+                clock.lap(RenderStage::ShadowRays);
             }
             local.bounce_rays += next_active.size();
             active.swap(next_active);
@@ -434,12 +509,11 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             acc->beauty[i] += paths[i].L;
             acc->specular[i] += paths[i].L_spec;
         }
+        clock.lap(RenderStage::Accumulate);
     }
     local.samples = uint64_t(n) * uint64_t(opts.spp);
-    stats->camera_rays += local.camera_rays;
-    stats->bounce_rays += local.bounce_rays;
-    stats->shadow_rays += local.shadow_rays;
-    stats->samples += local.samples;
+    clock.finish(&local);
+    stats->add_tile(local);
 }
 
 }  // namespace microsculpt
