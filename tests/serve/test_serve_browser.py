@@ -3,8 +3,9 @@ paint a highlight stroke on the canvas, see the highlight appear in the re-rende
 save, and check that `microsculpt sculpt` replaying the saved strokes.json gives the same
 field bits as the saved edited.gltf; the canvas scaled to the window with strokes mapped
 back to render pixels; the tool list and controls from /api/state; the stroke list, the
-before/after toggle, the exposure control and the polling. A screenshot is kept in the
-artefacts folder."""
+before/after toggle, the exposure control and the polling; camera updates one at a time.
+Waits are for conditions (a generation shown, a camera reached, a response received), not
+for "it stopped changing" or a fixed time. A screenshot is kept in the artefacts folder."""
 
 import json
 import math
@@ -65,7 +66,7 @@ def drag(page, box, points, steps=4):
     page.mouse.up()
 
 
-def wait_until(predicate, timeout=30):
+def wait_until(predicate, timeout=60):
     deadline = time.time() + timeout
     while not predicate():
         assert time.time() < deadline, "timed out"
@@ -105,6 +106,16 @@ def browser():
         b = p.chromium.launch(
             executable_path=CHROMIUM, headless=True, args=["--no-sandbox", "--disable-gpu"]
         )
+        new_page = b.new_page
+
+        def new_page_60s(**kwargs):
+            # Every wait without its own timeout gets 60 s, not Playwright's 30: the suite
+            # runs in the sanitizer lane too, several times slower, on a shared machine.
+            page = new_page(**kwargs)
+            page.set_default_timeout(60000)
+            return page
+
+        b.new_page = new_page_60s
         yield b
         b.close()
 
@@ -259,22 +270,10 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
         page.mouse.move(cx + 5 * k, cy)
     page.mouse.up(button="right")
 
-    def settled_camera(previous):
-        """The server's current camera once it differs from `previous` and has stayed the
-        same for 0.6 s (the page throttles view updates to one per 120 ms)."""
-        deadline, last, since = time.time() + 30, None, time.time()
-        while time.time() < deadline:
-            st = server.state()
-            cam = st["views"][st["view"]]["camera"]
-            if cam != last:
-                last, since = cam, time.time()
-            elif cam != previous and time.time() - since > 0.6:
-                return st, cam
-            time.sleep(0.05)
-        raise AssertionError("the view never settled on the server")
-
-    st, cam = settled_camera(st0["views"][0]["camera"])
-    assert isinstance(cam, dict)
+    # The drag went 30 CSS pixels right: the page turns the eye 0.01 rad per pixel about
+    # the target's vertical. Wait for that camera, not for the camera to stop changing: a
+    # camera that stays put for a while can still be an intermediate one on a slow machine.
+    st, cam = camera_when(page, server, lambda c: abs(orbit_angle(look0, c) - 0.3) < 0.02)
     wait_canvas(page, server, 1)
     e0, t0 = np.array(look0["eye"]), np.array(look0["target"])
     e1, t1 = np.array(cam["eye"]), np.array(cam["target"])
@@ -284,9 +283,12 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
     assert len(st["views"]) == 1  # a view without strokes is moved, not kept
 
     page.mouse.wheel(0, 200)
-    st, cam2 = settled_camera(cam)
-    ratio = np.linalg.norm(np.array(cam2["eye"]) - t1) / np.linalg.norm(e1 - t1)
-    assert abs(ratio - math.exp(0.2)) < 0.05
+
+    def ratio(c):
+        return np.linalg.norm(np.array(c["eye"]) - t1) / np.linalg.norm(e1 - t1)
+
+    st, cam2 = camera_when(page, server, lambda c: c != cam)
+    assert abs(ratio(cam2) - math.exp(0.2)) < 0.05, (cam, cam2)
     wait_canvas(page, server, 1)
 
     # A stroke now belongs to the dollied view.
@@ -304,6 +306,72 @@ def test_orbit_dolly_overlay(browser, start_server, demo_scene):
         timeout=60000,
     )
     assert server.state()["overlay"] is True
+
+
+def camera_when(page, server, predicate, timeout=60):
+    """(state, camera) once the server's current camera satisfies `predicate`. It waits
+    through the page, so that the page's events (and routes) are handled meanwhile."""
+    deadline, cam = time.time() + timeout, None
+    while time.time() < deadline:
+        st = server.state()
+        cam = st["views"][st["view"]]["camera"]
+        if isinstance(cam, dict) and predicate(cam):
+            return st, cam
+        page.wait_for_timeout(50)
+    raise AssertionError(f"the server's camera never got there; it is {cam}")
+
+
+def orbit_angle(look0, cam):
+    """The angle (radians) between the horizontal offsets eye - target of `look0` and `cam`:
+    how far an orbit turned the eye about the vertical through the target."""
+    a = np.array(look0["eye"]) - np.array(look0["target"])
+    b = np.array(cam["eye"]) - np.array(cam["target"])
+    a, b = a[[0, 2]], b[[0, 2]]
+    return math.acos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1, 1))
+
+
+def test_a_camera_update_in_flight_is_not_overtaken(browser, start_server, demo_scene):
+    """An orbit's camera updates go one at a time: while the first is unanswered (held
+    here before it reaches the server) the page sends no other, and once it is answered
+    the drag's last camera follows, so the server ends on it. Two requests in flight could
+    be applied by the server's threads in either order, leaving an older camera."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    page.goto(server.url)
+    look0 = wait_canvas(page, server, 1)["views"][0]["lookat"]
+    held, sent = [], []
+
+    def hold_the_first(route):
+        sent.append(route.request.post_data_json)
+        if len(sent) == 1:
+            held.append(route)
+        else:
+            route.continue_()
+
+    page.route("**/api/view", hold_the_first)
+    box = canvas_box(page)
+    cx, cy = on_screen(box, W / 2, H / 2)
+    page.mouse.move(cx, cy)
+    page.mouse.down(button="right")
+    page.mouse.move(cx + 10, cy)
+    deadline = time.time() + 60
+    while not held:  # the drag's first update, sent 120 ms after the first move
+        assert time.time() < deadline, "the page sent no camera update while dragging"
+        page.wait_for_timeout(50)
+    for k in range(2, 7):
+        page.mouse.move(cx + 10 * k, cy)
+    page.mouse.up(button="right")
+    # A page that sends the last camera at once would have sent it by now.
+    page.wait_for_timeout(2000)
+    assert len(sent) == 1, f"a second camera update went out before the first was answered: {sent}"
+    with page.expect_response(lambda r: r.url.endswith("/api/view"), timeout=60000) as res:
+        held[0].continue_()
+    assert res.value.ok, res.value.status
+    # 60 CSS pixels to the right in all: 0.6 rad.
+    st, cam = camera_when(page, server, lambda c: abs(orbit_angle(look0, c) - 0.6) < 0.02)
+    assert len(sent) == 2, sent
+    for key in ("eye", "target"):
+        assert np.allclose(sent[-1]["camera"][key], cam[key], atol=1e-4), (sent, cam)
 
 
 def posted_stroke(page, action):
@@ -331,7 +399,15 @@ def test_canvas_fits_the_window_and_strokes_map_to_render_pixels(browser, start_
     scales = []
     for vw, vh in ((900, 400), (1500, 900)):
         page.set_viewport_size({"width": vw, "height": vh})
-        page.wait_for_timeout(200)
+        # Until the page has refitted the canvas (its ResizeObserver), the box is the one of
+        # the window before: the canvas fills the free space in one direction once fitted.
+        page.wait_for_function("""() => {
+            const f = document.getElementById('fit'), cs = getComputedStyle(f);
+            const w = f.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight);
+            const h = f.clientHeight - parseFloat(cs.paddingTop) - parseFloat(cs.paddingBottom);
+            const r = document.getElementById('view').getBoundingClientRect();
+            return Math.abs(r.width - w) < 1 || Math.abs(r.height - h) < 1;
+        }""")
         box = canvas_box(page)
         size = page.evaluate(
             "() => [document.getElementById('view').width, document.getElementById('view').height]"
@@ -412,8 +488,11 @@ def test_tools_and_their_controls_come_from_the_state(browser, start_server, dem
     assert sorted(stroke) == ["light", "points", "radius", "tool", "width"], stroke
     assert stroke["tool"] == "curve" and stroke["width"] == 2 and stroke["radius"] == 12
     assert stroke["light"] == "auto"
-    page.wait_for_timeout(500)
-    assert len(polls) > 3 and "since=" not in polls[0]
+    deadline = time.time() + 60
+    while len(polls) <= 3:  # the page polls every 100 ms; events arrive while Playwright waits
+        assert time.time() < deadline, polls
+        page.wait_for_timeout(50)
+    assert "since=" not in polls[0]
     assert all("since=" in u for u in polls[1:]), polls
 
 
