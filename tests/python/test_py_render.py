@@ -202,8 +202,10 @@ def test_a_signal_stops_a_render_in_the_main_thread(ms, demo):
     old = signal.signal(signal.SIGINT, handler)
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     try:
-        timer.start()
         with pytest.raises(Stop):
+            # Started inside the check: a signal that came before it (a main thread held up
+            # for 0.3 s on a loaded machine) would fail the test with Stop itself.
+            timer.start()
             # Hours of work on one thread if the signal were not seen (the suite's
             # timeout would fail the test); no wall-clock assertion.
             ms.render(demo, width=512, height=512, spp=1024, threads=1)
