@@ -76,7 +76,8 @@ class Server:
         )
         req = urllib.request.Request(self.base + path, data=data, method=method, headers=h)
         try:
-            with urllib.request.urlopen(req, timeout=60) as r:
+            # Generous: the suite runs in the sanitizer lane too, several times slower.
+            with urllib.request.urlopen(req, timeout=180) as r:
                 status, raw, rh = r.status, r.read(), r.headers
         except urllib.error.HTTPError as e:
             status, raw, rh = e.code, e.read(), e.headers
@@ -132,9 +133,10 @@ def start_server(exe, tmp_path):
             pytest.fail(f"serve printed no URL; stderr: {err}")
         server = Server(proc, line[0].strip(), out_dir)
         # Drain stderr so the server never blocks on a full pipe.
-        threading.Thread(
+        server.drain = threading.Thread(
             target=lambda: server.stderr_lines.extend(proc.stderr), daemon=True
-        ).start()
+        )
+        server.drain.start()
         servers.append(server)
         return server
 
@@ -146,4 +148,5 @@ def start_server(exe, tmp_path):
         except subprocess.TimeoutExpired:
             s.proc.kill()
             code = s.proc.wait()
+        s.drain.join(30)  # the whole of stderr, up to the exit, for the message below
         assert code == 0, f"serve exited with {code}; stderr: {''.join(s.stderr_lines)}"
