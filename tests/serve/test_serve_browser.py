@@ -374,6 +374,39 @@ def test_a_camera_update_in_flight_is_not_overtaken(browser, start_server, demo_
         assert np.allclose(sent[-1]["camera"][key], cam[key], atol=1e-4), (sent, cam)
 
 
+def test_edits_reach_the_server_in_the_order_made(browser, start_server, demo_scene):
+    """A Ctrl+Z pressed while the stroke before it is unanswered (held here before it
+    reaches the server) waits for it: the page sends no undo meanwhile, and then the undo
+    takes that stroke back (no stroke applied, one to redo). Sent at once, the undo could
+    be applied first, undoing nothing, and the stroke would stay."""
+    server = start_server(demo_scene, "--res", f"{W}x{H}", "--spp", "1", "--field", "texture:256")
+    page = browser.new_page(viewport={"width": 900, "height": 400})
+    page.goto(server.url)
+    wait_canvas(page, server, 1)
+    held, undos = [], []
+    page.route("**/api/strokes", lambda route: held.append(route))
+    page.on("request", lambda r: undos.append(r.url) if r.url.endswith("/api/undo") else None)
+    drag(page, canvas_box(page), [(60, 40), (75, 45)], steps=1)
+    deadline = time.time() + 60
+    while not held:
+        assert time.time() < deadline, "the page posted no stroke"
+        page.wait_for_timeout(50)
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.keyboard.press("Control+z")
+    # A page that sends the undo at once would have sent it by now.
+    page.wait_for_timeout(2000)
+    assert undos == [], "the undo went out before the stroke before it was answered"
+    held[0].continue_()
+    deadline = time.time() + 60
+    while True:
+        st = server.state()
+        if len(undos) == 1 and st["applied"] == 0 and st["redo"] == 1:
+            break
+        assert time.time() < deadline, (undos, st["applied"], st["redo"])
+        page.wait_for_timeout(50)
+    assert len(st["strokes"]) == 0
+
+
 def posted_stroke(page, action):
     """The JSON body of the stroke the page posts while `action` runs, once the server has
     answered it. Waiting for the answer, not only the request, matters: until then the
