@@ -68,7 +68,9 @@ add_test(NAME serve COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs ${CMAKE_CURRE
          --junitxml=${MICROSCULPT_TEST_RESULTS}/serve.xml
          --microsculpt=$<TARGET_FILE:microsculpt>
          --artefacts=${CMAKE_CURRENT_BINARY_DIR}/serve_artefacts)
-set_tests_properties(serve PROPERTIES LABELS serve TIMEOUT 600)
+# The time-out bounds a hung run, not the suite's speed: ~2 min on the 2-core machine,
+# 3-7 min under the sanitizers (scripts/sanitize.sh), more on a loaded machine.
+set_tests_properties(serve PROPERTIES LABELS serve TIMEOUT 1500)
 endif()
 
 # The layout rules of DESIGN §1 on the source tree, and the checker against broken copies.
