@@ -237,6 +237,17 @@ Image read_image(const std::string &path, bool srgb_to_linear, const std::string
     check_memory_budget(uint64_t(spec.width) * uint64_t(spec.height),
                         uint64_t(spec.nchannels + channels) * sizeof(Float),
                         path + ": image of " + size_string(spec.width, spec.height) + " texels");
+    // A file far too small for the size it declares is a truncated or hostile header:
+    // refused before the decoder fills gigabytes from a few bytes. No format read here
+    // packs more than ~1 100 pixels into a byte (deflate's limit), far below this bound.
+    constexpr uint64_t kMaxPixelsPerFileByte = 32768;
+    std::error_code size_error;
+    const uint64_t file_bytes = uint64_t(fs::file_size(path, size_error));
+    if (!size_error &&
+        uint64_t(spec.width) * uint64_t(spec.height) > (file_bytes + 1) * kMaxPixelsPerFileByte)
+        throw Error(path + ": declares " + size_string(spec.width, spec.height) +
+                    " pixels but holds only " + std::to_string(file_bytes) +
+                    " bytes (truncated or corrupt)");
     check_file_structure(path, true);
 
     std::vector<Float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
