@@ -106,3 +106,25 @@ TEST(InputLimits, ImageDeclaringMoreTexelsThanTheBudgetIsRefusedBeforeReading) {
     EXPECT_NE(msg.find("huge.hdr"), std::string::npos) << msg;
     EXPECT_NE(msg.find("memory budget"), std::string::npos) << msg;
 }
+
+TEST(InputLimits, ImageFarTooSmallForTheSizeItDeclaresIsRefusedBeforeDecoding) {
+    TempDir dir("limits");
+    // A Radiance header declaring 8192 x 8192 texels (within the memory budget) and no
+    // data: over 32768 pixels a byte, so it is refused before the decoder allocates.
+    const std::string header = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8192 +X 8192\n";
+    std::string path = dir.file("tiny.hdr");
+    std::ofstream(path, std::ios::binary) << header;
+    std::string msg = error_of([&] { read_image(path); });
+    EXPECT_NE(msg.find("tiny.hdr: declares 8192x8192 pixels but holds only " +
+                       std::to_string(header.size()) + " bytes (truncated or corrupt)"),
+              std::string::npos)
+        << msg;
+    // A small declared size passes this check; its missing data is then found by the
+    // structure check, with a message of its own.
+    std::string small = dir.file("small.hdr");
+    std::ofstream(small, std::ios::binary) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n"
+                                           << "-Y 64 +X 64\n";
+    msg = error_of([&] { read_image(small); });
+    EXPECT_NE(msg.find("small.hdr"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("holds only"), std::string::npos) << msg;
+}
