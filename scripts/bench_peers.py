@@ -380,6 +380,36 @@ def mean_check(label, mean, ms_mean):
     print(f"  {label} reference mean / microsculpt's: {ratio:.4f}{note}")
 
 
+def write_scenes(out, rings):
+    """Writes the two scenes into OUT: sphere.ply (Mitsuba's mesh), sphere.gltf and
+    softbox.gltf (microsculpt's and Cycles'). Returns (ply path, triangle count)."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    pos, nrm, uv, tris = uv_sphere(rings)
+    ply = out / "sphere.ply"
+    write_ply(ply, pos, nrm, uv, tris)
+    metal = {
+        "pbrMetallicRoughness": {
+            "baseColorFactor": BASE + [1],
+            "metallicFactor": 1,
+            "roughnessFactor": ROUGHNESS,
+        },
+        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": STRENGTH}},
+    }
+    glow = {
+        "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0},
+        "emissiveFactor": [1, 1, 1],
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": BOX_RADIANCE}},
+    }
+    qp, qn, qt = quad()
+    write_gltf(out / "sphere.gltf", [("sphere", pos, nrm, uv, tris, metal)])
+    write_gltf(
+        out / "softbox.gltf",
+        [("sphere", pos, nrm, uv, tris, metal), ("softbox", qp, qn, None, qt, glow)],
+    )
+    return ply, len(tris)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--microsculpt", required=True)
@@ -414,31 +444,9 @@ def main():
     dr.set_thread_count(a.threads)
 
     out = pathlib.Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    pos, nrm, uv, tris = uv_sphere(a.rings)
-    ply = out / "sphere.ply"
-    write_ply(ply, pos, nrm, uv, tris)
-    metal = {
-        "pbrMetallicRoughness": {
-            "baseColorFactor": BASE + [1],
-            "metallicFactor": 1,
-            "roughnessFactor": ROUGHNESS,
-        },
-        "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": STRENGTH}},
-    }
-    glow = {
-        "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0},
-        "emissiveFactor": [1, 1, 1],
-        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": BOX_RADIANCE}},
-    }
-    qp, qn, qt = quad()
-    write_gltf(out / "sphere.gltf", [("sphere", pos, nrm, uv, tris, metal)])
-    write_gltf(
-        out / "softbox.gltf",
-        [("sphere", pos, nrm, uv, tris, metal), ("softbox", qp, qn, None, qt, glow)],
-    )
+    ply, n_tris = write_scenes(out, a.rings)
     print(
-        f"peer benchmark: {len(tris)}-triangle anisotropic GGX sphere, {a.res}x{a.res}, "
+        f"peer benchmark: {n_tris}-triangle anisotropic GGX sphere, {a.res}x{a.res}, "
         f"{a.spp} spp vs {a.ref_passes}x128-spp references, {a.threads} threads, "
         f"{a.repeats} timed runs of each setting interleaved; Mitsuba {mi.__version__} "
         f"llvm_ad_rgb ({', '.join(samplers)})" + (f"; Cycles ({a.cycles})" if a.cycles else "")
