@@ -34,11 +34,12 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import bench_peers as bp  # noqa: E402
 
 
-def paired_variance(images):
+def paired_variance(images, mean=None):
     """(mean variance, its standard error, per-pixel variance map) of one image of the
-    setting, from consecutive pairs of independent renders."""
+    setting, from consecutive pairs of independent renders, relative to `mean` (the
+    renders' own mean image by default)."""
     stack = np.stack(images)
-    m = stack.mean(0)
+    m = stack.mean(0) if mean is None else mean
     norm = m**2 + 1e-2
     pairs = [(stack[2 * k] - stack[2 * k + 1]) ** 2 / (2 * norm) for k in range(len(images) // 2)]
     per_pair = np.array([p.mean() for p in pairs])
@@ -86,6 +87,62 @@ def read_exr(path):
     return np.array(mi.Bitmap(str(path)), dtype=np.float64)[..., :3]
 
 
+def register_split_integrator(mi, dr):
+    """Registers `msplit`: Mitsuba direct lighting with the emitter sample and the BSDF
+    sample combined by the power heuristic, as its path integrator's first vertex does;
+    `mode` 1 keeps only the light-sampled term, 2 only the BSDF-sampled one (both still
+    MIS-weighted), 0 both. For the sphere under an environment (the BSDF sample of a
+    convex sphere always escapes, so direct lighting is the whole image)."""
+
+    def power(a, b):
+        w = a * a / (a * a + b * b)
+        return dr.select(dr.isfinite(w), w, 0)
+
+    class Split(mi.SamplingIntegrator):
+        def __init__(self, props):
+            super().__init__(props)
+            self.mode = props.get("mode", 0)
+
+        def sample(self, scene, sampler, ray, medium=None, active=True):
+            si = scene.ray_intersect(ray, active)
+            valid = si.is_valid()
+            result = dr.select(valid, mi.Color3f(0), si.emitter(scene).eval(si, ~valid))
+            bsdf, ctx = si.bsdf(ray), mi.BSDFContext()
+            ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(valid), True, valid)
+            f, f_pdf = bsdf.eval_pdf(ctx, si, si.to_local(ds.d), valid)
+            light = em_weight * f * power(ds.pdf, f_pdf)
+            bs, bs_weight = bsdf.sample(
+                ctx, si, sampler.next_1d(valid), sampler.next_2d(valid), valid
+            )
+            si2 = scene.ray_intersect(si.spawn_ray(si.to_world(bs.wo)), valid)
+            escaped = valid & ~si2.is_valid()
+            em_pdf = scene.pdf_emitter_direction(si, mi.DirectionSample3f(scene, si2, si), escaped)
+            L = si2.emitter(scene).eval(si2, escaped)
+            bsdf_term = dr.select(escaped, bs_weight * L * power(bs.pdf, em_pdf), 0)
+            if self.mode != 2:
+                result += dr.select(valid, light, 0)
+            if self.mode != 1:
+                result += bsdf_term
+            return result, valid, []
+
+        def aov_names(self):
+            return []
+
+        def to_string(self):
+            return "msplit"
+
+    mi.register_integrator("msplit", lambda props: Split(props))
+
+
+def split_scene(mi, ply, env, res, sampler, spp, mode):
+    scene = bp.mitsuba_scene(mi, ply, env, False, res, sampler, spp)
+    params = {"type": "scene", "integrator": {"type": "msplit", "mode": mode}}
+    for name, obj in [("sensor", scene.sensors()[0]), ("sphere", scene.shapes()[0])]:
+        params[name] = obj
+    params["env"] = scene.environment()
+    return mi.load_dict(params)
+
+
 def ldconfig():
     r = subprocess.run(["ldconfig", "-p"], capture_output=True, text=True)
     return r.stdout
@@ -116,6 +173,11 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--blocks", type=int, default=8, help="B: the ratio map has B x B blocks")
     ap.add_argument("--peer-samplers", default="independent,multijitter,ldsampler")
+    ap.add_argument(
+        "--mitsuba-terms",
+        action="store_true",
+        help="sphere scene: also Mitsuba's light- and BSDF-sampled MIS terms alone",
+    )
     a = ap.parse_args()
     if a.seeds < 4 or a.seeds % 2:
         ap.error("--seeds must be even and at least 4")
@@ -154,11 +216,28 @@ def main():
         v, sem, vmap = paired_variance(images)
         rows.append(("mitsuba", sampler, spp, v, sem, vmap))
         del scene
+    full_mean = {}
+    if a.mitsuba_terms and not softbox:
+        register_split_integrator(mi, dr)
+        for sampler in samplers:
+            spp = bp.sampler_spp(sampler, a.spp)
+            images = {}
+            for mode in (0, 1, 2):
+                scene = split_scene(mi, ply, env, a.res, sampler, spp, mode)
+                images[mode] = [
+                    bp.mitsuba_render(mi, dr, scene, spp, seed)[0] for seed in range(a.seeds)
+                ]
+                del scene
+            # Each term is normalised by the full image's mean, so the terms add up.
+            full_mean[sampler] = np.stack(images[0]).mean(0)
+            for mode, label in [(1, "light term"), (2, "BSDF term")]:
+                v, sem, _ = paired_variance(images[mode], full_mean[sampler])
+                rows.append(("mitsuba " + label, sampler, spp, v, sem, None))
     indep = {tool: v for tool, s, _, v, _, _ in rows if s == "independent"}
-    print(f"  {'tool':11s} {'sampler':12s} {'spp':>4s}  {'variance':>10s} {'± s.e.':>8s}  gain")
+    print(f"  {'tool':22s} {'sampler':12s} {'spp':>4s}  {'variance':>10s} {'± s.e.':>8s}  gain")
     for tool, sampler, spp, v, sem, _ in rows:
         gain = indep[tool] / v if tool in indep else float("nan")
-        print(f"  {tool:11s} {sampler:12s} {spp:4d}  {v:10.4e} {sem:8.1e}  {gain:5.2f}x")
+        print(f"  {tool:22s} {sampler:12s} {spp:4d}  {v:10.4e} {sem:8.1e}  {gain:5.2f}x")
     ours = next(r for r in rows if r[0] == "microsculpt" and r[1] == "sobol")
     peers = [r for r in rows if r[0] == "mitsuba" and r[1] != "independent"]
     if peers:
