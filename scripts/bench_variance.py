@@ -87,27 +87,51 @@ def read_exr(path):
     return np.array(mi.Bitmap(str(path)), dtype=np.float64)[..., :3]
 
 
+_REGISTERED = set()
+
+
 def register_split_integrator(mi, dr):
     """Registers `msplit`: Mitsuba direct lighting with the emitter sample and the BSDF
-    sample combined by the power heuristic, as its path integrator's first vertex does;
-    `mode` 1 keeps only the light-sampled term, 2 only the BSDF-sampled one (both still
-    MIS-weighted), 0 both. For the sphere under an environment (the BSDF sample of a
-    convex sphere always escapes, so direct lighting is the whole image)."""
+    sample combined by the power heuristic, drawn in the order its path integrator draws
+    them at the first vertex (so with jittered rays its image has the path integrator's
+    variance); `mode` 1 keeps only the light-sampled term, 2 only the BSDF-sampled one
+    (both still MIS-weighted), 0 both; `centre` traces every camera ray through its
+    pixel's centre (the film sample is still drawn, so the other dimensions stay
+    aligned). For the sphere under an environment: the BSDF sample of a convex sphere
+    always escapes, so direct lighting is the whole image. Written on the Python
+    ADIntegrator base, whose ray generation is Python and can be replaced."""
+    if "msplit" in _REGISTERED:
+        return
+    _REGISTERED.add("msplit")
+    from mitsuba.python.ad.integrators.common import ADIntegrator
 
     def power(a, b):
         w = a * a / (a * a + b * b)
         return dr.select(dr.isfinite(w), w, 0)
 
-    class Split(mi.SamplingIntegrator):
+    class Split(ADIntegrator):
         def __init__(self, props):
             super().__init__(props)
             self.mode = props.get("mode", 0)
+            self.centre = props.get("centre", False)
 
-        def sample(self, scene, sampler, ray, medium=None, active=True):
+        def sample_rays(self, scene, sensor, sampler):
+            ray, weight, pos = super().sample_rays(scene, sensor, sampler)
+            if not self.centre:
+                return ray, weight, pos
+            # With the box filter `pos` is the pixel's integer corner.
+            uv = (mi.Vector2f(pos) + 0.5) * dr.rcp(mi.ScalarVector2f(sensor.film().crop_size()))
+            ray, weight = sensor.sample_ray_differential(
+                time=sensor.shutter_open(), sample1=0, sample2=uv, sample3=mi.Vector2f(0.0)
+            )
+            return ray, weight, pos
+
+        def sample(self, mode, scene, sampler, ray, active, **kwargs):
+            ray = mi.Ray3f(ray)
             si = scene.ray_intersect(ray, active)
             valid = si.is_valid()
             result = dr.select(valid, mi.Color3f(0), si.emitter(scene).eval(si, ~valid))
-            bsdf, ctx = si.bsdf(ray), mi.BSDFContext()
+            bsdf, ctx = si.bsdf(mi.RayDifferential3f(ray)), mi.BSDFContext()
             ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(valid), True, valid)
             f, f_pdf = bsdf.eval_pdf(ctx, si, si.to_local(ds.d), valid)
             light = em_weight * f * power(ds.pdf, f_pdf)
@@ -123,20 +147,14 @@ def register_split_integrator(mi, dr):
                 result += dr.select(valid, light, 0)
             if self.mode != 1:
                 result += bsdf_term
-            return result, valid, []
-
-        def aov_names(self):
-            return []
-
-        def to_string(self):
-            return "msplit"
+            return mi.Spectrum(result), mi.Bool(True), [], None
 
     mi.register_integrator("msplit", lambda props: Split(props))
 
 
-def split_scene(mi, ply, env, res, sampler, spp, mode):
+def split_scene(mi, ply, env, res, sampler, spp, mode, centre=False):
     scene = bp.mitsuba_scene(mi, ply, env, False, res, sampler, spp)
-    params = {"type": "scene", "integrator": {"type": "msplit", "mode": mode}}
+    params = {"type": "scene", "integrator": {"type": "msplit", "mode": mode, "centre": centre}}
     for name, obj in [("sensor", scene.sensors()[0]), ("sphere", scene.shapes()[0])]:
         params[name] = obj
     params["env"] = scene.environment()
@@ -177,6 +195,11 @@ def main():
         "--mitsuba-terms",
         action="store_true",
         help="sphere scene: also Mitsuba's light- and BSDF-sampled MIS terms alone",
+    )
+    ap.add_argument(
+        "--mitsuba-pixel-centres",
+        action="store_true",
+        help="sphere scene: also Mitsuba with every camera ray through its pixel's centre",
     )
     a = ap.parse_args()
     if a.seeds < 4 or a.seeds % 2:
@@ -233,6 +256,15 @@ def main():
             for mode, label in [(1, "light term"), (2, "BSDF term")]:
                 v, sem, _ = paired_variance(images[mode], full_mean[sampler])
                 rows.append(("mitsuba " + label, sampler, spp, v, sem, None))
+    if a.mitsuba_pixel_centres and not softbox:
+        register_split_integrator(mi, dr)
+        for sampler in samplers:
+            spp = bp.sampler_spp(sampler, a.spp)
+            scene = split_scene(mi, ply, env, a.res, sampler, spp, 0, centre=True)
+            images = [bp.mitsuba_render(mi, dr, scene, spp, seed)[0] for seed in range(a.seeds)]
+            del scene
+            v, sem, _ = paired_variance(images)
+            rows.append(("mitsuba pixel centres", sampler, spp, v, sem, None))
     indep = {tool: v for tool, s, _, v, _, _ in rows if s == "independent"}
     print(f"  {'tool':22s} {'sampler':12s} {'spp':>4s}  {'variance':>10s} {'± s.e.':>8s}  gain")
     for tool, sampler, spp, v, sem, _ in rows:
