@@ -179,7 +179,9 @@ def reference(passes):
     return mean, float(np.mean(var_of_mean / (mean**2 + 1e-2)))
 
 
-def microsculpt_render(exe, gltf, env, res, spp, seed, threads, out, mi):
+def microsculpt_render(exe, gltf, env, res, spp, seed, threads, out, mi, sampler=None):
+    """(image, tracing seconds) of one microsculpt render; `sampler` is its --sampler
+    (its default when None)."""
     cmd = [
         exe,
         "render",
@@ -202,6 +204,8 @@ def microsculpt_render(exe, gltf, env, res, spp, seed, threads, out, mi):
     ]
     if env:
         cmd += ["--env", env]
+    if sampler:
+        cmd += ["--sampler", sampler]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit("microsculpt failed: " + r.stderr)

@@ -47,44 +47,14 @@ def paired_variance(images, mean=None):
     return per_pair.mean(), sem, np.mean(pairs, 0).mean(-1)
 
 
-def microsculpt_images(a, gltf, env, sampler):
-    images = []
+def microsculpt_images(a, gltf, env, sampler, mi):
     out = pathlib.Path(a.out) / "variance.exr"
-    for seed in range(a.seeds):
-        cmd = [
-            a.microsculpt,
-            "render",
-            str(gltf),
-            "--res",
-            f"{a.res}x{a.res}",
-            "--spp",
-            str(a.spp),
-            "--seed",
-            str(seed),
-            "--threads",
-            str(a.threads),
-            "--lookat",
-            ",".join(map(str, bp.EYE)) + ":0,0,0",
-            "--fov",
-            str(bp.FOV),
-            "--sampler",
-            sampler,
-            "-o",
-            str(out),
-        ]
-        if env:
-            cmd += ["--env", env]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            raise SystemExit("microsculpt failed: " + r.stderr)
-        images.append(read_exr(out))
-    return images
-
-
-def read_exr(path):
-    import mitsuba as mi
-
-    return np.array(mi.Bitmap(str(path)), dtype=np.float64)[..., :3]
+    return [
+        bp.microsculpt_render(
+            a.microsculpt, gltf, env, a.res, a.spp, seed, a.threads, out, mi, sampler
+        )[0]
+        for seed in range(a.seeds)
+    ]
 
 
 _REGISTERED = set()
@@ -230,7 +200,7 @@ def main():
     )
     rows = []
     for sampler in ["sobol", "independent"]:
-        v, sem, vmap = paired_variance(microsculpt_images(a, gltf, env, sampler))
+        v, sem, vmap = paired_variance(microsculpt_images(a, gltf, env, sampler, mi))
         rows.append(("microsculpt", sampler, a.spp, v, sem, vmap))
     for sampler in samplers:
         spp = bp.sampler_spp(sampler, a.spp)
@@ -239,7 +209,6 @@ def main():
         v, sem, vmap = paired_variance(images)
         rows.append(("mitsuba", sampler, spp, v, sem, vmap))
         del scene
-    full_mean = {}
     if a.mitsuba_terms and not softbox:
         register_split_integrator(mi, dr)
         for sampler in samplers:
@@ -252,9 +221,9 @@ def main():
                 ]
                 del scene
             # Each term is normalised by the full image's mean, so the terms add up.
-            full_mean[sampler] = np.stack(images[0]).mean(0)
+            full_mean = np.stack(images[0]).mean(0)
             for mode, label in [(1, "light term"), (2, "BSDF term")]:
-                v, sem, _ = paired_variance(images[mode], full_mean[sampler])
+                v, sem, _ = paired_variance(images[mode], full_mean)
                 rows.append(("mitsuba " + label, sampler, spp, v, sem, None))
     if a.mitsuba_pixel_centres and not softbox:
         register_split_integrator(mi, dr)
