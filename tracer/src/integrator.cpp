@@ -13,7 +13,8 @@ constexpr uint32_t kDimsPerVertex = 7;
 constexpr int kRouletteDepth = 3;
 
 struct PathState {
-    int pixel = 0;  ///< index into the tile
+    int pixel = 0;       ///< index into the tile
+    uint32_t index = 0;  ///< its sample index within the pixel
     Color3f throughput{1.f};
     Color3f spec_weight{0.f};  ///< share of throughput that left vertex 0 specularly
     Color3f L{0.f}, L_spec{0.f};
@@ -233,24 +234,37 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     for (int i = 0; i < n; ++i)
         pixel_seeds[i] = tile_sampler.pixel_seeds(Vec2i(x0 + i % tw, y0 + i / tw));
 
-    for (int s = 0; s < opts.spp; ++s) {
+    // The tile's n · spp paths run in wavefronts of n paths, pixel-major: path j of the
+    // tile is sample j % spp of pixel j / spp, so a wavefront holds all the samples of a
+    // few pixels. Their camera rays nearly coincide, and Embree's coherent stream traces
+    // them as packets of one pixel: about 3× the rate of a wavefront of one sample of every
+    // pixel, whose packets span 8 pixels (docs/performance.md, eighth round). Every path is
+    // a pure function of (pixel, sample index), and each pixel's samples are still
+    // accumulated in increasing sample index, so the image is the same bit for bit.
+    const uint64_t spp = uint64_t(opts.spp), total = uint64_t(n) * spp;
+    for (uint64_t first = 0; first < total; first += uint64_t(n)) {
+        const int wave = int(std::min<uint64_t>(uint64_t(n), total - first));
         // Camera rays. The film positions first, in a loop of their own: each is a long
         // dependent chain of integer hashing, and a short loop body lets the processor
         // run several pixels' chains side by side.
-        for (int i = 0; i < n; ++i) {
+        for (int i = 0; i < wave; ++i) {
+            const uint64_t j = first + uint64_t(i);
+            PathState &path = paths[i];
+            path = PathState();
+            path.pixel = int(j / spp);
+            path.index = uint32_t(j % spp);
             Sampler sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 0);
+            sampler.start_pixel_sample(pixel_seeds[path.pixel], path.index, 0);
             film_offsets[i] = sampler.get_pixel_2d();
         }
         active.clear();
-        for (int i = 0; i < n; ++i) {
-            Vec2i pixel(x0 + i % tw, y0 + i / tw);
-            paths[i] = PathState();
-            paths[i].pixel = i;
+        for (int i = 0; i < wave; ++i) {
+            PathState &path = paths[i];
+            Vec2i pixel(x0 + path.pixel % tw, y0 + path.pixel / tw);
             // Positioned where get_pixel_2d() leaves a stream: at dimension 2.
-            Sampler &sampler = paths[i].sampler;
+            Sampler &sampler = path.sampler;
             sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel_seeds[i], uint32_t(s), 2);
+            sampler.start_pixel_sample(pixel_seeds[path.pixel], path.index, 2);
             Vec2f film = Vec2f(pixel) + film_offsets[i];
             Ray r = camera.generate_ray(film);
             RayQuery &q = rays[i];
@@ -259,7 +273,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             q.d = r.d;
             active.push_back(i);
         }
-        local.camera_rays += uint64_t(n);
+        local.camera_rays += uint64_t(wave);
         clock.lap(RenderStage::CameraRays);
 
         for (int depth = 0; !active.empty(); ++depth) {
@@ -268,7 +282,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             // Intersect all active rays as one batch, in place: camera rays (every path is
             // active) as coherent, later bounces through the list of surviving paths.
             if (depth == 0)
-                ctx.bvh.intersect(rays.data(), size_t(n), true);
+                ctx.bvh.intersect(rays.data(), size_t(wave), true);
             else
                 ctx.bvh.intersect(rays.data(), active.data(), active.size());
             clock.lap(RenderStage::Intersect);
@@ -355,7 +369,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                     acc->direction[k] += si.groove;
                     acc->uv[k] += si.uv;
                     acc->depth[k] += q.tmax;
-                    if (s == 0) acc->id[k] = Vec2i(si.mesh, si.primitive);
+                    if (path.index == 0) acc->id[k] = Vec2i(si.mesh, si.primitive);
                 }
                 if (!is_black(si.emission)) {
                     // An emissive triangle (one-sided unless doubleSided): weight 1 when
@@ -505,9 +519,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             active.swap(next_active);
         }
 
-        for (int i = 0; i < n; ++i) {
-            acc->beauty[i] += paths[i].L;
-            acc->specular[i] += paths[i].L_spec;
+        for (int i = 0; i < wave; ++i) {
+            acc->beauty[paths[i].pixel] += paths[i].L;
+            acc->specular[paths[i].pixel] += paths[i].L_spec;
         }
         clock.lap(RenderStage::Accumulate);
     }

@@ -1,10 +1,13 @@
 // tracer/src/integrator.h — the path tracer, one tile at a time (wavefront within a tile;
 // private to tracer/: render() in tracer/render.h drives it over the tiles of a frame).
 //
-// For each sample index the tile's paths advance together: generate all camera rays,
-// intersect them as one array, set up every hit (compute_interaction, one loop over the
-// hits), shade them (next-event estimation toward one light, BSDF sampling for the
-// continuation), trace all shadow rays as one array, repeat with the surviving paths.
+// The tile's pixels × spp paths advance in wavefronts of one path per tile pixel, taken in
+// pixel-major order: a wavefront holds all the samples of a few pixels, whose camera rays
+// nearly coincide and so reach Embree's coherent stream as packets of one pixel. For each
+// wavefront: generate all camera rays, intersect them as one array, set up every hit
+// (compute_interaction, one loop over the hits), shade them (next-event estimation toward
+// one light, BSDF sampling for the continuation), trace all shadow rays as one array,
+// repeat with the surviving paths.
 // Each of these batches is timed as a stage (RenderStats::stage_seconds, RenderStage):
 // a clock read at each batch boundary, never per ray. Ray generation, intersection
 // and shading are separate loops over arrays, so intersection can use packet/stream calls
