@@ -12,6 +12,10 @@
 //     right after one of the tracer's three runs), and the ratio tracer / raw (the
 //     tracer's rate counts tracing time only, not the BVH build, and is its best run),
 //     with the spread of the three run / trial pairs,
+//   - the same for raw Embree through the tracer's own stream calls (the Streams mode of
+//     tracer/ray_benchmark.h: camera rays pixel-major in coherent packets, bounces
+//     incoherent): the ceiling of the tracer's Embree use, where the single-ray figure is
+//     the plain one,
 //   - the path tracer's time per stage in its best run (RenderStats::stage_seconds: camera
 //     rays, intersection, lookups, shading, BSDF batches, shadow rays, ...) as shares,
 //   - Monte Carlo efficiency 1 / (relative MSE × seconds) of Sobol and independent
@@ -71,15 +75,21 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     const int threads = effective_threads(a.threads);
     const PreparedScene prepared(scene, a.threads);
     RawRayBaseline raw_embree(prepared, cam, a.res, threads);
+    RawRayBaseline raw_streams(prepared, cam, a.res, threads, RawRayBaseline::Mode::Streams);
     RenderResult r;
     double raw = 0, pair_min = 1e30, pair_max = 0;
+    double streams = 0, spair_min = 1e30, spair_max = 0;
     for (int run = 0; run < 3; ++run) {
         RenderResult again = render(scene, cam, o);
+        const double rate = again.stats.rays() / again.stats.trace_seconds() * 1e-6;
         const double raw_trial = raw_embree.trial();
-        const double pair = again.stats.rays() / again.stats.trace_seconds() * 1e-6 / raw_trial;
-        pair_min = std::min(pair_min, pair);
-        pair_max = std::max(pair_max, pair);
+        const double streams_trial = raw_streams.trial();
+        pair_min = std::min(pair_min, rate / raw_trial);
+        pair_max = std::max(pair_max, rate / raw_trial);
+        spair_min = std::min(spair_min, rate / streams_trial);
+        spair_max = std::max(spair_max, rate / streams_trial);
         raw = std::max(raw, raw_trial);
+        streams = std::max(streams, streams_trial);
         if (run == 0 || again.stats.trace_seconds() < r.stats.trace_seconds()) r = std::move(again);
     }
     const double trace_s = r.stats.trace_seconds();
@@ -95,6 +105,13 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
         "  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
         "%.3f-%.3f)\n",
         tracer_mrays / raw, pair_min, pair_max);
+    std::printf(
+        "  raw streams   %.2f Mrays/s (the tracer's own Embree calls: %d jittered camera rays "
+        "per pixel, pixel-major, coherent stream; bounces incoherent; best of 3 trials)\n",
+        streams, RawRayBaseline::kStreamSamplesPerPixel);
+    std::printf(
+        "  ratio tracer / raw streams: %.3f (best / best; the 3 run-trial pairs %.3f-%.3f)\n",
+        tracer_mrays / streams, spair_min, spair_max);
     std::printf("  stages of the best run (thread time summed over the tiles):\n%s",
                 format_stage_table(r.stats, "    ").c_str());
 

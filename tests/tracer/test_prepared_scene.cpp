@@ -313,7 +313,17 @@ TEST(RawRayBaseline, TracesTheCameraRaysAndOneBounceOfEachHit) {
     EXPECT_EQ(hits.ray_count(), 2u * 12 * 12);
     RawRayBaseline misses(prepared, up, 12, 1);
     EXPECT_EQ(misses.ray_count(), 12u * 12);
+    EXPECT_EQ(hits.camera_ray_count(), 12u * 12);
     EXPECT_GT(hits.trial(0.0), 0.0);
+
+    // Streams: kStreamSamplesPerPixel jittered camera rays per pixel, each hit bouncing.
+    constexpr size_t k = RawRayBaseline::kStreamSamplesPerPixel;
+    RawRayBaseline stream_hits(prepared, down, 12, 1, RawRayBaseline::Mode::Streams);
+    EXPECT_EQ(stream_hits.camera_ray_count(), 12u * 12 * k);
+    EXPECT_EQ(stream_hits.ray_count(), 2u * 12 * 12 * k);
+    RawRayBaseline stream_misses(prepared, up, 12, 1, RawRayBaseline::Mode::Streams);
+    EXPECT_EQ(stream_misses.ray_count(), 12u * 12 * k);
+    EXPECT_GT(stream_hits.trial(0.0), 0.0);
 }
 
 }  // namespace
