@@ -48,6 +48,14 @@ struct EnvRequest {
     Float pmf = 0;  ///< selection pmf of the environment
 };
 
+/// An emissive triangle's light sample of hit vertex `hit`, drawn after the shading loop.
+struct AreaRequest {
+    uint32_t hit = 0;
+    uint32_t light = 0;  ///< index into AreaLights
+    Float pmf = 0;       ///< its selection pmf
+    Vec2f u;             ///< the sample values of its point
+};
+
 /// A light sample of hit vertex `hit` waiting for the batch BSDF evaluation: light
 /// arriving along wi with incident radiance-like Li over its sampling density light_pdf
 /// (selection pmf included); a delta light has light_pdf 0 and weight delta_scale
@@ -71,6 +79,7 @@ struct TileBuffers {
     std::vector<Color3f> escaped_L;
     std::vector<Float> escaped_pdf;
     std::vector<EnvRequest> env_requests;
+    std::vector<AreaRequest> area_requests;
     std::vector<Vec2f> env_u;
     std::vector<Vec3f> env_upper;
     std::vector<std::optional<EnvironmentSample>> env_samples;
@@ -208,6 +217,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<Color3f> &escaped_L = buffers.escaped_L;
     std::vector<Float> &escaped_pdf = buffers.escaped_pdf;
     std::vector<EnvRequest> &env_requests = buffers.env_requests;
+    std::vector<AreaRequest> &area_requests = buffers.area_requests;
     std::vector<std::optional<EnvironmentSample>> &env_samples = buffers.env_samples;
     std::vector<Vec2f> &env_u = buffers.env_u;
     std::vector<Vec3f> &env_upper = buffers.env_upper;
@@ -289,6 +299,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             shadow_queries.clear();
             shadows.clear();
             env_requests.clear();
+            area_requests.clear();
             env_u.clear();
             env_upper.clear();
             bsdf_queries.clear();
@@ -428,13 +439,19 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                         env_requests.push_back(EnvRequest{h, sl->pmf});
                         env_u.push_back(u_point);
                         env_upper.push_back(si.ng);
-                    } else if (auto as = area.sample(size_t(sl->index), si.p, u_point)) {
-                        queue_light(hits, h, as->wi, as->Le, as->dist, sl->pmf * as->pdf, 0.f,
-                                    &pending);
+                    } else {
+                        area_requests.push_back(AreaRequest{h, uint32_t(sl->index), sl->pmf, u_point});
                     }
                 }
             }
 
+            // The emissive triangles' light samples, in a loop of their own: each is a
+            // long chain of double-precision arithmetic (util/sampling_spherical.h), and a
+            // short loop body lets the processor overlap consecutive samples' chains.
+            for (const AreaRequest &r : area_requests)
+                if (auto as = area.sample(r.light, hits[r.hit].p, r.u))
+                    queue_light(hits, r.hit, as->wi, as->Le, as->dist, r.pmf * as->pdf, 0.f,
+                                &pending);
             clock.lap(RenderStage::Shading);
 
             // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,
