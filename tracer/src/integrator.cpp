@@ -440,7 +440,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                         env_u.push_back(u_point);
                         env_upper.push_back(si.ng);
                     } else {
-                        area_requests.push_back(AreaRequest{h, uint32_t(sl->index), sl->pmf, u_point});
+                        area_requests.push_back(
+                            AreaRequest{h, uint32_t(sl->index), sl->pmf, u_point});
                     }
                 }
             }
