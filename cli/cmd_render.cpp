@@ -116,7 +116,9 @@ void register_render(CLI::App &app, std::function<int()> *run) {
                     "pixels between the field_lines segments")
         ->capture_default_str();
     sub->add_option("--crop", args->crop, "render only pixels x0,y0,x1,y1 (x1, y1 exclusive)");
-    sub->add_option("--sampler", args->sampler, "sobol (default) or independent");
+    sub->add_option("--sampler", args->sampler,
+                    "sobol (default: Owen-scrambled Sobol', the BSDF directions multi-jittered) "
+                    "or independent");
     sub->add_option("--env-strategy", args->env_strategy,
                     "estimator for the environment and emissive triangles: mis "
                     "(default), light or bsdf");

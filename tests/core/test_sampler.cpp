@@ -393,5 +393,142 @@ TEST(Sampler, PrecomputedPixelSeedsGiveTheSameStream) {
     EXPECT_NE(s.pixel_seeds(Vec2i(0, 0)).film_seed, s.pixel_seeds(Vec2i(1, 0)).film_seed);
 }
 
+TEST(Sampler, PermuteIndexIsAPermutation) {
+    // Every length (powers of two and not, 1 included) and several seeds (hashed, as the
+    // sampler's are): the images of 0..n-1 are 0..n-1, each once; and the seeds give
+    // different orders.
+    for (uint32_t n : {1u, 2u, 3u, 7u, 8u, 12u, 64u, 100u, 1000u}) {
+        std::set<std::vector<uint32_t>> orders;
+        for (uint64_t k = 0; k < 5; ++k) {
+            const uint32_t seed = uint32_t(mix_bits(k));
+            std::vector<uint32_t> image(n);
+            std::vector<int> hits(n, 0);
+            for (uint32_t i = 0; i < n; ++i) {
+                image[i] = permute_index(i, n, seed);
+                ASSERT_LT(image[i], n) << "n " << n << " seed " << seed;
+                ++hits[image[i]];
+            }
+            for (uint32_t k = 0; k < n; ++k) EXPECT_EQ(hits[k], 1) << "n " << n << " value " << k;
+            orders.insert(image);
+        }
+        if (n >= 7) EXPECT_EQ(orders.size(), 5u) << "n " << n;
+    }
+}
+
+TEST(Sampler, MultijitteredPatternsAreStratified) {
+    // For each count, the samples 0..count-1 of one (pixel, dimension): one per cell of the
+    // grid (the largest divisor <= sqrt(count) columns), and each coordinate alone one per
+    // stratum of width 1/count. Counted here from the values, not from the pattern's code.
+    struct Case {
+        uint32_t count, columns;
+    };
+    int patterns = 0;
+    for (Case c : {Case{64, 8}, Case{32, 4}, Case{12, 3}, Case{7, 1}, Case{1, 1}, Case{256, 16}}) {
+        const uint32_t rows = c.count / c.columns;
+        Sampler sampler(SamplerKind::Sobol, 3, c.count);
+        EXPECT_EQ(sampler.sample_count(), c.count);
+        for (int pixel = 0; pixel < 5; ++pixel)
+            for (uint32_t dim : {2u, 5u, 12u}) {
+                std::vector<int> cells(c.count, 0), xs(c.count, 0), ys(c.count, 0);
+                for (uint32_t i = 0; i < c.count; ++i) {
+                    sampler.start_pixel_sample(Vec2i(pixel, 2 * pixel + 1), i, dim);
+                    const Vec2f u = sampler.get_2d_multijittered();
+                    ASSERT_GE(u.x, 0.f);
+                    ASSERT_LT(u.x, 1.f);
+                    ASSERT_GE(u.y, 0.f);
+                    ASSERT_LT(u.y, 1.f);
+                    const uint32_t cx = uint32_t(double(u.x) * c.columns);
+                    const uint32_t cy = uint32_t(double(u.y) * rows);
+                    ++cells[cy * c.columns + cx];
+                    ++xs[uint32_t(double(u.x) * c.count)];
+                    ++ys[uint32_t(double(u.y) * c.count)];
+                }
+                for (uint32_t k = 0; k < c.count; ++k) {
+                    EXPECT_EQ(cells[k], 1) << "count " << c.count << " cell " << k;
+                    EXPECT_EQ(xs[k], 1) << "count " << c.count << " x stratum " << k;
+                    EXPECT_EQ(ys[k], 1) << "count " << c.count << " y stratum " << k;
+                }
+                ++patterns;
+            }
+    }
+    EXPECT_EQ(patterns, 6 * 5 * 3);
+}
+
+TEST(Sampler, MultijitteredSamplesAreUniform) {
+    // Any one sample index, over many pixels, is uniform on the square (chi² against the
+    // constant density): the pattern's randomisation leaves each sample unbiased.
+    for (uint32_t index : {0u, 37u, 63u}) {
+        Sampler sampler(SamplerKind::Sobol, 11, 64);
+        const stats::Chi2Result r = stats::chi2_square(
+            [&](int k) -> std::optional<Vec2f> {
+                sampler.start_pixel_sample(Vec2i(k % 1000, k / 1000), index, 5);
+                return sampler.get_2d_multijittered();
+            },
+            [](const Vec2f &) { return 1.0; });
+        EXPECT_TRUE(r.passed) << "index " << index << ": " << r.message;
+    }
+}
+
+TEST(Sampler, MultijitteredValuesArePureFunctionsOfPosition) {
+    // The same (pixel, index, dimension, seed, count) gives the same bits in any order; the
+    // seed, the pixel and the dimension each change the pattern; it advances the stream by
+    // two dimensions; the independent kind draws get_2d() instead.
+    Sampler a(SamplerKind::Sobol, 5, 64), b(SamplerKind::Sobol, 5, 64);
+    a.start_pixel_sample(Vec2i(3, 4), 10, 5);
+    const Vec2f first = a.get_2d_multijittered();
+    const Vec2f after = a.get_2d();
+    b.start_pixel_sample(Vec2i(9, 9), 2, 11);
+    b.get_2d_multijittered();
+    b.start_pixel_sample(Vec2i(3, 4), 10, 5);
+    EXPECT_EQ(b.get_2d_multijittered(), first);
+    b.start_pixel_sample(Vec2i(3, 4), 10, 7);
+    EXPECT_EQ(b.get_2d(), after);
+    Sampler other_seed(SamplerKind::Sobol, 6, 64);
+    other_seed.start_pixel_sample(Vec2i(3, 4), 10, 5);
+    EXPECT_NE(other_seed.get_2d_multijittered(), first);
+    b.start_pixel_sample(Vec2i(4, 4), 10, 5);
+    EXPECT_NE(b.get_2d_multijittered(), first);
+    b.start_pixel_sample(Vec2i(3, 4), 10, 6);
+    EXPECT_NE(b.get_2d_multijittered(), first);
+
+    Sampler ind(SamplerKind::Independent, 5, 64), ind2(SamplerKind::Independent, 5, 64);
+    ind.start_pixel_sample(Vec2i(3, 4), 10, 5);
+    ind2.start_pixel_sample(Vec2i(3, 4), 10, 5);
+    EXPECT_EQ(ind.get_2d_multijittered(), ind2.get_2d());
+}
+
+TEST(Sampler, MultijitteredBeatsIndependentOnASmoothIntegrand) {
+    // The Gaussian bump of SobolBeatsIndependentOnASmoothIntegrand through the
+    // multi-jittered pattern of 64 samples.
+    const double cx = 0.37, cy = 0.61, sigma = 0.15;
+    auto f = [&](Vec2f p) {
+        return std::exp(-(sqr(p.x - cx) + sqr(p.y - cy)) / (2 * sigma * sigma));
+    };
+    auto axis = [&](double c) {
+        double k = 1.0 / (std::sqrt(2.0) * sigma);
+        return std::sqrt(M_PI / 2) * sigma * (std::erf((1 - c) * k) - std::erf(-c * k));
+    };
+    const double exact = axis(cx) * axis(cy);
+    auto rms = [&](SamplerKind kind) {
+        Sampler s(kind, 7, 64);
+        double sum_sq = 0;
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                double est = 0;
+                for (uint32_t i = 0; i < 64; ++i) {
+                    s.start_pixel_sample(Vec2i(x, y), i, 5);
+                    est += f(s.get_2d_multijittered());
+                }
+                sum_sq += sqr(est / 64 - exact);
+            }
+        return std::sqrt(sum_sq / 256);
+    };
+    const double mj = rms(SamplerKind::Sobol), independent = rms(SamplerKind::Independent);
+    std::printf(
+        "[sampler] Gaussian bump, multi-jittered 64: rms %.3e, independent %.3e, ratio %.1f\n", mj,
+        independent, independent / mj);
+    EXPECT_GT(independent / mj, 6.0);
+}
+
 }  // namespace
 }  // namespace microsculpt

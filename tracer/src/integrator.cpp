@@ -232,7 +232,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     rays.resize(n);
     active.reserve(n);
     next_active.reserve(n);
-    const Sampler tile_sampler(opts.sampler, opts.seed);
+    const Sampler tile_sampler(opts.sampler, opts.seed, uint32_t(opts.spp));
     const CameraFrame camera = ctx.camera.frame(opts.width, opts.height);
     RenderStats local;
     clock.restart();
@@ -412,7 +412,7 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 sampler.set_dimension(dim);
                 const Vec2f u_choice = sampler.get_2d();
                 const Float u_lobe = sampler.get_1d();
-                const Vec2f u_dir = sampler.get_2d();
+                const Vec2f u_dir = sampler.get_2d_multijittered();
                 Float u_spare = 0.f;
                 if (lights.uses_spare()) {
                     sampler.set_dimension(dim + 6);

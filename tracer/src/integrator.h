@@ -26,8 +26,9 @@
 // RenderOptions::env_strategy applies to the environment and the emissive triangles.
 // Sampler dimensions per sample: 0–1 pixel position, then 7 per vertex d starting at
 // 2 + 7d: light 2D (x chooses the light and, remapped, is the light's own first
-// coordinate: LightSampler::sample), lobe 1D, direction 2D, roulette 1D, spare 1D (the
-// light's first coordinate when the chosen light's interval is too narrow to remap).
+// coordinate: LightSampler::sample), lobe 1D, direction 2D (from the multi-jittered
+// pattern: Sampler::get_2d_multijittered), roulette 1D, spare 1D (the light's first
+// coordinate when the chosen light's interval is too narrow to remap).
 #pragma once
 
 #include <vector>

@@ -122,6 +122,9 @@ inline void sobol_values(uint64_t seed, uint32_t shuffle, uint32_t index_reverse
             apply_byte_tables(kSobolDimension1BytesReversed, shuffled), uint32_t(seed >> 32))));
 }
 
+/// Tag mixed into a request's seed for the multi-jittered pattern.
+constexpr uint64_t kMultijitterTag = 0x6d6a6974746572ULL;  // "mjitter"
+
 /// The index-shuffle seed of a request's seed.
 inline uint32_t shuffle_seed(uint64_t seed) { return uint32_t(mix_bits(seed ^ kIndexShuffleTag)); }
 
@@ -140,6 +143,83 @@ inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
 }
 
 }  // namespace
+
+uint32_t permute_index(uint32_t i, uint32_t n, uint32_t seed) {
+    // Kensler 2013: each step below is a bijection of the integers modulo the power of two
+    // w + 1 (xor with a shifted copy of the masked value, multiplication by an odd
+    // constant, the seed's bits), so a value outside [0, n) is sent round again until it
+    // lands inside: a permutation of [0, n), then rotated by the seed.
+    uint32_t w = n - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    do {
+        i ^= seed;
+        i *= 0xe170893du;
+        i ^= seed >> 16;
+        i ^= (i & w) >> 4;
+        i ^= seed >> 8;
+        i *= 0x0929eb3fu;
+        i ^= seed >> 23;
+        i ^= (i & w) >> 1;
+        i *= 1u | seed >> 27;
+        i *= 0x6935fa69u;
+        i ^= (i & w) >> 11;
+        i *= 0x74dcb303u;
+        i ^= (i & w) >> 2;
+        i *= 0x9e501cc3u;
+        i ^= (i & w) >> 2;
+        i *= 0xc860a3dfu;
+        i &= w;
+        i ^= i >> 5;
+    } while (i >= n);
+    // The rotation modulo n; a power-of-two n takes the mask (the same value, no division).
+    if ((n & (n - 1)) == 0) return (i + seed) & (n - 1);
+    return uint32_t((uint64_t(i) + seed) % n);
+}
+
+Vec2f multijittered_2d(uint32_t s, uint32_t count, uint32_t grid_x, uint32_t grid_y,
+                       uint64_t seed) {
+    const uint32_t p = uint32_t(seed);
+    // The sample's cell (column, row), in an order shuffled per (pixel, dimension).
+    s = permute_index(s, count, p * 0x51633e2du);
+    // (A power-of-two grid takes shifts and masks: the same values, no divisions.)
+    const bool pow2 = (grid_x & (grid_x - 1)) == 0;
+    const uint32_t col = pow2 ? s & (grid_x - 1) : s % grid_x;
+    const uint32_t row = pow2 ? s >> __builtin_ctz(grid_x) : s / grid_x;
+    // Within its cell, the sub-cell: grid_y sub-columns and grid_x sub-rows. The cells of
+    // one row share a sub-column, each row another (a permutation of the rows), and the
+    // cells of one column share a sub-row, each column another (the correlation): so x
+    // and y are each stratified into `count` strata.
+    const uint32_t sub_x = permute_index(row, grid_y, p * 0x63d83595u);
+    const uint32_t sub_y = permute_index(col, grid_x, p * 0xa511e9b3u);
+    // Jittered within the sub-cell: the two halves of one more hash, of the cell.
+    const uint64_t h = hash_combine(seed, s);
+    const double jx = double(uint32_t(h) >> 8) * 0x1p-24,
+                 jy = double(uint32_t(h >> 32) >> 8) * 0x1p-24;
+    // x = (col + (sub_x + jx) / grid_y) / grid_x: the stratum col · grid_y + sub_x of
+    // `count` plus the jitter, and likewise y. Rounded to float, a value may reach the
+    // next stratum's edge (or 1): then it takes the float just below.
+    auto in_stratum = [count](uint32_t k, double jitter) {
+        Float v = Float((double(k) + jitter) / double(count));
+        if (double(v) * double(count) >= double(k) + 1.0) v = std::nextafter(v, 0.f);
+        return v;
+    };
+    return Vec2f(in_stratum(col * grid_y + sub_x, jx), in_stratum(row * grid_x + sub_y, jy));
+}
+
+Sampler::Sampler(SamplerKind kind, uint32_t seed, uint32_t sample_count)
+    : m_kind(kind), m_seed(seed), m_sample_count(std::max(sample_count, 1u)) {
+    // The largest divisor of the count not above its square root: a square grid when the
+    // count is a square, 4 × 8 for 32, 1 × count for a prime.
+    uint32_t gx = 1;
+    for (uint32_t d = 1; uint64_t(d) * d <= m_sample_count; ++d)
+        if (m_sample_count % d == 0) gx = d;
+    m_grid_x = gx;
+    m_grid_y = m_sample_count / gx;
+}
 
 Sampler::PixelSeeds Sampler::pixel_seeds(Vec2i pixel) const {
     PixelSeeds p;
@@ -174,6 +254,16 @@ Vec2f Sampler::get_2d() {
     stream_values(m_kind, m_pixel_hash, m_index, m_index_reversed, m_dim, 2, v);
     m_dim += 2;
     return Vec2f(v[0], v[1]);
+}
+
+Vec2f Sampler::get_2d_multijittered() {
+    if (m_kind == SamplerKind::Independent) return get_2d();
+    // The request's seed as the Sobol' values would take it, tagged apart from theirs.
+    const uint64_t seed = hash_combine(m_pixel_hash, m_dim) ^ kMultijitterTag;
+    const Vec2f v =
+        multijittered_2d(m_index % m_sample_count, m_sample_count, m_grid_x, m_grid_y, seed);
+    m_dim += 2;
+    return v;
 }
 
 Vec2f Sampler::get_pixel_2d() {

@@ -11,7 +11,19 @@
 //    dimensions 0 (and 1), the sample index shuffled by a per-(pixel, dimension) nested
 //    uniform scramble, and the coordinates Owen-scrambled with a per-(pixel, dimension)
 //    seed. Any spp works; powers of two stratify best.
+//    get_2d_multijittered() instead draws the pair from a correlated multi-jittered
+//    pattern of the pixel's sample_count samples (Kensler 2013, "Correlated
+//    Multi-Jittered Sampling"): an m × n grid with m n = sample_count (m the largest
+//    divisor ≤ √sample_count), one sample per cell, the cells' offsets permuted by column
+//    and by row so that both 1D projections are stratified into sample_count strata too,
+//    each sample jittered within its sub-cell; the sample order shuffled by a permutation
+//    per (pixel, dimension). The integrator draws the BSDF's direction with it: through the
+//    visible-normal warp that pattern integrates better than the Sobol' pair (13 % less
+//    variance on the env-lit anisotropic sphere at 64 spp, docs/performance.md). It is not
+//    used where a coordinate is split (the light choice remaps its x): a half of the grid
+//    keeps only half of the row offsets, where a half of a (0,2)-net is still a net.
 //  - SamplerKind::Independent: PCG32 seeded by (pixel, index, seed): the baseline.
+//    get_2d_multijittered() is get_2d() for it.
 #pragma once
 
 #include <cstdint>
@@ -24,8 +36,10 @@ enum class SamplerKind { Sobol, Independent };
 
 class Sampler {
   public:
-    explicit Sampler(SamplerKind kind = SamplerKind::Sobol, uint32_t seed = 0)
-        : m_kind(kind), m_seed(seed) {}
+    /// `sample_count`: the samples per pixel, the size of get_2d_multijittered()'s pattern
+    /// (clamped to at least 1).
+    explicit Sampler(SamplerKind kind = SamplerKind::Sobol, uint32_t seed = 0,
+                     uint32_t sample_count = 1);
 
     SamplerKind kind() const { return m_kind; }
     uint32_t seed() const { return m_seed; }
@@ -51,6 +65,11 @@ class Sampler {
     void set_dimension(uint32_t dim) { m_dim = dim; }
     Float get_1d();
     Vec2f get_2d();
+    /// Two dimensions, like get_2d(), from the correlated multi-jittered pattern of the
+    /// pixel's sample_count samples (Sobol kind; see the header). A sample index at or
+    /// beyond sample_count takes the value of index % sample_count.
+    Vec2f get_2d_multijittered();
+    uint32_t sample_count() const { return m_sample_count; }
     /// The sample position inside the pixel (offset in [0,1)²); always dimensions 0–1
     /// of the stream, so it is the same for every integrator.
     Vec2f get_pixel_2d();
@@ -58,6 +77,8 @@ class Sampler {
   private:
     SamplerKind m_kind;
     uint32_t m_seed;
+    uint32_t m_sample_count = 1;
+    uint32_t m_grid_x = 1, m_grid_y = 1;  ///< the multi-jittered grid, m_grid_x · m_grid_y = count
     uint32_t m_index = 0;
     uint32_t m_dim = 0;
     uint64_t m_pixel_hash = 0;  ///< hash(pixel, seed), set by start_pixel_sample
@@ -73,5 +94,12 @@ uint32_t sobol_u32(uint32_t a, int dimension);
 uint32_t owen_scramble(uint32_t v, uint32_t seed);
 /// Nested uniform shuffle of an index (Burley's Laine–Karras-style permutation).
 uint32_t nested_uniform_scramble_index(uint32_t index, uint32_t seed);
+/// A pseudo-random permutation of [0, n) chosen by `seed` (Kensler's hash-based
+/// permutation: a bijective mix of the smallest power-of-two range holding n, repeated
+/// until the value falls inside [0, n)); i must be < n, n ≥ 1.
+uint32_t permute_index(uint32_t i, uint32_t n, uint32_t seed);
+/// Sample `s` (< count) of the correlated multi-jittered pattern of `count` samples on a
+/// grid_x × grid_y grid (grid_x · grid_y = count) chosen by `seed`, as two floats in [0,1).
+Vec2f multijittered_2d(uint32_t s, uint32_t count, uint32_t grid_x, uint32_t grid_y, uint64_t seed);
 
 }  // namespace microsculpt
