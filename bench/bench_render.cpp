@@ -51,6 +51,17 @@ double rel_mse(const Image &img, const Image &ref) {
     return sum / double(n);
 }
 
+/// One raw-Embree baseline over the alternated runs: its best trial and the spread of the
+/// per-pair ratios tracer / baseline.
+struct BaselineTrials {
+    double best = 0, pair_min = 1e30, pair_max = 0;
+    void add(double tracer_rate, double trial) {
+        best = std::max(best, trial);
+        pair_min = std::min(pair_min, tracer_rate / trial);
+        pair_max = std::max(pair_max, tracer_rate / trial);
+    }
+};
+
 std::string describe(const RenderStats &s) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
@@ -77,19 +88,12 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     RawRayBaseline raw_embree(prepared, cam, a.res, threads);
     RawRayBaseline raw_streams(prepared, cam, a.res, threads, RawRayBaseline::Mode::Streams);
     RenderResult r;
-    double raw = 0, pair_min = 1e30, pair_max = 0;
-    double streams = 0, spair_min = 1e30, spair_max = 0;
+    BaselineTrials raw, streams;
     for (int run = 0; run < 3; ++run) {
         RenderResult again = render(scene, cam, o);
         const double rate = again.stats.rays() / again.stats.trace_seconds() * 1e-6;
-        const double raw_trial = raw_embree.trial();
-        const double streams_trial = raw_streams.trial();
-        pair_min = std::min(pair_min, rate / raw_trial);
-        pair_max = std::max(pair_max, rate / raw_trial);
-        spair_min = std::min(spair_min, rate / streams_trial);
-        spair_max = std::max(spair_max, rate / streams_trial);
-        raw = std::max(raw, raw_trial);
-        streams = std::max(streams, streams_trial);
+        raw.add(rate, raw_embree.trial());
+        streams.add(rate, raw_streams.trial());
         if (run == 0 || again.stats.trace_seconds() < r.stats.trace_seconds()) r = std::move(again);
     }
     const double trace_s = r.stats.trace_seconds();
@@ -100,18 +104,18 @@ void bench_scene(const char *label, const Scene &scene, const Camera &cam,
     std::printf(
         "  raw Embree    %.2f Mrays/s (rtcIntersect1 on the same BVH, camera + "
         "one cosine bounce, %d threads, best of 3 trials, each after a tracer run)\n",
-        raw, threads);
+        raw.best, threads);
     std::printf(
         "  ratio tracer / raw Embree: %.3f (best / best; the 3 run-trial pairs "
         "%.3f-%.3f)\n",
-        tracer_mrays / raw, pair_min, pair_max);
+        tracer_mrays / raw.best, raw.pair_min, raw.pair_max);
     std::printf(
         "  raw streams   %.2f Mrays/s (the tracer's own Embree calls: %d jittered camera rays "
         "per pixel, pixel-major, coherent stream; bounces incoherent; best of 3 trials)\n",
-        streams, RawRayBaseline::kStreamSamplesPerPixel);
+        streams.best, RawRayBaseline::kStreamSamplesPerPixel);
     std::printf(
         "  ratio tracer / raw streams: %.3f (best / best; the 3 run-trial pairs %.3f-%.3f)\n",
-        tracer_mrays / streams, spair_min, spair_max);
+        tracer_mrays / streams.best, streams.pair_min, streams.pair_max);
     std::printf("  stages of the best run (thread time summed over the tiles):\n%s",
                 format_stage_table(r.stats, "    ").c_str());
 

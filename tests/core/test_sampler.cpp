@@ -318,8 +318,9 @@ TEST(Sampler, PixelsAndDimensionsAreDecorrelated) {
 }
 
 /// Root-mean-square error over 256 pixels of the 64-sample estimate of a Gaussian bump's
-/// integral over [0,1)².
-double gaussian_rms_error(SamplerKind kind) {
+/// integral over [0,1)², the points the pixel stream's dimensions 2–3 (get_2d, or with
+/// `multijittered` get_2d_multijittered over the 64 samples).
+double gaussian_rms_error(SamplerKind kind, bool multijittered = false) {
     const double sigma = 0.25, cx = 0.5, cy = 0.45;
     auto f = [&](Vec2f p) {
         return std::exp(-(sqr(p.x - cx) + sqr(p.y - cy)) / (2 * sigma * sigma));
@@ -329,7 +330,7 @@ double gaussian_rms_error(SamplerKind kind) {
         return std::sqrt(M_PI / 2) * sigma * (std::erf((1 - c) * k) - std::erf(-c * k));
     };
     const double exact = axis(cx) * axis(cy);
-    Sampler s(kind, 7);
+    Sampler s(kind, 7, 64);
     double sum_sq = 0;
     for (int y = 0; y < 16; ++y)
         for (int x = 0; x < 16; ++x) {
@@ -337,7 +338,7 @@ double gaussian_rms_error(SamplerKind kind) {
             for (uint32_t i = 0; i < 64; ++i) {
                 s.start_pixel_sample(Vec2i(x, y), i, 0);
                 s.get_pixel_2d();
-                est += f(s.get_2d());
+                est += f(multijittered ? s.get_2d_multijittered() : s.get_2d());
             }
             sum_sq += sqr(est / 64 - exact);
         }
@@ -500,30 +501,8 @@ TEST(Sampler, MultijitteredValuesArePureFunctionsOfPosition) {
 TEST(Sampler, MultijitteredBeatsIndependentOnASmoothIntegrand) {
     // The Gaussian bump of SobolBeatsIndependentOnASmoothIntegrand through the
     // multi-jittered pattern of 64 samples.
-    const double cx = 0.37, cy = 0.61, sigma = 0.15;
-    auto f = [&](Vec2f p) {
-        return std::exp(-(sqr(p.x - cx) + sqr(p.y - cy)) / (2 * sigma * sigma));
-    };
-    auto axis = [&](double c) {
-        double k = 1.0 / (std::sqrt(2.0) * sigma);
-        return std::sqrt(M_PI / 2) * sigma * (std::erf((1 - c) * k) - std::erf(-c * k));
-    };
-    const double exact = axis(cx) * axis(cy);
-    auto rms = [&](SamplerKind kind) {
-        Sampler s(kind, 7, 64);
-        double sum_sq = 0;
-        for (int y = 0; y < 16; ++y)
-            for (int x = 0; x < 16; ++x) {
-                double est = 0;
-                for (uint32_t i = 0; i < 64; ++i) {
-                    s.start_pixel_sample(Vec2i(x, y), i, 5);
-                    est += f(s.get_2d_multijittered());
-                }
-                sum_sq += sqr(est / 64 - exact);
-            }
-        return std::sqrt(sum_sq / 256);
-    };
-    const double mj = rms(SamplerKind::Sobol), independent = rms(SamplerKind::Independent);
+    const double mj = gaussian_rms_error(SamplerKind::Sobol, true);
+    const double independent = gaussian_rms_error(SamplerKind::Independent, true);
     std::printf(
         "[sampler] Gaussian bump, multi-jittered 64: rms %.3e, independent %.3e, ratio %.1f\n", mj,
         independent, independent / mj);
