@@ -13,6 +13,11 @@ constexpr uint32_t kDimsPerVertex = 7;
 constexpr int kRouletteDepth = 3;
 
 struct PathState {
+    PathState() = default;
+    /// A new path: sample `index` of tile pixel `pixel`, its stream a copy of `sampler`
+    /// (not yet positioned).
+    PathState(int pixel_, uint32_t index_, const Sampler &sampler_)
+        : pixel(pixel_), index(index_), sampler(sampler_) {}
     int pixel = 0;       ///< index into the tile
     uint32_t index = 0;  ///< its sample index within the pixel
     Color3f throughput{1.f};
@@ -93,6 +98,7 @@ struct TileBuffers {
     std::vector<Float> eval_pdf;
     std::vector<Sampler::PixelSeeds> pixel_seeds;
     std::vector<Vec2f> film_offsets;
+    std::vector<Vec2f> pixel_origins;  ///< each tile pixel's film corner (x, y)
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -241,8 +247,13 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     pixel_seeds.resize(n);
     std::vector<Vec2f> &film_offsets = buffers.film_offsets;
     film_offsets.resize(n);
-    for (int i = 0; i < n; ++i)
-        pixel_seeds[i] = tile_sampler.pixel_seeds(Vec2i(x0 + i % tw, y0 + i / tw));
+    std::vector<Vec2f> &pixel_origins = buffers.pixel_origins;
+    pixel_origins.resize(n);
+    for (int i = 0; i < n; ++i) {
+        const Vec2i pixel(x0 + i % tw, y0 + i / tw);
+        pixel_seeds[i] = tile_sampler.pixel_seeds(pixel);
+        pixel_origins[i] = Vec2f(pixel);
+    }
 
     // The tile's n · spp paths run in wavefronts of n paths, pixel-major: path j of the
     // tile is sample j % spp of pixel j / spp, so a wavefront holds all the samples of a
@@ -256,32 +267,32 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
         const int wave = int(std::min<uint64_t>(uint64_t(n), total - first));
         // Camera rays. The film positions first, in a loop of their own: each is a long
         // dependent chain of integer hashing, and a short loop body lets the processor
-        // run several pixels' chains side by side.
+        // run several pixels' chains side by side. The (pixel, sample) pair of path j is
+        // counted from the wavefront's first path, not divided out of j: a 64-bit
+        // division per path cost more than the rest of its set-up.
+        int pixel = int(first / spp);
+        uint32_t index = uint32_t(first % spp);
         for (int i = 0; i < wave; ++i) {
-            const uint64_t j = first + uint64_t(i);
             PathState &path = paths[i];
-            path = PathState();
-            path.pixel = int(j / spp);
-            path.index = uint32_t(j % spp);
-            Sampler sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel_seeds[path.pixel], path.index, 0);
-            film_offsets[i] = sampler.get_pixel_2d();
+            path = PathState(pixel, index, tile_sampler);
+            // get_pixel_2d() leaves the stream at dimension 2, where the first vertex's
+            // dimensions start.
+            path.sampler.start_pixel_sample(pixel_seeds[size_t(pixel)], index, 0);
+            film_offsets[i] = path.sampler.get_pixel_2d();
+            if (++index == uint32_t(spp)) {
+                index = 0;
+                ++pixel;
+            }
         }
-        active.clear();
+        active.resize(size_t(wave));
         for (int i = 0; i < wave; ++i) {
-            PathState &path = paths[i];
-            Vec2i pixel(x0 + path.pixel % tw, y0 + path.pixel / tw);
-            // Positioned where get_pixel_2d() leaves a stream: at dimension 2.
-            Sampler &sampler = path.sampler;
-            sampler = tile_sampler;
-            sampler.start_pixel_sample(pixel_seeds[path.pixel], path.index, 2);
-            Vec2f film = Vec2f(pixel) + film_offsets[i];
-            Ray r = camera.generate_ray(film);
+            const Ray r =
+                camera.generate_ray(pixel_origins[size_t(paths[i].pixel)] + film_offsets[i]);
             RayQuery &q = rays[i];
             q = RayQuery();
             q.o = r.o;
             q.d = r.d;
-            active.push_back(i);
+            active[size_t(i)] = i;
         }
         local.camera_rays += uint64_t(wave);
         clock.lap(RenderStage::CameraRays);
@@ -358,7 +369,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             // shading. Prefetching each hit's triangle indices and vertex records a few hits
             // ahead was tried here and left out: no gain (docs/performance.md, seventh round).
             const size_t hit_count = hit_paths.size();
-            interactions.resize(hit_count);
+            // (Grown, never shrunk: compute_interaction writes every field, and a shrink
+            // then a growth would construct the records again at every depth.)
+            if (interactions.size() < hit_count) interactions.resize(hit_count);
             for (size_t k = 0; k < hit_count; ++k) {
                 const RayQuery &q = rays[hit_paths[k]];
                 compute_interaction(ctx.scene, ctx.geometry[q.instance], q.primitive, q.b1, q.b2,
