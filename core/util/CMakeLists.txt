@@ -42,14 +42,17 @@ microsculpt_add_family(util
   src/sampler.cpp
   src/sampling.cpp
   src/sampling_spherical.cpp
+  src/spherical_lanes.h
   src/simd.cpp
   src/texture.cpp
   src/view_transform.cpp
   DEPENDS glm::glm TBB::tbb
   PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB PkgConfig::STB ${CMAKE_DL_LIBS}
 )
-# simd::level() offers AVX2 where the build has the AVX2 kernels (core/CMakeLists.txt).
-microsculpt_avx2_sources(util DISPATCH src/simd.cpp)
+# simd::level() offers AVX2 where the build has the AVX2 kernels (core/CMakeLists.txt); the
+# spherical-triangle batch has 4 AVX2 lanes.
+microsculpt_avx2_sources(util DISPATCH src/simd.cpp src/sampling_spherical.cpp
+                         AVX2 src/sampling_spherical_avx2.cpp)
 
 # OpenImageIO (and its ~250 libraries) is not linked into anything: image_io.cpp reaches it
 # through the module libmicrosculpt_oiio.so, dlopen'ed on the first JPEG encode or read of a

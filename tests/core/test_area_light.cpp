@@ -8,6 +8,8 @@
 // sidedness, and textured radiance against compute_interaction().
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <memory>
 #include <numeric>
 
@@ -15,6 +17,7 @@
 #include "render/light_sampler.h"
 #include "scene/area_light.h"
 #include "stats/chi2.h"
+#include "stats/simd_levels.h"
 #include "util/rng.h"
 #include "util/sampling_spherical.h"
 
@@ -429,6 +432,47 @@ TEST(AreaLight, AreaSamplingPdfIsPerSolidAngle) {
         sum += 1.0 / as->pdf;
     }
     EXPECT_NEAR(sum / n, omega, 2e-3 * omega);
+}
+
+// The batch form of AreaLights::sample (blocks of 64 in SIMD lanes) gives each request what
+// the one-request form gives, bit for bit, at every lane width: requests of all three lights
+// of the mixture scene from points around them (lit, unlit from behind, on a vertex), in a
+// batch that leaves a partial block and a partial lane group.
+TEST(AreaLight, BatchSampleMatchesOneAtATime) {
+    const Scene s = mixture_scene();
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    ASSERT_EQ(area.size(), 3u);
+    PCG32 rng(23);
+    std::vector<AreaSampleQuery> q;
+    for (int k = 0; k < 203; ++k) {
+        AreaSampleQuery r;
+        r.light = rng.next_u32() % 3;
+        r.ref = k % 50 == 7
+                    ? area[r.light].p2
+                    : 3.f * Vec3f(rng.next_float(), rng.next_float(), rng.next_float()) - 1.5f;
+        r.u = rng.next_2d();
+        q.push_back(r);
+    }
+    int lit = 0;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        std::vector<std::optional<AreaLightSample>> out(q.size());
+        area.sample(q.data(), q.size(), out.data());
+        for (size_t k = 0; k < q.size(); ++k) {
+            const std::optional<AreaLightSample> one = area.sample(q[k].light, q[k].ref, q[k].u);
+            ASSERT_EQ(out[k].has_value(), one.has_value()) << "request " << k;
+            if (!one) continue;
+            ++lit;
+            EXPECT_EQ(std::memcmp(&out[k]->wi, &one->wi, sizeof one->wi), 0) << k;
+            EXPECT_EQ(std::memcmp(&out[k]->p, &one->p, sizeof one->p), 0) << k;
+            EXPECT_EQ(std::memcmp(&out[k]->pdf, &one->pdf, sizeof one->pdf), 0) << k;
+            EXPECT_EQ(std::memcmp(&out[k]->dist, &one->dist, sizeof one->dist), 0) << k;
+            EXPECT_EQ(std::memcmp(&out[k]->Le, &one->Le, sizeof one->Le), 0) << k;
+        }
+    }
+    EXPECT_GT(lit, 100);
 }
 
 // The light's radiance at a point equals what a hit there reports (emissive texture ×

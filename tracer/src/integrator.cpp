@@ -85,6 +85,8 @@ struct TileBuffers {
     std::vector<Float> escaped_pdf;
     std::vector<EnvRequest> env_requests;
     std::vector<AreaRequest> area_requests;
+    std::vector<AreaSampleQuery> area_queries;  ///< area_requests as AreaLights' batch takes them
+    std::vector<std::optional<AreaLightSample>> area_samples;
     std::vector<Vec2f> env_u;
     std::vector<Vec3f> env_upper;
     std::vector<std::optional<EnvironmentSample>> env_samples;
@@ -224,6 +226,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<Float> &escaped_pdf = buffers.escaped_pdf;
     std::vector<EnvRequest> &env_requests = buffers.env_requests;
     std::vector<AreaRequest> &area_requests = buffers.area_requests;
+    std::vector<AreaSampleQuery> &area_queries = buffers.area_queries;
+    std::vector<std::optional<AreaLightSample>> &area_samples = buffers.area_samples;
     std::vector<std::optional<EnvironmentSample>> &env_samples = buffers.env_samples;
     std::vector<Vec2f> &env_u = buffers.env_u;
     std::vector<Vec3f> &env_upper = buffers.env_upper;
@@ -459,13 +463,21 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 }
             }
 
-            // The emissive triangles' light samples, in a loop of their own: each is a
-            // long chain of double-precision arithmetic (util/sampling_spherical.h), and a
-            // short loop body lets the processor overlap consecutive samples' chains.
-            for (const AreaRequest &r : area_requests)
-                if (auto as = area.sample(r.light, hits[r.hit].p, r.u))
-                    queue_light(hits, r.hit, as->wi, as->Le, as->dist, r.pmf * as->pdf, 0.f,
-                                &pending);
+            // The emissive triangles' light samples in one batch: each is a long chain of
+            // double-precision arithmetic (util/sampling_spherical.h), run in SIMD lanes.
+            if (!area_requests.empty()) {
+                area_queries.resize(area_requests.size());
+                area_samples.resize(area_requests.size());
+                for (size_t k = 0; k < area_requests.size(); ++k) {
+                    const AreaRequest &r = area_requests[k];
+                    area_queries[k] = AreaSampleQuery{r.light, hits[r.hit].p, r.u};
+                }
+                area.sample(area_queries.data(), area_queries.size(), area_samples.data());
+                for (size_t k = 0; k < area_requests.size(); ++k)
+                    if (const auto &as = area_samples[k])
+                        queue_light(hits, area_requests[k].hit, as->wi, as->Le, as->dist,
+                                    area_requests[k].pmf * as->pdf, 0.f, &pending);
+            }
             clock.lap(RenderStage::Shading);
 
             // The continuations: all BSDF samples of this wavefront at once (SIMD lanes,

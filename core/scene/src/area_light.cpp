@@ -3,7 +3,6 @@
 #include "scene/area_light.h"
 
 #include "util/sampling.h"
-#include "util/sampling_spherical.h"
 
 namespace microsculpt {
 
@@ -105,22 +104,48 @@ Color3f AreaLights::radiance(size_t i, Float b1, Float b2) const {
 }
 
 std::optional<AreaLightSample> AreaLights::sample(size_t i, const Vec3f &ref, Vec2f u) const {
+    const AreaSampleQuery q{uint32_t(i), ref, u};
+    std::optional<AreaLightSample> s;
+    sample(&q, 1, &s);
+    return s;
+}
+
+void AreaLights::sample(const AreaSampleQuery *q, size_t n,
+                        std::optional<AreaLightSample> *out) const {
+    // The spherical triangles of a block of requests in lanes (the directions toward the
+    // vertices and the solid angle, prepared once for both the choice of strategy and the
+    // sample), then each request's strategy and point.
+    constexpr size_t kBlock = 64;
+    SphericalTriangleQuery st_q[kBlock];
+    SphericalTriangleSample st[kBlock];
+    for (size_t first = 0; first < n; first += kBlock) {
+        const size_t m = std::min(kBlock, n - first);
+        for (size_t k = 0; k < m; ++k) {
+            const AreaLight &l = m_lights[q[first + k].light];
+            st_q[k] = SphericalTriangleQuery{q[first + k].ref, l.p0, l.p1, l.p2, q[first + k].u};
+        }
+        sample_spherical_triangles(st_q, m, st);
+        for (size_t k = 0; k < m; ++k)
+            out[first + k] =
+                finish_sample(q[first + k].light, q[first + k].ref, q[first + k].u, st[k]);
+    }
+}
+
+std::optional<AreaLightSample> AreaLights::finish_sample(size_t i, const Vec3f &ref, Vec2f u,
+                                                         const SphericalTriangleSample &st) const {
     const AreaLight &l = m_lights[i];
     const Float side = side_of(l, ref);
     if (side == 0 || (!l.two_sided && side < 0)) return std::nullopt;
-    // The directions toward the vertices and the solid angle, prepared once for both the
-    // choice of strategy and the spherical sample.
-    const std::optional<SphericalTriangle> st = SphericalTriangle::from(ref, l.p0, l.p1, l.p2);
-    const Float omega = st ? st->solid_angle() : 0.f;
+    const Float omega = st.solid_angle;
     AreaLightSample s;
     if (uses_solid_angle(omega)) {
-        std::optional<Vec3f> w = st->sample(u);
-        if (!w) return std::nullopt;
-        const Float cos_l = glm::dot(*w, l.n);
+        if (!st.has_direction) return std::nullopt;
+        const Vec3f w = st.direction;
+        const Float cos_l = glm::dot(w, l.n);
         if (cos_l == 0) return std::nullopt;
         const Float t = glm::dot(l.p0 - ref, l.n) / cos_l;
         if (!(t > 0) || !std::isfinite(t)) return std::nullopt;
-        s.wi = *w;
+        s.wi = w;
         s.dist = t;
         s.p = ref + t * s.wi;
         s.pdf = 1.f / omega;

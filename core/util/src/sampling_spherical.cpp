@@ -1,86 +1,44 @@
 // core/util/src/sampling_spherical.cpp — Arvo's spherical-triangle sampling and the solid angle of
-// a triangle, in double precision (see sampling_spherical.h).
+// a triangle, in double precision (see sampling_spherical.h): SphericalTriangle on one double
+// and the batch in SSE2 lanes here, the batch's groups of four in AVX2 lanes in
+// sampling_spherical_avx2.cpp, all from the kernel of spherical_lanes.h.
 #include "util/sampling_spherical.h"
+
+#include "spherical_lanes.h"
 
 namespace microsculpt {
 
 namespace {
 
-using Vec3d = glm::dvec3;
+using L1 = spherical_lanes::V3<simd::Double1>;
 
-/// Unit vector from ref toward p; false when they coincide.
-bool unit_toward(const Vec3f &ref, const Vec3f &p, Vec3d *out) {
-    Vec3d d = Vec3d(p) - Vec3d(ref);
-    double len = glm::length(d);
-    if (!(len > 0)) return false;
-    *out = d * (1.0 / len);  // one division, not three
-    return true;
-}
-
-/// The unit tangent at `from` (unit) of the great arc toward `to`; zero when degenerate.
-Vec3d arc_tangent(const Vec3d &from, const Vec3d &to) {
-    Vec3d t = to - glm::dot(to, from) * from;
-    double len = glm::length(t);
-    return len > 0 ? t * (1.0 / len) : Vec3d(0.0);
-}
-
-double solid_angle_of(const Vec3d &a, const Vec3d &b, const Vec3d &c) {
-    double num = std::abs(glm::dot(a, glm::cross(b, c)));
-    double den = 1.0 + glm::dot(a, b) + glm::dot(b, c) + glm::dot(c, a);
-    if (num == 0 && den >= 0) return 0;
-    return 2.0 * std::atan2(num, den);
-}
+L1 to_lane(const Vec3f &v) { return {double(v.x), double(v.y), double(v.z)}; }
+L1 to_lane(const glm::dvec3 &v) { return {v.x, v.y, v.z}; }
+glm::dvec3 to_dvec(const L1 &v) { return {v.x, v.y, v.z}; }
 
 }  // namespace
 
 std::optional<SphericalTriangle> SphericalTriangle::from(const Vec3f &ref, const Vec3f &p0,
                                                          const Vec3f &p1, const Vec3f &p2) {
+    L1 a, b, c;
+    bool ok = false;
+    const double area = spherical_lanes::prepare<simd::Double1>(
+        to_lane(ref), to_lane(p0), to_lane(p1), to_lane(p2), &a, &b, &c, &ok);
+    if (!ok) return std::nullopt;
     SphericalTriangle t;
-    if (!unit_toward(ref, p0, &t.m_a) || !unit_toward(ref, p1, &t.m_b) ||
-        !unit_toward(ref, p2, &t.m_c))
-        return std::nullopt;
-    t.m_area = solid_angle_of(t.m_a, t.m_b, t.m_c);
+    t.m_a = to_dvec(a);
+    t.m_b = to_dvec(b);
+    t.m_c = to_dvec(c);
+    t.m_area = area;
     return t;
 }
 
 std::optional<Vec3f> SphericalTriangle::sample(Vec2f u) const {
-    const Vec3d &a = m_a, &b = m_b;
-    const double area = m_area;
-    if (!(area > 0)) return std::nullopt;
-    // Interior angle at vertex a, between the arcs toward b and toward c.
-    const Vec3d tb = arc_tangent(a, b), tc = arc_tangent(a, m_c);
-    // Its sine and cosine are |tb × tc| and tb · tc (the tangents are unit), normalised
-    // so that rounding cannot leave the unit circle; no angle is formed (Arvo's formulas
-    // need α only inside sin(Ω' − α) and cos(Ω' − α), expanded below).
-    double sin_alpha = glm::length(glm::cross(tb, tc)), cos_alpha = glm::dot(tb, tc);
-    const double r = std::sqrt(sin_alpha * sin_alpha + cos_alpha * cos_alpha);
-    if (r > 0) {
-        sin_alpha /= r;
-        cos_alpha /= r;
-    } else {
-        sin_alpha = 0;  // as the angle atan2(0, 0) = 0 would give
-        cos_alpha = 1;
-    }
-
-    // First dimension: the sub-triangle a b c' of area Ω' = u.x·Ω, c' on the arc from a
-    // to c; s = sin(Ω' − α), t = cos(Ω' − α).
-    const double sub = double(u.x) * area;
-    const double sin_sub = std::sin(sub), cos_sub = std::cos(sub);
-    const double s = sin_sub * cos_alpha - cos_sub * sin_alpha;
-    const double t = cos_sub * cos_alpha + sin_sub * sin_alpha;
-    const double uu = t - cos_alpha, vv = s + sin_alpha * glm::dot(a, b);
-    const double den = (vv * s + uu * t) * sin_alpha;
-    double q = den != 0 ? ((vv * t - uu * s) * cos_alpha - vv) / den : 1.0;
-    q = std::clamp(q, -1.0, 1.0);
-    const Vec3d c2 = q * a + std::sqrt(std::max(0.0, 1.0 - q * q)) * tc;
-
-    // Second dimension: uniform in cos of the arc from b toward c'.
-    double z = 1.0 - double(u.y) * (1.0 - glm::dot(c2, b));
-    z = std::clamp(z, -1.0, 1.0);
-    const Vec3d w = z * b + std::sqrt(std::max(0.0, 1.0 - z * z)) * arc_tangent(b, c2);
-    double len = glm::length(w);
-    if (!(len > 0)) return std::nullopt;
-    return Vec3f(w * (1.0 / len));
+    bool ok = false;
+    const L1 w = spherical_lanes::sample<simd::Double1>(to_lane(m_a), to_lane(m_b), to_lane(m_c),
+                                                        m_area, double(u.x), double(u.y), &ok);
+    if (!ok) return std::nullopt;
+    return Vec3f(Float(w.x), Float(w.y), Float(w.z));
 }
 
 Float spherical_triangle_solid_angle(const Vec3f &ref, const Vec3f &p0, const Vec3f &p1,
@@ -93,6 +51,58 @@ std::optional<Vec3f> sample_spherical_triangle(const Vec3f &ref, const Vec3f &p0
                                                const Vec3f &p2, Vec2f u) {
     const std::optional<SphericalTriangle> t = SphericalTriangle::from(ref, p0, p1, p2);
     return t ? t->sample(u) : std::nullopt;
+}
+
+namespace spherical_lanes {
+
+void gather(const SphericalTriangleQuery *q, int width, int lanes, double *rows) {
+    for (int j = 0; j < lanes; ++j) {
+        const SphericalTriangleQuery &r = q[j < width ? j : width - 1];
+        const Vec3f *pts[4] = {&r.ref, &r.p0, &r.p1, &r.p2};
+        for (int k = 0; k < 4; ++k)
+            for (int c = 0; c < 3; ++c) rows[(3 * k + c) * lanes + j] = double((*pts[k])[c]);
+        rows[12 * lanes + j] = double(r.u.x);
+        rows[13 * lanes + j] = double(r.u.y);
+    }
+}
+
+void scatter(const double *rows, int direction_bits, int width, int lanes,
+             SphericalTriangleSample *out) {
+    for (int j = 0; j < width; ++j) {
+        SphericalTriangleSample &o = out[j];
+        o.solid_angle = Float(rows[3 * lanes + j]);
+        o.has_direction = (direction_bits >> j) & 1;
+        o.direction = o.has_direction ? Vec3f(Float(rows[j]), Float(rows[lanes + j]),
+                                              Float(rows[2 * lanes + j]))
+                                      : Vec3f(0.f);
+    }
+}
+
+}  // namespace spherical_lanes
+
+#if defined(MICROSCULPT_AVX2_KERNELS)
+namespace spherical_avx2 {
+void sample(const SphericalTriangleQuery *q, size_t n, SphericalTriangleSample *out);
+}
+#endif
+
+void sample_spherical_triangles(const SphericalTriangleQuery *q, size_t n,
+                                SphericalTriangleSample *out) {
+    size_t k = 0;
+#if defined(MICROSCULPT_AVX2_KERNELS)
+    if (simd::level() == simd::Level::Avx2) {
+        k = n - n % 4;
+        if (k > 0) spherical_avx2::sample(q, k, out);
+    }
+#endif
+#if defined(__SSE2__)
+    using Lanes = simd::Sse2d;
+#else
+    using Lanes = simd::Double1;
+#endif
+    for (; k < n; k += Lanes::kWidth)
+        spherical_lanes::sample_group<Lanes>(q + k, int(std::min<size_t>(Lanes::kWidth, n - k)),
+                                             out + k);
 }
 
 }  // namespace microsculpt

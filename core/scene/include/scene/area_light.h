@@ -23,6 +23,7 @@
 
 #include "scene/scene.h"
 #include "scene/world_geometry.h"
+#include "util/sampling_spherical.h"
 
 namespace microsculpt {
 
@@ -38,6 +39,13 @@ struct AreaLight {
     bool textured = false;  ///< radiance varies over the triangle
     Color3f radiance{0.f};  ///< emissiveFactor × strength (× texture when textured)
     Float power = 0;        ///< π · area · luminance of the mean radiance, per side
+};
+
+/// One request of AreaLights' batch sample: a point of light `light` seen from ref.
+struct AreaSampleQuery {
+    uint32_t light = 0;
+    Vec3f ref{0.f};
+    Vec2f u{0.f};
 };
 
 struct AreaLightSample {
@@ -77,11 +85,18 @@ class AreaLights {
 
     /// Samples a point of light i as seen from ref. nullopt when ref is not lit by it.
     std::optional<AreaLightSample> sample(size_t i, const Vec3f &ref, Vec2f u) const;
+    /// The n requests at once, out[k] = sample(q[k].light, q[k].ref, q[k].u) bit for bit:
+    /// the spherical-triangle arithmetic runs in SIMD lanes (sample_spherical_triangles).
+    void sample(const AreaSampleQuery *q, size_t n, std::optional<AreaLightSample> *out) const;
     /// Solid-angle density of sample(i, ref, ·) at the light's point p (0 when ref is on
     /// the non-emitting side).
     Float pdf(size_t i, const Vec3f &ref, const Vec3f &p) const;
 
   private:
+    /// sample(i, ref, u) given the spherical triangle's solid angle and direction.
+    std::optional<AreaLightSample> finish_sample(size_t i, const Vec3f &ref, Vec2f u,
+                                                 const SphericalTriangleSample &st) const;
+
     const Scene *m_scene = nullptr;
     std::vector<AreaLight> m_lights;
     std::vector<std::vector<int>> m_index;  ///< per instance: light of each triangle

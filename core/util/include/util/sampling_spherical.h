@@ -11,9 +11,14 @@
 // on the unit vectors a, b, c toward the vertices, the same Ω the sampler divides into.
 // SphericalTriangle holds those unit vectors and Ω for one (ref, triangle): a light that
 // needs both the solid angle and a sample prepares it once (the two free functions are
-// the same arithmetic, bit for bit, each preparing its own).
+// the same arithmetic, bit for bit, each preparing its own). sample_spherical_triangles()
+// does both for many (ref, triangle, u) in SIMD lanes, with the same bits.
+// The arithmetic is written once for one double and for the lanes (core/util/src/
+// spherical_lanes.h); its atan2, sin and cos are polynomials accurate to about 1e-16, not
+// libm's, so that the lanes and the scalar code agree.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 
 #include "util/math.h"
@@ -36,6 +41,23 @@ class SphericalTriangle {
     glm::dvec3 m_a{0.0}, m_b{0.0}, m_c{0.0};
     double m_area = 0;
 };
+
+/// One request of sample_spherical_triangles().
+struct SphericalTriangleQuery {
+    Vec3f ref, p0, p1, p2;
+    Vec2f u;
+};
+/// Its answer: SphericalTriangle::from(ref, p0, p1, p2)'s solid angle (0 where from()
+/// gives nullopt) and sample(u)'s direction where it has one (has_direction).
+struct SphericalTriangleSample {
+    Vec3f direction{0.f};
+    Float solid_angle = 0;
+    bool has_direction = false;
+};
+/// The n requests in 4 (AVX2) or 2 (SSE2) double lanes, bit for bit what SphericalTriangle
+/// gives for each.
+void sample_spherical_triangles(const SphericalTriangleQuery *q, size_t n,
+                                SphericalTriangleSample *out);
 
 /// Solid angle (steradians, in [0, 2π]) of triangle p0 p1 p2 seen from ref; 0 when ref
 /// is on a vertex or in the triangle's plane outside it.

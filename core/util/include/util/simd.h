@@ -20,6 +20,11 @@
 //   - A kernel header included by an AVX2 unit must use only the __m256 overloads there:
 //     an inline function compiled with -mavx2 that another unit also emits could be the
 //     copy the linker keeps, and the baseline path would then run AVX code.
+//   - Double lanes (Double1, Sse2d, Avx2d, at the end): the operations of the double-
+//     precision kernels (util/sampling_spherical.h) as static members of a traits struct,
+//     for one scalar double (masks are bool), 2 SSE2 lanes and 4 AVX2 lanes, with the same
+//     IEEE result lane by lane in all three: a kernel written once on the traits gives the
+//     scalar code and its batch the same bits.
 //   - level() picks the lanes once per process: AVX2 where the CPU has it and the binary
 //     was built with the AVX2 units (x86-64), else SSE2 (else scalar code, on other
 //     targets). MICROSCULPT_SIMD=sse2 in the environment forces the baseline; tests switch
@@ -230,6 +235,86 @@ inline typename S::F vfloor(typename S::F x) {
     const typename S::F t = vto_float(vtrunc_int(x));
     return t - vand(vlt(x, t), S::splat(1.f));
 }
+
+#endif
+
+// Double lanes. Comparisons are ordered (false when either operand is NaN) except neq,
+// which is true then, as the scalar operators are; select(m, a, b) is m ? a : b per lane.
+
+/// One double, masks as bool: the scalar instance of a double kernel.
+struct Double1 {
+    using D = double;
+    using M = bool;
+    static constexpr int kWidth = 1;
+    static D splat(double v) { return v; }
+    static D load(const double *p) { return *p; }
+    static void store(double *p, D x) { *p = x; }
+    static D sqrt(D x) { return std::sqrt(x); }
+    static D abs(D x) { return std::fabs(x); }
+    static D neg(D x) { return -x; }
+    static M lt(D a, D b) { return a < b; }
+    static M le(D a, D b) { return a <= b; }
+    static M gt(D a, D b) { return a > b; }
+    static M eq(D a, D b) { return a == b; }
+    static M neq(D a, D b) { return a != b; }
+    static M mand(M a, M b) { return a && b; }
+    static M mor(M a, M b) { return a || b; }
+    static D select(M m, D a, D b) { return m ? a : b; }
+    /// Bit k set where lane k's mask is.
+    static int bits(M m) { return m ? 1 : 0; }
+};
+
+#if defined(__SSE2__)
+
+/// 2 double lanes, SSE2.
+struct Sse2d {
+    using D = __m128d;
+    using M = __m128d;
+    static constexpr int kWidth = 2;
+    static D splat(double v) { return _mm_set1_pd(v); }
+    /// Aligned to 16 bytes.
+    static D load(const double *p) { return _mm_load_pd(p); }
+    static void store(double *p, D x) { _mm_store_pd(p, x); }
+    static D sqrt(D x) { return _mm_sqrt_pd(x); }
+    static D abs(D x) { return _mm_andnot_pd(_mm_set1_pd(-0.0), x); }
+    static D neg(D x) { return _mm_xor_pd(x, _mm_set1_pd(-0.0)); }
+    static M lt(D a, D b) { return _mm_cmplt_pd(a, b); }
+    static M le(D a, D b) { return _mm_cmple_pd(a, b); }
+    static M gt(D a, D b) { return _mm_cmpgt_pd(a, b); }
+    static M eq(D a, D b) { return _mm_cmpeq_pd(a, b); }
+    static M neq(D a, D b) { return _mm_cmpneq_pd(a, b); }
+    static M mand(M a, M b) { return _mm_and_pd(a, b); }
+    static M mor(M a, M b) { return _mm_or_pd(a, b); }
+    static D select(M m, D a, D b) { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
+    static int bits(M m) { return _mm_movemask_pd(m); }
+};
+
+#endif
+
+#if defined(__AVX2__)
+
+/// 4 double lanes, AVX2 (only in the units built with -mavx2).
+struct Avx2d {
+    using D = __m256d;
+    using M = __m256d;
+    static constexpr int kWidth = 4;
+    static D splat(double v) { return _mm256_set1_pd(v); }
+    /// Aligned to 32 bytes.
+    static D load(const double *p) { return _mm256_load_pd(p); }
+    static void store(double *p, D x) { _mm256_store_pd(p, x); }
+    static D sqrt(D x) { return _mm256_sqrt_pd(x); }
+    static D abs(D x) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x); }
+    static D neg(D x) { return _mm256_xor_pd(x, _mm256_set1_pd(-0.0)); }
+    static M lt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LT_OS); }
+    static M le(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LE_OS); }
+    static M gt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_GT_OS); }
+    static M eq(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_EQ_OQ); }
+    static M neq(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_NEQ_UQ); }
+    static M mand(M a, M b) { return _mm256_and_pd(a, b); }
+    static M mor(M a, M b) { return _mm256_or_pd(a, b); }
+    static D select(M m, D a, D b) { return _mm256_blendv_pd(b, a, m); }
+    static int bits(M m) { return _mm256_movemask_pd(m); }
+};
 
 #endif
 

@@ -1,0 +1,20 @@
+// core/util/src/sampling_spherical_avx2.cpp — the 4-lane AVX2 instantiation of the kernel of
+// core/util/src/spherical_lanes.h. Built alone with -mavx2, without FMA and with
+// -ffp-contract=off (core/CMakeLists.txt microsculpt_avx2_sources); sampling_spherical.cpp calls
+// it only where simd::level() is AVX2, for whole groups of four.
+#include "spherical_lanes.h"
+#include "util/sampling_spherical.h"
+
+#if !defined(__AVX2__)
+#error "sampling_spherical_avx2.cpp must be built with -mavx2"
+#endif
+
+namespace microsculpt::spherical_avx2 {
+
+void sample(const SphericalTriangleQuery *q, size_t n, SphericalTriangleSample *out) {
+    using S = simd::Avx2d;
+    for (size_t k = 0; k + S::kWidth <= n; k += S::kWidth)
+        spherical_lanes::sample_group<S>(q + k, S::kWidth, out + k);
+}
+
+}  // namespace microsculpt::spherical_avx2
