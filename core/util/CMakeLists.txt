@@ -40,6 +40,7 @@ microsculpt_add_family(util
   src/plugin_loader.h
   src/overwrite_guard.cpp
   src/sampler.cpp
+  src/sampler_bits.h
   src/sampling.cpp
   src/sampling_spherical.cpp
   src/spherical_lanes.h
@@ -50,9 +51,9 @@ microsculpt_add_family(util
   PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB PkgConfig::STB ${CMAKE_DL_LIBS}
 )
 # simd::level() offers AVX2 where the build has the AVX2 kernels (core/CMakeLists.txt); the
-# spherical-triangle batch has 4 AVX2 lanes.
-microsculpt_avx2_sources(util DISPATCH src/simd.cpp src/sampling_spherical.cpp
-                         AVX2 src/sampling_spherical_avx2.cpp)
+# spherical-triangle batch has 8 AVX2 double lanes, the film positions' Sobol' pairs 8.
+microsculpt_avx2_sources(util DISPATCH src/simd.cpp src/sampling_spherical.cpp src/sampler.cpp
+                         AVX2 src/sampling_spherical_avx2.cpp src/sampler_avx2.cpp)
 
 # OpenImageIO (and its ~250 libraries) is not linked into anything: image_io.cpp reaches it
 # through the module libmicrosculpt_oiio.so, dlopen'ed on the first JPEG encode or read of a

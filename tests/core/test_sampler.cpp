@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <set>
 #include <vector>
 
 #include "stats/chi2.h"
+#include "stats/simd_levels.h"
 #include "util/rng.h"
 #include "util/sampler.h"
 
@@ -75,6 +77,146 @@ TEST(Sampler, SobolFirstDimensions) {
     for (int j = 0; j < 8; ++j) EXPECT_EQ(sobol_u32(1u << j, 1), m[j] << (31 - j)) << j;
     // Linearity over GF(2).
     EXPECT_EQ(sobol_u32(5, 1), sobol_u32(1, 1) ^ sobol_u32(4, 1));
+    // Every index against the generator matrix applied bit by bit: column j has digit i
+    // (weight 2^-(i+1)) iff C(j, i) is odd, computed here by Pascal's rule mod 2.
+    bool pascal[32][32] = {};
+    for (int j = 0; j < 32; ++j)
+        for (int i = 0; i <= j; ++i)
+            pascal[j][i] = i == 0 || i == j || (pascal[j - 1][i - 1] != pascal[j - 1][i]);
+    PCG32 rng(99);
+    for (int k = 0; k < 20000; ++k) {
+        const uint32_t a = k < 64 ? (k < 32 ? 1u << k : ~0u >> (k - 32)) : rng.next_u32();
+        uint32_t expected = 0;
+        for (int j = 0; j < 32; ++j)
+            if (a & (1u << j))
+                for (int i = 0; i <= j; ++i)
+                    if (pascal[j][i]) expected ^= 1u << (31 - i);
+        ASSERT_EQ(sobol_u32(a, 1), expected) << "index " << a;
+    }
+}
+
+// Sampler::values_at (the 1D and 2D values of many streams at one dimension: integer lanes
+// where AVX2 is in use) against each stream's own get_1d / get_2d, bit for bit, for both
+// kinds and both widths, at dimensions from 2 to past 2^16, in batches that leave every
+// remainder of a group of 8 and span more than one block of 64.
+TEST(Sampler, ValuesAtMatchesEachStream) {
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+        PCG32 rng(11);
+        std::vector<Sampler> streams;
+        for (int k = 0; k < 203; ++k) {
+            Sampler s(kind, 5, 64);
+            s.start_pixel_sample(Vec2i(int(rng.next_u32() % 500), int(rng.next_u32() % 300)),
+                                 k % 3 == 0 ? rng.next_u32() : uint32_t(k % 64), 2);
+            streams.push_back(s);
+        }
+        std::vector<const Sampler *> ptrs;
+        for (const Sampler &s : streams) ptrs.push_back(&s);
+        for (simd::Level level : test::simd_levels()) {
+            test::SimdLevel lanes(level);
+            for (size_t n : {size_t(1), size_t(8), size_t(15), size_t(64), size_t(203)})
+                for (uint32_t dim : {2u, 9u, 16u, 70000u})
+                    for (int count : {1, 2}) {
+                        std::vector<Float> out(size_t(count) * n);
+                        Sampler::values_at(ptrs.data(), n, dim, count, out.data());
+                        for (size_t k = 0; k < n; ++k) {
+                            Sampler one = streams[k];
+                            one.set_dimension(dim);
+                            Float v[2];
+                            if (count == 1) {
+                                v[0] = one.get_1d();
+                            } else {
+                                const Vec2f p = one.get_2d();
+                                v[0] = p.x;
+                                v[1] = p.y;
+                            }
+                            ASSERT_EQ(std::memcmp(v, &out[size_t(count) * k],
+                                                  sizeof(Float) * size_t(count)),
+                                      0)
+                                << simd::level_name(level) << ", stream " << k << " of " << n
+                                << ", dim " << dim << ", count " << count;
+                        }
+                    }
+        }
+    }
+}
+
+// Sampler::multijittered_at (the multi-jittered pairs of many streams at one dimension:
+// integer lanes where AVX2 is in use and the grid is of powers of two) against each stream's
+// own get_2d_multijittered, bit for bit, for power-of-two counts (square and not) and others
+// (the scalar path), indices past the count, both kinds and both widths. At 2^20 samples
+// a stratum is 16 floats wide, and a value the float rounding pushes onto the stratum's top
+// edge is stepped down to the largest float below it: such values occur there (counted).
+TEST(Sampler, MultijitteredAtMatchesEachStream) {
+    int at_edge = 0;
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent})
+        for (uint32_t count : {1u, 2u, 8u, 32u, 64u, 256u, 12u, 1u << 20}) {
+            PCG32 rng(count);
+            std::vector<Sampler> streams;
+            for (int k = 0; k < 301; ++k) {
+                Sampler s(kind, 9, count);
+                const uint32_t index = k % 5 == 0 ? rng.next_u32() : rng.next_u32() % count;
+                s.start_pixel_sample(Vec2i(int(rng.next_u32() % 900), int(rng.next_u32() % 900)),
+                                     index, 2);
+                streams.push_back(s);
+            }
+            std::vector<const Sampler *> ptrs;
+            for (const Sampler &s : streams) ptrs.push_back(&s);
+            for (simd::Level level : test::simd_levels()) {
+                test::SimdLevel lanes(level);
+                for (uint32_t dim : {5u, 12u}) {
+                    std::vector<Vec2f> out(ptrs.size());
+                    Sampler::multijittered_at(ptrs.data(), ptrs.size(), dim, out.data());
+                    for (size_t k = 0; k < ptrs.size(); ++k) {
+                        Sampler one = streams[k];
+                        one.set_dimension(dim);
+                        const Vec2f v = one.get_2d_multijittered();
+                        ASSERT_EQ(std::memcmp(&v, &out[k], sizeof v), 0)
+                            << simd::level_name(level) << ", count " << count << ", stream " << k;
+                        if (count == (1u << 20) && kind == SamplerKind::Sobol)
+                            for (Float c : {v.x, v.y}) {
+                                const double up = double(std::nextafter(c, 1.f)) * count;
+                                at_edge += up == std::floor(up) ? 1 : 0;
+                            }
+                    }
+                }
+            }
+        }
+    EXPECT_GT(at_edge, 0);
+}
+
+// The film positions of many paths at once (Sampler::get_pixel_2d's batch: integer lanes
+// where AVX2 is in use) against one stream at a time, bit for bit, for both kinds, at each
+// lane width, with pixels and sample indices as a renderer's wavefront lays them out and
+// at random (large indices too), in batches that leave every remainder of a group of 8.
+TEST(Sampler, FilmPositionBatchMatchesOneAtATime) {
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+        const Sampler tile(kind, 7, 64);
+        std::vector<Sampler::PixelSeeds> seeds;
+        for (int y = 0; y < 5; ++y)
+            for (int x = 0; x < 7; ++x) seeds.push_back(tile.pixel_seeds(Vec2i(100 + x, 40 + y)));
+        PCG32 rng(3);
+        for (simd::Level level : test::simd_levels()) {
+            test::SimdLevel lanes(level);
+            for (size_t n : {size_t(1), size_t(7), size_t(8), size_t(13), size_t(2240)}) {
+                std::vector<int> pixels(n);
+                std::vector<uint32_t> indices(n);
+                for (size_t k = 0; k < n; ++k) {
+                    const bool ordered = n == 2240;  // 35 pixels × 64 samples, pixel-major
+                    pixels[k] = ordered ? int(k / 64) : int(rng.next_u32() % seeds.size());
+                    indices[k] = ordered ? uint32_t(k % 64) : rng.next_u32() >> (k % 32);
+                }
+                std::vector<Vec2f> out(n);
+                tile.get_pixel_2d(seeds.data(), pixels.data(), indices.data(), n, out.data());
+                for (size_t k = 0; k < n; ++k) {
+                    Sampler one = tile;
+                    one.start_pixel_sample(seeds[size_t(pixels[k])], indices[k], 0);
+                    const Vec2f v = one.get_pixel_2d();
+                    ASSERT_EQ(std::memcmp(&v, &out[k], sizeof v), 0)
+                        << simd::level_name(level) << ", path " << k << " of " << n;
+                }
+            }
+        }
+    }
 }
 
 TEST(Sampler, SobolIsA02Net) {

@@ -4,7 +4,7 @@
 // width the build and the CPU have, on requests that take every branch: large and small
 // triangles, the ref on a vertex, in the triangle's plane inside and outside it, collinear
 // vertices, a solid angle near 2π, u on 0 and on the largest float below 1, NaN coordinates,
-// and batch sizes that leave every remainder of the 4- and 2-lane groups.
+// and batch sizes that leave remainders of the 8- and 4-lane groups.
 // The lanes and SphericalTriangle share the kernel's source (one template); what this checks
 // is that the lane operations and the batch's plumbing give the scalar instance's values.
 // The kernel's accuracy is checked against oracles of their own in test_area_light.cpp
@@ -116,7 +116,8 @@ TEST(SphericalTriangle, BatchMatchesScalarBitForBit) {
     for (simd::Level level : levels) {
         test::SimdLevel lanes(level);
         SCOPED_TRACE(simd::level_name(level));
-        for (size_t n : {size_t(1), size_t(2), size_t(3), size_t(5), size_t(7), size_t(2000)}) {
+        for (size_t n :
+             {size_t(1), size_t(3), size_t(7), size_t(8), size_t(9), size_t(13), size_t(2003)}) {
             const std::vector<SphericalTriangleQuery> q = awkward_queries(n, 17 + n);
             std::vector<SphericalTriangleSample> out(n);
             sample_spherical_triangles(q.data(), n, out.data());

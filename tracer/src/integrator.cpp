@@ -100,7 +100,12 @@ struct TileBuffers {
     std::vector<Float> eval_pdf;
     std::vector<Sampler::PixelSeeds> pixel_seeds;
     std::vector<Vec2f> film_offsets;
-    std::vector<Vec2f> pixel_origins;  ///< each tile pixel's film corner (x, y)
+    std::vector<Vec2f> pixel_origins;             ///< each tile pixel's film corner (x, y)
+    std::vector<const Sampler *> vertex_streams;  ///< the streams of a depth's hits
+    std::vector<Float> choice_u, lobe_u, spare_u, roulette_u;  ///< their values at a dimension
+    std::vector<Vec2f> dir_u;                                  ///< and their BSDF directions' pairs
+    std::vector<int> camera_pixels;                            ///< a wavefront's paths' tile pixels
+    std::vector<uint32_t> camera_indices;                      ///< and sample indices
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -253,6 +258,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     film_offsets.resize(n);
     std::vector<Vec2f> &pixel_origins = buffers.pixel_origins;
     pixel_origins.resize(n);
+    std::vector<const Sampler *> &vertex_streams = buffers.vertex_streams;
+    std::vector<Float> &choice_u = buffers.choice_u, &lobe_u = buffers.lobe_u,
+                       &spare_u = buffers.spare_u, &roulette_u = buffers.roulette_u;
+    std::vector<Vec2f> &dir_u = buffers.dir_u;
+    std::vector<int> &camera_pixels = buffers.camera_pixels;
+    std::vector<uint32_t> &camera_indices = buffers.camera_indices;
+    camera_pixels.resize(n);
+    camera_indices.resize(n);
     for (int i = 0; i < n; ++i) {
         const Vec2i pixel(x0 + i % tw, y0 + i / tw);
         pixel_seeds[i] = tile_sampler.pixel_seeds(pixel);
@@ -269,25 +282,27 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     const uint64_t spp = uint64_t(opts.spp), total = uint64_t(n) * spp;
     for (uint64_t first = 0; first < total; first += uint64_t(n)) {
         const int wave = int(std::min<uint64_t>(uint64_t(n), total - first));
-        // Camera rays. The film positions first, in a loop of their own: each is a long
-        // dependent chain of integer hashing, and a short loop body lets the processor
-        // run several pixels' chains side by side. The (pixel, sample) pair of path j is
-        // counted from the wavefront's first path, not divided out of j: a 64-bit
-        // division per path cost more than the rest of its set-up.
+        // Camera rays. The (pixel, sample) pair of path j is counted from the wavefront's
+        // first path, not divided out of j (a 64-bit division per path cost more than the
+        // rest of its set-up); then the film positions of the whole wavefront at once
+        // (Sampler's batch: integer lanes where AVX2 is in use).
         int pixel = int(first / spp);
         uint32_t index = uint32_t(first % spp);
         for (int i = 0; i < wave; ++i) {
             PathState &path = paths[i];
             path = PathState(pixel, index, tile_sampler);
-            // get_pixel_2d() leaves the stream at dimension 2, where the first vertex's
-            // dimensions start.
-            path.sampler.start_pixel_sample(pixel_seeds[size_t(pixel)], index, 0);
-            film_offsets[i] = path.sampler.get_pixel_2d();
+            // Positioned where get_pixel_2d() leaves a stream: at dimension 2, where the
+            // first vertex's dimensions start.
+            path.sampler.start_pixel_sample(pixel_seeds[size_t(pixel)], index, 2);
+            camera_pixels[size_t(i)] = pixel;
+            camera_indices[size_t(i)] = index;
             if (++index == uint32_t(spp)) {
                 index = 0;
                 ++pixel;
             }
         }
+        tile_sampler.get_pixel_2d(pixel_seeds.data(), camera_pixels.data(), camera_indices.data(),
+                                  size_t(wave), film_offsets.data());
         active.resize(size_t(wave));
         for (int i = 0; i < wave; ++i) {
             const Ray r =
@@ -383,6 +398,28 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             }
             clock.lap(RenderStage::HitSetup, hit_count > 0);
 
+            // The sampler values of the vertices that continue, in batches (integer lanes):
+            // the light choice's 2D, the lobe's 1D, the direction's multi-jittered 2D, and the
+            // spare 1D where the lights use it; the roulette and spare values are drawn only where
+            // they can be used (values are a pure function of the dimension, so skipping one
+            // changes no other).
+            if (depth < opts.max_depth && hit_count > 0) {
+                vertex_streams.resize(hit_count);
+                for (size_t j = 0; j < hit_count; ++j)
+                    vertex_streams[j] = &paths[hit_paths[j]].sampler;
+                choice_u.resize(2 * hit_count);
+                lobe_u.resize(hit_count);
+                Sampler::values_at(vertex_streams.data(), hit_count, dim, 2, choice_u.data());
+                Sampler::values_at(vertex_streams.data(), hit_count, dim + 2, 1, lobe_u.data());
+                dir_u.resize(hit_count);
+                Sampler::multijittered_at(vertex_streams.data(), hit_count, dim + 3, dir_u.data());
+                if (lights.uses_spare()) {
+                    spare_u.resize(hit_count);
+                    Sampler::values_at(vertex_streams.data(), hit_count, dim + 6, 1,
+                                       spare_u.data());
+                }
+            }
+
             // Emission, the vertex's sampler values and its light choice, in the order of
             // the hits.
             for (size_t j = 0; j < hit_count; ++j) {
@@ -422,19 +459,11 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 }
                 if (depth >= opts.max_depth) continue;
 
-                Sampler &sampler = path.sampler;
-                // The vertex's 7 dimensions (see integrator.h); the roulette and spare
-                // values are drawn only where they can be used (values are a pure function
-                // of the dimension, so skipping one changes no other).
-                sampler.set_dimension(dim);
-                const Vec2f u_choice = sampler.get_2d();
-                const Float u_lobe = sampler.get_1d();
-                const Vec2f u_dir = sampler.get_2d_multijittered();
-                Float u_spare = 0.f;
-                if (lights.uses_spare()) {
-                    sampler.set_dimension(dim + 6);
-                    u_spare = sampler.get_1d();
-                }
+                // The vertex's 7 dimensions (see integrator.h), from the batches above.
+                const Vec2f u_choice(choice_u[2 * j], choice_u[2 * j + 1]);
+                const Float u_lobe = lobe_u[j];
+                const Vec2f u_dir = dir_u[j];
+                const Float u_spare = lights.uses_spare() ? spare_u[j] : 0.f;
 
                 // The vertex: its BSDF sample for the continuation runs in one batch after
                 // this loop.
@@ -486,6 +515,18 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
             bsdf_samples.resize(bsdf_queries.size());
             sample_bsdfs(bsdf_queries.data(), bsdf_queries.size(), bsdf_samples.data());
             clock.lap(RenderStage::BsdfSample, !bsdf_queries.empty());
+            // The roulette's values for every vertex at once (a path that stops before the
+            // roulette leaves its value unused: the values are pure functions of the
+            // dimension).
+            const bool roulette = depth + 1 >= kRouletteDepth;
+            if (roulette && !hits.empty()) {
+                vertex_streams.resize(hits.size());
+                for (size_t k = 0; k < hits.size(); ++k)
+                    vertex_streams[k] = &paths[hits[k].path].sampler;
+                roulette_u.resize(hits.size());
+                Sampler::values_at(vertex_streams.data(), hits.size(), dim + 5, 1,
+                                   roulette_u.data());
+            }
             for (size_t k = 0; k < hits.size(); ++k) {
                 const HitVertex &c = hits[k];
                 const std::optional<BSDFSample> &bs = bsdf_samples[k];
@@ -501,9 +542,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 path.throughput *= weight;
                 path.prev_pdf = bs->pdf;
                 path.prev_p = c.p;
-                if (depth + 1 >= kRouletteDepth) {
-                    path.sampler.set_dimension(dim + 5);
-                    const Float u_rr = path.sampler.get_1d();
+                if (roulette) {
+                    const Float u_rr = roulette_u[k];
                     Float q_rr = std::max(0.05f, 1.f - max_component(path.throughput));
                     if (u_rr < q_rr) continue;
                     path.throughput /= (1.f - q_rr);

@@ -1,85 +1,27 @@
 // core/util/src/sampler.cpp — the per-pixel sample streams: padded Owen-scrambled Sobol' (Burley
 // 2020, "Practical Hash-based Owen Scrambling"; the semantics of pbrt-v4's
 // PaddedSobolSampler) and an independent PCG32 baseline. Both hand out values that are a
-// pure function of (pixel, sample index, dimension, seed). The Sobol' building blocks live
-// here too: the first two Sobol' dimensions (bit reversal, and the Pascal-triangle
-// generator matrix computed at start-up), the hash-based nested uniform scramble of a
-// 32-bit fraction, and the matching shuffle of the sample index.
+// pure function of (pixel, sample index, dimension, seed). The Sobol' building blocks are
+// here too, on the integer steps of sampler_bits.h: the first two Sobol' dimensions (bit
+// reversal, and the Pascal matrix of dimension 1 as a superset transform of the index's
+// bits), the hash-based nested uniform scramble of a 32-bit fraction, and the matching
+// shuffle of the sample index. The film positions of many paths at once run in 8 integer
+// lanes in sampler_avx2.cpp where AVX2 is in use.
 #include "util/sampler.h"
 
-#include <array>
-
+#include "sampler_bits.h"
 #include "util/rng.h"
+#include "util/simd.h"
 
 namespace microsculpt {
 
 namespace {
 
-/// Tag mixed into the per-dimension seed to derive the index-shuffle seed.
-constexpr uint64_t kIndexShuffleTag = 0x696e646578ULL;  // "index"
-
-constexpr uint32_t reverse_bits(uint32_t v) {
-    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
-    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
-    v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
-    return __builtin_bswap32(v);
-}
-
-/// Columns of the generator matrix of Sobol' dimension 1, as 32-bit fractions: column j
-/// (the matrix applied to bit j of the index) has digit i (weight 2^−(i+1)) set iff the
-/// binomial coefficient C(j, i) is odd, which by Lucas' theorem is (i & j) == i. This is
-/// the upper-triangular Pascal matrix mod 2 whose first columns are 0x80000000,
-/// 0xc0000000, 0xa0000000, 0xf0000000, 0x88000000, ...
-constexpr std::array<uint32_t, 32> make_sobol_dimension1() {
-    std::array<uint32_t, 32> columns{};
-    for (uint32_t j = 0; j < 32; ++j) {
-        uint32_t c = 0;
-        for (uint32_t i = 0; i <= j; ++i)
-            if ((i & j) == i) c |= 1u << (31 - i);
-        columns[j] = c;
-    }
-    return columns;
-}
-
-constexpr std::array<uint32_t, 32> kSobolDimension1 = make_sobol_dimension1();
-
-/// The same matrix applied a byte at a time: entry [k][b] is the XOR of the columns
-/// selected by the bits of byte value b at byte position k (4 lookups per point instead
-/// of one XOR per index bit). With `reversed`, the columns are bit-reversed, so the tables
-/// give reverse_bits(sobol_u32(a, 1)) directly: the form the Owen scramble starts from.
-using SobolByteTables = std::array<std::array<uint32_t, 256>, 4>;
-constexpr SobolByteTables make_sobol_byte_tables(bool reversed) {
-    SobolByteTables t{};
-    for (int k = 0; k < 4; ++k)
-        for (uint32_t b = 0; b < 256; ++b) {
-            uint32_t v = 0;
-            for (int j = 0; j < 8; ++j)
-                if (b & (1u << j)) v ^= kSobolDimension1[8 * k + j];
-            t[k][b] = reversed ? reverse_bits(v) : v;
-        }
-    return t;
-}
-constexpr SobolByteTables kSobolDimension1Bytes = make_sobol_byte_tables(false);
-constexpr SobolByteTables kSobolDimension1BytesReversed = make_sobol_byte_tables(true);
-
-inline uint32_t apply_byte_tables(const SobolByteTables &t, uint32_t a) {
-    return t[0][a & 0xffu] ^ t[1][(a >> 8) & 0xffu] ^ t[2][(a >> 16) & 0xffu] ^ t[3][a >> 24];
-}
-
-/// Burley's hash-based Laine–Karras permutation on bit-reversed values: each step
-/// (adding a seed, x ^= x·even) changes a bit only as a function of the bits below it,
-/// so reversing the bits around it gives a nested uniform (Owen) scramble.
-inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
-    x += seed;
-    x ^= x * 0x6c50b47cu;
-    x ^= x * 0xb82f1e52u;
-    x ^= x * 0xc7afe638u;
-    x ^= x * 0x8d22f6e6u;
-    return x;
-}
+using sampler_bits::laine_karras;
+using sampler_bits::reverse_bits;
 
 inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
-    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+    return reverse_bits(laine_karras(reverse_bits(x), seed));
 }
 
 /// The top 24 bits of v as a float in [0,1): exact (floats hold 24 bits), so a value never
@@ -90,7 +32,7 @@ Float u32_to_unit_float(uint32_t v) { return Float(v >> 8) * 0x1p-24f; }
 
 uint32_t sobol_u32(uint32_t a, int dimension) {
     if (dimension == 0) return reverse_bits(a);
-    return apply_byte_tables(kSobolDimension1Bytes, a);
+    return reverse_bits(sampler_bits::sobol1_reversed(a));
 }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) { return nested_uniform_scramble(v, seed); }
@@ -110,23 +52,28 @@ namespace {
 /// and Sobol' dimension 0 is itself a bit reversal, so the adjacent reversals cancel:
 ///   shuffled = reverse(LK(reverse(index), shuffle)),
 ///   x_0 = reverse(LK(shuffled, seed_0)),
-///   x_1 = reverse(LK(reverse(sobol_u32(shuffled, 1)), seed_1)) (reversed tables),
+///   x_1 = reverse(LK(reverse(sobol_u32(shuffled, 1)), seed_1)) (sobol1_reversed),
 /// the same bits as composing the exported building blocks (tested), with three bit
 /// reversals per 2D request instead of seven.
 inline void sobol_values(uint64_t seed, uint32_t shuffle, uint32_t index_reversed, int n,
                          Float *out) {
-    const uint32_t shuffled = reverse_bits(laine_karras_permutation(index_reversed, shuffle));
-    out[0] = u32_to_unit_float(reverse_bits(laine_karras_permutation(shuffled, uint32_t(seed))));
-    if (n == 2)
-        out[1] = u32_to_unit_float(reverse_bits(laine_karras_permutation(
-            apply_byte_tables(kSobolDimension1BytesReversed, shuffled), uint32_t(seed >> 32))));
+    if (n == 2) {
+        uint32_t x, y;
+        sampler_bits::sobol_pair_bits(uint32_t(seed), uint32_t(seed >> 32), shuffle, index_reversed,
+                                      &x, &y);
+        out[0] = u32_to_unit_float(x);
+        out[1] = u32_to_unit_float(y);
+        return;
+    }
+    out[0] =
+        u32_to_unit_float(sampler_bits::sobol_1d_bits(uint32_t(seed), shuffle, index_reversed));
 }
 
 /// Tag mixed into a request's seed for the multi-jittered pattern.
 constexpr uint64_t kMultijitterTag = 0x6d6a6974746572ULL;  // "mjitter"
 
 /// The index-shuffle seed of a request's seed.
-inline uint32_t shuffle_seed(uint64_t seed) { return uint32_t(mix_bits(seed ^ kIndexShuffleTag)); }
+inline uint32_t shuffle_seed(uint64_t seed) { return uint32_t(sampler_bits::shuffle_seed64(seed)); }
 
 /// The value(s) of one request at dimension `dim` for either kind.
 inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
@@ -138,7 +85,7 @@ inline void stream_values(SamplerKind kind, uint64_t pixel_hash, uint32_t index,
         return;
     }
     // One 64-bit hash per request; its halves and a remix seed the three scrambles.
-    const uint64_t seed = hash_combine(pixel_hash, dim);
+    const uint64_t seed = sampler_bits::request_seed(pixel_hash, uint64_t(dim));
     sobol_values(seed, shuffle_seed(seed), index_reversed, n, out);
 }
 
@@ -156,24 +103,7 @@ uint32_t permute_index(uint32_t i, uint32_t n, uint32_t seed) {
     w |= w >> 8;
     w |= w >> 16;
     do {
-        i ^= seed;
-        i *= 0xe170893du;
-        i ^= seed >> 16;
-        i ^= (i & w) >> 4;
-        i ^= seed >> 8;
-        i *= 0x0929eb3fu;
-        i ^= seed >> 23;
-        i ^= (i & w) >> 1;
-        i *= 1u | seed >> 27;
-        i *= 0x6935fa69u;
-        i ^= (i & w) >> 11;
-        i *= 0x74dcb303u;
-        i ^= (i & w) >> 2;
-        i *= 0x9e501cc3u;
-        i ^= (i & w) >> 2;
-        i *= 0xc860a3dfu;
-        i &= w;
-        i ^= i >> 5;
+        i = sampler_bits::kensler_round(i, w, seed);
     } while (i >= n);
     // The rotation modulo n; a power-of-two n takes the mask (the same value, no division).
     if ((n & (n - 1)) == 0) return (i + seed) & (n - 1);
@@ -264,6 +194,111 @@ Vec2f Sampler::get_2d_multijittered() {
         multijittered_2d(m_index % m_sample_count, m_sample_count, m_grid_x, m_grid_y, seed);
     m_dim += 2;
     return v;
+}
+
+#if defined(MICROSCULPT_AVX2_KERNELS)
+namespace sampler_avx2 {
+void film_pairs(const Sampler::PixelSeeds *seeds, const int *pixels, const uint32_t *indices,
+                size_t n, Float *xy);
+}
+#endif
+
+#if defined(MICROSCULPT_AVX2_KERNELS)
+namespace sampler_avx2 {
+void sobol_values(const uint64_t *pixel_hash, const uint32_t *index_reversed, size_t n,
+                  uint32_t dim, int count, Float *out);
+}
+#endif
+
+#if defined(MICROSCULPT_AVX2_KERNELS)
+namespace sampler_avx2 {
+void multijittered(const uint64_t *pixel_hash, const uint32_t *s, size_t n, uint32_t dim,
+                   uint64_t tag, uint32_t count, uint32_t grid_x, uint32_t grid_y, Float *xy,
+                   uint8_t *fix_up);
+}
+#endif
+
+void Sampler::multijittered_at(const Sampler *const *streams, size_t n, uint32_t dim, Vec2f *out) {
+    size_t k = 0;
+#if defined(MICROSCULPT_AVX2_KERNELS)
+    const auto pow2 = [](uint32_t v) { return (v & (v - 1)) == 0; };
+    if (n >= 8 && streams[0]->m_kind == SamplerKind::Sobol && simd::level() == simd::Level::Avx2 &&
+        pow2(streams[0]->m_sample_count) && pow2(streams[0]->m_grid_x) &&
+        pow2(streams[0]->m_grid_y)) {
+        const Sampler &s0 = *streams[0];
+        constexpr size_t kBlock = 64;
+        uint64_t pixel_hash[kBlock];
+        uint32_t cell[kBlock];
+        uint8_t fix_up[kBlock];
+        static_assert(sizeof(Vec2f) == 2 * sizeof(Float), "Vec2f is two packed floats");
+        while (n - k >= 8) {
+            const size_t m = std::min(kBlock, (n - k) / 8 * 8);
+            for (size_t j = 0; j < m; ++j) {
+                const Sampler &s = *streams[k + j];
+                pixel_hash[j] = s.m_pixel_hash;
+                cell[j] = s.m_index < s0.m_sample_count ? s.m_index : s.m_index % s0.m_sample_count;
+            }
+            sampler_avx2::multijittered(pixel_hash, cell, m, dim, kMultijitterTag,
+                                        s0.m_sample_count, s0.m_grid_x, s0.m_grid_y, &out[k].x,
+                                        fix_up);
+            for (size_t j = 0; j < m; ++j) {
+                if (fix_up[j] & 1) out[k + j].x = std::nextafter(out[k + j].x, 0.f);
+                if (fix_up[j] & 2) out[k + j].y = std::nextafter(out[k + j].y, 0.f);
+            }
+            k += m;
+        }
+    }
+#endif
+    for (; k < n; ++k) {
+        Sampler s = *streams[k];
+        s.set_dimension(dim);
+        out[k] = s.get_2d_multijittered();
+    }
+}
+
+void Sampler::values_at(const Sampler *const *streams, size_t n, uint32_t dim, int count,
+                        Float *out) {
+    size_t k = 0;
+#if defined(MICROSCULPT_AVX2_KERNELS)
+    if (n >= 8 && streams[0]->m_kind == SamplerKind::Sobol && simd::level() == simd::Level::Avx2) {
+        // The streams' positions as plain arrays for the lanes, a block at a time.
+        constexpr size_t kBlock = 64;
+        uint64_t pixel_hash[kBlock];
+        uint32_t index_reversed[kBlock];
+        while (n - k >= 8) {
+            const size_t m = std::min(kBlock, (n - k) / 8 * 8);
+            for (size_t j = 0; j < m; ++j) {
+                pixel_hash[j] = streams[k + j]->m_pixel_hash;
+                index_reversed[j] = streams[k + j]->m_index_reversed;
+            }
+            sampler_avx2::sobol_values(pixel_hash, index_reversed, m, dim, count,
+                                       out + size_t(count) * k);
+            k += m;
+        }
+    }
+#endif
+    for (; k < n; ++k) {
+        const Sampler &s = *streams[k];
+        stream_values(s.m_kind, s.m_pixel_hash, s.m_index, s.m_index_reversed, dim, count,
+                      out + size_t(count) * k);
+    }
+}
+
+void Sampler::get_pixel_2d(const PixelSeeds *seeds, const int *pixels, const uint32_t *indices,
+                           size_t n, Vec2f *out) const {
+    size_t k = 0;
+#if defined(MICROSCULPT_AVX2_KERNELS)
+    if (m_kind == SamplerKind::Sobol && simd::level() == simd::Level::Avx2) {
+        k = n - n % 8;
+        static_assert(sizeof(Vec2f) == 2 * sizeof(Float), "Vec2f is two packed floats");
+        if (k > 0) sampler_avx2::film_pairs(seeds, pixels, indices, k, &out[0].x);
+    }
+#endif
+    for (; k < n; ++k) {
+        Sampler s = *this;
+        s.start_pixel_sample(seeds[pixels[k]], indices[k], 0);
+        out[k] = s.get_pixel_2d();
+    }
 }
 
 Vec2f Sampler::get_pixel_2d() {

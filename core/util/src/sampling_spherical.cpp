@@ -1,7 +1,7 @@
 // core/util/src/sampling_spherical.cpp — Arvo's spherical-triangle sampling and the solid angle of
-// a triangle, in double precision (see sampling_spherical.h): SphericalTriangle on one double
-// and the batch in SSE2 lanes here, the batch's groups of four in AVX2 lanes in
-// sampling_spherical_avx2.cpp, all from the kernel of spherical_lanes.h.
+// a triangle, in double precision (see sampling_spherical.h): SphericalTriangle on one
+// double and the batch in 4 SSE2 lanes (two registers) here, its groups of eight in AVX2
+// lanes in sampling_spherical_avx2.cpp, all from the kernel of spherical_lanes.h.
 #include "util/sampling_spherical.h"
 
 #include "spherical_lanes.h"
@@ -91,12 +91,12 @@ void sample_spherical_triangles(const SphericalTriangleQuery *q, size_t n,
     size_t k = 0;
 #if defined(MICROSCULPT_AVX2_KERNELS)
     if (simd::level() == simd::Level::Avx2) {
-        k = n - n % 4;
+        k = n - n % 8;
         if (k > 0) spherical_avx2::sample(q, k, out);
     }
 #endif
 #if defined(__SSE2__)
-    using Lanes = simd::Sse2d;
+    using Lanes = simd::Sse2dx2;  // 4 lanes in two registers: see Avx2dx2 in util/simd.h
 #else
     using Lanes = simd::Double1;
 #endif

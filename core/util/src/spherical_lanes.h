@@ -1,14 +1,15 @@
 // core/util/src/spherical_lanes.h — the arithmetic of util/sampling_spherical.h written once on the
-// double lanes of util/simd.h (S = simd::Double1, Sse2d or Avx2d): the unit vectors toward a
-// triangle's vertices and its solid angle (prepare), and Arvo's uniform sample of that solid
-// angle (sample). SphericalTriangle runs it on one double; sample_spherical_triangles() on 2 or
-// 4 lanes. Every step is one IEEE operation or a select, in the same order in every instance,
-// so the lanes give the scalar code's bits.
+// double lanes of util/simd.h (S = simd::Double1, Sse2dx2 or Avx2dx2): the unit vectors
+// toward a triangle's vertices and its solid angle (prepare), and Arvo's uniform sample of
+// that solid angle (sample). SphericalTriangle runs it on one double,
+// sample_spherical_triangles() on 4 (SSE2) or 8 (AVX2) lanes, two registers of each. Every
+// step is one IEEE operation or a select, in the same order in every instance, so the lanes
+// give the scalar code's bits.
 //
 // Its atan2, sin and cos are the double-lane polynomials of util/poly_fit.h (atan2_upper,
 // sincos_upto_turn), not libm calls, so that they run in lanes with the scalar code's bits.
 //
-// An AVX2 unit includes this header and instantiates the templates with simd::Avx2d only
+// An AVX2 unit includes this header and instantiates the templates with simd::Avx2dx2 only
 // (util/simd.h's rule for kernel headers).
 #pragma once
 

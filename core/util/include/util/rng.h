@@ -13,8 +13,11 @@
 
 namespace microsculpt {
 
-/// 64-bit finalizer (the SplitMix64 / MurmurHash3 fmix64 family of constants).
-inline uint64_t mix_bits(uint64_t v) {
+/// 64-bit finalizer (the SplitMix64 / MurmurHash3 fmix64 family of constants), for a
+/// uint64_t or a GCC/Clang vector of them (the sampler's integer lanes); mix_bits is its
+/// scalar form.
+template <typename T>
+inline T mix_bits_lanes(T v) {
     v ^= v >> 31;
     v *= 0x7fb5d329728ea185ULL;
     v ^= v >> 27;
@@ -22,11 +25,15 @@ inline uint64_t mix_bits(uint64_t v) {
     v ^= v >> 33;
     return v;
 }
+inline uint64_t mix_bits(uint64_t v) { return mix_bits_lanes(v); }
 
-/// Hash of any number of integer arguments (each widened to 64 bits).
-inline uint64_t hash_combine(uint64_t seed, uint64_t v) {
-    return mix_bits(seed ^ (v + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2)));
+/// Hash of any number of integer arguments (each widened to 64 bits); hash_combine_lanes
+/// is the same step on vectors of 64-bit words.
+template <typename T>
+inline T hash_combine_lanes(T seed, T v) {
+    return mix_bits_lanes(seed ^ (v + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2)));
 }
+inline uint64_t hash_combine(uint64_t seed, uint64_t v) { return hash_combine_lanes(seed, v); }
 template <typename... Args>
 uint64_t hash(Args... args) {
     uint64_t h = 0x2545f4914f6cdd1dULL;

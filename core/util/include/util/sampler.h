@@ -26,6 +26,7 @@
 //    get_2d_multijittered() is get_2d() for it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "util/math.h"
@@ -73,6 +74,21 @@ class Sampler {
     /// The sample position inside the pixel (offset in [0,1)²); always dimensions 0–1
     /// of the stream, so it is the same for every integrator.
     Vec2f get_pixel_2d();
+    /// get_pixel_2d() of n paths at once: out[k] is that of sample indices[k] of the pixel
+    /// whose seeds are seeds[pixels[k]] (pixel_seeds() of this sampler's seed), bit for bit.
+    /// The Sobol' pairs run in 8 integer lanes where AVX2 is in use (util/simd.h).
+    void get_pixel_2d(const PixelSeeds *seeds, const int *pixels, const uint32_t *indices, size_t n,
+                      Vec2f *out) const;
+    /// get_1d() (count 1) or get_2d() (count 2) at dimension `dim` of n streams at once
+    /// (all of one kind): out[count·k …] takes streams[k]'s value(s), bit for bit. The
+    /// streams keep their position. The Sobol' values run in 8 integer lanes where AVX2 is in
+    /// use (util/simd.h).
+    static void values_at(const Sampler *const *streams, size_t n, uint32_t dim, int count,
+                          Float *out);
+    /// get_2d_multijittered() at dimension `dim` of n streams at once (of one sampler's
+    /// copies: the same kind and sample count), bit for bit; in 8 integer lanes where AVX2 is
+    /// in use and the pattern's grid is of powers of two.
+    static void multijittered_at(const Sampler *const *streams, size_t n, uint32_t dim, Vec2f *out);
 
   private:
     SamplerKind m_kind;

@@ -54,8 +54,8 @@ struct SphericalTriangleSample {
     Float solid_angle = 0;
     bool has_direction = false;
 };
-/// The n requests in 4 (AVX2) or 2 (SSE2) double lanes, bit for bit what SphericalTriangle
-/// gives for each.
+/// The n requests in 8 (AVX2) or 4 (SSE2) double lanes, two registers of each, bit for
+/// bit what SphericalTriangle gives for each.
 void sample_spherical_triangles(const SphericalTriangleQuery *q, size_t n,
                                 SphericalTriangleSample *out);
 
