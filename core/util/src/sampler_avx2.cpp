@@ -6,6 +6,12 @@
 // sampler.cpp calls it only where simd::level() is AVX2, for whole groups of eight; every step
 // is exact integer arithmetic and the float conversion is exact, so the values are the
 // scalar sampler's bits.
+
+// The 64-byte vectors of eight 64-bit words pass only between the inline templates this unit
+// instantiates (sampler_bits.h, util/rng.h), never across a library boundary, so Clang's
+// note that their calling convention differs without AVX-512 does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include "sampler_bits.h"
 #include "util/sampler.h"
 
