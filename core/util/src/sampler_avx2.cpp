@@ -31,6 +31,23 @@ typedef double D8 __attribute__((vector_size(64)));
 /// The top 24 bits as floats in [0, 1): an exact conversion (below 2^24) and an exact
 /// scaling, as the scalar u32_to_unit_float.
 F8 unit_floats(U8 v) { return __builtin_convertvector((I8)(v >> 8), F8) * 0x1p-24f; }
+
+/// Streams k … k + 7: their pixel hashes and one 32-bit word each.
+void load_streams(const uint64_t *pixel_hash, const uint32_t *words, size_t k, U64x8 *hash,
+                  U8 *word) {
+    for (int j = 0; j < 8; ++j) {
+        (*hash)[j] = pixel_hash[k + size_t(j)];
+        (*word)[j] = words[k + size_t(j)];
+    }
+}
+
+/// xy[2(k + j)], xy[2(k + j) + 1] = x[j], y[j] for j < 8.
+void store_pairs(Float *xy, size_t k, F8 x, F8 y) {
+    for (int j = 0; j < 8; ++j) {
+        xy[2 * (k + size_t(j))] = x[j];
+        xy[2 * (k + size_t(j)) + 1] = y[j];
+    }
+}
 }  // namespace
 
 /// out[count·k …]: the value(s) at dimension `dim` of the stream with pixel hash
@@ -41,10 +58,7 @@ void sobol_values(const uint64_t *pixel_hash, const uint32_t *index_reversed, si
     for (size_t k = 0; k + 8 <= n; k += 8) {
         U64x8 hash;
         U8 index;
-        for (int j = 0; j < 8; ++j) {
-            hash[j] = pixel_hash[k + size_t(j)];
-            index[j] = index_reversed[k + size_t(j)];
-        }
+        load_streams(pixel_hash, index_reversed, k, &hash, &index);
         const U64x8 seed = sampler_bits::request_seed(hash, U64x8{} + uint64_t(dim));
         const U8 shuffle = __builtin_convertvector(sampler_bits::shuffle_seed64(seed), U8);
         const U8 lo = __builtin_convertvector(seed, U8);
@@ -56,11 +70,7 @@ void sobol_values(const uint64_t *pixel_hash, const uint32_t *index_reversed, si
         const U8 hi = __builtin_convertvector(seed >> 32, U8);
         U8 x, y;
         sampler_bits::sobol_pair_bits(lo, hi, shuffle, index, &x, &y);
-        const F8 fx = unit_floats(x), fy = unit_floats(y);
-        for (int j = 0; j < 8; ++j) {
-            out[2 * (k + size_t(j))] = fx[j];
-            out[2 * (k + size_t(j)) + 1] = fy[j];
-        }
+        store_pairs(out, k, unit_floats(x), unit_floats(y));
     }
 }
 
@@ -75,10 +85,7 @@ void multijittered(const uint64_t *pixel_hash, const uint32_t *s, size_t n, uint
     for (size_t k = 0; k + 8 <= n; k += 8) {
         U64x8 hash;
         U8 cell;
-        for (int j = 0; j < 8; ++j) {
-            hash[j] = pixel_hash[k + size_t(j)];
-            cell[j] = s[k + size_t(j)];
-        }
+        load_streams(pixel_hash, s, k, &hash, &cell);
         const U64x8 seed = sampler_bits::request_seed(hash, U64x8{} + uint64_t(dim)) ^ tag;
         const U8 p = __builtin_convertvector(seed, U8);
         // Kensler's permutation of a power-of-two range is one round, then the rotation.
@@ -101,11 +108,9 @@ void multijittered(const uint64_t *pixel_hash, const uint32_t *s, size_t n, uint
         // A value rounded up onto its stratum's upper edge: the caller steps it down.
         const auto over_x = __builtin_convertvector(x, D8) * dc >= kx + 1.0;
         const auto over_y = __builtin_convertvector(y, D8) * dc >= ky + 1.0;
-        for (int j = 0; j < 8; ++j) {
-            xy[2 * (k + size_t(j))] = x[j];
-            xy[2 * (k + size_t(j)) + 1] = y[j];
+        store_pairs(xy, k, x, y);
+        for (int j = 0; j < 8; ++j)
             fix_up[k + size_t(j)] = uint8_t((over_x[j] ? 1 : 0) | (over_y[j] ? 2 : 0));
-        }
     }
 }
 
@@ -123,11 +128,7 @@ void film_pairs(const Sampler::PixelSeeds *seeds, const int *pixels, const uint3
         }
         U8 x, y;
         sampler_bits::sobol_pair_bits(lo, hi, shuffle, sampler_bits::reverse_bits(index), &x, &y);
-        const F8 fx = unit_floats(x), fy = unit_floats(y);
-        for (int j = 0; j < 8; ++j) {
-            xy[2 * (k + size_t(j))] = fx[j];
-            xy[2 * (k + size_t(j)) + 1] = fy[j];
-        }
+        store_pairs(xy, k, unit_floats(x), unit_floats(y));
     }
 }
 

@@ -20,13 +20,12 @@
 //   - A kernel header included by an AVX2 unit must use only the __m256 overloads there:
 //     an inline function compiled with -mavx2 that another unit also emits could be the
 //     copy the linker keeps, and the baseline path would then run AVX code.
-//   - Double lanes (Double1, Sse2d, Sse2dx2, Avx2d, Avx2dx2, at the end): the operations of the
-//   double-
-//     precision kernels (util/sampling_spherical.h) as static members of a traits struct,
-//     for one scalar double (masks are bool), 2 SSE2 lanes, 4 AVX2 lanes, and 4 SSE2 or 8
-//     AVX2 lanes in two registers (each step issued twice, independent), with the same
-//     IEEE result lane by lane in all: a kernel written once on the traits gives the
-//     scalar code and its batch the same bits.
+//   - Double lanes (Double1, Sse2d, Avx2d and Twice<> of the last two, at the end): the
+//     operations of the double-precision kernels (util/sampling_spherical.h) as static
+//     members of a traits struct, for one scalar double (masks are bool), 2 SSE2 lanes,
+//     4 AVX2 lanes, and 4 SSE2 or 8 AVX2 lanes in two registers (Sse2dx2, Avx2dx2: each
+//     step issued twice, independent), with the same IEEE result lane by lane in all: a
+//     kernel written once on the traits gives the scalar code and its batch the same bits.
 //   - level() picks the lanes once per process: AVX2 where the CPU has it and the binary
 //     was built with the AVX2 units (x86-64), else SSE2 (else scalar code, on other
 //     targets). MICROSCULPT_SIMD=sse2 in the environment forces the baseline; tests switch
@@ -266,6 +265,60 @@ struct Double1 {
     static int bits(M m) { return m ? 1 : 0; }
 };
 
+/// Two registers of the one-register traits T's type (Twice below). Parametrised by the
+/// traits, not by the vector type, whose attributes a template argument would drop.
+template <typename T>
+struct RegisterPair {
+    typename T::D a, b;
+};
+template <typename T>
+inline RegisterPair<T> operator+(RegisterPair<T> x, RegisterPair<T> y) {
+    return {x.a + y.a, x.b + y.b};
+}
+template <typename T>
+inline RegisterPair<T> operator-(RegisterPair<T> x, RegisterPair<T> y) {
+    return {x.a - y.a, x.b - y.b};
+}
+template <typename T>
+inline RegisterPair<T> operator*(RegisterPair<T> x, RegisterPair<T> y) {
+    return {x.a * y.a, x.b * y.b};
+}
+template <typename T>
+inline RegisterPair<T> operator/(RegisterPair<T> x, RegisterPair<T> y) {
+    return {x.a / y.a, x.b / y.b};
+}
+
+/// 2 × T::kWidth double lanes as two registers of the one-register traits T, each
+/// operation issued on both: twice the independent work per step, for kernels whose
+/// dependent chain of divisions and square roots is longer than the processor can overlap
+/// across consecutive groups. The same instructions run in the same order as T's, so the
+/// bits are T's lane by lane.
+template <typename T>
+struct Twice {
+    using D = RegisterPair<T>;
+    using M = D;
+    static constexpr int kWidth = 2 * T::kWidth;
+    static D splat(double v) { return {T::splat(v), T::splat(v)}; }
+    /// Aligned as T::load needs.
+    static D load(const double *p) { return {T::load(p), T::load(p + T::kWidth)}; }
+    static void store(double *p, D x) {
+        T::store(p, x.a);
+        T::store(p + T::kWidth, x.b);
+    }
+    static D sqrt(D x) { return {T::sqrt(x.a), T::sqrt(x.b)}; }
+    static D abs(D x) { return {T::abs(x.a), T::abs(x.b)}; }
+    static D neg(D x) { return {T::neg(x.a), T::neg(x.b)}; }
+    static M lt(D x, D y) { return {T::lt(x.a, y.a), T::lt(x.b, y.b)}; }
+    static M le(D x, D y) { return {T::le(x.a, y.a), T::le(x.b, y.b)}; }
+    static M gt(D x, D y) { return {T::gt(x.a, y.a), T::gt(x.b, y.b)}; }
+    static M eq(D x, D y) { return {T::eq(x.a, y.a), T::eq(x.b, y.b)}; }
+    static M neq(D x, D y) { return {T::neq(x.a, y.a), T::neq(x.b, y.b)}; }
+    static M mand(M x, M y) { return {T::mand(x.a, y.a), T::mand(x.b, y.b)}; }
+    static M mor(M x, M y) { return {T::mor(x.a, y.a), T::mor(x.b, y.b)}; }
+    static D select(M m, D x, D y) { return {T::select(m.a, x.a, y.a), T::select(m.b, x.b, y.b)}; }
+    static int bits(M m) { return T::bits(m.a) | (T::bits(m.b) << T::kWidth); }
+};
+
 #if defined(__SSE2__)
 
 /// 2 double lanes, SSE2.
@@ -291,39 +344,8 @@ struct Sse2d {
     static int bits(M m) { return _mm_movemask_pd(m); }
 };
 
-/// 4 double lanes as two SSE2 registers (see Avx2dx2 below).
-struct Sse2dx2 {
-    struct D {
-        __m128d a, b;
-    };
-    using M = D;
-    static constexpr int kWidth = 4;
-    static D splat(double v) { return {_mm_set1_pd(v), _mm_set1_pd(v)}; }
-    /// Aligned to 16 bytes.
-    static D load(const double *p) { return {_mm_load_pd(p), _mm_load_pd(p + 2)}; }
-    static void store(double *p, D x) {
-        _mm_store_pd(p, x.a);
-        _mm_store_pd(p + 2, x.b);
-    }
-    static D sqrt(D x) { return {Sse2d::sqrt(x.a), Sse2d::sqrt(x.b)}; }
-    static D abs(D x) { return {Sse2d::abs(x.a), Sse2d::abs(x.b)}; }
-    static D neg(D x) { return {Sse2d::neg(x.a), Sse2d::neg(x.b)}; }
-    static M lt(D x, D y) { return {Sse2d::lt(x.a, y.a), Sse2d::lt(x.b, y.b)}; }
-    static M le(D x, D y) { return {Sse2d::le(x.a, y.a), Sse2d::le(x.b, y.b)}; }
-    static M gt(D x, D y) { return {Sse2d::gt(x.a, y.a), Sse2d::gt(x.b, y.b)}; }
-    static M eq(D x, D y) { return {Sse2d::eq(x.a, y.a), Sse2d::eq(x.b, y.b)}; }
-    static M neq(D x, D y) { return {Sse2d::neq(x.a, y.a), Sse2d::neq(x.b, y.b)}; }
-    static M mand(M x, M y) { return {Sse2d::mand(x.a, y.a), Sse2d::mand(x.b, y.b)}; }
-    static M mor(M x, M y) { return {Sse2d::mor(x.a, y.a), Sse2d::mor(x.b, y.b)}; }
-    static D select(M m, D x, D y) {
-        return {Sse2d::select(m.a, x.a, y.a), Sse2d::select(m.b, x.b, y.b)};
-    }
-    static int bits(M m) { return Sse2d::bits(m.a) | (Sse2d::bits(m.b) << 2); }
-};
-inline Sse2dx2::D operator+(Sse2dx2::D x, Sse2dx2::D y) { return {x.a + y.a, x.b + y.b}; }
-inline Sse2dx2::D operator-(Sse2dx2::D x, Sse2dx2::D y) { return {x.a - y.a, x.b - y.b}; }
-inline Sse2dx2::D operator*(Sse2dx2::D x, Sse2dx2::D y) { return {x.a * y.a, x.b * y.b}; }
-inline Sse2dx2::D operator/(Sse2dx2::D x, Sse2dx2::D y) { return {x.a / y.a, x.b / y.b}; }
+/// 4 double lanes as two SSE2 registers (see Twice above).
+using Sse2dx2 = Twice<Sse2d>;
 
 #endif
 
@@ -352,41 +374,8 @@ struct Avx2d {
     static int bits(M m) { return _mm256_movemask_pd(m); }
 };
 
-/// 8 double lanes as two AVX2 registers, each operation issued on both: twice the
-/// independent work per step, for kernels whose dependent chain of divisions and square
-/// roots is longer than the processor can overlap across consecutive groups.
-struct Avx2dx2 {
-    struct D {
-        __m256d a, b;
-    };
-    using M = D;
-    static constexpr int kWidth = 8;
-    static D splat(double v) { return {_mm256_set1_pd(v), _mm256_set1_pd(v)}; }
-    /// Aligned to 32 bytes.
-    static D load(const double *p) { return {_mm256_load_pd(p), _mm256_load_pd(p + 4)}; }
-    static void store(double *p, D x) {
-        _mm256_store_pd(p, x.a);
-        _mm256_store_pd(p + 4, x.b);
-    }
-    static D sqrt(D x) { return {Avx2d::sqrt(x.a), Avx2d::sqrt(x.b)}; }
-    static D abs(D x) { return {Avx2d::abs(x.a), Avx2d::abs(x.b)}; }
-    static D neg(D x) { return {Avx2d::neg(x.a), Avx2d::neg(x.b)}; }
-    static M lt(D x, D y) { return {Avx2d::lt(x.a, y.a), Avx2d::lt(x.b, y.b)}; }
-    static M le(D x, D y) { return {Avx2d::le(x.a, y.a), Avx2d::le(x.b, y.b)}; }
-    static M gt(D x, D y) { return {Avx2d::gt(x.a, y.a), Avx2d::gt(x.b, y.b)}; }
-    static M eq(D x, D y) { return {Avx2d::eq(x.a, y.a), Avx2d::eq(x.b, y.b)}; }
-    static M neq(D x, D y) { return {Avx2d::neq(x.a, y.a), Avx2d::neq(x.b, y.b)}; }
-    static M mand(M x, M y) { return {Avx2d::mand(x.a, y.a), Avx2d::mand(x.b, y.b)}; }
-    static M mor(M x, M y) { return {Avx2d::mor(x.a, y.a), Avx2d::mor(x.b, y.b)}; }
-    static D select(M m, D x, D y) {
-        return {Avx2d::select(m.a, x.a, y.a), Avx2d::select(m.b, x.b, y.b)};
-    }
-    static int bits(M m) { return Avx2d::bits(m.a) | (Avx2d::bits(m.b) << 4); }
-};
-inline Avx2dx2::D operator+(Avx2dx2::D x, Avx2dx2::D y) { return {x.a + y.a, x.b + y.b}; }
-inline Avx2dx2::D operator-(Avx2dx2::D x, Avx2dx2::D y) { return {x.a - y.a, x.b - y.b}; }
-inline Avx2dx2::D operator*(Avx2dx2::D x, Avx2dx2::D y) { return {x.a * y.a, x.b * y.b}; }
-inline Avx2dx2::D operator/(Avx2dx2::D x, Avx2dx2::D y) { return {x.a / y.a, x.b / y.b}; }
+/// 8 double lanes as two AVX2 registers (see Twice above).
+using Avx2dx2 = Twice<Avx2d>;
 
 #endif
 
