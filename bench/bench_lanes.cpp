@@ -1,5 +1,6 @@
 // bench/bench_lanes.cpp — `microsculpt bench lanes`: nanoseconds per query of the batch kernels
-// (sample_bsdfs and eval_pdf_bsdfs of render/bsdf.h, the batch EnvironmentMap::eval_pdf) at
+// (sample_bsdfs and eval_pdf_bsdfs of render/bsdf.h, the batch EnvironmentMap::eval_pdf and
+// ::sample, Distribution2D's batch sample) at
 // each lane width util/simd.h offers on this CPU, against the scalar calls, in one run. The
 // machine is shared, so the variants alternate inside every round (scalar, SSE2, AVX2,
 // scalar, ...) and each prints the median and the best of its rounds, with the ratio of
@@ -7,6 +8,7 @@
 // the horizon, eval wi from the BSDF's own samples, and uniform directions on the map
 // (the studio map when ../shared/data is there, else a synthetic 1024 × 512 one).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <vector>
@@ -133,6 +135,43 @@ int run_lanes_bench(const LanesBenchOptions &o) {
         else
             env.eval_pdf(dirs.data(), dirs.size(), f.data(), pdf.data());
     });
+
+    // The light samples of the map: its table (Distribution2D over the texels' luminance
+    // × sin θ, as EnvironmentMap builds it, here from the texel values) and the whole
+    // EnvironmentMap::sample batch. The scalar variant calls sample(u) one at a time, SSE2
+    // the staged batch, AVX2 the table's lanes.
+    const Image &img = env.image();
+    std::vector<Float> weights(size_t(img.width()) * size_t(img.height()));
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            weights[size_t(y) * size_t(img.width()) + size_t(x)] =
+                luminance(img.rgb(x, y)) * std::sin(kPi * (Float(y) + 0.5f) / Float(img.height()));
+    const Distribution2D table(weights, img.width(), img.height());
+    std::vector<Vec2f> us(count), uv(count);
+    std::vector<int> rows(count);
+    std::vector<Vec3f> upper(count);
+    for (size_t k = 0; k < count; ++k) {
+        us[k] = rng.next_2d();
+        upper[k] = sample_uniform_sphere(rng.next_2d());
+    }
+    std::snprintf(label, sizeof label, "environment table sample (Distribution2D batch), %dx%d",
+                  img.width(), img.height());
+    time_variants(label, variants, rounds, n, repeats, [&](simd::Level l) {
+        if (l == simd::Level::Scalar)
+            for (size_t k = 0; k < count; ++k) uv[k] = table.sample(us[k], &pdf[k]);
+        else
+            table.sample(us.data(), count, uv.data(), pdf.data(), rows.data());
+    });
+    std::vector<std::optional<EnvironmentSample>> env_samples(count);
+    EnvironmentMap::SampleScratch scratch;
+    time_variants("environment light sample (batch EnvironmentMap::sample)", variants, rounds, n,
+                  repeats, [&](simd::Level l) {
+                      if (l == simd::Level::Scalar)
+                          for (size_t k = 0; k < count; ++k)
+                              env_samples[k] = env.sample(us[k], upper[k]);
+                      else
+                          env.sample(us.data(), upper.data(), count, env_samples.data(), &scratch);
+                  });
     simd::set_level(before);
     return 0;
 }

@@ -15,7 +15,7 @@ file(GLOB MICROSCULPT_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/c
 find_package(ZLIB REQUIRED)
 add_executable(microsculpt_core_tests ${MICROSCULPT_CORE_TESTS})
 target_link_libraries(microsculpt_core_tests PRIVATE microsculpt_core microsculpt_stats
-                      GTest::gtest_main ZLIB::ZLIB PkgConfig::OIIO OpenEXR::OpenEXR)
+                      microsculpt_util_internals GTest::gtest_main ZLIB::ZLIB PkgConfig::OIIO OpenEXR::OpenEXR)
 target_compile_definitions(microsculpt_core_tests PRIVATE
   MICROSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(microsculpt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)

@@ -41,6 +41,8 @@ microsculpt_add_family(util
   src/overwrite_guard.cpp
   src/sampler.cpp
   src/sampler_bits.h
+  src/distribution.cpp
+  src/distribution_lanes.h
   src/sampling.cpp
   src/sampling_spherical.cpp
   src/spherical_lanes.h
@@ -51,9 +53,19 @@ microsculpt_add_family(util
   PRIVATE_DEPENDS OpenEXR::OpenEXR ZLIB::ZLIB PkgConfig::STB ${CMAKE_DL_LIBS}
 )
 # simd::level() offers AVX2 where the build has the AVX2 kernels (core/CMakeLists.txt); the
-# spherical-triangle batch has 8 AVX2 double lanes, the film positions' Sobol' pairs 8.
+# spherical-triangle batch has 8 AVX2 double lanes, the film positions' Sobol' pairs 8,
+# Distribution2D's batch sample 4.
 microsculpt_avx2_sources(util DISPATCH src/simd.cpp src/sampling_spherical.cpp src/sampler.cpp
-                         AVX2 src/sampling_spherical_avx2.cpp src/sampler_avx2.cpp)
+                         src/distribution.cpp
+                         AVX2 src/sampling_spherical_avx2.cpp src/sampler_avx2.cpp
+                         src/distribution_avx2.cpp)
+
+# The core unit tests also reach the AVX2 table kernel's header (core/util/src/
+# distribution_lanes.h): tests/core/test_distribution_batch.cpp calls the kernel directly to
+# count what it leaves to the scalar code.
+add_library(microsculpt_util_internals INTERFACE)
+target_include_directories(microsculpt_util_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(microsculpt_util_internals INTERFACE microsculpt_util)
 
 # OpenImageIO (and its ~250 libraries) is not linked into anything: image_io.cpp reaches it
 # through the module libmicrosculpt_oiio.so, dlopen'ed on the first JPEG encode or read of a

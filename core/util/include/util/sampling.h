@@ -11,11 +11,15 @@
 // sampling never fails) and integral() reports 0.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "util/math.h"
 
 namespace microsculpt {
+
+/// Clamps x into [0, 1), the range every sample and every inverse lives in (NaN stays NaN).
+inline Float clamp_unit(Float x) { return std::clamp(x, Float(0), kOneMinusEpsilon); }
 
 // ---- warps ----------------------------------------------------------------------------
 /// Concentric map of the square onto the unit disk (Shirley–Chiu). Density 1/π on area.
@@ -56,6 +60,31 @@ inline Float power_heuristic(int nf, Float f_pdf, int ng, Float g_pdf) {
 }
 
 // ---- tabulated distributions ----------------------------------------------------------
+/// The arrays of one piecewise-constant distribution over n cells (Distribution1D's own, or
+/// one row of Distribution2D's), not owned. The algorithms of both classes are its members,
+/// so that a row of the 2D table samples exactly as a 1D table (core/util/src/distribution.cpp).
+struct DistributionTable {
+    const Float *func = nullptr;  // n weights
+    const double *cdf = nullptr;  // n + 1 entries, cdf[0] = 0, cdf[n] = 1
+    const int *guide = nullptr;   // n + 1 entries: the cell of u = j / n
+    size_t n = 0;
+    Float integral = 0;  // mean weight; 0 for an all-zero table (sampled uniformly)
+
+    /// Fills cdf and guide (n + 1 entries each) for the n weights w and returns the
+    /// integral. Throws Error naming the first negative or non-finite weight.
+    static Float build(const Float *w, size_t n, double *cdf, int *guide);
+
+    Float sample(Float u, Float *pdf, int *offset) const;
+    int sample_discrete(Float u, Float *pmf, Float *u_remapped) const;
+    Float pdf(Float x) const;
+    Float pmf(int i) const;
+    Float invert(Float x) const;
+    /// The cell i with cdf[i] <= u < cdf[i + 1] for u in [0, 1), found between the guide
+    /// entries around u.
+    int find_cell(double u) const;
+    size_t guide_slot(double u) const;
+};
+
 class Distribution1D {
   public:
     Distribution1D() = default;
@@ -70,29 +99,27 @@ class Distribution1D {
 
     /// Continuous sample in [0,1). Returns x; sets *pdf (density on [0,1)) and *offset
     /// (cell index) when non-null.
-    Float sample(Float u, Float *pdf = nullptr, int *offset = nullptr) const;
+    Float sample(Float u, Float *pdf = nullptr, int *offset = nullptr) const {
+        return table().sample(u, pdf, offset);
+    }
     /// Discrete sample: a cell index with probability weight_i / Σ weights.
-    int sample_discrete(Float u, Float *pmf = nullptr, Float *u_remapped = nullptr) const;
+    int sample_discrete(Float u, Float *pmf = nullptr, Float *u_remapped = nullptr) const {
+        return table().sample_discrete(u, pmf, u_remapped);
+    }
     /// Density at x in [0,1) (0 outside).
-    Float pdf(Float x) const;
-    Float pmf(int i) const;
+    Float pdf(Float x) const { return table().pdf(x); }
+    Float pmf(int i) const { return table().pmf(i); }
     /// Inverse of sample(): the u that maps to x.
-    Float invert(Float x) const;
+    Float invert(Float x) const { return table().invert(x); }
 
-    /// Cache hints for a later sample(u) (no effect on any value): the guide-table entry
-    /// it reads first, then, once that has arrived, the CDF and weight entries where its
-    /// search starts. Batches issue the first for all samples, then the second, then
-    /// sample, so that the misses of many samples overlap (Distribution2D's batch sample).
-    void prefetch_guide(Float u) const;
-    void prefetch_cells(Float u) const;
+    DistributionTable table() const {
+        return {m_func.data(), m_cdf.data(), m_guide.data(), m_func.size(), m_integral};
+    }
 
   private:
-    int find_cell(double u) const;
-    size_t guide_slot(double u) const;
-
     std::vector<Float> m_func;
-    std::vector<double> m_cdf;  // n + 1 entries, m_cdf[0] = 0, m_cdf[n] = 1
-    std::vector<int> m_guide;   // n + 1 entries: the cell of u = j / n
+    std::vector<double> m_cdf;
+    std::vector<int> m_guide;
     Float m_integral = 0;
 };
 
@@ -108,16 +135,24 @@ class Distribution2D {
 
     /// Sample p in [0,1)² with density *pdf on [0,1)² (when non-null).
     Vec2f sample(Vec2f u, Float *pdf = nullptr) const;
-    /// out[k] = sample(u[k], &pdf[k]) for k < n, the same bits; the row searches of all
-    /// samples are staged with prefetches (rows: n entries of working space).
+    /// out[k] = sample(u[k], &pdf[k]) for k < n, the same bits: in AVX2 lanes where
+    /// simd::level() is AVX2, else one at a time with the row searches of all samples
+    /// staged with prefetches (rows: n entries of working space).
     void sample(const Vec2f *u, size_t n, Vec2f *out, Float *pdf, int *rows) const;
     Float pdf(Vec2f p) const;
     Vec2f invert(Vec2f p) const;
 
   private:
+    DistributionTable row(int v) const;
+
     int m_nu = 0, m_nv = 0;
-    std::vector<Distribution1D> m_conditional;  // one per row
-    Distribution1D m_marginal;                  // over rows
+    // The conditionals, one row of each array per v: nu weights, nu + 1 CDF and guide
+    // entries, and the row's integral.
+    std::vector<Float> m_func;
+    std::vector<double> m_cdf;
+    std::vector<int> m_guide;
+    std::vector<Float> m_row_integral;
+    Distribution1D m_marginal;  // over rows
 };
 
 }  // namespace microsculpt
