@@ -297,6 +297,46 @@ TEST(LightSampler, RemappedChoiceKeepsStratification) {
     EXPECT_EQ(narrow, 1);
 }
 
+// The batch choice gives the one-at-a-time values, bit for bit, at each lane width: here
+// with the spare value in use (a dim triangle), and with one light (no search).
+TEST(LightSampler, BatchMatchesOneAtATime) {
+    Scene s = mixture_scene();
+    add_emitter(s, Vec3f(0, 2, 0), Vec3f(1, 2, 0), Vec3f(0, 2, 1), Color3f(1e-2f), true);
+    auto geom = build_world_geometry(s);
+    AreaLights area(s, geom);
+    const LightSampler many(s, area, 3.f), one(s, area, 3.f, false, false);
+    ASSERT_TRUE(many.uses_spare());
+    ASSERT_EQ(one.size(), 1u);
+    PCG32 rng(9);
+    const size_t n = 1027;
+    std::vector<Vec2f> u(n);
+    std::vector<Float> spare(n);
+    for (size_t k = 0; k < n; ++k) {
+        u[k] = rng.next_2d();
+        spare[k] = rng.next_float();
+    }
+    u[0].x = 0.f;
+    u[1].x = kOneMinusEpsilon;
+    for (simd::Level level : test::simd_levels()) {
+        test::SimdLevel lanes(level);
+        for (const LightSampler *ls : {&many, &one}) {
+            std::vector<std::optional<SampledLight>> out(n);
+            std::vector<Vec2f> u_light(n);
+            ls->sample(u.data(), spare.data(), n, out.data(), u_light.data());
+            for (size_t k = 0; k < n; ++k) {
+                Vec2f e_light;
+                const std::optional<SampledLight> e = ls->sample(u[k], spare[k], &e_light);
+                ASSERT_EQ(out[k].has_value(), e.has_value()) << simd::level_name(level) << " " << k;
+                if (!e) continue;
+                EXPECT_TRUE(out[k]->kind == e->kind && out[k]->index == e->index &&
+                            std::memcmp(&out[k]->pmf, &e->pmf, sizeof e->pmf) == 0 &&
+                            std::memcmp(&u_light[k], &e_light, sizeof e_light) == 0)
+                    << simd::level_name(level) << ", sample " << k;
+            }
+        }
+    }
+}
+
 // Spherical-triangle sampling alone, on awkward triangles (obtuse, close, skinny).
 TEST(SphericalTriangle, Chi2UniformOverSolidAngle) {
     const Vec3f ref(0.f);

@@ -1,12 +1,12 @@
-// tests/core/test_distribution_batch.cpp — Distribution2D's batch sample against its one-at-a-time
-// sample bit for bit at each lane width the build and the CPU have, on tables and numbers that
-// take every branch: smooth rows, all-zero rows (sampled uniformly), rows with zero cells and
-// with one spike among tiny weights (a guide slot then spans hundreds of cells, longer than
-// the lanes scan), u on 0, on the largest float below 1, on 1, below 0, on the CDF's own
-// entries and NaN (which samples as 0), and batch sizes that leave remainders of the 4-lane groups.
-// The AVX2 kernel is also called directly (its header is private to core/util): it must
-// finish nearly every sample itself, leaving the scalar code only the long scans, so
-// that the batch's agreement is the lanes' own and not the scalar fallback's.
+// tests/core/test_distribution_batch.cpp — Distribution2D's batch sample and Distribution1D's
+// discrete one against their one-at-a-time forms bit for bit at each lane width the build and the
+// CPU have, on tables and numbers that take every branch: smooth rows, all-zero rows (sampled
+// uniformly), rows with zero cells and with one spike among tiny weights (a guide slot then spans
+// hundreds of cells, longer than the lanes scan), u on 0, on the largest float below 1, on 1, below
+// 0, on the CDF's own entries and NaN (which samples as 0), and batch sizes that leave remainders
+// of the 4-lane groups. The AVX2 kernel is also called directly (its header is private to
+// core/util): it must finish nearly every sample itself, leaving the scalar code only the long
+// scans, so that the batch's agreement is the lanes' own and not the scalar fallback's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -88,6 +88,41 @@ TEST(Distribution2D, BatchMatchesScalarBitForBit) {
                         << nu << "x" << nv << ", sample " << k << " of " << n << ": u = (" << u[k].x
                         << ", " << u[k].y << ") gave (" << out[k].x << ", " << out[k].y << ") pdf "
                         << pdf[k] << ", expected (" << e.x << ", " << e.y << ") pdf " << p;
+                }
+            }
+        }
+    }
+}
+
+TEST(Distribution1D, DiscreteBatchMatchesScalarBitForBit) {
+    const std::vector<simd::Level> levels = test::simd_levels();
+    ASSERT_FALSE(levels.empty());
+    PCG32 rng(23);
+    for (simd::Level level : levels) {
+        test::SimdLevel lanes(level);
+        SCOPED_TRACE(simd::level_name(level));
+        // One row of each kind of awkward_table (the spike row has a guide slot spanning
+        // most cells), at sizes from one cell up.
+        for (int cells : {1, 2, 3, 5, 17, 300}) {
+            const std::vector<Float> w = awkward_table(cells, 5, uint64_t(cells));
+            for (int v = 0; v < 5; ++v) {
+                const Distribution1D d(
+                    std::vector<Float>(w.begin() + v * cells, w.begin() + (v + 1) * cells));
+                for (size_t n : {size_t(1), size_t(4), size_t(7), size_t(1000)}) {
+                    const std::vector<Vec2f> pairs = awkward_u(n, cells, 1, rng.next_u32());
+                    std::vector<Float> u(n), pmf(n), remapped(n);
+                    for (size_t k = 0; k < n; ++k) u[k] = pairs[k].x;
+                    std::vector<int> index(n);
+                    d.sample_discrete(u.data(), n, index.data(), pmf.data(), remapped.data());
+                    for (size_t k = 0; k < n; ++k) {
+                        Float p, r;
+                        const int i = d.sample_discrete(u[k], &p, &r);
+                        ASSERT_TRUE(index[k] == i && same_bits(pmf[k], p) &&
+                                    same_bits(remapped[k], r))
+                            << cells << " cells, row kind " << v << ", sample " << k << " of " << n
+                            << ": u = " << u[k] << " gave " << index[k] << " pmf " << pmf[k]
+                            << " u' " << remapped[k] << ", expected " << i << " " << p << " " << r;
+                    }
                 }
             }
         }

@@ -104,8 +104,10 @@ struct TileBuffers {
     std::vector<const Sampler *> vertex_streams;  ///< the streams of a depth's hits
     std::vector<Float> choice_u, lobe_u, spare_u, roulette_u;  ///< their values at a dimension
     std::vector<Vec2f> dir_u;                                  ///< and their BSDF directions' pairs
-    std::vector<int> camera_pixels;                            ///< a wavefront's paths' tile pixels
-    std::vector<uint32_t> camera_indices;                      ///< and sample indices
+    std::vector<Vec2f> choice_pairs, light_u;  ///< the light choice's u, its light's u
+    std::vector<std::optional<SampledLight>> light_choices;  ///< and the light chosen
+    std::vector<int> camera_pixels;                          ///< a wavefront's paths' tile pixels
+    std::vector<uint32_t> camera_indices;                    ///< and sample indices
 };
 
 Color3f safe_div(const Color3f &a, const Color3f &b) {
@@ -262,6 +264,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
     std::vector<Float> &choice_u = buffers.choice_u, &lobe_u = buffers.lobe_u,
                        &spare_u = buffers.spare_u, &roulette_u = buffers.roulette_u;
     std::vector<Vec2f> &dir_u = buffers.dir_u;
+    std::vector<Vec2f> &choice_pairs = buffers.choice_pairs, &light_u = buffers.light_u;
+    std::vector<std::optional<SampledLight>> &light_choices = buffers.light_choices;
     std::vector<int> &camera_pixels = buffers.camera_pixels;
     std::vector<uint32_t> &camera_indices = buffers.camera_indices;
     camera_pixels.resize(n);
@@ -418,6 +422,14 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                     Sampler::values_at(vertex_streams.data(), hit_count, dim + 6, 1,
                                        spare_u.data());
                 }
+                // The light choices of all these vertices, in one batch.
+                choice_pairs.resize(hit_count);
+                for (size_t j = 0; j < hit_count; ++j)
+                    choice_pairs[j] = Vec2f(choice_u[2 * j], choice_u[2 * j + 1]);
+                light_choices.resize(hit_count);
+                light_u.resize(hit_count);
+                lights.sample(choice_pairs.data(), lights.uses_spare() ? spare_u.data() : nullptr,
+                              hit_count, light_choices.data(), light_u.data());
             }
 
             // Emission, the vertex's sampler values and its light choice, in the order of
@@ -460,10 +472,8 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 if (depth >= opts.max_depth) continue;
 
                 // The vertex's 7 dimensions (see integrator.h), from the batches above.
-                const Vec2f u_choice(choice_u[2 * j], choice_u[2 * j + 1]);
                 const Float u_lobe = lobe_u[j];
                 const Vec2f u_dir = dir_u[j];
-                const Float u_spare = lights.uses_spare() ? spare_u[j] : 0.f;
 
                 // The vertex: its BSDF sample for the continuation runs in one batch after
                 // this loop.
@@ -475,8 +485,9 @@ void render_tile(const TracerContext &ctx, int x0, int y0, int x1, int y1, TileA
                 // Next-event estimation: one light chosen by power (punctual, environment
                 // or emissive triangle), MIS-weighted against BSDF sampling unless a delta.
                 // Environment samples are drawn after this loop, in one batch.
-                Vec2f u_point;
-                if (auto sl = lights.sample(u_choice, u_spare, &u_point)) {
+                // (The light was chosen for all of them above.)
+                const Vec2f &u_point = light_u[j];
+                if (const auto &sl = light_choices[j]) {
                     if (sl->kind == LightKind::Punctual) {
                         if (auto ls = sample_light(ctx.scene.lights[size_t(sl->index)], si.p))
                             queue_light(hits, h, ls->wi, ls->Li, ls->dist, 0.f, 1.f / sl->pmf,

@@ -61,6 +61,33 @@ std::optional<SampledLight> LightSampler::sample(Vec2f u, Float u_spare, Vec2f *
     Float pmf = 1.f, remapped = std::clamp(u.x, Float(0), kOneMinusEpsilon);
     // One light (an environment alone, say): what the search would return, without it.
     const int entry = m_count == 1 ? 0 : m_distribution.sample_discrete(u.x, &pmf, &remapped);
+    return chosen(entry, pmf, remapped, u, u_spare, u_light);
+}
+
+void LightSampler::sample(const Vec2f *u, const Float *u_spare, size_t n,
+                          std::optional<SampledLight> *out, Vec2f *u_light) const {
+    if (m_count < 2) {
+        for (size_t k = 0; k < n; ++k)
+            out[k] = sample(u[k], u_spare ? u_spare[k] : 0.f, &u_light[k]);
+        return;
+    }
+    constexpr size_t kBlock = 256;
+    Float ux[kBlock], pmf[kBlock], remapped[kBlock];
+    int entry[kBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+        const size_t m = std::min(n - k0, kBlock);
+        for (size_t j = 0; j < m; ++j) ux[j] = u[k0 + j].x;
+        m_distribution.sample_discrete(ux, m, entry, pmf, remapped);
+        for (size_t j = 0; j < m; ++j) {
+            const size_t k = k0 + j;
+            out[k] = chosen(entry[j], pmf[j], remapped[j], u[k], u_spare ? u_spare[k] : 0.f,
+                            &u_light[k]);
+        }
+    }
+}
+
+std::optional<SampledLight> LightSampler::chosen(int entry, Float pmf, Float remapped, Vec2f u,
+                                                 Float u_spare, Vec2f *u_light) const {
     if (!(pmf > 0)) return std::nullopt;
     *u_light = Vec2f(pmf >= kMinRemapWidth ? remapped : u_spare, u.y);
     SampledLight s;

@@ -125,6 +125,27 @@ Distribution1D::Distribution1D(std::vector<Float> weights) : m_func(std::move(we
     m_integral = DistributionTable::build(m_func.data(), n, m_cdf.data(), m_guide.data());
 }
 
+void Distribution1D::sample_discrete(const Float *u, size_t n, int *index, Float *pmf,
+                                     Float *u_remapped) const {
+    const DistributionTable t = table();
+#if defined(MICROSCULPT_AVX2_KERNELS)
+    if (simd::level() == simd::Level::Avx2 && m_cdf.size() < (size_t(1) << 31)) {
+        // The lanes leave a long scan (and the tail) to the scalar code.
+        uint8_t redo[256];
+        for (size_t k0 = 0; k0 < n; k0 += sizeof redo) {
+            const size_t m = std::min(n - k0, sizeof redo);
+            distribution_avx2::sample_discrete(t, u + k0, m, index + k0, pmf + k0, u_remapped + k0,
+                                               redo);
+            for (size_t j = 0; j < m; ++j)
+                if (redo[j])
+                    index[k0 + j] = t.sample_discrete(u[k0 + j], &pmf[k0 + j], &u_remapped[k0 + j]);
+        }
+        return;
+    }
+#endif
+    for (size_t k = 0; k < n; ++k) index[k] = t.sample_discrete(u[k], &pmf[k], &u_remapped[k]);
+}
+
 // ---- Distribution2D -------------------------------------------------------------------
 Distribution2D::Distribution2D(const std::vector<Float> &weights, int nu, int nv)
     : m_nu(nu), m_nv(nv), m_func(weights) {

@@ -1,8 +1,9 @@
-// core/util/src/distribution_avx2.cpp — Distribution2D's batch sample in 4 AVX2 lanes:
-// DistributionTable::sample (core/util/src/distribution.cpp) on the marginal, then on each
-// lane's row, with the CDF, guide and weight loads as gathers. Built alone with -mavx2,
-// without FMA and with -ffp-contract=off (core/CMakeLists.txt microsculpt_avx2_sources);
-// distribution.cpp calls it only where simd::level() is AVX2.
+// core/util/src/distribution_avx2.cpp — the tables' batch samples in 4 AVX2 lanes:
+// Distribution2D's (DistributionTable::sample, core/util/src/distribution.cpp, on the
+// marginal, then on each lane's row) and Distribution1D's discrete one
+// (DistributionTable::sample_discrete), with the CDF, guide and weight loads as gathers. Built
+// alone with -mavx2, without FMA and with -ffp-contract=off (core/CMakeLists.txt
+// microsculpt_avx2_sources); distribution.cpp calls it only where simd::level() is AVX2.
 //
 // Every step is the scalar step's IEEE operation: the clamps as selects in std::clamp's
 // order, the search for the upper bound of u between the guide entries as a linear scan
@@ -10,7 +11,8 @@
 // bound), the conversions with the scalar casts' rounding (truncation to int, nearest to
 // float), a NaN u as 0. A lane the lanes cannot finish with the scalar bits is marked for
 // the caller to redo with the scalar code: a search longer than kMaxScan cells, or an x that
-// the rounding to float put in another cell (the scalar code then steps x back with nextafter).
+// the rounding to float put in another cell (the scalar code then steps x back with nextafter;
+// the discrete sample has no such step).
 #include <immintrin.h>
 
 #include "distribution_lanes.h"
@@ -54,6 +56,64 @@ __m256d gather(const double *base, __m128i idx) {
     return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, all, 8);
 }
 
+/// double(clamp_unit(u)) in each lane. No lane of u is NaN: the callers replace a NaN by 0,
+/// as DistributionTable's search value does.
+__m256d search_values(__m128 u) {
+    const __m128 one_minus = _mm_set1_ps(kOneMinusEpsilon);
+    const __m128 uc = _mm_blendv_ps(u, one_minus, _mm_cmplt_ps(one_minus, u));
+    return _mm256_cvtps_pd(_mm_blendv_ps(uc, _mm_setzero_ps(), _mm_cmplt_ps(u, _mm_setzero_ps())));
+}
+
+/// DistributionTable::guide_slot(uu) in each lane, for n cells.
+__m128i guide_slots(__m256d uu, int n) {
+    return _mm_min_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(uu, _mm256_set1_pd(double(n)))),
+                         _mm_set1_epi32(n - 1));
+}
+
+/// DistributionTable::find_cell(uu) in each lane, for n cells, lane k's table at
+/// cdf + cbase[k] and guide + cbase[k] (n + 1 entries each). Sets bit k of *redo where lane
+/// k's scan is longer than kMaxScan (its cell is then wrong).
+__m128i find_cells(const double *cdf, const int *guide, __m128i cbase, int n, __m256d uu,
+                   int *redo) {
+    const __m128i at = _mm_add_epi32(cbase, guide_slots(uu, n));
+    const __m128i g0 = _mm_i32gather_epi32(guide, at, 4);
+    const __m128i g1 = _mm_i32gather_epi32(guide, _mm_add_epi32(at, _mm_set1_epi32(1)), 4);
+    const __m128i first = _mm_max_epi32(g0, _mm_setzero_si128());
+    const __m128i last = _mm_min_epi32(_mm_add_epi32(g1, _mm_set1_epi32(2)), _mm_set1_epi32(n + 1));
+    auto masked_gather = [&](__m128i e, __m128i mask) {
+        return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), cdf, _mm_add_epi32(cbase, e),
+                                        _mm256_castsi256_pd(_mm256_cvtepi32_epi64(mask)), 8);
+    };
+    // The upper bound = first + the count of entries <= uu in [first, last): the first
+    // kUnrolled entries' loads are independent, the rest (rare) a loop of dependent steps.
+    __m128i pos = first;
+    for (int s = 0; s < kUnrolled; ++s) {
+        const __m128i e = _mm_add_epi32(first, _mm_set1_epi32(s));
+        const __m128i inside = _mm_cmpgt_epi32(last, e);
+        const __m256d c = masked_gather(e, inside);
+        const __m128i le = _mm_and_si128(narrow_mask(_mm256_cmp_pd(c, uu, _CMP_LE_OQ)), inside);
+        pos = _mm_sub_epi32(pos, le);  // le is -1 where the entry counts
+    }
+    for (int s = kUnrolled;; ++s) {
+        // Lanes whose count reached s and whose range goes on.
+        const __m128i active =
+            _mm_and_si128(_mm_cmpgt_epi32(last, pos),
+                          _mm_cmpeq_epi32(pos, _mm_add_epi32(first, _mm_set1_epi32(s))));
+        const int active_bits = _mm_movemask_ps(_mm_castsi128_ps(active));
+        if (active_bits == 0) break;
+        const __m256d c = masked_gather(pos, active);
+        const int step = _mm256_movemask_pd(_mm256_cmp_pd(c, uu, _CMP_LE_OQ)) & active_bits;
+        if (step == 0) break;
+        if (s == kMaxScan) {
+            *redo |= step;
+            break;
+        }
+        pos = _mm_add_epi32(pos, bit_lanes(step));
+    }
+    const __m128i i = _mm_sub_epi32(pos, _mm_set1_epi32(1));
+    return _mm_min_epi32(_mm_max_epi32(i, _mm_setzero_si128()), _mm_set1_epi32(n - 1));
+}
+
 /// The result of DistributionTable::sample in 4 lanes.
 struct Lanes1D {
     __m128i cell;
@@ -64,57 +124,15 @@ struct Lanes1D {
 
 /// DistributionTable::sample(u) in each lane, for n cells, lane k's table at
 /// cdf + cbase[k] and guide + cbase[k] (n + 1 entries each) and func + fbase[k], with
-/// integral[k]. No lane of u is NaN (the caller replaces a NaN by 0, as the scalar code).
+/// integral[k]. No lane of u is NaN.
 Lanes1D sample_lanes(const double *cdf, const int *guide, const Float *func, __m128i cbase,
                      __m128i fbase, __m128 integral, int n, __m128 u) {
     const __m128 zero = _mm_setzero_ps(), one_minus = _mm_set1_ps(kOneMinusEpsilon);
-    const __m128i last_cell = _mm_set1_epi32(n - 1);
     const __m256d dn = _mm256_set1_pd(double(n));
     Lanes1D r;
     r.redo = 0;
-    // uu = double(clamp_unit(u)).
-    __m128 uc = _mm_blendv_ps(u, one_minus, _mm_cmplt_ps(one_minus, u));
-    uc = _mm_blendv_ps(uc, zero, _mm_cmplt_ps(u, zero));
-    const __m256d uu = _mm256_cvtps_pd(uc);
-    // find_cell: the guide slot, then the scan between its entries.
-    const __m128i slot = _mm_min_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(uu, dn)), last_cell);
-    const __m128i at = _mm_add_epi32(cbase, slot);
-    const __m128i g0 = _mm_i32gather_epi32(guide, at, 4);
-    const __m128i g1 = _mm_i32gather_epi32(guide, _mm_add_epi32(at, _mm_set1_epi32(1)), 4);
-    const __m128i first = _mm_max_epi32(g0, _mm_setzero_si128());
-    const __m128i last = _mm_min_epi32(_mm_add_epi32(g1, _mm_set1_epi32(2)), _mm_set1_epi32(n + 1));
-    // The upper bound = first + the count of entries <= uu in [first, last): the first
-    // kUnrolled entries' loads are independent, the rest (rare) a loop of dependent steps.
-    __m128i pos = first;
-    for (int s = 0; s < kUnrolled; ++s) {
-        const __m128i e = _mm_add_epi32(first, _mm_set1_epi32(s));
-        const __m128i inside = _mm_cmpgt_epi32(last, e);
-        const __m256d c =
-            _mm256_mask_i32gather_pd(_mm256_setzero_pd(), cdf, _mm_add_epi32(cbase, e),
-                                     _mm256_castsi256_pd(_mm256_cvtepi32_epi64(inside)), 8);
-        const __m128i le = _mm_and_si128(narrow_mask(_mm256_cmp_pd(c, uu, _CMP_LE_OQ)), inside);
-        pos = _mm_sub_epi32(pos, le);  // le is -1 where the entry counts
-    }
-    for (int s = kUnrolled;; ++s) {
-        // Lanes whose count reached kUnrolled and whose range goes on.
-        const __m128i active =
-            _mm_and_si128(_mm_cmpgt_epi32(last, pos),
-                          _mm_cmpeq_epi32(pos, _mm_add_epi32(first, _mm_set1_epi32(s))));
-        const int active_bits = _mm_movemask_ps(_mm_castsi128_ps(active));
-        if (active_bits == 0) break;
-        const __m256d c =
-            _mm256_mask_i32gather_pd(_mm256_setzero_pd(), cdf, _mm_add_epi32(cbase, pos),
-                                     _mm256_castsi256_pd(_mm256_cvtepi32_epi64(active)), 8);
-        const int step = _mm256_movemask_pd(_mm256_cmp_pd(c, uu, _CMP_LE_OQ)) & active_bits;
-        if (step == 0) break;
-        if (s == kMaxScan) {
-            r.redo |= step;
-            break;
-        }
-        pos = _mm_add_epi32(pos, bit_lanes(step));
-    }
-    __m128i i = _mm_sub_epi32(pos, _mm_set1_epi32(1));
-    i = _mm_min_epi32(_mm_max_epi32(i, _mm_setzero_si128()), last_cell);
+    const __m256d uu = search_values(u);
+    const __m128i i = find_cells(cdf, guide, cbase, n, uu, &r.redo);
     r.cell = i;
     // The position within the cell, clamped as std::clamp(du, 0.0, 1.0).
     const __m128i ci = _mm_add_epi32(cbase, i);
@@ -135,7 +153,7 @@ Lanes1D sample_lanes(const double *cdf, const int *guide, const Float *func, __m
     const __m256d t = _mm256_mul_pd(_mm256_cvtps_pd(x), dn);
     __m128i cell = _mm256_cvttpd_epi32(t);
     cell = _mm_andnot_si128(narrow_mask(_mm256_cmp_pd(t, zd, _CMP_LE_OQ)), cell);
-    cell = _mm_min_epi32(cell, last_cell);
+    cell = _mm_min_epi32(cell, _mm_set1_epi32(n - 1));
     r.redo |= 0xf & ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(cell, i)));
     // pdf = integral > 0 ? func[i] / integral : 1.
     const __m128 f = _mm_i32gather_ps(func, _mm_add_epi32(fbase, i), 4);
@@ -182,13 +200,8 @@ void sample(const DistributionLanes &t, const Vec2f *u, size_t n, Vec2f *out, Fl
         _mm_store_ps(pv + 4 * g, m.pdf);
         const int bad = m.redo;
         // The guide entry each row search reads first, as find_cell computes its slot.
-        const __m128 one_minus = _mm_set1_ps(kOneMinusEpsilon);
-        __m128 xc = _mm_blendv_ps(ux, one_minus, _mm_cmplt_ps(one_minus, ux));
-        xc = _mm_blendv_ps(xc, _mm_setzero_ps(), _mm_cmplt_ps(ux, _mm_setzero_ps()));
-        const __m128i slot = _mm_min_epi32(
-            _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_cvtps_pd(xc), _mm256_set1_pd(double(t.nu)))),
-            _mm_set1_epi32(t.nu - 1));
-        const __m128i at = _mm_add_epi32(_mm_mullo_epi32(m.cell, vstride), slot);
+        const __m128i at =
+            _mm_add_epi32(_mm_mullo_epi32(m.cell, vstride), guide_slots(search_values(ux), t.nu));
         _mm_store_si128(reinterpret_cast<__m128i *>(guide_at + 4 * g), at);
         for (int j = 0; j < 4; ++j) {
             redo[4 * g + size_t(j)] = uint8_t((bad >> j) & 1);
@@ -216,6 +229,32 @@ void sample(const DistributionLanes &t, const Vec2f *u, size_t n, Vec2f *out, Fl
         _mm_storeu_ps(o + 4, _mm_unpackhi_ps(c.x, y));
         _mm_storeu_ps(pdf + 4 * g, p);
         for (int j = 0; j < 4; ++j) redo[4 * g + size_t(j)] |= uint8_t((bad >> j) & 1);
+    }
+}
+
+void sample_discrete(const DistributionTable &t, const Float *u, size_t n, int *index, Float *pmf,
+                     Float *u_remapped, uint8_t *redo) {
+    const size_t groups = n / 4;
+    const int cells = int(t.n);
+    const __m256d zd = _mm256_setzero_pd();
+    for (size_t k = 4 * groups; k < n; ++k) redo[k] = 1;
+    for (size_t g = 0; g < groups; ++g) {
+        const __m256d uu = search_values(replace_nan(_mm_loadu_ps(u + 4 * g)));
+        int bad = 0;
+        const __m128i i = find_cells(t.cdf, t.guide, _mm_setzero_si128(), cells, uu, &bad);
+        // pmf = Float(width); u_remapped = clamp_unit(Float(width > 0 ? (uu − c0) / width : 0)).
+        const __m256d c0 = gather(t.cdf, i);
+        const __m256d width = _mm256_sub_pd(gather(t.cdf, _mm_add_epi32(i, _mm_set1_epi32(1))), c0);
+        const __m256d du = _mm256_blendv_pd(zd, _mm256_div_pd(_mm256_sub_pd(uu, c0), width),
+                                            _mm256_cmp_pd(width, zd, _CMP_GT_OQ));
+        const __m128 one_minus = _mm_set1_ps(kOneMinusEpsilon);
+        const __m128 r = _mm256_cvtpd_ps(du);
+        const __m128 rc = _mm_blendv_ps(r, one_minus, _mm_cmplt_ps(one_minus, r));
+        _mm_storeu_si128(reinterpret_cast<__m128i *>(index + 4 * g), i);
+        _mm_storeu_ps(pmf + 4 * g, _mm256_cvtpd_ps(width));
+        _mm_storeu_ps(u_remapped + 4 * g,
+                      _mm_blendv_ps(rc, _mm_setzero_ps(), _mm_cmplt_ps(r, _mm_setzero_ps())));
+        for (int j = 0; j < 4; ++j) redo[4 * g + size_t(j)] = uint8_t((bad >> j) & 1);
     }
 }
 

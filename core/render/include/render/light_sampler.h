@@ -49,6 +49,11 @@ class LightSampler {
     /// remapped value would keep too few bits of a float, and the independent `u_spare`
     /// replaces it (it does not depend on the choice, so the point is still uniform).
     std::optional<SampledLight> sample(Vec2f u, Float u_spare, Vec2f *u_light) const;
+    /// out[k] = sample(u[k], u_spare[k], &u_light[k]) for k < n, the same values, the
+    /// choices' searches in one batch (Distribution1D's, in lanes). u_spare may be null
+    /// where uses_spare() is false (it is then never read).
+    void sample(const Vec2f *u, const Float *u_spare, size_t n, std::optional<SampledLight> *out,
+                Vec2f *u_light) const;
     /// Whether sample(u, u_spare, ...) can read u_spare at all (some light's interval is
     /// narrower than 2⁻⁸); when not, callers need not draw it.
     bool uses_spare() const { return m_uses_spare; }
@@ -62,6 +67,9 @@ class LightSampler {
   private:
     bool m_uses_spare = false;
     Float pmf_of(int entry) const { return m_count ? m_distribution.pmf(entry) : 0.f; }
+    /// sample(u, u_spare, u_light) after the search found `entry` with `pmf` and `remapped`.
+    std::optional<SampledLight> chosen(int entry, Float pmf, Float remapped, Vec2f u, Float u_spare,
+                                       Vec2f *u_light) const;
 
     Distribution1D m_distribution;
     std::vector<Float> m_power;

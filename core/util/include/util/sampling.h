@@ -106,6 +106,9 @@ class Distribution1D {
     int sample_discrete(Float u, Float *pmf = nullptr, Float *u_remapped = nullptr) const {
         return table().sample_discrete(u, pmf, u_remapped);
     }
+    /// index[k] = sample_discrete(u[k], &pmf[k], &u_remapped[k]) for k < n, the same bits
+    /// (in AVX2 lanes where simd::level() is AVX2).
+    void sample_discrete(const Float *u, size_t n, int *index, Float *pmf, Float *u_remapped) const;
     /// Density at x in [0,1) (0 outside).
     Float pdf(Float x) const { return table().pdf(x); }
     Float pmf(int i) const { return table().pmf(i); }
