@@ -8,7 +8,8 @@
 // Distribution1D is piecewise constant over [0,1) with n cells; Distribution2D is a
 // marginal over rows (v) times one conditional per row (u), both piecewise constant over
 // [0,1)². Both accept non-negative finite weights; an all-zero table becomes uniform (so
-// sampling never fails) and integral() reports 0.
+// sampling never fails) and integral() reports 0. A NaN sample number is read as 0. Their
+// batch forms give the one-at-a-time bits (in AVX2 lanes where simd::level() is AVX2).
 #pragma once
 
 #include <algorithm>
