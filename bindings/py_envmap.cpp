@@ -87,7 +87,9 @@ void declare_envmap(py::module_ &m) {
         },
         py::arg("u"), "(wi, L, pdf) for a uniform sample u in [0,1)^2, or None.");
     cls.def("direction_to_uv", &EnvironmentMap::direction_to_uv, py::arg("d"));
-    cls.def("uv_to_direction", &EnvironmentMap::uv_to_direction, py::arg("uv"));
+    cls.def("uv_to_direction",
+            static_cast<Vec3f (EnvironmentMap::*)(Vec2f) const>(&EnvironmentMap::uv_to_direction),
+            py::arg("uv"));
     cls.def("__repr__", [](const EnvironmentMap &e) {
         std::ostringstream s;
         s << "Environment(" << e.image().width() << "x" << e.image().height()

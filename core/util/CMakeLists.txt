@@ -17,6 +17,7 @@ microsculpt_add_family(util
   include/util/overwrite_guard.h
   include/util/png.h
   include/util/poly_fit.h
+  include/util/poly_fit_lanes.h
   include/util/ray.h
   include/util/rng.h
   include/util/sampler.h

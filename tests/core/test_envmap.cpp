@@ -7,10 +7,12 @@
 // scalar ones bit for bit, and the shared studio HDR when available.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -473,6 +475,52 @@ TEST(Envmap, BatchSampleEqualsScalar) {
                 EXPECT_GT(kept, 1500);  // about half lie above `upper`
             else
                 EXPECT_EQ(kept, 0);
+        }
+    }
+}
+
+// uv_to_direction's polynomials (util/poly_fit.h) against the mapping in double precision,
+// and its batch form against it bit for bit at each lane width, on rotated maps, the
+// corners and edges of [0, 1]², and sizes that leave remainders of the lane groups.
+TEST(Envmap, UvToDirectionMatchesDoublePrecisionAndBatch) {
+    PCG32 rng(71);
+    std::vector<Vec2f> uv(4099);
+    for (Vec2f &p : uv) p = rng.next_2d();
+    const Vec2f edges[] = {{0.f, 0.f},
+                           {1.f, 1.f},
+                           {kOneMinusEpsilon, 0.5f},
+                           {0.25f, 1e-7f},
+                           {0.5f, kOneMinusEpsilon},
+                           {0.75f, 0.25f},
+                           {1e-9f, 0.75f}};
+    for (size_t k = 0; k < std::size(edges); ++k) uv[k] = edges[k];
+    for (const Float rotation : {0.f, 0.7f, -2.2f}) {
+        const EnvironmentMap env(Image(8, 4, 3, 1.f), rotation);
+        const double c = std::cos(double(rotation)), s = std::sin(double(rotation));
+        double worst = 0;
+        for (const Vec2f &p : uv) {
+            const double phi = 2 * M_PI * double(p.x), theta = M_PI * double(p.y);
+            const double lx = std::sin(theta) * std::sin(phi), ly = std::cos(theta),
+                         lz = -std::sin(theta) * std::cos(phi);
+            const Vec3f d = env.uv_to_direction(p);
+            worst =
+                std::max({worst, std::abs(double(d.x) - (c * lx + s * lz)),
+                          std::abs(double(d.y) - ly), std::abs(double(d.z) - (-s * lx + c * lz))});
+        }
+        std::printf("uv_to_direction vs double, rotation %g: worst component error %.3g\n",
+                    double(rotation), worst);
+        EXPECT_LT(worst, 4e-7) << "rotation " << rotation;
+        for (simd::Level level : test::simd_levels()) {
+            test::SimdLevel lanes(level);
+            for (size_t n : {uv.size(), size_t(1), size_t(5), size_t(8), size_t(13)}) {
+                std::vector<Vec3f> wi(n);
+                env.uv_to_direction(uv.data(), n, wi.data());
+                for (size_t k = 0; k < n; ++k) {
+                    const Vec3f d = env.uv_to_direction(uv[k]);
+                    ASSERT_TRUE(same_bits(&d, &wi[k], sizeof d))
+                        << simd::level_name(level) << ", rotation " << rotation << ", uv " << k;
+                }
+            }
         }
     }
 }

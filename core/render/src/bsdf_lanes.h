@@ -19,6 +19,7 @@
 
 #include "render/bsdf.h"
 #include "util/poly_fit.h"
+#include "util/poly_fit_lanes.h"
 #include "util/simd.h"
 
 namespace microsculpt {
@@ -102,34 +103,6 @@ inline V3<S> lerp_grey(typename S::F t, typename S::F a, const V3<S> &b) {
     return {s + t * b.x, s + t * b.y, s + t * b.z};
 }
 
-/// poly_fit::sincos_eighth in lanes.
-template <typename S>
-inline void sincos_eighth(typename S::F x, typename S::F *s, typename S::F *c) {
-    const typename S::F x2 = x * x;
-    *s = x + x * x2 * poly_fit::horner(x2, poly_fit::kSin, S::splat);
-    *c = S::splat(1.f) + x2 * poly_fit::horner(x2, poly_fit::kCos, S::splat);
-}
-
-/// poly_fit::sincos_turn in lanes (u ∈ [0, 1]).
-template <typename S>
-inline void sincos_turn(typename S::F u, typename S::F *s, typename S::F *c) {
-    using F = typename S::F;
-    using I = typename S::I;
-    const F t = S::splat(4.f) * u;
-    const I q = vtrunc_int(t + S::splat(0.5f));
-    const F x = (t - vto_float(q)) * S::splat(kPiOver2);
-    F s0, c0;
-    sincos_eighth<S>(x, &s0, &c0);
-    const I one = S::isplat(1), two = S::isplat(2);
-    const F swap = vas_float(veq(vand(q, one), one));
-    const F cs = vselect(swap, s0, c0), sn = vselect(swap, c0, s0);
-    // Quadrant k = q & 3: cos negated for k ∈ {1, 2} ((k + 1) & 2), sin for k ∈ {2, 3}.
-    const F neg_c = vas_float(veq(vand(vadd(q, one), two), two));
-    const F neg_s = vas_float(veq(vand(q, two), two));
-    *c = vselect(neg_c, vnegate<S>(cs), cs);
-    *s = vselect(neg_s, vnegate<S>(sn), sn);
-}
-
 /// The parameters of one BSDF per lane.
 template <typename S>
 struct Params {
@@ -173,7 +146,7 @@ V3<S> sample_visible(const Params<S> &b, const V3<S> &w, typename S::F ux, typen
 
     const F r = vsqrt(ux);
     F sin_phi, cos_phi;
-    sincos_turn<S>(uy, &sin_phi, &cos_phi);
+    poly_fit_lanes::sincos_turn<S>(uy, &sin_phi, &cos_phi);
     const F p1 = r * cos_phi;
     F p2 = r * sin_phi;
     const F s = S::splat(0.5f) * (one + wh.z);
@@ -195,7 +168,7 @@ V3<S> sample_cosine(typename S::F ux, typename S::F uy) {
     const F r = vselect(first, ox, oy);
     const F angle = S::splat(kPiOver4) * (vselect(first, oy, ox) / vselect(first, ox, oy));
     F s, c;
-    sincos_eighth<S>(angle, &s, &c);
+    poly_fit_lanes::sincos_eighth<S>(angle, &s, &c);
     const F dx = vandnot(centre, vselect(first, r * c, r * s));
     const F dy = vandnot(centre, vselect(first, r * s, r * c));
     return {dx, dy, vsafe_sqrt<S>(one - dx * dx - dy * dy)};

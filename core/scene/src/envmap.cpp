@@ -13,6 +13,7 @@
 
 #include "util/error.h"
 #include "util/image_io.h"
+#include "util/poly_fit.h"
 
 namespace microsculpt {
 
@@ -156,9 +157,11 @@ Vec2f EnvironmentMap::direction_to_uv(const Vec3f &d) const {
 }
 
 Vec3f EnvironmentMap::uv_to_direction(Vec2f uv) const {
-    Float phi = 2.f * kPi * uv.x, theta = kPi * uv.y;
-    Float sin_theta = std::sin(theta), cos_theta = std::cos(theta);
-    Vec3f l(sin_theta * std::sin(phi), cos_theta, -sin_theta * std::cos(phi));
+    // φ = 2π·u and θ = π·v = 2π·(v/2), with the polynomials the batch form shares.
+    Float sin_phi, cos_phi, sin_theta, cos_theta;
+    poly_fit::sincos_turn(uv.x, &sin_phi, &cos_phi);
+    poly_fit::sincos_turn(0.5f * uv.y, &sin_theta, &cos_theta);
+    Vec3f l(sin_theta * sin_phi, cos_theta, -sin_theta * cos_phi);
     // Apply the rotation: R(rotation)·l.
     return Vec3f(m_cos_rot * l.x + m_sin_rot * l.z, l.y, -m_sin_rot * l.x + m_cos_rot * l.z);
 }
@@ -229,9 +232,11 @@ void EnvironmentMap::sample(const Vec2f *u, const Vec3f *upper, size_t n,
     scratch->map_pdf.resize(n);
     scratch->rows.resize(n);
     m_distribution.sample(u, n, scratch->uv.data(), scratch->map_pdf.data(), scratch->rows.data());
+    scratch->dirs.resize(n);
+    uv_to_direction(scratch->uv.data(), n, scratch->dirs.data());
     for (size_t k = 0; k < n; ++k) {
         if (scratch->map_pdf[k] == 0) continue;
-        const Vec3f wi = uv_to_direction(scratch->uv[k]);
+        const Vec3f &wi = scratch->dirs[k];
         if (!(glm::dot(wi, upper[k]) > 0)) continue;
         scratch->wi.push_back(wi);
         scratch->index.push_back(uint32_t(k));

@@ -14,4 +14,8 @@ void eval_pdf(const EnvmapLanesInput &m, const Vec3f *d, size_t n, Color3f *L, F
     envmap_lanes::eval_pdf<simd::Avx2>(m, d, n, L, pdf);
 }
 
+void uv_to_direction(const EnvmapLanesInput &m, const Vec2f *uv, size_t n, Vec3f *wi) {
+    envmap_lanes::uv_to_direction<simd::Avx2>(m, uv, n, wi);
+}
+
 }  // namespace microsculpt::envmap_avx2

@@ -17,6 +17,7 @@
 
 #include "envmap_fit.h"
 #include "scene/envmap.h"
+#include "util/poly_fit_lanes.h"
 #include "util/simd.h"
 
 namespace microsculpt {
@@ -35,6 +36,8 @@ struct EnvmapLanesInput {
 /// the directions [0, n) with n a multiple of 8, on a CPU with AVX2 only.
 namespace envmap_avx2 {
 void eval_pdf(const EnvmapLanesInput &m, const Vec3f *d, size_t n, Color3f *L, Float *pdf);
+/// The same for uv_to_direction.
+void uv_to_direction(const EnvmapLanesInput &m, const Vec2f *uv, size_t n, Vec3f *wi);
 }  // namespace envmap_avx2
 
 #if defined(__SSE2__)
@@ -207,6 +210,31 @@ void eval_pdf(const EnvmapLanesInput &m, const Vec3f *d, size_t n, Color3f *L, F
                 pdf[k + j] = p;
             }
         }
+    }
+}
+
+/// uv_to_direction(uv[k]) into wi[k] for k < n, a multiple of S::kWidth: the same
+/// operations as the scalar function (envmap.cpp), lane by lane.
+template <typename S>
+void uv_to_direction(const EnvmapLanesInput &m, const Vec2f *uv, size_t n, Vec3f *wi) {
+    using F = typename S::F;
+    constexpr int W = S::kWidth;
+    const F cos_rot = S::splat(m.cos_rot), sin_rot = S::splat(m.sin_rot),
+            neg_sin_rot = S::splat(-m.sin_rot), half = S::splat(0.5f);
+    for (size_t k = 0; k < n; k += W) {
+        alignas(32) Float us[W], vs[W], xs[W], ys[W], zs[W];
+        for (int j = 0; j < W; ++j) {
+            us[j] = uv[k + size_t(j)].x;
+            vs[j] = uv[k + size_t(j)].y;
+        }
+        F sin_phi, cos_phi, sin_theta, cos_theta;
+        poly_fit_lanes::sincos_turn<S>(S::load(us), &sin_phi, &cos_phi);
+        poly_fit_lanes::sincos_turn<S>(half * S::load(vs), &sin_theta, &cos_theta);
+        const F lx = sin_theta * sin_phi, lz = vnegate<S>(sin_theta) * cos_phi;
+        S::store(xs, cos_rot * lx + sin_rot * lz);
+        S::store(ys, cos_theta);
+        S::store(zs, neg_sin_rot * lx + cos_rot * lz);
+        for (int j = 0; j < W; ++j) wi[k + size_t(j)] = Vec3f(xs[j], ys[j], zs[j]);
     }
 }
 

@@ -27,6 +27,8 @@
 
 namespace microsculpt {
 
+struct EnvmapLanesInput;
+
 struct EnvironmentSample {
     Vec3f wi;       ///< world direction toward the environment
     Color3f L;      ///< radiance arriving along −wi (scaled by intensity)
@@ -69,6 +71,7 @@ class EnvironmentMap {
         std::vector<Float> pdf;
         std::vector<uint32_t> index;
         std::vector<Vec2f> uv;
+        std::vector<Vec3f> dirs;  // uv_to_direction of each uv
         std::vector<Float> map_pdf;
         std::vector<int> rows;
     };
@@ -77,7 +80,11 @@ class EnvironmentMap {
 
     /// Map coordinates ↔ world directions (rotation included).
     Vec2f direction_to_uv(const Vec3f &d) const;
+    /// uv in [0, 1]²: its sine and cosine are util/poly_fit.h's (sincos_turn), so that the
+    /// batch form below runs in SIMD lanes with the same bits.
     Vec3f uv_to_direction(Vec2f uv) const;
+    /// wi[k] = uv_to_direction(uv[k]) for k < n, the same bits, in SIMD lanes.
+    void uv_to_direction(const Vec2f *uv, size_t n, Vec3f *wi) const;
 
     const Image &image() const { return m_image; }
     Float rotation() const { return m_rotation; }
@@ -91,6 +98,8 @@ class EnvironmentMap {
     std::optional<EnvironmentSample> sample_impl(Vec2f u, const Vec3f *upper) const;
     Color3f eval_uv(Vec2f uv) const;
     Float pdf_uv(Vec2f uv, const Vec3f &d) const;
+    /// What the lane kernels read (core/scene/src/envmap_lanes.h).
+    EnvmapLanesInput lanes_input() const;
 
     Image m_image;
     Float m_rotation, m_intensity;
